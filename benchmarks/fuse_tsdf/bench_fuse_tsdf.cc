@@ -56,6 +56,9 @@ struct Result {
   double integrate_cpu_median_ms = 0, integrate_cpu_mean_ms = 0, mesh_cpu_ms = 0;
   double peak_rss_mb = 0;
   size_t vertices = 0, faces = 0, frames = 0;
+  // semslam only: median stage times (ms) and mean per-frame counts.
+  double prepare_ms = 0, allocate_ms = 0, update_ms = 0;
+  double blocks_touched = 0, blocks_new = 0, voxel_updates = 0;
 };
 
 // ---- Nearest surface queries: hash grid over vertices, exact distance to the 1-ring triangles --
@@ -170,7 +173,7 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
   const auto& src = **source;
   const auto& gt = *src.ground_truth();
   const size_t n = std::min(cfg.frames, src.size());
-  std::vector<double> integrate_ms, decode_ms, integrate_cpu_ms;
+  std::vector<double> integrate_ms, decode_ms, integrate_cpu_ms, prepare_ms, allocate_ms, update_ms;
   semslam::mapping::IntegratorOptions io;
   io.truncation_m = cfg.trunc;
   io.min_depth_m = 0.1;
@@ -227,6 +230,12 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
         fmt::print(stderr, "{}\n", st.status().ToString());
         std::exit(1);
       }
+      prepare_ms.push_back(st->prepare_ms);
+      allocate_ms.push_back(st->allocate_ms);
+      update_ms.push_back(st->update_ms);
+      r.blocks_touched += st->blocks_touched;
+      r.blocks_new += st->blocks_kept_new;
+      r.voxel_updates += st->voxel_updates;
     }
   }
   Mesh mesh;
@@ -259,6 +268,14 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
   r.integrate_cpu_median_ms = csum.median_ms;
   r.integrate_cpu_mean_ms = csum.mean_ms;
   r.frames = integrate_ms.size();
+  if (!o3d && r.frames > 0) {
+    r.prepare_ms = semslam::SummarizeDurations(prepare_ms).median_ms;
+    r.allocate_ms = semslam::SummarizeDurations(allocate_ms).median_ms;
+    r.update_ms = semslam::SummarizeDurations(update_ms).median_ms;
+    r.blocks_touched /= r.frames;
+    r.blocks_new /= r.frames;
+    r.voxel_updates /= r.frames;
+  }
   r.vertices = mesh.num_vertices();
   r.faces = mesh.num_faces();
   (void)semslam::io::WritePly(mesh_path, mesh);
@@ -360,6 +377,11 @@ int main(int argc, char** argv) {
         "decode {:.1f} ms/frame\n",
         tag, r.integrate_median_ms, r.integrate_mean_ms, r.integrate_cpu_median_ms, r.integrate_cpu_mean_ms, r.mesh_ms,
         r.mesh_cpu_ms, r.peak_rss_mb, r.vertices, r.faces, r.decode_mean_ms);
+    if (c.method != "open3d")
+      fmt::print(
+          "{:<26} stages (median ms): prepare {:.2f}, block collection {:.2f}, voxel update {:.2f} | per frame: "
+          "{:.0f} blocks touched, {:.0f} new, {:.0f} voxel updates\n",
+          "", r.prepare_ms, r.allocate_ms, r.update_ms, r.blocks_touched, r.blocks_new, r.voxel_updates);
     std::fflush(stdout);
   }
   // Accuracy: mutual agreement and distance of raw depth points to each mesh.

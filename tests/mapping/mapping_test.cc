@@ -109,6 +109,59 @@ INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorAccuracy,
                                            IntegratorType::kProjective),
                          [](const auto& info) { return std::string(IntegratorTypeName(info.param)); });
 
+// The projective integrator's AVX2 kernel (on CPUs that have it) and its portable scalar loop fuse
+// the same measurements: both maps hold the same voxels, and weights and distances agree up to
+// float rounding except where float rounding puts a voxel's projection on the other side of a pixel border
+// (then it reads the neighbouring pixel's depth). The scalar map alone also meets the accuracy bound.
+TEST(Integrator, ProjectiveSimdAndScalarPathsAgree) {
+  const Scene scene;
+  const auto frames = RenderViews(scene);
+  const double voxel = 0.04;
+  TsdfMap maps[2] = {TsdfMap(voxel), TsdfMap(voxel)};
+  for (int simd = 0; simd < 2; ++simd) {
+    IntegratorOptions o;
+    o.type = IntegratorType::kProjective;
+    o.truncation_voxels = 3.0;
+    o.max_depth_m = 6.0;
+    o.use_simd = simd == 1;
+    TsdfIntegrator integrator(o);
+    for (const auto& f : frames) ASSERT_TRUE(integrator.Integrate(InputOf(f), &maps[simd]).ok());
+  }
+  size_t observed = 0, same = 0, missing = 0;
+  maps[0].ForEachBlock([&](const Block& b) {
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const TsdfVoxel& v = b.voxel(x, y, z);
+          if (v.weight <= 0.0f) continue;
+          ++observed;
+          const TsdfVoxel* o = maps[1].FindVoxel(
+              VoxelIndex(b.index.x * kBlockSize + x, b.index.y * kBlockSize + y, b.index.z * kBlockSize + z));
+          if (o == nullptr) {
+            ++missing;
+            continue;
+          }
+          // Float rounding of the voxel position (~1e-7 relative) moves distances by ~1e-6 m and
+          // drop-off weights by ~1e-5; a different pixel moves them by far more.
+          if (std::abs(o->weight - v.weight) <= 1e-4f * std::max(1.0f, v.weight) &&
+              std::abs(o->distance - v.distance) <= 1e-5f)
+            ++same;
+        }
+  });
+  ASSERT_GT(observed, 10000u);
+  EXPECT_EQ(maps[0].num_blocks(), maps[1].num_blocks());
+  EXPECT_LE(missing, observed / 1000);
+  EXPECT_GE(same, observed - observed / 100) << same << " of " << observed << ", " << missing << " missing";
+  const Mesh mesh = ExtractMesh(maps[0]);
+  std::vector<double> err;
+  for (const auto& v : mesh.vertices)
+    if (scene.EdgeDistance(v.cast<double>()) > 3.0 * voxel && std::abs(v.y()) < 1.2)
+      err.push_back(scene.SurfaceDistance(v.cast<double>()) / voxel);
+  ASSERT_GT(err.size(), 2000u);
+  EXPECT_LT(Quantile(err, 0.5), 0.05);
+  EXPECT_LT(Quantile(err, 0.99), 0.2);
+}
+
 TEST(Integrator, InverseSquareWeightingAndCarvingStayAccurate) {
   const Scene scene;
   const auto frames = RenderViews(scene);

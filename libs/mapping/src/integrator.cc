@@ -8,6 +8,9 @@
 #include <mutex>
 
 #include <fmt/format.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -413,6 +416,177 @@ std::vector<Block*> AllocateBlocks(const std::vector<BlockIndex>& indices, bool 
   return blocks;
 }
 
+// Per-frame constants of the projective voxel update and the update of one voxel by one pixel.
+struct ProjectiveKernel {
+  const Context* c = nullptr;
+  float fx = 0, fy = 0, cx = 0, cy = 0;
+  float min_z = 0, max_u = 0, max_v = 0;
+  float vs = 0, trunc = 0, max_weight = 0, dropoff_scale = 0;
+  int w = 0;
+  bool constant_weight = true, dropoff = false;
+  const float* depth_norm = nullptr;  // interleaved (depth, |ray|) per pixel
+  const int* color_index = nullptr;   // null: colour pixel = depth pixel
+  const uint8_t* color = nullptr;     // null: no colour
+
+  // Fuses signed distance sdf (>= -trunc) with weight > 0 seen by `pixel` into vox; returns true
+  // when the voxel lies inside the band.
+  inline bool Apply(TsdfVoxel& vox, float sdf, float weight, int pixel, SemanticVoxel* sv) const {
+    const float dist = std::min(sdf, trunc);
+    const float new_weight = vox.weight + weight;
+    vox.distance = (vox.distance * vox.weight + dist * weight) / new_weight;
+    vox.weight = std::min(new_weight, max_weight);
+    if (sdf >= trunc) return false;
+    if (color != nullptr) {
+      const int ci = color_index != nullptr ? color_index[pixel] : pixel;
+      if (ci >= 0) {
+        const uint8_t* rgb = color + static_cast<size_t>(ci) * 3;
+        const float cw = vox.color_weight + weight;
+        const float inv = 1.0f / cw;
+        const float a = vox.color_weight * inv, b = weight * inv;
+        // a + b = 1, so the blend of two values in [0, 255] stays in [0, 255.5).
+        vox.rgb[0] = static_cast<uint8_t>(a * vox.rgb[0] + b * rgb[0] + 0.5f);
+        vox.rgb[1] = static_cast<uint8_t>(a * vox.rgb[1] + b * rgb[1] + 0.5f);
+        vox.rgb[2] = static_cast<uint8_t>(a * vox.rgb[2] + b * rgb[2] + 0.5f);
+        vox.color_weight = std::min(cw, max_weight);
+      }
+    }
+    if (sv != nullptr) FuseSemantics(*c, pixel, sv);
+    return true;
+  }
+};
+
+struct BlockUpdateResult {
+  size_t updates = 0;
+  bool any_update = false, any_band = false;
+};
+
+// Scalar projective update of one block whose voxel (0, 0, 0) centre is `base` in the camera
+// frame; step_* are one voxel along the world axes, in the camera frame.
+BlockUpdateResult UpdateBlockScalar(const ProjectiveKernel& k, const Camera& cam, bool distorted,
+                                    const Eigen::Vector3f& base, const Eigen::Vector3f& step_x,
+                                    const Eigen::Vector3f& step_y, const Eigen::Vector3f& step_z, TsdfVoxel* voxels,
+                                    SemanticVoxel* sem) {
+  BlockUpdateResult r;
+  for (int z = 0; z < kBlockSize; ++z) {
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Eigen::Vector3f row = base + step_z * static_cast<float>(z) + step_y * static_cast<float>(y);
+      const int row_offset = LinearVoxelIndex(0, y, z);
+      for (int x = 0; x < kBlockSize; ++x) {
+        const Eigen::Vector3f p = row + step_x * static_cast<float>(x);
+        const float pz = p.z();
+        if (pz <= k.min_z) continue;
+        int ui, vi;
+        if (!distorted) {
+          const float inv_z = 1.0f / pz;
+          const float u = k.fx * p.x() * inv_z + k.cx, v = k.fy * p.y() * inv_z + k.cy;
+          if (!(u > -0.5f && v > -0.5f && u < k.max_u && v < k.max_v)) continue;
+          ui = static_cast<int>(u + 0.5f);
+          vi = static_cast<int>(v + 0.5f);
+        } else {
+          const auto uv = cam.Project(p.cast<double>());
+          if (!uv) continue;
+          if (!((*uv).x() > -0.5 && (*uv).y() > -0.5 && (*uv).x() < k.max_u && (*uv).y() < k.max_v)) continue;
+          ui = static_cast<int>((*uv).x() + 0.5);
+          vi = static_cast<int>((*uv).y() + 0.5);
+        }
+        const int pixel = vi * k.w + ui;
+        const float d = k.depth_norm[2 * pixel];
+        if (d <= 0.0f) continue;
+        const float sdf = (d - pz) * k.depth_norm[2 * pixel + 1];
+        if (sdf < -k.trunc) continue;
+        float weight = k.constant_weight ? 1.0f : 1.0f / (d * d);
+        if (k.dropoff && sdf < -k.vs) weight *= (k.trunc + sdf) * k.dropoff_scale;
+        if (!(weight > 0.0f)) continue;
+        r.any_band |= k.Apply(voxels[row_offset + x], sdf, weight, pixel, sem != nullptr ? sem + row_offset + x : nullptr);
+        r.any_update = true;
+        ++r.updates;
+      }
+    }
+  }
+  return r;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SEMSLAM_MAPPING_AVX2 1
+// The same update, one row of 8 voxels (kBlockSize) at a time: projection, bounds, depth lookups
+// (gathers) and the band test in AVX2; the voxels that receive a measurement are then updated one
+// by one with the scalar Apply. Pinhole cameras only.
+static_assert(kBlockSize == 8, "the AVX2 kernel processes one 8-voxel row per register");
+__attribute__((target("avx2,fma"))) BlockUpdateResult UpdateBlockAvx2(
+    const ProjectiveKernel& k, const Eigen::Vector3f& base, const Eigen::Vector3f& step_x,
+    const Eigen::Vector3f& step_y, const Eigen::Vector3f& step_z, TsdfVoxel* voxels, SemanticVoxel* sem) {
+  BlockUpdateResult r;
+  const __m256 iota = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 x0 = _mm256_fmadd_ps(iota, _mm256_set1_ps(step_x.x()), _mm256_set1_ps(base.x()));
+  const __m256 y0 = _mm256_fmadd_ps(iota, _mm256_set1_ps(step_x.y()), _mm256_set1_ps(base.y()));
+  const __m256 z0 = _mm256_fmadd_ps(iota, _mm256_set1_ps(step_x.z()), _mm256_set1_ps(base.z()));
+  const __m256 min_z = _mm256_set1_ps(k.min_z), one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
+  const __m256 neg_half = _mm256_set1_ps(-0.5f), max_u = _mm256_set1_ps(k.max_u), max_v = _mm256_set1_ps(k.max_v);
+  const __m256 fx = _mm256_set1_ps(k.fx), fy = _mm256_set1_ps(k.fy), cx = _mm256_set1_ps(k.cx),
+               cy = _mm256_set1_ps(k.cy);
+  const __m256 neg_trunc = _mm256_set1_ps(-k.trunc), trunc = _mm256_set1_ps(k.trunc), zero = _mm256_setzero_ps();
+  const __m256 neg_vs = _mm256_set1_ps(-k.vs), dropoff_scale = _mm256_set1_ps(k.dropoff_scale);
+  const __m256i width = _mm256_set1_epi32(k.w);
+  alignas(32) float sdf_lane[8], weight_lane[8];
+  alignas(32) int pixel_lane[8];
+  for (int z = 0; z < kBlockSize; ++z) {
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Eigen::Vector3f off = step_z * static_cast<float>(z) + step_y * static_cast<float>(y);
+      const __m256 pz = _mm256_add_ps(z0, _mm256_set1_ps(off.z()));
+      __m256 valid = _mm256_cmp_ps(pz, min_z, _CMP_GT_OQ);
+      if (_mm256_movemask_ps(valid) == 0) continue;
+      const __m256 px = _mm256_add_ps(x0, _mm256_set1_ps(off.x()));
+      const __m256 py = _mm256_add_ps(y0, _mm256_set1_ps(off.y()));
+      const __m256 inv_z = _mm256_div_ps(one, pz);
+      const __m256 u = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fx, px), inv_z), cx);
+      const __m256 v = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fy, py), inv_z), cy);
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(u, neg_half, _CMP_GT_OQ));
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(v, neg_half, _CMP_GT_OQ));
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(u, max_u, _CMP_LT_OQ));
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(v, max_v, _CMP_LT_OQ));
+      if (_mm256_movemask_ps(valid) == 0) continue;
+      const __m256i ui = _mm256_cvttps_epi32(_mm256_add_ps(u, half));
+      const __m256i vi = _mm256_cvttps_epi32(_mm256_add_ps(v, half));
+      // Lanes outside the image read pixel 0 (masked out below).
+      const __m256i pixel =
+          _mm256_and_si256(_mm256_add_epi32(_mm256_mullo_epi32(vi, width), ui), _mm256_castps_si256(valid));
+      const __m256i index = _mm256_slli_epi32(pixel, 1);
+      const __m256 d = _mm256_i32gather_ps(k.depth_norm, index, 4);
+      const __m256 norm = _mm256_i32gather_ps(k.depth_norm + 1, index, 4);
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
+      const __m256 sdf = _mm256_mul_ps(_mm256_sub_ps(d, pz), norm);
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(sdf, neg_trunc, _CMP_GE_OQ));
+      __m256 weight = k.constant_weight ? one : _mm256_div_ps(one, _mm256_mul_ps(d, d));
+      if (k.dropoff) {
+        const __m256 behind = _mm256_cmp_ps(sdf, neg_vs, _CMP_LT_OQ);
+        const __m256 scaled = _mm256_mul_ps(weight, _mm256_mul_ps(_mm256_add_ps(trunc, sdf), dropoff_scale));
+        weight = _mm256_blendv_ps(weight, scaled, behind);
+      }
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(weight, zero, _CMP_GT_OQ));
+      unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(valid));
+      if (mask == 0) continue;
+      _mm256_store_ps(sdf_lane, sdf);
+      _mm256_store_ps(weight_lane, weight);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(pixel_lane), pixel);
+      const int row_offset = LinearVoxelIndex(0, y, z);
+      r.any_update = true;
+      r.updates += static_cast<size_t>(__builtin_popcount(mask));
+      for (; mask != 0; mask &= mask - 1) {
+        const int x = __builtin_ctz(mask);
+        r.any_band |= k.Apply(voxels[row_offset + x], sdf_lane[x], weight_lane[x], pixel_lane[x],
+                              sem != nullptr ? sem + row_offset + x : nullptr);
+      }
+    }
+  }
+  return r;
+}
+
+bool CpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+}
+#endif
+
 // Projective update of every voxel of the given blocks. blocks[i] may be null for a block the map
 // does not have yet: it is then fused into a scratch block, and only when a voxel lands inside the
 // band is it kept (created[i]), so that blocks the band does not reach cost no allocation. Returns
@@ -422,27 +596,33 @@ size_t ProjectiveUpdate(const Context& c, const std::vector<BlockIndex>& indices
   const PreparedFrame& f = *c.frame;
   const Camera& cam = f.input->camera;
   const bool distorted = cam.HasDistortion();
-  const float fx = static_cast<float>(cam.fx), fy = static_cast<float>(cam.fy);
-  const float cx = static_cast<float>(cam.cx), cy = static_cast<float>(cam.cy);
-  const float min_z = static_cast<float>(c.options->min_depth_m) * 0.5f;
-  const int w = f.width, h = f.height;
-  const float max_u = w - 0.5f, max_v = h - 0.5f;
-  const float vs = c.voxel_size;
-  const float trunc = c.truncation;
-  const float max_weight = c.max_weight;
-  const bool constant_weight = c.options->weighting == WeightingMode::kConstant;
-  const bool dropoff = c.options->weight_dropoff && trunc > vs;
-  const float dropoff_scale = dropoff ? 1.0f / (trunc - vs) : 0.0f;
-  // Local copies: the voxel stores (uint8 colour) may alias anything, so nothing is re-read
-  // through the context inside the loop.
-  const float* const depth_norm = f.depth_norm.data();
-  const int* const color_index = f.color_index.empty() || f.color_same_size ? nullptr : f.color_index.data();
-  const uint8_t* const color = !f.color_index.empty() ? f.input->color->data() : nullptr;
+  ProjectiveKernel k;
+  k.c = &c;
+  k.fx = static_cast<float>(cam.fx);
+  k.fy = static_cast<float>(cam.fy);
+  k.cx = static_cast<float>(cam.cx);
+  k.cy = static_cast<float>(cam.cy);
+  k.min_z = static_cast<float>(c.options->min_depth_m) * 0.5f;
+  k.w = f.width;
+  k.max_u = f.width - 0.5f;
+  k.max_v = f.height - 0.5f;
+  k.vs = c.voxel_size;
+  k.trunc = c.truncation;
+  k.max_weight = c.max_weight;
+  k.constant_weight = c.options->weighting == WeightingMode::kConstant;
+  k.dropoff = c.options->weight_dropoff && k.trunc > k.vs;
+  k.dropoff_scale = k.dropoff ? 1.0f / (k.trunc - k.vs) : 0.0f;
+  k.depth_norm = f.depth_norm.data();
+  k.color_index = f.color_index.empty() || f.color_same_size ? nullptr : f.color_index.data();
+  k.color = !f.color_index.empty() ? f.input->color->data() : nullptr;
+#ifdef SEMSLAM_MAPPING_AVX2
+  const bool simd = !distorted && c.options->use_simd && CpuHasAvx2();
+#endif
   const Eigen::Matrix3f R = c.cam_from_world_R;
   const Eigen::Vector3f t = c.cam_from_world_t;
-  const Eigen::Vector3f step_x = R.col(0) * vs;
-  const Eigen::Vector3f step_y = R.col(1) * vs;
-  const Eigen::Vector3f step_z = R.col(2) * vs;
+  const Eigen::Vector3f step_x = R.col(0) * k.vs;
+  const Eigen::Vector3f step_y = R.col(1) * k.vs;
+  const Eigen::Vector3f step_z = R.col(2) * k.vs;
   in_band->assign(blocks.size(), 0);
   created->resize(blocks.size());
   tbb::combinable<size_t> updates([] { return size_t{0}; });
@@ -465,70 +645,22 @@ size_t ProjectiveUpdate(const Context& c, const std::vector<BlockIndex>& indices
       }
       Block& block = *target;
       const BlockIndex& index = indices[bi];
-      const Eigen::Vector3f origin((index.x * kBlockSize + 0.5f) * vs, (index.y * kBlockSize + 0.5f) * vs,
-                                   (index.z * kBlockSize + 0.5f) * vs);
+      const Eigen::Vector3f origin((index.x * kBlockSize + 0.5f) * k.vs, (index.y * kBlockSize + 0.5f) * k.vs,
+                                   (index.z * kBlockSize + 0.5f) * k.vs);
       const Eigen::Vector3f base = R * origin + t;
       TsdfVoxel* const voxels = block.voxels.data();
-      SemanticVoxel* const sem = (semantic && block.semantic) ? block.semantic->data() : nullptr;
-      bool any_update = false, any_band = false;
-      for (int z = 0; z < kBlockSize; ++z) {
-        for (int y = 0; y < kBlockSize; ++y) {
-          Eigen::Vector3f p = base + step_z * static_cast<float>(z) + step_y * static_cast<float>(y);
-          const int row_offset = LinearVoxelIndex(0, y, z);
-          for (int x = 0; x < kBlockSize; ++x, p += step_x) {
-            const float pz = p.z();
-            if (pz <= min_z) continue;
-            int ui, vi;
-            if (!distorted) {
-              const float inv_z = 1.0f / pz;
-              const float u = fx * p.x() * inv_z + cx, v = fy * p.y() * inv_z + cy;
-              if (!(u > -0.5f && v > -0.5f && u < max_u && v < max_v)) continue;
-              ui = static_cast<int>(u + 0.5f);
-              vi = static_cast<int>(v + 0.5f);
-            } else {
-              const auto uv = cam.Project(p.cast<double>());
-              if (!uv) continue;
-              if (!((*uv).x() > -0.5 && (*uv).y() > -0.5 && (*uv).x() < max_u && (*uv).y() < max_v)) continue;
-              ui = static_cast<int>((*uv).x() + 0.5);
-              vi = static_cast<int>((*uv).y() + 0.5);
-            }
-            const int pixel = vi * w + ui;
-            const float d = depth_norm[2 * pixel];
-            if (d <= 0.0f) continue;
-            const float sdf = (d - pz) * depth_norm[2 * pixel + 1];
-            if (sdf < -trunc) continue;
-            float weight = constant_weight ? 1.0f : 1.0f / (d * d);
-            if (dropoff && sdf < -vs) weight *= (trunc + sdf) * dropoff_scale;
-            if (weight <= 0.0f) continue;
-            TsdfVoxel& vox = voxels[row_offset + x];
-            const float dist = std::min(sdf, trunc);
-            const float new_weight = vox.weight + weight;
-            vox.distance = (vox.distance * vox.weight + dist * weight) / new_weight;
-            vox.weight = std::min(new_weight, max_weight);
-            any_update = true;
-            ++count;
-            if (sdf >= trunc) continue;
-            any_band = true;
-            if (color != nullptr) {
-              const int ci = color_index != nullptr ? color_index[pixel] : pixel;
-              if (ci >= 0) {
-                const uint8_t* rgb = color + static_cast<size_t>(ci) * 3;
-                const float cw = vox.color_weight + weight;
-                const float inv = 1.0f / cw;
-                const float a = vox.color_weight * inv, b = weight * inv;
-                vox.rgb[0] = static_cast<uint8_t>(a * vox.rgb[0] + b * rgb[0] + 0.5f);
-                vox.rgb[1] = static_cast<uint8_t>(a * vox.rgb[1] + b * rgb[1] + 0.5f);
-                vox.rgb[2] = static_cast<uint8_t>(a * vox.rgb[2] + b * rgb[2] + 0.5f);
-                vox.color_weight = std::min(cw, max_weight);
-              }
-            }
-            if (sem != nullptr) FuseSemantics(c, pixel, sem + row_offset + x);
-          }
-        }
-      }
-      if (any_update) block.updated = true;
-      (*in_band)[bi] = any_band ? 1 : 0;
-      if (blocks[bi] == nullptr && (any_band || (any_update && c.options->space_carving))) {
+      SemanticVoxel* const sem = (semantic && f.semantic && block.semantic) ? block.semantic->data() : nullptr;
+      BlockUpdateResult r;
+#ifdef SEMSLAM_MAPPING_AVX2
+      if (simd)
+        r = UpdateBlockAvx2(k, base, step_x, step_y, step_z, voxels, sem);
+      else
+#endif
+        r = UpdateBlockScalar(k, cam, distorted, base, step_x, step_y, step_z, voxels, sem);
+      count += r.updates;
+      if (r.any_update) block.updated = true;
+      (*in_band)[bi] = r.any_band ? 1 : 0;
+      if (blocks[bi] == nullptr && (r.any_band || (r.any_update && c.options->space_carving))) {
         auto kept = std::make_unique<Block>();
         kept->index = index;
         kept->voxels = block.voxels;

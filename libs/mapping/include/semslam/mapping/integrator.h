@@ -58,6 +58,9 @@ struct IntegratorOptions {
   std::vector<uint16_t> skip_classes;
   // TBB worker threads; 0 = all hardware threads.
   int num_threads = 0;
+  // projective: project 8 voxels at a time with AVX2 when the CPU has it (checked at run time);
+  // false = the portable scalar loop (same results up to float rounding at pixel borders).
+  bool use_simd = true;
   // fast: points are subsampled to one per (voxel / start_voxel_subsampling) cell, and a ray
   // stops after this many consecutive voxels that other rays already updated in this frame.
   double start_voxel_subsampling = 2.0;
