@@ -146,6 +146,10 @@ struct PreparedFrame {
   int width = 0, height = 0;
   std::vector<float> depth;           // valid depth (m) or 0
   std::vector<float> depth_norm;      // interleaved (valid depth, |ray|) for the projective loop
+  // Valid depth of pixel i: depth_at[i * depth_step] (depth, or depth_norm for the projective loop).
+  const float* depth_at = nullptr;
+  int depth_step = 1;
+  float DepthAt(size_t i) const { return depth_at[i * depth_step]; }
   bool color_same_size = false;       // colour pixel index == depth pixel index
   std::vector<Eigen::Vector3f> rays;  // per pixel, z = 1, camera frame
   std::vector<float> ray_norm;        // |ray|
@@ -163,6 +167,7 @@ struct TsdfIntegrator::Impl {
   Camera ray_camera;
   std::vector<Eigen::Vector3f> rays;
   std::vector<float> ray_norm;
+  std::vector<float> depth_norm;  // projective: (depth, |ray|) pairs, |ray| kept for the camera
   int color_w = 0, color_h = 0;
   std::vector<int> color_index;
   std::unique_ptr<ApproxKeySet> start_set;
@@ -251,48 +256,119 @@ inline bool UpdateVoxel(const Context& c, float sdf, float w, int pixel, TsdfVox
 // axis-aligned bounds. A conservative superset of the blocks every band segment crosses.
 std::vector<BlockIndex> TouchedBlocksByTiles(const Context& c, const TsdfMap& map);
 
+// Set of block indices (open addressing on packed keys, grows at half load).
+class BlockSet {
+ public:
+  BlockSet() : slots_(1024, kEmpty), mask_(1023) {}
+  void Insert(const BlockIndex& b) {
+    const uint64_t key = PackKey(b.x, b.y, b.z);
+    if (key == last_) return;  // consecutive inserts mostly repeat
+    last_ = key;
+    if (InsertKey(key) && 2 * size_ > slots_.size()) Grow();
+  }
+  template <typename Fn>
+  void ForEach(Fn&& fn) const {
+    for (uint64_t k : slots_)
+      if (k != kEmpty) fn(Unpack(k));
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  static size_t Slot(uint64_t k) {
+    k ^= k >> 29;
+    k *= 0xBF58476D1CE4E5B9ULL;
+    return static_cast<size_t>(k ^ (k >> 32));
+  }
+  bool InsertKey(uint64_t key) {
+    for (size_t s = Slot(key) & mask_;; s = (s + 1) & mask_) {
+      if (slots_[s] == key) return false;
+      if (slots_[s] == kEmpty) {
+        slots_[s] = key;
+        ++size_;
+        return true;
+      }
+    }
+  }
+  void Grow() {
+    std::vector<uint64_t> old;
+    old.swap(slots_);
+    slots_.assign(old.size() * 2, kEmpty);
+    mask_ = slots_.size() - 1;
+    size_ = 0;
+    for (uint64_t k : old)
+      if (k != kEmpty) InsertKey(k);
+  }
+  static int Field(uint64_t k, int shift) {
+    const int v = static_cast<int>((k >> shift) & 0x1FFFFF);
+    return v >= (1 << 20) ? v - (1 << 21) : v;  // sign-extend 21 bits
+  }
+  static BlockIndex Unpack(uint64_t k) { return {Field(k, 42), Field(k, 21), Field(k, 0)}; }
+  std::vector<uint64_t> slots_;
+  size_t mask_;
+  size_t size_ = 0;
+  uint64_t last_ = kEmpty;
+};
+
+// Visits every block the segment a -> b (in block units: world / block size) crosses, in order
+// (Amanatides & Woo on the block grid; exactly the cells between floor(a) and floor(b)).
+template <typename Visit>
+inline void WalkBlocks(const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visit) {
+  int idx[3], end[3], step[3];
+  float t_max[3], t_delta[3];
+  for (int i = 0; i < 3; ++i) {
+    idx[i] = static_cast<int>(std::floor(a[i]));
+    end[i] = static_cast<int>(std::floor(b[i]));
+    const float d = b[i] - a[i];
+    if (idx[i] == end[i]) {
+      step[i] = 0;
+      t_delta[i] = 0.0f;
+      t_max[i] = std::numeric_limits<float>::infinity();
+    } else if (d > 0.0f) {
+      step[i] = 1;
+      t_delta[i] = 1.0f / d;
+      t_max[i] = (static_cast<float>(idx[i] + 1) - a[i]) / d;
+    } else {
+      step[i] = -1;
+      t_delta[i] = -1.0f / d;
+      t_max[i] = (a[i] - static_cast<float>(idx[i])) / -d;
+    }
+  }
+  visit(idx[0], idx[1], idx[2]);
+  while (idx[0] != end[0] || idx[1] != end[1] || idx[2] != end[2]) {
+    // Axes that reached their end cell have t_max = inf, so the minimum is an axis still to step.
+    const int axis = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    idx[axis] += step[axis];
+    t_max[axis] = idx[axis] == end[axis] ? std::numeric_limits<float>::infinity() : t_max[axis] + t_delta[axis];
+    visit(idx[0], idx[1], idx[2]);
+  }
+}
+
 // Without carving, from the points of every `stride`-th pixel in both directions. The
-// projective integrator takes the blocks its band segments cross (sampled one voxel apart, like
-// Open3D's stride-4 allocation it may miss a block that only skipped pixels or a voxel-sized
-// clip of a segment reach); the ray casters take the blocks within a cube of half-size truncation
-// around every point (stride 1), which holds every voxel their rays visit.
+// projective integrator takes every block its band segments (point -/+ truncation along the
+// ray) cross, walked exactly on the block grid (like Open3D's stride-4 allocation it may miss a
+// block that only skipped pixels reach); the ray casters take the blocks within a cube of
+// half-size truncation around every point (stride 1), which holds every voxel their rays visit.
 std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int stride) {
   if (c.options->space_carving) return TouchedBlocksByTiles(c, map);
   const PreparedFrame& f = *c.frame;
   const float inv_bs = static_cast<float>(1.0 / map.block_size());
   const float trunc = c.truncation;
-  // Projective: blocks along the band segments (sampled one voxel apart); ray casting: the
-  // blocks of a cube of half-size truncation around every point (covers every voxel a ray visits).
   const bool along_ray = c.options->type == IntegratorType::kProjective;
-  const int samples = std::max(1, static_cast<int>(std::ceil(trunc / c.voxel_size)));
-  tbb::combinable<std::vector<BlockIndex>> local;
+  tbb::enumerable_thread_specific<BlockSet> local;
   const int rows = (f.height + stride - 1) / stride;
   tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& range) {
-    auto& out = local.local();
-    constexpr int kCache = 1024;
-    std::array<BlockIndex, kCache> cache;
-    std::array<bool, kCache> cache_used{};
+    BlockSet& out = local.local();
     for (int r = range.begin(); r < range.end(); ++r) {
       const int y = r * stride;
       const size_t row = static_cast<size_t>(y) * f.width;
       for (int x = 0; x < f.width; x += stride) {
-        const float d = f.depth[row + x];
+        const float d = f.DepthAt(row + x);
         if (d <= 0.0f) continue;
         const Eigen::Vector3f p = c.world_from_cam_R * (f.rays[row + x] * d) + c.world_from_cam_t;
         if (along_ray) {
-          // Samples along the band segment p -/+ truncation * ray direction, one voxel apart.
           const Eigen::Vector3f dir = (p - c.world_from_cam_t).normalized();
-          for (int k = -samples; k <= samples; ++k) {
-            const Eigen::Vector3f q = p + dir * (trunc * static_cast<float>(k) / static_cast<float>(samples));
-            const BlockIndex b{static_cast<int>(std::floor(q.x() * inv_bs)),
-                               static_cast<int>(std::floor(q.y() * inv_bs)),
-                               static_cast<int>(std::floor(q.z() * inv_bs))};
-            const size_t slot = BlockIndexHash()(b) & (kCache - 1);
-            if (cache_used[slot] && cache[slot] == b) continue;
-            cache_used[slot] = true;
-            cache[slot] = b;
-            out.push_back(b);
-          }
+          WalkBlocks((p - dir * trunc) * inv_bs, (p + dir * trunc) * inv_bs,
+                     [&](int bx, int by, int bz) { out.Insert({bx, by, bz}); });
           continue;
         }
         const int bx0 = static_cast<int>(std::floor((p.x() - trunc) * inv_bs));
@@ -303,19 +379,12 @@ std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int 
         const int bz1 = static_cast<int>(std::floor((p.z() + trunc) * inv_bs));
         for (int bz = bz0; bz <= bz1; ++bz)
           for (int by = by0; by <= by1; ++by)
-            for (int bx = bx0; bx <= bx1; ++bx) {
-              const BlockIndex b{bx, by, bz};
-              const size_t slot = BlockIndexHash()(b) & (kCache - 1);
-              if (cache_used[slot] && cache[slot] == b) continue;
-              cache_used[slot] = true;
-              cache[slot] = b;
-              out.push_back(b);
-            }
+            for (int bx = bx0; bx <= bx1; ++bx) out.Insert({bx, by, bz});
       }
     }
   });
   std::vector<BlockIndex> all;
-  local.combine_each([&](const std::vector<BlockIndex>& v) { all.insert(all.end(), v.begin(), v.end()); });
+  for (const BlockSet& s : local) s.ForEach([&](const BlockIndex& b) { all.push_back(b); });
   std::sort(all.begin(), all.end());
   all.erase(std::unique(all.begin(), all.end()), all.end());
   return all;
@@ -344,9 +413,9 @@ std::vector<BlockIndex> TouchedBlocksByTiles(const Context& c, const TsdfMap& ma
         Eigen::Vector3f rmin = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
         Eigen::Vector3f rmax = -rmin;
         for (int y = y0; y < y1; ++y) {
-          const float* row = f.depth.data() + static_cast<size_t>(y) * f.width;
+          const size_t row = static_cast<size_t>(y) * f.width;
           for (int x = x0; x < x1; ++x) {
-            const float d = row[x];
+            const float d = f.DepthAt(row + x);
             if (d <= 0.0f) continue;
             zmin = std::min(zmin, d);
             zmax = std::max(zmax, d);
@@ -824,38 +893,63 @@ Expected<IntegrationStats> TsdfIntegrator::Integrate(const FrameInput& in, TsdfM
         impl_->rays[static_cast<size_t>(y) * f.width + x] = rf;
         impl_->ray_norm[static_cast<size_t>(y) * f.width + x] = rf.norm();
       }
+    impl_->depth_norm.clear();
+  }
+  const bool projective = options_.type == IntegratorType::kProjective;
+  if (projective && impl_->depth_norm.size() != 2 * depth.num_pixels()) {
+    impl_->depth_norm.assign(2 * depth.num_pixels(), 0.0f);
+    for (size_t i = 0; i < depth.num_pixels(); ++i) impl_->depth_norm[2 * i + 1] = impl_->ray_norm[i];
   }
   f.rays.swap(impl_->rays);
   f.ray_norm.swap(impl_->ray_norm);
+  f.depth_norm.swap(impl_->depth_norm);
   struct RestoreRays {
     Impl* impl;
     PreparedFrame* f;
     ~RestoreRays() {
       impl->rays.swap(f->rays);
       impl->ray_norm.swap(f->ray_norm);
+      impl->depth_norm.swap(f->depth_norm);
       if (!f->color_index.empty()) impl->color_index.swap(f->color_index);
     }
   } restore{impl_.get(), &f};
 
-  f.depth.resize(depth.num_pixels());
-  const float min_d = static_cast<float>(options_.min_depth_m), max_d = static_cast<float>(options_.max_depth_m);
-  std::vector<bool> skip(options_.skip_classes.empty() ? 0 : 65536, false);
-  for (uint16_t s : options_.skip_classes) skip[s] = true;
-  for (size_t i = 0; i < depth.num_pixels(); ++i) {
-    float d = depth.data()[i];
-    if (!(d >= min_d && d <= max_d)) d = 0.0f;  // also NaN
-    if (d > 0.0f && in.labels != nullptr && !options_.skip_classes.empty() && skip[in.labels->data()[i]]) {
-      d = 0.0f;
-      ++f.skipped;
-    }
-    if (d > 0.0f) ++f.valid;
-    f.depth[i] = d;
+  // Valid depths (0 outside the range, NaN, skipped classes): the projective loop writes them
+  // beside the cached |ray| of each pixel, the ray casters into a plain array.
+  float* out_depth;
+  if (projective) {
+    out_depth = f.depth_norm.data();
+    f.depth_step = 2;
+  } else {
+    f.depth.resize(depth.num_pixels());
+    out_depth = f.depth.data();
+    f.depth_step = 1;
   }
-  if (options_.type == IntegratorType::kProjective) {
-    f.depth_norm.resize(2 * depth.num_pixels());
+  f.depth_at = out_depth;
+  const size_t out_step = static_cast<size_t>(f.depth_step);
+  const float min_d = static_cast<float>(options_.min_depth_m), max_d = static_cast<float>(options_.max_depth_m);
+  const float* const raw = depth.data();
+  if (options_.skip_classes.empty() || in.labels == nullptr) {
+    size_t valid = 0;
     for (size_t i = 0; i < depth.num_pixels(); ++i) {
-      f.depth_norm[2 * i] = f.depth[i];
-      f.depth_norm[2 * i + 1] = f.ray_norm[i];
+      const float d = raw[i];
+      const bool ok = d >= min_d && d <= max_d;  // false for NaN
+      valid += ok ? 1 : 0;
+      out_depth[i * out_step] = ok ? d : 0.0f;
+    }
+    f.valid = valid;
+  } else {
+    std::vector<bool> skip(65536, false);
+    for (uint16_t s : options_.skip_classes) skip[s] = true;
+    for (size_t i = 0; i < depth.num_pixels(); ++i) {
+      float d = raw[i];
+      if (!(d >= min_d && d <= max_d)) d = 0.0f;  // also NaN
+      if (d > 0.0f && skip[in.labels->data()[i]]) {
+        d = 0.0f;
+        ++f.skipped;
+      }
+      if (d > 0.0f) ++f.valid;
+      out_depth[i * out_step] = d;
     }
   }
   f.color_same_size = in.color != nullptr && in.color->width() == f.width && in.color->height() == f.height;
