@@ -8,3 +8,10 @@ target_link_libraries(segment_benchmark PRIVATE semslam::segmentation semslam::i
                                                 opencv_imgcodecs opencv_dnn)
 target_compile_definitions(segment_benchmark PRIVATE SEMSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 semslam_set_warnings(segment_benchmark)
+
+# structure_eval: geometric structure labeller against synthetic sequences' exact labels.
+if(TARGET semslam_datasets)
+  add_executable(structure_eval structure_eval.cc)
+  target_link_libraries(structure_eval PRIVATE semslam::segmentation semslam::datasets semslam::io)
+  semslam_set_warnings(structure_eval)
+endif()

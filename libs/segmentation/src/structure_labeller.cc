@@ -22,8 +22,12 @@ Status StructureOptions::Check() const {
   if (!(plane_distance_m > 0)) return InvalidArgument("structure plane_distance_m must be > 0");
   if (!(min_plane_fraction > 0 && min_plane_fraction < 1))
     return InvalidArgument("structure min_plane_fraction must be in (0, 1)");
+  if (!(min_floor_fraction > 0 && min_floor_fraction < 1))
+    return InvalidArgument("structure min_floor_fraction must be in (0, 1)");
   if (!(max_beyond_fraction >= 0 && max_beyond_fraction < 1))
     return InvalidArgument("structure max_beyond_fraction must be in [0, 1)");
+  if (!(on_plane_fraction >= 0 && on_plane_fraction <= 1))
+    return InvalidArgument("structure on_plane_fraction must be in [0, 1]");
   if (!(beyond_margin_m >= 0)) return InvalidArgument("structure beyond_margin_m must be >= 0");
   if (max_walls < 0 || ransac_iterations < 1) return InvalidArgument("structure max_walls >= 0, ransac_iterations >= 1");
   if (!(max_depth_m > 0)) return InvalidArgument("structure max_depth_m must be > 0");
@@ -163,7 +167,8 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
     }
   const size_t N = pts.size();
   if (N < 50) return result;
-  const size_t min_support = std::max<size_t>(20, static_cast<size_t>(o.min_plane_fraction * N));
+  const size_t min_support_plane = std::max<size_t>(20, static_cast<size_t>(o.min_plane_fraction * N));
+  const size_t min_support = min_support_plane;
 
   // Up direction.
   Eigen::Vector3d up(0, -1, 0);
@@ -198,6 +203,8 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
 
   // Floor (sign +1: up-facing, lowest) and ceiling (sign -1: down-facing, highest).
   auto find_horizontal = [&](int sign, uint16_t label) {
+    const size_t min_support =
+        sign > 0 ? std::max<size_t>(20, static_cast<size_t>(o.min_floor_fraction * N)) : min_support_plane;
     std::vector<int> cand;
     for (size_t i = 0; i < N; ++i)
       if (sign * pts[i].n.dot(up) > cos_h) cand.push_back(static_cast<int>(i));
@@ -296,20 +303,27 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
     };
     std::vector<int> inl = inliers_of(best_n, best_d);
     if (inl.size() < min_support) break;
-    // Refine: least squares, kept vertical, oriented so the camera is on the positive side.
-    Eigen::Vector3d n;
-    double d;
-    FitPlane(pts, inl, best_n, &n, &d);
-    n -= n.dot(up) * up;
-    if (n.norm() > 0.5) {
-      n.normalize();
-      double mean = 0;
-      for (int i : inl) mean += n.dot(pts[i].p);
-      d = -mean / static_cast<double>(inl.size());
-      inl = inliers_of(n, d);
-    } else {
-      n = best_n;
-      d = best_d;
+    // Refine, kept vertical. The direction is the mean of the inliers' own normals and the offset
+    // the median of their distances: a least-squares fit through the inliers would be tilted by a
+    // parallel surface a few cm behind or in front of part of the wall (a window pane or door in
+    // its reveal, a picture), which then rotates the far end of the wall out of the inlier band.
+    Eigen::Vector3d n = best_n;
+    double d = best_d;
+    for (int round = 0; round < 2; ++round) {
+      Eigen::Vector3d nsum = Eigen::Vector3d::Zero();
+      for (int i : inl) nsum += pts[i].n.dot(n) >= 0 ? pts[i].n : Eigen::Vector3d(-pts[i].n);
+      nsum -= nsum.dot(up) * up;
+      if (!(nsum.norm() > 0.5 * static_cast<double>(inl.size()))) break;
+      const Eigen::Vector3d n_new = nsum.normalized();
+      std::vector<double> dist;
+      dist.reserve(inl.size());
+      for (int i : inl) dist.push_back(-n_new.dot(pts[i].p));
+      std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+      std::vector<int> inl_new = inliers_of(n_new, dist[dist.size() / 2]);
+      if (inl_new.size() < inl.size() / 2) break;
+      n = n_new;
+      d = dist[dist.size() / 2];
+      inl.swap(inl_new);
     }
     if (d < 0) {
       n = -n;
@@ -343,10 +357,13 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
       Eigen::Vector3d p;
       if (!point(x, y, &p)) continue;
       const int gx = std::min((x + s / 2) / s, gw - 1), gy = std::min((y + s / 2) / s, gh - 1);
-      const int ci = cell[static_cast<size_t>(gy) * gw + gx];
+      int ci = cell[static_cast<size_t>(gy) * gw + gx];
+      const double tol = tolerance(p);
+      // The nearest grid point across a depth edge belongs to another surface: its normals say
+      // nothing about this pixel.
+      if (ci >= 0 && (pts[ci].p - p).norm() > 2 * tol) ci = -1;
       const Eigen::Vector3d n = ci >= 0 ? pts[ci].n : Eigen::Vector3d::Zero();
       const Eigen::Vector3d n_fine = ci >= 0 ? pts[ci].n_fine : Eigen::Vector3d::Zero();
-      const double tol = tolerance(p);
       double best = 1.0;
       uint16_t label = indoor::kUnknown;
       for (const StructurePlane& plane : result.planes) {
@@ -354,7 +371,9 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
         if (dist >= best) continue;
         // A window straddling the boundary with another surface tilts the wide normal; the
         // narrow one then still sees the pixel's own surface.
-        if (n.squaredNorm() > 0 && std::abs(n.dot(plane.normal)) < cos_any &&
+        // Close to the plane the pixel lies on it whatever its window normal says: wall and floor
+        // pixels along a depth edge (furniture silhouettes) or a corner, whose windows mix surfaces.
+        if (dist > o.on_plane_fraction && n.squaredNorm() > 0 && std::abs(n.dot(plane.normal)) < cos_any &&
             !(n_fine.squaredNorm() > 0 && std::abs(n_fine.dot(plane.normal)) >= cos_any))
           continue;
         best = dist;

@@ -26,9 +26,18 @@ struct StructureOptions {
   double horizontal_tolerance_deg = 20;  // |angle(normal, up)| for floor / ceiling candidates
   double vertical_tolerance_deg = 20;    // |90 deg - angle(normal, up)| for wall candidates
   double plane_distance_m = 0.03;    // inlier distance at 1 m; grows linearly with depth (Kinect noise)
-  double min_plane_fraction = 0.02;  // a plane needs this fraction of the valid grid points
+  // Labels: a pixel within this fraction of the inlier distance of a plane takes the plane's class
+  // even when its window normal disagrees (windows straddling a depth edge or a corner); farther
+  // out, up to the inlier distance, its normal must agree with the plane's.
+  double on_plane_fraction = 0.33;
+  double min_plane_fraction = 0.02;  // a wall / ceiling needs this fraction of the valid grid points
+  // The floor is the lowest horizontal plane with (almost) nothing below it; that evidence lets a
+  // small visible floor patch (the bottom rows of a forward-looking frame) count from this fraction.
+  double min_floor_fraction = 0.003;
   double max_beyond_fraction = 0.03; // at most this fraction of points below a floor / behind a wall
-  double beyond_margin_m = 0.10;     // ... by more than this margin
+  // ... by more than this margin (plus the inlier distance). Recesses shallower than this (window
+  // and door reveals, niches: typically 10-25 cm) do not count against the wall they are set in.
+  double beyond_margin_m = 0.10;
   int max_walls = 6;
   int ransac_iterations = 300;
   uint32_t seed = 7;
