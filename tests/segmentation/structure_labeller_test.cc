@@ -88,7 +88,7 @@ TEST(StructureLabeller, BadInput) {
   EXPECT_FALSE(LabelStructure(DepthImage(), room.camera, std::nullopt).ok());
   EXPECT_FALSE(LabelStructure(room.depth, room.camera, Eigen::Vector3d::Zero()).ok());
   StructureOptions bad;
-  bad.grid_step_px = 0;
+  bad.grid_step_px = -1;
   EXPECT_FALSE(bad.Check().ok());
   EXPECT_FALSE(LabelStructure(room.depth, Camera::Pinhole(100, 100, 50, 50, 50, 50), std::nullopt).ok());
 }

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--min_object_confidence", o.merge.min_object_confidence,
                  "--indoor: network objects below this confidence yield to structure classes")
       ->capture_default_str();
-  app.add_option("--structure_step", o.structure.grid_step_px, "structure labeller grid step (px)")->capture_default_str();
+  app.add_option("--structure_step", o.structure.grid_step_px, "structure labeller grid step (px; 0 = auto: max(width, height) / 160)")->capture_default_str();
   tools::AddCommonFlags(app, &common);
   if (int code = tools::ParseOrExit(app, argc, argv); code >= 0) return code;
   if (Status s = tools::ApplyCommonFlags(common); !s.ok()) return tools::ReportStatus("segment", s);

@@ -12,7 +12,7 @@
 namespace semslam::segmentation {
 
 Status StructureOptions::Check() const {
-  if (grid_step_px < 1) return InvalidArgument("structure grid_step_px must be >= 1");
+  if (grid_step_px < 0) return InvalidArgument("structure grid_step_px must be >= 0 (0 = auto)");
   if (normal_window_cells < 1) return InvalidArgument("structure normal_window_cells must be >= 1");
   if (!(max_curvature > 0 && max_curvature <= 1.0 / 3)) return InvalidArgument("structure max_curvature must be in (0, 1/3]");
   if (!(max_depth_jump > 0)) return InvalidArgument("structure max_depth_jump must be > 0");
@@ -107,7 +107,8 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
 
   // Grid points; normals by PCA over a window of grid cells (integral images of the point sums,
   // O(1) per point), rejected at depth edges and corners (high curvature).
-  const int s = o.grid_step_px, hw = o.normal_window_cells;
+  const int s = o.grid_step_px > 0 ? o.grid_step_px : std::max(1, static_cast<int>(std::lround(std::max(W, H) / 160.0)));
+  const int hw = o.normal_window_cells;
   const int gw = (W + s - 1) / s, gh = (H + s - 1) / s;
   std::vector<int> cell(static_cast<size_t>(gw) * gh, -1);
   std::vector<GridPoint> pts;

@@ -19,7 +19,11 @@
 namespace semslam::segmentation {
 
 struct StructureOptions {
-  int grid_step_px = 2;              // normals and plane fitting on every n-th pixel (labels at full resolution)
+  // Normals and plane fitting on every n-th pixel (labels at full resolution). 0 = auto:
+  // round(max(width, height) / 160), so the normal window covers the same field of view at any
+  // resolution (2 at 320x240, 4 at 640x480); a window of a few pixels at 640x480 sees depth
+  // quantization and noise steps instead of the surface.
+  int grid_step_px = 0;
   int normal_window_cells = 4;       // normals: PCA over (2n+1)^2 grid cells around the point
   double max_depth_jump = 0.05;      // no normal when the window's mean depth is off by more than this fraction
   double max_curvature = 0.08;       // no normal when lambda_min / sum(lambda) exceeds this (edges, corners)
