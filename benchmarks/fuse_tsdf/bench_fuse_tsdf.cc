@@ -4,9 +4,12 @@
 // frame for integration (median and mean) and for meshing, peak RSS, mesh size, and the meshes'
 // agreement with each other and with the raw depth (a GT-free accuracy: distance from back-projected
 // depth points of every 20th frame to the mesh surface), then the speed ratios.
+// The Open3D / projective pair of each voxel size runs --repeats times, alternating, and the
+// ratios are the median over the repeats of the per-repeat ratios of per-frame medians, so that
+// load from other processes on a shared machine (which moves both sides of a pair alike) cancels.
 //
 //   bench_fuse_tsdf [--dataset DIR] [--frames N] [--voxels 0.02,0.01] [--truncation_voxels 4]
-//                   [--threads T] [--raycast_frames N] [--out DIR]
+//                   [--threads T] [--raycast_frames N] [--repeats R] [--out DIR]
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -311,7 +314,7 @@ std::vector<Eigen::Vector3d> DepthPoints(const std::string& dataset, size_t fram
 int main(int argc, char** argv) {
   std::string dataset = "/work/shared/data/7scenes_redkitchen";
   std::string out = "/tmp/semslam_bench_fuse_tsdf";
-  size_t frames = 600, raycast_frames = 60;
+  size_t frames = 600, raycast_frames = 60, repeats = 3;
   std::vector<double> voxels = {0.02, 0.01};
   double trunc_voxels = 4.0;
   int threads = 0;
@@ -321,6 +324,8 @@ int main(int argc, char** argv) {
       dataset = v;
     else if (k == "--frames")
       frames = std::stoul(v);
+    else if (k == "--repeats")
+      repeats = std::max<size_t>(1, std::stoul(v));
     else if (k == "--raycast_frames")
       raycast_frames = std::stoul(v);
     else if (k == "--truncation_voxels")
@@ -342,12 +347,15 @@ int main(int argc, char** argv) {
              frames, trunc_voxels, threads == 0 ? std::string("all") : std::to_string(threads));
   std::vector<Config> configs;
   for (double v : voxels) {
-    configs.push_back({"open3d", v, trunc_voxels * v, frames});
-    configs.push_back({"projective", v, trunc_voxels * v, frames});
+    for (size_t r = 0; r < repeats; ++r) {
+      configs.push_back({"open3d", v, trunc_voxels * v, frames});
+      configs.push_back({"projective", v, trunc_voxels * v, frames});
+    }
     if (raycast_frames > 0 && v == voxels.front())
       for (const char* m : {"simple", "merged", "fast"}) configs.push_back({m, v, trunc_voxels * v, raycast_frames});
   }
-  std::map<std::string, Result> results;
+  std::map<std::string, Result> results;                  // first run of each configuration
+  std::map<std::string, std::vector<Result>> all_results;  // every repeat
   for (const Config& c : configs) {
     const std::string tag = fmt::format("{}@{:.0f}mm_{}f", c.method, c.voxel * 1000, c.frames);
     const std::string mesh_path = out + "/" + tag + ".ply";
@@ -370,7 +378,8 @@ int main(int argc, char** argv) {
       fmt::print("{}: failed (status {})\n", tag, status);
       continue;
     }
-    results[tag] = r;
+    if (!results.count(tag)) results[tag] = r;
+    all_results[tag].push_back(r);
     fmt::print(
         "{:<26} integrate wall {:7.2f} ms/frame median ({:7.2f} mean), calling-thread CPU {:7.2f} median "
         "({:7.2f} mean) | mesh wall {:7.1f} ms, CPU {:7.1f} ms | peak RSS {:6.1f} MB | {} vertices {} faces | "
@@ -422,10 +431,30 @@ int main(int argc, char** argv) {
     if (!results.count(o_tag) || !results.count(p_tag)) continue;
     const Result& o = results[o_tag];
     const Result& p = results[p_tag];
+    const auto& os = all_results[o_tag];
+    const auto& ps = all_results[p_tag];
+    std::vector<double> cpu_ratios, wall_ratios, o_cpu, p_cpu;
+    for (size_t r = 0; r < std::min(os.size(), ps.size()); ++r) {
+      cpu_ratios.push_back(os[r].integrate_cpu_median_ms / ps[r].integrate_cpu_median_ms);
+      wall_ratios.push_back(os[r].integrate_median_ms / ps[r].integrate_median_ms);
+      o_cpu.push_back(os[r].integrate_cpu_median_ms);
+      p_cpu.push_back(ps[r].integrate_cpu_median_ms);
+    }
+    auto median = [](std::vector<double> x) {
+      std::sort(x.begin(), x.end());
+      return x.empty() ? 0.0 : (x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]));
+    };
+    std::string each;
+    for (double x : cpu_ratios) each += fmt::format("{}{:.2f}", each.empty() ? "" : " ", x);
     fmt::print(
-        "  {:.0f} mm: integration wall {:.2f}x (median), {:.2f}x (mean); calling-thread CPU {:.2f}x (median), "
+        "  {:.0f} mm over {} repeats: integration calling-thread CPU {:.2f}x (median of the per-repeat ratios: {}; "
+        "Open3D {:.2f} ms vs ours {:.2f} ms, medians), wall {:.2f}x\n",
+        v * 1000, cpu_ratios.size(), median(cpu_ratios), each, median(o_cpu), median(p_cpu), median(wall_ratios));
+    fmt::print("  {:.0f} mm, first repeat:", v * 1000);
+    fmt::print(
+        " integration wall {:.2f}x (median), {:.2f}x (mean); calling-thread CPU {:.2f}x (median), "
         "{:.2f}x (mean); meshing wall {:.2f}x, CPU {:.2f}x; peak RSS {:.2f}x less\n",
-        v * 1000, o.integrate_median_ms / p.integrate_median_ms, o.integrate_mean_ms / p.integrate_mean_ms,
+        o.integrate_median_ms / p.integrate_median_ms, o.integrate_mean_ms / p.integrate_mean_ms,
         o.integrate_cpu_median_ms / p.integrate_cpu_median_ms, o.integrate_cpu_mean_ms / p.integrate_cpu_mean_ms,
         o.mesh_ms / p.mesh_ms, o.mesh_cpu_ms / p.mesh_cpu_ms, o.peak_rss_mb / p.peak_rss_mb);
   }

@@ -145,11 +145,6 @@ void TraverseGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double h, 
 struct PreparedFrame {
   int width = 0, height = 0;
   std::vector<float> depth;           // valid depth (m) or 0
-  std::vector<float> depth_norm;      // interleaved (valid depth, |ray|) for the projective loop
-  // Valid depth of pixel i: depth_at[i * depth_step] (depth, or depth_norm for the projective loop).
-  const float* depth_at = nullptr;
-  int depth_step = 1;
-  float DepthAt(size_t i) const { return depth_at[i * depth_step]; }
   bool color_same_size = false;       // colour pixel index == depth pixel index
   std::vector<Eigen::Vector3f> rays;  // per pixel, z = 1, camera frame
   std::vector<float> ray_norm;        // |ray|
@@ -167,7 +162,7 @@ struct TsdfIntegrator::Impl {
   Camera ray_camera;
   std::vector<Eigen::Vector3f> rays;
   std::vector<float> ray_norm;
-  std::vector<float> depth_norm;  // projective: (depth, |ray|) pairs, |ray| kept for the camera
+  std::vector<float> depth;  // buffer reused across frames
   int color_w = 0, color_h = 0;
   std::vector<int> color_index;
   std::unique_ptr<ApproxKeySet> start_set;
@@ -362,7 +357,7 @@ std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int 
       const int y = r * stride;
       const size_t row = static_cast<size_t>(y) * f.width;
       for (int x = 0; x < f.width; x += stride) {
-        const float d = f.DepthAt(row + x);
+        const float d = f.depth[row + x];
         if (d <= 0.0f) continue;
         const Eigen::Vector3f p = c.world_from_cam_R * (f.rays[row + x] * d) + c.world_from_cam_t;
         if (along_ray) {
@@ -415,7 +410,7 @@ std::vector<BlockIndex> TouchedBlocksByTiles(const Context& c, const TsdfMap& ma
         for (int y = y0; y < y1; ++y) {
           const size_t row = static_cast<size_t>(y) * f.width;
           for (int x = x0; x < x1; ++x) {
-            const float d = f.DepthAt(row + x);
+            const float d = f.depth[row + x];
             if (d <= 0.0f) continue;
             zmin = std::min(zmin, d);
             zmax = std::max(zmax, d);
@@ -493,7 +488,9 @@ struct ProjectiveKernel {
   float vs = 0, trunc = 0, max_weight = 0, dropoff_scale = 0;
   int w = 0;
   bool constant_weight = true, dropoff = false;
-  const float* depth_norm = nullptr;  // interleaved (depth, |ray|) per pixel
+  float inv_fx = 0, inv_fy = 0;
+  const float* depth = nullptr;     // valid depth per pixel (0 = none)
+  const float* ray_norm = nullptr;  // |ray| per pixel (the scalar loop; AVX2 computes it)
   const int* color_index = nullptr;   // null: colour pixel = depth pixel
   const uint8_t* color = nullptr;     // null: no colour
 
@@ -559,9 +556,9 @@ BlockUpdateResult UpdateBlockScalar(const ProjectiveKernel& k, const Camera& cam
           vi = static_cast<int>((*uv).y() + 0.5);
         }
         const int pixel = vi * k.w + ui;
-        const float d = k.depth_norm[2 * pixel];
+        const float d = k.depth[pixel];
         if (d <= 0.0f) continue;
-        const float sdf = (d - pz) * k.depth_norm[2 * pixel + 1];
+        const float sdf = (d - pz) * k.ray_norm[pixel];
         if (sdf < -k.trunc) continue;
         float weight = k.constant_weight ? 1.0f : 1.0f / (d * d);
         if (k.dropoff && sdf < -k.vs) weight *= (k.trunc + sdf) * k.dropoff_scale;
@@ -596,6 +593,7 @@ __attribute__((target("avx2,fma"))) BlockUpdateResult UpdateBlockAvx2(
   const __m256 neg_trunc = _mm256_set1_ps(-k.trunc), trunc = _mm256_set1_ps(k.trunc), zero = _mm256_setzero_ps();
   const __m256 neg_vs = _mm256_set1_ps(-k.vs), dropoff_scale = _mm256_set1_ps(k.dropoff_scale);
   const __m256i width = _mm256_set1_epi32(k.w);
+  const __m256 inv_fx = _mm256_set1_ps(k.inv_fx), inv_fy = _mm256_set1_ps(k.inv_fy);
   alignas(32) float sdf_lane[8], weight_lane[8];
   alignas(32) int pixel_lane[8];
   for (int z = 0; z < kBlockSize; ++z) {
@@ -619,10 +617,12 @@ __attribute__((target("avx2,fma"))) BlockUpdateResult UpdateBlockAvx2(
       // Lanes outside the image read pixel 0 (masked out below).
       const __m256i pixel =
           _mm256_and_si256(_mm256_add_epi32(_mm256_mullo_epi32(vi, width), ui), _mm256_castps_si256(valid));
-      const __m256i index = _mm256_slli_epi32(pixel, 1);
-      const __m256 d = _mm256_i32gather_ps(k.depth_norm, index, 4);
-      const __m256 norm = _mm256_i32gather_ps(k.depth_norm + 1, index, 4);
+      const __m256 d = _mm256_i32gather_ps(k.depth, pixel, 4);
       valid = _mm256_and_ps(valid, _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
+      // |ray| of the pinhole pixel (ui, vi): ray = ((ui - cx) / fx, (vi - cy) / fy, 1).
+      const __m256 rx = _mm256_mul_ps(_mm256_sub_ps(_mm256_cvtepi32_ps(ui), cx), inv_fx);
+      const __m256 ry = _mm256_mul_ps(_mm256_sub_ps(_mm256_cvtepi32_ps(vi), cy), inv_fy);
+      const __m256 norm = _mm256_sqrt_ps(_mm256_fmadd_ps(rx, rx, _mm256_fmadd_ps(ry, ry, one)));
       const __m256 sdf = _mm256_mul_ps(_mm256_sub_ps(d, pz), norm);
       valid = _mm256_and_ps(valid, _mm256_cmp_ps(sdf, neg_trunc, _CMP_GE_OQ));
       __m256 weight = k.constant_weight ? one : _mm256_div_ps(one, _mm256_mul_ps(d, d));
@@ -681,7 +681,10 @@ size_t ProjectiveUpdate(const Context& c, const std::vector<BlockIndex>& indices
   k.constant_weight = c.options->weighting == WeightingMode::kConstant;
   k.dropoff = c.options->weight_dropoff && k.trunc > k.vs;
   k.dropoff_scale = k.dropoff ? 1.0f / (k.trunc - k.vs) : 0.0f;
-  k.depth_norm = f.depth_norm.data();
+  k.inv_fx = static_cast<float>(1.0 / cam.fx);
+  k.inv_fy = static_cast<float>(1.0 / cam.fy);
+  k.depth = f.depth.data();
+  k.ray_norm = f.ray_norm.data();
   k.color_index = f.color_index.empty() || f.color_same_size ? nullptr : f.color_index.data();
   k.color = !f.color_index.empty() ? f.input->color->data() : nullptr;
 #ifdef SEMSLAM_MAPPING_AVX2
@@ -694,11 +697,31 @@ size_t ProjectiveUpdate(const Context& c, const std::vector<BlockIndex>& indices
   const Eigen::Vector3f step_z = R.col(2) * k.vs;
   in_band->assign(blocks.size(), 0);
   created->resize(blocks.size());
+  // Blocks are visited in the image order of their centres' projections (16-pixel tiles, row by
+  // row), so that consecutive blocks read neighbouring depth and colour pixels (cache hits).
+  std::vector<std::pair<uint64_t, uint32_t>> order(blocks.size());
+  const float half_block = 0.5f * (kBlockSize - 1);
+  const Eigen::Vector3f centre_offset = (step_x + step_y + step_z) * half_block;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const BlockIndex& b = indices[i];
+    const Eigen::Vector3f p =
+        R * Eigen::Vector3f((b.x * kBlockSize + 0.5f) * k.vs, (b.y * kBlockSize + 0.5f) * k.vs,
+                            (b.z * kBlockSize + 0.5f) * k.vs) + t + centre_offset;
+    uint64_t key = ~uint64_t{0} >> 32;
+    if (p.z() > 1e-6f) {
+      const float u = std::clamp(k.fx * p.x() / p.z() + k.cx, 0.0f, k.max_u);
+      const float v = std::clamp(k.fy * p.y() / p.z() + k.cy, 0.0f, k.max_v);
+      key = static_cast<uint64_t>(static_cast<int>(v) / 16) * 4096 + static_cast<uint64_t>(static_cast<int>(u) / 16);
+    }
+    order[i] = {key, static_cast<uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
   tbb::combinable<size_t> updates([] { return size_t{0}; });
   tbb::enumerable_thread_specific<std::unique_ptr<Block>> scratch;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 4), [&](const tbb::blocked_range<size_t>& range) {
     size_t& count = updates.local();
-    for (size_t bi = range.begin(); bi < range.end(); ++bi) {
+    for (size_t oi = range.begin(); oi < range.end(); ++oi) {
+      const size_t bi = order[oi].second;
       Block* target = blocks[bi];
       if (target == nullptr) {
         auto& s = scratch.local();
@@ -893,40 +916,24 @@ Expected<IntegrationStats> TsdfIntegrator::Integrate(const FrameInput& in, TsdfM
         impl_->rays[static_cast<size_t>(y) * f.width + x] = rf;
         impl_->ray_norm[static_cast<size_t>(y) * f.width + x] = rf.norm();
       }
-    impl_->depth_norm.clear();
-  }
-  const bool projective = options_.type == IntegratorType::kProjective;
-  if (projective && impl_->depth_norm.size() != 2 * depth.num_pixels()) {
-    impl_->depth_norm.assign(2 * depth.num_pixels(), 0.0f);
-    for (size_t i = 0; i < depth.num_pixels(); ++i) impl_->depth_norm[2 * i + 1] = impl_->ray_norm[i];
   }
   f.rays.swap(impl_->rays);
   f.ray_norm.swap(impl_->ray_norm);
-  f.depth_norm.swap(impl_->depth_norm);
   struct RestoreRays {
     Impl* impl;
     PreparedFrame* f;
     ~RestoreRays() {
       impl->rays.swap(f->rays);
       impl->ray_norm.swap(f->ray_norm);
-      impl->depth_norm.swap(f->depth_norm);
+      impl->depth.swap(f->depth);
       if (!f->color_index.empty()) impl->color_index.swap(f->color_index);
     }
   } restore{impl_.get(), &f};
 
-  // Valid depths (0 outside the range, NaN, skipped classes): the projective loop writes them
-  // beside the cached |ray| of each pixel, the ray casters into a plain array.
-  float* out_depth;
-  if (projective) {
-    out_depth = f.depth_norm.data();
-    f.depth_step = 2;
-  } else {
-    f.depth.resize(depth.num_pixels());
-    out_depth = f.depth.data();
-    f.depth_step = 1;
-  }
-  f.depth_at = out_depth;
-  const size_t out_step = static_cast<size_t>(f.depth_step);
+  // Valid depths (0 outside the range, NaN, skipped classes).
+  f.depth.swap(impl_->depth);
+  f.depth.resize(depth.num_pixels());
+  float* const out_depth = f.depth.data();
   const float min_d = static_cast<float>(options_.min_depth_m), max_d = static_cast<float>(options_.max_depth_m);
   const float* const raw = depth.data();
   if (options_.skip_classes.empty() || in.labels == nullptr) {
@@ -935,7 +942,7 @@ Expected<IntegrationStats> TsdfIntegrator::Integrate(const FrameInput& in, TsdfM
       const float d = raw[i];
       const bool ok = d >= min_d && d <= max_d;  // false for NaN
       valid += ok ? 1 : 0;
-      out_depth[i * out_step] = ok ? d : 0.0f;
+      out_depth[i] = ok ? d : 0.0f;
     }
     f.valid = valid;
   } else {
@@ -949,7 +956,7 @@ Expected<IntegrationStats> TsdfIntegrator::Integrate(const FrameInput& in, TsdfM
         ++f.skipped;
       }
       if (d > 0.0f) ++f.valid;
-      out_depth[i * out_step] = d;
+      out_depth[i] = d;
     }
   }
   f.color_same_size = in.color != nullptr && in.color->width() == f.width && in.color->height() == f.height;
