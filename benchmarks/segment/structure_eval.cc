@@ -6,12 +6,14 @@
 // Scoring (docs/tools/segment.md, "Structure accuracy"): over pixels with valid depth,
 //   floor+wall recall    = truth floor/wall pixels labelled with their class / truth floor/wall pixels
 //   precision            = labelled floor/wall/ceiling pixels whose truth is that class / labelled pixels,
-//                          where door, window and picture pixels labelled wall are wall-compatible
-//                          (they lie in or within 12 cm of the wall plane) and left out of both counts.
+//                          where picture pixels labelled wall are wall-compatible (pictures hang 1.5-3 cm
+//                          proud of the wall, within depth noise) and left out of both counts; doors and
+//                          windows (12 cm recessed in their reveals) count as errors. Strict precision
+//                          counts the pictures as errors too.
 // Error images (RGB, one per frame): green = structure right, red = truth structure missed (unknown;
 // orange: although within the inlier distance of a found plane of its class),
 // magenta = truth structure given another structure class, yellow = non-structure labelled
-// structure, cyan = door/window/picture labelled wall, grey = other pixels, black = no depth;
+// structure, cyan = picture labelled wall, grey = other pixels, black = no depth;
 // the colour frame on the left.
 #include <algorithm>
 #include <array>
@@ -36,9 +38,11 @@ namespace {
 struct Counts {
   size_t truth[4] = {0, 0, 0, 0}, found[4] = {0, 0, 0, 0};
   size_t labelled = 0, labelled_right = 0, compatible = 0;
-  size_t missed_near_plane = 0;  // truth floor/wall left unknown although within tolerance of a plane of its class
+  size_t missed_near_plane = 0;
+  size_t false_by_truth[L::kNumClasses] = {};  // labelled structure, truth another class (compatible ones included)  // truth floor/wall left unknown although within tolerance of a plane of its class
   void Add(const Counts& c) {
     missed_near_plane += c.missed_near_plane;
+    for (int k = 0; k < L::kNumClasses; ++k) false_by_truth[k] += c.false_by_truth[k];
     for (int k = 0; k < 4; ++k) {
       truth[k] += c.truth[k];
       found[k] += c.found[k];
@@ -53,10 +57,19 @@ struct Counts {
   }
   double ClassRecall(int c) const { return truth[c] ? double(found[c]) / truth[c] : 1.0; }
   double Precision() const { return labelled ? double(labelled_right) / labelled : 1.0; }
+  // Picture pixels labelled wall counted as errors too.
+  double StrictPrecision() const {
+    return labelled + compatible ? double(labelled_right) / (labelled + compatible) : 1.0;
+  }
   void Print(const std::string& name) const {
     std::printf("%-28s recall %.4f  floor %.4f (%zu)  wall %.4f (%zu)  ceiling %.4f (%zu)  precision %.4f  compat %zu\n",
                 name.c_str(), Recall(), ClassRecall(L::kFloor), truth[L::kFloor], ClassRecall(L::kWall),
                 truth[L::kWall], ClassRecall(L::kCeiling), truth[L::kCeiling], Precision(), compatible);
+    std::printf("%-28s   strict precision (pictures labelled wall = error too) %.4f; false structure by truth:",
+                "", StrictPrecision());
+    for (int k = 0; k < L::kNumClasses; ++k)
+      if (false_by_truth[k]) std::printf(" %s %zu", IndoorLabelSet().FindById(k)->name.c_str(), false_by_truth[k]);
+    std::printf("\n");
     const size_t missed = truth[L::kFloor] + truth[L::kWall] - found[L::kFloor] - found[L::kWall];
     std::printf("%-28s   missed floor/wall %zu, of them within tolerance of a plane of their class %zu\n", "",
                 missed, missed_near_plane);
@@ -64,7 +77,8 @@ struct Counts {
 };
 
 bool IsStructure(uint16_t c) { return c == L::kFloor || c == L::kWall || c == L::kCeiling; }
-bool InWall(uint16_t c) { return c == L::kDoor || c == L::kWindow || c == L::kPicture; }
+// Pictures hang 1.5-3 cm proud of the wall: within the depth noise and the inlier distance.
+bool InWall(uint16_t c) { return c == L::kPicture; }
 
 }  // namespace
 
@@ -155,6 +169,7 @@ int main(int argc, char** argv) {
                            : (l == L::kUnknown ? std::array<uint8_t, 3>{255, 0, 0} : std::array<uint8_t, 3>{255, 0, 255});
             }
             if (IsStructure(l)) {
+              if (l != t) ++c.false_by_truth[t];
               if (InWall(t) && l == L::kWall) {
                 ++c.compatible;
                 col = {0, 220, 220};

@@ -28,6 +28,7 @@ Status StructureOptions::Check() const {
     return InvalidArgument("structure max_beyond_fraction must be in [0, 1)");
   if (!(on_plane_fraction >= 0 && on_plane_fraction <= 1))
     return InvalidArgument("structure on_plane_fraction must be in [0, 1]");
+  if (!(max_recess_m >= 0)) return InvalidArgument("structure max_recess_m must be >= 0");
   if (!(beyond_margin_m >= 0)) return InvalidArgument("structure beyond_margin_m must be >= 0");
   if (max_walls < 0 || ransac_iterations < 1) return InvalidArgument("structure max_walls >= 0, ransac_iterations >= 1");
   if (!(max_depth_m > 0)) return InvalidArgument("structure max_depth_m must be > 0");
@@ -268,6 +269,7 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
   std::mt19937 rng(o.seed);
   const double cos_v = std::cos(o.vertical_tolerance_deg * kDegToRad);
   int walls = 0;
+  std::vector<std::pair<size_t, std::vector<int>>> wall_inliers;  // plane index, inlier grid points
   for (int attempt = 0; attempt < 3 * o.max_walls + 3 && walls < o.max_walls && vert.size() >= min_support;
        ++attempt) {
     std::uniform_int_distribution<size_t> pick(0, vert.size() - 1);
@@ -347,7 +349,31 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
     plane.offset = d;
     plane.support = inl.size();
     result.planes.push_back(plane);
+    wall_inliers.push_back({result.planes.size() - 1, std::move(inl)});
     ++walls;
+  }
+
+  // Recesses: a vertical plane parallel to a larger wall and set behind it by a few cm up to
+  // max_recess_m is a door or window in its reveal (or a niche), not a wall of the room.
+  const double cos_parallel = std::cos(10 * kDegToRad);
+  std::vector<char> recess(result.planes.size(), 0);
+  for (const auto& [i, inl_i] : wall_inliers)
+    for (const auto& [j, inl_j] : wall_inliers) {
+      const StructurePlane& a = result.planes[i];
+      const StructurePlane& b = result.planes[j];
+      if (i == j || 2 * b.support <= a.support || a.normal.dot(b.normal) < cos_parallel) continue;
+      std::vector<double> dist;
+      dist.reserve(inl_i.size());
+      for (int k : inl_i) dist.push_back(b.normal.dot(pts[k].p) + b.offset);  // < 0: behind b
+      std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+      const double m = dist[dist.size() / 2];
+      if (m < -o.plane_distance_m && m > -o.max_recess_m) recess[i] = 1;
+    }
+  {
+    std::vector<StructurePlane> kept;
+    for (size_t i = 0; i < result.planes.size(); ++i)
+      if (!recess[i]) kept.push_back(result.planes[i]);
+    result.planes.swap(kept);
   }
 
   // Full-resolution labels: the nearest accepted plane within tolerance whose normal agrees

@@ -42,6 +42,9 @@ struct StructureOptions {
   // ... by more than this margin (plus the inlier distance). Recesses shallower than this (window
   // and door reveals, niches: typically 10-25 cm) do not count against the wall they are set in.
   double beyond_margin_m = 0.10;
+  // A vertical plane parallel to a larger wall and behind it by more than plane_distance_m and less
+  // than this is a recess (a door or window in its reveal, a niche): not labelled wall.
+  double max_recess_m = 0.30;
   int max_walls = 6;
   int ransac_iterations = 300;
   uint32_t seed = 7;
