@@ -1,7 +1,10 @@
 // End-to-end tests of the fuse_tsdf tool on a small synthetic dataset written here (synth layout,
 // analytic depth of a floor, a wall and a box), including the bad-input errors.
+#include <cmath>
 #include <fstream>
+#include <map>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -209,6 +212,139 @@ TEST(FuseTsdfCli, LabelImageOfTheWrongSizeIsAnError) {
                                       &out);
   EXPECT_EQ(rc2, 2) << out;
   EXPECT_NE(out.find(FrameName(2) + ".png"), std::string::npos) << out;
+}
+
+// A segment folder whose frames alternate between two kinds of per-pixel top-3 distributions:
+// frames 0, 1, 3, 4 {chair 0.5, sofa 0.45, bed 0.03}, frames 2, 5 {table 0.5, sofa 0.45, bed 0.03};
+// labels/ and confidence/ hold their argmax (chair / table, 0.5). Fusing the argmax never measures
+// sofa; fusing the distributions, every voxel seen by both kinds of frames is sofa (sofa 0.45^(a+b)
+// beats chair 0.5^a (0.02/17)^b and table 0.5^b (0.02/17)^a for a, b >= 1; see mapping_test).
+void WriteTopkSegmentFolder(const fs::path& dir, const std::vector<RenderedFrame>& frames, int rows_override = 0) {
+  fs::create_directories(dir / "labels");
+  fs::create_directories(dir / "confidence");
+  fs::create_directories(dir / "topk");
+  const int k = 3;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const int w = frames[i].depth.width(), h = frames[i].depth.height();
+    const uint16_t first = i % 3 != 2 ? indoor::kChair : indoor::kTable;
+    const std::string name = FrameName(static_cast<int>(i));
+    LabelImage lab(w, h, 1, first);
+    LabelImage conf(w, h, 1, static_cast<uint16_t>(std::lround(0.5 * 65535)));
+    const int rows = rows_override > 0 ? rows_override : k * h;
+    LabelImage ids(w, rows, 1, 0), probs(w, rows, 1, 0);
+    const uint16_t plane_ids[k] = {first, indoor::kSofa, indoor::kBed};
+    const double plane_probs[k] = {0.5, 0.45, 0.03};
+    for (int y = 0; y < rows; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int plane = std::min(k - 1, y / h);
+        ids.at(x, y) = plane_ids[plane];
+        probs.at(x, y) = static_cast<uint16_t>(std::lround(plane_probs[plane] * 65535));
+      }
+    EXPECT_TRUE(io::WriteLabelPng(dir / "labels" / (name + ".png"), lab).ok());
+    EXPECT_TRUE(io::WriteLabelPng(dir / "confidence" / (name + ".png"), conf).ok());
+    EXPECT_TRUE(io::WriteLabelPng(dir / "topk" / (name + ".ids.png"), ids).ok());
+    EXPECT_TRUE(io::WriteLabelPng(dir / "topk" / (name + ".probs.png"), probs).ok());
+  }
+  EXPECT_TRUE(IndoorLabelSet().WriteCsv(dir / "labels.csv").ok());
+}
+
+// Labels of the mesh vertices on the centre of the box top (seen by every view).
+std::map<uint16_t, int> BoxTopLabels(const Mesh& mesh) {
+  std::map<uint16_t, int> count;
+  for (size_t i = 0; i < mesh.num_vertices(); ++i) {
+    const auto& v = mesh.vertices[i];
+    if (std::abs(v.z() - 0.5) < 0.01 && v.x() > 0.45 && v.x() < 0.75 && std::abs(v.y()) < 0.15)
+      ++count[mesh.labels[i]];
+  }
+  return count;
+}
+
+TEST(FuseTsdfCli, TopkDistributionsAreFusedWhenPresent) {
+  const fs::path dir = testing::ScratchDir();
+  const auto frames = WriteDataset(dir / "data", Scene());
+  WriteTopkSegmentFolder(dir / "seg", frames);
+  const std::string base = Tool() + " --dataset " + (dir / "data").string() + " --labels " + (dir / "seg").string() +
+                           " --voxel_size_m 0.04 --max_depth_m 6 --quiet";
+  std::string out;
+  // Argmax only: chair (4 frames) or table, never sofa.
+  ASSERT_EQ(testing::RunCommand(base + " --label_source argmax --out " + (dir / "argmax").string(), &out), 0) << out;
+  auto argmax_mesh = io::ReadPly(dir / "argmax" / "mesh.ply");
+  ASSERT_TRUE(argmax_mesh.ok());
+  ASSERT_TRUE(argmax_mesh->has_labels());
+  for (uint16_t l : argmax_mesh->labels) ASSERT_NE(l, indoor::kSofa);
+  auto top = BoxTopLabels(*argmax_mesh);
+  ASSERT_GT(top[indoor::kChair], 50);
+  EXPECT_EQ(top.size(), 1u);
+  auto j = nlohmann::json::parse(ReadFileToString(dir / "argmax" / "run.json").value());
+  EXPECT_EQ(j["results"]["label_source"].get<std::string>(), "argmax");
+  // Default (auto): topk/ is present and in labels.csv's ids (no run.json saying --indoor): sofa.
+  ASSERT_EQ(testing::RunCommand(base + " --out " + (dir / "auto").string(), &out), 0) << out;
+  auto topk_mesh = io::ReadPly(dir / "auto" / "mesh.ply");
+  ASSERT_TRUE(topk_mesh.ok());
+  top = BoxTopLabels(*topk_mesh);
+  ASSERT_GT(top[indoor::kSofa], 50);
+  EXPECT_EQ(top.size(), 1u);
+  j = nlohmann::json::parse(ReadFileToString(dir / "auto" / "run.json").value());
+  EXPECT_EQ(j["results"]["label_source"].get<std::string>(), "topk");
+  EXPECT_EQ(j["results"]["topk"].get<int>(), 3);
+  EXPECT_EQ(j["options"]["label_source"].get<std::string>(), "auto");
+}
+
+TEST(FuseTsdfCli, TopkFromIndoorSegmentRunFallsBackOrFails) {
+  const fs::path dir = testing::ScratchDir();
+  const auto frames = WriteDataset(dir / "data", Scene());
+  WriteTopkSegmentFolder(dir / "seg", frames);
+  // segment --indoor: labels/ are indoor ids but topk/ keeps the model's ids.
+  ASSERT_TRUE(AtomicWriteString(dir / "seg" / "run.json", R"({"tool": "segment", "options": {"indoor": true}})").ok());
+  const std::string base = Tool() + " --dataset " + (dir / "data").string() + " --labels " + (dir / "seg").string() +
+                           " --voxel_size_m 0.04 --max_depth_m 6 --quiet";
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(base + " --out " + (dir / "auto").string(), &out), 0) << out;
+  auto j = nlohmann::json::parse(ReadFileToString(dir / "auto" / "run.json").value());
+  EXPECT_EQ(j["results"]["label_source"].get<std::string>(), "argmax");
+  ASSERT_FALSE(j["results"]["warnings"].empty());
+  EXPECT_NE(j["results"]["warnings"].dump().find("--indoor"), std::string::npos);
+  EXPECT_EQ(testing::RunCommand(base + " --label_source topk --out " + (dir / "topk").string(), &out), 2) << out;
+  EXPECT_NE(out.find("--indoor"), std::string::npos) << out;
+  EXPECT_NE(out.find((dir / "seg" / "run.json").string()), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "topk" / "mesh.ply"));
+  // No topk/ folder at all with --label_source topk.
+  WriteLabels(dir / "plain", frames);
+  EXPECT_EQ(testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                    (dir / "plain").string() + " --label_source topk --quiet --out " +
+                                    (dir / "o").string(),
+                                &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("topk/"), std::string::npos) << out;
+  EXPECT_EQ(testing::RunCommand(base + " --label_source best --out " + (dir / "o2").string(), &out), 2) << out;
+  EXPECT_NE(out.find("best"), std::string::npos) << out;
+}
+
+TEST(FuseTsdfCli, TopkImageOfTheWrongSizeIsAnError) {
+  const fs::path dir = testing::ScratchDir();
+  const auto frames = WriteDataset(dir / "data", Scene());
+  const int h = frames[0].depth.height();
+  WriteTopkSegmentFolder(dir / "seg", frames, /*rows_override=*/3 * h - 1);
+  std::string out;
+  const int rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                         (dir / "seg").string() + " --quiet --out " + (dir / "out").string(),
+                                     &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find((dir / "seg" / "topk" / (FrameName(0) + ".ids.png")).string()), std::string::npos) << out;
+  EXPECT_NE(out.find(fmt::format("{}x{}", frames[0].depth.width(), 3 * h - 1)), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "mesh.ply"));
+  // Probabilities whose size differs from the ids: the probability file is named.
+  WriteTopkSegmentFolder(dir / "seg2", frames);
+  LabelImage small(frames[0].depth.width(), 2 * h, 1, 0);
+  ASSERT_TRUE(io::WriteLabelPng(dir / "seg2" / "topk" / (FrameName(3) + ".probs.png"), small).ok());
+  EXPECT_EQ(testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                    (dir / "seg2").string() + " --quiet --out " + (dir / "out2").string(),
+                                &out),
+            2)
+      << out;
+  EXPECT_NE(out.find((dir / "seg2" / "topk" / (FrameName(3) + ".probs.png")).string()), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out2" / "mesh.ply"));
 }
 
 TEST(FuseTsdfCli, BadOptions) {

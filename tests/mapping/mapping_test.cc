@@ -390,6 +390,81 @@ TEST(Semantic, FusedPlaneTakesTheHighestPosteriorLabel) {
   }
 }
 
+// Top-k distributions versus their argmax: 4 frames measure {chair 0.5, sofa 0.45, rest 0.05}
+// and 2 frames {table 0.5, sofa 0.45, rest 0.05}. Fusing only the argmax labels (confidence 0.5)
+// never hears of sofa: chair (4 votes) beats table (2). Fusing the distributions, sofa's steady
+// second place wins: sofa 0.45^6 vs chair 0.5^4 (0.05/18)^2. The oracle multiplies the full
+// 20-class likelihoods (the rest mass spread evenly over the unlisted classes).
+TEST(Semantic, TopkDistributionsAndArgmaxGiveDifferentKnownAnswers) {
+  Scene scene;
+  const Rigid3d pose = LookAt(Eigen::Vector3d(1.0, 0.0, 1.0), Eigen::Vector3d(2.5, 0.0, 1.0));
+  RenderedFrame f = Render(scene, pose);
+  const int n = 20;
+  auto frame_type_a = [](int i) { return i % 3 != 2; };  // frames 0, 1, 3, 4: a; 2, 5: b
+  // Oracle posteriors over all 20 classes.
+  std::vector<double> post_topk(n, 1.0 / n), post_argmax(n, 1.0 / n);
+  for (int i = 0; i < 6; ++i) {
+    const uint16_t first = frame_type_a(i) ? indoor::kChair : indoor::kTable;
+    for (int c = 0; c < n; ++c) {
+      post_topk[c] *= c == first ? 0.5 : (c == indoor::kSofa ? 0.45 : 0.05 / 18);
+      post_argmax[c] *= c == first ? 0.5 : 0.5 / 19;
+    }
+  }
+  auto normalize = [](std::vector<double>* p) {
+    double sum = 0;
+    for (double v : *p) sum += v;
+    for (double& v : *p) v /= sum;
+  };
+  normalize(&post_topk);
+  normalize(&post_argmax);
+  ASSERT_GT(post_topk[indoor::kSofa], 0.99);  // the constructed case is unambiguous
+  ASSERT_GT(post_argmax[indoor::kChair], 0.99);
+
+  for (bool use_topk : {false, true}) {
+    TsdfIntegrator integrator(IntegratorOptions{});
+    TsdfMap map(0.05);
+    LabelImage lab(f.depth.width(), f.depth.height(), 1, 0);
+    ConfidenceImage conf(f.depth.width(), f.depth.height(), 1, 0.5f);
+    LabelDistributionImage dist;
+    dist.width = f.depth.width();
+    dist.height = f.depth.height();
+    dist.k = 2;
+    for (int i = 0; i < 6; ++i) {
+      const uint16_t first = frame_type_a(i) ? indoor::kChair : indoor::kTable;
+      std::fill(lab.buffer().begin(), lab.buffer().end(), first);
+      dist.entries.assign(lab.num_pixels() * 2, LabelProbability{});
+      for (size_t k = 0; k < lab.num_pixels(); ++k) {
+        dist.entries[2 * k] = {first, 0.5f};
+        dist.entries[2 * k + 1] = {indoor::kSofa, 0.45f};
+      }
+      FrameInput in = InputOf(f);
+      in.labels = &lab;
+      if (use_topk)
+        in.distributions = &dist;
+      else
+        in.confidence = &conf;
+      ASSERT_TRUE(integrator.Integrate(in, &map).ok());
+    }
+    const Mesh mesh = ExtractMesh(map);
+    ASSERT_TRUE(mesh.has_labels());
+    ASSERT_GT(mesh.num_vertices(), 100u);
+    const uint16_t expected = use_topk ? indoor::kSofa : indoor::kChair;
+    const double expected_p = use_topk ? post_topk[indoor::kSofa] : post_argmax[indoor::kChair];
+    for (size_t i = 0; i < mesh.num_vertices(); ++i) {
+      ASSERT_EQ(mesh.labels[i], expected) << i << (use_topk ? " topk" : " argmax");
+      ASSERT_NEAR(mesh.confidences[i], expected_p, 1e-3) << i;
+    }
+    // The runner-up's posterior too (sofa under argmax was never measured: 1/19 of the rest).
+    const VoxelIndex v = map.VoxelIndexOf(Eigen::Vector3d(2.5 - 0.025, 0.0, 1.0));
+    const SemanticVoxel* sv = map.FindSemanticVoxel(v);
+    ASSERT_NE(sv, nullptr);
+    EXPECT_NEAR(LabelProbabilityOf(*sv, indoor::kSofa, n),
+                use_topk ? post_topk[indoor::kSofa] : post_argmax[indoor::kSofa], 1e-4);
+    EXPECT_NEAR(LabelProbabilityOf(*sv, indoor::kTable, n),
+                use_topk ? post_topk[indoor::kTable] : post_argmax[indoor::kTable], 1e-4);
+  }
+}
+
 TEST(Semantic, InstancesAndSemanticColours) {
   Scene scene;
   const auto frames = RenderViews(scene);

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   std::string dataset, trajectory, labels, out, integrator = IntegratorTypeName(o.integrator.type);
   std::string weighting = WeightingModeName(o.integrator.weighting);
   std::string color_by = MeshColorModeName(o.mesher.color_mode);
+  std::string label_source = LabelSourceName(o.label_source);
   bool no_color = false, no_dropoff = false;
   int threads = 0;
   app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")->required();
@@ -42,6 +43,10 @@ int main(int argc, char** argv) {
                "skip frames the trajectory does not cover instead of failing");
   app.add_option("--labels", labels,
                  "segment output folder: labels/<frame>.png, optional confidence/<frame>.png and labels.csv");
+  app.add_option("--label_source", label_source,
+                 "with --labels: auto (topk/ when present and in labels.csv's ids), argmax (labels/ + confidence/) "
+                 "or topk (topk/<frame>.ids.png + .probs.png fused as distributions)")
+      ->capture_default_str();
   app.add_option("--skip_classes", o.skip_classes, "classes not fused (names or ids; with --labels)")
       ->capture_default_str();
   app.add_option("--out", out, "output folder")->required();
@@ -95,6 +100,9 @@ int main(int argc, char** argv) {
   if (!weight_mode.ok()) return tools::ReportStatus("fuse_tsdf", weight_mode.status());
   auto color_mode = ParseMeshColorMode(color_by);
   if (!color_mode.ok()) return tools::ReportStatus("fuse_tsdf", color_mode.status());
+  auto source = ParseLabelSource(label_source);
+  if (!source.ok()) return tools::ReportStatus("fuse_tsdf", source.status());
+  o.label_source = *source;
   o.dataset = dataset;
   o.trajectory = trajectory;
   o.labels_dir = labels;
@@ -126,6 +134,7 @@ int main(int argc, char** argv) {
                   {"weight_dropoff", o.integrator.weight_dropoff},
                   {"space_carving", o.integrator.space_carving},
                   {"skip_classes", o.skip_classes},
+                  {"label_source", label_source},
                   {"color_by", color_by},
                   {"min_weight", o.mesher.min_weight},
                   {"depth_units_per_metre", o.depth_units_per_metre},
@@ -150,6 +159,8 @@ int main(int argc, char** argv) {
                   {"valid_pixels", s.valid_pixels},
                   {"skipped_pixels", s.skipped_pixels},
                   {"semantic", s.semantic},
+                  {"label_source", s.label_source},
+                  {"topk", s.topk},
                   {"num_classes", s.num_classes},
                   {"blocks", s.blocks},
                   {"observed_voxels", s.observed_voxels},

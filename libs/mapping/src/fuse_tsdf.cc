@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "semslam/core/file_util.h"
 #include "semslam/core/label_set.h"
@@ -23,6 +24,24 @@
 
 namespace semslam::mapping {
 namespace fs = std::filesystem;
+
+const char* LabelSourceName(LabelSource source) {
+  switch (source) {
+    case LabelSource::kAuto:
+      return "auto";
+    case LabelSource::kArgmax:
+      return "argmax";
+    case LabelSource::kTopk:
+      return "topk";
+  }
+  return "?";
+}
+
+Expected<LabelSource> ParseLabelSource(const std::string& name) {
+  for (LabelSource s : {LabelSource::kAuto, LabelSource::kArgmax, LabelSource::kTopk})
+    if (name == LabelSourceName(s)) return s;
+  return InvalidArgument(fmt::format("unknown label source '{}' (expected auto, argmax or topk)", name));
+}
 
 Status FuseTsdfOptions::Check() const {
   if (dataset.empty()) return InvalidArgument("fuse_tsdf: --dataset is required");
@@ -55,6 +74,7 @@ struct LoadedFrame {
   RgbdFrame frame;
   LabelImage labels;
   ConfidenceImage confidence;
+  LabelDistributionImage distributions;
   bool has_labels = false, has_confidence = false;
   Rigid3d world_from_cam;
   double read_ms = 0.0;
@@ -130,6 +150,56 @@ std::optional<Rigid3d> PoseAt(const Trajectory& traj, int64_t t_ns, int64_t tol_
     if (std::llabs(traj.stamp(*nearest) - t_ns) <= tol_ns) return traj.pose(*nearest);
   }
   return std::nullopt;
+}
+
+// How the top-k images of a segment folder are fused.
+struct TopkReading {
+  bool enabled = false;
+  int num_classes = 0;
+  bool ignore_label_zero = true;
+  float max_probability = 1.0f;
+};
+
+// Reads topk/<frame>.ids.png and .probs.png (W x (K*H), plane r = the (r+1)-th most probable
+// class and its probability * 65535) into a distribution image. A pixel whose most probable class
+// is 0 carries no label (like an argmax label 0) when ignore_label_zero; otherwise label-0 entries
+// are dropped and their mass spreads over the other classes.
+Status ReadTopkFor(const fs::path& labels_dir, const RgbdFrame& frame, const TopkReading& r, LoadedFrame* out) {
+  const fs::path ids_path = labels_dir / "topk" / (frame.name + ".ids.png");
+  const fs::path probs_path = labels_dir / "topk" / (frame.name + ".probs.png");
+  SEMSLAM_ASSIGN_OR_RETURN(LabelImage ids, io::ReadLabelPng(ids_path));
+  SEMSLAM_ASSIGN_OR_RETURN(LabelImage probs, io::ReadLabelPng(probs_path));
+  const int w = frame.depth.width(), h = frame.depth.height();
+  if (ids.width() != w || h <= 0 || ids.height() % h != 0 || ids.height() / h < 1)
+    return InvalidArgument(fmt::format(
+        "{}: top-k id image is {}x{} but the depth image of frame '{}' is {}x{} (expected {} x K*{}: K planes "
+        "stacked vertically)",
+        ids_path.string(), ids.width(), ids.height(), frame.name, w, h, w, h));
+  if (probs.width() != ids.width() || probs.height() != ids.height())
+    return InvalidArgument(fmt::format("{}: top-k probability image is {}x{} but its id image {} is {}x{}",
+                                       probs_path.string(), probs.width(), probs.height(), ids_path.string(),
+                                       ids.width(), ids.height()));
+  const int k = ids.height() / h;
+  LabelDistributionImage& d = out->distributions;
+  d.width = w;
+  d.height = h;
+  d.k = k;
+  d.entries.assign(static_cast<size_t>(w) * h * k, LabelProbability{kNoLabel, 0.0f});
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      LabelProbability* e = d.entries.data() + (static_cast<size_t>(y) * w + x) * k;
+      if (r.ignore_label_zero && ids.at(x, y) == 0) continue;  // background / unknown: no measurement
+      for (int j = 0; j < k; ++j) {
+        const uint16_t id = ids.at(x, j * h + y);
+        if (id >= r.num_classes)
+          return InvalidArgument(fmt::format("{}: class id {} at pixel ({}, {}) of plane {} is not in the label set "
+                                             "({} classes, labels.csv)",
+                                             ids_path.string(), id, x, y, j, r.num_classes));
+        if (r.ignore_label_zero && id == 0) continue;
+        e[j] = {id, std::min(probs.at(x, j * h + y) / 65535.0f, r.max_probability)};
+      }
+    }
+  return Status::Ok();
 }
 
 Status ReadLabelsFor(const fs::path& labels_dir, const RgbdFrame& frame, LoadedFrame* out) {
@@ -248,6 +318,7 @@ Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
 
   // Labels.
   LabelSet label_set = IndoorLabelSet();
+  TopkReading topk;
   const bool semantic = !options.labels_dir.empty();
   summary.semantic = semantic;
   if (semantic) {
@@ -262,6 +333,42 @@ Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
     for (const auto& l : label_set.labels()) max_id = std::max(max_id, l.id);
     options.semantic.num_classes = std::max<int>(static_cast<int>(label_set.size()), max_id + 1);
     SEMSLAM_RETURN_IF_ERROR(options.semantic.Check());
+    // Top-k: present, wanted, and in the id space of labels.csv (not after segment --indoor).
+    const fs::path topk_dir = options.labels_dir / "topk";
+    const bool have_topk = fs::is_directory(topk_dir, ec);
+    if (options.label_source == LabelSource::kTopk && !have_topk)
+      return NotFound(fmt::format("{}: no topk/ folder (--label_source topk needs `segment --topk K` output)",
+                                  options.labels_dir.string()));
+    if (options.label_source != LabelSource::kArgmax && have_topk) {
+      bool indoor = false;
+      const fs::path run_json = options.labels_dir / "run.json";
+      if (fs::exists(run_json, ec)) {
+        SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(run_json));
+        // segment's run.json records its resolved options, "indoor" among them.
+        const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+        if (j.is_discarded())
+          return InvalidArgument(fmt::format("{}: not valid JSON (expected segment's run.json)", run_json.string()));
+        if (j.contains("options") && j["options"].is_object() && j["options"].contains("indoor") &&
+            j["options"]["indoor"].is_boolean())
+          indoor = j["options"]["indoor"].get<bool>();
+      }
+      if (indoor) {
+        const std::string why = fmt::format(
+            "{}: topk/ holds the model's class ids but labels/ and labels.csv were merged into the indoor label "
+            "set (segment --indoor, {})",
+            options.labels_dir.string(), run_json.string());
+        if (options.label_source == LabelSource::kTopk)
+          return InvalidArgument(why + "; fuse with --label_source argmax, or run segment without --indoor");
+        summary.warnings.push_back(why + ": fusing labels/ and confidence/ (argmax)");
+        SEMSLAM_LOG_WARN("{}", summary.warnings.back());
+      } else {
+        topk.enabled = true;
+      }
+    }
+    topk.num_classes = options.semantic.num_classes;
+    topk.ignore_label_zero = options.semantic.ignore_label_zero;
+    topk.max_probability = options.semantic.max_measurement_probability;
+    summary.label_source = topk.enabled ? "topk" : "argmax";
     SEMSLAM_ASSIGN_OR_RETURN(options.integrator.skip_classes, ResolveClasses(options.skip_classes, label_set));
     summary.num_classes = options.semantic.num_classes;
   } else {
@@ -294,6 +401,7 @@ Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
     if (depth_rescale != 1.0)
       for (float& d : lf.frame.depth.buffer()) d = static_cast<float>(d * depth_rescale);
     if (semantic) lf.status = ReadLabelsFor(options.labels_dir, lf.frame, &lf);
+    if (semantic && lf.status.ok() && topk.enabled) lf.status = ReadTopkFor(options.labels_dir, lf.frame, topk, &lf);
     lf.read_ms = w.ElapsedMs();
     return lf;
   };
@@ -359,6 +467,10 @@ Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
     if (lf.has_labels) {
       in.labels = &lf.labels;
       if (lf.has_confidence) in.confidence = &lf.confidence;
+      if (!lf.distributions.empty()) {
+        in.distributions = &lf.distributions;
+        summary.topk = lf.distributions.k;
+      }
     }
     in.world_from_cam = lf.world_from_cam;
     Stopwatch integrate_watch;

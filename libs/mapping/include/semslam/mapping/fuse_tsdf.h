@@ -25,6 +25,15 @@
 
 namespace semslam::mapping {
 
+// Which per-pixel semantics of a `segment` folder are fused.
+enum class LabelSource {
+  kAuto,    // topk/ when the folder has it and its ids are the ids of labels.csv, else argmax
+  kArgmax,  // labels/ (+ confidence/): one label with its probability per pixel
+  kTopk,    // topk/<frame>.ids.png + .probs.png: the K most probable classes as a distribution
+};
+const char* LabelSourceName(LabelSource source);
+Expected<LabelSource> ParseLabelSource(const std::string& name);  // "auto", "argmax", "topk"
+
 struct FuseTsdfOptions {
   std::filesystem::path dataset;  // required
   std::string layout = "auto";    // datasets::OpenDataset layout
@@ -38,6 +47,12 @@ struct FuseTsdfOptions {
   // `segment` output folder: labels/<frame name>.png (16-bit ids), optional
   // confidence/<frame name>.png (16-bit, confidence * 65535), labels.csv. Empty = no semantics.
   std::filesystem::path labels_dir;
+  // With labels_dir: fuse the top-k distributions (topk/<frame>.ids.png, .probs.png, written by
+  // `segment --topk K`: K planes stacked vertically) or the argmax labels. Top-k ids are the
+  // model's class ids, which are labels.csv's ids unless segment ran with --indoor (its run.json
+  // says so): then auto falls back to argmax with a warning and topk is an error. labels/ is read
+  // in both cases (skip_classes applies to the argmax label).
+  LabelSource label_source = LabelSource::kAuto;
   // Classes not fused (names or numeric ids of the label set); applied only with labels_dir.
   std::vector<std::string> skip_classes = {"person"};
   std::filesystem::path out_dir;  // required
@@ -78,6 +93,8 @@ struct FuseTsdfSummary {
   size_t skipped_pixels = 0;  // dropped by skip_classes
   bool depth_registered_to_color = true;
   bool semantic = false;
+  std::string label_source;  // "argmax" or "topk" as resolved ("" without labels)
+  int topk = 0;              // K of the fused top-k images (0 = argmax)
   size_t num_classes = 0;
   size_t blocks = 0;
   size_t observed_voxels = 0;
