@@ -10,8 +10,8 @@ target_compile_definitions(segment_benchmark PRIVATE SEMSLAM_SOURCE_DIR="${CMAKE
 semslam_set_warnings(segment_benchmark)
 
 # structure_eval: geometric structure labeller against synthetic sequences' exact labels.
-if(TARGET semslam_datasets)
+if(TARGET semslam_datasets AND TARGET semslam_synth)
   add_executable(structure_eval structure_eval.cc)
-  target_link_libraries(structure_eval PRIVATE semslam::segmentation semslam::datasets semslam::io)
+  target_link_libraries(structure_eval PRIVATE semslam::segmentation semslam::datasets semslam::io semslam::synth)
   semslam_set_warnings(structure_eval)
 endif()
