@@ -7,6 +7,8 @@
 // The Open3D / projective pair of each voxel size runs --repeats times, alternating, and the
 // ratios are the median over the repeats of the per-repeat ratios of per-frame medians, so that
 // load from other processes on a shared machine (which moves both sides of a pair alike) cancels.
+// A paired run per voxel size also fuses every frame into both in one process, alternating which
+// goes first, and reports the median of the per-frame CPU-time ratios.
 //
 //   bench_fuse_tsdf [--dataset DIR] [--frames N] [--voxels 0.02,0.01] [--truncation_voxels 4]
 //                   [--threads T] [--raycast_frames N] [--repeats R] [--out DIR]
@@ -285,6 +287,75 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
   return r;
 }
 
+// Paired timing: Open3D and the projective integrator fuse the same decoded frame one after the
+// other in one process (the order alternates per frame), so that both see the same machine load.
+struct Paired {
+  double o3d_cpu_median_ms = 0, ours_cpu_median_ms = 0, ratio_median = 0;
+  size_t frames = 0;
+};
+
+Paired RunPaired(const Config& cfg, const std::string& dataset, int threads) {
+  auto source = semslam::datasets::OpenDataset(dataset);
+  if (!source.ok()) std::exit(2);
+  const auto& src = **source;
+  const auto& gt = *src.ground_truth();
+  semslam::mapping::IntegratorOptions io;
+  io.truncation_m = cfg.trunc;
+  io.min_depth_m = 0.1;
+  io.max_depth_m = 4.0;
+  io.num_threads = threads;
+  io.weighting = semslam::mapping::WeightingMode::kConstant;
+  io.weight_dropoff = false;
+  semslam::mapping::TsdfIntegrator integrator(io);
+  semslam::mapping::TsdfMap map(cfg.voxel);
+  open3d::pipelines::integration::ScalableTSDFVolume volume(cfg.voxel, cfg.trunc,
+                                                            open3d::pipelines::integration::TSDFVolumeColorType::RGB8);
+  std::vector<double> o3d_ms, ours_ms, ratios;
+  for (size_t i = 0; i < std::min(cfg.frames, src.size()); ++i) {
+    auto frame = src.Read(i);
+    if (!frame.ok()) std::exit(2);
+    const auto pose = gt.FindExact(frame->t_ns);
+    if (!pose) continue;
+    const semslam::Rigid3d world_from_cam = gt.pose(*pose);
+    const int w = frame->depth.width(), h = frame->depth.height();
+    open3d::geometry::Image depth, color;
+    depth.Prepare(w, h, 1, 4);
+    std::memcpy(depth.data_.data(), frame->depth.data(), frame->depth.num_pixels() * 4);
+    color.Prepare(w, h, 3, 1);
+    std::memcpy(color.data_.data(), frame->color.data(), frame->color.num_pixels() * 3);
+    auto rgbd = open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, io.max_depth_m, false);
+    const auto& c = frame->camera;
+    open3d::camera::PinholeCameraIntrinsic intr(w, h, c.fx, c.fy, c.cx, c.cy);
+    const Eigen::Matrix4d extrinsic = world_from_cam.Inverse().ToMatrix();
+    semslam::mapping::FrameInput in;
+    in.depth = &frame->depth;
+    in.color = &frame->color;
+    in.camera = frame->camera;
+    in.world_from_cam = world_from_cam;
+    double t_o3d = 0, t_ours = 0;
+    for (int side = 0; side < 2; ++side) {
+      if ((side == 0) == (i % 2 == 0)) {
+        const double c0 = ThreadCpuMs();
+        volume.Integrate(*rgbd, intr, extrinsic);
+        t_o3d = ThreadCpuMs() - c0;
+      } else {
+        const double c0 = ThreadCpuMs();
+        if (!integrator.Integrate(in, &map).ok()) std::exit(1);
+        t_ours = ThreadCpuMs() - c0;
+      }
+    }
+    o3d_ms.push_back(t_o3d);
+    ours_ms.push_back(t_ours);
+    ratios.push_back(t_o3d / std::max(t_ours, 1e-6));
+  }
+  Paired r;
+  r.frames = ratios.size();
+  r.o3d_cpu_median_ms = semslam::SummarizeDurations(o3d_ms).median_ms;
+  r.ours_cpu_median_ms = semslam::SummarizeDurations(ours_ms).median_ms;
+  r.ratio_median = semslam::SummarizeDurations(ratios).median_ms;
+  return r;
+}
+
 // Depth points of every `step`-th frame, every 8th pixel, for the GT-free accuracy check.
 std::vector<Eigen::Vector3d> DepthPoints(const std::string& dataset, size_t frames, size_t step, double max_depth) {
   std::vector<Eigen::Vector3d> pts;
@@ -354,7 +425,7 @@ int main(int argc, char** argv) {
     if (raycast_frames > 0 && v == voxels.front())
       for (const char* m : {"simple", "merged", "fast"}) configs.push_back({m, v, trunc_voxels * v, raycast_frames});
   }
-  std::map<std::string, Result> results;                  // first run of each configuration
+  std::map<std::string, Result> results;                   // first run of each configuration
   std::map<std::string, std::vector<Result>> all_results;  // every repeat
   for (const Config& c : configs) {
     const std::string tag = fmt::format("{}@{:.0f}mm_{}f", c.method, c.voxel * 1000, c.frames);
@@ -391,6 +462,32 @@ int main(int argc, char** argv) {
           "{:<26} stages (median ms): prepare {:.2f}, block collection {:.2f}, voxel update {:.2f} | per frame: "
           "{:.0f} blocks touched, {:.0f} new, {:.0f} voxel updates\n",
           "", r.prepare_ms, r.allocate_ms, r.update_ms, r.blocks_touched, r.blocks_new, r.voxel_updates);
+    std::fflush(stdout);
+  }
+  // Paired per-frame timing (one process per voxel size, no threads beyond the calling one).
+  std::map<double, Paired> paired;
+  for (double v : voxels) {
+    int fds[2];
+    if (pipe(fds) != 0) return 1;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(fds[0]);
+      const Paired r = RunPaired({"paired", v, trunc_voxels * v, frames}, dataset, threads);
+      if (write(fds[1], &r, sizeof(r)) != static_cast<ssize_t>(sizeof(r))) _exit(3);
+      _exit(0);
+    }
+    close(fds[1]);
+    Paired r;
+    const bool got = read(fds[0], &r, sizeof(r)) == static_cast<ssize_t>(sizeof(r));
+    close(fds[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!got) continue;
+    paired[v] = r;
+    fmt::print(
+        "paired@{:.0f}mm_{}f: same frames in one process, alternating order: Open3D {:.2f} ms, projective {:.2f} ms "
+        "calling-thread CPU per frame (medians), per-frame ratio median {:.2f}x\n",
+        v * 1000, r.frames, r.o3d_cpu_median_ms, r.ours_cpu_median_ms, r.ratio_median);
     std::fflush(stdout);
   }
   // Accuracy: mutual agreement and distance of raw depth points to each mesh.
@@ -450,6 +547,9 @@ int main(int argc, char** argv) {
         "  {:.0f} mm over {} repeats: integration calling-thread CPU {:.2f}x (median of the per-repeat ratios: {}; "
         "Open3D {:.2f} ms vs ours {:.2f} ms, medians), wall {:.2f}x\n",
         v * 1000, cpu_ratios.size(), median(cpu_ratios), each, median(o_cpu), median(p_cpu), median(wall_ratios));
+    if (paired.count(v))
+      fmt::print("  {:.0f} mm paired per frame (same process, alternating): {:.2f}x (median of {} per-frame ratios)\n",
+                 v * 1000, paired[v].ratio_median, paired[v].frames);
     fmt::print("  {:.0f} mm, first repeat:", v * 1000);
     fmt::print(
         " integration wall {:.2f}x (median), {:.2f}x (mean); calling-thread CPU {:.2f}x (median), "

@@ -253,8 +253,7 @@ std::map<uint16_t, int> BoxTopLabels(const Mesh& mesh) {
   std::map<uint16_t, int> count;
   for (size_t i = 0; i < mesh.num_vertices(); ++i) {
     const auto& v = mesh.vertices[i];
-    if (std::abs(v.z() - 0.5) < 0.01 && v.x() > 0.45 && v.x() < 0.75 && std::abs(v.y()) < 0.15)
-      ++count[mesh.labels[i]];
+    if (std::abs(v.z() - 0.5) < 0.01 && v.x() > 0.45 && v.x() < 0.75 && std::abs(v.y()) < 0.15) ++count[mesh.labels[i]];
   }
   return count;
 }
@@ -310,11 +309,11 @@ TEST(FuseTsdfCli, TopkFromIndoorSegmentRunFallsBackOrFails) {
   EXPECT_FALSE(fs::exists(dir / "topk" / "mesh.ply"));
   // No topk/ folder at all with --label_source topk.
   WriteLabels(dir / "plain", frames);
-  EXPECT_EQ(testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
-                                    (dir / "plain").string() + " --label_source topk --quiet --out " +
-                                    (dir / "o").string(),
-                                &out),
-            2)
+  EXPECT_EQ(
+      testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " + (dir / "plain").string() +
+                              " --label_source topk --quiet --out " + (dir / "o").string(),
+                          &out),
+      2)
       << out;
   EXPECT_NE(out.find("topk/"), std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(base + " --label_source best --out " + (dir / "o2").string(), &out), 2) << out;

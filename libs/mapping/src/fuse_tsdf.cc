@@ -192,9 +192,10 @@ Status ReadTopkFor(const fs::path& labels_dir, const RgbdFrame& frame, const Top
       for (int j = 0; j < k; ++j) {
         const uint16_t id = ids.at(x, j * h + y);
         if (id >= r.num_classes)
-          return InvalidArgument(fmt::format("{}: class id {} at pixel ({}, {}) of plane {} is not in the label set "
-                                             "({} classes, labels.csv)",
-                                             ids_path.string(), id, x, y, j, r.num_classes));
+          return InvalidArgument(
+              fmt::format("{}: class id {} at pixel ({}, {}) of plane {} is not in the label set "
+                          "({} classes, labels.csv)",
+                          ids_path.string(), id, x, y, j, r.num_classes));
         if (r.ignore_label_zero && id == 0) continue;
         e[j] = {id, std::min(probs.at(x, j * h + y) / 65535.0f, r.max_probability)};
       }

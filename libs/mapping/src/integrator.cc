@@ -362,8 +362,9 @@ std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int 
         const Eigen::Vector3f p = c.world_from_cam_R * (f.rays[row + x] * d) + c.world_from_cam_t;
         if (along_ray) {
           const Eigen::Vector3f dir = (p - c.world_from_cam_t).normalized();
-          WalkBlocks((p - dir * trunc) * inv_bs, (p + dir * trunc) * inv_bs,
-                     [&](int bx, int by, int bz) { out.Insert({bx, by, bz}); });
+          WalkBlocks((p - dir * trunc) * inv_bs, (p + dir * trunc) * inv_bs, [&](int bx, int by, int bz) {
+            out.Insert({bx, by, bz});
+          });
           continue;
         }
         const int bx0 = static_cast<int>(std::floor((p.x() - trunc) * inv_bs));
@@ -489,10 +490,10 @@ struct ProjectiveKernel {
   int w = 0;
   bool constant_weight = true, dropoff = false;
   float inv_fx = 0, inv_fy = 0;
-  const float* depth = nullptr;     // valid depth per pixel (0 = none)
-  const float* ray_norm = nullptr;  // |ray| per pixel (the scalar loop; AVX2 computes it)
-  const int* color_index = nullptr;   // null: colour pixel = depth pixel
-  const uint8_t* color = nullptr;     // null: no colour
+  const float* depth = nullptr;      // valid depth per pixel (0 = none)
+  const float* ray_norm = nullptr;   // |ray| per pixel (the scalar loop; AVX2 computes it)
+  const int* color_index = nullptr;  // null: colour pixel = depth pixel
+  const uint8_t* color = nullptr;    // null: no colour
 
   // Fuses signed distance sdf (>= -trunc) with weight > 0 seen by `pixel` into vox; returns true
   // when the voxel lies inside the band.
@@ -563,7 +564,8 @@ BlockUpdateResult UpdateBlockScalar(const ProjectiveKernel& k, const Camera& cam
         float weight = k.constant_weight ? 1.0f : 1.0f / (d * d);
         if (k.dropoff && sdf < -k.vs) weight *= (k.trunc + sdf) * k.dropoff_scale;
         if (!(weight > 0.0f)) continue;
-        r.any_band |= k.Apply(voxels[row_offset + x], sdf, weight, pixel, sem != nullptr ? sem + row_offset + x : nullptr);
+        r.any_band |=
+            k.Apply(voxels[row_offset + x], sdf, weight, pixel, sem != nullptr ? sem + row_offset + x : nullptr);
         r.any_update = true;
         ++r.updates;
       }
@@ -704,9 +706,9 @@ size_t ProjectiveUpdate(const Context& c, const std::vector<BlockIndex>& indices
   const Eigen::Vector3f centre_offset = (step_x + step_y + step_z) * half_block;
   for (size_t i = 0; i < blocks.size(); ++i) {
     const BlockIndex& b = indices[i];
-    const Eigen::Vector3f p =
-        R * Eigen::Vector3f((b.x * kBlockSize + 0.5f) * k.vs, (b.y * kBlockSize + 0.5f) * k.vs,
-                            (b.z * kBlockSize + 0.5f) * k.vs) + t + centre_offset;
+    const Eigen::Vector3f p = R * Eigen::Vector3f((b.x * kBlockSize + 0.5f) * k.vs, (b.y * kBlockSize + 0.5f) * k.vs,
+                                                  (b.z * kBlockSize + 0.5f) * k.vs) +
+                              t + centre_offset;
     uint64_t key = ~uint64_t{0} >> 32;
     if (p.z() > 1e-6f) {
       const float u = std::clamp(k.fx * p.x() / p.z() + k.cx, 0.0f, k.max_u);
