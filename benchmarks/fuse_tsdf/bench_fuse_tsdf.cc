@@ -11,7 +11,7 @@
 // goes first, and reports the median of the per-frame CPU-time ratios.
 //
 //   bench_fuse_tsdf [--dataset DIR] [--frames N] [--voxels 0.02,0.01] [--truncation_voxels 4]
-//                   [--threads T] [--raycast_frames N] [--repeats R] [--out DIR]
+//                   [--threads T] [--raycast_frames N] [--repeats R] [--scalar 0|1] [--out DIR]
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -40,6 +40,9 @@
 namespace {
 
 using semslam::Mesh;
+
+// --scalar: the projective integrator's portable loop instead of its AVX2 kernel.
+bool g_use_simd = true;
 using semslam::mapping::IntegratorType;
 
 struct Config {
@@ -187,6 +190,7 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
   // Open3D weighs every measurement 1 and has no drop-off: match it.
   io.weighting = semslam::mapping::WeightingMode::kConstant;
   io.weight_dropoff = false;
+  io.use_simd = g_use_simd;
   const bool o3d = cfg.method == "open3d";
   if (!o3d) io.type = semslam::mapping::ParseIntegratorType(cfg.method).value();
   semslam::mapping::TsdfIntegrator integrator(io);
@@ -306,6 +310,7 @@ Paired RunPaired(const Config& cfg, const std::string& dataset, int threads) {
   io.num_threads = threads;
   io.weighting = semslam::mapping::WeightingMode::kConstant;
   io.weight_dropoff = false;
+  io.use_simd = g_use_simd;
   semslam::mapping::TsdfIntegrator integrator(io);
   semslam::mapping::TsdfMap map(cfg.voxel);
   open3d::pipelines::integration::ScalableTSDFVolume volume(cfg.voxel, cfg.trunc,
@@ -395,6 +400,8 @@ int main(int argc, char** argv) {
       dataset = v;
     else if (k == "--frames")
       frames = std::stoul(v);
+    else if (k == "--scalar")
+      g_use_simd = v == "0";
     else if (k == "--repeats")
       repeats = std::max<size_t>(1, std::stoul(v));
     else if (k == "--raycast_frames")
