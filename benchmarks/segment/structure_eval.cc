@@ -38,7 +38,9 @@ struct Counts {
   size_t truth[4] = {0, 0, 0, 0}, found[4] = {0, 0, 0, 0};
   size_t labelled = 0, labelled_right = 0, compatible = 0;
   size_t missed_near_plane = 0;
-  size_t false_by_truth[L::kNumClasses] = {};  // labelled structure, truth another class (compatible ones included)  // truth floor/wall left unknown although within tolerance of a plane of its class
+  size_t false_by_truth[L::kNumClasses] =
+      {};  // labelled structure, truth another class (compatible ones included)  // truth floor/wall left unknown
+           // although within tolerance of a plane of its class
   void Add(const Counts& c) {
     missed_near_plane += c.missed_near_plane;
     for (int k = 0; k < L::kNumClasses; ++k) false_by_truth[k] += c.false_by_truth[k];
@@ -61,17 +63,18 @@ struct Counts {
     return labelled + compatible ? double(labelled_right) / (labelled + compatible) : 1.0;
   }
   void Print(const std::string& name) const {
-    std::printf("%-28s recall %.4f  floor %.4f (%zu)  wall %.4f (%zu)  ceiling %.4f (%zu)  precision %.4f  compat %zu\n",
-                name.c_str(), Recall(), ClassRecall(L::kFloor), truth[L::kFloor], ClassRecall(L::kWall),
-                truth[L::kWall], ClassRecall(L::kCeiling), truth[L::kCeiling], Precision(), compatible);
-    std::printf("%-28s   strict precision (wall-compatible = error) %.4f; false structure by truth:",
-                "", StrictPrecision());
+    std::printf(
+        "%-28s recall %.4f  floor %.4f (%zu)  wall %.4f (%zu)  ceiling %.4f (%zu)  precision %.4f  compat %zu\n",
+        name.c_str(), Recall(), ClassRecall(L::kFloor), truth[L::kFloor], ClassRecall(L::kWall), truth[L::kWall],
+        ClassRecall(L::kCeiling), truth[L::kCeiling], Precision(), compatible);
+    std::printf("%-28s   strict precision (wall-compatible = error) %.4f; false structure by truth:", "",
+                StrictPrecision());
     for (int k = 0; k < L::kNumClasses; ++k)
       if (false_by_truth[k]) std::printf(" %s %zu", IndoorLabelSet().FindById(k)->name.c_str(), false_by_truth[k]);
     std::printf("\n");
     const size_t missed = truth[L::kFloor] + truth[L::kWall] - found[L::kFloor] - found[L::kWall];
-    std::printf("%-28s   missed floor/wall %zu, of them within tolerance of a plane of their class %zu\n", "",
-                missed, missed_near_plane);
+    std::printf("%-28s   missed floor/wall %zu, of them within tolerance of a plane of their class %zu\n", "", missed,
+                missed_near_plane);
   }
 };
 
@@ -195,8 +198,9 @@ int main(int argc, char** argv) {
             if (IsStructure(t)) {
               ++c.truth[t];
               c.found[t] += l == t;
-              col = l == t ? std::array<uint8_t, 3>{0, 160, 0}
-                           : (l == L::kUnknown ? std::array<uint8_t, 3>{255, 0, 0} : std::array<uint8_t, 3>{255, 0, 255});
+              col = l == t
+                        ? std::array<uint8_t, 3>{0, 160, 0}
+                        : (l == L::kUnknown ? std::array<uint8_t, 3>{255, 0, 0} : std::array<uint8_t, 3>{255, 0, 255});
               if (l == L::kUnknown && t != L::kCeiling) {
                 const Eigen::Vector3d p = Backproject(cam, x, y, d);
                 for (const auto& plane : result->planes)

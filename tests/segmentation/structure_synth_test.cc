@@ -34,7 +34,7 @@ namespace semslam::segmentation {
 namespace {
 
 struct Score {
-  size_t truth = 0, found = 0;            // floor + wall
+  size_t truth = 0, found = 0;  // floor + wall
   size_t wall_truth = 0, wall_found = 0;
   size_t labelled = 0, labelled_right = 0;
   void Add(const Score& s) {

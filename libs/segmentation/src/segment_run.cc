@@ -432,6 +432,9 @@ nlohmann::json OptionsToJson(const SegmentRunOptions& o) {
   j["structure"] = {{"grid_step_px", o.structure.grid_step_px},
                     {"plane_distance_m", o.structure.plane_distance_m},
                     {"min_plane_fraction", o.structure.min_plane_fraction},
+                    {"min_floor_fraction", o.structure.min_floor_fraction},
+                    {"on_plane_fraction", o.structure.on_plane_fraction},
+                    {"max_recess_m", o.structure.max_recess_m},
                     {"max_walls", o.structure.max_walls}};
   j["merge"] = {{"min_object_confidence", o.merge.min_object_confidence},
                 {"structure_confidence", o.merge.structure_confidence}};

@@ -14,7 +14,8 @@ namespace semslam::segmentation {
 Status StructureOptions::Check() const {
   if (grid_step_px < 0) return InvalidArgument("structure grid_step_px must be >= 0 (0 = auto)");
   if (normal_window_cells < 1) return InvalidArgument("structure normal_window_cells must be >= 1");
-  if (!(max_curvature > 0 && max_curvature <= 1.0 / 3)) return InvalidArgument("structure max_curvature must be in (0, 1/3]");
+  if (!(max_curvature > 0 && max_curvature <= 1.0 / 3))
+    return InvalidArgument("structure max_curvature must be in (0, 1/3]");
   if (!(max_depth_jump > 0)) return InvalidArgument("structure max_depth_jump must be > 0");
   if (!(horizontal_tolerance_deg > 0 && horizontal_tolerance_deg < 90) ||
       !(vertical_tolerance_deg > 0 && vertical_tolerance_deg < 90))
@@ -30,7 +31,8 @@ Status StructureOptions::Check() const {
     return InvalidArgument("structure on_plane_fraction must be in [0, 1]");
   if (!(max_recess_m >= 0)) return InvalidArgument("structure max_recess_m must be >= 0");
   if (!(beyond_margin_m >= 0)) return InvalidArgument("structure beyond_margin_m must be >= 0");
-  if (max_walls < 0 || ransac_iterations < 1) return InvalidArgument("structure max_walls >= 0, ransac_iterations >= 1");
+  if (max_walls < 0 || ransac_iterations < 1)
+    return InvalidArgument("structure max_walls >= 0, ransac_iterations >= 1");
   if (!(max_depth_m > 0)) return InvalidArgument("structure max_depth_m must be > 0");
   return Status::Ok();
 }
@@ -41,9 +43,9 @@ constexpr double kDegToRad = M_PI / 180.0;
 
 struct GridPoint {
   Eigen::Vector3d p;
-  Eigen::Vector3d n;  // unit, oriented towards the camera; zero when unknown
+  Eigen::Vector3d n;                                 // unit, oriented towards the camera; zero when unknown
   Eigen::Vector3d n_fine = Eigen::Vector3d::Zero();  // same from a smaller window (surface boundaries)
-  double tol = 0;     // inlier distance at this depth
+  double tol = 0;                                    // inlier distance at this depth
 };
 
 // Least-squares plane through points (PCA); the normal is returned with n . hint >= 0.
@@ -66,8 +68,7 @@ void FitPlane(const std::vector<GridPoint>& pts, const std::vector<int>& idx, co
 }  // namespace
 
 Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& camera_in,
-                                         const std::optional<Eigen::Vector3d>& gravity_cam,
-                                         const StructureOptions& o) {
+                                         const std::optional<Eigen::Vector3d>& gravity_cam, const StructureOptions& o) {
   SEMSLAM_RETURN_IF_ERROR(o.Check());
   if (depth.empty() || depth.channels() != 1) return InvalidArgument("structure labeller: empty depth image");
   SEMSLAM_RETURN_IF_ERROR(camera_in.Check());
@@ -108,7 +109,8 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
 
   // Grid points; normals by PCA over a window of grid cells (integral images of the point sums,
   // O(1) per point), rejected at depth edges and corners (high curvature).
-  const int s = o.grid_step_px > 0 ? o.grid_step_px : std::max(1, static_cast<int>(std::lround(std::max(W, H) / 160.0)));
+  const int s =
+      o.grid_step_px > 0 ? o.grid_step_px : std::max(1, static_cast<int>(std::lround(std::max(W, H) / 160.0)));
   const int hw = o.normal_window_cells;
   const int gw = (W + s - 1) / s, gh = (H + s - 1) / s;
   std::vector<int> cell(static_cast<size_t>(gw) * gh, -1);
@@ -127,7 +129,15 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
         cell[static_cast<size_t>(gy) * gw + gx] = static_cast<int>(pts.size());
         pts.push_back(g);
         const Eigen::Vector3d& p = g.p;
-        v = {1, p.x(), p.y(), p.z(), p.x() * p.x(), p.x() * p.y(), p.x() * p.z(), p.y() * p.y(), p.y() * p.z(),
+        v = {1,
+             p.x(),
+             p.y(),
+             p.z(),
+             p.x() * p.x(),
+             p.x() * p.y(),
+             p.x() * p.z(),
+             p.y() * p.y(),
+             p.y() * p.z(),
              p.z() * p.z()};
       }
       const auto& a = I(gx, gy + 1);
@@ -148,8 +158,7 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
     // A window straddling a depth edge: its mean is far from the centre point.
     if (std::abs(mean.z() - c.z()) > o.max_depth_jump * c.z()) return Eigen::Vector3d::Zero();
     Eigen::Matrix3d cov;
-    cov << sum[4] / n, sum[5] / n, sum[6] / n, sum[5] / n, sum[7] / n, sum[8] / n, sum[6] / n, sum[8] / n,
-        sum[9] / n;
+    cov << sum[4] / n, sum[5] / n, sum[6] / n, sum[5] / n, sum[7] / n, sum[8] / n, sum[6] / n, sum[8] / n, sum[9] / n;
     cov -= mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
     const Eigen::Vector3d ev = es.eigenvalues();
@@ -265,13 +274,13 @@ Expected<StructureResult> LabelStructure(const DepthImage& depth, const Camera& 
   // lies behind it (as seen from the camera).
   std::vector<int> vert;
   for (size_t i = 0; i < N; ++i)
-    if (!used[i] && pts[i].n.squaredNorm() > 0 && std::abs(pts[i].n.dot(up)) < sin_v) vert.push_back(static_cast<int>(i));
+    if (!used[i] && pts[i].n.squaredNorm() > 0 && std::abs(pts[i].n.dot(up)) < sin_v)
+      vert.push_back(static_cast<int>(i));
   std::mt19937 rng(o.seed);
   const double cos_v = std::cos(o.vertical_tolerance_deg * kDegToRad);
   int walls = 0;
   std::vector<std::pair<size_t, std::vector<int>>> wall_inliers;  // plane index, inlier grid points
-  for (int attempt = 0; attempt < 3 * o.max_walls + 3 && walls < o.max_walls && vert.size() >= min_support;
-       ++attempt) {
+  for (int attempt = 0; attempt < 3 * o.max_walls + 3 && walls < o.max_walls && vert.size() >= min_support; ++attempt) {
     std::uniform_int_distribution<size_t> pick(0, vert.size() - 1);
     // Score hypotheses on a subsample, then recount the best on all candidates.
     std::vector<int> sample;
