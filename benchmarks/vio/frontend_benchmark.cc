@@ -1,4 +1,4 @@
-// vio_frontend_benchmark [DATASET] [FRAMES]
+// vio_frontend_benchmark [DATASET] [FRAMES] [PASSES] [fast] [key=value...]
 // Median front-end ms per frame (tracking + detection + feature depth) for FAST + KLT against
 // Shi-Tomasi + KLT (the VINS-Mono front-end) on the same decoded frames, and the whole
 // odometry per frame (front-end + PnP + back-end). Default input: 7-Scenes RedKitchen 640x480.
@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <ctime>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
@@ -15,11 +17,12 @@
 
 using namespace semslam;
 
-// CPU time of this thread in ms: on a shared, loaded machine wall time mostly measures waiting,
-// so the benchmark reports both.
-static double ThreadCpuMs() {
+// CPU time of the whole process in ms (all threads; OpenCV is pinned to one thread below so this
+// is the one-core figure): on a shared, loaded machine wall time mostly measures waiting, so the
+// benchmark reports both.
+static double CpuMs() {
   timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -30,12 +33,51 @@ static double Median(std::vector<double> v) {
 }
 
 struct Times {
-  std::vector<double> wall, cpu;
+  std::vector<double> wall, cpu, pyramid, klt, mask, detect, depth;
+  double retracked = 0;  // mean features per frame tracked again through the full pyramid
 };
 
-static Times FrontEnd(vio::DetectorType type, const Camera& cam, const std::vector<GrayImage>& gray,
-                      const std::vector<DepthImage>& depth, double* mean_features) {
-  vio::FeatureTrackerOptions o;
+static void PrintStages(const char* name, const Times& t) {
+  std::printf(
+      "  %s stages, median ms: pyramid %.3f  KLT+check %.3f  mask %.3f  detect %.3f  depth %.3f"
+      "  (%.1f features/frame re-tracked)\n",
+      name, Median(t.pyramid), Median(t.klt), Median(t.mask), Median(t.detect), Median(t.depth), t.retracked);
+}
+
+// Tracker option overrides from the command line (key=value), for parameter studies.
+static bool SetOption(const std::string& kv, vio::FeatureTrackerOptions* o) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string k = kv.substr(0, eq);
+  const double v = std::atof(kv.c_str() + eq + 1);
+  if (k == "klt_window_px")
+    o->klt_window_px = static_cast<int>(v);
+  else if (k == "klt_pyramid_levels")
+    o->klt_pyramid_levels = static_cast<int>(v);
+  else if (k == "klt_max_iterations")
+    o->klt_max_iterations = static_cast<int>(v);
+  else if (k == "fb_max_error_px")
+    o->fb_max_error_px = v;
+  else if (k == "fb_pyramid_levels")
+    o->fb_pyramid_levels = static_cast<int>(v);
+  else if (k == "klt_predict_flow")
+    o->klt_predict_flow = v != 0;
+  else if (k == "klt_predicted_levels")
+    o->klt_predicted_levels = static_cast<int>(v);
+  else if (k == "max_features")
+    o->max_features = static_cast<int>(v);
+  else if (k == "min_distance_px")
+    o->min_distance_px = static_cast<int>(v);
+  else
+    return false;
+  return true;
+}
+
+// One pass of a front-end over the sequence; per-frame times.
+static Times FrontEndPass(const vio::FeatureTrackerOptions& base, vio::DetectorType type, const Camera& cam,
+                          const std::vector<GrayImage>& gray, const std::vector<DepthImage>& depth,
+                          double* mean_features) {
+  vio::FeatureTrackerOptions o = base;
   o.detector = type;
   vio::FeatureTracker tracker(o, cam);
   vio::FeatureDepthOptions d;
@@ -43,21 +85,64 @@ static Times FrontEnd(vio::DetectorType type, const Camera& cam, const std::vect
   double features = 0;
   for (size_t i = 0; i < gray.size(); ++i) {
     Stopwatch w;
-    const double c0 = ThreadCpuMs();
+    const double c0 = CpuMs();
     const auto& f = tracker.Track(gray[i]);
+    Stopwatch wd;
     int valid = 0;
     for (const auto& x : f) valid += vio::SampleFeatureDepth(depth[i], x.uv, d).has_value() ? 1 : 0;
+    ms.depth.push_back(wd.ElapsedMs());
+    const vio::TrackStats& st = tracker.last_stats();
+    ms.pyramid.push_back(st.pyramid_ms);
+    ms.klt.push_back(st.klt_ms);
+    ms.mask.push_back(st.mask_ms);
+    ms.detect.push_back(st.detect_ms);
+    ms.retracked += st.klt_retracked;
     ms.wall.push_back(w.ElapsedMs());
-    ms.cpu.push_back(ThreadCpuMs() - c0);
+    ms.cpu.push_back(CpuMs() - c0);
     features += static_cast<double>(f.size()) + 0 * valid;
   }
   *mean_features = features / std::max<size_t>(1, gray.size());
+  ms.retracked /= static_cast<double>(std::max<size_t>(1, gray.size()));
   return ms;
+}
+
+// Per-frame minimum over passes (the tracker is deterministic, so every pass does the same work):
+// on a shared machine this removes the frames where another job took the core or the cache.
+static void MinInto(const Times& t, Times* acc) {
+  auto min_into = [](const std::vector<double>& a, std::vector<double>* b) {
+    if (b->empty()) {
+      *b = a;
+      return;
+    }
+    for (size_t i = 0; i < a.size(); ++i) (*b)[i] = std::min((*b)[i], a[i]);
+  };
+  min_into(t.wall, &acc->wall);
+  min_into(t.cpu, &acc->cpu);
+  min_into(t.pyramid, &acc->pyramid);
+  min_into(t.klt, &acc->klt);
+  min_into(t.mask, &acc->mask);
+  min_into(t.detect, &acc->detect);
+  min_into(t.depth, &acc->depth);
+  acc->retracked = t.retracked;
 }
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : SEMSLAM_BENCH_DEFAULT_DATA;
-  const size_t frames = argc > 2 ? static_cast<size_t>(std::atoi(argv[2])) : 300;
+  const size_t frames = argc > 2 ? static_cast<size_t>(std::atoi(argv[2])) : 600;
+  const int passes = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;
+  bool only_fast = false;  // "fast": FAST front-end only (for profiling and parameter studies)
+  vio::FeatureTrackerOptions tracker_options;
+  for (int a = 4; a < argc; ++a) {
+    if (std::string(argv[a]) == "fast") {
+      only_fast = true;
+      continue;
+    }
+    if (!SetOption(argv[a], &tracker_options)) {
+      std::fprintf(stderr, "vio_frontend_benchmark: unknown option override '%s'\n", argv[a]);
+      return 2;
+    }
+  }
+  cv::setNumThreads(1);  // one-core figures: no OpenCV worker threads
   auto source = datasets::OpenDataset(path);
   if (!source.ok()) {
     std::fprintf(stderr, "vio_frontend_benchmark: %s\n", source.status().ToString().c_str());
@@ -80,43 +165,76 @@ int main(int argc, char** argv) {
   }
   std::printf("input: %s, %zu frames %dx%d (decoding excluded), single thread\n", path.c_str(), gray.size(), cam.width,
               cam.height);
+  std::printf("per-frame minimum over %d passes (passes of the front-ends interleaved), then the median over frames\n",
+              passes);
   double nf_fast = 0, nf_st = 0, nf_orb = 0;
-  // Interleave a warm-up so neither side profits from a cold cache.
-  FrontEnd(vio::DetectorType::kFast, cam, {gray.begin(), gray.begin() + std::min<size_t>(10, gray.size())},
-           {depth.begin(), depth.begin() + std::min<size_t>(10, depth.size())}, &nf_fast);
-  const Times tf = FrontEnd(vio::DetectorType::kFast, cam, gray, depth, &nf_fast);
-  const Times ts = FrontEnd(vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st);
-  const Times to = FrontEnd(vio::DetectorType::kOrb, cam, gray, depth, &nf_orb);
+  Times tf, ts, to;
+  // A warm-up so no side profits from a cold cache.
+  FrontEndPass(tracker_options, vio::DetectorType::kFast, cam,
+               {gray.begin(), gray.begin() + std::min<size_t>(10, gray.size())},
+               {depth.begin(), depth.begin() + std::min<size_t>(10, depth.size())}, &nf_fast);
+  for (int p = 0; p < passes; ++p) {
+    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kFast, cam, gray, depth, &nf_fast), &tf);
+    if (only_fast) continue;
+    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st), &ts);
+    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kOrb, cam, gray, depth, &nf_orb), &to);
+  }
+  PrintStages("FAST+KLT", tf);
+  if (only_fast) {
+    std::printf("FAST+KLT median ms/frame: wall %.3f, CPU %.3f (%.0f features)\n", Median(tf.wall), Median(tf.cpu),
+                nf_fast);
+    return 0;
+  }
+  PrintStages("Shi-Tomasi+KLT", ts);
+  PrintStages("ORB+KLT", to);
   for (int k = 0; k < 2; ++k) {
-    const char* what = k == 0 ? "wall" : "thread CPU";
+    const char* what = k == 0 ? "wall" : "CPU";
     const double fast = Median(k == 0 ? tf.wall : tf.cpu), st = Median(k == 0 ? ts.wall : ts.cpu),
                  orb = Median(k == 0 ? to.wall : to.cpu);
-    std::printf("front-end median ms/frame (%s): FAST+KLT %.3f (%.0f features)   Shi-Tomasi+KLT %.3f (%.0f features)   "
-                "ORB+KLT %.3f (%.0f features)\n",
-                what, fast, nf_fast, st, nf_st, orb, nf_orb);
+    std::printf(
+        "front-end median ms/frame (%s): FAST+KLT %.3f (%.0f features)   Shi-Tomasi+KLT %.3f (%.0f features)   "
+        "ORB+KLT %.3f (%.0f features)\n",
+        what, fast, nf_fast, st, nf_st, orb, nf_orb);
     std::printf("  ratio Shi-Tomasi / FAST: %.2fx   ORB / FAST: %.2fx\n", st / fast, orb / fast);
   }
 
-  vio::RgbdOdometry odo(vio::OdometryOptions(), cam);
+  // Whole odometry (FAST front-end + PnP + back-end), same per-frame minimum over passes (the
+  // odometry is deterministic: RANSAC seeded, Ceres on one thread). Depth is fed as read (no
+  // registration step for unregistered sensors, which vio_run adds).
+  vio::OdometryOptions odometry_options;
+  odometry_options.tracker = tracker_options;
   std::vector<double> total, cpu, fe, tr, be;
-  for (size_t i = 0; i < gray.size(); ++i) {
-    Stopwatch w;
-    const double c0 = ThreadCpuMs();
-    const auto r = odo.Process(i, static_cast<int64_t>(i) * 33333333, gray[i], depth[i]);
-    cpu.push_back(ThreadCpuMs() - c0);
-    total.push_back(w.ElapsedMs());
-    fe.push_back(r.frontend_ms);
-    tr.push_back(r.tracking_ms);
-    if (r.is_keyframe) be.push_back(r.backend_ms);
+  for (int p = 0; p < passes; ++p) {
+    vio::RgbdOdometry odo(odometry_options, cam);
+    for (size_t i = 0; i < gray.size(); ++i) {
+      Stopwatch w;
+      const double c0 = CpuMs();
+      const auto r = odo.Process(i, static_cast<int64_t>(i) * 33333333, gray[i], depth[i]);
+      const double c = CpuMs() - c0, t = w.ElapsedMs();
+      if (p == 0) {
+        cpu.push_back(c);
+        total.push_back(t);
+        fe.push_back(r.frontend_ms);
+        tr.push_back(r.tracking_ms);
+        be.push_back(r.is_keyframe ? r.backend_ms : -1);
+      } else {
+        cpu[i] = std::min(cpu[i], c);
+        total[i] = std::min(total[i], t);
+        fe[i] = std::min(fe[i], r.frontend_ms);
+        tr[i] = std::min(tr[i], r.tracking_ms);
+        if (r.is_keyframe) be[i] = std::min(be[i], r.backend_ms);
+      }
+    }
   }
+  be.erase(std::remove(be.begin(), be.end(), -1.0), be.end());
   double sum = 0, cpu_sum = 0;
   for (double t : total) sum += t;
   for (double t : cpu) cpu_sum += t;
-  std::printf("whole odometry (FAST): median %.2f ms/frame, mean %.2f ms/frame (front-end %.2f, PnP %.2f, back-end "
-              "%.2f per keyframe on %zu keyframes) -> %.1f frames/s, real time at 30 Hz needs 33.3 ms\n",
-              Median(total), sum / total.size(), Median(fe), Median(tr), Median(be), be.size(),
-              1000.0 * total.size() / sum);
-  std::printf("whole odometry thread CPU: median %.2f ms/frame, mean %.2f ms/frame -> %.1f frames/s of one core\n",
+  std::printf(
+      "whole odometry (FAST): median %.2f ms/frame, mean %.2f ms/frame (front-end %.2f, PnP %.2f, back-end "
+      "%.2f per keyframe on %zu keyframes) -> %.1f frames/s, real time at 30 Hz needs 33.3 ms\n",
+      Median(total), sum / total.size(), Median(fe), Median(tr), Median(be), be.size(), 1000.0 * total.size() / sum);
+  std::printf("whole odometry CPU: median %.2f ms/frame, mean %.2f ms/frame -> %.1f frames/s of one core\n",
               Median(cpu), cpu_sum / cpu.size(), 1000.0 * cpu.size() / cpu_sum);
   return 0;
 }

@@ -82,6 +82,68 @@ TEST(FeatureTracker, KltFollowsKnownMotion) {
   EXPECT_LT(errors[errors.size() * 9 / 10], 0.5);
 }
 
+// Pure rotations about the optical centre (pixels move by K R^T K^-1, known without depth) with
+// sudden changes of image velocity: start, constant velocity, stop, reverse. The flow prediction
+// is wrong by ~26 px on the changes, beyond the capture range of the predicted first KLT pass, so
+// those features must come back through the full-pyramid pass and still land on the oracle.
+TEST(FeatureTracker, PredictedFlowSurvivesSuddenMotionChanges) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const Rigid3d a = testing::TestTrajectoryPose(0);
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1.0, 0.1).normalized();
+  const std::vector<double> angles = {0.0, 0.1, 0.2, 0.2, 0.1, 0.1};
+  struct Config {
+    bool predict;
+    int predicted_levels;
+  };
+  for (const Config c : {Config{true, -1}, Config{true, 1}, Config{false, -1}}) {
+    const bool predict = c.predict, two_stage = c.predicted_levels >= 0;
+    FeatureTrackerOptions o;
+    o.klt_predict_flow = c.predict;
+    o.klt_predicted_levels = c.predicted_levels;
+    FeatureTracker tracker(o, cam);
+    std::vector<Feature> prev;
+    for (size_t k = 0; k < angles.size(); ++k) {
+      const Eigen::Quaterniond dq(Eigen::AngleAxisd(angles[k], axis));
+      const std::vector<Feature> cur =
+          tracker.Track(RenderGray(scene, cam, Rigid3d(a.rotation * dq, a.translation), nullptr));
+      if (k == 0) {
+        prev = cur;
+        continue;
+      }
+      // Rotation from the previous frame's camera to this one.
+      const Eigen::Quaterniond step(Eigen::AngleAxisd(angles[k] - angles[k - 1], axis));
+      std::vector<double> errors;
+      int in_view = 0;
+      for (const Feature& p : prev) {
+        const Eigen::Vector3d ray = step.conjugate() * Eigen::Vector3d(p.xy.x(), p.xy.y(), 1.0);
+        const Eigen::Vector2d expected(cam.fx * ray.x() / ray.z() + cam.cx, cam.fy * ray.y() / ray.z() + cam.cy);
+        if (ray.z() <= 0 || expected.x() < 15 || expected.y() < 15 || expected.x() > cam.width - 16 ||
+            expected.y() > cam.height - 16)
+          continue;
+        ++in_view;
+        const auto it = std::find_if(cur.begin(), cur.end(), [&](const Feature& g) { return g.id == p.id; });
+        if (it != cur.end()) errors.push_back((it->uv - expected).norm());
+      }
+      ASSERT_GT(in_view, 30) << "frame " << k;
+      ASSERT_FALSE(errors.empty());
+      std::sort(errors.begin(), errors.end());
+      std::printf(
+          "predict %d, predicted levels %d, frame %zu: %zu of %d features in view kept, median error %.3f px, "
+          "90%% %.3f px, %d re-tracked\n",
+          predict, c.predicted_levels, k, errors.size(), in_view, errors[errors.size() / 2],
+          errors[errors.size() * 9 / 10], tracker.last_stats().klt_retracked);
+      if (predict) EXPECT_GE(static_cast<double>(errors.size()), 0.8 * in_view) << "frame " << k;
+      EXPECT_LT(errors[errors.size() / 2], 0.25) << "frame " << k;
+      EXPECT_LT(errors[errors.size() * 9 / 10], 0.5) << "frame " << k;
+      // A velocity change (stop, reverse) sends tracked features through the full-pyramid pass.
+      if (two_stage && k >= 3) EXPECT_GT(tracker.last_stats().klt_retracked, 0) << "frame " << k;
+      if (!two_stage) EXPECT_EQ(tracker.last_stats().klt_retracked, 0);
+      prev = cur;
+    }
+  }
+}
+
 TEST(FeatureTracker, MaskExcludesPixelsAndBlankImageGivesNoFeatures) {
   const testing::TestScene scene;
   const Camera cam = TestCamera();

@@ -1,5 +1,7 @@
 #include "semslam/vio/feature_tracker.h"
 
+#include "semslam/core/timer.h"
+
 #include <algorithm>
 #include <numeric>
 #include <unordered_set>
@@ -13,9 +15,12 @@ namespace semslam::vio {
 
 const char* DetectorTypeName(DetectorType type) {
   switch (type) {
-    case DetectorType::kFast: return "fast";
-    case DetectorType::kShiTomasi: return "shi_tomasi";
-    case DetectorType::kOrb: return "orb";
+    case DetectorType::kFast:
+      return "fast";
+    case DetectorType::kShiTomasi:
+      return "shi_tomasi";
+    case DetectorType::kOrb:
+      return "orb";
   }
   return "?";
 }
@@ -32,16 +37,27 @@ Status FeatureTrackerOptions::Check() const {
   if (min_distance_px < 1) return InvalidArgument("tracker.min_distance_px must be >= 1");
   if (fast_threshold < 1 || fast_min_threshold < 1 || fast_min_threshold > fast_threshold)
     return InvalidArgument("tracker.fast_threshold / fast_min_threshold must satisfy 1 <= min <= threshold");
-  if (!(shi_tomasi_quality > 0 && shi_tomasi_quality < 1)) return InvalidArgument("tracker.shi_tomasi_quality must be in (0,1)");
+  if (!(shi_tomasi_quality > 0 && shi_tomasi_quality < 1))
+    return InvalidArgument("tracker.shi_tomasi_quality must be in (0,1)");
   if (klt_window_px < 5 || klt_window_px % 2 == 0) return InvalidArgument("tracker.klt_window_px must be odd and >= 5");
-  if (klt_pyramid_levels < 0 || klt_pyramid_levels > 6) return InvalidArgument("tracker.klt_pyramid_levels must be in [0,6]");
+  if (klt_pyramid_levels < 0 || klt_pyramid_levels > 6)
+    return InvalidArgument("tracker.klt_pyramid_levels must be in [0,6]");
   if (klt_max_iterations < 1) return InvalidArgument("tracker.klt_max_iterations must be >= 1");
+  if (fb_pyramid_levels < 0 || fb_pyramid_levels > klt_pyramid_levels)
+    return InvalidArgument("tracker.fb_pyramid_levels must be in [0, klt_pyramid_levels]");
+  if (klt_predicted_levels < -1 || klt_predicted_levels > klt_pyramid_levels)
+    return InvalidArgument("tracker.klt_predicted_levels must be in [-1, klt_pyramid_levels]");
   if (border_px < 0) return InvalidArgument("tracker.border_px must be >= 0");
   return Status::Ok();
 }
 
 struct FeatureTracker::Impl {
-  std::vector<cv::Mat> prev_pyramid;
+  // Pyramids (with derivatives) of the previous and current frame. The current one is built once
+  // per frame into the buffers of the frame before last (no reallocation), used for the forward
+  // and backward KLT passes, then becomes the previous one.
+  std::vector<cv::Mat> prev_pyramid, cur_pyramid;
+  bool has_prev = false;
+  Eigen::Vector2d median_flow = Eigen::Vector2d::Zero();  // of the features tracked into the previous frame
   cv::Ptr<cv::ORB> orb;
 };
 
@@ -52,15 +68,16 @@ FeatureTracker::~FeatureTracker() = default;
 
 void FeatureTracker::Reset() {
   features_.clear();
-  impl_->prev_pyramid.clear();
+  impl_->has_prev = false;
+  impl_->median_flow.setZero();
 }
 
 void FeatureTracker::Remove(const std::vector<uint64_t>& ids) {
   if (ids.empty()) return;
   std::unordered_set<uint64_t> drop(ids.begin(), ids.end());
-  features_.erase(std::remove_if(features_.begin(), features_.end(),
-                                 [&](const Feature& f) { return drop.count(f.id) > 0; }),
-                  features_.end());
+  features_.erase(
+      std::remove_if(features_.begin(), features_.end(), [&](const Feature& f) { return drop.count(f.id) > 0; }),
+      features_.end());
 }
 
 namespace {
@@ -90,34 +107,86 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
   if (mask != nullptr && !mask->empty() && mask->width() == w && mask->height() == h)
     usable = cv::Mat(h, w, CV_8UC1, const_cast<uint8_t*>(mask->data()));
 
+  Stopwatch stage;
   const cv::Size window(options_.klt_window_px, options_.klt_window_px);
-  std::vector<cv::Mat> pyramid;
+  std::vector<cv::Mat>& pyramid = impl_->cur_pyramid;
+  if (!pyramid.empty() && pyramid[0].size() != image.size()) pyramid.clear();
   cv::buildOpticalFlowPyramid(image, pyramid, window, options_.klt_pyramid_levels, true);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.klt_max_iterations, 0.01);
 
+  stats_.pyramid_ms = stage.ElapsedMs();
+  stage.Restart();
   // 1. KLT tracking with forward-backward check.
-  if (!features_.empty() && !impl_->prev_pyramid.empty()) {
-    std::vector<cv::Point2f> prev_pts, cur_pts, back_pts;
-    prev_pts.reserve(features_.size());
-    for (const Feature& f : features_) prev_pts.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
-    std::vector<uchar> status, back_status;
-    std::vector<float> err;
-    cv::calcOpticalFlowPyrLK(impl_->prev_pyramid, pyramid, prev_pts, cur_pts, status, err, window,
-                             options_.klt_pyramid_levels, criteria);
-    if (options_.fb_max_error_px > 0) {
-      back_pts = prev_pts;
-      cv::calcOpticalFlowPyrLK(pyramid, impl_->prev_pyramid, cur_pts, back_pts, back_status, err, window, 1, criteria,
+  const bool has_prev = impl_->has_prev && impl_->prev_pyramid.size() == pyramid.size() &&
+                        impl_->prev_pyramid[0].size() == pyramid[0].size();
+  if (!features_.empty() && has_prev) {
+    const size_t n = features_.size();
+    std::vector<cv::Point2f> prev_pts, cur_pts;
+    prev_pts.reserve(n);
+    cur_pts.reserve(n);
+    for (const Feature& f : features_) {
+      prev_pts.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
+      Eigen::Vector2d guess = f.uv;
+      if (options_.klt_predict_flow) guess += f.track_length > 1 ? f.flow_px : impl_->median_flow;
+      cur_pts.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
+    }
+    const int fb_levels = std::min(options_.fb_pyramid_levels, options_.klt_pyramid_levels);
+    // KLT (forward, then the backward check) of the features `idx` from the guesses in `cur_pts`;
+    // `ok[i]` says whether feature idx[i] passed.
+    auto track = [&](const std::vector<size_t>& idx, int levels, std::vector<uchar>* ok) {
+      std::vector<cv::Point2f> p0, p1, back;
+      p0.reserve(idx.size());
+      p1.reserve(idx.size());
+      for (size_t i : idx) {
+        p0.push_back(prev_pts[i]);
+        p1.push_back(cur_pts[i]);
+      }
+      std::vector<uchar> status, back_status;
+      std::vector<float> err;
+      cv::calcOpticalFlowPyrLK(impl_->prev_pyramid, pyramid, p0, p1, status, err, window, levels, criteria,
                                cv::OPTFLOW_USE_INITIAL_FLOW);
+      if (options_.fb_max_error_px > 0) {
+        back = p0;
+        cv::calcOpticalFlowPyrLK(pyramid, impl_->prev_pyramid, p1, back, back_status, err, window, fb_levels, criteria,
+                                 cv::OPTFLOW_USE_INITIAL_FLOW);
+      }
+      ok->assign(idx.size(), 0);
+      for (size_t k = 0; k < idx.size(); ++k) {
+        cur_pts[idx[k]] = p1[k];
+        bool good = status[k] && Inside(p1[k], w, h, options_.border_px);
+        if (good && options_.fb_max_error_px > 0) {
+          const double dx = back[k].x - p0[k].x, dy = back[k].y - p0[k].y;
+          good = back_status[k] && dx * dx + dy * dy <= options_.fb_max_error_px * options_.fb_max_error_px;
+        }
+        (*ok)[k] = good ? 1 : 0;
+      }
+    };
+    std::vector<uchar> passed(n, 0), ok;
+    // Two-stage option: from its own predicted position, a feature with a velocity is found by a
+    // few coarse levels; features without one (new: only the median flow) and those the short pass
+    // misses (a sudden change of motion) go through the full pyramid, the latter from zero flow.
+    const bool two_stage = options_.klt_predict_flow && options_.klt_predicted_levels >= 0 &&
+                           options_.klt_predicted_levels < options_.klt_pyramid_levels;
+    std::vector<size_t> first, full;
+    for (size_t i = 0; i < n; ++i) (two_stage && features_[i].track_length > 1 ? first : full).push_back(i);
+    if (!first.empty()) {
+      track(first, options_.klt_predicted_levels, &ok);
+      for (size_t k = 0; k < first.size(); ++k) {
+        passed[first[k]] = ok[k];
+        if (ok[k]) continue;
+        full.push_back(first[k]);
+        cur_pts[first[k]] = prev_pts[first[k]];
+        ++stats_.klt_retracked;
+      }
+    }
+    if (!full.empty()) {
+      track(full, options_.klt_pyramid_levels, &ok);
+      for (size_t k = 0; k < full.size(); ++k) passed[full[k]] = ok[k];
     }
     std::vector<Feature> kept;
     kept.reserve(features_.size());
     for (size_t i = 0; i < features_.size(); ++i) {
-      bool ok = status[i] && Inside(cur_pts[i], w, h, options_.border_px);
-      if (ok && options_.fb_max_error_px > 0) {
-        const double dx = back_pts[i].x - prev_pts[i].x, dy = back_pts[i].y - prev_pts[i].y;
-        ok = back_status[i] && dx * dx + dy * dy <= options_.fb_max_error_px * options_.fb_max_error_px;
-      }
-      if (!ok) {
+      if (!passed[i]) {
         ++stats_.lost_klt;
         continue;
       }
@@ -127,7 +196,9 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
         continue;
       }
       Feature f = features_[i];
-      f.uv = Eigen::Vector2d(cur_pts[i].x, cur_pts[i].y);
+      const Eigen::Vector2d uv(cur_pts[i].x, cur_pts[i].y);
+      f.flow_px = uv - f.uv;
+      f.uv = uv;
       f.xy = Normalize(camera_, f.uv);
       ++f.track_length;
       kept.push_back(f);
@@ -137,7 +208,24 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
   } else {
     features_.clear();
   }
+  // Median displacement of the tracked features: the prediction for features new in this frame.
+  impl_->median_flow.setZero();
+  if (!features_.empty()) {
+    std::vector<double> fx, fy;
+    fx.reserve(features_.size());
+    fy.reserve(features_.size());
+    for (const Feature& f : features_) {
+      fx.push_back(f.flow_px.x());
+      fy.push_back(f.flow_px.y());
+    }
+    const size_t mid = fx.size() / 2;
+    std::nth_element(fx.begin(), fx.begin() + mid, fx.end());
+    std::nth_element(fy.begin(), fy.begin() + mid, fy.end());
+    impl_->median_flow = Eigen::Vector2d(fx[mid], fy[mid]);
+  }
 
+  stats_.klt_ms = stage.ElapsedMs();
+  stage.Restart();
   // 2. Minimum-distance mask: longest tracks first keep their place (VINS setMask).
   cv::Mat occupancy(h, w, CV_8UC1, cv::Scalar(255));
   if (!usable.empty()) occupancy.setTo(0, usable == 0);
@@ -167,12 +255,15 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
     features_.swap(spread);
   }
 
+  stats_.mask_ms = stage.ElapsedMs();
+  stage.Restart();
   // 3. New corners where features are missing.
   const int wanted = options_.max_features - static_cast<int>(features_.size());
   if (wanted > 0) {
     std::vector<cv::Point2f> candidates;
     if (options_.detector == DetectorType::kShiTomasi) {
-      cv::goodFeaturesToTrack(image, candidates, wanted, options_.shi_tomasi_quality, options_.min_distance_px, occupancy);
+      cv::goodFeaturesToTrack(image, candidates, wanted, options_.shi_tomasi_quality, options_.min_distance_px,
+                              occupancy);
     } else {
       std::vector<cv::KeyPoint> keypoints;
       if (options_.detector == DetectorType::kFast) {
@@ -187,7 +278,15 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
         if (!impl_->orb) impl_->orb = cv::ORB::create(std::max(500, 4 * options_.max_features));
         impl_->orb->detect(image, keypoints, occupancy);
       }
-      // Strongest first; ties broken by position for determinism.
+      // Corners on occupied pixels can never be taken (occupancy only grows): drop them before
+      // sorting. Then strongest first; ties broken by position for determinism.
+      keypoints.erase(std::remove_if(keypoints.begin(), keypoints.end(),
+                                     [&](const cv::KeyPoint& kp) {
+                                       const int x = static_cast<int>(std::lround(kp.pt.x)),
+                                                 y = static_cast<int>(std::lround(kp.pt.y));
+                                       return x < 0 || y < 0 || x >= w || y >= h || occupancy.at<uchar>(y, x) == 0;
+                                     }),
+                      keypoints.end());
       std::stable_sort(keypoints.begin(), keypoints.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
         if (a.response != b.response) return a.response > b.response;
         if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
@@ -211,7 +310,9 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
       ++stats_.detected;
     }
   }
-  impl_->prev_pyramid = std::move(pyramid);
+  stats_.detect_ms = stage.ElapsedMs();
+  std::swap(impl_->prev_pyramid, impl_->cur_pyramid);
+  impl_->has_prev = true;
   return features_;
 }
 

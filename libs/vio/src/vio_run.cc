@@ -134,6 +134,9 @@ std::map<std::string, Field> Fields(VioRunOptions* o) {
   f["tracker.klt_pyramid_levels"] = MakeField(&od.tracker.klt_pyramid_levels);
   f["tracker.klt_max_iterations"] = MakeField(&od.tracker.klt_max_iterations);
   f["tracker.fb_max_error_px"] = MakeField(&od.tracker.fb_max_error_px);
+  f["tracker.fb_pyramid_levels"] = MakeField(&od.tracker.fb_pyramid_levels);
+  f["tracker.klt_predict_flow"] = MakeField(&od.tracker.klt_predict_flow);
+  f["tracker.klt_predicted_levels"] = MakeField(&od.tracker.klt_predicted_levels);
   f["tracker.border_px"] = MakeField(&od.tracker.border_px);
   // depth
   f["depth.window_radius_px"] = MakeField(&od.depth.window_radius_px);

@@ -23,31 +23,46 @@ Expected<DetectorType> ParseDetectorType(const std::string& name);  // "fast", "
 
 struct FeatureTrackerOptions {
   DetectorType detector = DetectorType::kFast;
-  int max_features = 300;          // target number of live features per frame
-  int min_distance_px = 15;        // minimum distance between features (mask radius)
-  int fast_threshold = 20;         // FAST intensity threshold; lowered to fast_min_threshold when too few corners
+  int max_features = 300;    // target number of live features per frame
+  int min_distance_px = 15;  // minimum distance between features (mask radius)
+  int fast_threshold = 20;   // FAST intensity threshold; lowered to fast_min_threshold when too few corners
   int fast_min_threshold = 7;
   double shi_tomasi_quality = 0.01;  // goodFeaturesToTrack quality level
-  int klt_window_px = 21;          // KLT window side
-  int klt_pyramid_levels = 3;      // pyramid levels above the base image
+  int klt_window_px = 21;            // KLT window side
+  int klt_pyramid_levels = 3;        // pyramid levels above the base image
   int klt_max_iterations = 30;
-  double fb_max_error_px = 0.5;    // forward-backward check threshold; <= 0 disables the check
-  int border_px = 3;               // features closer to the border are dropped
+  // Initial KLT guess: each feature's displacement in the previous frame (constant image
+  // velocity); features without one take the median displacement of the others. Off = zero flow.
+  bool klt_predict_flow = true;
+  // With klt_predict_flow: pyramid levels of a first KLT pass for features with a velocity of
+  // their own, from their predicted positions; features failing it (KLT status or forward-backward
+  // check) are tracked again from zero flow with klt_pyramid_levels, as are new features.
+  // -1 (or >= klt_pyramid_levels) = one pass with klt_pyramid_levels for all.
+  int klt_predicted_levels = -1;
+  double fb_max_error_px = 0.5;  // forward-backward check threshold; <= 0 disables the check
+  // Pyramid levels of the backward KLT pass. It starts at the feature's previous position (the
+  // answer of a consistent track), so it needs no coarse levels to find it; 0 = base image only.
+  int fb_pyramid_levels = 0;
+  int border_px = 3;  // features closer to the border are dropped
   Status Check() const;
 };
 
 struct Feature {
   uint64_t id = 0;
-  Eigen::Vector2d uv;        // pixel in the (distorted) input image
-  Eigen::Vector2d xy;        // undistorted normalized coordinates (x/z, y/z)
-  int track_length = 1;      // frames this feature has been seen, this one included
+  Eigen::Vector2d uv;                                 // pixel in the (distorted) input image
+  Eigen::Vector2d xy;                                 // undistorted normalized coordinates (x/z, y/z)
+  int track_length = 1;                               // frames this feature has been seen, this one included
+  Eigen::Vector2d flow_px = Eigen::Vector2d::Zero();  // uv displacement since the previous frame (0 if new)
 };
 
 struct TrackStats {
-  int tracked = 0;           // features carried over from the previous frame
-  int lost_klt = 0;          // dropped by KLT status / border / forward-backward check
-  int masked = 0;            // dropped because they landed on masked pixels
-  int detected = 0;          // new corners added in this frame
+  int tracked = 0;        // features carried over from the previous frame
+  int lost_klt = 0;       // dropped by KLT status / border / forward-backward check
+  int masked = 0;         // dropped because they landed on masked pixels
+  int detected = 0;       // new corners added in this frame
+  int klt_retracked = 0;  // features the predicted KLT pass missed, tracked again through the full pyramid
+  // Wall time of the stages of this Track() call (ms).
+  double pyramid_ms = 0, klt_ms = 0, mask_ms = 0, detect_ms = 0;
 };
 
 class FeatureTracker {
