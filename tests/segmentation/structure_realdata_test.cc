@@ -80,7 +80,7 @@ TEST_P(SevenScenesFrame, FloorBelowWallsVertical) {
 }
 
 // Frames with the floor in view (checked by looking at the colour images).
-INSTANTIATE_TEST_SUITE_P(RedKitchen, SevenScenesFrame, ::testing::Values(0, 100));
+INSTANTIATE_TEST_SUITE_P(RedKitchen, SevenScenesFrame, ::testing::Values(0, 50, 100, 125));
 
 }  // namespace
 }  // namespace semslam::segmentation
