@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -36,6 +37,14 @@ double Median(std::vector<double> v) {
 
 double NowMs() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Process CPU time (all threads): on a machine shared with other jobs wall time measures the
+// load as much as the code; CPU time measures the work done.
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 // The baseline: what the model README / an OpenCV sample does, no tuning.
@@ -174,7 +183,7 @@ int main(int argc, char** argv) {
   });
   // Baseline labels of the 384x384 ESPNet, to score the smaller-input variants against.
   std::vector<cv::Mat> espnet384_labels;
-  double espnet384_base_ms = 0;
+  double espnet384_base_ms = 0; double espnet384_base_cpu = 0;
   for (const fs::path& cf : config_files) {
     if (!only.empty() && ("," + only + ",").find("," + cf.stem().string() + ",") == std::string::npos) continue;
     auto config = LoadModelConfig(cf, models_root);
@@ -184,14 +193,14 @@ int main(int argc, char** argv) {
     }
     const bool seg = config->task == ModelTask::kSegmentation;
     Baseline base(*config);
-    std::vector<double> base_ms, base_pre, ours_ms, pre, inf, post;
+    std::vector<double> base_ms, base_pre, ours_ms, pre, inf, post, base_cpu, ours_cpu;
     std::vector<cv::Mat> base_labels;
     std::vector<std::vector<Detection>> base_boxes;
     cv::setNumThreads(-1);  // OpenCV default
     InputTransform t;
     base.Forward(bgr[0], &t);  // warm-up
     for (size_t i = 0; i < bgr.size(); ++i) {
-      const double t0 = NowMs();
+      const double t0 = NowMs(), c0 = CpuMs();
       std::vector<cv::Mat> outs = base.Forward(bgr[i], &t);
       if (seg) {
         base_labels.push_back(BaselineLabels(outs[0], bgr[i].cols, bgr[i].rows));
@@ -200,6 +209,7 @@ int main(int argc, char** argv) {
         base_boxes.push_back(d.ok() ? *d : std::vector<Detection>{});
       }
       base_ms.push_back(NowMs() - t0);
+      base_cpu.push_back(CpuMs() - c0);
       base_pre.push_back(base.pre_ms);
     }
     BackendOptions options;
@@ -213,10 +223,11 @@ int main(int argc, char** argv) {
     double agree_sum = 0, agree384_sum = 0;
     for (size_t i = 0; i < rgb.size(); ++i) {
       StageTimes st;
-      const double t0 = NowMs();
+      const double t0 = NowMs(), c0 = CpuMs();
       if (seg) {
         auto out = (*model)->Segment(rgb[i], 0, &st);
         ours_ms.push_back(NowMs() - t0);
+        ours_cpu.push_back(CpuMs() - c0);
         size_t same = 0, same384 = 0;
         const cv::Mat& ref = base_labels[i];
         for (int y = 0; y < ref.rows; ++y)
@@ -229,6 +240,7 @@ int main(int argc, char** argv) {
       } else {
         auto out = (*model)->Detect(rgb[i], &st);
         ours_ms.push_back(NowMs() - t0);
+        ours_cpu.push_back(CpuMs() - c0);
         agree_sum += BoxAgreement(base_boxes[i], *out);
       }
       pre.push_back(st.pre_ms);
@@ -236,16 +248,20 @@ int main(int argc, char** argv) {
       post.push_back(st.post_ms);
     }
     const double b = Median(base_ms), o = Median(ours_ms);
-    std::printf("%-28s %12.1f %12.1f %7.2fx %9.2f%%  (pre: baseline %.1f, ours %.1f; ours infer %.1f, post %.1f)",
-                cf.stem().string().c_str(), b, o, b / o, 100.0 * agree_sum / rgb.size(), Median(base_pre), Median(pre),
-                Median(inf), Median(post));
+    const double bc = Median(base_cpu), oc = Median(ours_cpu);
+    std::printf("%-28s %12.1f %12.1f %7.2fx %9.2f%%  (CPU ms: baseline %.1f, ours %.1f, %.2fx; pre: baseline %.1f, "
+                "ours %.1f; ours infer %.1f, post %.1f)",
+                cf.stem().string().c_str(), b, o, b / o, 100.0 * agree_sum / rgb.size(), bc, oc, bc / oc,
+                Median(base_pre), Median(pre), Median(inf), Median(post));
     if (seg && !espnet384_labels.empty() && cf.stem() != "espnetv2_voc")
-      std::printf("  vs espnetv2_voc baseline (%.1f ms): %.2fx, labels agree %.2f%%", espnet384_base_ms,
-                  espnet384_base_ms / o, 100.0 * agree384_sum / rgb.size());
+      std::printf("  vs espnetv2_voc baseline (%.1f ms, CPU %.1f ms): %.2fx, CPU %.2fx, labels agree %.2f%%",
+                  espnet384_base_ms, espnet384_base_cpu, espnet384_base_ms / o, espnet384_base_cpu / oc,
+                  100.0 * agree384_sum / rgb.size());
     std::printf("\n");
     if (cf.stem() == "espnetv2_voc") {
       espnet384_labels = base_labels;
       espnet384_base_ms = b;
+      espnet384_base_cpu = bc;
     }
     std::fflush(stdout);
   }
