@@ -338,6 +338,34 @@ inline void WalkBlocks(const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit
   }
 }
 
+// WalkBlocks for a segment no longer than one block along every axis (floor(a) and floor(b) differ
+// by at most 1 per axis): the blocks are floor(a) and one more per boundary crossed, in the order
+// of the crossings, found without divisions (t_i = num_i / den_i compared by cross-multiplying).
+template <typename Visit>
+inline void WalkShortSegment(const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visit) {
+  int idx[3], step[3];
+  float num[3], den[3];
+  int axes[3], n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const float fa = std::floor(a[i]);
+    idx[i] = static_cast<int>(fa);
+    step[i] = static_cast<int>(std::floor(b[i])) - idx[i];  // -1, 0 or 1
+    if (step[i] == 0) continue;
+    den[i] = std::abs(b[i] - a[i]);
+    num[i] = step[i] > 0 ? (fa + 1.0f - a[i]) : (a[i] - fa);
+    axes[n++] = i;
+  }
+  // Crossed axes in the order of their crossing times (at most 3: insertion sort).
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && num[axes[j]] * den[axes[j - 1]] < num[axes[j - 1]] * den[axes[j]]; --j)
+      std::swap(axes[j], axes[j - 1]);
+  visit(idx[0], idx[1], idx[2]);
+  for (int i = 0; i < n; ++i) {
+    idx[axes[i]] += step[axes[i]];
+    visit(idx[0], idx[1], idx[2]);
+  }
+}
+
 // Without carving, from the points of every `stride`-th pixel in both directions. The
 // projective integrator takes every block its band segments (point -/+ truncation along the
 // ray) cross, walked exactly on the block grid (like Open3D's stride-4 allocation it may miss a
@@ -349,6 +377,14 @@ std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int 
   const float inv_bs = static_cast<float>(1.0 / map.block_size());
   const float trunc = c.truncation;
   const bool along_ray = c.options->type == IntegratorType::kProjective;
+  // Pinhole rays are computed (no read of the strided ray table: cache misses); others looked up.
+  const Camera& cam = f.input->camera;
+  const bool pinhole = !cam.HasDistortion();
+  const float inv_fx = static_cast<float>(1.0 / cam.fx), inv_fy = static_cast<float>(1.0 / cam.fy);
+  const float cx = static_cast<float>(cam.cx), cy = static_cast<float>(cam.cy);
+  const Eigen::Vector3f origin_blocks = c.world_from_cam_t * inv_bs;
+  // Band segments (2 truncations long) no longer than a block (with a margin for rounding).
+  const bool short_segments = 2.0f * trunc * inv_bs <= 0.999f;
   tbb::enumerable_thread_specific<BlockSet> local;
   const int rows = (f.height + stride - 1) / stride;
   tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& range) {
@@ -356,17 +392,25 @@ std::vector<BlockIndex> TouchedBlocks(const Context& c, const TsdfMap& map, int 
     for (int r = range.begin(); r < range.end(); ++r) {
       const int y = r * stride;
       const size_t row = static_cast<size_t>(y) * f.width;
+      const float ray_y = (static_cast<float>(y) - cy) * inv_fy;
       for (int x = 0; x < f.width; x += stride) {
         const float d = f.depth[row + x];
         if (d <= 0.0f) continue;
-        const Eigen::Vector3f p = c.world_from_cam_R * (f.rays[row + x] * d) + c.world_from_cam_t;
+        const Eigen::Vector3f ray =
+            pinhole ? Eigen::Vector3f((static_cast<float>(x) - cx) * inv_fx, ray_y, 1.0f) : f.rays[row + x];
         if (along_ray) {
-          const Eigen::Vector3f dir = (p - c.world_from_cam_t).normalized();
-          WalkBlocks((p - dir * trunc) * inv_bs, (p + dir * trunc) * inv_bs, [&](int bx, int by, int bz) {
-            out.Insert({bx, by, bz});
-          });
+          // Band segment origin + q (d -/+ truncation / |ray|), q = the world ray, in block units.
+          const Eigen::Vector3f q = c.world_from_cam_R * ray * inv_bs;
+          const float s = trunc / ray.norm();
+          const Eigen::Vector3f a = origin_blocks + q * (d - s), b = origin_blocks + q * (d + s);
+          auto visit = [&](int bx, int by, int bz) { out.Insert({bx, by, bz}); };
+          if (short_segments)
+            WalkShortSegment(a, b, visit);
+          else
+            WalkBlocks(a, b, visit);
           continue;
         }
+        const Eigen::Vector3f p = c.world_from_cam_R * (ray * d) + c.world_from_cam_t;
         const int bx0 = static_cast<int>(std::floor((p.x() - trunc) * inv_bs));
         const int bx1 = static_cast<int>(std::floor((p.x() + trunc) * inv_bs));
         const int by0 = static_cast<int>(std::floor((p.y() - trunc) * inv_bs));
