@@ -3,6 +3,7 @@
 // a reused blob, decoding straight from the network's output buffers, optional smaller input)
 // against OpenCV dnn's plain default path (readNet, blobFromImage per the model README,
 // forward(), argmax over a cv::Mat / the same box decoder), and the label agreement of the two.
+// The two alternate frame by frame; medians of wall and of process CPU time.
 //
 //   segment_benchmark [--data DIR] [--models_root DIR] [--configs DIR] [--frames N] [--threads N]
 //                     [--only NAME,NAME,...]   (config stems, e.g. espnetv2_voc,yolox_nano)
@@ -196,10 +197,22 @@ int main(int argc, char** argv) {
     std::vector<double> base_ms, base_pre, ours_ms, pre, inf, post, base_cpu, ours_cpu;
     std::vector<cv::Mat> base_labels;
     std::vector<std::vector<Detection>> base_boxes;
-    cv::setNumThreads(-1);  // OpenCV default
+    BackendOptions options;
+    options.threads = threads;
+    auto model = CreateModel(*config, options);
+    if (!model.ok()) {
+      std::printf("%-28s skipped: %s\n", cf.stem().string().c_str(), model.status().message().c_str());
+      continue;
+    }
     InputTransform t;
+    cv::setNumThreads(-1);  // OpenCV default for the baseline
     base.Forward(bgr[0], &t);  // warm-up
-    for (size_t i = 0; i < bgr.size(); ++i) {
+    cv::setNumThreads(threads);
+    if (seg) (void)(*model)->Segment(rgb[0]); else (void)(*model)->Detect(rgb[0]);  // warm-up
+    // Baseline and ours alternate frame by frame (and which goes first), so a change of the load
+    // from other jobs on a shared machine hits both alike.
+    auto run_baseline = [&](size_t i) {
+      cv::setNumThreads(-1);
       const double t0 = NowMs(), c0 = CpuMs();
       std::vector<cv::Mat> outs = base.Forward(bgr[i], &t);
       if (seg) {
@@ -211,23 +224,36 @@ int main(int argc, char** argv) {
       base_ms.push_back(NowMs() - t0);
       base_cpu.push_back(CpuMs() - c0);
       base_pre.push_back(base.pre_ms);
-    }
-    BackendOptions options;
-    options.threads = threads;
-    auto model = CreateModel(*config, options);
-    if (!model.ok()) {
-      std::printf("%-28s skipped: %s\n", cf.stem().string().c_str(), model.status().message().c_str());
-      continue;
-    }
-    if (seg) (void)(*model)->Segment(rgb[0]); else (void)(*model)->Detect(rgb[0]);  // warm-up
-    double agree_sum = 0, agree384_sum = 0;
-    for (size_t i = 0; i < rgb.size(); ++i) {
+    };
+    std::vector<Expected<SegmentationOutput>> seg_out(rgb.size(), InvalidArgument("not run"));
+    std::vector<Expected<std::vector<Detection>>> det_out(rgb.size(), InvalidArgument("not run"));
+    auto run_ours = [&](size_t i) {
+      cv::setNumThreads(threads);
       StageTimes st;
       const double t0 = NowMs(), c0 = CpuMs();
       if (seg) {
-        auto out = (*model)->Segment(rgb[i], 0, &st);
-        ours_ms.push_back(NowMs() - t0);
-        ours_cpu.push_back(CpuMs() - c0);
+        seg_out[i] = (*model)->Segment(rgb[i], 0, &st);
+      } else {
+        det_out[i] = (*model)->Detect(rgb[i], &st);
+      }
+      ours_ms.push_back(NowMs() - t0);
+      ours_cpu.push_back(CpuMs() - c0);
+      pre.push_back(st.pre_ms);
+      inf.push_back(st.infer_ms);
+      post.push_back(st.post_ms);
+    };
+    double agree_sum = 0, agree384_sum = 0;
+    for (size_t i = 0; i < rgb.size(); ++i) {
+      if (i % 2 == 0) {
+        run_baseline(i);
+        run_ours(i);
+      } else {
+        run_ours(i);
+        run_baseline(i);
+      }
+      if (seg) {
+        const auto& out = seg_out[i];
+        if (!out.ok()) continue;
         size_t same = 0, same384 = 0;
         const cv::Mat& ref = base_labels[i];
         for (int y = 0; y < ref.rows; ++y)
@@ -237,15 +263,10 @@ int main(int argc, char** argv) {
           }
         agree_sum += double(same) / ref.total();
         agree384_sum += double(same384) / ref.total();
-      } else {
-        auto out = (*model)->Detect(rgb[i], &st);
-        ours_ms.push_back(NowMs() - t0);
-        ours_cpu.push_back(CpuMs() - c0);
-        agree_sum += BoxAgreement(base_boxes[i], *out);
+        seg_out[i] = InvalidArgument("released");  // keep memory flat
+      } else if (det_out[i].ok()) {
+        agree_sum += BoxAgreement(base_boxes[i], *det_out[i]);
       }
-      pre.push_back(st.pre_ms);
-      inf.push_back(st.infer_ms);
-      post.push_back(st.post_ms);
     }
     const double b = Median(base_ms), o = Median(ours_ms);
     const double bc = Median(base_cpu), oc = Median(ours_cpu);
