@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <opencv2/core.hpp>
+
 namespace semslam::segmentation {
 
 size_t TensorView::size() const {
@@ -155,14 +157,22 @@ Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const 
             a[x] = static_cast<uint16_t>(c);
           }
       }
-    if (!spec.probabilities)
-      for (int c = 0; c < C; ++c)
+    if (!spec.probabilities) {
+      // Softmax denominators, one class plane at a time through OpenCV's vectorised exp (std::exp
+      // does not vectorise: it was most of the decode time).
+      cv::Mat diff(rh, rw, CV_32F);
+      for (int c = 0; c < C; ++c) {
         for (int y = iy0; y <= iy1; ++y) {
-          const float* src = scores.data + c * plane + static_cast<size_t>(y) * W;
+          const float* src = scores.data + c * plane + static_cast<size_t>(y) * W + ix0;
           const float* b = best.data() + static_cast<size_t>(y - iy0) * rw;
-          float* s = sum.data() + static_cast<size_t>(y - iy0) * rw;
-          for (int x = 0; x < rw; ++x) s[x] += std::exp(src[ix0 + x] - b[x]);
+          float* d = diff.ptr<float>(y - iy0);
+          for (int x = 0; x < rw; ++x) d[x] = src[x] - b[x];
         }
+        cv::exp(diff, diff);
+        const float* e = diff.ptr<float>(0);
+        for (size_t i = 0; i < sum.size(); ++i) sum[i] += e[i];
+      }
+    }
   } else {
     for (int y = iy0; y <= iy1; ++y)
       for (int x = 0; x < rw; ++x) {
