@@ -55,8 +55,9 @@ struct Baseline {
   double pre_ms = 0;
 
   explicit Baseline(const ModelConfig& c) : config(c) {
-    net = c.framework == Framework::kDarknet ? cv::dnn::readNetFromDarknet(c.config_path.string(), c.model_path.string())
-                                             : cv::dnn::readNet(c.model_path.string());
+    net = c.framework == Framework::kDarknet
+              ? cv::dnn::readNetFromDarknet(c.config_path.string(), c.model_path.string())
+              : cv::dnn::readNet(c.model_path.string());
   }
 
   std::vector<cv::Mat> Forward(const cv::Mat& bgr, InputTransform* t) {
@@ -69,7 +70,10 @@ struct Baseline {
       cv::resize(bgr, resized, cv::Size(in.width, in.height), 0, 0,
                  in.interpolation == Interpolation::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
       cv::Mat img;
-      if (in.rgb) cv::cvtColor(resized, img, cv::COLOR_BGR2RGB); else img = resized;
+      if (in.rgb)
+        cv::cvtColor(resized, img, cv::COLOR_BGR2RGB);
+      else
+        img = resized;
       img.convertTo(img, CV_32F, in.scale);
       img -= cv::Scalar(in.mean[0], in.mean[1], in.mean[2]);
       cv::divide(img, cv::Scalar(in.std[0], in.std[1], in.std[2]), img);
@@ -140,12 +144,18 @@ int main(int argc, char** argv) {
   std::string only;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--data") data = v;
-    else if (a == "--models_root") models_root = v;
-    else if (a == "--configs") configs = v;
-    else if (a == "--frames") frames = std::stoi(v);
-    else if (a == "--threads") threads = std::stoi(v);
-    else if (a == "--only") only = v;
+    if (a == "--data")
+      data = v;
+    else if (a == "--models_root")
+      models_root = v;
+    else if (a == "--configs")
+      configs = v;
+    else if (a == "--frames")
+      frames = std::stoi(v);
+    else if (a == "--threads")
+      threads = std::stoi(v);
+    else if (a == "--only")
+      only = v;
     else {
       std::cerr << "unknown option " << a << "\n";
       return 2;
@@ -169,9 +179,10 @@ int main(int argc, char** argv) {
   }
   std::printf("segment benchmark: %zu frames of %s (640x480), OpenCV %s, %d cores visible\n", files.size(),
               data.string().c_str(), CV_VERSION, cv::getNumberOfCPUs());
-  std::printf("baseline: readNet + blobFromImage per README + forward (OpenCV default threads: %d); ours: %d threads,"
-              " LUT preprocessing into a reused blob, decode from the output buffers\n",
-              cv::getNumThreads(), threads);
+  std::printf(
+      "baseline: readNet + blobFromImage per README + forward (OpenCV default threads: %d); ours: %d threads,"
+      " LUT preprocessing into a reused blob, decode from the output buffers\n",
+      cv::getNumThreads(), threads);
   std::printf("%-28s %12s %12s %8s %10s  %s\n", "config", "baseline ms", "ours ms", "speedup", "agreement",
               "(median ms per frame incl. pre/post)");
 
@@ -184,7 +195,8 @@ int main(int argc, char** argv) {
   });
   // Baseline labels of the 384x384 ESPNet, to score the smaller-input variants against.
   std::vector<cv::Mat> espnet384_labels;
-  double espnet384_base_ms = 0; double espnet384_base_cpu = 0;
+  double espnet384_base_ms = 0;
+  double espnet384_base_cpu = 0;
   for (const fs::path& cf : config_files) {
     if (!only.empty() && ("," + only + ",").find("," + cf.stem().string() + ",") == std::string::npos) continue;
     auto config = LoadModelConfig(cf, models_root);
@@ -205,10 +217,13 @@ int main(int argc, char** argv) {
       continue;
     }
     InputTransform t;
-    cv::setNumThreads(-1);  // OpenCV default for the baseline
+    cv::setNumThreads(-1);     // OpenCV default for the baseline
     base.Forward(bgr[0], &t);  // warm-up
     cv::setNumThreads(threads);
-    if (seg) (void)(*model)->Segment(rgb[0]); else (void)(*model)->Detect(rgb[0]);  // warm-up
+    if (seg)
+      (void)(*model)->Segment(rgb[0]);
+    else
+      (void)(*model)->Detect(rgb[0]);  // warm-up
     // Baseline and ours alternate frame by frame (and which goes first), so a change of the load
     // from other jobs on a shared machine hits both alike.
     auto run_baseline = [&](size_t i) {
@@ -270,10 +285,11 @@ int main(int argc, char** argv) {
     }
     const double b = Median(base_ms), o = Median(ours_ms);
     const double bc = Median(base_cpu), oc = Median(ours_cpu);
-    std::printf("%-28s %12.1f %12.1f %7.2fx %9.2f%%  (CPU ms: baseline %.1f, ours %.1f, %.2fx; pre: baseline %.1f, "
-                "ours %.1f; ours infer %.1f, post %.1f)",
-                cf.stem().string().c_str(), b, o, b / o, 100.0 * agree_sum / rgb.size(), bc, oc, bc / oc,
-                Median(base_pre), Median(pre), Median(inf), Median(post));
+    std::printf(
+        "%-28s %12.1f %12.1f %7.2fx %9.2f%%  (CPU ms: baseline %.1f, ours %.1f, %.2fx; pre: baseline %.1f, "
+        "ours %.1f; ours infer %.1f, post %.1f)",
+        cf.stem().string().c_str(), b, o, b / o, 100.0 * agree_sum / rgb.size(), bc, oc, bc / oc, Median(base_pre),
+        Median(pre), Median(inf), Median(post));
     if (seg && !espnet384_labels.empty() && cf.stem() != "espnetv2_voc")
       std::printf("  vs espnetv2_voc baseline (%.1f ms, CPU %.1f ms): %.2fx, CPU %.2fx, labels agree %.2f%%",
                   espnet384_base_ms, espnet384_base_cpu, espnet384_base_ms / o, espnet384_base_cpu / oc,
