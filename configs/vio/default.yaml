@@ -23,7 +23,11 @@ tracker:
   fast_min_threshold: 7
   klt_window_px: 21
   klt_pyramid_levels: 3
+  klt_max_iterations: 30
+  klt_predict_flow: true      # initial KLT guess from each feature's previous displacement
+  klt_predicted_levels: 1     # levels of the first pass from predicted positions (-1: one full-pyramid pass)
   fb_max_error_px: 0.5
+  fb_pyramid_levels: 0        # backward check from the previous position, base level only
 depth:
   window_radius_px: 1
   min_depth_m: 0.2

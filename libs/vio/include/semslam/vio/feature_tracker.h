@@ -38,7 +38,7 @@ struct FeatureTrackerOptions {
   // their own, from their predicted positions; features failing it (KLT status or forward-backward
   // check) are tracked again from zero flow with klt_pyramid_levels, as are new features.
   // -1 (or >= klt_pyramid_levels) = one pass with klt_pyramid_levels for all.
-  int klt_predicted_levels = -1;
+  int klt_predicted_levels = 1;
   double fb_max_error_px = 0.5;  // forward-backward check threshold; <= 0 disables the check
   // Pyramid levels of the backward KLT pass. It starts at the feature's previous position (the
   // answer of a consistent track), so it needs no coarse levels to find it; 0 = base image only.
