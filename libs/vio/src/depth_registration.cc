@@ -10,16 +10,29 @@ DepthImage RegisterDepthToColor(const DepthImage& depth, const Camera& depth_cam
   if (depth.empty()) return out;
   const Eigen::Matrix3d R = color_from_depth.rotation.toRotationMatrix();
   const Eigen::Vector3d t = color_from_depth.translation;
+  const bool pinhole = !color_camera.HasDistortion();
   for (int v = 0; v < depth.height(); ++v) {
     for (int u = 0; u < depth.width(); ++u) {
       const float z = depth.at(u, v);
       if (!(z > 0) || !std::isfinite(z)) continue;
-      const Eigen::Vector3d p((u - depth_camera.cx) / depth_camera.fx * z, (v - depth_camera.cy) / depth_camera.fy * z, z);
+      const Eigen::Vector3d p((u - depth_camera.cx) / depth_camera.fx * z, (v - depth_camera.cy) / depth_camera.fy * z,
+                              z);
       const Eigen::Vector3d q = R * p + t;
       if (q.z() <= 0) continue;
-      const auto uv = color_camera.Project(q);
-      if (!uv) continue;
-      const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
+      double cu, cv;
+      if (pinhole) {  // Camera::Project's arithmetic without its distortion and Jacobian branches
+        const double inv_z = 1.0 / q.z();
+        cu = color_camera.fx * (q.x() * inv_z) + color_camera.cx;
+        cv = color_camera.fy * (q.y() * inv_z) + color_camera.cy;
+      } else {
+        const auto uv = color_camera.Project(q);
+        if (!uv) continue;
+        cu = uv->x();
+        cv = uv->y();
+      }
+      // Round to nearest; negative values are outside the image either way.
+      if (!(cu > -0.5 && cv > -0.5)) continue;
+      const int x = static_cast<int>(cu + 0.5), y = static_cast<int>(cv + 0.5);
       if (!out.Contains(x, y)) continue;
       float& d = out.at(x, y);
       if (d == 0 || q.z() < d) d = static_cast<float>(q.z());
