@@ -1,7 +1,8 @@
 // Must-show accuracy on the project's own synthetic indoor sequences (libs/synth, exact GT):
 // 600 frames, noise-free and with the synth depth noise model, ATE RMSE after SE(3) alignment
-// through the eval library. 320x240 to fit the test budget (the 640x480 case is reported in the
-// vio issue note / docs/tools/vio_run.md).
+// through the eval library. 320x240 to fit the test budget: rendering the two 600-frame sequences
+// at the synth default 640x480 alone takes ~2.5 min on this machine. The 640x480 case is measured
+// in docs/tools/vio_run.md (seed 1: 0.37 cm noise-free, 1.56 cm with depth noise).
 #include <gtest/gtest.h>
 
 #include "semslam/eval/alignment.h"
@@ -54,7 +55,8 @@ double RunAndScore(bool depth_noise) {
 
 // Noise-free depth: vio_run's depth_noise_source "auto" uses the noise-free depth model on this
 // dataset (its semslam_synth.json declares depth_noise disabled); measured 0.71 cm (seed 1) and
-// 0.74 cm (seed 2) at 320x240, against 1.11 / 1.06 cm with the sensor-like model.
+// 0.74 cm (seed 2) at 320x240, against 1.11 / 1.06 cm with the sensor-like model. With depth
+// noise: 1.48 cm (seed 1).
 TEST(VioSynth, NoiseFreeBelowOneCentimetre) { EXPECT_LT(RunAndScore(false), 0.01); }
 
 TEST(VioSynth, DepthNoiseBelowTwoCentimetres) { EXPECT_LT(RunAndScore(true), 0.02); }

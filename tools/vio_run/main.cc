@@ -2,6 +2,9 @@
 //   vio_run --dataset PATH --out DIR [--config FILE] [--seed S]
 // Writes DIR/trajectory.txt (TUM, one pose per input frame, world_from_cam), keyframes.txt,
 // timings.csv, features.csv, tracking.txt and run.json.
+#ifdef __linux__
+#include <malloc.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include "semslam/core/logging.h"
@@ -9,7 +12,19 @@
 #include "semslam/tools/tool_common.h"
 #include "semslam/vio/vio_run.h"
 
+// Keep freed heap memory in the process instead of returning it to the kernel (glibc would mmap
+// large blocks and trim the heap, so per-frame image buffers fault their pages in again every
+// frame). Page faults are very expensive on the shared VM: OpenCV's goodFeaturesToTrack spent
+// ~20 ms of its ~22 ms per 640x480 frame in them.
+static void KeepHeapMemory() {
+#ifdef __linux__
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+}
+
 int main(int argc, char** argv) {
+  KeepHeapMemory();
   using namespace semslam;
   vio::VioRunOptions options;
   tools::CommonFlags common;
@@ -74,10 +89,10 @@ int main(int argc, char** argv) {
                   {"backend_median_ms", summary->backend.median_ms},
                   {"total_median_ms", summary->total.median_ms}};
   if (auto s = tools::WriteRunJson(out, info); !s.ok()) return tools::ReportStatus("vio_run", s);
-  SEMSLAM_LOG_INFO("vio_run: {} frames, {} keyframes, {} tracked, {} lost, {} re-initializations; "
-                   "median ms/frame front-end {:.2f} tracking {:.2f} back-end(kf) {:.2f}",
-                   summary->frames, summary->keyframes, summary->tracked_frames, summary->lost_frames,
-                   summary->reinitializations, summary->frontend.median_ms, summary->tracking.median_ms,
-                   summary->backend.median_ms);
+  SEMSLAM_LOG_INFO(
+      "vio_run: {} frames, {} keyframes, {} tracked, {} lost, {} re-initializations; "
+      "median ms/frame front-end {:.2f} tracking {:.2f} back-end(kf) {:.2f}",
+      summary->frames, summary->keyframes, summary->tracked_frames, summary->lost_frames, summary->reinitializations,
+      summary->frontend.median_ms, summary->tracking.median_ms, summary->backend.median_ms);
   return 0;
 }
