@@ -2,7 +2,7 @@
 // 600 frames, noise-free and with the synth depth noise model, ATE RMSE after SE(3) alignment
 // through the eval library. 320x240 to fit the test budget: rendering the two 600-frame sequences
 // at the synth default 640x480 alone takes ~2.5 min on this machine. The 640x480 case is measured
-// in docs/tools/vio_run.md (seed 1: 0.37 cm noise-free, 1.56 cm with depth noise).
+// in docs/tools/vio_run.md (seed 1: 0.36 cm noise-free, 1.55 cm with depth noise).
 #include <gtest/gtest.h>
 
 #include "semslam/eval/alignment.h"
