@@ -52,3 +52,4 @@ keyframe:
   min_parallax_px: 10.0
   min_tracked_landmarks: 50
   max_interval_frames: 10
+  compensate_rotation: false  # parallax after removing the tracked rotation (fewer keyframes, faster, less accurate here)

@@ -70,7 +70,8 @@ Sequence NoisySequence(double depth_noise_scale, uint32_t seed) {
 std::vector<FrameResult> RunOdometry(const Sequence& s, const OdometryOptions& o, std::vector<Rigid3d>* poses) {
   RgbdOdometry odo(o, TestCamera());
   std::vector<FrameResult> r;
-  for (size_t i = 0; i < s.gray.size(); ++i) r.push_back(odo.Process(i, static_cast<int64_t>(i) * 33333333, s.gray[i], s.depth[i]));
+  for (size_t i = 0; i < s.gray.size(); ++i)
+    r.push_back(odo.Process(i, static_cast<int64_t>(i) * 33333333, s.gray[i], s.depth[i]));
   *poses = odo.FinalPoses();
   return r;
 }
@@ -96,12 +97,15 @@ TEST(SlidingWindow, ConvergesAndMarginalizesOnExactData) {
       Observation ob;
       ob.xy = Eigen::Vector2d(pc.x() / pc.z(), pc.y() / pc.z());
       ob.depth_m = (i % 2 == 0) ? pc.z() : 0.0;  // half the observations with depth
-      if (window.FindLandmark(i) != nullptr) obs.emplace_back(i, ob);
-      else fresh.emplace_back(i, ob);
+      if (window.FindLandmark(i) != nullptr)
+        obs.emplace_back(i, ob);
+      else
+        fresh.emplace_back(i, ob);
     }
     Vector6d noise;
     noise << 0.01, -0.01, 0.005, 0.002, -0.003, 0.001;
-    const Rigid3d start = k == 0 ? pose : Rigid3d(pose.rotation * ExpSO3(noise.tail<3>()), pose.translation + noise.head<3>());
+    const Rigid3d start =
+        k == 0 ? pose : Rigid3d(pose.rotation * ExpSO3(noise.tail<3>()), pose.translation + noise.head<3>());
     window.AddKeyframe(k, start, obs);
     for (const auto& [id, ob] : fresh) {
       // Landmarks start 2 cm off their true position.
@@ -149,6 +153,49 @@ TEST(RgbdOdometry, NoisyDepthBelowTwoCentimetresAndDeterministic) {
   }
 }
 
+// A camera turning in place moves every pixel (raw parallax ~4.6 px per frame at the 460 px
+// virtual focal) but has no translation parallax at all: with compensate_rotation only the
+// max-interval rule makes keyframes; without it the parallax rule fires every few frames.
+TEST(RgbdOdometry, RotationCompensatedParallaxIgnoresPureRotation) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const Rigid3d start = testing::TestTrajectoryPose(0);
+  Sequence s;
+  for (size_t i = 0; i < 14; ++i) {
+    const Rigid3d pose(start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d::UnitY())),
+                       start.translation);
+    ColorImage rgb;
+    DepthImage depth;
+    scene.Render(cam, pose, &rgb, &depth);
+    s.gray.push_back(ToGray(rgb));
+    s.depth.push_back(depth);
+    s.gt.push_back(pose);
+  }
+  for (const bool compensate : {false, true}) {
+    OdometryOptions o;
+    o.keyframe.compensate_rotation = compensate;
+    o.keyframe.max_interval_frames = 10;
+    std::vector<Rigid3d> poses;
+    const auto r = RunOdometry(s, o, &poses);
+    std::vector<size_t> keyframes;
+    for (size_t i = 0; i < r.size(); ++i) {
+      EXPECT_NE(r[i].state, TrackingState::kLost) << "frame " << i;
+      if (r[i].is_keyframe) keyframes.push_back(i);
+    }
+    if (compensate) {
+      EXPECT_EQ(keyframes, (std::vector<size_t>{0, 10}));
+    } else {
+      EXPECT_GE(keyframes.size(), 5u);
+    }
+    // Poses stay right either way (first pose = identity: compare relative motion).
+    for (size_t i = 1; i < poses.size(); ++i) {
+      const Rigid3d gt_rel = s.gt[0].Inverse() * s.gt[i], est_rel = poses[0].Inverse() * poses[i];
+      EXPECT_LT((gt_rel.translation - est_rel.translation).norm(), 0.005) << "frame " << i;
+      EXPECT_LT(gt_rel.rotation.angularDistance(est_rel.rotation), 0.002) << "frame " << i;
+    }
+  }
+}
+
 TEST(RgbdOdometry, SurvivesFramesWithoutDepthOrTextureAndReportsTheGap) {
   Sequence s = BaseSequence();
   s.gray.resize(150);
@@ -156,7 +203,7 @@ TEST(RgbdOdometry, SurvivesFramesWithoutDepthOrTextureAndReportsTheGap) {
   s.gt.resize(150);
   for (size_t i = 40; i < 46; ++i) s.depth[i] = DepthImage();  // no depth: PnP on 2D only
   for (size_t i = 80; i < 86; ++i) {
-    s.gray[i] = GrayImage(320, 240, 1, 90);                  // no texture: tracking lost
+    s.gray[i] = GrayImage(320, 240, 1, 90);  // no texture: tracking lost
     s.depth[i] = DepthImage(320, 240, 1, 0.0f);
   }
   std::vector<Rigid3d> poses;

@@ -30,10 +30,14 @@ Status OdometryOptions::Check() const {
 
 const char* TrackingStateName(TrackingState state) {
   switch (state) {
-    case TrackingState::kNotInitialized: return "NOT_INITIALIZED";
-    case TrackingState::kTracking: return "TRACKING";
-    case TrackingState::kLost: return "LOST";
-    case TrackingState::kReinitialized: return "REINITIALIZED";
+    case TrackingState::kNotInitialized:
+      return "NOT_INITIALIZED";
+    case TrackingState::kTracking:
+      return "TRACKING";
+    case TrackingState::kLost:
+      return "LOST";
+    case TrackingState::kReinitialized:
+      return "REINITIALIZED";
   }
   return "?";
 }
@@ -66,7 +70,11 @@ struct RgbdOdometry::Impl {
   std::map<uint64_t, size_t> keyframes;  // keyframe id -> frame index
 
   Impl(const OdometryOptions& o, const Camera& c)
-      : options(o), camera(c), focal(0.5 * (c.fx + c.fy)), tracker(o.tracker, c), window(o.window, 0.5 * (c.fx + c.fy)) {}
+      : options(o),
+        camera(c),
+        focal(0.5 * (c.fx + c.fy)),
+        tracker(o.tracker, c),
+        window(o.window, 0.5 * (c.fx + c.fy)) {}
 
   bool Initialize(size_t index, const Rigid3d& pose, const std::vector<Feature>& features,
                   const std::vector<double>& depths) {
@@ -217,13 +225,24 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   ++m.frames_since_kf;
 
   // Keyframe decision (VINS: parallax since the last keyframe, tracked count) + max interval.
+  // With compensate_rotation the keyframe rays are first rotated into this frame by the tracked
+  // relative rotation (VINS does this with the gyro), so parallax measures translation only.
+  Eigen::Matrix3d cur_from_kf = Eigen::Matrix3d::Identity();
+  if (m.options.keyframe.compensate_rotation && m.window.HasKeyframe(m.last_kf))
+    cur_from_kf = (pose.rotation.conjugate() * m.window.keyframe_poses().at(m.last_kf).rotation).toRotationMatrix();
   double parallax_sum = 0;
   int parallax_n = 0;
   for (const Feature& f : features) {
     if (outlier_set.count(f.id)) continue;
     const auto it = m.kf_xy.find(f.id);
     if (it == m.kf_xy.end()) continue;
-    parallax_sum += (f.xy - it->second).norm() * m.options.keyframe.parallax_focal_px;
+    Eigen::Vector2d kf_xy = it->second;
+    if (m.options.keyframe.compensate_rotation) {
+      const Eigen::Vector3d r = cur_from_kf * Eigen::Vector3d(kf_xy.x(), kf_xy.y(), 1.0);
+      if (r.z() <= 1e-6) continue;
+      kf_xy = r.head<2>() / r.z();
+    }
+    parallax_sum += (f.xy - kf_xy).norm() * m.options.keyframe.parallax_focal_px;
     ++parallax_n;
   }
   const double parallax = parallax_n > 0 ? parallax_sum / parallax_n : 1e9;

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "semslam/core/file_util.h"
 #include "semslam/core/label_set.h"
@@ -86,33 +86,37 @@ std::map<std::string, Field> Fields(VioRunOptions* o) {
   f["noise_free_k_per_m"] = MakeField(&o->noise_free_k_per_m);
   f["dynamic_classes"] = MakeField(&o->dynamic_classes);
   f["min_init_features"] = MakeField(&od.min_init_features);
-  f["color_from_depth.translation"] = Field{
-      [o]() { return nlohmann::json(std::vector<double>{o->color_from_depth.translation.x(), o->color_from_depth.translation.y(), o->color_from_depth.translation.z()}); },
-      [o](const YAML::Node& n) {
-        try {
-          const auto v = n.as<std::vector<double>>();
-          if (v.size() != 3) return false;
-          o->color_from_depth.translation = Eigen::Vector3d(v[0], v[1], v[2]);
-          return true;
-        } catch (const YAML::Exception&) {
-          return false;
-        }
-      }};
-  f["color_from_depth.rotation_xyzw"] = Field{
-      [o]() {
-        const auto& q = o->color_from_depth.rotation;
-        return nlohmann::json(std::vector<double>{q.x(), q.y(), q.z(), q.w()});
-      },
-      [o](const YAML::Node& n) {
-        try {
-          const auto v = n.as<std::vector<double>>();
-          if (v.size() != 4) return false;
-          o->color_from_depth.rotation = Eigen::Quaterniond(v[3], v[0], v[1], v[2]).normalized();
-          return true;
-        } catch (const YAML::Exception&) {
-          return false;
-        }
-      }};
+  f["color_from_depth.translation"] =
+      Field{[o]() {
+              return nlohmann::json(std::vector<double>{o->color_from_depth.translation.x(),
+                                                        o->color_from_depth.translation.y(),
+                                                        o->color_from_depth.translation.z()});
+            },
+            [o](const YAML::Node& n) {
+              try {
+                const auto v = n.as<std::vector<double>>();
+                if (v.size() != 3) return false;
+                o->color_from_depth.translation = Eigen::Vector3d(v[0], v[1], v[2]);
+                return true;
+              } catch (const YAML::Exception&) {
+                return false;
+              }
+            }};
+  f["color_from_depth.rotation_xyzw"] = Field{[o]() {
+                                                const auto& q = o->color_from_depth.rotation;
+                                                return nlohmann::json(std::vector<double>{q.x(), q.y(), q.z(), q.w()});
+                                              },
+                                              [o](const YAML::Node& n) {
+                                                try {
+                                                  const auto v = n.as<std::vector<double>>();
+                                                  if (v.size() != 4) return false;
+                                                  o->color_from_depth.rotation =
+                                                      Eigen::Quaterniond(v[3], v[0], v[1], v[2]).normalized();
+                                                  return true;
+                                                } catch (const YAML::Exception&) {
+                                                  return false;
+                                                }
+                                              }};
   // tracker
   f["tracker.detector"] = Field{[o]() { return nlohmann::json(DetectorTypeName(o->odometry.tracker.detector)); },
                                 [o](const YAML::Node& n) {
@@ -172,6 +176,7 @@ std::map<std::string, Field> Fields(VioRunOptions* o) {
   f["keyframe.parallax_focal_px"] = MakeField(&od.keyframe.parallax_focal_px);
   f["keyframe.min_tracked_landmarks"] = MakeField(&od.keyframe.min_tracked_landmarks);
   f["keyframe.max_interval_frames"] = MakeField(&od.keyframe.max_interval_frames);
+  f["keyframe.compensate_rotation"] = MakeField(&od.keyframe.compensate_rotation);
   return f;
 }
 
@@ -181,8 +186,7 @@ Status ApplyNode(const std::string& file, const std::string& prefix, const YAML:
     const std::string key = prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
     auto it = fields.find(key);
     if (it != fields.end()) {
-      if (!it->second.set(kv.second))
-        return ParseError(file, kv.first.Mark().line + 1, "bad value for '" + key + "'");
+      if (!it->second.set(kv.second)) return ParseError(file, kv.first.Mark().line + 1, "bad value for '" + key + "'");
       continue;
     }
     if (kv.second.IsMap()) {
@@ -241,8 +245,8 @@ bool DatasetDepthIsNoiseFree(const datasets::FrameSource& source) {
 }
 
 nlohmann::json TimingJson(const TimingSummary& t) {
-  return {{"count", t.count}, {"mean_ms", t.mean_ms}, {"median_ms", t.median_ms}, {"p95_ms", t.p95_ms},
-          {"max_ms", t.max_ms}, {"total_ms", t.total_ms}};
+  return {{"count", t.count},   {"mean_ms", t.mean_ms}, {"median_ms", t.median_ms},
+          {"p95_ms", t.p95_ms}, {"max_ms", t.max_ms},   {"total_ms", t.total_ms}};
 }
 
 }  // namespace
@@ -387,8 +391,9 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   summary.tracking = timings.Summary("tracking");
   summary.backend = timings.Summary("backend");
   summary.total = timings.Summary("total");
-  if (!ever) return AlgorithmFailed(options.dataset.string() + ": tracking never initialized (no frame had " +
-                                    std::to_string(options.odometry.min_init_features) + " features with valid depth)");
+  if (!ever)
+    return AlgorithmFailed(options.dataset.string() + ": tracking never initialized (no frame had " +
+                           std::to_string(options.odometry.min_init_features) + " features with valid depth)");
 
   // Outputs (atomic).
   std::vector<Rigid3d> poses = odometry.FinalPoses();

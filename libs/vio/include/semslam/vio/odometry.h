@@ -24,6 +24,8 @@ struct KeyframeOptions {
   double parallax_focal_px = 460.0;  // parallax is measured in pixels of this virtual focal length
   int min_tracked_landmarks = 50;    // fewer landmarks tracked: new keyframe
   int max_interval_frames = 10;      // at most this many frames between keyframes
+  // Parallax after removing the tracked rotation since the keyframe (translation-induced only).
+  bool compensate_rotation = false;
   Status Check() const;
 };
 
@@ -33,8 +35,8 @@ struct OdometryOptions {
   PoseEstimatorOptions pose;
   SlidingWindowOptions window;
   KeyframeOptions keyframe;
-  int min_init_features = 30;   // features with valid depth needed to (re-)initialize
-  uint64_t seed = 1;            // RANSAC seed (frame index is mixed in)
+  int min_init_features = 30;  // features with valid depth needed to (re-)initialize
+  uint64_t seed = 1;           // RANSAC seed (frame index is mixed in)
   Status Check() const;
 };
 
@@ -45,17 +47,17 @@ struct FrameResult {
   size_t index = 0;
   int64_t t_ns = 0;
   TrackingState state = TrackingState::kNotInitialized;
-  Rigid3d world_from_cam;   // estimate at the time of tracking
+  Rigid3d world_from_cam;  // estimate at the time of tracking
   bool is_keyframe = false;
-  int num_features = 0;     // live features after tracking and detection
-  int num_tracked = 0;      // carried over from the previous frame
+  int num_features = 0;  // live features after tracking and detection
+  int num_tracked = 0;   // carried over from the previous frame
   int num_detected = 0;
   int num_with_depth = 0;
   int num_landmarks_tracked = 0;  // features with a landmark (used for PnP)
   int num_inliers = 0;
-  double frontend_ms = 0;   // detection + tracking + depth lookup
-  double tracking_ms = 0;   // PnP + refinement
-  double backend_ms = 0;    // window optimization + marginalization (keyframes only)
+  double frontend_ms = 0;  // detection + tracking + depth lookup
+  double tracking_ms = 0;  // PnP + refinement
+  double backend_ms = 0;   // window optimization + marginalization (keyframes only)
 };
 
 class RgbdOdometry {
