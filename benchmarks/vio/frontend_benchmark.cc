@@ -69,6 +69,14 @@ static bool SetOption(const std::string& kv, vio::FeatureTrackerOptions* o) {
     o->klt_predicted_levels = static_cast<int>(v);
   else if (k == "max_features")
     o->max_features = static_cast<int>(v);
+  else if (k == "fast_threshold")
+    o->fast_threshold = static_cast<int>(v);
+  else if (k == "fast_surplus_factor")
+    o->fast_surplus_factor = v;
+  else if (k == "fast_max_threshold")
+    o->fast_max_threshold = static_cast<int>(v);
+  else if (k == "detect_below_fraction")
+    o->detect_below_fraction = v;
   else if (k == "min_distance_px")
     o->min_distance_px = static_cast<int>(v);
   else
@@ -109,24 +117,41 @@ static Times FrontEndPass(const vio::FeatureTrackerOptions& base, vio::DetectorT
   return ms;
 }
 
-// Per-frame minimum over passes (the tracker is deterministic, so every pass does the same work):
-// on a shared machine this removes the frames where another job took the core or the cache.
-static void MinInto(const Times& t, Times* acc) {
-  auto min_into = [](const std::vector<double>& a, std::vector<double>* b) {
-    if (b->empty()) {
-      *b = a;
-      return;
-    }
-    for (size_t i = 0; i < a.size(); ++i) (*b)[i] = std::min((*b)[i], a[i]);
-  };
-  min_into(t.wall, &acc->wall);
-  min_into(t.cpu, &acc->cpu);
-  min_into(t.pyramid, &acc->pyramid);
-  min_into(t.klt, &acc->klt);
-  min_into(t.mask, &acc->mask);
-  min_into(t.detect, &acc->detect);
-  min_into(t.depth, &acc->depth);
-  acc->retracked = t.retracked;
+// Per-frame minimum and per-frame median over passes (the tracker is deterministic, so every pass
+// does the same work): the minimum removes the frames where another job took the core or the
+// cache; the median over passes is the project's usual statistic. Both are then reduced by the
+// median (and mean) over frames.
+struct Passes {
+  std::vector<Times> runs;
+  Times Reduce(bool minimum) const {
+    Times out;
+    if (runs.empty()) return out;
+    auto reduce = [&](std::vector<double> Times::*field) {
+      const size_t n = (runs[0].*field).size();
+      std::vector<double> r(n);
+      for (size_t i = 0; i < n; ++i) {
+        std::vector<double> v;
+        for (const Times& t : runs) v.push_back((t.*field)[i]);
+        r[i] = minimum ? *std::min_element(v.begin(), v.end()) : Median(v);
+      }
+      out.*field = r;
+    };
+    reduce(&Times::wall);
+    reduce(&Times::cpu);
+    reduce(&Times::pyramid);
+    reduce(&Times::klt);
+    reduce(&Times::mask);
+    reduce(&Times::detect);
+    reduce(&Times::depth);
+    out.retracked = runs.back().retracked;
+    return out;
+  }
+};
+
+static double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / v.size();
 }
 
 // Keep freed heap memory in the process instead of returning it to the kernel (glibc would mmap
@@ -183,21 +208,23 @@ int main(int argc, char** argv) {
   std::printf("per-frame minimum over %d passes (passes of the front-ends interleaved), then the median over frames\n",
               passes);
   double nf_fast = 0, nf_st = 0, nf_orb = 0;
-  Times tf, ts, to;
+  Passes pf, ps, po;
   // A warm-up so no side profits from a cold cache.
   FrontEndPass(tracker_options, vio::DetectorType::kFast, cam,
                {gray.begin(), gray.begin() + std::min<size_t>(10, gray.size())},
                {depth.begin(), depth.begin() + std::min<size_t>(10, depth.size())}, &nf_fast);
   for (int p = 0; p < passes; ++p) {
-    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kFast, cam, gray, depth, &nf_fast), &tf);
+    pf.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kFast, cam, gray, depth, &nf_fast));
     if (only_fast) continue;
-    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st), &ts);
-    MinInto(FrontEndPass(tracker_options, vio::DetectorType::kOrb, cam, gray, depth, &nf_orb), &to);
+    ps.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st));
+    po.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kOrb, cam, gray, depth, &nf_orb));
   }
+  const Times tf = pf.Reduce(true), ts = ps.Reduce(true), to = po.Reduce(true);
+  const Times tf_med = pf.Reduce(false), ts_med = ps.Reduce(false), to_med = po.Reduce(false);
   PrintStages("FAST+KLT", tf);
   if (only_fast) {
-    std::printf("FAST+KLT median ms/frame: wall %.3f, CPU %.3f (%.0f features)\n", Median(tf.wall), Median(tf.cpu),
-                nf_fast);
+    std::printf("FAST+KLT median ms/frame: wall %.3f, CPU %.3f (%.0f features); CPU mean %.3f; median over passes: CPU %.3f, mean %.3f\n",
+                Median(tf.wall), Median(tf.cpu), nf_fast, Mean(tf.cpu), Median(tf_med.cpu), Mean(tf_med.cpu));
     return 0;
   }
   PrintStages("Shi-Tomasi+KLT", ts);
@@ -212,6 +239,16 @@ int main(int argc, char** argv) {
         what, fast, nf_fast, st, nf_st, orb, nf_orb);
     std::printf("  ratio Shi-Tomasi / FAST: %.2fx   ORB / FAST: %.2fx\n", st / fast, orb / fast);
   }
+  std::printf(
+      "front-end CPU ms/frame, per-frame median over passes then median over frames: FAST+KLT %.3f   "
+      "Shi-Tomasi+KLT %.3f   ORB+KLT %.3f   (ratio %.2fx)\n",
+      Median(tf_med.cpu), Median(ts_med.cpu), Median(to_med.cpu), Median(ts_med.cpu) / Median(tf_med.cpu));
+  std::printf(
+      "front-end CPU ms/frame, mean over frames (min over passes / median over passes): FAST+KLT %.3f / %.3f   "
+      "Shi-Tomasi+KLT %.3f / %.3f   ORB+KLT %.3f / %.3f\n",
+      Mean(tf.cpu), Mean(tf_med.cpu), Mean(ts.cpu), Mean(ts_med.cpu), Mean(to.cpu), Mean(to_med.cpu));
+  std::printf("  FAST+KLT KLT+check per feature: %.2f us (median stage %.3f ms / %.0f features)\n",
+              1e3 * Median(tf.klt) / std::max(1.0, nf_fast), Median(tf.klt), nf_fast);
 
   // Whole odometry (FAST front-end + PnP + back-end), same per-frame minimum over passes (the
   // odometry is deterministic: RANSAC seeded, Ceres on one thread). Depth is fed as read (no
@@ -219,6 +256,8 @@ int main(int argc, char** argv) {
   vio::OdometryOptions odometry_options;
   odometry_options.tracker = tracker_options;
   std::vector<double> total, cpu, fe, tr, be;
+  std::vector<std::vector<double>> cpu_runs(passes);
+  size_t keyframes = 0;
   for (int p = 0; p < passes; ++p) {
     vio::RgbdOdometry odo(odometry_options, cam);
     for (size_t i = 0; i < gray.size(); ++i) {
@@ -226,6 +265,8 @@ int main(int argc, char** argv) {
       const double c0 = CpuMs();
       const auto r = odo.Process(i, static_cast<int64_t>(i) * 33333333, gray[i], depth[i]);
       const double c = CpuMs() - c0, t = w.ElapsedMs();
+      cpu_runs[p].push_back(c);
+      if (p == 0 && r.is_keyframe) ++keyframes;
       if (p == 0) {
         cpu.push_back(c);
         total.push_back(t);
@@ -249,7 +290,15 @@ int main(int argc, char** argv) {
       "whole odometry (FAST): median %.2f ms/frame, mean %.2f ms/frame (front-end %.2f, PnP %.2f, back-end "
       "%.2f per keyframe on %zu keyframes) -> %.1f frames/s, real time at 30 Hz needs 33.3 ms\n",
       Median(total), sum / total.size(), Median(fe), Median(tr), Median(be), be.size(), 1000.0 * total.size() / sum);
-  std::printf("whole odometry CPU: median %.2f ms/frame, mean %.2f ms/frame -> %.1f frames/s of one core\n",
+  std::printf("whole odometry CPU (min over passes): median %.2f ms/frame, mean %.2f ms/frame -> %.1f frames/s of one core\n",
               Median(cpu), cpu_sum / cpu.size(), 1000.0 * cpu.size() / cpu_sum);
+  std::vector<double> cpu_med(cpu.size());
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    std::vector<double> v;
+    for (const auto& r : cpu_runs) v.push_back(r[i]);
+    cpu_med[i] = Median(v);
+  }
+  std::printf("whole odometry CPU (median over passes): median %.2f ms/frame, mean %.2f ms/frame; %zu keyframes of %zu frames\n",
+              Median(cpu_med), Mean(cpu_med), keyframes, cpu.size());
   return 0;
 }

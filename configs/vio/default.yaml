@@ -21,6 +21,9 @@ tracker:
   min_distance_px: 15
   fast_threshold: 20
   fast_min_threshold: 7
+  fast_surplus_factor: 4.0    # > 4 x max_features corners found: next frame starts 5 higher (textured scenes)
+  fast_max_threshold: 50
+  detect_below_fraction: 0.9  # detect only in frames with fewer than 0.9 x max_features alive (1: every loss)
   klt_window_px: 21
   klt_pyramid_levels: 3
   klt_max_iterations: 30
@@ -52,4 +55,5 @@ keyframe:
   min_parallax_px: 10.0
   min_tracked_landmarks: 50
   max_interval_frames: 10
+  min_parallax_interval_frames: 2  # parallax rule only 2+ frames after the last keyframe (1: VINS as is)
   compensate_rotation: false  # parallax after removing the tracked rotation (fewer keyframes, faster, less accurate here)

@@ -169,6 +169,44 @@ TEST(FeatureTracker, MaskExcludesPixelsAndBlankImageGivesNoFeatures) {
   EXPECT_TRUE(blank_tracker.Track(GrayImage()).empty());
 }
 
+// Detection hysteresis: with detect_below_fraction 0.9 a frame that lost 5 % of the features
+// detects nothing, one that lost 20 % refills; with 1.0 every loss is refilled (VINS scheme).
+// The same image is tracked again (zero motion), so only the removed features are missing.
+TEST(FeatureTracker, DetectsOnlyWhenTheCountDropsBelowTheFraction) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const GrayImage gray = RenderGray(scene, cam, testing::TestTrajectoryPose(0), nullptr);
+  for (const double fraction : {0.9, 1.0}) {
+    FeatureTrackerOptions o;
+    o.max_features = 60;
+    o.detect_below_fraction = fraction;
+    FeatureTracker tracker(o, cam);
+    const std::vector<Feature> first = tracker.Track(gray);
+    ASSERT_EQ(first.size(), 60u);
+    tracker.Remove({first[0].id, first[1].id, first[2].id});
+    tracker.Track(gray);
+    if (fraction < 1) {
+      EXPECT_EQ(tracker.last_stats().detected, 0);
+      EXPECT_EQ(tracker.features().size(), 57u);
+      std::vector<uint64_t> drop;
+      for (size_t i = 3; i < 13; ++i) drop.push_back(first[i].id);
+      tracker.Remove(drop);
+      tracker.Track(gray);
+      EXPECT_GT(tracker.last_stats().detected, 0);
+      EXPECT_GT(tracker.features().size(), 47u);
+    } else {
+      EXPECT_GT(tracker.last_stats().detected, 0);
+      EXPECT_GT(tracker.features().size(), 57u);
+    }
+  }
+  FeatureTrackerOptions bad;
+  bad.detect_below_fraction = 0;
+  EXPECT_FALSE(bad.Check().ok());
+  bad = FeatureTrackerOptions();
+  bad.fast_max_threshold = bad.fast_threshold - 1;
+  EXPECT_FALSE(bad.Check().ok());
+}
+
 TEST(FeatureDepth, MedianValidityAndEdges) {
   DepthImage d(20, 20, 1, 2.0f);
   FeatureDepthOptions o;

@@ -196,6 +196,50 @@ TEST(RgbdOdometry, RotationCompensatedParallaxIgnoresPureRotation) {
   }
 }
 
+// A fast turn (raw parallax ~13.8 px per frame at the 460 px virtual focal, above the 10 px
+// criterion every frame): with min_parallax_interval_frames 1 every frame is a keyframe; with 2
+// keyframes are two frames apart; the poses stay right either way.
+TEST(RgbdOdometry, MinParallaxIntervalSpacesKeyframesOfAFastCamera) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const Rigid3d start = testing::TestTrajectoryPose(0);
+  Sequence s;
+  for (size_t i = 0; i < 9; ++i) {
+    const Rigid3d pose(start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.03 * i, Eigen::Vector3d::UnitY())),
+                       start.translation);
+    ColorImage rgb;
+    DepthImage depth;
+    scene.Render(cam, pose, &rgb, &depth);
+    s.gray.push_back(ToGray(rgb));
+    s.depth.push_back(depth);
+    s.gt.push_back(pose);
+  }
+  for (const int interval : {1, 2}) {
+    OdometryOptions o;
+    o.keyframe.min_parallax_interval_frames = interval;
+    std::vector<Rigid3d> poses;
+    const auto r = RunOdometry(s, o, &poses);
+    std::vector<size_t> keyframes;
+    for (size_t i = 0; i < r.size(); ++i) {
+      EXPECT_NE(r[i].state, TrackingState::kLost) << "frame " << i;
+      if (r[i].is_keyframe) keyframes.push_back(i);
+    }
+    if (interval == 1) {
+      EXPECT_EQ(keyframes.size(), s.gray.size());
+    } else {
+      EXPECT_EQ(keyframes, (std::vector<size_t>{0, 2, 4, 6, 8}));
+    }
+    for (size_t i = 1; i < poses.size(); ++i) {
+      const Rigid3d gt_rel = s.gt[0].Inverse() * s.gt[i], est_rel = poses[0].Inverse() * poses[i];
+      EXPECT_LT((gt_rel.translation - est_rel.translation).norm(), 0.005) << "frame " << i;
+      EXPECT_LT(gt_rel.rotation.angularDistance(est_rel.rotation), 0.002) << "frame " << i;
+    }
+  }
+  OdometryOptions bad;
+  bad.keyframe.min_parallax_interval_frames = 0;
+  EXPECT_FALSE(bad.Check().ok());
+}
+
 TEST(RgbdOdometry, SurvivesFramesWithoutDepthOrTextureAndReportsTheGap) {
   Sequence s = BaseSequence();
   s.gray.resize(150);

@@ -37,6 +37,9 @@ Status FeatureTrackerOptions::Check() const {
   if (min_distance_px < 1) return InvalidArgument("tracker.min_distance_px must be >= 1");
   if (fast_threshold < 1 || fast_min_threshold < 1 || fast_min_threshold > fast_threshold)
     return InvalidArgument("tracker.fast_threshold / fast_min_threshold must satisfy 1 <= min <= threshold");
+  if (fast_max_threshold < fast_threshold) return InvalidArgument("tracker.fast_max_threshold must be >= fast_threshold");
+  if (!(detect_below_fraction > 0 && detect_below_fraction <= 1))
+    return InvalidArgument("tracker.detect_below_fraction must be in (0,1]");
   if (!(shi_tomasi_quality > 0 && shi_tomasi_quality < 1))
     return InvalidArgument("tracker.shi_tomasi_quality must be in (0,1)");
   if (klt_window_px < 5 || klt_window_px % 2 == 0) return InvalidArgument("tracker.klt_window_px must be odd and >= 5");
@@ -59,6 +62,7 @@ struct FeatureTracker::Impl {
   bool has_prev = false;
   Eigen::Vector2d median_flow = Eigen::Vector2d::Zero();  // of the features tracked into the previous frame
   cv::Ptr<cv::ORB> orb;
+  int fast_threshold = -1;  // starting FAST threshold of the next detection (-1: options' value)
 };
 
 FeatureTracker::FeatureTracker(const FeatureTrackerOptions& options, const Camera& camera)
@@ -68,6 +72,7 @@ FeatureTracker::~FeatureTracker() = default;
 
 void FeatureTracker::Reset() {
   features_.clear();
+  impl_->fast_threshold = -1;
   impl_->has_prev = false;
   impl_->median_flow.setZero();
 }
@@ -259,7 +264,8 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
   stage.Restart();
   // 3. New corners where features are missing.
   const int wanted = options_.max_features - static_cast<int>(features_.size());
-  if (wanted > 0) {
+  const bool detect = static_cast<double>(features_.size()) < options_.detect_below_fraction * options_.max_features;
+  if (wanted > 0 && detect) {
     std::vector<cv::Point2f> candidates;
     if (options_.detector == DetectorType::kShiTomasi) {
       cv::goodFeaturesToTrack(image, candidates, wanted, options_.shi_tomasi_quality, options_.min_distance_px,
@@ -267,12 +273,25 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
     } else {
       std::vector<cv::KeyPoint> keypoints;
       if (options_.detector == DetectorType::kFast) {
-        int threshold = options_.fast_threshold;
+        const int start = impl_->fast_threshold > 0 ? impl_->fast_threshold : options_.fast_threshold;
+        int threshold = start;
         while (true) {
           keypoints.clear();
           cv::FAST(image, keypoints, threshold, true);
           if (static_cast<int>(keypoints.size()) >= 2 * wanted || threshold <= options_.fast_min_threshold) break;
-          threshold = std::max(options_.fast_min_threshold, threshold / 2);
+          // Too few: back to the configured threshold first, then halve (as without adaptation).
+          threshold = threshold > options_.fast_threshold ? options_.fast_threshold
+                                                          : std::max(options_.fast_min_threshold, threshold / 2);
+        }
+        impl_->fast_threshold = options_.fast_threshold;
+        if (options_.fast_surplus_factor > 0 && threshold == start) {
+          const double found = static_cast<double>(keypoints.size());
+          if (found > options_.fast_surplus_factor * options_.max_features)
+            impl_->fast_threshold = std::min(options_.fast_max_threshold, start + 5);
+          else if (found > 0.5 * options_.fast_surplus_factor * options_.max_features)
+            impl_->fast_threshold = start;  // keep
+          else
+            impl_->fast_threshold = std::max(options_.fast_threshold, start - 5);
         }
       } else {
         if (!impl_->orb) impl_->orb = cv::ORB::create(std::max(500, 4 * options_.max_features));

@@ -15,6 +15,8 @@ Status KeyframeOptions::Check() const {
   if (!(parallax_focal_px > 0)) return InvalidArgument("keyframe.parallax_focal_px must be > 0");
   if (min_tracked_landmarks < 0) return InvalidArgument("keyframe.min_tracked_landmarks must be >= 0");
   if (max_interval_frames < 1) return InvalidArgument("keyframe.max_interval_frames must be >= 1");
+  if (min_parallax_interval_frames < 1)
+    return InvalidArgument("keyframe.min_parallax_interval_frames must be >= 1");
   return Status::Ok();
 }
 
@@ -246,7 +248,9 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
     ++parallax_n;
   }
   const double parallax = parallax_n > 0 ? parallax_sum / parallax_n : 1e9;
-  const bool make_kf = parallax >= m.options.keyframe.min_parallax_px ||
+  const bool parallax_allowed =
+      static_cast<int>(m.frames_since_kf) >= m.options.keyframe.min_parallax_interval_frames;
+  const bool make_kf = (parallax_allowed && parallax >= m.options.keyframe.min_parallax_px) ||
                        est.num_inliers < m.options.keyframe.min_tracked_landmarks ||
                        static_cast<int>(m.frames_since_kf) >= m.options.keyframe.max_interval_frames;
 

@@ -133,6 +133,9 @@ std::map<std::string, Field> Fields(VioRunOptions* o) {
   f["tracker.min_distance_px"] = MakeField(&od.tracker.min_distance_px);
   f["tracker.fast_threshold"] = MakeField(&od.tracker.fast_threshold);
   f["tracker.fast_min_threshold"] = MakeField(&od.tracker.fast_min_threshold);
+  f["tracker.fast_surplus_factor"] = MakeField(&od.tracker.fast_surplus_factor);
+  f["tracker.fast_max_threshold"] = MakeField(&od.tracker.fast_max_threshold);
+  f["tracker.detect_below_fraction"] = MakeField(&od.tracker.detect_below_fraction);
   f["tracker.shi_tomasi_quality"] = MakeField(&od.tracker.shi_tomasi_quality);
   f["tracker.klt_window_px"] = MakeField(&od.tracker.klt_window_px);
   f["tracker.klt_pyramid_levels"] = MakeField(&od.tracker.klt_pyramid_levels);
@@ -176,6 +179,7 @@ std::map<std::string, Field> Fields(VioRunOptions* o) {
   f["keyframe.parallax_focal_px"] = MakeField(&od.keyframe.parallax_focal_px);
   f["keyframe.min_tracked_landmarks"] = MakeField(&od.keyframe.min_tracked_landmarks);
   f["keyframe.max_interval_frames"] = MakeField(&od.keyframe.max_interval_frames);
+  f["keyframe.min_parallax_interval_frames"] = MakeField(&od.keyframe.min_parallax_interval_frames);
   f["keyframe.compensate_rotation"] = MakeField(&od.keyframe.compensate_rotation);
   return f;
 }

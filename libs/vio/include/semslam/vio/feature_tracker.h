@@ -27,6 +27,16 @@ struct FeatureTrackerOptions {
   int min_distance_px = 15;  // minimum distance between features (mask radius)
   int fast_threshold = 20;   // FAST intensity threshold; lowered to fast_min_threshold when too few corners
   int fast_min_threshold = 7;
+  // Highly textured scenes: when FAST finds more than fast_surplus_factor * max_features corners,
+  // the next frame starts from a threshold raised by 5 (up to fast_max_threshold); it falls back
+  // towards fast_threshold when fewer are found. Less corner scoring and sorting for the same
+  // strongest corners. fast_surplus_factor <= 0 keeps fast_threshold on every frame.
+  double fast_surplus_factor = 4.0;
+  int fast_max_threshold = 50;
+  // New corners are detected only in frames where fewer than detect_below_fraction * max_features
+  // features are alive (1 = in every frame where one is missing, the VINS-Mono scheme): frames that
+  // lost only a few features skip detection.
+  double detect_below_fraction = 0.9;
   double shi_tomasi_quality = 0.01;  // goodFeaturesToTrack quality level
   int klt_window_px = 21;            // KLT window side
   int klt_pyramid_levels = 3;        // pyramid levels above the base image

@@ -24,6 +24,11 @@ struct KeyframeOptions {
   double parallax_focal_px = 460.0;  // parallax is measured in pixels of this virtual focal length
   int min_tracked_landmarks = 50;    // fewer landmarks tracked: new keyframe
   int max_interval_frames = 10;      // at most this many frames between keyframes
+  // The parallax criterion fires only this many frames after the last keyframe (the tracked-count
+  // criterion always fires): a fast camera (the synthetic handheld sequences: 0.57 m/s, 34 deg/s)
+  // exceeds 10 px of parallax in every frame, and one keyframe per frame costs a back-end
+  // optimization per frame. 1 = VINS criteria unchanged.
+  int min_parallax_interval_frames = 2;
   // Parallax after removing the tracked rotation since the keyframe (translation-induced only).
   bool compensate_rotation = false;
   Status Check() const;
