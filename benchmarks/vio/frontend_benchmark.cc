@@ -172,7 +172,12 @@ int main(int argc, char** argv) {
   const int passes = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;
   bool only_fast = false;  // "fast": FAST front-end only (for profiling and parameter studies)
   vio::FeatureTrackerOptions tracker_options;
+  int kf_interval = vio::KeyframeOptions().min_parallax_interval_frames;  // "kf_interval=N"
   for (int a = 4; a < argc; ++a) {
+    if (std::string(argv[a]).rfind("kf_interval=", 0) == 0) {
+      kf_interval = std::max(1, std::atoi(argv[a] + 12));
+      continue;
+    }
     if (std::string(argv[a]) == "fast") {
       only_fast = true;
       continue;
@@ -208,7 +213,15 @@ int main(int argc, char** argv) {
   std::printf("per-frame minimum over %d passes (passes of the front-ends interleaved), then the median over frames\n",
               passes);
   double nf_fast = 0, nf_st = 0, nf_orb = 0;
-  Passes pf, ps, po;
+  Passes pf, ps, po, pv;
+  // The peer is the VINS-Mono front-end: Shi-Tomasi detection in every frame where a feature is
+  // missing (detect_below_fraction 1). "FAST+KLT every frame" is the previous FAST front-end
+  // (same, with a fixed FAST threshold), for reference.
+  vio::FeatureTrackerOptions vins_options = tracker_options;
+  vins_options.detect_below_fraction = 1.0;
+  vio::FeatureTrackerOptions every_frame = vins_options;
+  every_frame.fast_surplus_factor = 0;
+  double nf_every = 0;
   // A warm-up so no side profits from a cold cache.
   FrontEndPass(tracker_options, vio::DetectorType::kFast, cam,
                {gray.begin(), gray.begin() + std::min<size_t>(10, gray.size())},
@@ -216,18 +229,20 @@ int main(int argc, char** argv) {
   for (int p = 0; p < passes; ++p) {
     pf.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kFast, cam, gray, depth, &nf_fast));
     if (only_fast) continue;
-    ps.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st));
+    ps.runs.push_back(FrontEndPass(vins_options, vio::DetectorType::kShiTomasi, cam, gray, depth, &nf_st));
+    pv.runs.push_back(FrontEndPass(every_frame, vio::DetectorType::kFast, cam, gray, depth, &nf_every));
     po.runs.push_back(FrontEndPass(tracker_options, vio::DetectorType::kOrb, cam, gray, depth, &nf_orb));
   }
   const Times tf = pf.Reduce(true), ts = ps.Reduce(true), to = po.Reduce(true);
   const Times tf_med = pf.Reduce(false), ts_med = ps.Reduce(false), to_med = po.Reduce(false);
+  const Times tv = pv.Reduce(true), tv_med = pv.Reduce(false);
   PrintStages("FAST+KLT", tf);
   if (only_fast) {
     std::printf("FAST+KLT median ms/frame: wall %.3f, CPU %.3f (%.0f features); CPU mean %.3f; median over passes: CPU %.3f, mean %.3f\n",
                 Median(tf.wall), Median(tf.cpu), nf_fast, Mean(tf.cpu), Median(tf_med.cpu), Mean(tf_med.cpu));
     return 0;
   }
-  PrintStages("Shi-Tomasi+KLT", ts);
+  PrintStages("Shi-Tomasi+KLT (every frame)", ts);
   PrintStages("ORB+KLT", to);
   for (int k = 0; k < 2; ++k) {
     const char* what = k == 0 ? "wall" : "CPU";
@@ -247,6 +262,10 @@ int main(int argc, char** argv) {
       "front-end CPU ms/frame, mean over frames (min over passes / median over passes): FAST+KLT %.3f / %.3f   "
       "Shi-Tomasi+KLT %.3f / %.3f   ORB+KLT %.3f / %.3f\n",
       Mean(tf.cpu), Mean(tf_med.cpu), Mean(ts.cpu), Mean(ts_med.cpu), Mean(to.cpu), Mean(to_med.cpu));
+  std::printf(
+      "FAST+KLT with detection every frame and fixed threshold (previous front-end), CPU ms/frame: median %.3f / %.3f "
+      "(min / median over passes), mean %.3f / %.3f, %.0f features, detect stage median %.3f\n",
+      Median(tv.cpu), Median(tv_med.cpu), Mean(tv.cpu), Mean(tv_med.cpu), nf_every, Median(tv.detect));
   std::printf("  FAST+KLT KLT+check per feature: %.2f us (median stage %.3f ms / %.0f features)\n",
               1e3 * Median(tf.klt) / std::max(1.0, nf_fast), Median(tf.klt), nf_fast);
 
@@ -255,6 +274,7 @@ int main(int argc, char** argv) {
   // registration step for unregistered sensors, which vio_run adds).
   vio::OdometryOptions odometry_options;
   odometry_options.tracker = tracker_options;
+  odometry_options.keyframe.min_parallax_interval_frames = kf_interval;
   std::vector<double> total, cpu, fe, tr, be;
   std::vector<std::vector<double>> cpu_runs(passes);
   size_t keyframes = 0;

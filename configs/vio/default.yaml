@@ -55,5 +55,5 @@ keyframe:
   min_parallax_px: 10.0
   min_tracked_landmarks: 50
   max_interval_frames: 10
-  min_parallax_interval_frames: 2  # parallax rule only 2+ frames after the last keyframe (1: VINS as is)
+  min_parallax_interval_frames: 1  # parallax rule only N+ frames after the last keyframe (1: VINS as is; 2: faster, less accurate)
   compensate_rotation: false  # parallax after removing the tracked rotation (fewer keyframes, faster, less accurate here)

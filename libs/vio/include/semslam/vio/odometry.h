@@ -27,8 +27,9 @@ struct KeyframeOptions {
   // The parallax criterion fires only this many frames after the last keyframe (the tracked-count
   // criterion always fires): a fast camera (the synthetic handheld sequences: 0.57 m/s, 34 deg/s)
   // exceeds 10 px of parallax in every frame, and one keyframe per frame costs a back-end
-  // optimization per frame. 1 = VINS criteria unchanged.
-  int min_parallax_interval_frames = 2;
+  // optimization per frame. 1 = VINS criteria unchanged (default: 2 halves the synthetic
+  // keyframes but loses accuracy with noisy depth, see docs/tools/vio_run.md).
+  int min_parallax_interval_frames = 1;
   // Parallax after removing the tracked rotation since the keyframe (translation-induced only).
   bool compensate_rotation = false;
   Status Check() const;
