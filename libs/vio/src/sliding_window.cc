@@ -102,7 +102,10 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3> {
   double sqrt_info_;
 };
 
-class DepthCost : public ceres::SizedCostFunction<1, 7, 3> {
+// Two rows, the second always zero, so that every residual block of a landmark has 2 rows: Ceres'
+// Schur eliminator then runs its fixed-size <2, 3, 6> specialization instead of the dynamic-size
+// one (mixed 1- and 2-row blocks). The cost (and the Huber loss of the block) is unchanged.
+class DepthCost : public ceres::SizedCostFunction<2, 7, 3> {
  public:
   DepthCost(double depth, double inv_sigma) : depth_(depth), inv_sigma_(inv_sigma) {}
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
@@ -112,15 +115,17 @@ class DepthCost : public ceres::SizedCostFunction<1, 7, 3> {
     Matrix13d Jl;
     const bool want = jacobians != nullptr;
     DepthResidual(pose, p, depth_, inv_sigma_, residuals, want ? &Jp : nullptr, want ? &Jl : nullptr);
+    residuals[1] = 0;
     if (want) {
       if (jacobians[0] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[0]);
-        J.leftCols<6>() = Jp;
-        J(6) = 0;
+        Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
+        J.setZero();
+        J.block<1, 6>(0, 0) = Jp;
       }
       if (jacobians[1] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, 1, 3, Eigen::RowMajor>> J1(jacobians[1]);
-        J1 = Jl;
+        Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J1(jacobians[1]);
+        J1.setZero();
+        J1.row(0) = Jl;
       }
     }
     return true;
@@ -315,6 +320,8 @@ WindowStats SlidingWindow::Optimize() {
   if (stats.residuals > 0) {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
+    // No explicit ParameterBlockOrdering: its groups are sets ordered by pointer value, which
+    // makes the pose order (and the rounding) depend on heap addresses, i.e. not deterministic.
     so.max_num_iterations = options_.max_iterations;
     so.num_threads = 1;
     so.logging_type = ceres::SILENT;
@@ -425,7 +432,8 @@ void SlidingWindow::MarginalizeOldest() {
     Eigen::Matrix3d Hll = Eigen::Matrix3d::Zero();
     Eigen::Vector3d gl = Eigen::Vector3d::Zero();
     std::map<int, Eigen::Matrix<double, 6, 3>> Hpl;  // pose index -> block
-    auto add = [&](int pi, const Eigen::MatrixXd& Jp, const Eigen::MatrixXd& Jl, const Eigen::VectorXd& r) {
+    // Generic over the fixed-size Jacobians (no dynamic-size temporaries, no heap allocation).
+    auto add = [&](int pi, const auto& Jp, const auto& Jl, const auto& r) {
       const double w = HuberWeight(r.squaredNorm(), options_.huber_sigmas);
       Hll += w * Jl.transpose() * Jl;
       gl += w * Jl.transpose() * r;
