@@ -162,6 +162,25 @@ Agreement Compare(const std::vector<Eigen::Vector3d>& points, const SurfaceIndex
   return a;
 }
 
+// One frame in Open3D's types (depth in metres as float, 8-bit RGB, pinhole intrinsics, cam_from_world).
+struct Open3dFrame {
+  std::shared_ptr<open3d::geometry::RGBDImage> rgbd;
+  open3d::camera::PinholeCameraIntrinsic intrinsic;
+  Eigen::Matrix4d extrinsic;
+};
+
+Open3dFrame ToOpen3d(const semslam::RgbdFrame& frame, const semslam::Rigid3d& world_from_cam, double max_depth_m) {
+  const int w = frame.depth.width(), h = frame.depth.height();
+  open3d::geometry::Image depth, color;
+  depth.Prepare(w, h, 1, 4);
+  std::memcpy(depth.data_.data(), frame.depth.data(), frame.depth.num_pixels() * 4);
+  color.Prepare(w, h, 3, 1);
+  std::memcpy(color.data_.data(), frame.color.data(), frame.color.num_pixels() * 3);
+  const auto& c = frame.camera;
+  return {open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, max_depth_m, false),
+          open3d::camera::PinholeCameraIntrinsic(w, h, c.fx, c.fy, c.cx, c.cy), world_from_cam.Inverse().ToMatrix()};
+}
+
 double CurrentRssMb() {
   std::ifstream f("/proc/self/status");
   std::string line;
@@ -209,19 +228,10 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
     if (!pose) continue;
     const semslam::Rigid3d world_from_cam = gt.pose(*pose);
     if (o3d) {
-      const int w = frame->depth.width(), h = frame->depth.height();
-      open3d::geometry::Image depth, color;
-      depth.Prepare(w, h, 1, 4);
-      std::memcpy(depth.data_.data(), frame->depth.data(), frame->depth.num_pixels() * 4);
-      color.Prepare(w, h, 3, 1);
-      std::memcpy(color.data_.data(), frame->color.data(), frame->color.num_pixels() * 3);
-      auto rgbd = open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, io.max_depth_m, false);
-      const auto& c = frame->camera;
-      open3d::camera::PinholeCameraIntrinsic intr(w, h, c.fx, c.fy, c.cx, c.cy);
-      const Eigen::Matrix4d extrinsic = world_from_cam.Inverse().ToMatrix();
+      const Open3dFrame f = ToOpen3d(*frame, world_from_cam, io.max_depth_m);
       semslam::Stopwatch iw;
       const double c0 = ThreadCpuMs();
-      volume.Integrate(*rgbd, intr, extrinsic);
+      volume.Integrate(*f.rgbd, f.intrinsic, f.extrinsic);
       integrate_cpu_ms.push_back(ThreadCpuMs() - c0);
       integrate_ms.push_back(iw.ElapsedMs());
     } else {
@@ -322,16 +332,7 @@ Paired RunPaired(const Config& cfg, const std::string& dataset, int threads) {
     const auto pose = gt.FindExact(frame->t_ns);
     if (!pose) continue;
     const semslam::Rigid3d world_from_cam = gt.pose(*pose);
-    const int w = frame->depth.width(), h = frame->depth.height();
-    open3d::geometry::Image depth, color;
-    depth.Prepare(w, h, 1, 4);
-    std::memcpy(depth.data_.data(), frame->depth.data(), frame->depth.num_pixels() * 4);
-    color.Prepare(w, h, 3, 1);
-    std::memcpy(color.data_.data(), frame->color.data(), frame->color.num_pixels() * 3);
-    auto rgbd = open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, io.max_depth_m, false);
-    const auto& c = frame->camera;
-    open3d::camera::PinholeCameraIntrinsic intr(w, h, c.fx, c.fy, c.cx, c.cy);
-    const Eigen::Matrix4d extrinsic = world_from_cam.Inverse().ToMatrix();
+    const Open3dFrame f = ToOpen3d(*frame, world_from_cam, io.max_depth_m);
     semslam::mapping::FrameInput in;
     in.depth = &frame->depth;
     in.color = &frame->color;
@@ -341,7 +342,7 @@ Paired RunPaired(const Config& cfg, const std::string& dataset, int threads) {
     for (int side = 0; side < 2; ++side) {
       if ((side == 0) == (i % 2 == 0)) {
         const double c0 = ThreadCpuMs();
-        volume.Integrate(*rgbd, intr, extrinsic);
+        volume.Integrate(*f.rgbd, f.intrinsic, f.extrinsic);
         t_o3d = ThreadCpuMs() - c0;
       } else {
         const double c0 = ThreadCpuMs();
