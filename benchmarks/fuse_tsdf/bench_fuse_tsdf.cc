@@ -41,8 +41,6 @@ namespace {
 
 using semslam::Mesh;
 
-// --scalar: the projective integrator's portable loop instead of its AVX2 kernel.
-bool g_use_simd = true;
 using semslam::mapping::IntegratorType;
 
 struct Config {
@@ -50,7 +48,22 @@ struct Config {
   double voxel = 0.02;
   double trunc = 0.08;
   size_t frames = 600;
+  bool use_simd = true;  // false (--scalar 1): the projective integrator's portable loop instead of its AVX2 kernel
 };
+
+// Our integrator set up like Open3D's ScalableTSDFVolume: same truncation and depth range, every measurement
+// weighed 1, no weight drop-off behind the surface.
+semslam::mapping::IntegratorOptions MatchedIntegratorOptions(const Config& cfg, int threads) {
+  semslam::mapping::IntegratorOptions io;
+  io.truncation_m = cfg.trunc;
+  io.min_depth_m = 0.1;
+  io.max_depth_m = 4.0;
+  io.num_threads = threads;
+  io.weighting = semslam::mapping::WeightingMode::kConstant;
+  io.weight_dropoff = false;
+  io.use_simd = cfg.use_simd;
+  return io;
+}
 
 // CPU time of the calling thread (exact for single-threaded runs, immune to other processes).
 double ThreadCpuMs() {
@@ -201,15 +214,7 @@ Result RunConfig(const Config& cfg, const std::string& dataset, int threads, con
   const auto& gt = *src.ground_truth();
   const size_t n = std::min(cfg.frames, src.size());
   std::vector<double> integrate_ms, decode_ms, integrate_cpu_ms, prepare_ms, allocate_ms, update_ms;
-  semslam::mapping::IntegratorOptions io;
-  io.truncation_m = cfg.trunc;
-  io.min_depth_m = 0.1;
-  io.max_depth_m = 4.0;
-  io.num_threads = threads;
-  // Open3D weighs every measurement 1 and has no drop-off: match it.
-  io.weighting = semslam::mapping::WeightingMode::kConstant;
-  io.weight_dropoff = false;
-  io.use_simd = g_use_simd;
+  semslam::mapping::IntegratorOptions io = MatchedIntegratorOptions(cfg, threads);
   const bool o3d = cfg.method == "open3d";
   if (!o3d) io.type = semslam::mapping::ParseIntegratorType(cfg.method).value();
   semslam::mapping::TsdfIntegrator integrator(io);
@@ -313,14 +318,7 @@ Paired RunPaired(const Config& cfg, const std::string& dataset, int threads) {
   if (!source.ok()) std::exit(2);
   const auto& src = **source;
   const auto& gt = *src.ground_truth();
-  semslam::mapping::IntegratorOptions io;
-  io.truncation_m = cfg.trunc;
-  io.min_depth_m = 0.1;
-  io.max_depth_m = 4.0;
-  io.num_threads = threads;
-  io.weighting = semslam::mapping::WeightingMode::kConstant;
-  io.weight_dropoff = false;
-  io.use_simd = g_use_simd;
+  const semslam::mapping::IntegratorOptions io = MatchedIntegratorOptions(cfg, threads);
   semslam::mapping::TsdfIntegrator integrator(io);
   semslam::mapping::TsdfMap map(cfg.voxel);
   open3d::pipelines::integration::ScalableTSDFVolume volume(cfg.voxel, cfg.trunc,
@@ -395,6 +393,7 @@ int main(int argc, char** argv) {
   std::vector<double> voxels = {0.02, 0.01};
   double trunc_voxels = 4.0;
   int threads = 0;
+  bool use_simd = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--dataset")
@@ -402,7 +401,7 @@ int main(int argc, char** argv) {
     else if (k == "--frames")
       frames = std::stoul(v);
     else if (k == "--scalar")
-      g_use_simd = v == "0";
+      use_simd = v == "0";
     else if (k == "--repeats")
       repeats = std::max<size_t>(1, std::stoul(v));
     else if (k == "--raycast_frames")
@@ -427,11 +426,12 @@ int main(int argc, char** argv) {
   std::vector<Config> configs;
   for (double v : voxels) {
     for (size_t r = 0; r < repeats; ++r) {
-      configs.push_back({"open3d", v, trunc_voxels * v, frames});
-      configs.push_back({"projective", v, trunc_voxels * v, frames});
+      configs.push_back({"open3d", v, trunc_voxels * v, frames, use_simd});
+      configs.push_back({"projective", v, trunc_voxels * v, frames, use_simd});
     }
     if (raycast_frames > 0 && v == voxels.front())
-      for (const char* m : {"simple", "merged", "fast"}) configs.push_back({m, v, trunc_voxels * v, raycast_frames});
+      for (const char* m : {"simple", "merged", "fast"})
+        configs.push_back({m, v, trunc_voxels * v, raycast_frames, use_simd});
   }
   std::map<std::string, Result> results;                   // first run of each configuration
   std::map<std::string, std::vector<Result>> all_results;  // every repeat
@@ -480,7 +480,7 @@ int main(int argc, char** argv) {
     const pid_t pid = fork();
     if (pid == 0) {
       close(fds[0]);
-      const Paired r = RunPaired({"paired", v, trunc_voxels * v, frames}, dataset, threads);
+      const Paired r = RunPaired({"paired", v, trunc_voxels * v, frames, use_simd}, dataset, threads);
       if (write(fds[1], &r, sizeof(r)) != static_cast<ssize_t>(sizeof(r))) _exit(3);
       _exit(0);
     }
