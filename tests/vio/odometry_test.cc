@@ -76,6 +76,35 @@ std::vector<FrameResult> RunOdometry(const Sequence& s, const OdometryOptions& o
   return r;
 }
 
+// The camera turning in place about its vertical axis from the trajectory's first pose.
+Sequence TurnInPlace(size_t frames, double rad_per_frame) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const Rigid3d start = testing::TestTrajectoryPose(0);
+  Sequence s;
+  for (size_t i = 0; i < frames; ++i) {
+    const Rigid3d pose(
+        start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(rad_per_frame * i, Eigen::Vector3d::UnitY())),
+        start.translation);
+    ColorImage rgb;
+    DepthImage depth;
+    scene.Render(cam, pose, &rgb, &depth);
+    s.gray.push_back(ToGray(rgb));
+    s.depth.push_back(depth);
+    s.gt.push_back(pose);
+  }
+  return s;
+}
+
+// Motion relative to the first frame within 5 mm and 0.002 rad of the truth (the first pose is the identity).
+void ExpectRelativePosesMatch(const Sequence& s, const std::vector<Rigid3d>& poses) {
+  for (size_t i = 1; i < poses.size(); ++i) {
+    const Rigid3d gt_rel = s.gt[0].Inverse() * s.gt[i], est_rel = poses[0].Inverse() * poses[i];
+    EXPECT_LT((gt_rel.translation - est_rel.translation).norm(), 0.005) << "frame " << i;
+    EXPECT_LT(gt_rel.rotation.angularDistance(est_rel.rotation), 0.002) << "frame " << i;
+  }
+}
+
 TEST(SlidingWindow, ConvergesAndMarginalizesOnExactData) {
   // Landmarks on a wall, keyframes moving sideways; initial poses perturbed.
   std::mt19937 rng(3);
@@ -157,20 +186,7 @@ TEST(RgbdOdometry, NoisyDepthBelowTwoCentimetresAndDeterministic) {
 // virtual focal) but has no translation parallax at all: with compensate_rotation only the
 // max-interval rule makes keyframes; without it the parallax rule fires every few frames.
 TEST(RgbdOdometry, RotationCompensatedParallaxIgnoresPureRotation) {
-  const testing::TestScene scene;
-  const Camera cam = TestCamera();
-  const Rigid3d start = testing::TestTrajectoryPose(0);
-  Sequence s;
-  for (size_t i = 0; i < 14; ++i) {
-    const Rigid3d pose(start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d::UnitY())),
-                       start.translation);
-    ColorImage rgb;
-    DepthImage depth;
-    scene.Render(cam, pose, &rgb, &depth);
-    s.gray.push_back(ToGray(rgb));
-    s.depth.push_back(depth);
-    s.gt.push_back(pose);
-  }
+  const Sequence s = TurnInPlace(14, 0.01);
   for (const bool compensate : {false, true}) {
     OdometryOptions o;
     o.keyframe.compensate_rotation = compensate;
@@ -187,12 +203,8 @@ TEST(RgbdOdometry, RotationCompensatedParallaxIgnoresPureRotation) {
     } else {
       EXPECT_GE(keyframes.size(), 5u);
     }
-    // Poses stay right either way (first pose = identity: compare relative motion).
-    for (size_t i = 1; i < poses.size(); ++i) {
-      const Rigid3d gt_rel = s.gt[0].Inverse() * s.gt[i], est_rel = poses[0].Inverse() * poses[i];
-      EXPECT_LT((gt_rel.translation - est_rel.translation).norm(), 0.005) << "frame " << i;
-      EXPECT_LT(gt_rel.rotation.angularDistance(est_rel.rotation), 0.002) << "frame " << i;
-    }
+    // Poses stay right either way.
+    ExpectRelativePosesMatch(s, poses);
   }
 }
 
@@ -200,20 +212,7 @@ TEST(RgbdOdometry, RotationCompensatedParallaxIgnoresPureRotation) {
 // criterion every frame): with min_parallax_interval_frames 1 every frame is a keyframe; with 2
 // keyframes are two frames apart; the poses stay right either way.
 TEST(RgbdOdometry, MinParallaxIntervalSpacesKeyframesOfAFastCamera) {
-  const testing::TestScene scene;
-  const Camera cam = TestCamera();
-  const Rigid3d start = testing::TestTrajectoryPose(0);
-  Sequence s;
-  for (size_t i = 0; i < 9; ++i) {
-    const Rigid3d pose(start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.03 * i, Eigen::Vector3d::UnitY())),
-                       start.translation);
-    ColorImage rgb;
-    DepthImage depth;
-    scene.Render(cam, pose, &rgb, &depth);
-    s.gray.push_back(ToGray(rgb));
-    s.depth.push_back(depth);
-    s.gt.push_back(pose);
-  }
+  const Sequence s = TurnInPlace(9, 0.03);
   for (const int interval : {1, 2}) {
     OdometryOptions o;
     o.keyframe.min_parallax_interval_frames = interval;
@@ -229,11 +228,7 @@ TEST(RgbdOdometry, MinParallaxIntervalSpacesKeyframesOfAFastCamera) {
     } else {
       EXPECT_EQ(keyframes, (std::vector<size_t>{0, 2, 4, 6, 8}));
     }
-    for (size_t i = 1; i < poses.size(); ++i) {
-      const Rigid3d gt_rel = s.gt[0].Inverse() * s.gt[i], est_rel = poses[0].Inverse() * poses[i];
-      EXPECT_LT((gt_rel.translation - est_rel.translation).norm(), 0.005) << "frame " << i;
-      EXPECT_LT(gt_rel.rotation.angularDistance(est_rel.rotation), 0.002) << "frame " << i;
-    }
+    ExpectRelativePosesMatch(s, poses);
   }
   OdometryOptions bad;
   bad.keyframe.min_parallax_interval_frames = 0;
