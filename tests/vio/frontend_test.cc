@@ -133,12 +133,18 @@ TEST(FeatureTracker, PredictedFlowSurvivesSuddenMotionChanges) {
           "90%% %.3f px, %d re-tracked\n",
           predict, c.predicted_levels, k, errors.size(), in_view, errors[errors.size() / 2],
           errors[errors.size() * 9 / 10], tracker.last_stats().klt_retracked);
-      if (predict) EXPECT_GE(static_cast<double>(errors.size()), 0.8 * in_view) << "frame " << k;
+      if (predict) {
+        EXPECT_GE(static_cast<double>(errors.size()), 0.8 * in_view) << "frame " << k;
+      }
       EXPECT_LT(errors[errors.size() / 2], 0.25) << "frame " << k;
       EXPECT_LT(errors[errors.size() * 9 / 10], 0.5) << "frame " << k;
       // A velocity change (stop, reverse) sends tracked features through the full-pyramid pass.
-      if (two_stage && k >= 3) EXPECT_GT(tracker.last_stats().klt_retracked, 0) << "frame " << k;
-      if (!two_stage) EXPECT_EQ(tracker.last_stats().klt_retracked, 0);
+      if (two_stage && k >= 3) {
+        EXPECT_GT(tracker.last_stats().klt_retracked, 0) << "frame " << k;
+      }
+      if (!two_stage) {
+        EXPECT_EQ(tracker.last_stats().klt_retracked, 0);
+      }
       prev = cur;
     }
   }
