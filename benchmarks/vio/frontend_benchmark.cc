@@ -2,9 +2,6 @@
 // Median front-end ms per frame (tracking + detection + feature depth) for FAST + KLT against
 // Shi-Tomasi + KLT (the VINS-Mono front-end) on the same decoded frames, and the whole
 // odometry per frame (front-end + PnP + back-end). Default input: 7-Scenes RedKitchen 640x480.
-#ifdef __linux__
-#include <malloc.h>
-#endif
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -12,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "semslam/core/memory.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
 #include "semslam/vio/feature_depth.h"
@@ -154,19 +152,8 @@ static double Mean(const std::vector<double>& v) {
   return v.empty() ? 0 : s / v.size();
 }
 
-// Keep freed heap memory in the process instead of returning it to the kernel (glibc would mmap
-// large blocks and trim the heap, so per-frame image buffers fault their pages in again every
-// frame). Page faults are very expensive on the shared VM: OpenCV's goodFeaturesToTrack spent
-// ~20 ms of its ~22 ms per 640x480 frame in them.
-static void KeepHeapMemory() {
-#ifdef __linux__
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
-}
-
 int main(int argc, char** argv) {
-  KeepHeapMemory();
+  semslam::RetainFreedHeapMemory();
   const std::string path = argc > 1 ? argv[1] : SEMSLAM_BENCH_DEFAULT_DATA;
   const size_t frames = argc > 2 ? static_cast<size_t>(std::atoi(argv[2])) : 600;
   const int passes = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;

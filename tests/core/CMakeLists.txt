@@ -1,6 +1,7 @@
 semslam_add_test(core_test
   SOURCES
     status_test.cc
+    alignment_test.cc
     geometry_test.cc
     camera_test.cc
     trajectory_test.cc

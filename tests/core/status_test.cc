@@ -34,5 +34,33 @@ TEST(StatusTest, ExpectedPropagatesThroughMacros) {
   EXPECT_EQ(s.WithContext("reading x").message().rfind("reading x: ", 0), 0u);
 }
 
+
+TEST(CheckTest, PassingChecksDoNothing) {
+  EXPECT_NO_THROW(SEMSLAM_CHECK(1 + 1 == 2));
+  EXPECT_NO_THROW(SEMSLAM_CHECK_MSG(true, "never built"));
+  EXPECT_NO_THROW(SEMSLAM_CHECK_LT(1, 2));
+  EXPECT_NO_THROW(SEMSLAM_CHECK_EQ(std::string("a"), "a"));
+}
+
+TEST(CheckTest, FailedCheckThrowsWithFileLineConditionAndOperands) {
+  const int size = 3;
+  try {
+    SEMSLAM_CHECK_LT(5, size);
+    FAIL() << "SEMSLAM_CHECK_LT(5, 3) did not throw";
+  } catch (const CheckError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("status_test.cc:"), std::string::npos) << what;
+    EXPECT_NE(what.find("check failed: 5 < size"), std::string::npos) << what;
+    EXPECT_NE(what.find("(5 vs 3)"), std::string::npos) << what;
+  }
+  EXPECT_THROW(SEMSLAM_CHECK_MSG(size == 4, "size must be 4"), CheckError);
+}
+
+TEST(CheckTest, ExpectedValueOfAnErrorIsAProgrammerError) {
+  Expected<int> e = InvalidArgument("bad");
+  EXPECT_THROW(e.value(), CheckError);
+  EXPECT_THROW(Expected<int>(Status::Ok()), CheckError);
+}
+
 }  // namespace
 }  // namespace semslam

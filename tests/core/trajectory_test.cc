@@ -111,6 +111,27 @@ TEST(Trajectory, Interpolate) {
   EXPECT_TRUE(t.Interpolate(400, 1));  // exact stamp needs no gap check
 }
 
+TEST(Trajectory, PoseAtFollowsTheLookupRule) {
+  Trajectory t;
+  ASSERT_TRUE(t.Append(0, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0))).ok());
+  ASSERT_TRUE(t.Append(100, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0))).ok());
+  ASSERT_TRUE(t.Append(1000, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(2, 0, 0))).ok());
+  // Exact stamps always match; nothing else does under ExactOnly.
+  ASSERT_TRUE(t.PoseAt(100, PoseLookup::ExactOnly()));
+  EXPECT_DOUBLE_EQ(t.PoseAt(100, PoseLookup::ExactOnly())->translation.x(), 1.0);
+  EXPECT_FALSE(t.PoseAt(50, PoseLookup::ExactOnly()));
+  // Interpolation with any gap (0), or only across gaps up to the limit.
+  EXPECT_DOUBLE_EQ(t.PoseAt(550, PoseLookup::Interpolated(0))->translation.x(), 1.5);
+  EXPECT_DOUBLE_EQ(t.PoseAt(50, PoseLookup::Interpolated(100))->translation.x(), 0.5);
+  EXPECT_FALSE(t.PoseAt(550, PoseLookup::Interpolated(100)));
+  // Past the gap limit (or outside the coverage) the nearest pose within the tolerance.
+  EXPECT_DOUBLE_EQ(t.PoseAt(130, PoseLookup::Interpolated(100, 40))->translation.x(), 1.0);
+  EXPECT_FALSE(t.PoseAt(150, PoseLookup::Interpolated(100, 40)));
+  EXPECT_DOUBLE_EQ(t.PoseAt(1020, PoseLookup::Interpolated(0, 30))->translation.x(), 2.0);
+  EXPECT_FALSE(t.PoseAt(1020, PoseLookup::Interpolated(0)));
+  EXPECT_FALSE(Trajectory().PoseAt(0, PoseLookup::Interpolated(0, 1000)));
+}
+
 TEST(Trajectory, DerivedQuantities) {
   const Trajectory t = ThreePoses();
   EXPECT_DOUBLE_EQ(t.PathLength(), 3.0);

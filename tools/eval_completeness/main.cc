@@ -37,10 +37,10 @@ semslam::Expected<semslam::eval::VoxelMask> MaskFromFrames(const ObservedFrames&
   read.imu = false;
   size_t used = 0;
   for (size_t i = 0; i < source->size(); i += static_cast<size_t>(f.frame_step)) {
-    const auto pose_index = gt->FindExact(source->stamp(i));
-    if (!pose_index) continue;
+    const auto world_from_cam = gt->PoseAt(source->stamp(i), semslam::PoseLookup::ExactOnly());
+    if (!world_from_cam) continue;
     SEMSLAM_ASSIGN_OR_RETURN(const semslam::RgbdFrame frame, source->Read(i, read));
-    mask.AddDepthImage(source->camera(), frame.depth, gt->pose(*pose_index), f.pixel_stride, dilation, f.max_depth_m);
+    mask.AddDepthImage(source->camera(), frame.depth, *world_from_cam, f.pixel_stride, dilation, f.max_depth_m);
     ++used;
   }
   if (used == 0)

@@ -2,29 +2,16 @@
 //   vio_run --dataset PATH --out DIR [--config FILE] [--seed S]
 // Writes DIR/trajectory.txt (TUM, one pose per input frame, world_from_cam), keyframes.txt,
 // timings.csv, features.csv, tracking.txt and run.json.
-#ifdef __linux__
-#include <malloc.h>
-#endif
 #include <nlohmann/json.hpp>
 
 #include "semslam/core/logging.h"
+#include "semslam/core/memory.h"
 #include "semslam/core/timer.h"
 #include "semslam/tools/tool_common.h"
 #include "semslam/vio/vio_run.h"
 
-// Keep freed heap memory in the process instead of returning it to the kernel (glibc would mmap
-// large blocks and trim the heap, so per-frame image buffers fault their pages in again every
-// frame). Page faults are very expensive on the shared VM: OpenCV's goodFeaturesToTrack spent
-// ~20 ms of its ~22 ms per 640x480 frame in them.
-static void KeepHeapMemory() {
-#ifdef __linux__
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
-}
-
 int main(int argc, char** argv) {
-  KeepHeapMemory();
+  semslam::RetainFreedHeapMemory();
   using namespace semslam;
   vio::VioRunOptions options;
   tools::CommonFlags common;

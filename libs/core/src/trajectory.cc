@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace semslam {
@@ -58,6 +59,20 @@ std::optional<Rigid3d> Trajectory::Interpolate(int64_t t_ns, int64_t max_gap_ns)
   if (max_gap_ns > 0 && gap > max_gap_ns) return std::nullopt;
   const double alpha = static_cast<double>(t_ns - stamps_[i - 1]) / static_cast<double>(gap);
   return semslam::Interpolate(poses_[i - 1], poses_[i], alpha);
+}
+
+std::optional<Rigid3d> Trajectory::PoseAt(int64_t t_ns, const PoseLookup& lookup) const {
+  if (stamps_.empty()) return std::nullopt;
+  if (auto exact = FindExact(t_ns)) return poses_[*exact];
+  if (lookup.max_interpolation_gap_ns != PoseLookup::kNever) {
+    if (auto pose = Interpolate(t_ns, lookup.max_interpolation_gap_ns)) return pose;
+  }
+  if (lookup.max_nearest_diff_ns > 0) {
+    if (auto nearest = FindNearest(t_ns)) {
+      if (std::llabs(stamps_[*nearest] - t_ns) <= lookup.max_nearest_diff_ns) return poses_[*nearest];
+    }
+  }
+  return std::nullopt;
 }
 
 double Trajectory::PathLength() const {

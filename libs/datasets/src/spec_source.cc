@@ -234,13 +234,7 @@ std::string JoinPaths(const std::vector<fs::path>& paths, size_t max_n) {
 }
 
 std::optional<Rigid3d> GtAt(const Trajectory& gt, int64_t t, const OpenOptions& o) {
-  if (gt.empty()) return std::nullopt;
-  if (auto k = gt.FindExact(t)) return gt.pose(*k);
-  if (auto p = gt.Interpolate(t, SecondsToNs(o.max_gt_gap_s))) return p;
-  if (auto k = gt.FindNearest(t)) {
-    if (std::llabs(gt.stamp(*k) - t) <= SecondsToNs(o.max_time_diff_s)) return gt.pose(*k);
-  }
-  return std::nullopt;
+  return gt.PoseAt(t, PoseLookup::Interpolated(SecondsToNs(o.max_gt_gap_s), SecondsToNs(o.max_time_diff_s)));
 }
 
 }  // namespace

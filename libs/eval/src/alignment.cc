@@ -4,8 +4,7 @@
 #include <limits>
 #include <sstream>
 
-#include <Eigen/SVD>
-
+#include "semslam/core/alignment.h"
 #include "semslam/core/trajectory.h"
 
 namespace semslam::eval {
@@ -60,55 +59,6 @@ Status AlignmentOptions::Check() const {
   if (align_t_start_s && align_t_end_s && *align_t_end_s <= *align_t_start_s)
     return InvalidArgument("align_t_end must be after align_t_start");
   return Status::Ok();
-}
-
-Expected<Sim3d> UmeyamaAlignment(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y,
-                                 bool with_scale, bool require_rotation) {
-  const size_t n = x.size();
-  if (n != y.size()) return InvalidArgument("Umeyama: point sets differ in size");
-  if (n < 3)
-    return FailedPrecondition("too few pairs for " + std::string(with_scale ? "Sim(3)" : "SE(3)") +
-                              " alignment: need at least 3, have " + Count(n));
-  Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    mx += x[i];
-    my += y[i];
-  }
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  // sum (y - my)(x - mx)^T
-  double sigma_x = 0;                             // sum |x - mx|^2
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d xc = x[i] - mx, yc = y[i] - my;
-    cov.noalias() += yc * xc.transpose();
-    sigma_x += xc.squaredNorm();
-  }
-  cov /= static_cast<double>(n);
-  sigma_x /= static_cast<double>(n);
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d d = svd.singularValues();
-  if (with_scale) {
-    const double spread = std::sqrt(sigma_x);
-    const double extent = std::max(spread, std::sqrt(mx.squaredNorm()) * 1e-12);
-    if (!(spread > 1e-12) || !(spread > extent * 1e-9))
-      return FailedPrecondition("degenerate geometry for Sim(3) alignment: the " + Count(n) +
-                                " estimate positions coincide (spread " + std::to_string(spread) +
-                                " m), so the scale is undetermined");
-    if (require_rotation && !(d(1) > 1e-10 * d(0)))
-      return FailedPrecondition("degenerate geometry for Sim(3) alignment: the " + Count(n) +
-                                " paired positions are collinear (singular values " + std::to_string(d(0)) + ", " +
-                                std::to_string(d(1)) + ", " + std::to_string(d(2)) +
-                                "), the rotation about the line is undetermined");
-  }
-  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(2, 2) = -1;
-  const Eigen::Matrix3d r = svd.matrixU() * s * svd.matrixV().transpose();
-  const double c = with_scale ? (d.asDiagonal() * s).trace() / sigma_x : 1.0;
-  Sim3d out;
-  out.scale = c;
-  out.rotation = Eigen::Quaterniond(r).normalized();
-  out.translation = my - c * (r * mx);
-  return out;
 }
 
 Expected<Sim3d> PosYawAlignment(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y) {
@@ -177,7 +127,7 @@ Expected<AlignmentResult> AlignTrajectories(const std::vector<Rigid3d>& gt, cons
       result.gt_from_est = Sim3d::Identity();
       break;
     case AlignmentMethod::kSe3: {
-      SEMSLAM_ASSIGN_OR_RETURN(result.gt_from_est, UmeyamaAlignment(x, y, false));
+      SEMSLAM_ASSIGN_OR_RETURN(result.gt_from_est, UmeyamaAlignment(x, y, false, /*require_rotation=*/false));
       break;
     }
     case AlignmentMethod::kSim3: {

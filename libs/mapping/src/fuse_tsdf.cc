@@ -141,16 +141,6 @@ Expected<std::vector<uint16_t>> ResolveClasses(const std::vector<std::string>& n
   return out;
 }
 
-// Pose of frame i from the trajectory: interpolated inside the coverage, else nearest within tol.
-std::optional<Rigid3d> PoseAt(const Trajectory& traj, int64_t t_ns, int64_t tol_ns) {
-  if (traj.empty()) return std::nullopt;
-  if (auto exact = traj.FindExact(t_ns)) return traj.pose(*exact);
-  if (auto interp = traj.Interpolate(t_ns, tol_ns)) return interp;
-  if (auto nearest = traj.FindNearest(t_ns)) {
-    if (std::llabs(traj.stamp(*nearest) - t_ns) <= tol_ns) return traj.pose(*nearest);
-  }
-  return std::nullopt;
-}
 
 // How the top-k images of a segment folder are fused.
 struct TopkReading {
@@ -286,7 +276,7 @@ Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
     if (options.max_frames > 0 && summary.frames_selected >= options.max_frames) break;
     ++summary.frames_selected;
     const int64_t t = source->stamp(i);
-    const auto pose = PoseAt(traj, t, tol_ns);
+    const auto pose = traj.PoseAt(t, PoseLookup::Interpolated(tol_ns, tol_ns));
     if (!pose) {
       if (!options.skip_unposed_frames)
         return InvalidArgument(fmt::format(

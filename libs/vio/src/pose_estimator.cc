@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "semslam/core/alignment.h"
 #include "semslam/core/so3.h"
 #include "semslam/vio/factors.h"
 
@@ -28,24 +29,9 @@ Status PoseEstimatorOptions::Check() const {
 }
 
 bool AlignPoints(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, Rigid3d* b_from_a) {
-  const size_t n = a.size();
-  if (n < 3 || b.size() != n) return false;
-  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    ca += a[i];
-    cb += b[i];
-  }
-  ca /= static_cast<double>(n);
-  cb /= static_cast<double>(n);
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < n; ++i) S += (b[i] - cb) * (a[i] - ca).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
-  if (!(sv[1] > 1e-9 * std::max(1.0, sv[0]))) return false;  // collinear
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
-  *b_from_a = Rigid3d(Eigen::Quaterniond(R), cb - R * ca);
+  const Expected<Sim3d> aligned = UmeyamaAlignment(a, b, /*with_scale=*/false, /*require_rotation=*/true);
+  if (!aligned.ok()) return false;
+  *b_from_a = Rigid3d(aligned->rotation, aligned->translation);
   return true;
 }
 

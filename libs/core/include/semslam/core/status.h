@@ -5,11 +5,12 @@
 // e.g. "traj.txt:12: expected 8 numbers (t tx ty tz qx qy qz qw), found 7".
 #pragma once
 
-#include <cassert>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <variant>
+
+#include "semslam/core/check.h"
 
 namespace semslam {
 
@@ -64,7 +65,7 @@ class [[nodiscard]] Expected {
  public:
   Expected(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
   Expected(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
-    assert(!std::get<Status>(data_).ok() && "Expected<T> built from an OK status");
+    SEMSLAM_CHECK_MSG(!std::get<Status>(data_).ok(), "Expected<T> built from an OK status");
   }
 
   bool ok() const { return std::holds_alternative<T>(data_); }
@@ -74,9 +75,9 @@ class [[nodiscard]] Expected {
     static const Status kOk;
     return ok() ? kOk : std::get<Status>(data_);
   }
-  T& value() & { assert(ok()); return std::get<T>(data_); }
-  const T& value() const& { assert(ok()); return std::get<T>(data_); }
-  T&& value() && { assert(ok()); return std::get<T>(std::move(data_)); }
+  T& value() & { SEMSLAM_CHECK_MSG(ok(), status().message()); return std::get<T>(data_); }
+  const T& value() const& { SEMSLAM_CHECK_MSG(ok(), status().message()); return std::get<T>(data_); }
+  T&& value() && { SEMSLAM_CHECK_MSG(ok(), status().message()); return std::get<T>(std::move(data_)); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
   T&& operator*() && { return std::move(*this).value(); }

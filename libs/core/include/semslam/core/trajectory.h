@@ -11,6 +11,22 @@
 
 namespace semslam {
 
+// How a pose is looked up at a stamp the trajectory may not hold exactly (one rule for every
+// stage: dataset ground truth per frame, fusion poses from an estimate, evaluation pairs).
+// An exact stamp always matches. Otherwise the pose is interpolated between the bracketing poses
+// when they are at most max_interpolation_gap_ns apart (0: any gap; kNever: never), and failing
+// that the nearest pose is taken when it is at most max_nearest_diff_ns away (0: never).
+struct PoseLookup {
+  static constexpr int64_t kNever = -1;
+  int64_t max_interpolation_gap_ns = kNever;
+  int64_t max_nearest_diff_ns = 0;
+
+  static PoseLookup ExactOnly() { return {}; }
+  static PoseLookup Interpolated(int64_t max_gap_ns, int64_t max_nearest_diff_ns = 0) {
+    return {max_gap_ns, max_nearest_diff_ns};
+  }
+};
+
 struct StampedPose {
   int64_t t_ns = 0;
   Rigid3d world_from_body;
@@ -43,6 +59,9 @@ class Trajectory {
   // SE(3) interpolation (slerp + lerp) between the bracketing poses; nullopt outside
   // [start, end] or when the bracketing gap exceeds max_gap_ns (when max_gap_ns > 0).
   std::optional<Rigid3d> Interpolate(int64_t t_ns, int64_t max_gap_ns = 0) const;
+  // The pose at t_ns by `lookup`'s rule (exact, else interpolated, else nearest); nullopt when
+  // none applies.
+  std::optional<Rigid3d> PoseAt(int64_t t_ns, const PoseLookup& lookup) const;
 
   // Path length in metres (sum of consecutive translation distances).
   double PathLength() const;

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "semslam/core/alignment.h"
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 
@@ -46,13 +47,7 @@ struct AlignmentResult {
   double scale() const { return gt_from_est.scale; }
 };
 
-// Closed-form Umeyama: returns y_from_x minimising sum |y_i - (s R x_i + t)|^2 (with_scale) or
-// with s = 1. Fails (kFailedPrecondition) on fewer than 3 points; for with_scale also when the
-// x points coincide or, unless require_rotation is false, are collinear (rotation about the line
-// undetermined). Scale-only alignment passes require_rotation = false: the scale of collinear
-// points is well defined.
-Expected<Sim3d> UmeyamaAlignment(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y,
-                                 bool with_scale, bool require_rotation = true);
+// SE(3) and Sim(3) use semslam::UmeyamaAlignment (core/alignment.h).
 // 4-DoF (yaw about z + translation) least squares; fails on fewer than 2 points or when the
 // horizontal spread is zero.
 Expected<Sim3d> PosYawAlignment(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y);
