@@ -1,0 +1,10 @@
+# libs/pipeline: one RunXTool() per tool (open inputs through the codecs, call the stages, write
+# outputs + run.json), the one run.json writer, --config loading and the one to/from-JSON
+# definition per Options / Summary struct. nlohmann-json and yaml-cpp stay in its .cc files.
+semslam_add_library(pipeline
+  SOURCES
+    src/options_json.cc
+  PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping semslam::segmentation
+              semslam::vio semslam::eval
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
+target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,3 @@
+#include "options_json.h"
+
+#include <gtest/gtest.h>
