@@ -29,7 +29,7 @@ step "2/6 RGB-D odometry (vio_run)"
 
 step "3/6 trajectory evaluation (eval_ate, SE(3) alignment)"
 "$bin/eval_ate" --gt "$out/synth/groundtruth.txt" --est "$out/vio/trajectory.txt" --align se3 \
-  --max_diff 0.02 --out "$out/ate"
+  --max_time_diff_s 0.02 --out "$out/ate"
 
 # vio_run starts at the identity; eval_ate's SE(3)-aligned copy of the estimate lives in the
 # ground-truth world frame, so the fused mesh can be compared with the scene mesh directly.

@@ -3,8 +3,17 @@
 # definition per Options / Summary struct. nlohmann-json and yaml-cpp stay in its .cc files.
 semslam_add_library(pipeline
   SOURCES
+    src/config_loader.cc
+    src/options_codec.cc
     src/options_json.cc
-  PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping semslam::segmentation
+    src/run_record.cc
+    src/dataset_tool.cc
+    src/eval_ate_tool.cc
+    src/eval_completeness_tool.cc
+    src/fuse_tsdf_tool.cc
+    src/segment_tool.cc
+    src/vio_tool.cc
+  PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping_pipeline semslam::segmentation
               semslam::vio semslam::eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")

@@ -16,6 +16,7 @@
 #include "semslam/core/timer.h"
 #include "semslam/datasets/dataset_ops.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/pipeline/dataset_tool.h"
 #include "semslam/tools/tool_common.h"
 #ifdef SEMSLAM_HAVE_SYNTH
 #include "synth_command.h"
@@ -48,61 +49,16 @@ void AddOpenOptions(CLI::App* cmd, ds::OpenOptions* o) {
   std::string layouts = "auto";
   for (const auto& l : ds::SupportedLayouts()) layouts += ", " + l;
   cmd->add_option("--layout", o->layout, "dataset layout: " + layouts)->capture_default_str();
-  cmd->add_option("--max_time_diff", o->max_time_diff_s, "rgb/depth (and GT) association tolerance in seconds")
+  cmd->add_option("--max_time_diff_s", o->max_time_diff_s, "rgb/depth (and GT) association tolerance in seconds")
       ->capture_default_str();
-  cmd->add_option("--time_offset", o->time_offset_s, "seconds added to depth stamps before association (TUM)")
+  cmd->add_option("--time_offset_s", o->time_offset_s, "seconds added to depth stamps before association (TUM)")
       ->capture_default_str();
-  cmd->add_option("--max_gt_gap", o->max_gt_gap_s, "largest GT pose gap (s) interpolated across for a frame's GT")
+  cmd->add_option("--max_gt_gap_s", o->max_gt_gap_s, "largest GT pose gap (s) interpolated across for a frame's GT")
       ->capture_default_str();
-}
-
-int RunInfo(const std::string& path, ds::OpenOptions open, const ds::SummaryOptions& so, bool json, bool strict) {
-  open.fail_on_error_diagnostics = false;
-  auto src = ds::OpenDataset(path, open);
-  if (!src.ok()) return semslam::tools::ReportStatus("dataset info", src.status());
-  auto summary = ds::SummarizeDataset(**src, so);
-  if (!summary.ok()) return semslam::tools::ReportStatus("dataset info", summary.status());
-  if (json) {
-    std::cout << ds::SummaryToJson(*summary) << std::endl;
-  } else {
-    std::cout << ds::SummaryToText(*summary);
-  }
-  if (strict && summary->has_errors()) {
-    std::cerr << "dataset info: error: " << path << " has error diagnostics (see above)" << std::endl;
-    return 2;
-  }
-  return 0;
-}
-
-int RunConvert(ds::ConvertOptions options, int argc, char** argv) {
-  semslam::Stopwatch timer;
-  options.progress = semslam::LogProgress(2.0);
-  auto result = ds::ConvertDataset(options);
-  if (!result.ok()) return semslam::tools::ReportStatus("dataset convert", result.status());
-  for (const auto& d : result->input_diagnostics)
-    if (d.severity != ds::Severity::kInfo) SEMSLAM_LOG_WARN("{}: {} [{}]", options.input.string(), d.message, d.code);
-  if (result->depth_pixels_clipped > 0)
-    SEMSLAM_LOG_WARN("{} valid depth pixels beyond 13.107 m (65535 / 5000) were written as 0 (invalid)",
-                     result->depth_pixels_clipped);
-  semslam::tools::RunInfo info;
-  info.tool = "dataset convert";
-  info.command_line = semslam::tools::CommandLine(argc, argv);
-  info.options = {{"to", options.to},
-                  {"layout", options.open.layout},
-                  {"max_time_diff_s", options.open.max_time_diff_s},
-                  {"time_offset_s", options.open.time_offset_s},
-                  {"max_gt_gap_s", options.open.max_gt_gap_s},
-                  {"overwrite", options.overwrite}};
-  info.inputs = {{"dataset", options.input.string()}, {"layout", result->input_layout}};
-  info.results = {{"frames", result->frames},
-                  {"gt_poses", result->gt_poses},
-                  {"imu_samples", result->imu_samples},
-                  {"depth_pixels_clipped", result->depth_pixels_clipped}};
-  info.timings = {{"total_s", timer.ElapsedSeconds()}};
-  if (auto s = semslam::tools::WriteRunJson(options.output, info); !s.ok())
-    return semslam::tools::ReportStatus("dataset convert", s);
-  SEMSLAM_LOG_INFO("wrote {} frames ({} layout) to {}", result->frames, result->input_layout, options.output.string());
-  return 0;
+  // Spellings before units were part of every time flag (hidden, deprecated).
+  semslam::tools::AddDeprecatedAlias(*cmd, "--max_time_diff", "--max_time_diff_s", o->max_time_diff_s);
+  semslam::tools::AddDeprecatedAlias(*cmd, "--time_offset", "--time_offset_s", o->time_offset_s);
+  semslam::tools::AddDeprecatedAlias(*cmd, "--max_gt_gap", "--max_gt_gap_s", o->max_gt_gap_s);
 }
 
 int RunList(bool json) {
@@ -137,35 +93,46 @@ int RunList(bool json) {
   return 0;
 }
 
+// "dataset <subcommand>" for messages and run.json ("dataset" when argv names none).
+std::string ToolName(int argc, char** argv) {
+  for (const char* sub : {"info", "convert", "list", "synth"})
+    if (argc > 1 && std::string(argv[1]) == sub) return std::string("dataset ") + sub;
+  return "dataset";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  semslam::tools::ToolMain tool(ToolName(argc, argv), argc, argv);
+  semslam::pipeline::DatasetInfoOptions info_options;
+  ds::ConvertOptions conv;
+  semslam::Status preload = semslam::Status::Ok();
+  if (tool.context().tool == "dataset info") preload = tool.PreloadConfig(&info_options.open);
+  if (tool.context().tool == "dataset convert") preload = tool.PreloadConfig(&conv);
+  if (!preload.ok()) return tool.Fail(preload);
+
   CLI::App app{"dataset: inspect (info), convert (convert --to tum) and list (list) RGB-D / visual-inertial datasets"};
   app.require_subcommand(1);
-  app.fallthrough();  // --log_level / --quiet also after the subcommand
-  semslam::tools::CommonFlags common;
-  semslam::tools::AddCommonFlags(app, &common);
+  app.fallthrough();  // --config / --log_level / --quiet also after the subcommand
+  tool.AddStandardFlags(app);
 
   // info
   auto* info = app.add_subcommand("info", "summary of a dataset folder: layout, frames, rate, camera, depth, IMU, GT");
   std::string info_path;
-  bool info_json = false, info_strict = false;
-  ds::OpenOptions info_open;
-  ds::SummaryOptions info_summary;
   info->add_option("path", info_path, "dataset folder")->required();
-  info->add_flag("--json", info_json, "print one JSON object instead of text");
-  info->add_flag("--strict", info_strict, "exit 2 when the dataset has error diagnostics");
-  info->add_option("--depth_samples", info_summary.depth_samples, "frames decoded for the depth statistics")
+  info->add_flag("--json", info_options.json, "print one JSON object instead of text");
+  info->add_flag("--strict", info_options.strict, "exit 2 when the dataset has error diagnostics");
+  info->add_option("--depth_samples", info_options.summary.depth_samples, "frames decoded for the depth statistics")
       ->capture_default_str();
-  AddOpenOptions(info, &info_open);
+  AddOpenOptions(info, &info_options.open);
 
   // convert
   auto* convert =
       app.add_subcommand("convert", "write a TUM-layout copy (depth at 5000 units/m) of any supported dataset");
-  ds::ConvertOptions conv;
-  std::string conv_in, conv_out;
-  convert->add_option("path", conv_in, "input dataset folder")->required();
-  convert->add_option("out", conv_out, "output folder (created; must be empty unless --overwrite)")->required();
+  std::string conv_in = conv.input.string(), conv_out = conv.output.string();
+  convert->add_option("path", conv_in, "input dataset folder")->required(conv.input.empty());
+  convert->add_option("out", conv_out, "output folder (created; must be empty unless --overwrite)")
+      ->required(conv.output.empty());
   convert->add_option("--to", conv.to, "output layout (tum)")->capture_default_str();
   convert->add_flag("--overwrite", conv.overwrite, "replace a non-empty output folder");
   AddOpenOptions(convert, &conv.open);
@@ -177,18 +144,19 @@ int main(int argc, char** argv) {
 
   int synth_exit = 0;
 #ifdef SEMSLAM_HAVE_SYNTH
-  semslam::tools::AddSynthSubcommand(app, &synth_exit);
+  if (semslam::Status s = semslam::tools::AddSynthSubcommand(app, tool, &synth_exit); !s.ok()) return tool.Fail(s);
 #endif
 
-  const int parsed = semslam::tools::ParseOrExit(app, argc, argv);
-  if (parsed >= 0) return parsed;
-  if (auto s = semslam::tools::ApplyCommonFlags(common); !s.ok()) return semslam::tools::ReportStatus("dataset", s);
+  if (const int code = tool.Parse(app); code >= 0) return code;
 
-  if (info->parsed()) return RunInfo(info_path, info_open, info_summary, info_json, info_strict);
+  if (info->parsed()) {
+    info_options.path = info_path;
+    return tool.Exit(semslam::pipeline::RunDatasetInfoTool(info_options, tool.context()));
+  }
   if (convert->parsed()) {
     conv.input = conv_in;
     conv.output = conv_out;
-    return RunConvert(conv, argc, argv);
+    return tool.Exit(semslam::pipeline::RunConvertTool(conv, tool.context()));
   }
   if (list->parsed()) return RunList(list_json);
   return synth_exit;

@@ -1,11 +1,2 @@
-# eval_ate: trajectory evaluation over libs/eval.
-if(NOT TARGET semslam_eval)
-  message(STATUS "eval_ate: skipped (libs/eval has no sources yet)")
-  return()
-endif()
-semslam_add_tool(eval_ate SOURCES main.cc DEPS semslam::eval)
-# A dataset folder as --gt needs the dataset readers (optional).
-if(TARGET semslam_datasets)
-  target_link_libraries(eval_ate PRIVATE semslam::datasets)
-  target_compile_definitions(eval_ate PRIVATE SEMSLAM_EVAL_ATE_WITH_DATASETS=1)
-endif()
+# eval_ate: trajectory evaluation over libs/eval (pipeline::RunEvalAteTool).
+semslam_add_tool(eval_ate SOURCES main.cc DEPS semslam::pipeline)

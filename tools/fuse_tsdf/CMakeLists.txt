@@ -1,3 +1,1 @@
-if(TARGET semslam::mapping_pipeline)
-  semslam_add_tool(fuse_tsdf SOURCES main.cc DEPS semslam::mapping_pipeline)
-endif()
+semslam_add_tool(fuse_tsdf SOURCES main.cc DEPS semslam::pipeline)

@@ -1,5 +1,1 @@
-if(NOT TARGET semslam_segmentation)
-  message(STATUS "segment: skipped (libs/segmentation not built)")
-  return()
-endif()
-semslam_add_tool(segment SOURCES main.cc DEPS semslam::segmentation)
+semslam_add_tool(segment SOURCES main.cc DEPS semslam::pipeline)

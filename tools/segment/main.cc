@@ -1,25 +1,27 @@
 // segment: per-frame semantic segmentation or object detection on the CPU (OpenCV dnn), over a
 // folder of images or a dataset's colour frames. See docs/tools/segment.md.
-#include <iostream>
-
-#include "semslam/core/logging.h"
-#include "semslam/segmentation/segment_run.h"
+#include "semslam/pipeline/segment_tool.h"
 #include "semslam/tools/tool_common.h"
 
 int main(int argc, char** argv) {
   using namespace semslam;
+  tools::ToolMain tool("segment", argc, argv);
   segmentation::SegmentRunOptions o;
-  tools::CommonFlags common;
-  std::string images, dataset, model_config, models_root, out, keyframes, cooccurrence;
+  if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
+  std::string images = o.images_dir.string(), dataset = o.dataset.string(), model_config = o.model_config.string();
+  std::string models_root = o.models_root.string(), out = o.out.string(), keyframes = o.keyframes.string();
+  std::string cooccurrence = o.cooccurrence.string();
   CLI::App app{"segment: semantic segmentation / object detection per frame with OpenCV dnn (docs/tools/segment.md)"};
+  tool.AddStandardFlags(app);
   app.add_option("--images", images, "folder of images (outputs named by file stem)");
   app.add_option("--dataset", dataset, "dataset folder (any layout `dataset info` reads; names = colour file stems)");
   app.add_option("--layout", o.dataset_layout, "dataset layout (auto detects)")->capture_default_str();
-  app.add_option("--model_config,--model", model_config, "model YAML (configs/models/*.yaml)")->required();
+  app.add_option("--model_config,--model", model_config, "model YAML (configs/models/*.yaml)")
+      ->required(o.model_config.empty());
   app.add_option("--models_root", models_root,
                  "folder the config's model paths are relative to (default: $SEMSLAM_MODELS_DIR, ../shared/models "
                  "from the current directory, else the source tree's ../shared/models)");
-  app.add_option("--out", out, "output folder")->required();
+  app.add_option("--out", out, "output folder")->required(o.out.empty());
   app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
   app.add_option("--keyframes", keyframes, "file listing frames to use (names, indices or stamps in s, one per line)");
   app.add_option("--max_frames", o.max_frames, "stop after this many frames (0 = all)")->capture_default_str();
@@ -40,10 +42,10 @@ int main(int argc, char** argv) {
   app.add_option("--min_object_confidence", o.merge.min_object_confidence,
                  "--indoor: network objects below this confidence yield to structure classes")
       ->capture_default_str();
-  app.add_option("--structure_step", o.structure.grid_step_px, "structure labeller grid step (px; 0 = auto: max(width, height) / 160)")->capture_default_str();
-  tools::AddCommonFlags(app, &common);
-  if (int code = tools::ParseOrExit(app, argc, argv); code >= 0) return code;
-  if (Status s = tools::ApplyCommonFlags(common); !s.ok()) return tools::ReportStatus("segment", s);
+  app.add_option("--structure_step_px", o.structure.grid_step_px, "structure labeller grid step (px; 0 = auto: max(width, height) / 160)")->capture_default_str();
+  // Spellings before units were part of every length/time flag (hidden, deprecated).
+  tools::AddDeprecatedAlias(app, "--structure_step", "--structure_step_px", o.structure.grid_step_px);
+  if (const int code = tool.Parse(app); code >= 0) return code;
 
   o.images_dir = images;
   o.dataset = dataset;
@@ -52,33 +54,8 @@ int main(int argc, char** argv) {
   o.out = out;
   o.keyframes = keyframes;
   o.cooccurrence = cooccurrence;
-  o.confidence = !no_confidence;
-  o.instance_masks = !no_instances;
-  o.backend.fast_path = !plain;
-  if (common.quiet) o.progress = SilentProgress();
-
-  auto summary = segmentation::RunSegment(o);
-  if (!summary.ok()) return tools::ReportStatus("segment", summary.status());
-
-  tools::RunInfo info;
-  info.tool = "segment";
-  info.command_line = tools::CommandLine(argc, argv);
-  info.options = segmentation::OptionsToJson(o);
-  info.inputs = {{"images", images}, {"dataset", dataset}, {"model_config", model_config}};
-  info.results = segmentation::SummaryToJson(*summary);
-  for (size_t i = 0; i < summary->stages.size(); ++i) {
-    const TimingSummary& t = summary->timings[i];
-    info.timings[summary->stages[i]] = {{"count", t.count},     {"mean_ms", t.mean_ms}, {"median_ms", t.median_ms},
-                                        {"p95_ms", t.p95_ms},   {"min_ms", t.min_ms},   {"max_ms", t.max_ms},
-                                        {"total_ms", t.total_ms}};
-  }
-  if (Status s = tools::WriteRunJson(out, info); !s.ok()) return tools::ReportStatus("segment", s);
-  double frame_ms = 0, inference_ms = 0;
-  for (size_t i = 0; i < summary->stages.size(); ++i) {
-    if (summary->stages[i] == "frame_total") frame_ms = summary->timings[i].median_ms;
-    if (summary->stages[i] == "inference") inference_ms = summary->timings[i].median_ms;
-  }
-  SEMSLAM_LOG_INFO("segment: {} frames with {}, median {:.1f} ms per frame (inference {:.1f} ms); {}", summary->frames,
-                   summary->model_name, frame_ms, inference_ms, (std::filesystem::path(out) / "run.json").string());
-  return 0;
+  if (no_confidence) o.confidence = false;
+  if (no_instances) o.instance_masks = false;
+  if (plain) o.backend.fast_path = false;
+  return tool.Exit(pipeline::RunSegmentTool(o, tool.context()));
 }

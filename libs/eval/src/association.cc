@@ -205,18 +205,18 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
   const double window_start = gs + options.t_start_s.value_or(-std::numeric_limits<double>::infinity());
   const double window_end = gs + options.t_end_s.value_or(std::numeric_limits<double>::infinity());
   if ((options.t_start_s || options.t_end_s) && (ee < window_start || es > window_end)) {
-    m << "no estimate stamp lies in the --t_start/--t_end window [" << Num(window_start) << ", " << Num(window_end)
+    m << "no estimate stamp lies in the --t_start_s/--t_end_s window [" << Num(window_start) << ", " << Num(window_end)
       << "] s";
     return m.str();
   }
   if (ee < gs || es > ge) {
     m << "the time ranges are disjoint; an offset of " << Num(gs - (es - options.offset_s))
-      << " s would align their starts (--offset " << Num(gs - (es - options.offset_s)) << ")";
+      << " s would align their starts (--time_offset_s " << Num(gs - (es - options.offset_s)) << ")";
     return m.str();
   }
   if (options.interpolate_gt) {
     m << "no estimate stamp lies inside the GT range with bracketing GT poses at most "
-      << Num(options.max_interpolation_gap_s) << " s apart (--max_interpolation_gap)";
+      << Num(options.max_interpolation_gap_s) << " s apart (--max_interpolation_gap_s)";
     return m.str();
   }
   // Overlapping ranges: report the closest pair of stamps.
@@ -230,7 +230,7 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
     if (i + 1 < gt.size()) best = std::min(best, std::abs(NsToSeconds(gt.stamp(i + 1) - t)));
   }
   m << "the ranges overlap but the closest stamps are " << Num(best) << " s apart (not < max_diff); "
-    << "increase --max_diff, check --offset, or use --interpolate_gt";
+    << "increase --max_time_diff_s, check --time_offset_s, or use --interpolate_gt";
   return m.str();
 }
 

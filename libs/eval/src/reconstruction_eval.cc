@@ -35,6 +35,18 @@ Expected<SurfaceMode> ParseSurfaceMode(const std::string& name) {
   return InvalidArgument("unknown surface mode \"" + name + "\" (expected auto, mesh or cloud)");
 }
 
+const char* SemanticModeName(SemanticMode mode) {
+  switch (mode) {
+    case SemanticMode::kAuto:
+      return "auto";
+    case SemanticMode::kOn:
+      return "on";
+    case SemanticMode::kOff:
+      return "off";
+  }
+  return "?";
+}
+
 Expected<SemanticMode> ParseSemanticMode(const std::string& name) {
   if (name == "auto") return SemanticMode::kAuto;
   if (name == "on") return SemanticMode::kOn;

@@ -1,12 +1,9 @@
 #include "semslam/tools/tool_common.h"
 
-#include <chrono>
-#include <ctime>
+#include <cstring>
 #include <iostream>
 
-#include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
-#include "semslam/core/timer.h"
 
 namespace semslam::tools {
 
@@ -36,7 +33,9 @@ int ParseOrExit(CLI::App& app, int argc, char** argv) {
   return -1;
 }
 
-std::string Version() { return SEMSLAM_VERSION; }
+void WarnDeprecated(const std::string& old_flag, const std::string& new_flag) {
+  std::cerr << "warning: " << old_flag << " is deprecated, use " << new_flag << std::endl;
+}
 
 std::string CommandLine(int argc, char** argv) {
   std::string out;
@@ -47,21 +46,36 @@ std::string CommandLine(int argc, char** argv) {
   return out;
 }
 
-Status WriteRunJson(const std::filesystem::path& dir, const RunInfo& info) {
-  nlohmann::json j;
-  j["tool"] = info.tool;
-  j["version"] = Version();
-  j["command_line"] = info.command_line;
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char buf[64];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  j["finished_utc"] = buf;
-  j["options"] = info.options;
-  j["inputs"] = info.inputs;
-  j["results"] = info.results;
-  j["timings"] = info.timings;
-  j["peak_rss_mb"] = static_cast<double>(PeakRssBytes()) / (1024.0 * 1024.0);
-  return AtomicWriteString(dir / "run.json", j.dump(2) + "\n");
+std::filesystem::path FindConfigArgument(int argc, char** argv) {
+  static constexpr char kFlag[] = "--config";
+  static constexpr size_t kLen = sizeof(kFlag) - 1;
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    if (std::strcmp(a, "--") == 0) break;
+    if (std::strcmp(a, kFlag) == 0) return i + 1 < argc ? std::filesystem::path(argv[i + 1]) : std::filesystem::path();
+    if (std::strncmp(a, kFlag, kLen) == 0 && a[kLen] == '=') return std::filesystem::path(a + kLen + 1);
+  }
+  return {};
+}
+
+ToolMain::ToolMain(std::string tool, int argc, char** argv) : argc_(argc), argv_(argv) {
+  context_.tool = std::move(tool);
+  context_.command_line = CommandLine(argc, argv);
+  context_.config = FindConfigArgument(argc, argv);
+}
+
+void ToolMain::AddStandardFlags(CLI::App& app) {
+  app.add_option("--config", config_flag_,
+                 "YAML or JSON options file (keys as in run.json's \"options\"); flags given on the command line "
+                 "override it");
+  AddCommonFlags(app, &common_);
+}
+
+int ToolMain::Parse(CLI::App& app) {
+  if (const int code = ParseOrExit(app, argc_, argv_); code >= 0) return code;
+  context_.quiet = common_.quiet;
+  if (Status s = ApplyCommonFlags(common_); !s.ok()) return Fail(s);
+  return -1;
 }
 
 }  // namespace semslam::tools

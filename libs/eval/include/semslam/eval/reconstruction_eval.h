@@ -35,6 +35,7 @@ Expected<SurfaceMode> ParseSurfaceMode(const std::string& name);
 
 // Whether semantic metrics are computed: kAuto when both inputs carry labels; kOn requires them.
 enum class SemanticMode { kAuto, kOn, kOff };
+const char* SemanticModeName(SemanticMode mode);  // "auto", "on", "off"
 Expected<SemanticMode> ParseSemanticMode(const std::string& name);
 
 struct ReconstructionEvalOptions {

@@ -1,14 +1,16 @@
-// Helpers for the thin tool mains: parse CLI -> Options -> call one RunX() -> map errors to
-// exit codes (0 ok, 1 algorithm failed, 2 bad usage / bad input).
+// Helpers for the thin tool mains: parse CLI -> Options (over an optional --config file) -> call
+// one pipeline::RunXTool() -> map errors to exit codes (0 ok, 1 algorithm failed, 2 bad usage /
+// bad input).
 #pragma once
 
 #include <filesystem>
 #include <string>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include "semslam/core/status.h"
+#include "semslam/pipeline/options_codec.h"
+#include "semslam/pipeline/tool_context.h"
 
 namespace semslam::tools {
 
@@ -29,19 +31,58 @@ int ReportStatus(const std::string& tool, const Status& status);
 // 2 for bad usage), otherwise -1 to continue.
 int ParseOrExit(CLI::App& app, int argc, char** argv);
 
-std::string Version();
-
-// run.json beside a tool's outputs: tool, version, command line, resolved options, inputs,
-// timings and peak memory. Written atomically.
-struct RunInfo {
-  std::string tool;
-  std::string command_line;
-  nlohmann::json options = nlohmann::json::object();
-  nlohmann::json inputs = nlohmann::json::object();
-  nlohmann::json results = nlohmann::json::object();
-  nlohmann::json timings = nlohmann::json::object();
-};
 std::string CommandLine(int argc, char** argv);
-Status WriteRunJson(const std::filesystem::path& dir, const RunInfo& info);
+// The value of --config FILE / --config=FILE in argv (empty when absent).
+std::filesystem::path FindConfigArgument(int argc, char** argv);
+
+void WarnDeprecated(const std::string& old_flag, const std::string& new_flag);
+
+// Registers `old_flag` as a hidden alias of `new_flag` bound to the same variable: it still works
+// for one release and prints "warning: --old is deprecated, use --new" on stderr when given.
+template <typename T>
+CLI::Option* AddDeprecatedAlias(CLI::App& app, const std::string& old_flag, const std::string& new_flag, T& variable) {
+  return app.add_option(old_flag, variable)->group("")->each([old_flag, new_flag](const std::string&) {
+    WarnDeprecated(old_flag, new_flag);
+  });
+}
+// One tool invocation: its name, argv, the --config file and the common flags.
+//   tools::ToolMain tool("fuse_tsdf", argc, argv);
+//   mapping::FuseTsdfOptions o;
+//   if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);   // before binding flags
+//   CLI::App app{...};  tool.AddStandardFlags(app);  ...bind flags to o...
+//   if (const int code = tool.Parse(app); code >= 0) return code;
+//   return tool.Exit(pipeline::RunFuseTsdfTool(o, tool.context()));
+class ToolMain {
+ public:
+  ToolMain(std::string tool, int argc, char** argv);
+
+  // Loads --config (if given) into *options, so the flags bound afterwards start from its values
+  // and override them when given.
+  template <typename Options>
+  Status PreloadConfig(Options* options) {
+    if (context_.config.empty()) return Status::Ok();
+    return pipeline::LoadConfig(context_.config, options);
+  }
+  // --config, --log_level, --quiet.
+  void AddStandardFlags(CLI::App& app);
+  // ParseOrExit, then applies the common flags; -1 to continue, else the exit code.
+  int Parse(CLI::App& app);
+
+  const pipeline::ToolContext& context() const { return context_; }
+  bool quiet() const { return common_.quiet; }
+  int Fail(const Status& status) const { return ReportStatus(context_.tool, status); }
+  int Exit(const Status& status) const { return ReportStatus(context_.tool, status); }
+  template <typename T>
+  int Exit(const Expected<T>& result) const {
+    return ReportStatus(context_.tool, result.status());
+  }
+
+ private:
+  pipeline::ToolContext context_;
+  CommonFlags common_;
+  int argc_;
+  char** argv_;
+  std::string config_flag_;
+};
 
 }  // namespace semslam::tools

@@ -1,0 +1,71 @@
+#include "semslam/pipeline/eval_ate_tool.h"
+
+#include <iostream>
+
+#include "options_json.h"
+#include "run_record.h"
+#include "semslam/core/timer.h"
+#include "semslam/datasets/frame_source.h"
+
+namespace semslam::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+Expected<Trajectory> LoadDatasetGroundTruth(const fs::path& dir) {
+  SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(dir));
+  const auto& gt = source->ground_truth();
+  if (!gt || gt->empty())
+    return FailedPrecondition(dir.string() + ": the dataset (layout " + source->layout() +
+                              ") has no ground-truth trajectory");
+  return *gt;
+}
+
+nlohmann::json PathStrings(const std::vector<fs::path>& paths) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& p : paths) j.push_back(p.string());
+  return j;
+}
+
+}  // namespace
+
+Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& options, const ToolContext& context) {
+  Stopwatch watch;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, eval::RunCompare(options));
+  RunRecord record;
+  record.options = options;
+  record.inputs["compare"] = PathStrings(options.result_paths);
+  record.results["rows"] = summary.rows;
+  record.timings["total_s"] = watch.ElapsedSeconds();
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(options.out_dir, context, record));
+  std::cout << "compared " << summary.rows << " rows into " << options.out_dir.string() << "\n";
+  return summary;
+}
+
+Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, const ToolContext& context) {
+  Stopwatch watch;
+  std::error_code ec;
+  if (!options.gt_path.empty() && fs::is_directory(options.gt_path, ec)) options.gt_loader = LoadDatasetGroundTruth;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalAteSummary summary, eval::RunEvalAte(options));
+
+  RunRecord record;
+  record.options = options;
+  record.inputs = {{"gt", options.gt_path.string()},
+                   {"est", PathStrings(options.est_paths)},
+                   {"runs", PathStrings(options.run_paths)}};
+  record.results = summary;
+  record.timings["total_s"] = watch.ElapsedSeconds();
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(options.out_dir, context, record));
+
+  for (const auto& e : summary.estimates) {
+    std::cout << e.name << ": ate.rmse " << e.ate.translation_m.rmse << " m, pairs " << e.matches.size()
+              << ", scale " << e.alignment.scale() << ", rotation rmse " << e.ate.rotation_deg.rmse << " deg\n";
+  }
+  if (summary.runs) {
+    std::cout << "runs: " << summary.runs->successes << "/" << summary.runs->runs.size()
+              << " successful, median ATE " << summary.runs->ate_rmse_m.median << " m\n";
+  }
+  return summary;
+}
+
+}  // namespace semslam::pipeline

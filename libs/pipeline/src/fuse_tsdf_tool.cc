@@ -1,0 +1,33 @@
+#include "semslam/pipeline/fuse_tsdf_tool.h"
+
+#include "options_json.h"
+#include "run_record.h"
+#include "semslam/core/logging.h"
+
+namespace semslam::pipeline {
+
+Expected<mapping::FuseTsdfSummary> RunFuseTsdfTool(const mapping::FuseTsdfOptions& options,
+                                                   const ToolContext& context) {
+  mapping::FuseTsdfOptions o = options;
+  if (context.quiet && !o.progress) o.progress = SilentProgress();
+  SEMSLAM_ASSIGN_OR_RETURN(mapping::FuseTsdfSummary s, mapping::RunFuseTsdf(o));
+
+  RunRecord record;
+  record.options = o;
+  record.inputs = {{"dataset", o.dataset.string()},
+                   {"layout", s.layout},
+                   {"trajectory", o.trajectory.empty() ? "ground truth" : o.trajectory.string()},
+                   {"labels", o.labels_dir.string()},
+                   {"dataset_frames", s.dataset_frames},
+                   {"depth_registered_to_color", s.depth_registered_to_color}};
+  SplitResultsAndTimings(nlohmann::json(s), &record);
+  record.timings["total_s"] = s.total_s;
+  record.warnings = s.warnings;
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.out_dir, context, record));
+  SEMSLAM_LOG_INFO("fuse_tsdf: {} frames fused, mesh {} vertices / {} faces, integration {:.2f} ms/frame -> {}",
+                   s.frames_fused, s.mesh_vertices, s.mesh_faces, s.Timing("integrate").median_ms,
+                   (o.out_dir / "mesh.ply").string());
+  return s;
+}
+
+}  // namespace semslam::pipeline
