@@ -4,6 +4,11 @@
 semslam_add_library(pipeline
   SOURCES
     src/options_json.cc
+    src/options_json_eval.cc
+    src/options_json_mapping.cc
+    src/options_json_segmentation.cc
+    src/options_json_synth.cc
+    src/options_json_vio.cc
   PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping semslam::segmentation
               semslam::vio semslam::eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)

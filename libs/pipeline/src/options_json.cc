@@ -1,1 +1,119 @@
+// to/from JSON of the core types the options use, the stage timings, and libs/datasets' options
+// and summaries. The other libraries' definitions are in options_json_<library>.cc.
 #include "options_json.h"
+
+#include "semslam/core/camera.h"
+#include "semslam/core/check.h"
+#include "semslam/core/trajectory.h"
+
+namespace semslam {
+
+SEMSLAM_JSON_DEFINE_FIELDS(LabelInfo, id, name, rgb)
+
+void to_json(nlohmann::json& j, const LabelSet& o) {
+  j = nlohmann::json::array();
+  for (const LabelInfo& info : o.labels()) j.push_back(info);
+}
+
+void from_json(const nlohmann::json& j, LabelSet& o) {
+  if (!j.is_array()) throw pipeline::OptionsJsonError("expected a label set (array of {id, name, rgb})");
+  LabelSet set;
+  for (const auto& e : j)
+    if (Status s = set.Add(e.get<LabelInfo>()); !s.ok()) throw pipeline::OptionsJsonError(s.message());
+  o = std::move(set);
+}
+
+void to_json(nlohmann::json& j, const TimingSummary& t) {
+  j = {{"count", t.count},   {"total_ms", t.total_ms}, {"mean_ms", t.mean_ms}, {"median_ms", t.median_ms},
+       {"p95_ms", t.p95_ms}, {"min_ms", t.min_ms},     {"max_ms", t.max_ms}};
+}
+
+}  // namespace semslam
+
+namespace semslam::pipeline {
+
+nlohmann::json StageTimingsToJson(const std::vector<std::pair<std::string, TimingSummary>>& timings) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [stage, t] : timings) j[stage] = t;
+  return j;
+}
+
+nlohmann::json StageTimingsToJson(const std::vector<std::string>& stages, const std::vector<TimingSummary>& timings) {
+  SEMSLAM_CHECK_EQ(stages.size(), timings.size());
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t i = 0; i < stages.size(); ++i) j[stages[i]] = timings[i];
+  return j;
+}
+
+}  // namespace semslam::pipeline
+
+namespace semslam::datasets {
+
+SEMSLAM_JSON_DEFINE_FIELDS(SummaryOptions, depth_samples)
+SEMSLAM_JSON_DEFINE_FIELDS(OpenOptions, layout, max_time_diff_s, time_offset_s, fail_on_error_diagnostics, max_gt_gap_s)
+// Skipped: progress (callback).
+SEMSLAM_JSON_DEFINE_FIELDS(ConvertOptions, input, output, to, open, overwrite)
+
+namespace {
+
+nlohmann::json DiagnosticsJson(const std::vector<Diagnostic>& diagnostics) {
+  nlohmann::json d = nlohmann::json::array();
+  for (const auto& x : diagnostics)
+    d.push_back({{"severity", SeverityName(x.severity)}, {"code", x.code}, {"message", x.message}});
+  return d;
+}
+
+}  // namespace
+
+// The keys of datasets::SummaryToJson (what `dataset info --json` prints): layout, root, frames,
+// first_stamp_s / last_stamp_s (decimal strings, 9 digits), duration_s, rate_hz, resolution,
+// camera, depth, imu (+ imu_from_cam {translation, rotation_xyzw} when known), gravity_world
+// (when known), ground_truth, diagnostics.
+void to_json(nlohmann::json& j, const DatasetSummary& s) {
+  j = nlohmann::json::object();
+  j["layout"] = s.layout;
+  j["root"] = s.root.string();
+  j["frames"] = s.frames;
+  j["first_stamp_s"] = FormatNsAsSeconds(s.first_stamp_ns, 9);
+  j["last_stamp_s"] = FormatNsAsSeconds(s.last_stamp_ns, 9);
+  j["duration_s"] = s.duration_s;
+  j["rate_hz"] = s.rate_hz;
+  j["resolution"] = {s.camera.width, s.camera.height};
+  j["camera"] = {{"model", CameraModelName(s.camera.model)},
+                 {"width", s.camera.width},
+                 {"height", s.camera.height},
+                 {"fx", s.camera.fx},
+                 {"fy", s.camera.fy},
+                 {"cx", s.camera.cx},
+                 {"cy", s.camera.cy},
+                 {"distortion", s.camera.distortion}};
+  j["depth"] = {{"present", s.has_depth},
+                {"registered_to_color", s.depth_registered_to_color},
+                {"units_per_metre", s.depth_units_per_metre},
+                {"frames_sampled", s.depth_frames_sampled},
+                {"valid_fraction", s.depth_valid_fraction},
+                {"min_m", s.depth_min_m},
+                {"median_m", s.depth_median_m},
+                {"max_m", s.depth_max_m}};
+  j["imu"] = {{"samples", s.imu_samples}, {"rate_hz", s.imu_rate_hz}, {"has_gyro", s.imu_has_gyro}};
+  if (s.imu_from_cam) {
+    const Rigid3d& p = *s.imu_from_cam;
+    j["imu"]["imu_from_cam"] = {
+        {"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
+        {"rotation_xyzw", {p.rotation.x(), p.rotation.y(), p.rotation.z(), p.rotation.w()}}};
+  }
+  if (s.gravity_world) j["gravity_world"] = *s.gravity_world;
+  j["ground_truth"] = {{"poses", s.gt_poses}, {"frames_with_gt", s.frames_with_gt}, {"coverage", s.gt_coverage}};
+  j["diagnostics"] = DiagnosticsJson(s.diagnostics);
+}
+
+// run.json "results" of `dataset convert`. Elsewhere in run.json: input_layout (inputs.layout);
+// input_diagnostics are logged, not written.
+void to_json(nlohmann::json& j, const ConvertSummary& s) {
+  j = {{"frames", s.frames},
+       {"gt_poses", s.gt_poses},
+       {"imu_samples", s.imu_samples},
+       {"depth_pixels_clipped", s.depth_pixels_clipped}};
+}
+
+}  // namespace semslam::datasets

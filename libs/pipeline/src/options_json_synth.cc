@@ -1,0 +1,123 @@
+// to/from JSON of libs/synth's options (dataset synth) and its summary.
+#include "options_json.h"
+
+namespace semslam::synth {
+
+// SynthOptionsJson's "imu" object: the ImuNoise densities sit beside the other members (no
+// "densities" level).
+void to_json(nlohmann::json& j, const ImuSynthOptions& o) {
+  j = {{"rate_hz", o.rate_hz},
+       {"noise", o.noise},
+       {"gyro_noise_density", o.densities.gyro_noise_density},
+       {"gyro_random_walk", o.densities.gyro_random_walk},
+       {"accel_noise_density", o.densities.accel_noise_density},
+       {"accel_random_walk", o.densities.accel_random_walk},
+       {"initial_gyro_bias_sigma", o.initial_gyro_bias_sigma},
+       {"initial_accel_bias_sigma", o.initial_accel_bias_sigma},
+       {"gravity_m_s2", o.gravity_m_s2}};
+}
+
+void from_json(const nlohmann::json& j, ImuSynthOptions& o) {
+  j.at("rate_hz").get_to(o.rate_hz);
+  j.at("noise").get_to(o.noise);
+  j.at("gyro_noise_density").get_to(o.densities.gyro_noise_density);
+  j.at("gyro_random_walk").get_to(o.densities.gyro_random_walk);
+  j.at("accel_noise_density").get_to(o.densities.accel_noise_density);
+  j.at("accel_random_walk").get_to(o.densities.accel_random_walk);
+  j.at("initial_gyro_bias_sigma").get_to(o.initial_gyro_bias_sigma);
+  j.at("initial_accel_bias_sigma").get_to(o.initial_accel_bias_sigma);
+  j.at("gravity_m_s2").get_to(o.gravity_m_s2);
+}
+
+SEMSLAM_JSON_DEFINE_FIELDS(DepthNoiseOptions, enabled, axial_a_m, axial_b_per_m, axial_z0_m, axial_angle_c,
+                           lateral_sigma_px, baseline_m, disparity_subpixel, max_incidence_deg, edge_jump_m,
+                           edge_dropout_prob, random_dropout_prob, min_range_m, max_range_m)
+SEMSLAM_JSON_DEFINE_FIELDS(ColorNoiseOptions, enabled, sigma)
+SEMSLAM_JSON_DEFINE_FIELDS(IndoorSceneOptions, min_room_size_m, max_room_size_m, min_height_m, max_height_m,
+                           furniture_ring_m, windows, extra_objects, texture_scale_m)
+SEMSLAM_JSON_DEFINE_FIELDS(TerrainSceneOptions, size_m, cell_m, hill_height_m, buildings, trees, texture_scale_m)
+
+// Every key SynthOptionsJson writes (semslam_synth.json "options", run.json "options"), in its
+// layout: motion_blur / exposure_s / blur_samples as "motion_blur": {enabled, exposure_s,
+// samples}, origin_lat_deg / lon / alt as "origin": {lat_deg, lon_deg, alt_m}, imu flattened
+// (ImuSynthOptions above). Beyond SynthOptionsJson: out_dir, and origin also without
+// geo_reference (SynthOptionsJson writes it only with). Skipped: progress (callback).
+void to_json(nlohmann::json& j, const SynthOptions& o) {
+  j = {{"out_dir", o.out_dir},
+       {"scene", o.scene},
+       {"trajectory", o.trajectory},
+       {"frames", o.frames},
+       {"seed", o.seed},
+       {"width", o.width},
+       {"height", o.height},
+       {"fx", o.fx},
+       {"fy", o.fy},
+       {"cx", o.cx},
+       {"cy", o.cy},
+       {"distortion_model", o.distortion_model},
+       {"distortion", o.distortion},
+       {"camera_rate_hz", o.camera_rate_hz},
+       {"depth_units_per_metre", o.depth_units_per_metre},
+       {"speed_scale", o.speed_scale},
+       {"altitude_m", o.altitude_m},
+       {"oblique_deg", o.oblique_deg},
+       {"imu", o.imu},
+       {"depth_noise", o.depth_noise},
+       {"color_noise", o.color_noise},
+       {"motion_blur", {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}}},
+       {"indoor", o.indoor},
+       {"terrain", o.terrain},
+       {"geo_reference", o.geo_reference},
+       {"origin", {{"lat_deg", o.origin_lat_deg}, {"lon_deg", o.origin_lon_deg}, {"alt_m", o.origin_alt_m}}}};
+}
+
+void from_json(const nlohmann::json& j, SynthOptions& o) {
+  j.at("out_dir").get_to(o.out_dir);
+  j.at("scene").get_to(o.scene);
+  j.at("trajectory").get_to(o.trajectory);
+  j.at("frames").get_to(o.frames);
+  j.at("seed").get_to(o.seed);
+  j.at("width").get_to(o.width);
+  j.at("height").get_to(o.height);
+  j.at("fx").get_to(o.fx);
+  j.at("fy").get_to(o.fy);
+  j.at("cx").get_to(o.cx);
+  j.at("cy").get_to(o.cy);
+  j.at("distortion_model").get_to(o.distortion_model);
+  j.at("distortion").get_to(o.distortion);
+  j.at("camera_rate_hz").get_to(o.camera_rate_hz);
+  j.at("depth_units_per_metre").get_to(o.depth_units_per_metre);
+  j.at("speed_scale").get_to(o.speed_scale);
+  j.at("altitude_m").get_to(o.altitude_m);
+  j.at("oblique_deg").get_to(o.oblique_deg);
+  j.at("imu").get_to(o.imu);
+  j.at("depth_noise").get_to(o.depth_noise);
+  j.at("color_noise").get_to(o.color_noise);
+  const nlohmann::json& blur = j.at("motion_blur");
+  blur.at("enabled").get_to(o.motion_blur);
+  blur.at("exposure_s").get_to(o.exposure_s);
+  blur.at("samples").get_to(o.blur_samples);
+  j.at("indoor").get_to(o.indoor);
+  j.at("terrain").get_to(o.terrain);
+  j.at("geo_reference").get_to(o.geo_reference);
+  const nlohmann::json& origin = j.at("origin");
+  origin.at("lat_deg").get_to(o.origin_lat_deg);
+  origin.at("lon_deg").get_to(o.origin_lon_deg);
+  origin.at("alt_m").get_to(o.origin_alt_m);
+}
+
+// run.json "results" of dataset synth. Elsewhere in run.json: total_s, render_ms_median
+// (timings); out_dir and camera are not written.
+void to_json(nlohmann::json& j, const SynthSummary& s) {
+  j = {{"frames", s.frames},
+       {"imu_samples", s.imu_samples},
+       {"triangles", s.triangles},
+       {"objects", s.objects},
+       {"classes", s.classes},
+       {"scene", s.scene},
+       {"trajectory", s.trajectory},
+       {"duration_s", s.duration_s},
+       {"path_length_m", s.path_length_m}};
+}
+
+}  // namespace semslam::synth

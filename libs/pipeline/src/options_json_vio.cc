@@ -1,0 +1,171 @@
+// to/from JSON of libs/vio's options (vio_run) and its summary.
+#include "options_json.h"
+
+#include <cmath>
+
+namespace semslam::vio {
+
+SEMSLAM_JSON_DEFINE_FIELDS(FeatureTrackerOptions, detector, max_features, min_distance_px, fast_threshold,
+                           fast_min_threshold, fast_surplus_factor, fast_max_threshold, detect_below_fraction,
+                           shi_tomasi_quality, klt_window_px, klt_pyramid_levels, klt_max_iterations, klt_predict_flow,
+                           klt_predicted_levels, fb_max_error_px, fb_pyramid_levels, border_px)
+SEMSLAM_JSON_DEFINE_FIELDS(FeatureDepthOptions, window_radius_px, min_depth_m, max_depth_m, min_valid_fraction,
+                           edge_abs_m, edge_rel)
+SEMSLAM_JSON_DEFINE_FIELDS(DepthNoiseModel, sigma0_m, k_per_m, z0_m)
+SEMSLAM_JSON_DEFINE_FIELDS(PoseEstimatorOptions, reprojection_sigma_px, inlier_threshold_px, depth_inlier_sigmas,
+                           ransac_max_iterations, ransac_confidence, min_inliers, refine_iterations, huber_sigmas,
+                           use_depth, depth_noise)
+SEMSLAM_JSON_DEFINE_FIELDS(SlidingWindowOptions, window_size, reprojection_sigma_px, huber_sigmas, use_depth_residuals,
+                           depth_noise, max_iterations, marginalize, outlier_threshold_px)
+SEMSLAM_JSON_DEFINE_FIELDS(KeyframeOptions, min_parallax_px, parallax_focal_px, min_tracked_landmarks,
+                           max_interval_frames, min_parallax_interval_frames, compensate_rotation)
+SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, min_init_features, seed)
+
+namespace {
+
+// The odometry sections of the config layout, each OdometryOptions' member of the same name.
+constexpr const char* kOdometrySections[] = {"tracker", "depth", "pose", "window", "keyframe"};
+
+// color_from_depth as LoadVioConfig reads it: {"translation": [x, y, z], "rotation_xyzw": [x, y, z, w]}.
+nlohmann::json ColorFromDepthJson(const Rigid3d& p) {
+  const Eigen::Quaterniond& q = p.rotation;
+  return {{"translation", p.translation}, {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+}
+
+// A quaternion that is unit up to rounding is kept bit for bit (exact round trip); any other
+// non-zero one is normalized, as LoadVioConfig does.
+Rigid3d ColorFromDepthFromJson(const nlohmann::json& j) {
+  Rigid3d p;
+  p.translation = j.at("translation").get<Eigen::Vector3d>();
+  const Eigen::Vector4d xyzw = j.at("rotation_xyzw").get<Eigen::Vector4d>();
+  const double norm = xyzw.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm))
+    throw pipeline::OptionsJsonError("color_from_depth.rotation_xyzw is not a rotation (norm " +
+                                     std::to_string(norm) + ")");
+  p.rotation = Eigen::Quaterniond(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+  if (std::abs(norm - 1.0) > 1e-12) p.rotation.normalize();
+  return p;
+}
+
+// pose / window sections carry no depth_noise of their own: the shared depth_noise section is
+// applied to both (LoadVioConfig's rule).
+nlohmann::json WithSharedDepthNoise(const nlohmann::json& j, const char* section) {
+  nlohmann::json s = j.at(section);
+  if (!s.is_object()) throw pipeline::OptionsJsonError(std::string(section) + ": expected a section (object)");
+  if (s.contains("depth_noise"))
+    throw pipeline::OptionsJsonError(std::string(section) +
+                                     ".depth_noise: set the top-level depth_noise section (shared by pose and window)");
+  s["depth_noise"] = j.at("depth_noise");
+  return s;
+}
+
+}  // namespace
+
+// The key layout of configs/vio/default.yaml and LoadVioConfig's Fields() table: top-level keys of
+// VioRunOptions (color_from_depth as {translation, rotation_xyzw}, min_init_features of the
+// odometry), the odometry's sections tracker / depth / pose / window / keyframe, and depth_noise
+// (window.depth_noise, applied to pose.depth_noise as well by from_json).
+// Beyond the Fields() table: dataset, out_dir, labels_dir (VioOptionsToJson adds them too) and
+// odometry_seed (OdometryOptions::seed; vio_run sets it to seed). Not written: pose.depth_noise
+// (= depth_noise; RunVio sets it from window.depth_noise), progress (callback).
+void to_json(nlohmann::json& j, const VioRunOptions& o) {
+  j = {{"dataset", o.dataset},
+       {"out_dir", o.out_dir},
+       {"layout", o.layout},
+       {"seed", o.seed},
+       {"max_frames", o.max_frames},
+       {"labels_dir", o.labels_dir},
+       {"dynamic_classes", o.dynamic_classes},
+       {"unregistered_depth", o.unregistered_depth},
+       {"depth_fx", o.depth_fx},
+       {"depth_fy", o.depth_fy},
+       {"depth_cx", o.depth_cx},
+       {"depth_cy", o.depth_cy},
+       {"unregistered_color_fx", o.unregistered_color_fx},
+       {"unregistered_color_fy", o.unregistered_color_fy},
+       {"unregistered_color_cx", o.unregistered_color_cx},
+       {"unregistered_color_cy", o.unregistered_color_cy},
+       {"color_from_depth", ColorFromDepthJson(o.color_from_depth)},
+       {"pose_frame", o.pose_frame},
+       {"depth_noise_source", o.depth_noise_source},
+       {"noise_free_sigma0_m", o.noise_free_sigma0_m},
+       {"noise_free_k_per_m", o.noise_free_k_per_m}};
+  const nlohmann::json odometry = o.odometry;
+  for (const char* section : kOdometrySections) j[section] = odometry.at(section);
+  j["pose"].erase("depth_noise");
+  j["window"].erase("depth_noise");
+  j["depth_noise"] = o.odometry.window.depth_noise;
+  j["min_init_features"] = o.odometry.min_init_features;
+  j["odometry_seed"] = o.odometry.seed;
+}
+
+void from_json(const nlohmann::json& j, VioRunOptions& o) {
+  j.at("dataset").get_to(o.dataset);
+  j.at("out_dir").get_to(o.out_dir);
+  j.at("layout").get_to(o.layout);
+  j.at("seed").get_to(o.seed);
+  j.at("max_frames").get_to(o.max_frames);
+  j.at("labels_dir").get_to(o.labels_dir);
+  j.at("dynamic_classes").get_to(o.dynamic_classes);
+  j.at("unregistered_depth").get_to(o.unregistered_depth);
+  j.at("depth_fx").get_to(o.depth_fx);
+  j.at("depth_fy").get_to(o.depth_fy);
+  j.at("depth_cx").get_to(o.depth_cx);
+  j.at("depth_cy").get_to(o.depth_cy);
+  j.at("unregistered_color_fx").get_to(o.unregistered_color_fx);
+  j.at("unregistered_color_fy").get_to(o.unregistered_color_fy);
+  j.at("unregistered_color_cx").get_to(o.unregistered_color_cx);
+  j.at("unregistered_color_cy").get_to(o.unregistered_color_cy);
+  o.color_from_depth = ColorFromDepthFromJson(j.at("color_from_depth"));
+  j.at("pose_frame").get_to(o.pose_frame);
+  j.at("depth_noise_source").get_to(o.depth_noise_source);
+  j.at("noise_free_sigma0_m").get_to(o.noise_free_sigma0_m);
+  j.at("noise_free_k_per_m").get_to(o.noise_free_k_per_m);
+  const nlohmann::json odometry = {{"tracker", j.at("tracker")},
+                                   {"depth", j.at("depth")},
+                                   {"pose", WithSharedDepthNoise(j, "pose")},
+                                   {"window", WithSharedDepthNoise(j, "window")},
+                                   {"keyframe", j.at("keyframe")},
+                                   {"min_init_features", j.at("min_init_features")},
+                                   {"seed", j.at("odometry_seed")}};
+  odometry.get_to(o.odometry);
+}
+
+namespace {
+
+// VioSummary::ToJson's timing object: TimingSummary without min_ms.
+nlohmann::json VioTimingJson(const TimingSummary& t) {
+  nlohmann::json j = t;
+  j.erase("min_ms");
+  return j;
+}
+
+}  // namespace
+
+// The keys of VioSummary::ToJson (run.json "results" of vio_run); its timing objects
+// frontend_ms / tracking_ms / backend_ms / total_ms have no min_ms. vio_run's run.json "timings"
+// repeats their median_ms.
+void to_json(nlohmann::json& j, const VioSummary& s) {
+  nlohmann::json gaps = nlohmann::json::array();
+  for (const auto& [first, last] : s.gaps) gaps.push_back({first, last});
+  j = {{"frames", s.frames},
+       {"keyframes", s.keyframes},
+       {"tracked_frames", s.tracked_frames},
+       {"lost_frames", s.lost_frames},
+       {"reinitializations", s.reinitializations},
+       {"gaps", gaps},
+       {"depth_registered", s.depth_registered},
+       {"depth_handling", s.depth_handling},
+       {"pose_frame", s.pose_frame},
+       {"depth_noise_model", s.depth_noise_model},
+       {"layout", s.layout},
+       {"frontend_ms", VioTimingJson(s.frontend)},
+       {"tracking_ms", VioTimingJson(s.tracking)},
+       {"backend_ms", VioTimingJson(s.backend)},
+       {"total_ms", VioTimingJson(s.total)},
+       {"mean_features", s.mean_features},
+       {"mean_inliers", s.mean_inliers},
+       {"frames_with_mask", s.frames_with_mask}};
+}
+
+}  // namespace semslam::vio
