@@ -6,6 +6,11 @@ semslam_add_library(pipeline
     src/config_loader.cc
     src/options_codec.cc
     src/options_json.cc
+    src/options_json_eval.cc
+    src/options_json_mapping.cc
+    src/options_json_segmentation.cc
+    src/options_json_synth.cc
+    src/options_json_vio.cc
     src/run_record.cc
     src/dataset_tool.cc
     src/eval_ate_tool.cc
