@@ -4,22 +4,6 @@
 
 namespace semslam::eval {
 
-namespace {
-
-const char* SemanticModeName(SemanticMode mode) {
-  switch (mode) {
-    case SemanticMode::kAuto:
-      return "auto";
-    case SemanticMode::kOn:
-      return "on";
-    case SemanticMode::kOff:
-      return "off";
-  }
-  return "auto";
-}
-
-}  // namespace
-
 void to_json(nlohmann::json& j, const SemanticMode& o) { j = SemanticModeName(o); }
 
 void from_json(const nlohmann::json& j, SemanticMode& o) {

@@ -59,7 +59,7 @@ class ToolMain {
   // Loads --config (if given) into *options, so the flags bound afterwards start from its values
   // and override them when given.
   template <typename Options>
-  Status PreloadConfig(Options* options) {
+  Status PreloadConfig(Options* options) const {
     if (context_.config.empty()) return Status::Ok();
     return pipeline::LoadConfig(context_.config, options);
   }
