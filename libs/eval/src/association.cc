@@ -211,7 +211,8 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
   }
   if (ee < gs || es > ge) {
     m << "the time ranges are disjoint; an offset of " << Num(gs - (es - options.offset_s))
-      << " s would align their starts (--time_offset_s " << Num(gs - (es - options.offset_s)) << ")";
+      << " s would align their starts (--time_offset_s " << Num(gs - (es - options.offset_s))
+      << ", formerly --offset " << Num(gs - (es - options.offset_s)) << ")";
     return m.str();
   }
   if (options.interpolate_gt) {
@@ -230,7 +231,8 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
     if (i + 1 < gt.size()) best = std::min(best, std::abs(NsToSeconds(gt.stamp(i + 1) - t)));
   }
   m << "the ranges overlap but the closest stamps are " << Num(best) << " s apart (not < max_diff); "
-    << "increase --max_time_diff_s, check --time_offset_s, or use --interpolate_gt";
+    << "increase --max_time_diff_s (formerly --max_diff), check --time_offset_s (formerly --offset), or use "
+       "--interpolate_gt";
   return m.str();
 }
 

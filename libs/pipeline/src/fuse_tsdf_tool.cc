@@ -20,7 +20,8 @@ Expected<mapping::FuseTsdfSummary> RunFuseTsdfTool(const mapping::FuseTsdfOption
                    {"labels", o.labels_dir.string()},
                    {"dataset_frames", s.dataset_frames},
                    {"depth_registered_to_color", s.depth_registered_to_color}};
-  SplitResultsAndTimings(nlohmann::json(s), &record);
+  record.results = s;
+  record.timings = StageTimingsToJson(s.timings);
   record.timings["total_s"] = s.total_s;
   record.warnings = s.warnings;
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.out_dir, context, record));

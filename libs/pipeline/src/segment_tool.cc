@@ -26,7 +26,8 @@ Expected<segmentation::SegmentRunSummary> RunSegmentTool(const segmentation::Seg
   record.inputs = {{"images", o.images_dir.string()},
                    {"dataset", o.dataset.string()},
                    {"model_config", o.model_config.string()}};
-  SplitResultsAndTimings(nlohmann::json(s), &record);
+  record.results = s;
+  record.timings = StageTimingsToJson(s.stages, s.timings);
   record.warnings = s.warnings;
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.out, context, record));
   SEMSLAM_LOG_INFO("segment: {} frames with {}, median {:.1f} ms per frame (inference {:.1f} ms); {}", s.frames,
