@@ -5,6 +5,15 @@ function(semslam_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 endfunction()
 
+# Executables record a shared library (DT_NEEDED) only when one of their objects uses it. Static
+# archives already contribute only the objects used, but CMake's link line still names every
+# shared library of every dependency (OpenCV's imgcodecs pulls GDAL, HDF5, poppler, ...: 144
+# libraries, 0.16 s of start-up); with --as-needed a tool that uses no image code loads none of them.
+# Debian's GCC passes --as-needed by default; this makes it explicit for every toolchain.
+function(semslam_link_as_needed target)
+  target_link_options(${target} PRIVATE "LINKER:--as-needed")
+endfunction()
+
 # semslam_add_library(<layer> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Creates target semslam_<layer> with alias semslam::<layer>; public headers live in
 # libs/<layer>/include/semslam/<layer>/.
@@ -23,6 +32,7 @@ function(semslam_add_tool name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} semslam_tool_common)
+  semslam_link_as_needed(${name})
   semslam_set_warnings(${name})
 endfunction()
 
@@ -34,6 +44,7 @@ function(semslam_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} semslam_test_common GTest::gtest_main GTest::gmock)
+  semslam_link_as_needed(${name})
   semslam_set_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # gtest_discover_tests flattens list-valued properties, so each list element is passed with

@@ -7,7 +7,7 @@ endif()
 
 # Software rasterizer for the docs picture (no peer needed).
 add_executable(render_mesh_png render_mesh_png.cc)
-target_link_libraries(render_mesh_png PRIVATE semslam::io)
+target_link_libraries(render_mesh_png PRIVATE semslam::io semslam::io_image)
 semslam_set_warnings(render_mesh_png)
 
 find_package(Open3D QUIET)

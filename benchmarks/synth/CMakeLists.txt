@@ -11,6 +11,6 @@ set_target_properties(synth_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 
 # Regenerates docs/images/synth_{color,depth,labels}.png: synth_docs_images OUT_DIR
 add_executable(synth_docs_images synth_docs_images.cc)
-target_link_libraries(synth_docs_images PRIVATE semslam::synth semslam::io)
+target_link_libraries(synth_docs_images PRIVATE semslam::synth semslam::io semslam::io_image)
 semslam_set_warnings(synth_docs_images)
 set_target_properties(synth_docs_images PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/benchmarks)

@@ -9,4 +9,4 @@ semslam_add_library(datasets
     src/open_dataset.cc
     src/dataset_ops.cc
   PUBLIC_DEPS semslam::core
-  PRIVATE_DEPS semslam::io nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS semslam::io semslam::io_image nlohmann_json::nlohmann_json)

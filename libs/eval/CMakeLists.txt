@@ -1,15 +1,29 @@
-# libs/eval depends on core and io only, so it can score any method's output.
-# Two groups of sources share this layer: trajectory metrics (ATE/RPE/KITTI/rpg) and
-# reconstruction metrics (accuracy/completeness/F-score/semantics). Each group's sources are
-# listed in its own file so the two can grow independently.
-set(SEMSLAM_EVAL_SOURCES "")
-set(SEMSLAM_EVAL_PRIVATE_DEPS "")
+# libs/eval depends on core and io only, so it can score any method's output. Two targets share
+# this layer's folder (headers in include/semslam/eval/), each with its own source list:
+#   semslam::eval_trajectory      trajectory_sources.cmake: ATE/RPE/KITTI/rpg, alignment, reports
+#   semslam::eval_reconstruction  reconstruction_sources.cmake: accuracy/completeness/F-score/semantics
+# so CGAL/nanoflann/TBB (compile flags and libraries) never reach the trajectory metrics nor
+# anything linking them (eval_ate). semslam::eval links both, for code that uses both kinds.
 include(${CMAKE_CURRENT_SOURCE_DIR}/trajectory_sources.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/reconstruction_sources.cmake OPTIONAL)
-if(NOT SEMSLAM_EVAL_SOURCES)
+set(semslam_eval_parts "")
+if(SEMSLAM_EVAL_TRAJECTORY_SOURCES)
+  semslam_add_library(eval_trajectory
+    SOURCES ${SEMSLAM_EVAL_TRAJECTORY_SOURCES}
+    PUBLIC_DEPS semslam::core semslam::io
+    PRIVATE_DEPS ${SEMSLAM_EVAL_TRAJECTORY_PRIVATE_DEPS})
+  list(APPEND semslam_eval_parts semslam::eval_trajectory)
+endif()
+if(SEMSLAM_EVAL_RECONSTRUCTION_SOURCES)
+  semslam_add_library(eval_reconstruction
+    SOURCES ${SEMSLAM_EVAL_RECONSTRUCTION_SOURCES}
+    PUBLIC_DEPS semslam::core semslam::io
+    PRIVATE_DEPS ${SEMSLAM_EVAL_RECONSTRUCTION_PRIVATE_DEPS})
+  list(APPEND semslam_eval_parts semslam::eval_reconstruction)
+endif()
+if(NOT semslam_eval_parts)
   return()
 endif()
-semslam_add_library(eval
-  SOURCES ${SEMSLAM_EVAL_SOURCES}
-  PUBLIC_DEPS semslam::core semslam::io
-  PRIVATE_DEPS ${SEMSLAM_EVAL_PRIVATE_DEPS})
+add_library(semslam_eval INTERFACE)
+add_library(semslam::eval ALIAS semslam_eval)
+target_link_libraries(semslam_eval INTERFACE ${semslam_eval_parts})

@@ -11,7 +11,7 @@ if(TARGET semslam::io AND TARGET semslam::datasets AND EXISTS ${CMAKE_CURRENT_SO
   target_include_directories(semslam_mapping_pipeline PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(semslam_mapping_pipeline PUBLIC semslam::mapping semslam::datasets semslam::io
-    PRIVATE TBB::tbb fmt::fmt nlohmann_json::nlohmann_json)
+    PRIVATE semslam::io_image TBB::tbb fmt::fmt nlohmann_json::nlohmann_json)
   semslam_set_warnings(semslam_mapping_pipeline)
 else()
   message(STATUS "mapping: semslam::io / semslam::datasets not available yet; fuse_tsdf pipeline skipped")

@@ -6,5 +6,5 @@ semslam_add_library(synth
     src/scene.cc src/texture.cc src/renderer.cc src/spline.cc src/trajectory_gen.cc src/imu_synth.cc
     src/indoor_scene.cc src/terrain_scene.cc src/sensor_noise.cc src/synth.cc
   PUBLIC_DEPS semslam::core
-  PRIVATE_DEPS semslam::io TBB::tbb nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+  PRIVATE_DEPS semslam::io semslam::io_image TBB::tbb nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_include_directories(semslam_synth PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -5,7 +5,7 @@ semslam_add_test(mapping_test
 if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)
   semslam_add_test(fuse_tsdf_cli_test
     SOURCES fuse_tsdf_cli_test.cc
-    DEPS semslam::mapping_pipeline nlohmann_json::nlohmann_json fmt::fmt)
+    DEPS semslam::mapping_pipeline semslam::io_image nlohmann_json::nlohmann_json fmt::fmt)
   add_dependencies(fuse_tsdf_cli_test fuse_tsdf)
 
   semslam_add_test(fuse_tsdf_realdata_test

@@ -3,7 +3,7 @@ semslam_add_test(segmentation_test
   DEPS semslam::segmentation semslam::io)
 semslam_add_test(segmentation_realdata_test
   SOURCES models_realdata_test.cc structure_realdata_test.cc segment_tool_test.cc
-  DEPS semslam::segmentation semslam::io nlohmann_json::nlohmann_json
+  DEPS semslam::segmentation semslam::io_image nlohmann_json::nlohmann_json
   LABELS realdata)
 if(TARGET segment)
   add_dependencies(segmentation_realdata_test segment)
@@ -11,5 +11,5 @@ endif()
 if(TARGET semslam_synth AND TARGET semslam_datasets)
   semslam_add_test(segmentation_synth_test
     SOURCES structure_synth_test.cc
-    DEPS semslam::segmentation semslam::synth semslam::datasets semslam::io)
+    DEPS semslam::segmentation semslam::synth semslam::datasets semslam::io_image)
 endif()

@@ -1,5 +1,5 @@
-if(NOT TARGET semslam::eval OR NOT TARGET semslam::datasets)
-  message(STATUS "eval_completeness: skipped (needs libs/eval and libs/datasets)")
+if(NOT TARGET semslam::eval_reconstruction OR NOT TARGET semslam::datasets)
+  message(STATUS "eval_completeness: skipped (needs libs/eval's reconstruction metrics and libs/datasets)")
   return()
 endif()
-semslam_add_tool(eval_completeness SOURCES main.cc DEPS semslam::eval semslam::io semslam::datasets)
+semslam_add_tool(eval_completeness SOURCES main.cc DEPS semslam::eval_reconstruction semslam::io semslam::datasets)
