@@ -1,5 +1,13 @@
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -128,6 +136,49 @@ TEST(FileUtil, StrictParsingAndSplitting) {
   EXPECT_EQ(SplitWhitespace(" a\tb  c \r"), (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(SplitString("a,,b", ','), (std::vector<std::string>{"a", "", "b"}));
   EXPECT_EQ(Trim(" \t x y \r\n"), "x y");
+}
+
+// ParseDouble's from_chars fast path must give strtod's value (bit for bit) and strtod's verdict.
+TEST(FileUtil, ParseDoubleMatchesStrtod) {
+  std::vector<std::string> tokens = {"0",     "-0",      "0.000000", "+1.5",   " 1",     "1 ",      "0x1p3",  ".5",
+                                     "5.",    "-.5e-3",  "1e-310",   "-1e-320", "1e-400", "1e308",   "1.8e308", "INF",
+                                     "-nan",  "1e",      "1e+",      "--1",    "1.2.3",  "4.9e-324", "2.2250738585072014e-308"};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mantissa(-10.0, 10.0);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  char buf[64];
+  for (int k = 0; k < 3000; ++k) {
+    const double x = mantissa(rng) * std::pow(10.0, exponent(rng) / (k % 3 == 0 ? 1 : 30));
+    const char* formats[] = {"%.17g", "%.6f", "%g", "%.9e", "%.15g"};
+    std::snprintf(buf, sizeof(buf), formats[k % 5], x);
+    tokens.push_back(buf);
+  }
+  for (const std::string& t : tokens) {
+    for (bool allow_non_finite : {false, true}) {
+      errno = 0;
+      char* end = nullptr;
+      const double ref = std::strtod(t.c_str(), &end);
+      const bool ref_ok = end == t.c_str() + t.size() && errno != ERANGE && (allow_non_finite || std::isfinite(ref));
+      double v = 12345.0;
+      ASSERT_EQ(ParseDouble(t, &v, allow_non_finite), ref_ok) << "'" << t << "'";
+      if (ref_ok && !std::isnan(ref)) EXPECT_EQ(std::memcmp(&v, &ref, sizeof v), 0) << "'" << t << "'";
+      if (!ref_ok) EXPECT_EQ(v, 12345.0) << "'" << t << "' changed the output on failure";
+    }
+  }
+}
+
+// SplitWhitespace splits like `istream >> std::string` in the C locale.
+TEST(FileUtil, SplitWhitespaceMatchesStreamExtraction) {
+  std::mt19937 rng(3);
+  const std::string alphabet = "ab1.-, \t\n\v\f\r#";
+  for (int k = 0; k < 2000; ++k) {
+    std::string line;
+    for (int n = static_cast<int>(rng() % 24); n > 0; --n) line += alphabet[rng() % alphabet.size()];
+    std::vector<std::string> ref;
+    std::istringstream in(line);
+    for (std::string tok; in >> tok;) ref.push_back(tok);
+    EXPECT_EQ(SplitWhitespace(line), ref) << "'" << line << "'";
+  }
 }
 
 TEST(Mesh, ValidateBoundsArea) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -95,10 +96,17 @@ Status EnsureDirectory(const fs::path& dir) {
 }
 
 std::vector<std::string> SplitWhitespace(const std::string& line) {
+  // The separators of `istream >> std::string` in the C locale, without a stream per line (a
+  // stream's locale set-up cost more than the rest of reading a trajectory file).
+  auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; };
   std::vector<std::string> out;
-  std::istringstream in(line);
-  std::string tok;
-  while (in >> tok) out.push_back(tok);
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_space(line[i])) ++i;
+    const size_t begin = i;
+    while (i < line.size() && !is_space(line[i])) ++i;
+    if (i > begin) out.emplace_back(line, begin, i - begin);
+  }
   return out;
 }
 
@@ -126,6 +134,15 @@ std::string Trim(const std::string& text) {
 
 bool ParseDouble(const std::string& token, double* value, bool allow_non_finite) {
   if (token.empty()) return false;
+  // Fast path: std::from_chars and strtod both round correctly, so a whole token that from_chars
+  // reads as a normal finite number has the value strtod gives. Everything else (a leading '+',
+  // hex, inf/nan, zero, subnormals, out of range) takes strtod's path below, unchanged.
+  double fast = 0;
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), fast);
+  if (ec == std::errc() && ptr == token.data() + token.size() && std::isnormal(fast)) {
+    *value = fast;
+    return true;
+  }
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(token.c_str(), &end);

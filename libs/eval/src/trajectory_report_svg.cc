@@ -1,6 +1,7 @@
 // A small SVG writer for eval_ate's plots: line charts (top view, error over time) and
 // boxplots. No dependency beyond the standard library.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -39,11 +40,12 @@ std::string Escape(const std::string& s) {
   return o;
 }
 
+// What `ostream << v` writes at precision 6 (printf's "%.6g", which std::to_chars with
+// chars_format::general and precision 6 reproduces), without a stream per number.
 std::string F(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 6);
+  return std::string(buf, r.ptr);
 }
 
 // "Nice" tick step for a range (1, 2, 5 x 10^k).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -37,12 +38,13 @@ struct DataLine {
   std::vector<std::string> tokens;
 };
 
-// Tokenized non-empty, non-comment lines. '#' starts a comment; `comma` splits on commas
-// (fields trimmed) instead of whitespace.
-std::vector<DataLine> Tokenize(const std::string& text, bool comma) {
+// Tokenized non-empty, non-comment lines, at most `max_data_lines`. '#' starts a comment;
+// `comma` splits on commas (fields trimmed) instead of whitespace.
+std::vector<DataLine> Tokenize(const std::string& text, bool comma,
+                               size_t max_data_lines = std::numeric_limits<size_t>::max()) {
   std::vector<DataLine> out;
   const auto lines = SplitLines(text);
-  for (size_t i = 0; i < lines.size(); ++i) {
+  for (size_t i = 0; i < lines.size() && out.size() < max_data_lines; ++i) {
     std::string line(lines[i]);
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
@@ -374,7 +376,8 @@ Expected<TrajectoryFormat> DetectTrajectoryFormat(const fs::path& path) {
   if (!fs::exists(path, ec)) return NotFound(path.string() + ": trajectory file does not exist");
   SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
   const std::string ext = Lower(path.extension().string());
-  const auto lines = Tokenize(text, false);
+  // The first data line decides.
+  const auto lines = Tokenize(text, false, 1);
   for (const auto& d : lines) {
     // Join back to look for commas (EuRoC CSV).
     std::string joined;
