@@ -1,9 +1,13 @@
 // eval_ate speed: (1) association, ours (heap over neighbouring stamps, O(n log n)) vs the
 // literal associate.py algorithm (O(n*m) candidates, tuple sort, greedy) on the fr2/desk stamps
-// (20,957 GT x 2,893 estimate) and on generated stamps; (2) whole-process time and peak memory
-// of the eval_ate binary on fr2/desk and on a generated pair of 1,000,000 poses.
+// (20,957 GT x 2,893 estimate) and on generated stamps; (2) whole-process wall time of eval_ate
+// on fr2/desk (ORB-SLAM2 estimate, SE(3), all outputs) beside that of parse_trajectories, which
+// only parses the same two files (its floor: process start + text parsing), median over P runs,
+// and their ratio; (3) whole-process time and peak memory on a generated pair of N poses.
+// Figures: docs/benchmarks.md.
 //
-//   eval_ate_bench [--data DIR] [--bin DIR] [--poses N] [--reps R]
+//   eval_ate_bench [--data DIR] [--bin DIR] [--poses N (0: skip the generated pair)] [--reps R]
+//                  [--process_reps P]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -63,6 +67,7 @@ void CompareAssociation(const std::string& label, const std::vector<int64_t>& gt
 struct ProcessStats {
   int rc = -1;
   double wall_s = 0;
+  double cpu_s = 0;  // user + system: what the process costs on an idle core (wall includes waiting)
   double peak_rss_mb = 0;
 };
 
@@ -83,6 +88,8 @@ ProcessStats RunProcess(const std::vector<std::string>& args) {
   s.wall_s = std::chrono::duration<double>(Clock::now() - a).count();
   s.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   s.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
+  s.cpu_s = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+            1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   return s;
 }
 
@@ -105,6 +112,40 @@ void WriteGeneratedPair(const fs::path& dir, size_t n) {
   }
 }
 
+// eval_ate's whole process on fr2/desk next to parse_trajectories on the same two files.
+void WholeProcessFr2Desk(const std::string& tool, const std::string& parser, const fs::path& data,
+                         const fs::path& scratch, int reps) {
+  const std::string gt = (data / "fr2_desk_groundtruth.txt").string(), est = (data / "fr2_desk_ORB.txt").string();
+  const std::vector<std::string> eval_args = {tool,    "--gt",  gt,      "--est",  est, "--align", "se3", "--duplicate_stamps",
+                                              "last", "--quiet", "--out", (scratch / "fr2").string()};
+  const std::vector<std::string> parse_args = {parser, gt, est};
+  const bool have_parser = fs::exists(parser);
+  std::vector<double> wall, cpu, rss, parse_wall, parse_cpu;
+  for (int r = 0; r < reps; ++r) {  // interleaved, so both see the same machine load
+    const auto s = RunProcess(eval_args);
+    if (s.rc != 0) std::printf("eval_ate failed on fr2/desk (exit %d)\n", s.rc);
+    wall.push_back(s.wall_s);
+    cpu.push_back(s.cpu_s);
+    rss.push_back(s.peak_rss_mb);
+    if (!have_parser) continue;
+    const auto p = RunProcess(parse_args);
+    if (p.rc != 0) std::printf("parse_trajectories failed on fr2/desk (exit %d)\n", p.rc);
+    parse_wall.push_back(p.wall_s);
+    parse_cpu.push_back(p.cpu_s);
+  }
+  std::printf("whole process fr2/desk (20,957 GT / 2,893 est poses, se3, all outputs), medians of %d runs:\n", reps);
+  std::printf("  eval_ate            %7.1f ms wall %7.1f ms CPU, peak RSS %.1f MiB\n", Median(wall) * 1e3,
+              Median(cpu) * 1e3, Median(rss));
+  if (!have_parser) {
+    std::printf("  %s not built: no parse-only floor\n", parser.c_str());
+    return;
+  }
+  std::printf("  parse_trajectories  %7.1f ms wall %7.1f ms CPU (parses the two files, nothing else)\n",
+              Median(parse_wall) * 1e3, Median(parse_cpu) * 1e3);
+  std::printf("  ratio eval_ate / parse_trajectories: %.2fx wall, %.2fx CPU\n", Median(wall) / Median(parse_wall),
+              Median(cpu) / Median(parse_cpu));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,6 +153,7 @@ int main(int argc, char** argv) {
   fs::path bin = SEMSLAM_BENCH_BIN_DIR;
   size_t poses = 1000000;
   int reps = 5;
+  int process_reps = 21;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--data")
@@ -122,6 +164,8 @@ int main(int argc, char** argv) {
       poses = std::stoul(argv[i + 1]);
     else if (k == "--reps")
       reps = std::stoi(argv[i + 1]);
+    else if (k == "--process_reps")
+      process_reps = std::stoi(argv[i + 1]);
   }
   std::printf("eval_ate benchmark (medians of %d runs; peer = the associate.py algorithm, literal, in C++)\n", reps);
 
@@ -150,18 +194,10 @@ int main(int argc, char** argv) {
   }
   const fs::path scratch = fs::temp_directory_path() / ("eval_ate_bench_" + std::to_string(getpid()));
   fs::create_directories(scratch);
-  if (gt.ok() && est.ok()) {
-    std::vector<double> wall, rss;
-    for (int r = 0; r < reps; ++r) {
-      const auto s = RunProcess({tool, "--gt", (data / "fr2_desk_groundtruth.txt").string(), "--est",
-                                 (data / "fr2_desk_ORB.txt").string(), "--align", "se3", "--duplicate_stamps", "last",
-                                 "--quiet", "--out", (scratch / "fr2").string()});
-      if (s.rc != 0) std::printf("eval_ate failed on fr2/desk (exit %d)\n", s.rc);
-      wall.push_back(s.wall_s);
-      rss.push_back(s.peak_rss_mb);
-    }
-    std::printf("whole process fr2/desk (20,957 GT / 2,893 est poses, all outputs): %.3f s, peak RSS %.1f MiB\n",
-                Median(wall), Median(rss));
+  if (gt.ok() && est.ok()) WholeProcessFr2Desk(tool, (bin / "parse_trajectories").string(), data, scratch, process_reps);
+  if (poses == 0) {
+    fs::remove_all(scratch);
+    return 0;
   }
   std::printf("generating a pair of %zu poses...\n", poses);
   WriteGeneratedPair(scratch, poses);
