@@ -8,6 +8,7 @@
 //
 //   eval_ate_bench [--data DIR] [--bin DIR] [--poses N (0: skip the generated pair)] [--reps R]
 //                  [--process_reps P]
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -76,6 +77,12 @@ ProcessStats RunProcess(const std::vector<std::string>& args) {
   const auto a = Clock::now();
   const pid_t pid = fork();
   if (pid == 0) {
+    // The tools' own output (summary lines, warnings) would drown the figures.
+    const int null_fd = open("/dev/null", O_WRONLY);
+    if (null_fd >= 0) {
+      dup2(null_fd, STDOUT_FILENO);
+      dup2(null_fd, STDERR_FILENO);
+    }
     std::vector<char*> argv;
     for (const auto& x : args) argv.push_back(const_cast<char*>(x.c_str()));
     argv.push_back(nullptr);
