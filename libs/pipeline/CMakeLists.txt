@@ -4,8 +4,14 @@
 semslam_add_library(pipeline
   SOURCES
     src/config_loader.cc
-    src/options_codec.cc
+    src/options_codec_datasets.cc
+    src/options_codec_eval.cc
+    src/options_codec_mapping.cc
+    src/options_codec_segmentation.cc
+    src/options_codec_synth.cc
+    src/options_codec_vio.cc
     src/options_json.cc
+    src/options_json_datasets.cc
     src/options_json_eval.cc
     src/options_json_mapping.cc
     src/options_json_segmentation.cc
@@ -19,6 +25,6 @@ semslam_add_library(pipeline
     src/segment_tool.cc
     src/vio_tool.cc
   PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping_pipeline semslam::segmentation
-              semslam::vio semslam::eval
+              semslam::vio semslam::eval_trajectory semslam::eval_reconstruction semslam::io_image
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")
