@@ -214,6 +214,62 @@ TEST(Ply, TruncatedAndMalformedFilesAreErrors) {
   EXPECT_EQ(ReadPly(dir / "missing.ply").status().code(), StatusCode::kNotFound);
 }
 
+// The same faces written as ASCII and as binary little-endian: polygons become the same triangle
+// fans with their labels, and every bad face is rejected with the same message (ASCII adds the line).
+std::string FacesPly(bool ascii, const std::vector<std::vector<int32_t>>& faces, const std::vector<int>& labels) {
+  std::string s = std::string("ply\nformat ") + (ascii ? "ascii" : "binary_little_endian") +
+                  " 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face " + std::to_string(faces.size()) +
+                  "\nproperty list uchar int vertex_indices\nproperty ushort label\nend_header\n";
+  for (int i = 0; i < 5; ++i) {
+    const float xyz[3] = {static_cast<float>(i), static_cast<float>(i * i), 1.f};
+    if (ascii) {
+      s += std::to_string(i) + " " + std::to_string(i * i) + " 1\n";
+    } else {
+      s.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+    }
+  }
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const uint16_t label = static_cast<uint16_t>(labels[f]);
+    if (ascii) {
+      s += std::to_string(faces[f].size());
+      for (int32_t v : faces[f]) s += " " + std::to_string(v);
+      s += " " + std::to_string(labels[f]) + "\n";
+    } else {
+      s.push_back(static_cast<char>(faces[f].size()));
+      s.append(reinterpret_cast<const char*>(faces[f].data()), faces[f].size() * 4);
+      s.append(reinterpret_cast<const char*>(&label), 2);
+    }
+  }
+  return s;
+}
+
+TEST(Ply, FacesAreCheckedAndTriangulatedAlikeInAsciiAndBinary) {
+  const fs::path dir = ScratchDir();
+  for (bool ascii : {true, false}) {
+    SCOPED_TRACE(ascii ? "ascii" : "binary");
+    WriteText(dir / "ok.ply", FacesPly(ascii, {{0, 1, 2, 3, 4}, {}, {4, 3, 2}}, {7, 8, 9}));
+    auto m = ReadPly(dir / "ok.ply");
+    ASSERT_TRUE(m.ok()) << m.status().ToString();
+    EXPECT_EQ(m->faces, (std::vector<std::array<uint32_t, 3>>{{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {4, 3, 2}}));
+    EXPECT_EQ(m->face_labels, (std::vector<uint16_t>{7, 7, 7, 9}));  // the empty polygon adds nothing
+
+    const std::string line = ascii ? "ok.ply:17: " : "ok.ply: ";  // face 1 is on line 17
+    struct Bad {
+      std::vector<std::vector<int32_t>> faces;
+      std::string message;
+    };
+    for (const Bad& bad : {Bad{{{0, 1, 2}, {0, 5, 1}}, "face 1 refers to vertex 5 but there are 5 vertices"},
+                           Bad{{{0, 1, 2}, {0, -1, 1}}, "face 1 refers to vertex -1 but there are 5 vertices"},
+                           Bad{{{0, 1, 2}, {3, 4}}, "face 1 has 2 vertices (need >= 3)"}}) {
+      WriteText(dir / "ok.ply", FacesPly(ascii, bad.faces, {1, 1}));
+      const Status st = ReadPly(dir / "ok.ply").status();
+      EXPECT_FALSE(st.ok());
+      EXPECT_NE(st.message().find(line + bad.message), std::string::npos) << st.message();
+    }
+  }
+}
+
 TEST(Ply, InvalidMeshIsNotWritten) {
   const fs::path dir = ScratchDir();
   Mesh bad = RandomMesh(5, 2, false, 2);

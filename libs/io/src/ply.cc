@@ -297,35 +297,101 @@ bool AssignVertex(Mesh* mesh, size_t i, const Property& p, double v) {
   return true;
 }
 
-}  // namespace
+// ---- header ----
 
-Expected<Mesh> ReadPly(const fs::path& path) {
-  SEMSLAM_ASSIGN_OR_RETURN(std::string data, ReadFileToString(path));
-  const std::string file = path.string();
-  // ---- header ----
-  size_t pos = 0;
-  long line_no = 0;
-  auto next_header_line = [&](std::string* out) {
-    if (pos >= data.size()) return false;
-    const size_t e = data.find('\n', pos);
+struct PlyHeader {
+  Format format = Format::kAscii;
+  std::vector<Element> elements;
+  size_t body_pos = 0;   // offset of the first body byte
+  long body_line = 0;    // number of the last header line
+};
+
+// Reads the header line by line ('\n' or "\r\n" endings).
+class HeaderLines {
+ public:
+  explicit HeaderLines(const std::string& data) : data_(data) {}
+  bool Next(std::string* out) {
+    if (pos_ >= data_.size()) return false;
+    const size_t e = data_.find('\n', pos_);
     if (e == std::string::npos) {
-      *out = data.substr(pos);
-      pos = data.size();
+      *out = data_.substr(pos_);
+      pos_ = data_.size();
     } else {
-      *out = data.substr(pos, e - pos);
-      pos = e + 1;
+      *out = data_.substr(pos_, e - pos_);
+      pos_ = e + 1;
     }
     if (!out->empty() && out->back() == '\r') out->pop_back();
-    ++line_no;
+    ++line_;
     return true;
-  };
+  }
+  size_t pos() const { return pos_; }
+  long line() const { return line_; }
+
+ private:
+  const std::string& data_;
+  size_t pos_ = 0;
+  long line_ = 0;
+};
+
+Status ParseFormatLine(const std::vector<std::string>& tok, const fs::path& path, long line, Format* format) {
+  if (tok.size() < 2)
+    return HeaderError(path, line, "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
+  if (tok[1] == "ascii")
+    *format = Format::kAscii;
+  else if (tok[1] == "binary_little_endian")
+    *format = Format::kBinaryLittle;
+  else if (tok[1] == "binary_big_endian")
+    *format = Format::kBinaryBig;
+  else
+    return HeaderError(path, line, "unknown format '" + tok[1] + "'");
+  return Status::Ok();
+}
+
+Status ParseElementLine(const std::vector<std::string>& tok, const fs::path& path, long line,
+                        std::vector<Element>* elements) {
+  int64_t count = 0;
+  if (tok.size() != 3 || !ParseInt64(tok[2], &count) || count < 0)
+    return HeaderError(path, line, "expected 'element <name> <count>'");
+  Element e;
+  e.name = tok[1];
+  e.count = static_cast<uint64_t>(count);
+  e.header_line = line;
+  elements->push_back(e);
+  return Status::Ok();
+}
+
+// A property line of element e; sets what the property feeds in the mesh.
+Status ParsePropertyLine(const std::vector<std::string>& tok, const fs::path& path, long line, Element* e) {
+  Property p;
+  if (tok.size() == 5 && tok[1] == "list") {
+    p.is_list = true;
+    if (!ParseType(tok[2], &p.count_type) || !ParseType(tok[3], &p.type) || IsFloatType(p.count_type))
+      return HeaderError(path, line, "bad list types '" + tok[2] + " " + tok[3] + "'");
+    p.name = tok[4];
+  } else if (tok.size() == 3) {
+    if (!ParseType(tok[1], &p.type)) return HeaderError(path, line, "unknown property type '" + tok[1] + "'");
+    p.name = tok[2];
+  } else {
+    return HeaderError(path, line, "expected 'property <type> <name>' or 'property list <count type> <type> <name>'");
+  }
+  if (e->name == "vertex" && !p.is_list) p.target = VertexTarget(p.name);
+  if (e->name == "face" && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
+    if (IsFloatType(p.type)) return HeaderError(path, line, "face indices must be integers");
+    p.target = Target::kFaceIndices;
+  }
+  if (e->name == "face" && !p.is_list && (p.name == "label" || p.name == "class")) p.target = Target::kFaceLabel;
+  e->properties.push_back(p);
+  return Status::Ok();
+}
+
+Expected<PlyHeader> ParseHeader(const std::string& data, const fs::path& path) {
+  HeaderLines lines(data);
   std::string line;
-  if (!next_header_line(&line) || Trim(line) != "ply")
-    return ParseError(file, 1, "not a PLY file (expected 'ply' on the first line)");
-  Format format = Format::kAscii;
+  if (!lines.Next(&line) || Trim(line) != "ply")
+    return ParseError(path.string(), 1, "not a PLY file (expected 'ply' on the first line)");
+  PlyHeader h;
   bool have_format = false, have_end = false;
-  std::vector<Element> elements;
-  while (next_header_line(&line)) {
+  while (lines.Next(&line)) {
     const auto tok = SplitWhitespace(line);
     if (tok.empty()) continue;
     if (tok[0] == "comment" || tok[0] == "obj_info") continue;
@@ -334,319 +400,346 @@ Expected<Mesh> ReadPly(const fs::path& path) {
       break;
     }
     if (tok[0] == "format") {
-      if (tok.size() < 2)
-        return HeaderError(path, line_no, "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
-      if (tok[1] == "ascii")
-        format = Format::kAscii;
-      else if (tok[1] == "binary_little_endian")
-        format = Format::kBinaryLittle;
-      else if (tok[1] == "binary_big_endian")
-        format = Format::kBinaryBig;
-      else
-        return HeaderError(path, line_no, "unknown format '" + tok[1] + "'");
+      SEMSLAM_RETURN_IF_ERROR(ParseFormatLine(tok, path, lines.line(), &h.format));
       have_format = true;
     } else if (tok[0] == "element") {
-      int64_t count = 0;
-      if (tok.size() != 3 || !ParseInt64(tok[2], &count) || count < 0)
-        return HeaderError(path, line_no, "expected 'element <name> <count>'");
-      Element e;
-      e.name = tok[1];
-      e.count = static_cast<uint64_t>(count);
-      e.header_line = line_no;
-      elements.push_back(e);
+      SEMSLAM_RETURN_IF_ERROR(ParseElementLine(tok, path, lines.line(), &h.elements));
     } else if (tok[0] == "property") {
-      if (elements.empty()) return HeaderError(path, line_no, "property before any element");
-      Property p;
-      if (tok.size() == 5 && tok[1] == "list") {
-        p.is_list = true;
-        if (!ParseType(tok[2], &p.count_type) || !ParseType(tok[3], &p.type) || IsFloatType(p.count_type))
-          return HeaderError(path, line_no, "bad list types '" + tok[2] + " " + tok[3] + "'");
-        p.name = tok[4];
-      } else if (tok.size() == 3) {
-        if (!ParseType(tok[1], &p.type)) return HeaderError(path, line_no, "unknown property type '" + tok[1] + "'");
-        p.name = tok[2];
-      } else {
-        return HeaderError(path, line_no,
-                           "expected 'property <type> <name>' or 'property list <count type> <type> <name>'");
-      }
-      Element& e = elements.back();
-      if (e.name == "vertex" && !p.is_list) p.target = VertexTarget(p.name);
-      if (e.name == "face" && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
-        if (IsFloatType(p.type)) return HeaderError(path, line_no, "face indices must be integers");
-        p.target = Target::kFaceIndices;
-      }
-      if (e.name == "face" && !p.is_list && (p.name == "label" || p.name == "class")) p.target = Target::kFaceLabel;
-      e.properties.push_back(p);
+      if (h.elements.empty()) return HeaderError(path, lines.line(), "property before any element");
+      SEMSLAM_RETURN_IF_ERROR(ParsePropertyLine(tok, path, lines.line(), &h.elements.back()));
     } else {
-      return HeaderError(path, line_no, "unexpected keyword '" + tok[0] + "'");
+      return HeaderError(path, lines.line(), "unexpected keyword '" + tok[0] + "'");
     }
   }
-  if (!have_format) return HeaderError(path, line_no, "missing 'format' line");
-  if (!have_end) return HeaderError(path, line_no, "missing 'end_header' (file truncated?)");
+  if (!have_format) return HeaderError(path, lines.line(), "missing 'format' line");
+  if (!have_end) return HeaderError(path, lines.line(), "missing 'end_header' (file truncated?)");
+  h.body_pos = lines.pos();
+  h.body_line = lines.line();
+  return h;
+}
 
-  // ---- body ----
-  Mesh mesh;
+// ---- body ----
+
+// The element the mesh's vertices come from: the last one named "vertex" (nullptr if none).
+const Element* VertexElement(const PlyHeader& h) {
   const Element* vertex_el = nullptr;
-  for (const auto& e : elements)
+  for (const auto& e : h.elements)
     if (e.name == "vertex") vertex_el = &e;
-  bool has_xyz[3] = {false, false, false};
-  bool has_n = false, has_c = false, has_l = false, has_i = false, has_conf = false;
-  if (vertex_el != nullptr) {
-    for (const auto& p : vertex_el->properties) {
-      switch (p.target) {
-        case Target::kX:
-          has_xyz[0] = true;
-          break;
-        case Target::kY:
-          has_xyz[1] = true;
-          break;
-        case Target::kZ:
-          has_xyz[2] = true;
-          break;
-        case Target::kNx:
-        case Target::kNy:
-        case Target::kNz:
-          has_n = true;
-          break;
-        case Target::kRed:
-        case Target::kGreen:
-        case Target::kBlue:
-          has_c = true;
-          break;
-        case Target::kLabel:
-          has_l = true;
-          break;
-        case Target::kInstance:
-          has_i = true;
-          break;
-        case Target::kConfidence:
-          has_conf = true;
-          break;
-        default:
-          break;
-      }
-    }
-    if (!(has_xyz[0] && has_xyz[1] && has_xyz[2]))
-      return HeaderError(path, vertex_el->header_line, "vertex element lacks x, y or z");
-    if (vertex_el->count > std::numeric_limits<uint32_t>::max())
-      return HeaderError(path, vertex_el->header_line, "too many vertices");
-    // Guard against absurd counts before reserving (each vertex needs at least 3 bytes).
-    const size_t n = static_cast<size_t>(vertex_el->count);
-    if (format != Format::kAscii && n > data.size())
-      return ParseError(file, 0,
-                        "truncated PLY: header declares " + std::to_string(n) + " vertices but the file has " +
-                            std::to_string(data.size() - pos) + " data bytes");
-    mesh.vertices.assign(n, Eigen::Vector3f::Zero());
-    if (has_n) mesh.normals.assign(n, Eigen::Vector3f::Zero());
-    if (has_c) mesh.colors.assign(n, {0, 0, 0});
-    if (has_l) mesh.labels.assign(n, 0);
-    if (has_i) mesh.instances.assign(n, 0);
-    if (has_conf) mesh.confidences.assign(n, 0.f);
-  }
+  return vertex_el;
+}
+
+bool FacesHaveLabels(const PlyHeader& h) {
   bool face_has_label = false;
-  for (const auto& e : elements)
+  for (const auto& e : h.elements)
     if (e.name == "face")
       for (const auto& p : e.properties) face_has_label |= p.target == Target::kFaceLabel;
+  return face_has_label;
+}
 
-  BinaryCursor bin(data, pos, format == Format::kBinaryBig);
-  AsciiCursor asc(data, pos, line_no);
-  const bool ascii = format == Format::kAscii;
-  std::vector<uint32_t> poly;
-  std::string token;
+// Sizes the mesh's vertex attributes for the properties the vertex element has.
+Status AllocateVertices(const PlyHeader& h, const Element& vertex_el, const fs::path& path, size_t data_size,
+                        Mesh* mesh) {
+  bool has_xyz[3] = {false, false, false};
+  bool has_n = false, has_c = false, has_l = false, has_i = false, has_conf = false;
+  for (const auto& p : vertex_el.properties) {
+    switch (p.target) {
+      case Target::kX:
+        has_xyz[0] = true;
+        break;
+      case Target::kY:
+        has_xyz[1] = true;
+        break;
+      case Target::kZ:
+        has_xyz[2] = true;
+        break;
+      case Target::kNx:
+      case Target::kNy:
+      case Target::kNz:
+        has_n = true;
+        break;
+      case Target::kRed:
+      case Target::kGreen:
+      case Target::kBlue:
+        has_c = true;
+        break;
+      case Target::kLabel:
+        has_l = true;
+        break;
+      case Target::kInstance:
+        has_i = true;
+        break;
+      case Target::kConfidence:
+        has_conf = true;
+        break;
+      default:
+        break;
+    }
+  }
+  if (!(has_xyz[0] && has_xyz[1] && has_xyz[2]))
+    return HeaderError(path, vertex_el.header_line, "vertex element lacks x, y or z");
+  if (vertex_el.count > std::numeric_limits<uint32_t>::max())
+    return HeaderError(path, vertex_el.header_line, "too many vertices");
+  // Guard against absurd counts before reserving (each vertex needs at least 3 bytes).
+  const size_t n = static_cast<size_t>(vertex_el.count);
+  if (h.format != Format::kAscii && n > data_size)
+    return ParseError(path.string(), 0,
+                      "truncated PLY: header declares " + std::to_string(n) + " vertices but the file has " +
+                          std::to_string(data_size - h.body_pos) + " data bytes");
+  mesh->vertices.assign(n, Eigen::Vector3f::Zero());
+  if (has_n) mesh->normals.assign(n, Eigen::Vector3f::Zero());
+  if (has_c) mesh->colors.assign(n, {0, 0, 0});
+  if (has_l) mesh->labels.assign(n, 0);
+  if (has_i) mesh->instances.assign(n, 0);
+  if (has_conf) mesh->confidences.assign(n, 0.f);
+  return Status::Ok();
+}
 
-  for (const auto& e : elements) {
-    const bool is_vertex = &e == vertex_el;
+// True when every property is a scalar; *stride is the record size in bytes.
+bool ScalarRecord(const Element& e, size_t* stride) {
+  bool all_scalar = true;
+  *stride = 0;
+  for (const auto& p : e.properties) {
+    all_scalar &= !p.is_list;
+    *stride += TypeSize(p.type);
+  }
+  return all_scalar;
+}
+
+// Face checks and fan triangulation, shared by the binary fast path and the general reader
+// (line 0 for binary files).
+bool IsVertexIndex(double v, size_t num_vertices) { return v >= 0 && v < static_cast<double>(num_vertices); }
+bool IsFaceLabel(double v) { return v >= 0 && v <= 65535; }
+
+Status BadVertexIndex(const std::string& file, long line, uint64_t face, double v, size_t num_vertices) {
+  return ParseError(file, line,
+                    "face " + std::to_string(face) + " refers to vertex " + std::to_string(static_cast<int64_t>(v)) +
+                        " but there are " + std::to_string(num_vertices) + " vertices");
+}
+
+Status BadFaceLabel(const std::string& file, long line, uint64_t face) {
+  return ParseError(file, line, "face " + std::to_string(face) + " label is not in [0, 65535]");
+}
+
+// Appends polygon `poly` of face `face` as a triangle fan (an empty polygon adds nothing).
+Status AddPolygon(const std::string& file, long line, uint64_t face, const std::vector<uint32_t>& poly,
+                  bool with_label, uint16_t label, Mesh* mesh) {
+  if (poly.size() < 3 && !poly.empty())
+    return ParseError(file, line,
+                      "face " + std::to_string(face) + " has " + std::to_string(poly.size()) + " vertices (need >= 3)");
+  for (size_t j = 2; j < poly.size(); ++j) {
+    mesh->faces.push_back({poly[0], poly[j - 1], poly[j]});
+    if (with_label) mesh->face_labels.push_back(label);
+  }
+  return Status::Ok();
+}
+
+// Reads the body element by element into a mesh sized by AllocateVertices.
+class BodyReader {
+ public:
+  BodyReader(const std::string& data, const PlyHeader& h, const std::string& file, Mesh* mesh)
+      : file_(file),
+        ascii_(h.format == Format::kAscii),
+        face_has_label_(FacesHaveLabels(h)),
+        mesh_(mesh),
+        bin_(data, h.body_pos, h.format == Format::kBinaryBig),
+        asc_(data, h.body_pos, h.body_line) {}
+
+  Status Read(const Element& e, bool is_vertex) {
     const bool is_face = e.name == "face";
+    size_t stride = 0;
+    const bool all_scalar = ScalarRecord(e, &stride);
     // Fast skip of binary elements made only of scalars.
-    if (!ascii && !is_vertex && !is_face) {
-      bool all_scalar = true;
-      size_t stride = 0;
+    if (!ascii_ && !is_vertex && !is_face && all_scalar) return SkipBinaryScalars(e, stride);
+    if (!ascii_ && is_vertex && all_scalar && stride > 0) return ReadBinaryVertices(e, stride);
+    if (is_face) mesh_->faces.reserve(mesh_->faces.size() + e.count);
+    if (!ascii_ && is_face) return ReadBinaryFaces(e);
+    for (uint64_t k = 0; k < e.count; ++k) SEMSLAM_RETURN_IF_ERROR(ReadRecord(e, k, is_vertex, is_face));
+    return Status::Ok();
+  }
+
+ private:
+  long line() const { return ascii_ ? asc_.line() : 0; }
+
+  Status SkipBinaryScalars(const Element& e, size_t stride) {
+    if (stride > 0 && bin_.remaining() / stride < e.count)
+      return ParseError(file_, 0,
+                        "truncated PLY: element '" + e.name + "' needs " + std::to_string(e.count * stride) +
+                            " bytes, " + std::to_string(bin_.remaining()) + " left");
+    (void)bin_.Skip(e.count * stride);
+    return Status::Ok();
+  }
+
+  // Fixed-size vertex records, bounds checked once.
+  Status ReadBinaryVertices(const Element& e, size_t stride) {
+    if (bin_.remaining() / stride < e.count)
+      return ParseError(file_, 0,
+                        "truncated PLY: " + std::to_string(e.count) + " vertices need " +
+                            std::to_string(e.count * stride) + " bytes, " + std::to_string(bin_.remaining()) +
+                            " left");
+    const unsigned char* base = bin_.here();
+    const bool swap = bin_.swap();
+    for (size_t i = 0; i < e.count; ++i) {
+      const unsigned char* rec = base + i * stride;
       for (const auto& p : e.properties) {
-        all_scalar &= !p.is_list;
-        stride += TypeSize(p.type);
-      }
-      if (all_scalar) {
-        if (stride > 0 && bin.remaining() / stride < e.count)
-          return ParseError(file, 0,
-                            "truncated PLY: element '" + e.name + "' needs " + std::to_string(e.count * stride) +
-                                " bytes, " + std::to_string(bin.remaining()) + " left");
-        (void)bin.Skip(e.count * stride);
-        continue;
-      }
-    }
-    if (!ascii && is_vertex) {
-      // Fast path: fixed-size vertex records, bounds checked once.
-      bool all_scalar = true;
-      size_t stride = 0;
-      for (const auto& p : e.properties) {
-        all_scalar &= !p.is_list;
-        stride += TypeSize(p.type);
-      }
-      if (all_scalar && stride > 0) {
-        if (bin.remaining() / stride < e.count)
-          return ParseError(file, 0,
-                            "truncated PLY: " + std::to_string(e.count) + " vertices need " +
-                                std::to_string(e.count * stride) + " bytes, " + std::to_string(bin.remaining()) +
-                                " left");
-        const unsigned char* base = bin.here();
-        const bool swap = bin.swap();
-        for (size_t i = 0; i < e.count; ++i) {
-          const unsigned char* rec = base + i * stride;
-          for (const auto& p : e.properties) {
-            if (p.target != Target::kSkip) {
-              const double v = DecodeScalar(rec, p.type, swap);
-              if (!AssignVertex(&mesh, i, p, v))
-                return ParseError(
-                    file, 0,
-                    "vertex " + std::to_string(i) + " has an invalid '" + p.name + "' value " + std::to_string(v));
-            }
-            rec += TypeSize(p.type);
-          }
-        }
-        (void)bin.Skip(e.count * stride);
-        continue;
-      }
-    }
-    if (is_face) mesh.faces.reserve(mesh.faces.size() + e.count);
-    if (!ascii && is_face) {
-      // Fast path for binary faces: raw pointer walk, bounds checked per field.
-      const unsigned char* cur = bin.here();
-      const unsigned char* const end = cur + bin.remaining();
-      const bool swap = bin.swap();
-      const size_t nv = mesh.vertices.size();
-      for (uint64_t k = 0; k < e.count; ++k) {
-        uint16_t face_label = 0;
-        poly.clear();
-        for (const auto& p : e.properties) {
-          const size_t cs = TypeSize(p.is_list ? p.count_type : p.type);
-          if (static_cast<size_t>(end - cur) < cs)
+        if (p.target != Target::kSkip) {
+          const double v = DecodeScalar(rec, p.type, swap);
+          if (!AssignVertex(mesh_, i, p, v))
             return ParseError(
-                file, 0, "truncated PLY: data ends in face " + std::to_string(k) + " of " + std::to_string(e.count));
-          const double first = DecodeScalar(cur, p.is_list ? p.count_type : p.type, swap);
-          cur += cs;
-          if (!p.is_list) {
-            if (p.target == Target::kFaceLabel) {
-              if (!(first >= 0 && first <= 65535))
-                return ParseError(file, 0, "face " + std::to_string(k) + " label is not in [0, 65535]");
-              face_label = static_cast<uint16_t>(first);
-            }
-            continue;
-          }
-          if (!(first >= 0) || first > 1e6)
-            return ParseError(file, 0, "bad list length " + std::to_string(first) + " in face " + std::to_string(k));
-          const size_t count = static_cast<size_t>(first);
-          const size_t is = TypeSize(p.type);
-          if (static_cast<size_t>(end - cur) / is < count)
-            return ParseError(
-                file, 0, "truncated PLY: data ends in face " + std::to_string(k) + " of " + std::to_string(e.count));
-          if (p.target == Target::kFaceIndices) {
-            for (size_t j = 0; j < count; ++j) {
-              const double v = DecodeScalar(cur + j * is, p.type, swap);
-              if (!(v >= 0) || v >= static_cast<double>(nv))
-                return ParseError(file, 0,
-                                  "face " + std::to_string(k) + " refers to vertex " +
-                                      std::to_string(static_cast<int64_t>(v)) + " but there are " + std::to_string(nv) +
-                                      " vertices");
-              poly.push_back(static_cast<uint32_t>(v));
-            }
-          }
-          cur += count * is;
+                file_, 0, "vertex " + std::to_string(i) + " has an invalid '" + p.name + "' value " + std::to_string(v));
         }
-        if (poly.size() < 3 && !poly.empty())
-          return ParseError(
-              file, 0, "face " + std::to_string(k) + " has " + std::to_string(poly.size()) + " vertices (need >= 3)");
-        for (size_t j = 2; j < poly.size(); ++j) {
-          mesh.faces.push_back({poly[0], poly[j - 1], poly[j]});
-          if (face_has_label) mesh.face_labels.push_back(face_label);
-        }
+        rec += TypeSize(p.type);
       }
-      (void)bin.Skip(static_cast<size_t>(cur - bin.here()));
-      continue;
     }
+    (void)bin_.Skip(e.count * stride);
+    return Status::Ok();
+  }
+
+  // Binary faces: raw pointer walk, bounds checked per field.
+  Status ReadBinaryFaces(const Element& e) {
+    const unsigned char* cur = bin_.here();
+    const unsigned char* const end = cur + bin_.remaining();
+    const bool swap = bin_.swap();
+    const size_t nv = mesh_->vertices.size();
+    auto truncated = [&](uint64_t k) {
+      return ParseError(file_, 0,
+                        "truncated PLY: data ends in face " + std::to_string(k) + " of " + std::to_string(e.count));
+    };
     for (uint64_t k = 0; k < e.count; ++k) {
-      auto truncated = [&]() {
-        if (ascii)
-          return ParseError(file, asc.line(),
-                            "truncated PLY: element '" + e.name + "' " + std::to_string(k) + " of " +
-                                std::to_string(e.count) + " has too few values");
-        return ParseError(file, 0,
-                          "truncated PLY: data ends in element '" + e.name + "' " + std::to_string(k) + " of " +
-                              std::to_string(e.count));
-      };
-      if (ascii && !asc.NextLine())
-        return ParseError(file, asc.line() + 1,
-                          "truncated PLY: expected " + std::to_string(e.count) + " '" + e.name +
-                              "' lines, file ends after " + std::to_string(k));
       uint16_t face_label = 0;
-      poly.clear();
+      poly_.clear();
       for (const auto& p : e.properties) {
-        double v = 0;
-        auto read = [&](Type t, double* out) -> Status {
-          if (ascii) {
-            if (!asc.Read(out, &token)) {
-              if (token.empty()) return truncated();
-              return ParseError(file, asc.line(),
-                                "expected a number for property '" + p.name + "', found '" + token + "'");
-            }
-            return Status::Ok();
-          }
-          if (!bin.Read(t, out)) return truncated();
-          return Status::Ok();
-        };
-        if (p.is_list) {
-          double count_d = 0;
-          SEMSLAM_RETURN_IF_ERROR(read(p.count_type, &count_d));
-          if (!(count_d >= 0) || count_d > 1e6 || count_d != std::floor(count_d))
-            return ParseError(
-                file, ascii ? asc.line() : 0,
-                "bad list length " + std::to_string(count_d) + " in element '" + e.name + "' " + std::to_string(k));
-          const size_t count = static_cast<size_t>(count_d);
-          if (p.target == Target::kFaceIndices) {
-            for (size_t j = 0; j < count; ++j) {
-              SEMSLAM_RETURN_IF_ERROR(read(p.type, &v));
-              if (!(v >= 0) || v >= static_cast<double>(mesh.vertices.size()))
-                return ParseError(file, ascii ? asc.line() : 0,
-                                  "face " + std::to_string(k) + " refers to vertex " +
-                                      std::to_string(static_cast<int64_t>(v)) + " but there are " +
-                                      std::to_string(mesh.vertices.size()) + " vertices");
-              poly.push_back(static_cast<uint32_t>(v));
-            }
-          } else if (!ascii) {
-            if (!bin.Skip(count * TypeSize(p.type))) return truncated();
-          } else {
-            for (size_t j = 0; j < count; ++j) SEMSLAM_RETURN_IF_ERROR(read(p.type, &v));
+        const size_t cs = TypeSize(p.is_list ? p.count_type : p.type);
+        if (static_cast<size_t>(end - cur) < cs) return truncated(k);
+        const double first = DecodeScalar(cur, p.is_list ? p.count_type : p.type, swap);
+        cur += cs;
+        if (!p.is_list) {
+          if (p.target == Target::kFaceLabel) {
+            if (!IsFaceLabel(first)) return BadFaceLabel(file_, 0, k);
+            face_label = static_cast<uint16_t>(first);
           }
           continue;
         }
-        SEMSLAM_RETURN_IF_ERROR(read(p.type, &v));
-        if (is_vertex) {
-          if (!AssignVertex(&mesh, static_cast<size_t>(k), p, v))
-            return ParseError(
-                file, ascii ? asc.line() : 0,
-                "vertex " + std::to_string(k) + " has an invalid '" + p.name + "' value " + std::to_string(v));
-        } else if (is_face && p.target == Target::kFaceLabel) {
-          if (!(v >= 0 && v <= 65535))
-            return ParseError(file, ascii ? asc.line() : 0,
-                              "face " + std::to_string(k) + " label is not in [0, 65535]");
-          face_label = static_cast<uint16_t>(v);
+        if (!(first >= 0) || first > 1e6)
+          return ParseError(file_, 0, "bad list length " + std::to_string(first) + " in face " + std::to_string(k));
+        const size_t count = static_cast<size_t>(first);
+        const size_t is = TypeSize(p.type);
+        if (static_cast<size_t>(end - cur) / is < count) return truncated(k);
+        if (p.target == Target::kFaceIndices) {
+          for (size_t j = 0; j < count; ++j) {
+            const double v = DecodeScalar(cur + j * is, p.type, swap);
+            if (!IsVertexIndex(v, nv)) return BadVertexIndex(file_, 0, k, v, nv);
+            poly_.push_back(static_cast<uint32_t>(v));
+          }
         }
+        cur += count * is;
       }
-      if (ascii && !asc.AtLineEnd())
-        return ParseError(file, asc.line(),
-                          "element '" + e.name + "' " + std::to_string(k) + " has more values than its " +
-                              std::to_string(e.properties.size()) + " properties");
-      if (is_face) {
-        if (poly.size() < 3 && !poly.empty())
-          return ParseError(
-              file, ascii ? asc.line() : 0,
-              "face " + std::to_string(k) + " has " + std::to_string(poly.size()) + " vertices (need >= 3)");
-        for (size_t j = 2; j < poly.size(); ++j) {  // fan triangulation of polygons
-          mesh.faces.push_back({poly[0], poly[j - 1], poly[j]});
-          if (face_has_label) mesh.face_labels.push_back(face_label);
-        }
+      SEMSLAM_RETURN_IF_ERROR(AddPolygon(file_, 0, k, poly_, face_has_label_, face_label, mesh_));
+    }
+    (void)bin_.Skip(static_cast<size_t>(cur - bin_.here()));
+    return Status::Ok();
+  }
+
+  Status Truncated(const Element& e, uint64_t k) const {
+    if (ascii_)
+      return ParseError(file_, asc_.line(),
+                        "truncated PLY: element '" + e.name + "' " + std::to_string(k) + " of " +
+                            std::to_string(e.count) + " has too few values");
+    return ParseError(file_, 0,
+                      "truncated PLY: data ends in element '" + e.name + "' " + std::to_string(k) + " of " +
+                          std::to_string(e.count));
+  }
+
+  // One value of type t for property p of record k.
+  Status ReadValue(const Element& e, uint64_t k, const Property& p, Type t, double* out) {
+    if (ascii_) {
+      if (!asc_.Read(out, &token_)) {
+        if (token_.empty()) return Truncated(e, k);
+        return ParseError(file_, asc_.line(), "expected a number for property '" + p.name + "', found '" + token_ + "'");
+      }
+      return Status::Ok();
+    }
+    if (!bin_.Read(t, out)) return Truncated(e, k);
+    return Status::Ok();
+  }
+
+  // A list property of record k: face indices go to poly_, other lists are skipped.
+  Status ReadList(const Element& e, uint64_t k, const Property& p) {
+    double count_d = 0;
+    SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.count_type, &count_d));
+    if (!(count_d >= 0) || count_d > 1e6 || count_d != std::floor(count_d))
+      return ParseError(file_, line(),
+                        "bad list length " + std::to_string(count_d) + " in element '" + e.name + "' " +
+                            std::to_string(k));
+    const size_t count = static_cast<size_t>(count_d);
+    double v = 0;
+    if (p.target == Target::kFaceIndices) {
+      for (size_t j = 0; j < count; ++j) {
+        SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
+        if (!IsVertexIndex(v, mesh_->vertices.size())) return BadVertexIndex(file_, line(), k, v, mesh_->vertices.size());
+        poly_.push_back(static_cast<uint32_t>(v));
+      }
+    } else if (!ascii_) {
+      if (!bin_.Skip(count * TypeSize(p.type))) return Truncated(e, k);
+    } else {
+      for (size_t j = 0; j < count; ++j) SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
+    }
+    return Status::Ok();
+  }
+
+  // Record k of element e (one line in ASCII), any layout.
+  Status ReadRecord(const Element& e, uint64_t k, bool is_vertex, bool is_face) {
+    if (ascii_ && !asc_.NextLine())
+      return ParseError(file_, asc_.line() + 1,
+                        "truncated PLY: expected " + std::to_string(e.count) + " '" + e.name +
+                            "' lines, file ends after " + std::to_string(k));
+    uint16_t face_label = 0;
+    poly_.clear();
+    for (const auto& p : e.properties) {
+      if (p.is_list) {
+        SEMSLAM_RETURN_IF_ERROR(ReadList(e, k, p));
+        continue;
+      }
+      double v = 0;
+      SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
+      if (is_vertex) {
+        if (!AssignVertex(mesh_, static_cast<size_t>(k), p, v))
+          return ParseError(file_, line(),
+                            "vertex " + std::to_string(k) + " has an invalid '" + p.name + "' value " +
+                                std::to_string(v));
+      } else if (is_face && p.target == Target::kFaceLabel) {
+        if (!IsFaceLabel(v)) return BadFaceLabel(file_, line(), k);
+        face_label = static_cast<uint16_t>(v);
       }
     }
+    if (ascii_ && !asc_.AtLineEnd())
+      return ParseError(file_, asc_.line(),
+                        "element '" + e.name + "' " + std::to_string(k) + " has more values than its " +
+                            std::to_string(e.properties.size()) + " properties");
+    if (is_face) SEMSLAM_RETURN_IF_ERROR(AddPolygon(file_, line(), k, poly_, face_has_label_, face_label, mesh_));
+    return Status::Ok();
   }
+
+  const std::string& file_;
+  const bool ascii_;
+  const bool face_has_label_;
+  Mesh* mesh_;
+  BinaryCursor bin_;
+  AsciiCursor asc_;
+  std::vector<uint32_t> poly_;
+  std::string token_;
+};
+
+}  // namespace
+
+Expected<Mesh> ReadPly(const fs::path& path) {
+  SEMSLAM_ASSIGN_OR_RETURN(std::string data, ReadFileToString(path));
+  const std::string file = path.string();
+  SEMSLAM_ASSIGN_OR_RETURN(const PlyHeader header, ParseHeader(data, path));
+  Mesh mesh;
+  const Element* vertex_el = VertexElement(header);
+  if (vertex_el != nullptr) SEMSLAM_RETURN_IF_ERROR(AllocateVertices(header, *vertex_el, path, data.size(), &mesh));
+  BodyReader body(data, header, file, &mesh);
+  for (const auto& e : header.elements) SEMSLAM_RETURN_IF_ERROR(body.Read(e, &e == vertex_el));
   for (size_t i = 0; i < mesh.vertices.size(); ++i)
     if (!mesh.vertices[i].allFinite())
       return ParseError(file, 0, "vertex " + std::to_string(i) + " has a non-finite coordinate");
