@@ -6,6 +6,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "semslam/core/check.h"
+
 namespace semslam::segmentation {
 
 size_t TensorView::size() const {
@@ -103,12 +105,38 @@ Status ShapeError(const TensorView& t, const std::string& expected) {
   return FailedPrecondition("output '" + t.name + "' has shape " + t.ShapeString() + ", expected " + expected);
 }
 
-}  // namespace
+// Scores of one input pixel's classes, laid out NCHW (class planes) or NHWC (interleaved).
+class ScoreTensor {
+ public:
+  ScoreTensor(const TensorView& scores, bool nhwc, int classes, int width, int height)
+      : data_(scores.data), nhwc_(nhwc), C_(classes), W_(width), plane_(static_cast<size_t>(width) * height) {}
+  float at(int c, int y, int x) const {
+    return nhwc_ ? data_[(static_cast<size_t>(y) * W_ + x) * C_ + c] : data_[c * plane_ + static_cast<size_t>(y) * W_ + x];
+  }
+  const float* plane_row(int c, int y) const { return data_ + c * plane_ + static_cast<size_t>(y) * W_; }
 
-Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const DecoderSpec& spec,
-                                                size_t num_classes, const InputTransform& transform, int topk) {
-  const int C = static_cast<int>(num_classes);
-  const int W = transform.input_width, H = transform.input_height;
+ private:
+  const float* data_;
+  bool nhwc_;
+  int C_, W_;
+  size_t plane_;
+};
+
+// Decoded rectangle [ix0, ix0 + rw) x [iy0, iy0 + rh) of input pixels: per pixel the best score,
+// its class, the softmax denominator and the top-k classes with their probabilities.
+struct DecodedRect {
+  int ix0 = 0, iy0 = 0, rw = 0, rh = 0;
+  std::vector<uint16_t> arg;
+  std::vector<float> best, sum;
+  std::vector<uint16_t> k_ids;
+  std::vector<float> k_probs;
+  DecodedRect(int x0, int y0, int w, int h, int topk)
+      : ix0(x0), iy0(y0), rw(w), rh(h), arg(static_cast<size_t>(w) * h, 0),
+        best(static_cast<size_t>(w) * h, -INFINITY), sum(static_cast<size_t>(w) * h, 0.f),
+        k_ids(topk > 0 ? static_cast<size_t>(w) * h * topk : 0), k_probs(k_ids.size()) {}
+};
+
+Status CheckScoresShape(const TensorView& scores, const DecoderSpec& spec, int C, int W, int H, int topk) {
   std::vector<int> dims = scores.shape;
   if (dims.size() == 4 && dims[0] == 1) dims.erase(dims.begin());
   const std::string expected = spec.nhwc ? "1x" + std::to_string(H) + "x" + std::to_string(W) + "x" + std::to_string(C)
@@ -120,93 +148,85 @@ Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const 
   if (c_dim != C || h_dim != H || w_dim != W)
     return ShapeError(scores, expected + " (" + std::to_string(C) + " classes, input " + std::to_string(W) + "x" +
                                   std::to_string(H) + ")");
-  if (scores.data == nullptr) return Internal("segmentation output without data");
+  SEMSLAM_CHECK_MSG(scores.data != nullptr, "segmentation output '" + scores.name + "' without data");
   if (topk < 0 || topk > C) return InvalidArgument("topk must be in [0, " + std::to_string(C) + "]");
+  return Status::Ok();
+}
 
-  const int fw = transform.frame_width, fh = transform.frame_height;
-  // Input pixel sampled by each frame column / row (nearest).
-  std::vector<int> col(fw), row(fh);
-  for (int x = 0; x < fw; ++x)
-    col[x] = std::clamp(static_cast<int>(std::floor((x + 0.5) * transform.scale_x + transform.offset_x)), 0, W - 1);
-  for (int y = 0; y < fh; ++y)
-    row[y] = std::clamp(static_cast<int>(std::floor((y + 0.5) * transform.scale_y + transform.offset_y)), 0, H - 1);
-  // Only decode the rectangle of input pixels the frame maps to.
-  const int ix0 = col.front(), ix1 = col.back(), iy0 = row.front(), iy1 = row.back();
-  const int rw = ix1 - ix0 + 1, rh = iy1 - iy0 + 1;
-  const size_t plane = static_cast<size_t>(W) * H;
-  std::vector<uint16_t> arg(static_cast<size_t>(rw) * rh, 0);
-  std::vector<float> best(static_cast<size_t>(rw) * rh, -INFINITY);
-  std::vector<float> sum(static_cast<size_t>(rw) * rh, 0.f);
-  std::vector<uint16_t> k_ids(topk > 0 ? static_cast<size_t>(rw) * rh * topk : 0);
-  std::vector<float> k_probs(k_ids.size());
-
-  auto at = [&](int c, int y, int x) -> float {
-    return spec.nhwc ? scores.data[(static_cast<size_t>(y) * W + x) * C + c]
-                     : scores.data[c * plane + static_cast<size_t>(y) * W + x];
-  };
-  if (!spec.nhwc) {
-    // Channel-outer loops stream through each class plane once.
-    for (int c = 0; c < C; ++c)
-      for (int y = iy0; y <= iy1; ++y) {
-        const float* src = scores.data + c * plane + static_cast<size_t>(y) * W;
-        float* b = best.data() + static_cast<size_t>(y - iy0) * rw;
-        uint16_t* a = arg.data() + static_cast<size_t>(y - iy0) * rw;
-        for (int x = 0; x < rw; ++x)
-          if (src[ix0 + x] > b[x]) {
-            b[x] = src[ix0 + x];
-            a[x] = static_cast<uint16_t>(c);
-          }
-      }
-    if (!spec.probabilities) {
-      // Softmax denominators, one class plane at a time through OpenCV's vectorised exp (std::exp
-      // does not vectorise: it was most of the decode time).
-      cv::Mat diff(rh, rw, CV_32F);
-      for (int c = 0; c < C; ++c) {
-        for (int y = iy0; y <= iy1; ++y) {
-          const float* src = scores.data + c * plane + static_cast<size_t>(y) * W + ix0;
-          const float* b = best.data() + static_cast<size_t>(y - iy0) * rw;
-          float* d = diff.ptr<float>(y - iy0);
-          for (int x = 0; x < rw; ++x) d[x] = src[x] - b[x];
+// Argmax and softmax denominators of NCHW scores: channel-outer loops stream through each class
+// plane once.
+void DecodePlanar(const ScoreTensor& t, const DecoderSpec& spec, int C, DecodedRect* r) {
+  const int rw = r->rw, rh = r->rh, ix0 = r->ix0, iy0 = r->iy0;
+  for (int c = 0; c < C; ++c)
+    for (int y = iy0; y < iy0 + rh; ++y) {
+      const float* src = t.plane_row(c, y);
+      float* b = r->best.data() + static_cast<size_t>(y - iy0) * rw;
+      uint16_t* a = r->arg.data() + static_cast<size_t>(y - iy0) * rw;
+      for (int x = 0; x < rw; ++x)
+        if (src[ix0 + x] > b[x]) {
+          b[x] = src[ix0 + x];
+          a[x] = static_cast<uint16_t>(c);
         }
-        cv::exp(diff, diff);
-        const float* e = diff.ptr<float>(0);
-        for (size_t i = 0; i < sum.size(); ++i) sum[i] += e[i];
+    }
+  if (spec.probabilities) return;
+  // Softmax denominators, one class plane at a time through OpenCV's vectorised exp (std::exp
+  // does not vectorise: it was most of the decode time).
+  cv::Mat diff(rh, rw, CV_32F);
+  for (int c = 0; c < C; ++c) {
+    for (int y = iy0; y < iy0 + rh; ++y) {
+      const float* src = t.plane_row(c, y) + ix0;
+      const float* b = r->best.data() + static_cast<size_t>(y - iy0) * rw;
+      float* d = diff.ptr<float>(y - iy0);
+      for (int x = 0; x < rw; ++x) d[x] = src[x] - b[x];
+    }
+    cv::exp(diff, diff);
+    const float* e = diff.ptr<float>(0);
+    for (size_t i = 0; i < r->sum.size(); ++i) r->sum[i] += e[i];
+  }
+}
+
+// Argmax and softmax denominators of NHWC scores, pixel by pixel.
+void DecodeInterleaved(const ScoreTensor& t, const DecoderSpec& spec, int C, DecodedRect* r) {
+  for (int y = r->iy0; y < r->iy0 + r->rh; ++y)
+    for (int x = 0; x < r->rw; ++x) {
+      const size_t i = static_cast<size_t>(y - r->iy0) * r->rw + x;
+      for (int c = 0; c < C; ++c) {
+        const float v = t.at(c, y, r->ix0 + x);
+        if (v > r->best[i]) {
+          r->best[i] = v;
+          r->arg[i] = static_cast<uint16_t>(c);
+        }
+      }
+      if (!spec.probabilities)
+        for (int c = 0; c < C; ++c) r->sum[i] += std::exp(t.at(c, y, r->ix0 + x) - r->best[i]);
+    }
+}
+
+// The topk most probable classes per pixel (ties: lower class id first).
+void DecodeTopK(const ScoreTensor& t, const DecoderSpec& spec, int C, int topk, DecodedRect* r) {
+  std::vector<std::pair<float, int>> v(C);
+  for (int y = r->iy0; y < r->iy0 + r->rh; ++y)
+    for (int x = 0; x < r->rw; ++x) {
+      const size_t i = static_cast<size_t>(y - r->iy0) * r->rw + x;
+      for (int c = 0; c < C; ++c) {
+        const float s = t.at(c, y, r->ix0 + x);
+        v[c] = {spec.probabilities ? s : std::exp(s - r->best[i]) / r->sum[i], c};
+      }
+      std::partial_sort(v.begin(), v.begin() + topk, v.end(), [](const auto& a, const auto& b) {
+        return a.first > b.first || (a.first == b.first && a.second < b.second);
+      });
+      for (int k = 0; k < topk; ++k) {
+        r->k_ids[i * topk + k] = static_cast<uint16_t>(v[k].second);
+        r->k_probs[i * topk + k] = v[k].first;
       }
     }
-  } else {
-    for (int y = iy0; y <= iy1; ++y)
-      for (int x = 0; x < rw; ++x) {
-        const size_t i = static_cast<size_t>(y - iy0) * rw + x;
-        for (int c = 0; c < C; ++c) {
-          const float v = at(c, y, ix0 + x);
-          if (v > best[i]) {
-            best[i] = v;
-            arg[i] = static_cast<uint16_t>(c);
-          }
-        }
-        if (!spec.probabilities)
-          for (int c = 0; c < C; ++c) sum[i] += std::exp(at(c, y, ix0 + x) - best[i]);
-      }
-  }
-  if (topk > 0) {
-    std::vector<std::pair<float, int>> v(C);
-    for (int y = iy0; y <= iy1; ++y)
-      for (int x = 0; x < rw; ++x) {
-        const size_t i = static_cast<size_t>(y - iy0) * rw + x;
-        for (int c = 0; c < C; ++c) {
-          const float s = at(c, y, ix0 + x);
-          v[c] = {spec.probabilities ? s : std::exp(s - best[i]) / sum[i], c};
-        }
-        std::partial_sort(v.begin(), v.begin() + topk, v.end(), [](const auto& a, const auto& b) {
-          return a.first > b.first || (a.first == b.first && a.second < b.second);
-        });
-        for (int k = 0; k < topk; ++k) {
-          k_ids[i * topk + k] = static_cast<uint16_t>(v[k].second);
-          k_probs[i * topk + k] = v[k].first;
-        }
-      }
-  }
+}
 
+// The decoded rectangle sampled at the frame's pixels (col[x], row[y]: input pixel of each frame
+// column / row).
+SegmentationOutput ToFrame(const DecodedRect& r, const std::vector<int>& col, const std::vector<int>& row,
+                           const DecoderSpec& spec, int topk) {
+  const int fw = static_cast<int>(col.size()), fh = static_cast<int>(row.size());
   SegmentationOutput out;
   out.labels = LabelImage(fw, fh);
   out.confidence = ConfidenceImage(fw, fh);
@@ -216,20 +236,47 @@ Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const 
     out.topk_probs = Image<float>(fw, fh, topk);
   }
   for (int y = 0; y < fh; ++y) {
-    const size_t ri = static_cast<size_t>(row[y] - iy0) * rw;
+    const size_t ri = static_cast<size_t>(row[y] - r.iy0) * r.rw;
     uint16_t* l = out.labels.row(y);
     float* conf = out.confidence.row(y);
     for (int x = 0; x < fw; ++x) {
-      const size_t i = ri + (col[x] - ix0);
-      l[x] = arg[i];
-      conf[x] = spec.probabilities ? best[i] : 1.f / sum[i];
+      const size_t i = ri + (col[x] - r.ix0);
+      l[x] = r.arg[i];
+      conf[x] = spec.probabilities ? r.best[i] : 1.f / r.sum[i];
       for (int k = 0; k < topk; ++k) {
-        out.topk_ids.at(x, y, k) = k_ids[i * topk + k];
-        out.topk_probs.at(x, y, k) = k_probs[i * topk + k];
+        out.topk_ids.at(x, y, k) = r.k_ids[i * topk + k];
+        out.topk_probs.at(x, y, k) = r.k_probs[i * topk + k];
       }
     }
   }
   return out;
+}
+
+}  // namespace
+
+Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const DecoderSpec& spec,
+                                                size_t num_classes, const InputTransform& transform, int topk) {
+  const int C = static_cast<int>(num_classes);
+  const int W = transform.input_width, H = transform.input_height;
+  SEMSLAM_RETURN_IF_ERROR(CheckScoresShape(scores, spec, C, W, H, topk));
+
+  const int fw = transform.frame_width, fh = transform.frame_height;
+  // Input pixel sampled by each frame column / row (nearest).
+  std::vector<int> col(fw), row(fh);
+  for (int x = 0; x < fw; ++x)
+    col[x] = std::clamp(static_cast<int>(std::floor((x + 0.5) * transform.scale_x + transform.offset_x)), 0, W - 1);
+  for (int y = 0; y < fh; ++y)
+    row[y] = std::clamp(static_cast<int>(std::floor((y + 0.5) * transform.scale_y + transform.offset_y)), 0, H - 1);
+  // Only decode the rectangle of input pixels the frame maps to.
+  DecodedRect rect(col.front(), row.front(), col.back() - col.front() + 1, row.back() - row.front() + 1, topk);
+  const ScoreTensor tensor(scores, spec.nhwc, C, W, H);
+  if (!spec.nhwc) {
+    DecodePlanar(tensor, spec, C, &rect);
+  } else {
+    DecodeInterleaved(tensor, spec, C, &rect);
+  }
+  if (topk > 0) DecodeTopK(tensor, spec, C, topk, &rect);
+  return ToFrame(rect, col, row, spec, topk);
 }
 
 Expected<std::vector<Detection>> DecodeYoloxCandidates(const TensorView& output, const DecoderSpec& spec,
