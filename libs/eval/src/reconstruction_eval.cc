@@ -150,6 +150,122 @@ bool Step(const ReconstructionEvalOptions& o, const std::string& label, size_t d
   return o.progress(info);
 }
 
+Status Cancelled() { return Status(StatusCode::kCancelled, "cancelled"); }
+
+// How the two inputs are used: as meshes or clouds, and whether semantic metrics are computed.
+struct InputModes {
+  bool rec_is_mesh = false, gt_is_mesh = false, semantic = false;
+};
+
+Expected<InputModes> ResolveModes(const Mesh& rec, const Mesh& gt, const ReconstructionEvalOptions& o) {
+  const auto resolve = [](SurfaceMode mode, const Mesh& m, const char* what) -> Expected<bool> {
+    if (mode == SurfaceMode::kMesh && m.faces.empty())
+      return FailedPrecondition(std::string(what) +
+                                " was asked to be used as a mesh (point-to-surface metrics) but has no faces (" +
+                                std::to_string(m.vertices.size()) + " vertices, 0 faces)");
+    return mode == SurfaceMode::kMesh || (mode == SurfaceMode::kAuto && !m.faces.empty());
+  };
+  InputModes modes;
+  SEMSLAM_ASSIGN_OR_RETURN(modes.rec_is_mesh, resolve(o.rec_mode, rec, "the reconstruction"));
+  SEMSLAM_ASSIGN_OR_RETURN(modes.gt_is_mesh, resolve(o.gt_mode, gt, "the ground truth"));
+  if (o.semantic != SemanticMode::kOff) {
+    const bool rl = HasAnyLabels(rec, modes.rec_is_mesh), gl = HasAnyLabels(gt, modes.gt_is_mesh);
+    if (o.semantic == SemanticMode::kOn && !rl)
+      return FailedPrecondition("semantic metrics were asked for but the reconstruction has no 'label' property");
+    if (o.semantic == SemanticMode::kOn && !gl)
+      return FailedPrecondition(
+          "semantic metrics were asked for but the ground truth has no 'label' property (per vertex or per face)");
+    modes.semantic = rl && gl;
+  }
+  return modes;
+}
+
+// Maps the vertex and face labels of *m through `map` (when given); counts the unmapped ones.
+void MapLabels(const std::optional<LabelMapping>& map, Mesh* m, size_t* unmapped) {
+  if (!map) return;
+  if (m->has_labels()) m->labels = map->Apply(m->labels, 0, unmapped);
+  size_t extra = 0;
+  if (m->has_face_labels()) m->face_labels = map->Apply(m->face_labels, 0, &extra);
+  *unmapped += extra;
+}
+
+// Crops both sample sets to the GT box (+ margin) and the observed mask, when asked for.
+Status CropSamples(const ReconstructionEvalOptions& o, const Mesh& gt, PointCloud* rec_samples,
+                   PointCloud* gt_samples) {
+  if (!(o.crop_margin_m >= 0 || o.observed_mask)) return Status::Ok();
+  // The GT box is the GT's own bounds.
+  Eigen::Vector3f gt_min, gt_max;
+  gt.Bounds(&gt_min, &gt_max);
+  *rec_samples = Select(*rec_samples, CropMask(*rec_samples, o, gt_min, gt_max));
+  *gt_samples = Select(*gt_samples, CropMask(*gt_samples, o, gt_min, gt_max));
+  if (rec_samples->vertices.empty())
+    return FailedPrecondition(
+        "no reconstruction sample is left after cropping to the GT box / observed mask; "
+        "check the transform between the reconstruction and the GT");
+  if (gt_samples->vertices.empty()) return FailedPrecondition("no GT sample is left after cropping to the observed mask");
+  return Status::Ok();
+}
+
+// Accuracy / completeness statistics and the F-scores of the benchmarks that use them.
+void ScoreDistances(const std::vector<float>& acc, const std::vector<float>& comp, const ReconstructionEvalOptions& o,
+                    ReconstructionEvalResult* res) {
+  res->accuracy = SummarizeDistances(acc, o.thresholds_m);
+  res->completeness = SummarizeDistances(comp, o.thresholds_m);
+  res->tanks_and_temples = ComputePrecisionRecall(acc, comp, o.tnt_tau_m);
+  for (double tol : o.eth3d_tolerances_m) {
+    const PrecisionRecall pr = ComputePrecisionRecall(acc, comp, tol);
+    res->eth3d.push_back({tol, pr.precision, pr.recall, pr.fscore});
+  }
+  res->dtu.max_dist_m = o.dtu_max_dist_m;
+  res->dtu.accuracy = MeanBelow(acc, o.dtu_max_dist_m);
+  res->dtu.completeness = MeanBelow(comp, o.dtu_max_dist_m);
+  res->dtu.overall = 0.5 * (res->dtu.accuracy + res->dtu.completeness);
+}
+
+// ScanNet / Atlas: point sets at atlas_voxel_m, nearest-neighbour both ways.
+Expected<AtlasResult> ScoreAtlas(const PointCloud& rec_samples, const PointCloud& gt_samples,
+                                 const ReconstructionEvalOptions& o) {
+  const PointCloud rec_pts = VoxelDownsample(rec_samples, o.atlas_voxel_m);
+  const PointCloud gt_pts = VoxelDownsample(gt_samples, o.atlas_voxel_m);
+  SEMSLAM_ASSIGN_OR_RETURN(auto gt_tree, SurfaceDistance::Build(gt_pts, SurfaceKind::kCloud));
+  SEMSLAM_ASSIGN_OR_RETURN(auto rec_tree, SurfaceDistance::Build(rec_pts, SurfaceKind::kCloud));
+  const DistanceQuery a = gt_tree->Query(rec_pts.vertices);
+  const DistanceQuery c = rec_tree->Query(gt_pts.vertices);
+  const PrecisionRecall pr = ComputePrecisionRecall(a.distances, c.distances, o.atlas_threshold_m);
+  AtlasResult atlas;
+  atlas.voxel_m = o.atlas_voxel_m;
+  atlas.threshold_m = o.atlas_threshold_m;
+  atlas.accuracy = SummarizeDistances(a.distances, {}).mean;
+  atlas.completeness = SummarizeDistances(c.distances, {}).mean;
+  atlas.precision = pr.precision;
+  atlas.recall = pr.recall;
+  atlas.fscore = pr.fscore;
+  atlas.rec_points = rec_pts.vertices.size();
+  atlas.gt_points = gt_pts.vertices.size();
+  return atlas;
+}
+
+// Labels transferred from the reconstruction to each GT sample within label_max_dist_m
+// (kNoPrediction otherwise), scored into *sem; returns the transferred labels.
+std::vector<int32_t> ScoreSemantics(const Mesh& rec, bool rec_is_mesh, const PointCloud& rec_samples,
+                                    const PointCloud& gt_samples, const DistanceQuery& comp,
+                                    const ReconstructionEvalOptions& o, SemanticResult* sem) {
+  std::vector<int32_t> predicted(gt_samples.vertices.size(), kNoPrediction);
+  for (size_t i = 0; i < predicted.size(); ++i) {
+    if (!(comp.distances[i] <= o.label_max_dist_m)) continue;
+    predicted[i] = RecLabelAt(rec, rec_is_mesh, rec_samples, comp.nearest[i],
+                              rec_is_mesh ? comp.closest[i] : Eigen::Vector3f::Zero());
+  }
+  sem->label_max_dist_m = o.label_max_dist_m;
+  sem->metrics = ComputeSemanticMetrics(gt_samples.labels, predicted, o.ignore_label, o.unpredicted_as_errors);
+  int64_t correct = 0;
+  for (size_t i = 0; i < predicted.size(); ++i)
+    if (static_cast<int>(gt_samples.labels[i]) != o.ignore_label && predicted[i] == gt_samples.labels[i]) ++correct;
+  sem->completeness_of_semantics =
+      sem->metrics.evaluated > 0 ? static_cast<double>(correct) / static_cast<double>(sem->metrics.evaluated) : 0.0;
+  return predicted;
+}
+
 }  // namespace
 
 Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, const Mesh& gt_in,
@@ -161,27 +277,8 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
   SEMSLAM_RETURN_IF_ERROR(gt_in.Validate().WithContext("ground truth"));
   if (rec_in.vertices.empty()) return FailedPrecondition("the reconstruction is empty (no vertices)");
   if (gt_in.vertices.empty()) return FailedPrecondition("the ground truth is empty (no vertices)");
-
-  const auto resolve = [](SurfaceMode mode, const Mesh& m, const char* what) -> Expected<bool> {
-    if (mode == SurfaceMode::kMesh && m.faces.empty())
-      return FailedPrecondition(std::string(what) +
-                                " was asked to be used as a mesh (point-to-surface metrics) but has no faces (" +
-                                std::to_string(m.vertices.size()) + " vertices, 0 faces)");
-    return mode == SurfaceMode::kMesh || (mode == SurfaceMode::kAuto && !m.faces.empty());
-  };
-  SEMSLAM_ASSIGN_OR_RETURN(const bool rec_is_mesh, resolve(o.rec_mode, rec_in, "the reconstruction"));
-  SEMSLAM_ASSIGN_OR_RETURN(const bool gt_is_mesh, resolve(o.gt_mode, gt_in, "the ground truth"));
-
-  bool semantic = false;
-  if (o.semantic != SemanticMode::kOff) {
-    const bool rl = HasAnyLabels(rec_in, rec_is_mesh), gl = HasAnyLabels(gt_in, gt_is_mesh);
-    if (o.semantic == SemanticMode::kOn && !rl)
-      return FailedPrecondition("semantic metrics were asked for but the reconstruction has no 'label' property");
-    if (o.semantic == SemanticMode::kOn && !gl)
-      return FailedPrecondition(
-          "semantic metrics were asked for but the ground truth has no 'label' property (per vertex or per face)");
-    semantic = rl && gl;
-  }
+  SEMSLAM_ASSIGN_OR_RETURN(const InputModes modes, ResolveModes(rec_in, gt_in, o));
+  const bool rec_is_mesh = modes.rec_is_mesh, gt_is_mesh = modes.gt_is_mesh, semantic = modes.semantic;
 
   ReconstructionEvalResult res;
   res.rec_mode = rec_is_mesh ? "mesh" : "cloud";
@@ -193,20 +290,10 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
   Mesh gt = gt_in;
   SemanticResult sem;
   if (semantic) {
-    if (o.rec_label_map) {
-      if (rec.has_labels()) rec.labels = o.rec_label_map->Apply(rec.labels, 0, &sem.rec_unmapped_labels);
-      size_t extra = 0;
-      if (rec.has_face_labels()) rec.face_labels = o.rec_label_map->Apply(rec.face_labels, 0, &extra);
-      sem.rec_unmapped_labels += extra;
-    }
-    if (o.gt_label_map) {
-      if (gt.has_labels()) gt.labels = o.gt_label_map->Apply(gt.labels, 0, &sem.gt_unmapped_labels);
-      size_t extra = 0;
-      if (gt.has_face_labels()) gt.face_labels = o.gt_label_map->Apply(gt.face_labels, 0, &extra);
-      sem.gt_unmapped_labels += extra;
-    }
+    MapLabels(o.rec_label_map, &rec, &sem.rec_unmapped_labels);
+    MapLabels(o.gt_label_map, &gt, &sem.gt_unmapped_labels);
   }
-  if (!Step(o, "sampling", 0, 4, watch)) return Status(StatusCode::kCancelled, "cancelled");
+  if (!Step(o, "sampling", 0, 4, watch)) return Cancelled();
 
   SEMSLAM_ASSIGN_OR_RETURN(PointCloud gt_samples, MakeSamples(gt, gt_is_mesh, o, o.sampling.seed));
   SEMSLAM_ASSIGN_OR_RETURN(PointCloud rec_samples, MakeSamples(rec, rec_is_mesh, o, o.sampling.seed + 1));
@@ -215,15 +302,13 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
     return FailedPrecondition("the reconstruction gave no samples (zero surface area?)");
 
   // GT distance structure (with normals for ICP).
-  std::unique_ptr<SurfaceDistance> gt_target;
-  {
-    SEMSLAM_ASSIGN_OR_RETURN(
-        gt_target, SurfaceDistance::Build(gt_is_mesh ? gt : gt_samples,
-                                          gt_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud, o.icp_enabled));
-  }
+  SEMSLAM_ASSIGN_OR_RETURN(
+      const std::unique_ptr<SurfaceDistance> gt_target,
+      SurfaceDistance::Build(gt_is_mesh ? gt : gt_samples, gt_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud,
+                             o.icp_enabled));
   res.gt_from_rec = o.gt_from_rec;
   if (o.icp_enabled) {
-    if (!Step(o, "icp", 1, 4, watch)) return Status(StatusCode::kCancelled, "cancelled");
+    if (!Step(o, "icp", 1, 4, watch)) return Cancelled();
     SEMSLAM_ASSIGN_OR_RETURN(IcpResult icp, RefinePointToPlane(rec_samples.vertices, *gt_target, o.icp));
     const Eigen::Matrix4d refine = icp.target_from_source.ToMatrix();
     TransformMesh(refine, &rec);
@@ -231,81 +316,24 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
     res.gt_from_rec = refine * o.gt_from_rec;
     res.icp = icp;
   }
-
-  // Crops (the GT box is the GT's own bounds).
-  Eigen::Vector3f gt_min, gt_max;
-  gt.Bounds(&gt_min, &gt_max);
-  if (o.crop_margin_m >= 0 || o.observed_mask) {
-    rec_samples = Select(rec_samples, CropMask(rec_samples, o, gt_min, gt_max));
-    gt_samples = Select(gt_samples, CropMask(gt_samples, o, gt_min, gt_max));
-    if (rec_samples.vertices.empty())
-      return FailedPrecondition(
-          "no reconstruction sample is left after cropping to the GT box / observed mask; "
-          "check the transform between the reconstruction and the GT");
-    if (gt_samples.vertices.empty())
-      return FailedPrecondition("no GT sample is left after cropping to the observed mask");
-  }
+  SEMSLAM_RETURN_IF_ERROR(CropSamples(o, gt, &rec_samples, &gt_samples));
   res.rec_samples = rec_samples.vertices.size();
   res.gt_samples = gt_samples.vertices.size();
 
-  if (!Step(o, "distances", 2, 4, watch)) return Status(StatusCode::kCancelled, "cancelled");
-  std::unique_ptr<SurfaceDistance> rec_target;
-  {
-    SEMSLAM_ASSIGN_OR_RETURN(rec_target,
-                             SurfaceDistance::Build(rec_is_mesh ? rec : rec_samples,
-                                                    rec_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud));
-  }
+  if (!Step(o, "distances", 2, 4, watch)) return Cancelled();
+  SEMSLAM_ASSIGN_OR_RETURN(const std::unique_ptr<SurfaceDistance> rec_target,
+                           SurfaceDistance::Build(rec_is_mesh ? rec : rec_samples,
+                                                  rec_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud));
   DistanceQuery acc = gt_target->Query(rec_samples.vertices);
   DistanceQuery comp = rec_target->Query(gt_samples.vertices, /*want_closest=*/semantic && rec_is_mesh);
+  ScoreDistances(acc.distances, comp.distances, o, &res);
 
-  res.accuracy = SummarizeDistances(acc.distances, o.thresholds_m);
-  res.completeness = SummarizeDistances(comp.distances, o.thresholds_m);
-  res.tanks_and_temples = ComputePrecisionRecall(acc.distances, comp.distances, o.tnt_tau_m);
-  for (double tol : o.eth3d_tolerances_m) {
-    const PrecisionRecall pr = ComputePrecisionRecall(acc.distances, comp.distances, tol);
-    res.eth3d.push_back({tol, pr.precision, pr.recall, pr.fscore});
-  }
-  res.dtu.max_dist_m = o.dtu_max_dist_m;
-  res.dtu.accuracy = MeanBelow(acc.distances, o.dtu_max_dist_m);
-  res.dtu.completeness = MeanBelow(comp.distances, o.dtu_max_dist_m);
-  res.dtu.overall = 0.5 * (res.dtu.accuracy + res.dtu.completeness);
-
-  // ScanNet / Atlas: point sets at atlas_voxel_m, nearest-neighbour both ways.
-  if (!Step(o, "atlas", 3, 4, watch)) return Status(StatusCode::kCancelled, "cancelled");
-  {
-    const PointCloud rec_pts = VoxelDownsample(rec_samples, o.atlas_voxel_m);
-    const PointCloud gt_pts = VoxelDownsample(gt_samples, o.atlas_voxel_m);
-    SEMSLAM_ASSIGN_OR_RETURN(auto gt_tree, SurfaceDistance::Build(gt_pts, SurfaceKind::kCloud));
-    SEMSLAM_ASSIGN_OR_RETURN(auto rec_tree, SurfaceDistance::Build(rec_pts, SurfaceKind::kCloud));
-    const DistanceQuery a = gt_tree->Query(rec_pts.vertices);
-    const DistanceQuery c = rec_tree->Query(gt_pts.vertices);
-    const PrecisionRecall pr = ComputePrecisionRecall(a.distances, c.distances, o.atlas_threshold_m);
-    res.atlas.voxel_m = o.atlas_voxel_m;
-    res.atlas.threshold_m = o.atlas_threshold_m;
-    res.atlas.accuracy = SummarizeDistances(a.distances, {}).mean;
-    res.atlas.completeness = SummarizeDistances(c.distances, {}).mean;
-    res.atlas.precision = pr.precision;
-    res.atlas.recall = pr.recall;
-    res.atlas.fscore = pr.fscore;
-    res.atlas.rec_points = rec_pts.vertices.size();
-    res.atlas.gt_points = gt_pts.vertices.size();
-  }
+  if (!Step(o, "atlas", 3, 4, watch)) return Cancelled();
+  SEMSLAM_ASSIGN_OR_RETURN(res.atlas, ScoreAtlas(rec_samples, gt_samples, o));
 
   std::vector<int32_t> predicted;
   if (semantic) {
-    predicted.assign(gt_samples.vertices.size(), kNoPrediction);
-    for (size_t i = 0; i < predicted.size(); ++i) {
-      if (!(comp.distances[i] <= o.label_max_dist_m)) continue;
-      predicted[i] = RecLabelAt(rec, rec_is_mesh, rec_samples, comp.nearest[i],
-                                rec_is_mesh ? comp.closest[i] : Eigen::Vector3f::Zero());
-    }
-    sem.label_max_dist_m = o.label_max_dist_m;
-    sem.metrics = ComputeSemanticMetrics(gt_samples.labels, predicted, o.ignore_label, o.unpredicted_as_errors);
-    int64_t correct = 0;
-    for (size_t i = 0; i < predicted.size(); ++i)
-      if (static_cast<int>(gt_samples.labels[i]) != o.ignore_label && predicted[i] == gt_samples.labels[i]) ++correct;
-    sem.completeness_of_semantics =
-        sem.metrics.evaluated > 0 ? static_cast<double>(correct) / static_cast<double>(sem.metrics.evaluated) : 0.0;
+    predicted = ScoreSemantics(rec, rec_is_mesh, rec_samples, gt_samples, comp, o, &sem);
     res.semantic = sem;
   }
   res.seconds = watch.ElapsedSeconds();

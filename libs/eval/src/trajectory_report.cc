@@ -325,19 +325,10 @@ Status EvalAteOptions::Check() const {
   return evaluation.Check();
 }
 
-Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
-  SEMSLAM_RETURN_IF_ERROR(options.Check());
-  EvalAteSummary summary;
-  // 1. Read everything and evaluate in memory: no file is written before all inputs passed.
-  Trajectory gt;
-  if (options.gt_loader) {
-    SEMSLAM_ASSIGN_OR_RETURN(gt, options.gt_loader(options.gt_path));
-  } else {
-    SEMSLAM_ASSIGN_OR_RETURN(
-        gt, LoadTrajectory(options.gt_path, options.gt_format, options.gt_times, options.duplicate_stamps));
-  }
-  summary.gt_poses = gt.size();
-  const std::string sequence = options.sequence.empty() ? options.gt_path.stem().string() : options.sequence;
+namespace {
+
+// Every --est trajectory evaluated against gt, each under a unique name.
+Status EvaluateEstimates(const EvalAteOptions& options, const Trajectory& gt, EvalAteSummary* summary) {
   const std::string gt_name = options.gt_path.string();
   std::set<std::string> used_names;
   for (size_t k = 0; k < options.est_paths.size(); ++k) {
@@ -350,32 +341,58 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
     SEMSLAM_ASSIGN_OR_RETURN(TrajectoryEvaluation e,
                              EvaluateTrajectory(gt, est, options.evaluation, gt_name, p.string()));
     e.name = name;
-    summary.estimates.push_back(std::move(e));
+    summary->estimates.push_back(std::move(e));
   }
-  if (!options.run_paths.empty()) {
-    std::vector<RunOutcome> outcomes;
-    for (const auto& p : options.run_paths) {
-      RunOutcome r;
-      r.path = p.string();
-      auto est = LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps);
-      if (!est.ok()) {
-        r.failure = est.status().message();
-      } else {
-        auto e = EvaluateTrajectory(gt, *est, options.evaluation, gt_name, p.string());
-        if (!e.ok()) {
-          r.failure = e.status().message();
-        } else {
-          r.evaluated = true;
-          r.ate_rmse_m = e->ate.translation_m.rmse;
-          r.completion = e->completion.time_fraction;
-        }
-      }
-      outcomes.push_back(std::move(r));
-    }
-    summary.runs = SummarizeRuns(std::move(outcomes), options.runs);
-  }
+  return Status::Ok();
+}
 
-  // 2. Build the report in memory.
+// The --runs trajectories: one that cannot be read or evaluated is a failed run, not an error.
+RunsSummary EvaluateRuns(const EvalAteOptions& options, const Trajectory& gt) {
+  const std::string gt_name = options.gt_path.string();
+  std::vector<RunOutcome> outcomes;
+  for (const auto& p : options.run_paths) {
+    RunOutcome r;
+    r.path = p.string();
+    auto est = LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps);
+    if (!est.ok()) {
+      r.failure = est.status().message();
+    } else {
+      auto e = EvaluateTrajectory(gt, *est, options.evaluation, gt_name, p.string());
+      if (!e.ok()) {
+        r.failure = e.status().message();
+      } else {
+        r.evaluated = true;
+        r.ate_rmse_m = e->ate.translation_m.rmse;
+        r.completion = e->completion.time_fraction;
+      }
+    }
+    outcomes.push_back(std::move(r));
+  }
+  return SummarizeRuns(std::move(outcomes), options.runs);
+}
+
+json RunsJson(const RunsSummary& rs, const EvalAteOptions& options) {
+  json runs = json::array();
+  for (const auto& r : rs.runs)
+    runs.push_back({{"path", r.path},
+                    {"evaluated", r.evaluated},
+                    {"success", r.success},
+                    {"failure", r.failure},
+                    {"ate_rmse_m", r.ate_rmse_m},
+                    {"completion", r.completion}});
+  return json{{"count", rs.runs.size()},
+              {"successes", rs.successes},
+              {"success_rate", rs.success_rate},
+              {"success_threshold_m", options.runs.success_threshold_m},
+              {"min_completion", options.runs.min_completion},
+              {"ate_rmse_m", BoxJson(rs.ate_rmse_m)},
+              {"runs", runs}};
+}
+
+// results.json: the GT, the association, every estimate (the first one also at the top level)
+// and the runs.
+json ResultsJson(const EvalAteOptions& options, const Trajectory& gt, const std::string& sequence,
+                 const EvalAteSummary& summary, const json& estimates) {
   json results;
   results["tool"] = "eval_ate";
   results["sequence"] = sequence;
@@ -389,87 +406,69 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
                                 {"offset_s", ao.offset_s},
                                 {"arithmetic", StampArithmeticName(ao.arithmetic)},
                                 {"interpolate_gt", ao.interpolate_gt}};
-  json estimates = json::array();
-  for (size_t k = 0; k < summary.estimates.size(); ++k)
-    estimates.push_back(EvaluationJson(summary.estimates[k], options.est_paths[k].string()));
   if (!summary.estimates.empty()) {
     // The first estimate's results at the top level (ate.rmse, ate.pairs, scale, alignment, ...).
     for (auto& [key, value] : estimates[0].items())
       if (key != "path") results[key] = value;
   }
   results["estimates"] = estimates;
-  io::ResultTable table(TableColumns());
-  table.title = "eval_ate: " + sequence;
-  table.set_precision(4);
-  for (const auto& e : estimates) SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, sequence)));
-  if (summary.runs) {
-    const auto& rs = *summary.runs;
-    json runs = json::array();
-    for (const auto& r : rs.runs)
-      runs.push_back({{"path", r.path},
-                      {"evaluated", r.evaluated},
-                      {"success", r.success},
-                      {"failure", r.failure},
-                      {"ate_rmse_m", r.ate_rmse_m},
-                      {"completion", r.completion}});
-    results["runs"] = json{{"count", rs.runs.size()},
-                           {"successes", rs.successes},
-                           {"success_rate", rs.success_rate},
-                           {"success_threshold_m", options.runs.success_threshold_m},
-                           {"min_completion", options.runs.min_completion},
-                           {"ate_rmse_m", BoxJson(rs.ate_rmse_m)},
-                           {"runs", runs}};
-  }
-  summary.results_json = results.dump(2) + "\n";
+  if (summary.runs) results["runs"] = RunsJson(*summary.runs, options);
+  return results;
+}
 
-  // Plots.
+// plots/*.svg by file name (none without estimates or with write_plots off).
+std::map<std::string, std::string> MakePlots(const EvalAteOptions& options, const Trajectory& gt,
+                                             const EvalAteSummary& summary) {
   std::map<std::string, std::string> plots;
-  if (options.write_plots && !summary.estimates.empty()) {
-    std::vector<SvgSeries> top;
-    SvgSeries gt_series{"ground truth", {}, "#000000", true};
-    gt_series.points.reserve(gt.size());
-    for (const auto& p : gt.poses()) gt_series.points.emplace_back(p.translation.x(), p.translation.y());
-    top.push_back(std::move(gt_series));
-    std::vector<SvgSeries> over_time;
-    std::vector<SvgBox> boxes;
-    const double t0 = gt.empty() ? 0.0 : NsToSeconds(gt.start_ns());
-    for (const auto& e : summary.estimates) {
-      SvgSeries s{e.name, {}, "", false}, t{e.name, {}, "", false};
-      for (size_t i = 0; i < e.est_aligned.size(); ++i) {
-        s.points.emplace_back(e.est_aligned[i].translation.x(), e.est_aligned[i].translation.y());
-        t.points.emplace_back(NsToSeconds(e.matches.gt_t_ns[i]) - t0, e.ate.translation_errors_m[i]);
-      }
-      top.push_back(std::move(s));
-      over_time.push_back(std::move(t));
-      for (const auto& r : e.relative)
-        boxes.push_back({Fixed(r.percentage, 0) + "% (" + Fixed(r.length_m, 1) + " m)", e.name, r.translation_m});
+  if (!options.write_plots || summary.estimates.empty()) return plots;
+  std::vector<SvgSeries> top;
+  SvgSeries gt_series{"ground truth", {}, "#000000", true};
+  gt_series.points.reserve(gt.size());
+  for (const auto& p : gt.poses()) gt_series.points.emplace_back(p.translation.x(), p.translation.y());
+  top.push_back(std::move(gt_series));
+  std::vector<SvgSeries> over_time;
+  std::vector<SvgBox> boxes;
+  const double t0 = gt.empty() ? 0.0 : NsToSeconds(gt.start_ns());
+  for (const auto& e : summary.estimates) {
+    SvgSeries s{e.name, {}, "", false}, t{e.name, {}, "", false};
+    for (size_t i = 0; i < e.est_aligned.size(); ++i) {
+      s.points.emplace_back(e.est_aligned[i].translation.x(), e.est_aligned[i].translation.y());
+      t.points.emplace_back(NsToSeconds(e.matches.gt_t_ns[i]) - t0, e.ate.translation_errors_m[i]);
     }
-    // Palette offsets: the GT takes black, estimates follow in both charts.
-    plots["top_view.svg"] = SvgLineChart(
-        "Top view (x-y), aligned (" + std::string(AlignmentMethodName(options.evaluation.alignment.method)) + ")",
-        "x [m]", "y [m]", top, true);
-    plots["ate_over_time.svg"] =
-        SvgLineChart("ATE translation error over time", "t - t0 [s]", "error [m]", over_time, false);
-    plots["relative_error_boxplot.svg"] =
-        SvgBoxplotChart("Relative translation error per sub-trajectory length", "error [m]", boxes);
+    top.push_back(std::move(s));
+    over_time.push_back(std::move(t));
+    for (const auto& r : e.relative)
+      boxes.push_back({Fixed(r.percentage, 0) + "% (" + Fixed(r.length_m, 1) + " m)", e.name, r.translation_m});
   }
+  // Palette offsets: the GT takes black, estimates follow in both charts.
+  plots["top_view.svg"] = SvgLineChart(
+      "Top view (x-y), aligned (" + std::string(AlignmentMethodName(options.evaluation.alignment.method)) + ")",
+      "x [m]", "y [m]", top, true);
+  plots["ate_over_time.svg"] =
+      SvgLineChart("ATE translation error over time", "t - t0 [s]", "error [m]", over_time, false);
+  plots["relative_error_boxplot.svg"] =
+      SvgBoxplotChart("Relative translation error per sub-trajectory length", "error [m]", boxes);
+  return plots;
+}
 
-  // 3. Write.
+// results.json, the tables, aligned/<name>.txt and plots/ under out_dir; appends to summary->written.
+Status WriteEvalAteOutputs(const EvalAteOptions& options, const io::ResultTable& table,
+                           const std::map<std::string, std::string>& plots, EvalAteSummary* summary) {
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
   const fs::path rp = options.out_dir / "results.json";
-  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(rp, summary.results_json));
-  summary.written.push_back(rp);
-  SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "results", options.table_formats, &summary.written));
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(rp, summary->results_json));
+  summary->written.push_back(rp);
+  SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "results", options.table_formats, &summary->written));
   if (options.write_aligned) {
     const fs::path dir = options.out_dir / "aligned";
-    if (!summary.estimates.empty()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
-    for (const auto& e : summary.estimates) {
+    if (!summary->estimates.empty()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
+    for (const auto& e : summary->estimates) {
       Trajectory t;
       for (size_t i = 0; i < e.est_aligned.size(); ++i)
         SEMSLAM_RETURN_IF_ERROR(t.Append(e.matches.est_t_ns[i], e.est_aligned[i]));
       const fs::path p = dir / (SafeName(e.name) + ".txt");
       SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(p, t));
-      summary.written.push_back(p);
+      summary->written.push_back(p);
     }
   }
   if (!plots.empty()) {
@@ -477,9 +476,43 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
     SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
     for (const auto& [name, svg] : plots) {
       SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / name, svg));
-      summary.written.push_back(dir / name);
+      summary->written.push_back(dir / name);
     }
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  EvalAteSummary summary;
+  // 1. Read everything and evaluate in memory: no file is written before all inputs passed.
+  Trajectory gt;
+  if (options.gt_loader) {
+    SEMSLAM_ASSIGN_OR_RETURN(gt, options.gt_loader(options.gt_path));
+  } else {
+    SEMSLAM_ASSIGN_OR_RETURN(
+        gt, LoadTrajectory(options.gt_path, options.gt_format, options.gt_times, options.duplicate_stamps));
+  }
+  summary.gt_poses = gt.size();
+  const std::string sequence = options.sequence.empty() ? options.gt_path.stem().string() : options.sequence;
+  SEMSLAM_RETURN_IF_ERROR(EvaluateEstimates(options, gt, &summary));
+  if (!options.run_paths.empty()) summary.runs = EvaluateRuns(options, gt);
+
+  // 2. Build the report in memory.
+  json estimates = json::array();
+  for (size_t k = 0; k < summary.estimates.size(); ++k)
+    estimates.push_back(EvaluationJson(summary.estimates[k], options.est_paths[k].string()));
+  io::ResultTable table(TableColumns());
+  table.title = "eval_ate: " + sequence;
+  table.set_precision(4);
+  for (const auto& e : estimates) SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, sequence)));
+  summary.results_json = ResultsJson(options, gt, sequence, summary, estimates).dump(2) + "\n";
+  const std::map<std::string, std::string> plots = MakePlots(options, gt, summary);
+
+  // 3. Write.
+  SEMSLAM_RETURN_IF_ERROR(WriteEvalAteOutputs(options, table, plots, &summary));
   return summary;
 }
 
