@@ -281,16 +281,13 @@ Expected<SynthSetup> PrepareSynth(const SynthOptions& o) {
   return s;
 }
 
-Expected<SynthSummary> RunSynth(const SynthOptions& o) {
-  Stopwatch total;
-  SEMSLAM_ASSIGN_OR_RETURN(SynthSetup s, PrepareSynth(o));
-  const fs::path& dir = o.out_dir;
-  SEMSLAM_RETURN_IF_ERROR(PrepareOutputDir(dir));
-  const bool terrain = o.scene == SceneKind::kTerrain;
-  if (terrain) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir / "depth_exact"));
+namespace {
 
-  // Static files.
-  const LabelSet labels = IndoorLabelSet();
+// labels.csv, calibration.yaml, scene_mesh.ply, groundtruth.txt, the image lists, the IMU files
+// and (terrain with --geo) the geo-reference; *gt and *imu get what was written.
+Status WriteStaticFiles(const SynthOptions& o, const SynthSetup& s, const LabelSet& labels, Trajectory* gt,
+                        SynthesizedImu* imu) {
+  const fs::path& dir = o.out_dir;
   SEMSLAM_RETURN_IF_ERROR(labels.WriteCsv(dir / "labels.csv"));
   io::Calibration calib;
   calib.camera = s.camera;
@@ -302,71 +299,101 @@ Expected<SynthSummary> RunSynth(const SynthOptions& o) {
   SEMSLAM_RETURN_IF_ERROR(io::WriteCalibrationYaml(dir / "calibration.yaml", calib));
   SEMSLAM_RETURN_IF_ERROR(io::WritePly(dir / "scene_mesh.ply", SceneToMesh(s.scene)));
 
-  Trajectory gt;
-  for (const int64_t t : s.frame_stamps_ns) SEMSLAM_RETURN_IF_ERROR(gt.Append(t, s.WorldFromCam(t)));
-  SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(dir / "groundtruth.txt", gt, io::TrajectoryWriteOptions{io::TrajectoryFormat::kTum, 6, {}}));
+  for (const int64_t t : s.frame_stamps_ns) SEMSLAM_RETURN_IF_ERROR(gt->Append(t, s.WorldFromCam(t)));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(dir / "groundtruth.txt", *gt, io::TrajectoryWriteOptions{io::TrajectoryFormat::kTum, 6, {}}));
   SEMSLAM_RETURN_IF_ERROR(WriteList(dir / "rgb.txt", "color images", "rgb", s.frame_stamps_ns));
   SEMSLAM_RETURN_IF_ERROR(WriteList(dir / "depth.txt", "depth maps", "depth", s.frame_stamps_ns));
-  const SynthesizedImu imu = SynthesizeImu(s.spline, s.imu_stamps_ns, o.imu, o.seed);
-  SEMSLAM_RETURN_IF_ERROR(io::WriteImuCsv(dir / "imu.csv", imu.samples));
-  SEMSLAM_RETURN_IF_ERROR(WriteImuGroundTruth(dir / "imu_groundtruth.csv", imu.truth));
-  if (terrain && o.geo_reference) SEMSLAM_RETURN_IF_ERROR(WriteGeo(dir, o, gt));
+  *imu = SynthesizeImu(s.spline, s.imu_stamps_ns, o.imu, o.seed);
+  SEMSLAM_RETURN_IF_ERROR(io::WriteImuCsv(dir / "imu.csv", imu->samples));
+  SEMSLAM_RETURN_IF_ERROR(WriteImuGroundTruth(dir / "imu_groundtruth.csv", imu->truth));
+  if (o.scene == SceneKind::kTerrain && o.geo_reference) SEMSLAM_RETURN_IF_ERROR(WriteGeo(dir, o, *gt));
+  return Status::Ok();
+}
 
-  // Frames.
+// Frame buffers recycled across frames and threads (fresh large buffers cost page faults).
+class FramePool {
+ public:
+  std::unique_ptr<RenderedFrame> Acquire() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pool_.empty()) return std::make_unique<RenderedFrame>();
+    auto f = std::move(pool_.back());
+    pool_.pop_back();
+    return f;
+  }
+  void Release(std::unique_ptr<RenderedFrame> f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pool_.push_back(std::move(f));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<RenderedFrame>> pool_;
+};
+
+// What every frame needs: the options, the setup and a renderer of its scene.
+struct FrameContext {
+  const SynthOptions& o;
+  const SynthSetup& s;
+  const Renderer& renderer;
+  const RenderCamera& rcam;
+  RenderOptions ropt;
+};
+
+// Frame i: rendered (motion blur, colour and depth noise as configured) into *f and written as
+// rgb/, depth/, labels/, instances/ (and depth_exact/ for terrain); *render_ms gets the time before
+// the writes.
+Status SynthesizeFrame(const FrameContext& c, size_t i, RenderedFrame* frame, double* render_ms) {
+  const SynthOptions& o = c.o;
+  const int64_t t = c.s.frame_stamps_ns[i];
+  Stopwatch watch;
+  RenderedFrame& f = *frame;
+  c.renderer.RenderInto(c.rcam, c.s.WorldFromCam(t), c.ropt, &f);
+  if (o.motion_blur && o.blur_samples > 1) {
+    std::vector<uint32_t> acc(f.color.buffer().size(), 0);
+    RenderOptions copt;
+    for (int k = 0; k < o.blur_samples; ++k) {
+      const double off = o.exposure_s * (static_cast<double>(k) / (o.blur_samples - 1) - 0.5);
+      const RenderedFrame g = c.renderer.Render(c.rcam, c.s.WorldFromCam(t + std::llround(off * 1e9)), copt);
+      for (size_t p = 0; p < acc.size(); ++p) acc[p] += g.color.buffer()[p];
+    }
+    for (size_t p = 0; p < acc.size(); ++p)
+      f.color.buffer()[p] = static_cast<uint8_t>((acc[p] + o.blur_samples / 2) / o.blur_samples);
+  }
+  if (o.color_noise.enabled) ApplyColorNoise(&f.color, o.color_noise, o.seed, i);
+  DepthImage noisy;
+  if (o.depth_noise.enabled) noisy = ApplyDepthNoise(f.depth, f.cos_incidence, c.s.camera, o.depth_noise, o.seed, i);
+  const DepthImage& depth = o.depth_noise.enabled ? noisy : f.depth;
+  *render_ms = watch.ElapsedMs();
+  const fs::path& dir = o.out_dir;
+  const std::string name = StampName(t) + ".png";
+  SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(dir / "rgb" / name, f.color));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteDepthPng(dir / "depth" / name, depth, c.s.depth_units_per_metre));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(dir / "labels" / name, f.labels));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(dir / "instances" / name, f.instances));
+  if (o.scene == SceneKind::kTerrain)
+    SEMSLAM_RETURN_IF_ERROR(io::WriteFloatPfm(dir / "depth_exact" / (StampName(t) + ".pfm"), depth));
+  return Status::Ok();
+}
+
+// Every frame, in parallel; stops at the first error or when the progress callback cancels.
+// Returns the render time of each frame.
+Expected<std::vector<double>> SynthesizeFrames(const SynthOptions& o, const SynthSetup& s) {
   const Renderer renderer(s.scene);
   const RenderCamera rcam(s.camera);
-  RenderOptions ropt;
-  ropt.incidence = o.depth_noise.enabled;
+  FrameContext context{o, s, renderer, rcam, RenderOptions()};
+  context.ropt.incidence = o.depth_noise.enabled;
   Progress progress("synth frames", s.frame_stamps_ns.size(), o.progress ? o.progress : SilentProgress());
   std::atomic<bool> stop{false};
   std::mutex error_mutex;
   Status first_error;
   std::vector<double> render_ms(s.frame_stamps_ns.size(), 0.0);
-  // Frame buffers are recycled through a pool (fresh large buffers cost page faults).
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<RenderedFrame>> pool;
-  auto acquire = [&]() {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    if (pool.empty()) return std::make_unique<RenderedFrame>();
-    auto f = std::move(pool.back());
-    pool.pop_back();
-    return f;
-  };
-  auto release = [&](std::unique_ptr<RenderedFrame> f) {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    pool.push_back(std::move(f));
-  };
+  FramePool pool;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, s.frame_stamps_ns.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       if (stop.load()) return;
-      const int64_t t = s.frame_stamps_ns[i];
-      Stopwatch watch;
-      std::unique_ptr<RenderedFrame> frame = acquire();
-      RenderedFrame& f = *frame;
-      renderer.RenderInto(rcam, s.WorldFromCam(t), ropt, &f);
-      if (o.motion_blur && o.blur_samples > 1) {
-        std::vector<uint32_t> acc(f.color.buffer().size(), 0);
-        RenderOptions copt;
-        for (int k = 0; k < o.blur_samples; ++k) {
-          const double off = o.exposure_s * (static_cast<double>(k) / (o.blur_samples - 1) - 0.5);
-          const RenderedFrame g = renderer.Render(rcam, s.WorldFromCam(t + std::llround(off * 1e9)), copt);
-          for (size_t p = 0; p < acc.size(); ++p) acc[p] += g.color.buffer()[p];
-        }
-        for (size_t p = 0; p < acc.size(); ++p)
-          f.color.buffer()[p] = static_cast<uint8_t>((acc[p] + o.blur_samples / 2) / o.blur_samples);
-      }
-      if (o.color_noise.enabled) ApplyColorNoise(&f.color, o.color_noise, o.seed, i);
-      DepthImage noisy;
-      if (o.depth_noise.enabled) noisy = ApplyDepthNoise(f.depth, f.cos_incidence, s.camera, o.depth_noise, o.seed, i);
-      const DepthImage& depth = o.depth_noise.enabled ? noisy : f.depth;
-      render_ms[i] = watch.ElapsedMs();
-      const std::string name = StampName(t) + ".png";
-      Status st = io::WriteColorImage(dir / "rgb" / name, f.color);
-      if (st.ok()) st = io::WriteDepthPng(dir / "depth" / name, depth, s.depth_units_per_metre);
-      if (st.ok()) st = io::WriteLabelPng(dir / "labels" / name, f.labels);
-      if (st.ok()) st = io::WriteLabelPng(dir / "instances" / name, f.instances);
-      if (st.ok() && terrain) st = io::WriteFloatPfm(dir / "depth_exact" / (StampName(t) + ".pfm"), depth);
-      release(std::move(frame));
+      std::unique_ptr<RenderedFrame> frame = pool.Acquire();
+      const Status st = SynthesizeFrame(context, i, frame.get(), &render_ms[i]);
+      pool.Release(std::move(frame));
       if (!st.ok()) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (first_error.ok()) first_error = st;
@@ -378,24 +405,12 @@ Expected<SynthSummary> RunSynth(const SynthOptions& o) {
   });
   if (!first_error.ok()) return first_error;
   if (progress.cancelled()) return Status(StatusCode::kCancelled, "synth cancelled after " + std::to_string(progress.done()) + " frames");
+  return render_ms;
+}
 
-  // Summary and the layout marker, last.
-  SynthSummary sum;
-  sum.out_dir = dir;
-  sum.frames = s.frame_stamps_ns.size();
-  sum.imu_samples = imu.samples.size();
-  sum.triangles = s.scene.num_faces();
-  sum.objects = s.scene.objects.size();
-  std::set<uint16_t> ids(s.scene.face_labels.begin(), s.scene.face_labels.end());
-  for (uint16_t id : ids)
-    if (const LabelInfo* l = labels.FindById(id)) sum.classes.push_back(l->name);
-  sum.scene = SceneKindName(o.scene);
-  sum.trajectory = TrajectoryStyleName(s.style);
-  sum.duration_s = gt.DurationSeconds();
-  sum.path_length_m = gt.PathLength();
-  sum.render_ms_median = SummarizeDurations(render_ms).median_ms;
-  sum.camera = s.camera;
-
+// semslam_synth.json: the generator's metadata (stamps, rates, camera, scene summary, files).
+json MetadataJson(const SynthOptions& o, const SynthSetup& s, const SynthSummary& sum) {
+  const bool terrain = o.scene == SceneKind::kTerrain;
   json j;
   j["generator"] = "semslam synth";
   j["format_version"] = 1;
@@ -429,7 +444,42 @@ Expected<SynthSummary> RunSynth(const SynthOptions& o) {
   if (terrain) files["depth_exact"] = "depth_exact/";
   if (terrain && o.geo_reference) files["geo"] = "geo.json";
   j["files"] = files;
-  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "semslam_synth.json", j.dump(2) + "\n"));
+  return j;
+}
+
+}  // namespace
+
+Expected<SynthSummary> RunSynth(const SynthOptions& o) {
+  Stopwatch total;
+  SEMSLAM_ASSIGN_OR_RETURN(SynthSetup s, PrepareSynth(o));
+  const fs::path& dir = o.out_dir;
+  SEMSLAM_RETURN_IF_ERROR(PrepareOutputDir(dir));
+  if (o.scene == SceneKind::kTerrain) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir / "depth_exact"));
+
+  // Static files, then the frames.
+  const LabelSet labels = IndoorLabelSet();
+  Trajectory gt;
+  SynthesizedImu imu;
+  SEMSLAM_RETURN_IF_ERROR(WriteStaticFiles(o, s, labels, &gt, &imu));
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<double> render_ms, SynthesizeFrames(o, s));
+
+  // Summary and the layout marker, last.
+  SynthSummary sum;
+  sum.out_dir = dir;
+  sum.frames = s.frame_stamps_ns.size();
+  sum.imu_samples = imu.samples.size();
+  sum.triangles = s.scene.num_faces();
+  sum.objects = s.scene.objects.size();
+  std::set<uint16_t> ids(s.scene.face_labels.begin(), s.scene.face_labels.end());
+  for (uint16_t id : ids)
+    if (const LabelInfo* l = labels.FindById(id)) sum.classes.push_back(l->name);
+  sum.scene = SceneKindName(o.scene);
+  sum.trajectory = TrajectoryStyleName(s.style);
+  sum.duration_s = gt.DurationSeconds();
+  sum.path_length_m = gt.PathLength();
+  sum.render_ms_median = SummarizeDurations(render_ms).median_ms;
+  sum.camera = s.camera;
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "semslam_synth.json", MetadataJson(o, s, sum).dump(2) + "\n"));
   sum.total_s = total.ElapsedSeconds();
   return sum;
 }
