@@ -1,14 +1,17 @@
 # fuse_tsdf benchmarks. The peer (Open3D 0.16, Debian libopen3d-dev, listed in scripts/deps-bench.txt)
 # is optional: without it the peer benchmark is skipped with a message.
+
+# The docs picture of a fused mesh, drawn by synth::RenderMesh (no peer needed).
+if(TARGET semslam::synth)
+  add_executable(render_mesh_png render_mesh_png.cc)
+  target_link_libraries(render_mesh_png PRIVATE semslam::synth semslam::io)
+  semslam_set_warnings(render_mesh_png)
+endif()
+
 if(NOT TARGET semslam::mapping_pipeline)
   message(STATUS "benchmarks/fuse_tsdf: semslam::mapping_pipeline not built; skipped")
   return()
 endif()
-
-# Software rasterizer for the docs picture (no peer needed).
-add_executable(render_mesh_png render_mesh_png.cc)
-target_link_libraries(render_mesh_png PRIVATE semslam::io)
-semslam_set_warnings(render_mesh_png)
 
 find_package(Open3D QUIET)
 if(NOT Open3D_FOUND)

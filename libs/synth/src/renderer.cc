@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "semslam/core/check.h"
 #include "semslam/synth/texture.h"
 
 namespace semslam::synth {
@@ -28,18 +29,20 @@ inline bool OwnsEdge(double ax, double ay, double bx, double by) {
   return dy > 0 || (dy == 0 && dx < 0);
 }
 
-void SetupTriangles(const Scene& scene, const Camera& canvas, const Eigen::Matrix3d& R_cw,
-                    const Eigen::Vector3d& t_cw, double near_m, std::vector<Eigen::Vector3d>* vcam,
-                    std::vector<ScreenTri>* out) {
+// Triangles of a mesh (world vertices, faces) in canvas pixels, clipped at z = near_m; *vcam gets
+// the vertices in the camera frame.
+void SetupTriangles(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::array<uint32_t, 3>>& faces,
+                    const Camera& canvas, const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, double near_m,
+                    std::vector<Eigen::Vector3d>* vcam, std::vector<ScreenTri>* out) {
   out->clear();
   const double fx = canvas.fx, fy = canvas.fy, cx = canvas.cx, cy = canvas.cy;
   const int W = canvas.width, H = canvas.height;
   std::vector<Eigen::Vector3d>& vc = *vcam;
-  vc.resize(scene.vertices.size());
-  for (size_t i = 0; i < vc.size(); ++i) vc[i] = R_cw * scene.vertices[i] + t_cw;
+  vc.resize(vertices.size());
+  for (size_t i = 0; i < vc.size(); ++i) vc[i] = R_cw * vertices[i] + t_cw;
   Eigen::Vector3d poly[4];
-  for (size_t f = 0; f < scene.faces.size(); ++f) {
-    const auto& face = scene.faces[f];
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto& face = faces[f];
     const Eigen::Vector3d* v[3] = {&vc[face[0]], &vc[face[1]], &vc[face[2]]};
     int n = 0;
     const int inside = (v[0]->z() >= near_m) + (v[1]->z() >= near_m) + (v[2]->z() >= near_m);
@@ -143,6 +146,21 @@ void RasterizeBand(const std::vector<ScreenTri>& tris, int W, int y0, int y1, st
       }
     }
   }
+}
+
+// The z-buffer pass shared by Renderer and RenderMesh: per canvas pixel the nearest face (kNoFace
+// where none) and its interpolated 1/z, in parallel over bands of rows.
+void RasterizeFaces(const std::vector<ScreenTri>& tris, int W, int H, std::vector<double>* zbuf,
+                    std::vector<uint32_t>* ids) {
+  zbuf->assign(static_cast<size_t>(W) * H, 0.0);
+  ids->assign(static_cast<size_t>(W) * H, kNoFace);
+  constexpr int kBand = 8;
+  const int bands = (H + kBand - 1) / kBand;
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
+      for (int b = r.begin(); b != r.end(); ++b) RasterizeBand(tris, W, b * kBand, std::min(H, (b + 1) * kBand), zbuf, ids);
+    });
+  });
 }
 
 template <typename T>
@@ -284,16 +302,8 @@ void Renderer::RenderInto(const RenderCamera& rcam, const Rigid3d& world_from_ca
   std::vector<ScreenTri>& tris = tls_tris;
   std::vector<double>& zbuf = tls_zbuf;
   std::vector<uint32_t>& ids = tls_ids;
-  SetupTriangles(scene_, canvas, R_cw, t_cw, std::max(options.near_m, 1e-6), &tls_vcam, &tris);
-  zbuf.assign(static_cast<size_t>(CW) * CH, 0.0);
-  ids.assign(static_cast<size_t>(CW) * CH, kNoFace);
-  constexpr int kBand = 8;
-  const int bands = (CH + kBand - 1) / kBand;
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
-      for (int b = r.begin(); b != r.end(); ++b) RasterizeBand(tris, CW, b * kBand, std::min(CH, (b + 1) * kBand), &zbuf, &ids);
-    });
-  });
+  SetupTriangles(scene_.vertices, scene_.faces, canvas, R_cw, t_cw, std::max(options.near_m, 1e-6), &tls_vcam, &tris);
+  RasterizeFaces(tris, CW, CH, &zbuf, &ids);
 
   const Camera& cam = rcam.camera();
   const int W = cam.width, H = cam.height;
@@ -372,6 +382,71 @@ RenderedFrame RenderReference(const Scene& scene, const Camera& camera, const Ri
       ShadePixel(scene, best_f, scene.FaceNormal(best_f), best, o, dir, x, y, options, &out);
     }
   }
+  return out;
+}
+
+MeshRender RenderMesh(const Mesh& mesh, const Camera& camera, const Rigid3d& world_from_cam,
+                      const MeshRenderOptions& options) {
+  SEMSLAM_CHECK_MSG(!camera.HasDistortion(), "RenderMesh renders pinhole cameras");
+  SEMSLAM_CHECK(mesh.colors.empty() || mesh.colors.size() == mesh.vertices.size());
+  const int W = camera.width, H = camera.height;
+  const Eigen::Matrix3d R_cw = world_from_cam.rotation.toRotationMatrix().transpose();
+  const Eigen::Vector3d t_cw = -R_cw * world_from_cam.translation;
+  std::vector<Eigen::Vector3d> vertices(mesh.vertices.size());
+  for (size_t i = 0; i < vertices.size(); ++i) vertices[i] = mesh.vertices[i].cast<double>();
+  std::vector<Eigen::Vector3d> vcam;
+  std::vector<ScreenTri> tris;
+  SetupTriangles(vertices, mesh.faces, camera, R_cw, t_cw, std::max(options.near_m, 1e-6), &vcam, &tris);
+  std::vector<double> zbuf;
+  std::vector<uint32_t> ids;
+  RasterizeFaces(tris, W, H, &zbuf, &ids);
+
+  // Head-light shade per face: the |cosine| between its normal and the ray to its centroid.
+  std::vector<double> shade(mesh.faces.size(), options.ambient);
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    const Eigen::Vector3d &a = vcam[t[0]], &b = vcam[t[1]], &c = vcam[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-15) continue;
+    shade[f] = options.ambient + (1 - options.ambient) * std::abs(n.normalized().dot((a + b + c).normalized()));
+  }
+  MeshRender out;
+  out.color = ColorImage(W, H, 3, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int k = 0; k < 3; ++k) out.color.at(x, y, k) = options.background[k];
+  out.depth = DepthImage(W, H, 1, 0.f);
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
+      for (int y = r.begin(); y != r.end(); ++y)
+        for (int x = 0; x < W; ++x) {
+          const size_t i = static_cast<size_t>(y) * W + x;
+          const uint32_t f = ids[i];
+          if (f == kNoFace) continue;
+          out.depth.at(x, y) = static_cast<float>(1.0 / zbuf[i]);
+          const auto& t = mesh.faces[f];
+          // Perspective-correct barycentric weights of the pixel's ray: the weight of vertex k is
+          // proportional to the volume spanned by the ray and the opposite edge (camera frame).
+          const Eigen::Vector3d ray((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
+          double w[3];
+          double sum = 0;
+          for (int k = 0; k < 3; ++k) {
+            w[k] = ray.dot(vcam[t[(k + 1) % 3]].cross(vcam[t[(k + 2) % 3]]));
+            sum += w[k];
+          }
+          for (int k = 0; k < 3; ++k) {
+            double col = options.default_color[k];
+            if (mesh.has_colors()) {
+              // Relative to the first vertex, so that a face of one colour gets exactly that colour.
+              const double c0 = mesh.colors[t[0]][k];
+              col = c0;
+              if (sum != 0) col += (w[1] * (mesh.colors[t[1]][k] - c0) + w[2] * (mesh.colors[t[2]][k] - c0)) / sum;
+            }
+            out.color.at(x, y, k) = static_cast<uint8_t>(std::clamp(col * shade[f], 0.0, 255.0));
+          }
+        }
+    });
+  });
   return out;
 }
 

@@ -4,15 +4,18 @@
 // storage. Colour, z-depth (metres), class and instance images at any pinhole intrinsics; lens
 // distortion (radtan / equidistant) by rasterizing an undistorted canvas that covers the
 // distorted field of view and casting each output pixel's exact ray against the triangle seen
-// at its nearest canvas pixel.
+// at its nearest canvas pixel. RenderMesh draws a core Mesh with per-vertex colour through the
+// same rasterizer (pictures of reconstructions).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <vector>
 
 #include "semslam/core/camera.h"
 #include "semslam/core/image.h"
+#include "semslam/core/mesh.h"
 #include "semslam/core/rigid3.h"
 #include "semslam/synth/scene.h"
 
@@ -77,5 +80,25 @@ class Renderer {
 // and shading as Renderer.
 RenderedFrame RenderReference(const Scene& scene, const Camera& camera, const Rigid3d& world_from_cam,
                               const RenderOptions& options = {});
+
+// A core Mesh (a reconstruction, a scene mesh read from PLY) drawn by the same rasterizer as
+// Renderer, for pictures: per-vertex colour (perspective-correct interpolation; default_color
+// without colours) times a head-light shade per face, ambient + (1 - ambient) * |cos| of the angle
+// between the face normal and the ray to its centroid. Faces are clipped at near_m.
+struct MeshRenderOptions {
+  double near_m = 0.02;                                // near clipping plane (z in the camera frame)
+  double ambient = 0.25;                               // shade of a face seen edge-on
+  std::array<uint8_t, 3> background{255, 255, 255};    // where nothing is hit
+  std::array<uint8_t, 3> default_color{200, 200, 200};  // for meshes without vertex colours
+};
+
+struct MeshRender {
+  ColorImage color;  // RGB, background where nothing is hit
+  DepthImage depth;  // z-depth in metres, 0 where nothing is hit
+};
+
+// camera: pinhole (no distortion); the mesh must be valid (Mesh::Validate).
+MeshRender RenderMesh(const Mesh& mesh, const Camera& camera, const Rigid3d& world_from_cam,
+                      const MeshRenderOptions& options = {});
 
 }  // namespace semslam::synth
