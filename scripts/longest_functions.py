@@ -24,6 +24,7 @@ import argparse
 import bisect
 import os
 import re
+import signal
 import sys
 
 SOURCE_EXTENSIONS = (".cc", ".cpp", ".cxx", ".h", ".hpp")
@@ -294,6 +295,8 @@ def main(argv=None):
     parser.add_argument("--top", type=int, default=20, help="print the K longest (0 = all; default 20)")
     parser.add_argument("paths", nargs="*", help="files or folders (default: libs/ of the repository)")
     args = parser.parse_args(argv)
+    if hasattr(signal, "SIGPIPE"):
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `| head` ends the listing quietly
     paths = args.paths or [os.path.relpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "libs"))]
     found = []
     try:

@@ -219,7 +219,8 @@ TEST(Ply, TruncatedAndMalformedFilesAreErrors) {
 std::string FacesPly(bool ascii, const std::vector<std::vector<int32_t>>& faces, const std::vector<int>& labels) {
   std::string s = std::string("ply\nformat ") + (ascii ? "ascii" : "binary_little_endian") +
                   " 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
-                  "element face " + std::to_string(faces.size()) +
+                  "element face " +
+                  std::to_string(faces.size()) +
                   "\nproperty list uchar int vertex_indices\nproperty ushort label\nend_header\n";
   for (int i = 0; i < 5; ++i) {
     const float xyz[3] = {static_cast<float>(i), static_cast<float>(i * i), 1.f};

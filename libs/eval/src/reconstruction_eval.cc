@@ -202,7 +202,8 @@ Status CropSamples(const ReconstructionEvalOptions& o, const Mesh& gt, PointClou
     return FailedPrecondition(
         "no reconstruction sample is left after cropping to the GT box / observed mask; "
         "check the transform between the reconstruction and the GT");
-  if (gt_samples->vertices.empty()) return FailedPrecondition("no GT sample is left after cropping to the observed mask");
+  if (gt_samples->vertices.empty())
+    return FailedPrecondition("no GT sample is left after cropping to the observed mask");
   return Status::Ok();
 }
 
@@ -321,9 +322,9 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
   res.gt_samples = gt_samples.vertices.size();
 
   if (!Step(o, "distances", 2, 4, watch)) return Cancelled();
-  SEMSLAM_ASSIGN_OR_RETURN(const std::unique_ptr<SurfaceDistance> rec_target,
-                           SurfaceDistance::Build(rec_is_mesh ? rec : rec_samples,
-                                                  rec_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud));
+  SEMSLAM_ASSIGN_OR_RETURN(
+      const std::unique_ptr<SurfaceDistance> rec_target,
+      SurfaceDistance::Build(rec_is_mesh ? rec : rec_samples, rec_is_mesh ? SurfaceKind::kMesh : SurfaceKind::kCloud));
   DistanceQuery acc = gt_target->Query(rec_samples.vertices);
   DistanceQuery comp = rec_target->Query(gt_samples.vertices, /*want_closest=*/semantic && rec_is_mesh);
   ScoreDistances(acc.distances, comp.distances, o, &res);

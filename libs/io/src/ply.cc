@@ -302,8 +302,8 @@ bool AssignVertex(Mesh* mesh, size_t i, const Property& p, double v) {
 struct PlyHeader {
   Format format = Format::kAscii;
   std::vector<Element> elements;
-  size_t body_pos = 0;   // offset of the first body byte
-  long body_line = 0;    // number of the last header line
+  size_t body_pos = 0;  // offset of the first body byte
+  long body_line = 0;   // number of the last header line
 };
 
 // Reads the header line by line ('\n' or "\r\n" endings).
@@ -521,8 +521,8 @@ Status BadFaceLabel(const std::string& file, long line, uint64_t face) {
 }
 
 // Appends polygon `poly` of face `face` as a triangle fan (an empty polygon adds nothing).
-Status AddPolygon(const std::string& file, long line, uint64_t face, const std::vector<uint32_t>& poly,
-                  bool with_label, uint16_t label, Mesh* mesh) {
+Status AddPolygon(const std::string& file, long line, uint64_t face, const std::vector<uint32_t>& poly, bool with_label,
+                  uint16_t label, Mesh* mesh) {
   if (poly.size() < 3 && !poly.empty())
     return ParseError(file, line,
                       "face " + std::to_string(face) + " has " + std::to_string(poly.size()) + " vertices (need >= 3)");
@@ -574,8 +574,7 @@ class BodyReader {
     if (bin_.remaining() / stride < e.count)
       return ParseError(file_, 0,
                         "truncated PLY: " + std::to_string(e.count) + " vertices need " +
-                            std::to_string(e.count * stride) + " bytes, " + std::to_string(bin_.remaining()) +
-                            " left");
+                            std::to_string(e.count * stride) + " bytes, " + std::to_string(bin_.remaining()) + " left");
     const unsigned char* base = bin_.here();
     const bool swap = bin_.swap();
     for (size_t i = 0; i < e.count; ++i) {
@@ -585,7 +584,8 @@ class BodyReader {
           const double v = DecodeScalar(rec, p.type, swap);
           if (!AssignVertex(mesh_, i, p, v))
             return ParseError(
-                file_, 0, "vertex " + std::to_string(i) + " has an invalid '" + p.name + "' value " + std::to_string(v));
+                file_, 0,
+                "vertex " + std::to_string(i) + " has an invalid '" + p.name + "' value " + std::to_string(v));
         }
         rec += TypeSize(p.type);
       }
@@ -644,9 +644,9 @@ class BodyReader {
       return ParseError(file_, asc_.line(),
                         "truncated PLY: element '" + e.name + "' " + std::to_string(k) + " of " +
                             std::to_string(e.count) + " has too few values");
-    return ParseError(file_, 0,
-                      "truncated PLY: data ends in element '" + e.name + "' " + std::to_string(k) + " of " +
-                          std::to_string(e.count));
+    return ParseError(
+        file_, 0,
+        "truncated PLY: data ends in element '" + e.name + "' " + std::to_string(k) + " of " + std::to_string(e.count));
   }
 
   // One value of type t for property p of record k.
@@ -654,7 +654,8 @@ class BodyReader {
     if (ascii_) {
       if (!asc_.Read(out, &token_)) {
         if (token_.empty()) return Truncated(e, k);
-        return ParseError(file_, asc_.line(), "expected a number for property '" + p.name + "', found '" + token_ + "'");
+        return ParseError(file_, asc_.line(),
+                          "expected a number for property '" + p.name + "', found '" + token_ + "'");
       }
       return Status::Ok();
     }
@@ -667,15 +668,16 @@ class BodyReader {
     double count_d = 0;
     SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.count_type, &count_d));
     if (!(count_d >= 0) || count_d > 1e6 || count_d != std::floor(count_d))
-      return ParseError(file_, line(),
-                        "bad list length " + std::to_string(count_d) + " in element '" + e.name + "' " +
-                            std::to_string(k));
+      return ParseError(
+          file_, line(),
+          "bad list length " + std::to_string(count_d) + " in element '" + e.name + "' " + std::to_string(k));
     const size_t count = static_cast<size_t>(count_d);
     double v = 0;
     if (p.target == Target::kFaceIndices) {
       for (size_t j = 0; j < count; ++j) {
         SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
-        if (!IsVertexIndex(v, mesh_->vertices.size())) return BadVertexIndex(file_, line(), k, v, mesh_->vertices.size());
+        if (!IsVertexIndex(v, mesh_->vertices.size()))
+          return BadVertexIndex(file_, line(), k, v, mesh_->vertices.size());
         poly_.push_back(static_cast<uint32_t>(v));
       }
     } else if (!ascii_) {
@@ -703,9 +705,9 @@ class BodyReader {
       SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
       if (is_vertex) {
         if (!AssignVertex(mesh_, static_cast<size_t>(k), p, v))
-          return ParseError(file_, line(),
-                            "vertex " + std::to_string(k) + " has an invalid '" + p.name + "' value " +
-                                std::to_string(v));
+          return ParseError(
+              file_, line(),
+              "vertex " + std::to_string(k) + " has an invalid '" + p.name + "' value " + std::to_string(v));
       } else if (is_face && p.target == Target::kFaceLabel) {
         if (!IsFaceLabel(v)) return BadFaceLabel(file_, line(), k);
         face_label = static_cast<uint16_t>(v);

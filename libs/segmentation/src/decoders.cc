@@ -111,7 +111,8 @@ class ScoreTensor {
   ScoreTensor(const TensorView& scores, bool nhwc, int classes, int width, int height)
       : data_(scores.data), nhwc_(nhwc), C_(classes), W_(width), plane_(static_cast<size_t>(width) * height) {}
   float at(int c, int y, int x) const {
-    return nhwc_ ? data_[(static_cast<size_t>(y) * W_ + x) * C_ + c] : data_[c * plane_ + static_cast<size_t>(y) * W_ + x];
+    return nhwc_ ? data_[(static_cast<size_t>(y) * W_ + x) * C_ + c]
+                 : data_[c * plane_ + static_cast<size_t>(y) * W_ + x];
   }
   const float* plane_row(int c, int y) const { return data_ + c * plane_ + static_cast<size_t>(y) * W_; }
 
@@ -131,9 +132,15 @@ struct DecodedRect {
   std::vector<uint16_t> k_ids;
   std::vector<float> k_probs;
   DecodedRect(int x0, int y0, int w, int h, int topk)
-      : ix0(x0), iy0(y0), rw(w), rh(h), arg(static_cast<size_t>(w) * h, 0),
-        best(static_cast<size_t>(w) * h, -INFINITY), sum(static_cast<size_t>(w) * h, 0.f),
-        k_ids(topk > 0 ? static_cast<size_t>(w) * h * topk : 0), k_probs(k_ids.size()) {}
+      : ix0(x0),
+        iy0(y0),
+        rw(w),
+        rh(h),
+        arg(static_cast<size_t>(w) * h, 0),
+        best(static_cast<size_t>(w) * h, -INFINITY),
+        sum(static_cast<size_t>(w) * h, 0.f),
+        k_ids(topk > 0 ? static_cast<size_t>(w) * h * topk : 0),
+        k_probs(k_ids.size()) {}
 };
 
 Status CheckScoresShape(const TensorView& scores, const DecoderSpec& spec, int C, int W, int H, int topk) {
@@ -254,8 +261,8 @@ SegmentationOutput ToFrame(const DecodedRect& r, const std::vector<int>& col, co
 
 }  // namespace
 
-Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const DecoderSpec& spec,
-                                                size_t num_classes, const InputTransform& transform, int topk) {
+Expected<SegmentationOutput> DecodeSegmentation(const TensorView& scores, const DecoderSpec& spec, size_t num_classes,
+                                                const InputTransform& transform, int topk) {
   const int C = static_cast<int>(num_classes);
   const int W = transform.input_width, H = transform.input_height;
   SEMSLAM_RETURN_IF_ERROR(CheckScoresShape(scores, spec, C, W, H, topk));

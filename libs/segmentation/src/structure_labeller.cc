@@ -309,8 +309,8 @@ void FindHorizontal(int sign, uint16_t label, size_t min_support, PlaneSearch* s
 }
 
 // Candidates among vert on the vertical plane n . p + d = 0 whose normals agree with it.
-std::vector<int> WallInliers(const std::vector<GridPoint>& pts, const std::vector<int>& vert,
-                             const Eigen::Vector3d& n, double d, double cos_v) {
+std::vector<int> WallInliers(const std::vector<GridPoint>& pts, const std::vector<int>& vert, const Eigen::Vector3d& n,
+                             double d, double cos_v) {
   std::vector<int> inl;
   for (int i : vert)
     if (std::abs(n.dot(pts[i].p) + d) < pts[i].tol && std::abs(n.dot(pts[i].n)) > cos_v) inl.push_back(i);
@@ -354,8 +354,8 @@ bool WallHypothesis(const PlaneSearch& search, const std::vector<int>& vert, dou
 // offset the median of their distances: a least-squares fit through the inliers would be tilted by
 // a parallel surface a few cm behind or in front of part of the wall (a window pane or door in its
 // reveal, a picture), which then rotates the far end of the wall out of the inlier band.
-void RefineWall(const PlaneSearch& search, const std::vector<int>& vert, double cos_v, Eigen::Vector3d* n,
-                double* d, std::vector<int>* inl) {
+void RefineWall(const PlaneSearch& search, const std::vector<int>& vert, double cos_v, Eigen::Vector3d* n, double* d,
+                std::vector<int>* inl) {
   const std::vector<GridPoint>& pts = search.pts;
   const Eigen::Vector3d& up = search.up;
   for (int round = 0; round < 2; ++round) {

@@ -158,7 +158,8 @@ void RasterizeFaces(const std::vector<ScreenTri>& tris, int W, int H, std::vecto
   const int bands = (H + kBand - 1) / kBand;
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
-      for (int b = r.begin(); b != r.end(); ++b) RasterizeBand(tris, W, b * kBand, std::min(H, (b + 1) * kBand), zbuf, ids);
+      for (int b = r.begin(); b != r.end(); ++b)
+        RasterizeBand(tris, W, b * kBand, std::min(H, (b + 1) * kBand), zbuf, ids);
     });
   });
 }

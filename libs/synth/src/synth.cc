@@ -300,7 +300,8 @@ Status WriteStaticFiles(const SynthOptions& o, const SynthSetup& s, const LabelS
   SEMSLAM_RETURN_IF_ERROR(io::WritePly(dir / "scene_mesh.ply", SceneToMesh(s.scene)));
 
   for (const int64_t t : s.frame_stamps_ns) SEMSLAM_RETURN_IF_ERROR(gt->Append(t, s.WorldFromCam(t)));
-  SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(dir / "groundtruth.txt", *gt, io::TrajectoryWriteOptions{io::TrajectoryFormat::kTum, 6, {}}));
+  SEMSLAM_RETURN_IF_ERROR(
+      io::WriteTrajectory(dir / "groundtruth.txt", *gt, io::TrajectoryWriteOptions{io::TrajectoryFormat::kTum, 6, {}}));
   SEMSLAM_RETURN_IF_ERROR(WriteList(dir / "rgb.txt", "color images", "rgb", s.frame_stamps_ns));
   SEMSLAM_RETURN_IF_ERROR(WriteList(dir / "depth.txt", "depth maps", "depth", s.frame_stamps_ns));
   *imu = SynthesizeImu(s.spline, s.imu_stamps_ns, o.imu, o.seed);

@@ -86,9 +86,9 @@ RenderedFrame RenderReference(const Scene& scene, const Camera& camera, const Ri
 // without colours) times a head-light shade per face, ambient + (1 - ambient) * |cos| of the angle
 // between the face normal and the ray to its centroid. Faces are clipped at near_m.
 struct MeshRenderOptions {
-  double near_m = 0.02;                                // near clipping plane (z in the camera frame)
-  double ambient = 0.25;                               // shade of a face seen edge-on
-  std::array<uint8_t, 3> background{255, 255, 255};    // where nothing is hit
+  double near_m = 0.02;                                 // near clipping plane (z in the camera frame)
+  double ambient = 0.25;                                // shade of a face seen edge-on
+  std::array<uint8_t, 3> background{255, 255, 255};     // where nothing is hit
   std::array<uint8_t, 3> default_color{200, 200, 200};  // for meshes without vertex colours
 };
 
