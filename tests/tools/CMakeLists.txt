@@ -1,9 +1,35 @@
 # End-to-end contracts every tool shares (--config, run.json, deprecated flag spellings).
 set(contract_tools dataset vio_run fuse_tsdf segment eval_ate eval_completeness)
+set(have_contract_tools TRUE)
 foreach(t IN LISTS contract_tools)
   if(NOT TARGET ${t})
-    return()
+    set(have_contract_tools FALSE)
   endif()
 endforeach()
-semslam_add_test(tool_contract_test SOURCES tool_contract_test.cc DEPS nlohmann_json::nlohmann_json)
-add_dependencies(tool_contract_test ${contract_tools})
+if(have_contract_tools)
+  semslam_add_test(tool_contract_test SOURCES tool_contract_test.cc DEPS nlohmann_json::nlohmann_json)
+  add_dependencies(tool_contract_test ${contract_tools})
+endif()
+
+# Tests of the repository's scripts (python3 standard library only).
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND)
+  message(STATUS "tests/tools: python3 not found; script tests skipped")
+  return()
+endif()
+
+# The function-length scanner itself, on a fixture C++ file.
+add_test(NAME longest_functions_scanner
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/longest_functions_test.py)
+set_tests_properties(longest_functions_scanner PROPERTIES LABELS unit)
+
+# Lint: no function in libs/ longer than 120 lines. Not enforced yet (DISABLED) while the splits of
+# the remaining long functions land; configure with -DSEMSLAM_ENFORCE_FUNCTION_LENGTH=ON to run it.
+option(SEMSLAM_ENFORCE_FUNCTION_LENGTH "Run the lint test that fails on functions over 120 lines in libs/" OFF)
+add_test(NAME longest_functions_libs
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/longest_functions.py --max-lines 120
+                 ${CMAKE_SOURCE_DIR}/libs)
+set_tests_properties(longest_functions_libs PROPERTIES LABELS lint)
+if(NOT SEMSLAM_ENFORCE_FUNCTION_LENGTH)
+  set_tests_properties(longest_functions_libs PROPERTIES DISABLED TRUE)
+endif()
