@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace semslam::testing {
@@ -20,13 +22,19 @@ inline std::filesystem::path SharedModelsDir() { return EnvOr("SEMSLAM_MODELS_DI
 inline std::filesystem::path SourceDir() { return std::filesystem::path(SEMSLAM_TEST_SOURCE_DIR); }
 inline std::filesystem::path BinDir() { return EnvOr("SEMSLAM_BIN_DIR", SEMSLAM_TEST_BIN_DIR); }
 
+// Scratch root of this test process: temp/semslam_tests/<pid>, so that suites running at the same
+// time (several build trees, ctest -j) never share a folder.
+inline std::filesystem::path ScratchRoot() {
+  return std::filesystem::temp_directory_path() / "semslam_tests" / std::to_string(::getpid());
+}
+
 // A fresh, empty scratch folder named after the running test.
 inline std::filesystem::path ScratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "." + info->name();
   for (char& c : name)
     if (c == '/') c = '_';
-  const auto dir = std::filesystem::temp_directory_path() / "semslam_tests" / name;
+  const auto dir = ScratchRoot() / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -35,7 +35,7 @@ std::set<std::string> Keys(const nlohmann::json& j) {
 class ToolContractTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "semslam_tests" / "ToolContractTest");
+    dir_ = new fs::path(testing::ScratchRoot() / "ToolContractTest");
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     std::string out;
