@@ -9,7 +9,8 @@ semslam_add_library(pipeline
     src/options_json_segmentation.cc
     src/options_json_synth.cc
     src/options_json_vio.cc
-  PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping semslam::segmentation
+  PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping semslam::mapping_pipeline
+              semslam::segmentation
               semslam::vio semslam::eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")
