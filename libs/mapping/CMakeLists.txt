@@ -1,7 +1,9 @@
 # libs/mapping: voxel-hashed TSDF + colour + semantic layers, integrators, mesher (core only),
 # and the fuse_tsdf pipeline (datasets + io), built when those layers exist.
 semslam_add_library(mapping
-  SOURCES src/tsdf_map.cc src/semantic.cc src/integrator.cc src/mesher.cc src/map_io.cc
+  SOURCES src/tsdf_map.cc src/semantic.cc src/weighting.cc src/ray_traversal.cc src/integrator.cc
+          src/integrator_common.cc src/band_blocks.cc src/projective_integrator.cc src/ray_casting_integrators.cc
+          src/mesher.cc src/map_io.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS TBB::tbb fmt::fmt)
 

@@ -1,5 +1,5 @@
 semslam_add_test(mapping_test
-  SOURCES mapping_test.cc
+  SOURCES mapping_test.cc weighting_test.cc ray_traversal_test.cc integrator_test.cc
   DEPS semslam::mapping)
 
 if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)

@@ -1,5 +1,6 @@
 #include "semslam/mapping/map_io.h"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -107,7 +108,8 @@ Expected<TsdfMap> LoadMap(const std::filesystem::path& path) {
     return ParseError(name, 0, fmt::format("unsupported map version {} (expected {})", version, kVersion));
   if (block_size != static_cast<uint32_t>(kBlockSize))
     return ParseError(name, 0, fmt::format("block size {} (this build uses {})", block_size, kBlockSize));
-  if (!(voxel_size > 0.0)) return ParseError(name, 0, fmt::format("voxel size {} is not positive", voxel_size));
+  if (!(voxel_size > 0.0) || !std::isfinite(voxel_size))
+    return ParseError(name, 0, fmt::format("voxel size {} is not a positive finite number", voxel_size));
   TsdfMap map(voxel_size);
   map.set_truncation_m(truncation);
   map.set_semantic_num_classes(classes);

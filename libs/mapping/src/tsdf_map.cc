@@ -4,13 +4,17 @@
 #include <cmath>
 #include <cstring>
 
+#include "semslam/core/check.h"
+
 namespace semslam::mapping {
 
 void Block::EnsureSemantic() {
   if (!semantic) semantic = std::make_unique<std::array<SemanticVoxel, kVoxelsPerBlock>>();
 }
 
-TsdfMap::TsdfMap(double voxel_size_m) : voxel_size_(voxel_size_m) {}
+TsdfMap::TsdfMap(double voxel_size_m) : voxel_size_(voxel_size_m) {
+  SEMSLAM_CHECK_MSG(voxel_size_m > 0.0 && std::isfinite(voxel_size_m), "TsdfMap: voxel size must be > 0 and finite");
+}
 
 Block* TsdfMap::FindBlock(const BlockIndex& index) {
   auto it = blocks_.find(index);

@@ -1,14 +1,19 @@
 // TSDF integrators: fuse one depth image (with optional colour, labels, confidences, label
-// distributions and instances) seen from a known pose into a TsdfMap.
+// distributions and instances) seen from a known pose into a TsdfMap. One interface
+// (TsdfIntegratorBase: shared frame checks, depth preparation, weighting and voxel update), one
+// class per method (Voxblox's TsdfIntegratorBase with its Simple/Merged/Fast integrators and nvblox's
+// projective integrator are the models), made by MakeTsdfIntegrator from IntegratorOptions::type:
 //   simple      every valid pixel casts a ray through the truncation band (Voxblox "simple")
 //   merged      pixels whose points fall into the same voxel (and carry the same label) are
 //               bundled into one weighted ray (Voxblox "merged")
 //   fast        rays start only from the first point per sub-voxel and stop after running into
 //               voxels other rays already updated in this frame (Voxblox "fast")
-//   projective  the blocks the truncation band touches are allocated, then every voxel of those
+//   projective  the blocks the truncation band touches are collected, then every voxel of those
 //               blocks is projected into the depth image (KinectFusion / Open3D style); the
 //               default and the fastest.
-// All four are multi-threaded (TBB). Signed distances are positive in front of the surface.
+// All four are multi-threaded (TBB). Signed distances are positive in front of the surface; the
+// measurement weight is TsdfWeighting's (weighting.h); the ray casters walk rays with
+// GridRayTraversal (ray_traversal.h).
 #pragma once
 
 #include <cstdint>
@@ -22,19 +27,13 @@
 #include "semslam/core/status.h"
 #include "semslam/mapping/semantic.h"
 #include "semslam/mapping/tsdf_map.h"
+#include "semslam/mapping/weighting.h"
 
 namespace semslam::mapping {
 
 enum class IntegratorType { kSimple, kMerged, kFast, kProjective };
 const char* IntegratorTypeName(IntegratorType type);
 Expected<IntegratorType> ParseIntegratorType(const std::string& name);  // "simple", "merged", ...
-
-enum class WeightingMode {
-  kConstant,            // every measurement weighs 1 (Open3D, KinectFusion)
-  kInverseSquareDepth,  // 1 / z^2 (Voxblox's default: far measurements are noisier)
-};
-const char* WeightingModeName(WeightingMode mode);
-Expected<WeightingMode> ParseWeightingMode(const std::string& name);  // "constant", "inverse_square_depth"
 
 struct IntegratorOptions {
   IntegratorType type = IntegratorType::kProjective;
@@ -46,6 +45,7 @@ struct IntegratorOptions {
   double max_depth_m = 5.0;
   // Voxel weights saturate here (bounded memory of old observations).
   float max_weight = 10000.0f;
+  // Base weight of a measurement (TsdfWeighting, weighting.h).
   WeightingMode weighting = WeightingMode::kConstant;
   // Behind the surface the weight decays linearly from 1 at -1 voxel to 0 at -truncation
   // (Voxblox's weight drop-off), which keeps thin objects from being eaten by far rays.
@@ -105,6 +105,49 @@ struct IntegrationStats {
   double prepare_ms = 0.0, allocate_ms = 0.0, update_ms = 0.0;
 };
 
+namespace internal {
+struct FrameContext;
+class FramePreparer;
+}  // namespace internal
+
+// The interface every integrator implements. Integrate checks the frame, prepares the depth image
+// (valid range, skipped classes, pixel rays, colour lookup), sets up the map's semantic layer and
+// truncation, and hands the prepared frame to the integrator's IntegrateFrame inside a TBB arena of
+// options().num_threads threads.
+class TsdfIntegratorBase {
+ public:
+  virtual ~TsdfIntegratorBase();
+  TsdfIntegratorBase(const TsdfIntegratorBase&) = delete;
+  TsdfIntegratorBase& operator=(const TsdfIntegratorBase&) = delete;
+
+  IntegratorType type() const { return options_.type; }
+  const IntegratorOptions& options() const { return options_; }
+  const SemanticOptions& semantic_options() const { return semantic_; }
+
+  // Checks the frame (sizes, camera) and fuses it. Blocks that change are flagged updated.
+  // map must not be null (SEMSLAM_CHECK).
+  Expected<IntegrationStats> Integrate(const FrameInput& frame, TsdfMap* map);
+
+ protected:
+  TsdfIntegratorBase(IntegratorOptions options, SemanticOptions semantic);
+  // Fuses one checked, prepared frame with at least one valid pixel. Sets blocks_touched, rays,
+  // voxel_updates, blocks_kept_new, allocate_ms and update_ms of stats.
+  virtual void IntegrateFrame(const internal::FrameContext& frame, TsdfMap* map, IntegrationStats* stats) = 0;
+
+ private:
+  Status CheckFrame(const FrameInput& in) const;
+  Status PrepareMap(bool semantic, TsdfMap* map) const;
+
+  IntegratorOptions options_;
+  SemanticOptions semantic_;
+  std::unique_ptr<internal::FramePreparer> preparer_;
+};
+
+// The integrator options.type names.
+std::unique_ptr<TsdfIntegratorBase> MakeTsdfIntegrator(IntegratorOptions options, SemanticOptions semantic = {});
+
+// The entry point callers hold by value: owns the integrator MakeTsdfIntegrator makes for the
+// options' type and forwards to it.
 class TsdfIntegrator {
  public:
   TsdfIntegrator(IntegratorOptions options, SemanticOptions semantic = {});
@@ -112,17 +155,15 @@ class TsdfIntegrator {
   TsdfIntegrator(const TsdfIntegrator&) = delete;
   TsdfIntegrator& operator=(const TsdfIntegrator&) = delete;
 
-  const IntegratorOptions& options() const { return options_; }
-  const SemanticOptions& semantic_options() const { return semantic_; }
+  const IntegratorOptions& options() const { return impl_->options(); }
+  const SemanticOptions& semantic_options() const { return impl_->semantic_options(); }
+  TsdfIntegratorBase& integrator() { return *impl_; }
 
   // Checks the frame (sizes, camera) and fuses it. Blocks that change are flagged updated.
-  Expected<IntegrationStats> Integrate(const FrameInput& frame, TsdfMap* map);
+  Expected<IntegrationStats> Integrate(const FrameInput& frame, TsdfMap* map) { return impl_->Integrate(frame, map); }
 
  private:
-  struct Impl;
-  IntegratorOptions options_;
-  SemanticOptions semantic_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<TsdfIntegratorBase> impl_;
 };
 
 }  // namespace semslam::mapping

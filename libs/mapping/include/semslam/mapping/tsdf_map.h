@@ -79,7 +79,7 @@ struct Block {
 
 class TsdfMap {
  public:
-  // voxel_size_m must be > 0 (the integrator options check it).
+  // voxel_size_m must be > 0 and finite (SEMSLAM_CHECK: callers check user input first).
   explicit TsdfMap(double voxel_size_m);
   TsdfMap(TsdfMap&&) = default;
   TsdfMap& operator=(TsdfMap&&) = default;
