@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 #include <Eigen/Geometry>
 
+#include "semslam/core/check.h"
 #include "semslam/mapping/semantic.h"
 
 namespace semslam::mapping {
@@ -161,62 +162,119 @@ std::array<uint8_t, 3> ConfidenceColour(float c) {
 
 }  // namespace
 
-BlockMesh MeshBlock(const TsdfMap& map, const BlockIndex& index, const MesherOptions& options) {
-  BlockMesh out;
-  const Block* self = map.FindBlock(index);
-  if (self == nullptr) return out;
-  const CaseTable& table = Table();
-  constexpr int N = kBlockSize + 1;
-  // Voxels of this block and of the +x/+y/+z neighbours the boundary cubes read.
-  const Block* nb[2][2][2];
-  for (int dz = 0; dz < 2; ++dz)
-    for (int dy = 0; dy < 2; ++dy)
-      for (int dx = 0; dx < 2; ++dx)
-        nb[dx][dy][dz] = map.FindBlock(BlockIndex{index.x + dx, index.y + dy, index.z + dz});
-  auto voxel_at = [&](int x, int y, int z, const SemanticVoxel** sem) -> const TsdfVoxel* {
-    const int bx = x / kBlockSize, by = y / kBlockSize, bz = z / kBlockSize;
-    const Block* b = nb[bx][by][bz];
-    if (b == nullptr) return nullptr;
-    const int lin = LinearVoxelIndex(x - bx * kBlockSize, y - by * kBlockSize, z - bz * kBlockSize);
-    *sem = b->semantic ? &(*b->semantic)[lin] : nullptr;
-    return &b->voxels[lin];
-  };
-  const TsdfVoxel* vox[N][N][N];
-  const SemanticVoxel* sem[N][N][N];
-  for (int z = 0; z < N; ++z)
-    for (int y = 0; y < N; ++y)
-      for (int x = 0; x < N; ++x) {
-        const TsdfVoxel* v = voxel_at(x, y, z, &sem[x][y][z]);
-        vox[x][y][z] = (v != nullptr && v->weight >= options.min_weight) ? v : nullptr;
-      }
-  std::vector<int32_t> vertex_of(static_cast<size_t>(N) * N * N * 3, -1);
-  const float vs = static_cast<float>(map.voxel_size());
-  const int gx0 = index.x * kBlockSize, gy0 = index.y * kBlockSize, gz0 = index.z * kBlockSize;
-  const int num_classes = map.semantic_num_classes();
+namespace {
 
-  auto label_of = [&](const SemanticVoxel* s, LabelPosterior* post) -> bool {
-    if (s == nullptr || num_classes <= 0 || s->observations < options.min_label_observations || s->observations == 0)
+// Marching cubes over one block: the cubes between voxel centres (i .. i + 1 per axis) whose
+// lower corner lies in the block, reading the +x/+y/+z neighbour blocks for the boundary cubes.
+class BlockMesher {
+ public:
+  BlockMesher(const TsdfMap& map, const BlockIndex& index, const MesherOptions& options)
+      : options_(options),
+        table_(Table()),
+        vs_(static_cast<float>(map.voxel_size())),
+        gx0_(index.x * kBlockSize),
+        gy0_(index.y * kBlockSize),
+        gz0_(index.z * kBlockSize),
+        num_classes_(map.semantic_num_classes()),
+        vertex_of_(static_cast<size_t>(N) * N * N * 3, -1) {
+    GatherVoxels(map, index);
+  }
+
+  // Triangles of every cube whose 8 voxels are observed and whose corners change sign.
+  BlockMesh March() {
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const int cfg = CubeCase(x, y, z);
+          if (cfg <= 0 || cfg == 255) continue;
+          for (const auto& tri : table_.triangles[cfg]) {
+            std::array<uint32_t, 3> t{Vertex(x, y, z, tri[0]), Vertex(x, y, z, tri[1]), Vertex(x, y, z, tri[2])};
+            out_.triangles.push_back(t);
+          }
+        }
+    return std::move(out_);
+  }
+
+ private:
+  static constexpr int N = kBlockSize + 1;
+
+  // Voxels of this block and of the +x/+y/+z neighbours the boundary cubes read; voxels below the
+  // minimum weight count as unobserved (null).
+  void GatherVoxels(const TsdfMap& map, const BlockIndex& index) {
+    const Block* nb[2][2][2];
+    for (int dz = 0; dz < 2; ++dz)
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx)
+          nb[dx][dy][dz] = map.FindBlock(BlockIndex{index.x + dx, index.y + dy, index.z + dz});
+    for (int z = 0; z < N; ++z)
+      for (int y = 0; y < N; ++y)
+        for (int x = 0; x < N; ++x) {
+          const int bx = x / kBlockSize, by = y / kBlockSize, bz = z / kBlockSize;
+          const Block* b = nb[bx][by][bz];
+          vox_[x][y][z] = nullptr;
+          sem_[x][y][z] = nullptr;
+          if (b == nullptr) continue;
+          const int lin = LinearVoxelIndex(x - bx * kBlockSize, y - by * kBlockSize, z - bz * kBlockSize);
+          sem_[x][y][z] = b->semantic ? &(*b->semantic)[lin] : nullptr;
+          const TsdfVoxel* v = &b->voxels[lin];
+          vox_[x][y][z] = v->weight >= options_.min_weight ? v : nullptr;
+        }
+  }
+
+  // The case (bit c set: corner c inside) of cube (x, y, z), or -1 when a corner is unobserved.
+  int CubeCase(int x, int y, int z) const {
+    int cfg = 0;
+    for (int c = 0; c < 8; ++c) {
+      const TsdfVoxel* v = vox_[x + (c & 1)][y + ((c >> 1) & 1)][z + ((c >> 2) & 1)];
+      if (v == nullptr) return -1;
+      if (v->distance < 0.0f) cfg |= 1 << c;
+    }
+    return cfg;
+  }
+
+  bool LabelOf(const SemanticVoxel* s, LabelPosterior* post) const {
+    if (s == nullptr || num_classes_ <= 0 || s->observations < options_.min_label_observations ||
+        s->observations == 0)
       return false;
-    *post = MostLikelyLabel(*s, num_classes);
+    *post = MostLikelyLabel(*s, num_classes_);
     return true;
-  };
+  }
 
-  auto make_vertex = [&](int x, int y, int z, int e) -> uint32_t {
-    const Edge& edge = table.edges[e];
+  // Label, confidence and instance from the voxel nearer the surface (the other as fallback).
+  void SetSemantics(const SemanticVoxel* sa, const SemanticVoxel* sb, float t, MeshVertexData* vd) const {
+    const SemanticVoxel* first = t <= 0.5f ? sa : sb;
+    const SemanticVoxel* second = t <= 0.5f ? sb : sa;
+    LabelPosterior post;
+    const SemanticVoxel* chosen = nullptr;
+    if (LabelOf(first, &post))
+      chosen = first;
+    else if (LabelOf(second, &post))
+      chosen = second;
+    if (chosen != nullptr) {
+      vd->label = post.label;
+      vd->confidence = post.probability;
+    }
+    const SemanticVoxel* inst = (first != nullptr && first->instance != 0) ? first : second;
+    if (inst != nullptr) vd->instance = inst->instance;
+  }
+
+  // The vertex on edge e of cube (x, y, z), created on first use (shared by the cubes of the edge).
+  uint32_t Vertex(int x, int y, int z, int e) {
+    const Edge& edge = table_.edges[e];
     const int ax = x + (edge.a & 1), ay = y + ((edge.a >> 1) & 1), az = z + ((edge.a >> 2) & 1);
     const size_t slot = ((static_cast<size_t>(az) * N + ay) * N + ax) * 3 + edge.axis;
-    if (vertex_of[slot] >= 0) return static_cast<uint32_t>(vertex_of[slot]);
+    if (vertex_of_[slot] >= 0) return static_cast<uint32_t>(vertex_of_[slot]);
     const int bx = x + (edge.b & 1), by = y + ((edge.b >> 1) & 1), bz = z + ((edge.b >> 2) & 1);
-    const TsdfVoxel& va = *vox[ax][ay][az];
-    const TsdfVoxel& vb = *vox[bx][by][bz];
+    const TsdfVoxel& va = *vox_[ax][ay][az];
+    const TsdfVoxel& vb = *vox_[bx][by][bz];
     const float t = va.distance / (va.distance - vb.distance);
     MeshVertexData vd;
-    vd.edge_key = EdgeKey(gx0 + ax, gy0 + ay, gz0 + az, edge.axis);
-    Eigen::Vector3f pa((gx0 + ax + 0.5f) * vs, (gy0 + ay + 0.5f) * vs, (gz0 + az + 0.5f) * vs);
-    pa[edge.axis] += t * vs;
+    vd.edge_key = EdgeKey(gx0_ + ax, gy0_ + ay, gz0_ + az, edge.axis);
+    Eigen::Vector3f pa((gx0_ + ax + 0.5f) * vs_, (gy0_ + ay + 0.5f) * vs_, (gz0_ + az + 0.5f) * vs_);
+    pa[edge.axis] += t * vs_;
     vd.position = pa;
-    const bool ca = va.color_weight >= options.min_color_weight && va.color_weight > 0.0f;
-    const bool cb = vb.color_weight >= options.min_color_weight && vb.color_weight > 0.0f;
+    const bool ca = va.color_weight >= options_.min_color_weight && va.color_weight > 0.0f;
+    const bool cb = vb.color_weight >= options_.min_color_weight && vb.color_weight > 0.0f;
     if (ca && cb) {
       for (int k = 0; k < 3; ++k) vd.rgb[k] = static_cast<uint8_t>(std::lround((1.0f - t) * va.rgb[k] + t * vb.rgb[k]));
     } else if (ca) {
@@ -224,52 +282,32 @@ BlockMesh MeshBlock(const TsdfMap& map, const BlockIndex& index, const MesherOpt
     } else if (cb) {
       vd.rgb = vb.rgb;
     }
-    // Label, confidence and instance from the voxel nearer the surface (the other as fallback).
-    const SemanticVoxel* sa = sem[ax][ay][az];
-    const SemanticVoxel* sb = sem[bx][by][bz];
-    const SemanticVoxel* first = t <= 0.5f ? sa : sb;
-    const SemanticVoxel* second = t <= 0.5f ? sb : sa;
-    LabelPosterior post;
-    const SemanticVoxel* chosen = nullptr;
-    if (label_of(first, &post))
-      chosen = first;
-    else if (label_of(second, &post))
-      chosen = second;
-    if (chosen != nullptr) {
-      vd.label = post.label;
-      vd.confidence = post.probability;
-    }
-    const SemanticVoxel* inst = (first != nullptr && first->instance != 0) ? first : second;
-    if (inst != nullptr) vd.instance = inst->instance;
-    if (options.color_mode == MeshColorMode::kSemantic)
-      vd.rgb = options.label_set.Colour(vd.label);
-    else if (options.color_mode == MeshColorMode::kConfidence)
+    SetSemantics(sem_[ax][ay][az], sem_[bx][by][bz], t, &vd);
+    if (options_.color_mode == MeshColorMode::kSemantic)
+      vd.rgb = options_.label_set.Colour(vd.label);
+    else if (options_.color_mode == MeshColorMode::kConfidence)
       vd.rgb = ConfidenceColour(vd.confidence);
-    vertex_of[slot] = static_cast<int32_t>(out.vertices.size());
-    out.vertices.push_back(vd);
-    return static_cast<uint32_t>(out.vertices.size() - 1);
-  };
+    vertex_of_[slot] = static_cast<int32_t>(out_.vertices.size());
+    out_.vertices.push_back(vd);
+    return static_cast<uint32_t>(out_.vertices.size() - 1);
+  }
 
-  for (int z = 0; z < kBlockSize; ++z)
-    for (int y = 0; y < kBlockSize; ++y)
-      for (int x = 0; x < kBlockSize; ++x) {
-        int cfg = 0;
-        bool complete = true;
-        for (int c = 0; c < 8 && complete; ++c) {
-          const TsdfVoxel* v = vox[x + (c & 1)][y + ((c >> 1) & 1)][z + ((c >> 2) & 1)];
-          if (v == nullptr)
-            complete = false;
-          else if (v->distance < 0.0f)
-            cfg |= 1 << c;
-        }
-        if (!complete || cfg == 0 || cfg == 255) continue;
-        for (const auto& tri : table.triangles[cfg]) {
-          std::array<uint32_t, 3> t{make_vertex(x, y, z, tri[0]), make_vertex(x, y, z, tri[1]),
-                                    make_vertex(x, y, z, tri[2])};
-          out.triangles.push_back(t);
-        }
-      }
-  return out;
+  const MesherOptions& options_;
+  const CaseTable& table_;
+  const float vs_;
+  const int gx0_, gy0_, gz0_;
+  const int num_classes_;
+  const TsdfVoxel* vox_[N][N][N];
+  const SemanticVoxel* sem_[N][N][N];
+  std::vector<int32_t> vertex_of_;
+  BlockMesh out_;
+};
+
+}  // namespace
+
+BlockMesh MeshBlock(const TsdfMap& map, const BlockIndex& index, const MesherOptions& options) {
+  if (map.FindBlock(index) == nullptr) return BlockMesh{};
+  return BlockMesher(map, index, options).March();
 }
 
 Mesher::Mesher(MesherOptions options) : options_(std::move(options)) {}
@@ -292,6 +330,7 @@ void Mesher::MeshBlocks(const TsdfMap& map, const std::vector<BlockIndex>& block
 }
 
 size_t Mesher::Update(TsdfMap* map) {
+  SEMSLAM_CHECK_MSG(map != nullptr, "Mesher::Update: map is null");
   const std::vector<BlockIndex> dirty = map->TakeUpdatedBlocks();
   std::vector<BlockIndex> todo;
   todo.reserve(dirty.size() * 2);
