@@ -11,7 +11,8 @@
 //   projective  the blocks the truncation band touches are collected, then every voxel of those
 //               blocks is projected into the depth image (KinectFusion / Open3D style); the
 //               default and the fastest.
-// All four are multi-threaded (TBB). Signed distances are positive in front of the surface; the
+// All four are multi-threaded (TBB); the ray casters' maps depend on the order rays update a voxel,
+// so they repeat bit for bit only with num_threads = 1 (projective maps always do). Signed distances are positive in front of the surface; the
 // measurement weight is TsdfWeighting's (weighting.h); the ray casters walk rays with
 // GridRayTraversal (ray_traversal.h).
 #pragma once
