@@ -345,5 +345,32 @@ TEST(RealData, SummaryOfEachFolder) {
   }
 }
 
+// The dataset properties stages read through FrameSource instead of each other's files.
+TEST(RealData, DatasetPropertiesPerReader) {
+  SEMSLAM_REQUIRE_PATH(Data("7scenes_redkitchen") / "gravity-direction.txt");
+  SEMSLAM_REQUIRE_PATH(Data("euroc_v1_01_micro"));
+  auto kitchen = OpenDataset(Data("7scenes_redkitchen"));
+  ASSERT_TRUE(kitchen.ok()) << kitchen.status().message();
+  std::ifstream gravity_file(Data("7scenes_redkitchen") / "gravity-direction.txt");
+  Eigen::Vector3d g;
+  ASSERT_TRUE(static_cast<bool>(gravity_file >> g[0] >> g[1] >> g[2]));
+  ASSERT_TRUE((*kitchen)->gravity_world().has_value());
+  EXPECT_EQ(*(*kitchen)->gravity_world(), g);
+  EXPECT_FALSE((*kitchen)->has_imu());
+  EXPECT_FALSE((*kitchen)->imu_from_cam().has_value());
+  EXPECT_FALSE((*kitchen)->depth_noise_free());
+
+  auto euroc = OpenDataset(Data("euroc_v1_01_micro"));
+  ASSERT_TRUE(euroc.ok()) << euroc.status().message();
+  EXPECT_TRUE((*euroc)->has_imu());
+  ASSERT_TRUE((*euroc)->imu_from_cam().has_value());
+  // cam0 sits ~7 cm from the IMU on the VI-sensor.
+  EXPECT_GT((*euroc)->imu_from_cam()->translation.norm(), 0.03);
+  EXPECT_LT((*euroc)->imu_from_cam()->translation.norm(), 0.2);
+  ASSERT_TRUE((*euroc)->gravity_world().has_value());
+  EXPECT_DOUBLE_EQ((*euroc)->gravity_world()->z(), -9.81);
+  EXPECT_FALSE((*euroc)->depth_noise_free());
+}
+
 }  // namespace
 }  // namespace semslam

@@ -388,5 +388,93 @@ TEST(Diagnostics, NoLayoutListsWhatWasLookedFor) {
   EXPECT_FALSE(OpenDataset(dir / "absent").ok());
 }
 
+// ---- dataset properties the stages need (FrameSource accessors) ----
+
+TEST(DatasetProperties, TumWithoutImuNoiseFlagOrGravity) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "seq";
+  fx.Write();
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_FALSE((*src)->has_imu());
+  EXPECT_FALSE((*src)->imu_from_cam().has_value());
+  EXPECT_FALSE((*src)->depth_noise_free());  // a real sensor's layout
+  EXPECT_FALSE((*src)->gravity_world().has_value());
+}
+
+TEST(DatasetProperties, SynthDepthNoiseFreeFromItsMetadata) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "synth";
+  fx.Write();
+  const auto open_with = [&](const std::string& json) {
+    testing::WriteText(fx.dir / "semslam_synth.json", json);
+    auto src = OpenDataset(fx.dir);
+    EXPECT_TRUE(src.ok()) << src.status().message();
+    EXPECT_EQ((*src)->layout(), "synth");
+    return src.ok() && (*src)->depth_noise_free();
+  };
+  EXPECT_TRUE(open_with(R"({"options": {"depth_noise": {"enabled": false}}})"));
+  EXPECT_FALSE(open_with(R"({"options": {"depth_noise": {"enabled": true}}})"));
+  EXPECT_FALSE(open_with(R"({"options": {"depth_noise": {"enabled": "no"}}})"));  // not a boolean
+  EXPECT_FALSE(open_with(R"({"seed": 1})"));                                     // not declared
+  EXPECT_FALSE(open_with("{ not json"));
+  // The same declaration in a TUM folder's stray file means nothing.
+  fs::rename(fx.dir / "semslam_synth.json", fx.dir / "other.json");
+  auto tum = OpenDataset(fx.dir);
+  ASSERT_TRUE(tum.ok());
+  EXPECT_FALSE((*tum)->depth_noise_free());
+}
+
+TEST(DatasetProperties, SynthImuPresenceAndExtrinsic) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "synth";
+  fx.Write();
+  testing::WriteText(fx.dir / "semslam_synth.json", R"({"gravity_world": [0, 0, -9.81]})");
+  testing::WriteText(fx.dir / "calibration.yaml",
+                     "camera:\n  model: pinhole\n  width: 32\n  height: 24\n  fx: 20\n  fy: 21\n  cx: 15.5\n"
+                     "  cy: 11.5\n  distortion: [0, 0, 0, 0]\ndepth_units_per_metre: 5000\nimu_from_cam:\n"
+                     "  rotation_xyzw: [0, 0, 0, 1]\n  translation: [0, 0.2, 0]\n");
+  std::string imu = "#timestamp [ns],wx,wy,wz,ax,ay,az\n";
+  for (int k = 0; k <= 20; ++k) imu += std::to_string(100000000000LL + k * 5000000LL) + ",0,0,0,0,0,9.81\n";
+  testing::WriteText(fx.dir / "imu.csv", imu);
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_TRUE((*src)->has_imu());
+  ASSERT_TRUE((*src)->imu_from_cam().has_value());
+  EXPECT_NEAR((*src)->imu_from_cam()->translation.y(), 0.2, 1e-12);
+  ASSERT_TRUE((*src)->gravity_world().has_value());
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->z(), -9.81);
+}
+
+TEST(DatasetProperties, GravityDirectionFileInTheFolderOrItsParent) {
+  TumFixture fx;
+  const fs::path scene = testing::ScratchDir() / "scene";
+  fx.dir = scene / "seq-01";
+  fx.Write();
+  // In the parent (a 7-Scenes scene folder above its sequences).
+  testing::WriteText(scene / "gravity-direction.txt", "0.1 -0.9 0.2\n");
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  ASSERT_TRUE((*src)->gravity_world().has_value());
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->x(), 0.1);
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->y(), -0.9);
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->z(), 0.2);
+  // The folder's own file wins.
+  testing::WriteText(fx.dir / "gravity-direction.txt", "0 0 -1\n");
+  src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok());
+  ASSERT_TRUE((*src)->gravity_world().has_value());
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->z(), -1.0);
+  // A file without a usable vector is named in a warning and ignored (the parent's is used).
+  testing::WriteText(fx.dir / "gravity-direction.txt", "0 0 0\n");
+  src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok());
+  const auto* d = testing::FindDiagnostic(**src, "unreadable_file");
+  ASSERT_NE(d, nullptr) << testing::AllDiagnostics(**src);
+  EXPECT_NE(d->message.find((fx.dir / "gravity-direction.txt").string()), std::string::npos) << d->message;
+  ASSERT_TRUE((*src)->gravity_world().has_value());
+  EXPECT_DOUBLE_EQ((*src)->gravity_world()->x(), 0.1);
+}
+
 }  // namespace
 }  // namespace semslam

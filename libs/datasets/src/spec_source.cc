@@ -175,6 +175,7 @@ class SpecSource final : public FrameSource {
   bool has_depth() const override { return spec_.has_depth; }
   bool depth_registered_to_color() const override { return spec_.depth_registered; }
   double depth_units_per_metre() const override { return spec_.depth_units_per_metre; }
+  bool depth_noise_free() const override { return spec_.depth_noise_free; }
   const std::optional<Trajectory>& ground_truth() const override { return spec_.gt; }
   const ImuSamples& imu() const override { return spec_.imu; }
   std::optional<Rigid3d> imu_from_cam() const override { return spec_.imu_from_cam; }
@@ -233,49 +234,69 @@ std::string JoinPaths(const std::vector<fs::path>& paths, size_t max_n) {
   return s;
 }
 
+// gravity-direction.txt ("gx gy gz", world frame of the ground truth) in the dataset folder or
+// its parent (7-Scenes keeps one per scene above the seq-XX folders). A file that holds no finite,
+// non-zero vector is reported and ignored.
+void ReadGravityDirectionFile(SourceSpec* spec) {
+  for (const fs::path& p : {spec->root / "gravity-direction.txt", spec->root.parent_path() / "gravity-direction.txt"}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) continue;
+    std::ifstream f(p);
+    Eigen::Vector3d g;
+    if (f && (f >> g[0] >> g[1] >> g[2]) && g.allFinite() && g.norm() > 1e-9) {
+      spec->gravity_world = g;
+      return;
+    }
+    spec->Add(Severity::kWarning, "unreadable_file", p.string() + ": expected three numbers (a non-zero gravity direction)");
+  }
+}
+
 std::optional<Rigid3d> GtAt(const Trajectory& gt, int64_t t, const OpenOptions& o) {
   return gt.PoseAt(t, PoseLookup::Interpolated(SecondsToNs(o.max_gt_gap_s), SecondsToNs(o.max_time_diff_s)));
 }
 
-}  // namespace
+// Finalize's phases, in order. Each adds its findings to spec's diagnostics.
 
-Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptions& options) {
-  // 1. Order and uniqueness of stamps.
-  if (spec.frame_gt.size() == spec.frames.size() && !spec.frames.empty()) {
-    std::vector<size_t> order(spec.frames.size());
+// 1. Frames sorted by stamp (with their own per-frame GT when the reader gave one); duplicate
+// stamps and an empty frame list are errors.
+void SortFrames(SourceSpec* spec) {
+  if (spec->frame_gt.size() == spec->frames.size() && !spec->frames.empty()) {
+    std::vector<size_t> order(spec->frames.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return spec.frames[a].t_ns < spec.frames[b].t_ns; });
+                     [&](size_t a, size_t b) { return spec->frames[a].t_ns < spec->frames[b].t_ns; });
     std::vector<FrameRecord> f;
     std::vector<std::optional<Rigid3d>> g;
     for (size_t k : order) {
-      f.push_back(spec.frames[k]);
-      g.push_back(spec.frame_gt[k]);
+      f.push_back(spec->frames[k]);
+      g.push_back(spec->frame_gt[k]);
     }
-    spec.frames = std::move(f);
-    spec.frame_gt = std::move(g);
+    spec->frames = std::move(f);
+    spec->frame_gt = std::move(g);
   } else {
-    spec.frame_gt.clear();
-    std::stable_sort(spec.frames.begin(), spec.frames.end(),
+    spec->frame_gt.clear();
+    std::stable_sort(spec->frames.begin(), spec->frames.end(),
                      [](const FrameRecord& a, const FrameRecord& b) { return a.t_ns < b.t_ns; });
   }
-  for (size_t i = 1; i < spec.frames.size(); ++i) {
-    if (spec.frames[i].t_ns == spec.frames[i - 1].t_ns) {
-      spec.Add(Severity::kError, "duplicate_stamps",
-               spec.root.string() + ": frames '" + spec.frames[i - 1].name + "' and '" + spec.frames[i].name +
-                   "' have the same stamp " + FormatNsAsSeconds(spec.frames[i].t_ns) + " s");
+  for (size_t i = 1; i < spec->frames.size(); ++i) {
+    if (spec->frames[i].t_ns == spec->frames[i - 1].t_ns) {
+      spec->Add(Severity::kError, "duplicate_stamps",
+               spec->root.string() + ": frames '" + spec->frames[i - 1].name + "' and '" + spec->frames[i].name +
+                   "' have the same stamp " + FormatNsAsSeconds(spec->frames[i].t_ns) + " s");
       break;
     }
   }
-  if (spec.frames.empty()) {
-    spec.Add(Severity::kError, "no_frames", spec.root.string() + ": no frames found for layout " + spec.layout);
+  if (spec->frames.empty()) {
+    spec->Add(Severity::kError, "no_frames", spec->root.string() + ": no frames found for layout " + spec->layout);
   }
+}
 
-  // 2. Missing files.
+// 2. Listed files that do not exist; returns per frame whether one of its files is missing.
+std::vector<bool> CheckMissingFiles(SourceSpec* spec) {
   std::vector<fs::path> missing;
-  std::vector<bool> frame_missing(spec.frames.size(), false);
-  for (size_t i = 0; i < spec.frames.size(); ++i) {
-    for (const fs::path* p : {&spec.frames[i].color, &spec.frames[i].gray, &spec.frames[i].depth}) {
+  std::vector<bool> frame_missing(spec->frames.size(), false);
+  for (size_t i = 0; i < spec->frames.size(); ++i) {
+    for (const fs::path* p : {&spec->frames[i].color, &spec->frames[i].gray, &spec->frames[i].depth}) {
       std::error_code ec;
       if (!p->empty() && !fs::is_regular_file(*p, ec)) {
         missing.push_back(*p);
@@ -284,27 +305,33 @@ Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptio
     }
   }
   if (!missing.empty())
-    spec.Add(Severity::kError, "missing_file",
+    spec->Add(Severity::kError, "missing_file",
              std::to_string(missing.size()) + " listed file(s) missing: " + JoinPaths(missing, 3));
 
-  // 3. Stamp units / rate plausibility.
+  return frame_missing;
+}
+
+// 3. Stamp units / rate plausibility.
+void CheckFrameRate(SourceSpec* spec) {
   std::vector<int64_t> stamps;
-  for (const auto& f : spec.frames) stamps.push_back(f.t_ns);
+  for (const auto& f : spec->frames) stamps.push_back(f.t_ns);
   const double dt = MedianIntervalSeconds(stamps);
   if (dt > 0 && dt < 1e-5) {
-    spec.Add(Severity::kError, "stamp_units",
-             spec.root.string() + ": median frame interval is " + std::to_string(dt * 1e9) +
+    spec->Add(Severity::kError, "stamp_units",
+             spec->root.string() + ": median frame interval is " + std::to_string(dt * 1e9) +
                  " ns; stamps written in seconds were probably read as nanoseconds");
   } else if (dt > 1e5) {
-    spec.Add(Severity::kError, "stamp_units",
-             spec.root.string() + ": median frame interval is " + std::to_string(dt) +
+    spec->Add(Severity::kError, "stamp_units",
+             spec->root.string() + ": median frame interval is " + std::to_string(dt) +
                  " s; stamps written in nanoseconds were probably read as seconds");
   }
+}
 
-  // 4. Resolution from the first readable frame; sample decode of the middle frame.
+// 4a. Resolution from the first readable frame (fills the camera size when the reader left it 0).
+void CheckResolution(SourceSpec* spec, const std::vector<bool>& frame_missing) {
   auto first_ok = std::find(frame_missing.begin(), frame_missing.end(), false);
   if (first_ok != frame_missing.end()) {
-    const FrameRecord& r = spec.frames[first_ok - frame_missing.begin()];
+    const FrameRecord& r = spec->frames[first_ok - frame_missing.begin()];
     int w = 0, h = 0;
     if (!r.color.empty()) {
       auto c = io::ReadColorImage(r.color);
@@ -312,7 +339,7 @@ Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptio
         w = c->width();
         h = c->height();
       } else {
-        spec.Add(Severity::kError, "unreadable_file", c.status().message());
+        spec->Add(Severity::kError, "unreadable_file", c.status().message());
       }
     } else if (!r.gray.empty()) {
       auto g = io::ReadGrayImage(r.gray);
@@ -320,128 +347,136 @@ Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptio
         w = g->width();
         h = g->height();
       } else {
-        spec.Add(Severity::kError, "unreadable_file", g.status().message());
+        spec->Add(Severity::kError, "unreadable_file", g.status().message());
       }
     }
     if (w > 0) {
-      if (spec.camera.width == 0) {
-        spec.camera.width = w;
-        spec.camera.height = h;
-      } else if (spec.camera.width != w || spec.camera.height != h) {
-        spec.Add(Severity::kError, "resolution_mismatch",
+      if (spec->camera.width == 0) {
+        spec->camera.width = w;
+        spec->camera.height = h;
+      } else if (spec->camera.width != w || spec->camera.height != h) {
+        spec->Add(Severity::kError, "resolution_mismatch",
                  (r.color.empty() ? r.gray : r.color).string() + ": image is " + std::to_string(w) + "x" +
-                     std::to_string(h) + " but the calibration says " + std::to_string(spec.camera.width) + "x" +
-                     std::to_string(spec.camera.height));
+                     std::to_string(h) + " but the calibration says " + std::to_string(spec->camera.width) + "x" +
+                     std::to_string(spec->camera.height));
       }
     }
   }
-  if (!spec.frames.empty()) {
-    if (Status s = spec.camera.Check(); !s.ok() && spec.camera.width > 0)
-      spec.Add(Severity::kError, "camera_invalid", spec.root.string() + ": camera " + s.message());
+  if (!spec->frames.empty()) {
+    if (Status s = spec->camera.Check(); !s.ok() && spec->camera.width > 0)
+      spec->Add(Severity::kError, "camera_invalid", spec->root.string() + ": camera " + s.message());
   }
+}
 
-  if (spec.has_depth) {
-    // Sampled depth frame: the middle frame whose files exist.
-    size_t mid = spec.frames.size() / 2;
-    for (size_t k = 0; k < spec.frames.size(); ++k) {
-      const size_t i = (mid + k) % spec.frames.size();
-      if (!frame_missing[i] && !spec.frames[i].depth.empty()) {
-        mid = i;
-        break;
-      }
-    }
-    if (mid < spec.frames.size() && !frame_missing[mid] && !spec.frames[mid].depth.empty()) {
-      const fs::path& p = spec.frames[mid].depth;
-      auto d = io::ReadDepthPng(p, spec.depth_units_per_metre, spec.invalid_raw);
-      if (!d.ok()) {
-        spec.Add(Severity::kError, "unreadable_file", d.status().message());
-      } else {
-        const DepthStats st = ComputeDepthStats(*d);
-        if (st.valid == 0) {
-          spec.Add(Severity::kWarning, "depth_empty", p.string() + ": sampled depth frame has no valid pixel");
-        } else if (st.median_m < 0.1 || st.median_m > 20.0) {
-          char buf[512];
-          std::snprintf(buf, sizeof(buf),
-                        "%s: median depth %.3f m at %g units per metre is implausible for an indoor RGB-D "
-                        "camera (expected 0.1-20 m); the depth scale is probably wrong (raw median %.0f: "
-                        "1000/m would give %.3f m, 5000/m %.3f m)",
-                        p.string().c_str(), st.median_m, spec.depth_units_per_metre,
-                        st.median_m * spec.depth_units_per_metre, st.median_m * spec.depth_units_per_metre / 1000.0,
-                        st.median_m * spec.depth_units_per_metre / 5000.0);
-          spec.Add(Severity::kWarning, "depth_scale_implausible", buf);
-        }
-        if (spec.depth_registered && spec.camera.width > 0 &&
-            (d->width() != spec.camera.width || d->height() != spec.camera.height)) {
-          spec.Add(Severity::kError, "resolution_mismatch",
-                   p.string() + ": depth is " + std::to_string(d->width()) + "x" + std::to_string(d->height()) +
-                       ", colour is " + std::to_string(spec.camera.width) + "x" + std::to_string(spec.camera.height));
-        }
-      }
-      // Also make sure the colour of that frame decodes.
-      const fs::path& c = spec.frames[mid].color;
-      if (!c.empty()) {
-        auto ci = io::ReadColorImage(c);
-        if (!ci.ok()) spec.Add(Severity::kError, "unreadable_file", ci.status().message());
-      }
+// 4b. Sample decode of the middle frame whose files exist: depth scale plausibility, depth size.
+void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing) {
+  if (!spec->has_depth) return;
+  // Sampled depth frame: the middle frame whose files exist.
+  size_t mid = spec->frames.size() / 2;
+  for (size_t k = 0; k < spec->frames.size(); ++k) {
+    const size_t i = (mid + k) % spec->frames.size();
+    if (!frame_missing[i] && !spec->frames[i].depth.empty()) {
+      mid = i;
+      break;
     }
   }
+  if (mid < spec->frames.size() && !frame_missing[mid] && !spec->frames[mid].depth.empty()) {
+    const fs::path& p = spec->frames[mid].depth;
+    auto d = io::ReadDepthPng(p, spec->depth_units_per_metre, spec->invalid_raw);
+    if (!d.ok()) {
+      spec->Add(Severity::kError, "unreadable_file", d.status().message());
+    } else {
+      const DepthStats st = ComputeDepthStats(*d);
+      if (st.valid == 0) {
+        spec->Add(Severity::kWarning, "depth_empty", p.string() + ": sampled depth frame has no valid pixel");
+      } else if (st.median_m < 0.1 || st.median_m > 20.0) {
+        char buf[512];
+        std::snprintf(buf, sizeof(buf),
+                      "%s: median depth %.3f m at %g units per metre is implausible for an indoor RGB-D "
+                      "camera (expected 0.1-20 m); the depth scale is probably wrong (raw median %.0f: "
+                      "1000/m would give %.3f m, 5000/m %.3f m)",
+                      p.string().c_str(), st.median_m, spec->depth_units_per_metre,
+                      st.median_m * spec->depth_units_per_metre, st.median_m * spec->depth_units_per_metre / 1000.0,
+                      st.median_m * spec->depth_units_per_metre / 5000.0);
+        spec->Add(Severity::kWarning, "depth_scale_implausible", buf);
+      }
+      if (spec->depth_registered && spec->camera.width > 0 &&
+          (d->width() != spec->camera.width || d->height() != spec->camera.height)) {
+        spec->Add(Severity::kError, "resolution_mismatch",
+                 p.string() + ": depth is " + std::to_string(d->width()) + "x" + std::to_string(d->height()) +
+                     ", colour is " + std::to_string(spec->camera.width) + "x" + std::to_string(spec->camera.height));
+      }
+    }
+    // Also make sure the colour of that frame decodes.
+    const fs::path& c = spec->frames[mid].color;
+    if (!c.empty()) {
+      auto ci = io::ReadColorImage(c);
+      if (!ci.ok()) spec->Add(Severity::kError, "unreadable_file", ci.status().message());
+    }
+  }
+}
 
-  // 5. Per-frame ground truth and coverage.
-  std::vector<std::optional<Rigid3d>> frame_gt(spec.frames.size());
-  if (!spec.frame_gt.empty()) {
-    frame_gt = spec.frame_gt;
-  } else if (spec.gt) {
-    for (size_t i = 0; i < spec.frames.size(); ++i) frame_gt[i] = GtAt(*spec.gt, spec.frames[i].t_ns, options);
+// 5. Per-frame ground truth (the reader's own, else associated by stamp) and its coverage.
+std::vector<std::optional<Rigid3d>> FrameGroundTruth(SourceSpec* spec, const OpenOptions& options) {
+  std::vector<std::optional<Rigid3d>> frame_gt(spec->frames.size());
+  if (!spec->frame_gt.empty()) {
+    frame_gt = spec->frame_gt;
+  } else if (spec->gt) {
+    for (size_t i = 0; i < spec->frames.size(); ++i) frame_gt[i] = GtAt(*spec->gt, spec->frames[i].t_ns, options);
   }
   size_t covered = 0;
-  size_t first_uncovered = spec.frames.size();
+  size_t first_uncovered = spec->frames.size();
   for (size_t i = 0; i < frame_gt.size(); ++i) {
     if (frame_gt[i]) {
       ++covered;
-    } else if (first_uncovered == spec.frames.size()) {
+    } else if (first_uncovered == spec->frames.size()) {
       first_uncovered = i;
     }
   }
-  if (!spec.frames.empty()) {
-    if (!spec.gt && spec.frame_gt.empty()) {
-      spec.Add(Severity::kInfo, "no_ground_truth", spec.root.string() + ": the dataset has no ground truth");
-    } else if (covered < spec.frames.size()) {
+  if (!spec->frames.empty()) {
+    if (!spec->gt && spec->frame_gt.empty()) {
+      spec->Add(Severity::kInfo, "no_ground_truth", spec->root.string() + ": the dataset has no ground truth");
+    } else if (covered < spec->frames.size()) {
       char buf[512];
       std::snprintf(buf, sizeof(buf),
                     "ground truth covers %.1f%% of the frames (%zu of %zu); first frame without GT: '%s' at t=%s s",
-                    100.0 * covered / spec.frames.size(), covered, spec.frames.size(),
-                    spec.frames[first_uncovered].name.c_str(),
-                    FormatNsAsSeconds(spec.frames[first_uncovered].t_ns, 6).c_str());
-      spec.Add(Severity::kWarning, covered == 0 ? "gt_no_overlap" : "gt_partial_coverage", buf);
+                    100.0 * covered / spec->frames.size(), covered, spec->frames.size(),
+                    spec->frames[first_uncovered].name.c_str(),
+                    FormatNsAsSeconds(spec->frames[first_uncovered].t_ns, 6).c_str());
+      spec->Add(Severity::kWarning, covered == 0 ? "gt_no_overlap" : "gt_partial_coverage", buf);
     }
   }
 
-  // 6. IMU: sorted, per-frame ranges (previous frame t < t <= this frame t), overlap.
-  std::stable_sort(spec.imu.begin(), spec.imu.end(),
+  return frame_gt;
+}
+
+// 7. IMU sorted; per-frame ranges imu_begin (frames + 1 entries); overlap with the frames.
+std::vector<size_t> ImuRanges(SourceSpec* spec) {
+  std::stable_sort(spec->imu.begin(), spec->imu.end(),
                    [](const ImuSample& a, const ImuSample& b) { return a.t_ns < b.t_ns; });
-  std::vector<size_t> imu_begin(spec.frames.size() + 1, 0);
-  if (!spec.imu.empty()) {
+  std::vector<size_t> imu_begin(spec->frames.size() + 1, 0);
+  if (!spec->imu.empty()) {
     // imu_begin[i] = first sample with t > t_{i-1}; imu_begin[0] = 0 (frame 0 gets every sample
     // up to and including its stamp).
-    for (size_t i = 1; i <= spec.frames.size(); ++i) {
-      const int64_t t_prev = spec.frames[i - 1].t_ns;
-      imu_begin[i] = std::upper_bound(spec.imu.begin(), spec.imu.end(), t_prev,
+    for (size_t i = 1; i <= spec->frames.size(); ++i) {
+      const int64_t t_prev = spec->frames[i - 1].t_ns;
+      imu_begin[i] = std::upper_bound(spec->imu.begin(), spec->imu.end(), t_prev,
                                       [](int64_t t, const ImuSample& s) { return t < s.t_ns; }) -
-                     spec.imu.begin();
+                     spec->imu.begin();
     }
-    if (!spec.frames.empty()) {
-      const int64_t f0 = spec.frames.front().t_ns, f1 = spec.frames.back().t_ns;
-      const int64_t i0 = spec.imu.front().t_ns, i1 = spec.imu.back().t_ns;
+    if (!spec->frames.empty()) {
+      const int64_t f0 = spec->frames.front().t_ns, f1 = spec->frames.back().t_ns;
+      const int64_t i0 = spec->imu.front().t_ns, i1 = spec->imu.back().t_ns;
       if (i1 < f0 || i0 > f1) {
         std::string hint;
         const double ratio = std::abs(static_cast<double>(i0)) / std::max(1.0, std::abs(static_cast<double>(f0)));
         if (ratio > 1e8 || ratio < 1e-8) hint = " (the IMU and frame stamps differ by ~1e9: a seconds/ns mix-up)";
-        spec.Add(Severity::kWarning, "imu_no_overlap",
+        spec->Add(Severity::kWarning, "imu_no_overlap",
                  "IMU samples (" + FormatNsAsSeconds(i0, 6) + ".." + FormatNsAsSeconds(i1, 6) +
                      " s) do not overlap the frames (" + FormatNsAsSeconds(f0, 6) + ".." + FormatNsAsSeconds(f1, 6) +
                      " s)" + hint);
       } else if (i0 > f0 || i1 < f1) {
-        spec.Add(Severity::kWarning, "imu_partial_coverage",
+        spec->Add(Severity::kWarning, "imu_partial_coverage",
                  "IMU samples (" + FormatNsAsSeconds(i0, 6) + ".." + FormatNsAsSeconds(i1, 6) +
                      " s) cover only part of the frames (" + FormatNsAsSeconds(f0, 6) + ".." +
                      FormatNsAsSeconds(f1, 6) + " s)");
@@ -449,18 +484,37 @@ Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptio
     }
   }
 
-  if (options.fail_on_error_diagnostics) {
-    std::string errors;
-    size_t n = 0;
-    for (const auto& d : spec.diagnostics) {
-      if (d.severity != Severity::kError) continue;
-      if (n++ < 3) errors += (errors.empty() ? "" : "; ") + d.message + " [" + d.code + "]";
-    }
-    if (n > 0) {
-      if (n > 3) errors += "; and " + std::to_string(n - 3) + " more";
-      return FailedPrecondition(spec.root.string() + " (layout " + spec.layout + "): " + errors);
-    }
+  return imu_begin;
+}
+
+// The first error diagnostics as one message, or Ok when there are none.
+Status ErrorDiagnostics(const SourceSpec& spec) {
+  std::string errors;
+  size_t n = 0;
+  for (const auto& d : spec.diagnostics) {
+    if (d.severity != Severity::kError) continue;
+    if (n++ < 3) errors += (errors.empty() ? "" : "; ") + d.message + " [" + d.code + "]";
   }
+  if (n > 0) {
+    if (n > 3) errors += "; and " + std::to_string(n - 3) + " more";
+    return FailedPrecondition(spec.root.string() + " (layout " + spec.layout + "): " + errors);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptions& options) {
+  SortFrames(&spec);
+  const std::vector<bool> frame_missing = CheckMissingFiles(&spec);
+  CheckFrameRate(&spec);
+  CheckResolution(&spec, frame_missing);
+  CheckSampledDepth(&spec, frame_missing);
+  std::vector<std::optional<Rigid3d>> frame_gt = FrameGroundTruth(&spec, options);
+  // 6. Gravity: the reader's, else a gravity-direction.txt beside the data.
+  if (!spec.gravity_world) ReadGravityDirectionFile(&spec);
+  std::vector<size_t> imu_begin = ImuRanges(&spec);
+  if (options.fail_on_error_diagnostics) SEMSLAM_RETURN_IF_ERROR(ErrorDiagnostics(spec));
   return std::unique_ptr<FrameSource>(new SpecSource(std::move(spec), std::move(frame_gt), std::move(imu_begin)));
 }
 

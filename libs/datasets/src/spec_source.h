@@ -30,6 +30,7 @@ struct SourceSpec {
   bool has_depth = true;
   bool depth_registered = true;
   double depth_units_per_metre = 5000.0;
+  bool depth_noise_free = false;  // the dataset declares exact depth (synth without depth noise)
   std::vector<uint16_t> invalid_raw = {0, 65535};
   std::optional<Trajectory> gt;  // world_from_cam of the colour camera
   // Per-frame GT given by the dataset itself (7-Scenes pose files), same size as frames; when
@@ -38,7 +39,7 @@ struct SourceSpec {
   ImuSamples imu;
   bool imu_has_gyro = true;
   std::optional<Rigid3d> imu_from_cam;
-  std::optional<Eigen::Vector3d> gravity_world;
+  std::optional<Eigen::Vector3d> gravity_world;  // reader's; else Finalize reads gravity-direction.txt
   std::vector<Diagnostic> diagnostics;
 
   void Add(Severity s, std::string code, std::string message) {

@@ -258,6 +258,13 @@ Status LoadTum(const fs::path& root, const OpenOptions& options, const std::stri
             break;
           }
         }
+        // options.depth_noise.enabled == false: the renderer's exact depth (`dataset synth` without
+        // --depth_noise). Absent or not a boolean: not declared noise-free.
+        const nlohmann::json* dn = nullptr;
+        if (j.contains("options") && j["options"].is_object() && j["options"].contains("depth_noise"))
+          dn = &j["options"]["depth_noise"];
+        spec->depth_noise_free = dn && dn->is_object() && dn->contains("enabled") && (*dn)["enabled"].is_boolean() &&
+                                 !(*dn)["enabled"].get<bool>();
       }
     }
   }

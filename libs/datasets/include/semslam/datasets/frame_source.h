@@ -62,6 +62,9 @@ class FrameSource {
   // Depth not registered to colour (7-Scenes raw Kinect): documented per reader.
   virtual bool depth_registered_to_color() const { return true; }
   virtual double depth_units_per_metre() const = 0;
+  // True when the dataset declares its depth noise-free (synth without --depth_noise: the
+  // renderer's exact depth, quantised only by depth_units_per_metre). Real sensors: false.
+  virtual bool depth_noise_free() const { return false; }
 
   // Decodes frame i. Errors name the file that is missing or unreadable.
   virtual Expected<RgbdFrame> Read(size_t i, const ReadOptions& options = {}) const = 0;
@@ -70,11 +73,15 @@ class FrameSource {
   virtual const std::optional<Trajectory>& ground_truth() const = 0;
   // All IMU samples (empty when the dataset has none) and the camera-IMU extrinsic.
   virtual const ImuSamples& imu() const = 0;
+  bool has_imu() const { return !imu().empty(); }
+  // imu_from_cam (maps colour-camera points into the IMU frame) when the dataset gives it.
   virtual std::optional<Rigid3d> imu_from_cam() const { return std::nullopt; }
   // False when the IMU stream carries accelerometer readings only (TUM RGB-D accelerometer.txt):
   // gyro_rad_s is then zero and must not be used.
   virtual bool imu_has_gyro() const { return !imu().empty(); }
-  // Gravity direction in the world frame when the dataset provides it.
+  // Gravity in the world frame of ground_truth() when the dataset provides it (EuRoC; synth's
+  // semslam_synth.json; a gravity-direction.txt in the folder or its parent, as 7-Scenes scenes
+  // carry). Not necessarily unit length: normalise before use.
   virtual std::optional<Eigen::Vector3d> gravity_world() const { return std::nullopt; }
 
   const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
