@@ -7,6 +7,7 @@ semslam_add_library(io
     src/image_io.cc
     src/imu_io.cc
     src/ply.cc
+    src/segmentation_folder.cc
     src/table.cc
     src/trajectory_io.cc
   PUBLIC_DEPS semslam::core

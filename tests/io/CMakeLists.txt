@@ -5,6 +5,7 @@ semslam_add_test(io_test
     ply_test.cc
     calibration_imu_test.cc
     colmap_table_test.cc
+    segmentation_folder_test.cc
   DEPS semslam::io opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 semslam_add_test(io_realdata_test
