@@ -14,6 +14,7 @@
 #include "semslam/io/calibration_io.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
+#include "semslam/io/segmentation_folder.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/mapping/map_io.h"
 #include "test_paths.h"
@@ -293,8 +294,13 @@ TEST(FuseTsdfCli, TopkFromIndoorSegmentRunFallsBackOrFails) {
   const fs::path dir = testing::ScratchDir();
   const auto frames = WriteDataset(dir / "data", Scene());
   WriteTopkSegmentFolder(dir / "seg", frames);
-  // segment --indoor: labels/ are indoor ids but topk/ keeps the model's ids.
-  ASSERT_TRUE(AtomicWriteString(dir / "seg" / "run.json", R"({"tool": "segment", "options": {"indoor": true}})").ok());
+  // segment --indoor: labels/ are indoor ids but topk/ keeps the model's ids (the folder's manifest says so).
+  io::SegmentationManifest manifest;
+  manifest.model = "espnetv2_voc";
+  manifest.indoor_ids = true;
+  manifest.topk = 3;
+  manifest.confidence = true;
+  ASSERT_TRUE(io::SegmentationFolderWriter::Create(dir / "seg", manifest, IndoorLabelSet()).ok());
   const std::string base = Tool() + " --dataset " + (dir / "data").string() + " --labels " + (dir / "seg").string() +
                            " --voxel_size_m 0.04 --max_depth_m 6 --quiet";
   std::string out;
@@ -305,7 +311,7 @@ TEST(FuseTsdfCli, TopkFromIndoorSegmentRunFallsBackOrFails) {
   EXPECT_NE(j["results"]["warnings"].dump().find("--indoor"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(base + " --label_source topk --out " + (dir / "topk").string(), &out), 2) << out;
   EXPECT_NE(out.find("--indoor"), std::string::npos) << out;
-  EXPECT_NE(out.find((dir / "seg" / "run.json").string()), std::string::npos) << out;
+  EXPECT_NE(out.find((dir / "seg" / "segmentation.json").string()), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "topk" / "mesh.ply"));
   // No topk/ folder at all with --label_source topk.
   WriteLabels(dir / "plain", frames);
@@ -318,6 +324,34 @@ TEST(FuseTsdfCli, TopkFromIndoorSegmentRunFallsBackOrFails) {
   EXPECT_NE(out.find("topk/"), std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(base + " --label_source best --out " + (dir / "o2").string(), &out), 2) << out;
   EXPECT_NE(out.find("best"), std::string::npos) << out;
+}
+
+// Folders of the older segment (no segmentation.json): another stage's run.json is never read;
+// whether top-k ids are labels.csv's ids comes from the files (labels/ vs top-k plane 0).
+TEST(FuseTsdfCli, TopkWithoutManifestDecidesFromTheFiles) {
+  const fs::path dir = testing::ScratchDir();
+  const auto frames = WriteDataset(dir / "data", Scene());
+  WriteTopkSegmentFolder(dir / "seg", frames);
+  ASSERT_TRUE(AtomicWriteString(dir / "seg" / "run.json", R"({"tool": "segment", "options": {"indoor": true}})").ok());
+  const std::string base = Tool() + " --dataset " + (dir / "data").string() + " --voxel_size_m 0.04 --max_depth_m 6 --quiet";
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(base + " --labels " + (dir / "seg").string() + " --out " + (dir / "a").string(), &out), 0)
+      << out;
+  auto j = nlohmann::json::parse(ReadFileToString(dir / "a" / "run.json").value());
+  EXPECT_EQ(j["results"]["label_source"].get<std::string>(), "topk");  // labels/ = top-k plane 0
+  // labels/ merged into other ids than top-k plane 0 (as segment --indoor writes them): argmax.
+  WriteTopkSegmentFolder(dir / "merged", frames);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const fs::path p = dir / "merged" / "labels" / (FrameName(static_cast<int>(i)) + ".png");
+    ASSERT_TRUE(io::WriteLabelPng(p, LabelImage(frames[i].depth.width(), frames[i].depth.height(), 1, indoor::kFloor)).ok());
+  }
+  ASSERT_EQ(testing::RunCommand(base + " --labels " + (dir / "merged").string() + " --out " + (dir / "b").string(), &out),
+            0)
+      << out;
+  j = nlohmann::json::parse(ReadFileToString(dir / "b" / "run.json").value());
+  EXPECT_EQ(j["results"]["label_source"].get<std::string>(), "argmax");
+  EXPECT_NE(j["results"]["warnings"].dump().find("--indoor"), std::string::npos);
+  EXPECT_NE(j["results"]["warnings"].dump().find("no manifest"), std::string::npos);
 }
 
 TEST(FuseTsdfCli, TopkImageOfTheWrongSizeIsAnError) {

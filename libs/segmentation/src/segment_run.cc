@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <set>
 
@@ -13,6 +12,7 @@
 #include "semslam/core/trajectory.h"
 #include "semslam/datasets/frame_source.h"
 #include "semslam/io/image_io.h"
+#include "semslam/io/segmentation_folder.h"
 
 namespace semslam::segmentation {
 namespace fs = std::filesystem;
@@ -116,282 +116,336 @@ Expected<std::vector<FrameRef>> SelectKeyframes(const fs::path& path, const std:
   return out;
 }
 
-Status WriteUnit16(const fs::path& path, const Image<float>& values, int plane_count) {
-  // Values in [0, 1] as round(v * 65535); channels stacked vertically.
-  const int W = values.width(), H = values.height();
-  LabelImage out(W, H * plane_count);
-  for (int k = 0; k < plane_count; ++k)
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x)
-        out.at(x, k * H + y) =
-            static_cast<uint16_t>(std::lround(std::clamp(values.at(x, y, k), 0.f, 1.f) * 65535.f));
-  return io::WriteLabelPng(path, out);
-}
+// The run's inputs: the model and the frames to segment.
+struct SegmentInputs {
+  ModelConfig config;
+  std::unique_ptr<Model> model;
+  bool segmentation = true;
+  std::unique_ptr<datasets::FrameSource> source;  // null in images mode
+  std::vector<FrameRef> frames;
+  bool need_depth = false;
+  std::optional<Eigen::Vector3d> gravity_world;  // unit, from the dataset
+};
 
-Status WriteStacked(const fs::path& path, const Image<uint16_t>& ids) {
-  const int W = ids.width(), H = ids.height(), K = ids.channels();
-  LabelImage out(W, H * K);
-  for (int k = 0; k < K; ++k)
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) out.at(x, k * H + y) = ids.at(x, y, k);
-  return io::WriteLabelPng(path, out);
-}
-
-std::optional<Eigen::Vector3d> ReadGravityFile(const fs::path& root) {
-  for (const fs::path& p : {root / "gravity-direction.txt", root.parent_path() / "gravity-direction.txt"}) {
-    std::ifstream f(p);
-    Eigen::Vector3d g;
-    if (f && (f >> g[0] >> g[1] >> g[2]) && g.allFinite() && g.norm() > 1e-9) return g.normalized();
+// Frames of the image folder or the dataset, then the keyframe file / stride / max_frames.
+Status ListFrames(const SegmentRunOptions& options, SegmentInputs* in, SegmentRunSummary* summary) {
+  if (!options.images_dir.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(in->frames, ListImages(options.images_dir));
+    summary->source = "images";
+  } else {
+    datasets::OpenOptions open;
+    open.layout = options.dataset_layout;
+    SEMSLAM_ASSIGN_OR_RETURN(in->source, datasets::OpenDataset(options.dataset, open));
+    summary->source = in->source->layout();
+    for (size_t i = 0; i < in->source->size(); ++i)
+      in->frames.push_back(FrameRef{i, in->source->frame_name(i), in->source->stamp(i), true, {}});
+    if (in->frames.empty()) return FailedPrecondition(options.dataset.string() + ": the dataset has no frames");
   }
-  return std::nullopt;
+  if (!options.keyframes.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(in->frames, SelectKeyframes(options.keyframes, in->frames));
+  } else if (options.stride > 1) {
+    std::vector<FrameRef> kept;
+    for (size_t i = 0; i < in->frames.size(); i += options.stride) kept.push_back(in->frames[i]);
+    in->frames.swap(kept);
+  }
+  if (options.max_frames > 0 && in->frames.size() > options.max_frames) in->frames.resize(options.max_frames);
+  return Status::Ok();
+}
+
+// Model, frames, whether depth is needed, the dataset's gravity; warnings about what is missing.
+Expected<SegmentInputs> OpenInputs(const SegmentRunOptions& options, SegmentRunSummary* summary) {
+  SegmentInputs in;
+  const fs::path models_root = options.models_root.empty() ? DefaultModelsRoot() : options.models_root;
+  SEMSLAM_ASSIGN_OR_RETURN(in.config, LoadModelConfig(options.model_config, models_root));
+  if (options.indoor && in.config.indoor_map.empty())
+    return InvalidArgument(options.model_config.string() + ": --indoor needs a 'label_map' into the indoor label set");
+  SEMSLAM_ASSIGN_OR_RETURN(in.model, CreateModel(in.config, options.backend));
+  in.segmentation = in.config.task == ModelTask::kSegmentation;
+  summary->model_name = in.config.name;
+  summary->task = ModelTaskName(in.config.task);
+  SEMSLAM_RETURN_IF_ERROR(ListFrames(options, &in, summary));
+
+  const datasets::FrameSource* source = in.source.get();
+  in.need_depth = source && source->has_depth() &&
+                  ((in.segmentation && (options.indoor || options.temporal_refinement)) ||
+                   (!in.segmentation && options.instance_masks));
+  if (source && source->gravity_world()) in.gravity_world = source->gravity_world()->normalized();
+  if (options.gravity == "dataset" && in.segmentation && options.indoor && !in.gravity_world)
+    return FailedPrecondition("--gravity dataset: " + options.dataset.string() +
+                              " provides no gravity direction (nor gravity-direction.txt)");
+  if (options.indoor && !in.need_depth)
+    summary->warnings.push_back("--indoor without depth: network classes mapped to indoor ids, no structure classes");
+  if (source && !source->depth_registered_to_color() && in.need_depth)
+    summary->warnings.push_back(source->layout() +
+                                " depth is not registered to colour: structure labels and instance masks are "
+                                "approximate at object boundaries");
+  return in;
+}
+
+// The segmentation folder (labels/, confidence/, topk/, labels.csv or instances/, manifest).
+Expected<io::SegmentationFolderWriter> CreateOutputs(const SegmentRunOptions& options, const SegmentInputs& in,
+                                                     LabelSet* label_set) {
+  io::SegmentationManifest manifest;
+  manifest.model = in.config.name;
+  manifest.task = in.segmentation ? "segmentation" : "detection";
+  manifest.indoor_ids = in.segmentation && options.indoor;
+  manifest.topk = in.segmentation ? options.topk : 0;
+  manifest.confidence = in.segmentation && options.confidence;
+  manifest.instances = !in.segmentation && in.need_depth;
+  *label_set = options.indoor ? IndoorLabelSet() : in.config.ModelLabelSet();
+  SEMSLAM_ASSIGN_OR_RETURN(io::SegmentationFolderWriter writer,
+                           io::SegmentationFolderWriter::Create(options.out, manifest, *label_set));
+  if (options.overlay) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "overlay"));
+  return writer;
+}
+
+// One frame's colour image (a grey dataset's frames replicated into RGB) and, from a dataset, the
+// rest of the frame.
+Status ReadFrame(const SegmentInputs& in, const FrameRef& ref, const datasets::ReadOptions& read, ColorImage* rgb,
+                 RgbdFrame* frame) {
+  if (in.source) {
+    SEMSLAM_ASSIGN_OR_RETURN(*frame, in.source->Read(ref.index, read));
+    *rgb = std::move(frame->color);
+    if (rgb->empty() && !frame->gray.empty()) {
+      *rgb = ColorImage(frame->gray.width(), frame->gray.height(), 3);
+      for (size_t i = 0; i < frame->gray.num_pixels(); ++i)
+        for (int c = 0; c < 3; ++c) rgb->data()[3 * i + c] = frame->gray.data()[i];
+    }
+  } else {
+    SEMSLAM_ASSIGN_OR_RETURN(*rgb, io::ReadColorImage(ref.image));
+  }
+  if (rgb->empty()) return FailedPrecondition("frame " + ref.name + " has no colour or grey image");
+  return Status::Ok();
+}
+
+// Gravity in the camera frame for the structure labeller, and what it came from ("dataset":
+// dataset gravity with the GT pose, "imu": mean accelerometer, "planes": none, estimated).
+Expected<std::optional<Eigen::Vector3d>> GravityInCamera(const SegmentRunOptions& options, const SegmentInputs& in,
+                                                         const FrameRef& ref, const RgbdFrame& frame,
+                                                         std::string* used) {
+  std::optional<Eigen::Vector3d> g_cam;
+  *used = "planes";
+  if (options.gravity != "planes" && options.gravity != "imu" && in.gravity_world && frame.gt_world_from_cam) {
+    g_cam = frame.gt_world_from_cam->rotation.inverse() * *in.gravity_world;
+    *used = "dataset";
+  }
+  if (!g_cam && options.gravity != "planes" && options.gravity != "dataset" && !frame.imu.empty() &&
+      in.source->imu_from_cam()) {
+    Eigen::Vector3d accel = Eigen::Vector3d::Zero();
+    for (const ImuSample& s : frame.imu) accel += s.accel_m_s2;
+    if (accel.norm() > 1e-6) {
+      // At rest the accelerometer measures the reaction to gravity: "up" in the IMU frame.
+      g_cam = -(in.source->imu_from_cam()->rotation.inverse() * accel.normalized());
+      *used = "imu";
+    }
+  }
+  if (!g_cam && options.gravity == "dataset")
+    return FailedPrecondition("frame " + ref.name + ": --gravity dataset needs a ground-truth pose");
+  if (!g_cam && options.gravity == "imu")
+    return FailedPrecondition("frame " + ref.name + ": --gravity imu needs IMU samples and imu_from_cam");
+  return g_cam;
+}
+
+// State carried across the frames of one run.
+struct SegmentRunState {
+  TimingStats stats;
+  std::map<std::string, size_t> gravity_used;
+  TemporalRefiner temporal;
+  io::SegmentationDetections detections;
+};
+
+// Segmentation models: labels (+ indoor merge, temporal refinement), confidence, top-k, overlay.
+Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
+                    const LabelSet& label_set, const FrameRef& ref, const ColorImage& rgb, const RgbdFrame& frame,
+                    SegmentRunState* state) {
+  TimingStats& stats = state->stats;
+  StageTimes times;
+  SEMSLAM_ASSIGN_OR_RETURN(SegmentationOutput seg, in.model->Segment(rgb, options.topk, &times));
+  stats.Add("preprocess", times.pre_ms);
+  stats.Add("inference", times.infer_ms);
+  stats.Add("postprocess", times.post_ms);
+  LabelImage labels = std::move(seg.labels);
+  ConfidenceImage confidence = std::move(seg.confidence);
+  const bool have_depth = in.need_depth && !frame.depth.empty();
+  if (options.indoor) {
+    LabelImage structure;
+    if (have_depth) {
+      ScopedTimer t(&stats, "structure");
+      std::string used;
+      SEMSLAM_ASSIGN_OR_RETURN(std::optional<Eigen::Vector3d> g_cam, GravityInCamera(options, in, ref, frame, &used));
+      ++state->gravity_used[used];
+      Camera depth_camera = frame.camera;
+      auto st = LabelStructure(frame.depth, depth_camera, g_cam, options.structure);
+      if (!st.ok()) return st.status().WithContext("frame " + ref.name);
+      structure = std::move(st->labels);
+    }
+    ScopedTimer t(&stats, "merge");
+    SEMSLAM_ASSIGN_OR_RETURN(labels, MergeIndoor(labels, in.config.indoor_map, structure, options.merge, &confidence));
+  }
+  if (options.temporal_refinement && have_depth && frame.gt_world_from_cam &&
+      frame.depth.width() == labels.width() && frame.depth.height() == labels.height()) {
+    ScopedTimer t(&stats, "temporal");
+    Camera cam = frame.camera;
+    SEMSLAM_RETURN_IF_ERROR(state->temporal.Update(&labels, &confidence, frame.depth, cam, *frame.gt_world_from_cam));
+  }
+  ScopedTimer t(&stats, "write");
+  SEMSLAM_RETURN_IF_ERROR(out.WriteLabels(ref.name, labels));
+  if (options.confidence) SEMSLAM_RETURN_IF_ERROR(out.WriteConfidence(ref.name, confidence));
+  if (options.topk > 0) SEMSLAM_RETURN_IF_ERROR(out.WriteTopk(ref.name, seg.topk_ids, seg.topk_probs));
+  if (options.overlay)
+    SEMSLAM_RETURN_IF_ERROR(
+        io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColourOverlay(rgb, labels, label_set)));
+  return Status::Ok();
+}
+
+// The object CRF's refined class distributions of one frame's detections (empty without CRF).
+Expected<std::vector<std::vector<double>>> RefineDetections(const std::vector<Detection>& dets,
+                                                            const std::optional<CooccurrenceMatrix>& cooccurrence,
+                                                            const SegmentRunOptions& options, TimingStats* stats) {
+  std::vector<std::vector<double>> refined;
+  if (!cooccurrence || dets.empty()) return refined;
+  ScopedTimer t(stats, "object_crf");
+  std::vector<std::vector<double>> probs;
+  for (const Detection& d : dets) {
+    std::vector<double> p(d.class_scores.begin(), d.class_scores.end());
+    double sum = 0;
+    for (double v : p) sum += std::max(v, 0.0);
+    for (double& v : p) v = sum > 0 ? std::max(v, 0.0) / sum : 1.0 / p.size();
+    probs.push_back(std::move(p));
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(refined, RefineObjectsMeanField(probs, *cooccurrence, options.crf));
+  return refined;
+}
+
+// One frame's entry of detections.json.
+io::SegmentationFrameDetections FrameDetections(const ModelConfig& config, const FrameRef& ref,
+                                                const std::vector<Detection>& dets,
+                                                const std::vector<std::vector<double>>& refined) {
+  io::SegmentationFrameDetections f;
+  f.key = ref.has_stamp ? FormatNsAsSeconds(ref.t_ns, 6) : ref.name;
+  f.name = ref.name;
+  if (ref.has_stamp) f.t_ns = ref.t_ns;
+  for (size_t i = 0; i < dets.size(); ++i) {
+    const Detection& d = dets[i];
+    io::SegmentationDetection j;
+    j.class_id = d.class_id;
+    j.class_name = config.class_names[d.class_id];
+    if (!config.indoor_map.empty()) j.indoor_id = config.indoor_map[d.class_id];
+    j.score = d.score;
+    j.box[0] = d.x0;
+    j.box[1] = d.y0;
+    j.box[2] = d.x1;
+    j.box[3] = d.y1;
+    j.instance = static_cast<int64_t>(i + 1);
+    if (!refined.empty()) {
+      const auto& q = refined[i];
+      const size_t best = std::max_element(q.begin(), q.end()) - q.begin();
+      j.crf_class_id = static_cast<int>(best);
+      j.crf_class_name = config.class_names[best];
+      j.crf_probability = q[best];
+    }
+    f.detections.push_back(std::move(j));
+  }
+  return f;
+}
+
+// Boxes drawn in the class colours.
+ColorImage DetectionOverlay(const ColorImage& rgb, const std::vector<Detection>& dets, const LabelSet& ls) {
+  ColorImage ov = rgb;
+  for (const Detection& d : dets) {
+    const auto c = ls.Colour(static_cast<uint16_t>(d.class_id));
+    const int x0 = int(d.x0), y0 = int(d.y0), x1 = std::min(int(d.x1), ov.width() - 1),
+              y1 = std::min(int(d.y1), ov.height() - 1);
+    for (int x = x0; x <= x1; ++x)
+      for (int k = 0; k < 3; ++k) ov.at(x, y0, k) = ov.at(x, y1, k) = c[k];
+    for (int y = y0; y <= y1; ++y)
+      for (int k = 0; k < 3; ++k) ov.at(x0, y, k) = ov.at(x1, y, k) = c[k];
+  }
+  return ov;
+}
+
+// Detection models: boxes (+ CRF) into detections.json, instance masks from depth, overlay.
+Status DetectFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
+                   const std::optional<CooccurrenceMatrix>& cooccurrence, const FrameRef& ref, const ColorImage& rgb,
+                   const RgbdFrame& frame, SegmentRunState* state, SegmentRunSummary* summary) {
+  StageTimes times;
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<Detection> dets, in.model->Detect(rgb, &times));
+  state->stats.Add("preprocess", times.pre_ms);
+  state->stats.Add("inference", times.infer_ms);
+  state->stats.Add("postprocess", times.post_ms);
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<std::vector<double>> refined,
+                           RefineDetections(dets, cooccurrence, options, &state->stats));
+  summary->detections += dets.size();
+  state->detections.frames.push_back(FrameDetections(in.config, ref, dets, refined));
+  if (in.need_depth && !frame.depth.empty()) {
+    ScopedTimer t(&state->stats, "instances");
+    SEMSLAM_ASSIGN_OR_RETURN(LabelImage inst,
+                             InstanceMasksFromDepth(frame.depth, rgb.width(), rgb.height(), dets, options.instances));
+    SEMSLAM_RETURN_IF_ERROR(out.WriteInstances(ref.name, inst));
+  }
+  if (options.overlay)
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"),
+                                                DetectionOverlay(rgb, dets, in.config.ModelLabelSet())));
+  return Status::Ok();
+}
+
+// Timings, gravity sources and warnings into the summary.
+void FinishSummary(const SegmentRunState& state, SegmentRunSummary* summary) {
+  for (const std::string& stage : state.stats.Stages()) {
+    summary->stages.push_back(stage);
+    summary->timings.push_back(state.stats.Summary(stage));
+  }
+  for (const auto& [k, n] : state.gravity_used)
+    summary->gravity_source += (summary->gravity_source.empty() ? "" : ", ") + k + " x" + std::to_string(n);
+  for (const std::string& w : summary->warnings) SEMSLAM_LOG_WARN("{}", w);
 }
 
 }  // namespace
 
 Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
-  const fs::path models_root = options.models_root.empty() ? DefaultModelsRoot() : options.models_root;
-  SEMSLAM_ASSIGN_OR_RETURN(ModelConfig config, LoadModelConfig(options.model_config, models_root));
-  if (options.indoor && config.indoor_map.empty())
-    return InvalidArgument(options.model_config.string() + ": --indoor needs a 'label_map' into the indoor label set");
-  SEMSLAM_ASSIGN_OR_RETURN(std::unique_ptr<Model> model, CreateModel(config, options.backend));
-  const bool segmentation = config.task == ModelTask::kSegmentation;
-
   SegmentRunSummary summary;
-  summary.model_name = config.name;
-  summary.task = ModelTaskName(config.task);
-
-  std::unique_ptr<datasets::FrameSource> source;
-  std::vector<FrameRef> frames;
-  if (!options.images_dir.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(frames, ListImages(options.images_dir));
-    summary.source = "images";
-  } else {
-    datasets::OpenOptions open;
-    open.layout = options.dataset_layout;
-    SEMSLAM_ASSIGN_OR_RETURN(source, datasets::OpenDataset(options.dataset, open));
-    summary.source = source->layout();
-    for (size_t i = 0; i < source->size(); ++i)
-      frames.push_back(FrameRef{i, source->frame_name(i), source->stamp(i), true, {}});
-    if (frames.empty()) return FailedPrecondition(options.dataset.string() + ": the dataset has no frames");
-  }
-  if (!options.keyframes.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(frames, SelectKeyframes(options.keyframes, frames));
-  } else if (options.stride > 1) {
-    std::vector<FrameRef> kept;
-    for (size_t i = 0; i < frames.size(); i += options.stride) kept.push_back(frames[i]);
-    frames.swap(kept);
-  }
-  if (options.max_frames > 0 && frames.size() > options.max_frames) frames.resize(options.max_frames);
-
-  const bool need_depth = source && source->has_depth() &&
-                          ((segmentation && (options.indoor || options.temporal_refinement)) ||
-                           (!segmentation && options.instance_masks));
-  std::optional<Eigen::Vector3d> gravity_world;
-  if (source) {
-    gravity_world = source->gravity_world();
-    if (gravity_world) gravity_world = gravity_world->normalized();
-    if (!gravity_world) gravity_world = ReadGravityFile(source->root());
-  }
-  if (options.gravity == "dataset" && segmentation && options.indoor && !gravity_world)
-    return FailedPrecondition("--gravity dataset: " + options.dataset.string() +
-                              " provides no gravity direction (nor gravity-direction.txt)");
-  if (options.indoor && !need_depth)
-    summary.warnings.push_back("--indoor without depth: network classes mapped to indoor ids, no structure classes");
-  if (source && !source->depth_registered_to_color() && need_depth)
-    summary.warnings.push_back(source->layout() +
-                               " depth is not registered to colour: structure labels and instance masks are "
-                               "approximate at object boundaries");
-
-  // Output folders.
-  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out));
-  const LabelSet label_set = options.indoor ? IndoorLabelSet() : config.ModelLabelSet();
-  if (segmentation) {
-    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "labels"));
-    if (options.confidence) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "confidence"));
-    if (options.topk > 0) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "topk"));
-    SEMSLAM_RETURN_IF_ERROR(label_set.WriteCsv(options.out / "labels.csv"));
-  } else if (need_depth) {
-    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "instances"));
-  }
-  if (options.overlay) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "overlay"));
+  SEMSLAM_ASSIGN_OR_RETURN(SegmentInputs in, OpenInputs(options, &summary));
+  LabelSet label_set;
+  SEMSLAM_ASSIGN_OR_RETURN(io::SegmentationFolderWriter out, CreateOutputs(options, in, &label_set));
 
   std::optional<CooccurrenceMatrix> cooccurrence;
-  if (!segmentation && options.object_crf) {
+  if (!in.segmentation && options.object_crf) {
     if (options.cooccurrence.empty())
       return InvalidArgument("--object_crf needs --cooccurrence FILE (C x C class co-occurrence counts)");
-    SEMSLAM_ASSIGN_OR_RETURN(cooccurrence, CooccurrenceMatrix::ReadCsv(options.cooccurrence, config.num_classes()));
+    SEMSLAM_ASSIGN_OR_RETURN(cooccurrence, CooccurrenceMatrix::ReadCsv(options.cooccurrence, in.config.num_classes()));
   }
 
-  nlohmann::json detections_json = nlohmann::json::object();
-  detections_json["model"] = config.name;
-  detections_json["classes"] = config.class_names;
-  if (!config.indoor_map.empty()) detections_json["indoor_ids"] = config.indoor_map;
-  detections_json["box_format"] = "x0, y0, x1, y1 in colour-frame pixels (corners)";
-  detections_json["frames"] = nlohmann::json::object();
-
-  TimingStats stats;
-  std::map<std::string, size_t> gravity_used;
-  TemporalRefiner temporal(options.temporal);
-  Progress progress("segment " + config.name, frames.size(), options.progress ? options.progress : LogProgress());
+  SegmentRunState state{TimingStats(), {}, TemporalRefiner(options.temporal), {}};
+  state.detections.model = in.config.name;
+  state.detections.classes = in.config.class_names;
+  state.detections.indoor_ids.assign(in.config.indoor_map.begin(), in.config.indoor_map.end());
+  Progress progress("segment " + in.config.name, in.frames.size(),
+                    options.progress ? options.progress : LogProgress());
   datasets::ReadOptions read;
-  read.depth = need_depth;
+  read.depth = in.need_depth;
   read.imu = options.indoor && (options.gravity == "auto" || options.gravity == "imu");
 
-  for (const FrameRef& ref : frames) {
+  for (const FrameRef& ref : in.frames) {
     Stopwatch frame_watch;
     ColorImage rgb;
     RgbdFrame frame;
     {
-      ScopedTimer t(&stats, "read");
-      if (source) {
-        SEMSLAM_ASSIGN_OR_RETURN(frame, source->Read(ref.index, read));
-        rgb = std::move(frame.color);
-        if (rgb.empty() && !frame.gray.empty()) {
-          rgb = ColorImage(frame.gray.width(), frame.gray.height(), 3);
-          for (size_t i = 0; i < frame.gray.num_pixels(); ++i)
-            for (int c = 0; c < 3; ++c) rgb.data()[3 * i + c] = frame.gray.data()[i];
-        }
-      } else {
-        SEMSLAM_ASSIGN_OR_RETURN(rgb, io::ReadColorImage(ref.image));
-      }
+      ScopedTimer t(&state.stats, "read");
+      SEMSLAM_RETURN_IF_ERROR(ReadFrame(in, ref, read, &rgb, &frame));
     }
-    if (rgb.empty()) return FailedPrecondition("frame " + ref.name + " has no colour or grey image");
-    StageTimes times;
-    if (segmentation) {
-      SEMSLAM_ASSIGN_OR_RETURN(SegmentationOutput seg, model->Segment(rgb, options.topk, &times));
-      stats.Add("preprocess", times.pre_ms);
-      stats.Add("inference", times.infer_ms);
-      stats.Add("postprocess", times.post_ms);
-      LabelImage labels = std::move(seg.labels);
-      ConfidenceImage confidence = std::move(seg.confidence);
-      const bool have_depth = need_depth && !frame.depth.empty();
-      if (options.indoor) {
-        LabelImage structure;
-        if (have_depth) {
-          ScopedTimer t(&stats, "structure");
-          std::optional<Eigen::Vector3d> g_cam;
-          std::string used = "planes";
-          if (options.gravity != "planes" && options.gravity != "imu" && gravity_world && frame.gt_world_from_cam) {
-            g_cam = frame.gt_world_from_cam->rotation.inverse() * *gravity_world;
-            used = "dataset";
-          }
-          if (!g_cam && options.gravity != "planes" && options.gravity != "dataset" && !frame.imu.empty() &&
-              source->imu_from_cam()) {
-            Eigen::Vector3d accel = Eigen::Vector3d::Zero();
-            for (const ImuSample& s : frame.imu) accel += s.accel_m_s2;
-            if (accel.norm() > 1e-6) {
-              // At rest the accelerometer measures the reaction to gravity: "up" in the IMU frame.
-              g_cam = -(source->imu_from_cam()->rotation.inverse() * accel.normalized());
-              used = "imu";
-            }
-          }
-          if (!g_cam && options.gravity == "dataset")
-            return FailedPrecondition("frame " + ref.name + ": --gravity dataset needs a ground-truth pose");
-          if (!g_cam && options.gravity == "imu")
-            return FailedPrecondition("frame " + ref.name + ": --gravity imu needs IMU samples and imu_from_cam");
-          ++gravity_used[used];
-          Camera depth_camera = frame.camera;
-          auto st = LabelStructure(frame.depth, depth_camera, g_cam, options.structure);
-          if (!st.ok()) return st.status().WithContext("frame " + ref.name);
-          structure = std::move(st->labels);
-        }
-        ScopedTimer t(&stats, "merge");
-        SEMSLAM_ASSIGN_OR_RETURN(labels, MergeIndoor(labels, config.indoor_map, structure, options.merge, &confidence));
-      }
-      if (options.temporal_refinement && have_depth && frame.gt_world_from_cam &&
-          frame.depth.width() == labels.width() && frame.depth.height() == labels.height()) {
-        ScopedTimer t(&stats, "temporal");
-        Camera cam = frame.camera;
-        SEMSLAM_RETURN_IF_ERROR(temporal.Update(&labels, &confidence, frame.depth, cam, *frame.gt_world_from_cam));
-      }
-      ScopedTimer t(&stats, "write");
-      SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(options.out / "labels" / (ref.name + ".png"), labels));
-      if (options.confidence)
-        SEMSLAM_RETURN_IF_ERROR(WriteUnit16(options.out / "confidence" / (ref.name + ".png"), confidence, 1));
-      if (options.topk > 0) {
-        SEMSLAM_RETURN_IF_ERROR(WriteStacked(options.out / "topk" / (ref.name + ".ids.png"), seg.topk_ids));
-        SEMSLAM_RETURN_IF_ERROR(WriteUnit16(options.out / "topk" / (ref.name + ".probs.png"), seg.topk_probs, options.topk));
-      }
-      if (options.overlay)
-        SEMSLAM_RETURN_IF_ERROR(
-            io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColourOverlay(rgb, labels, label_set)));
+    if (in.segmentation) {
+      SEMSLAM_RETURN_IF_ERROR(SegmentFrame(options, in, out, label_set, ref, rgb, frame, &state));
     } else {
-      SEMSLAM_ASSIGN_OR_RETURN(std::vector<Detection> dets, model->Detect(rgb, &times));
-      stats.Add("preprocess", times.pre_ms);
-      stats.Add("inference", times.infer_ms);
-      stats.Add("postprocess", times.post_ms);
-      std::vector<std::vector<double>> refined;
-      if (cooccurrence && !dets.empty()) {
-        ScopedTimer t(&stats, "object_crf");
-        std::vector<std::vector<double>> probs;
-        for (const Detection& d : dets) {
-          std::vector<double> p(d.class_scores.begin(), d.class_scores.end());
-          double sum = 0;
-          for (double v : p) sum += std::max(v, 0.0);
-          for (double& v : p) v = sum > 0 ? std::max(v, 0.0) / sum : 1.0 / p.size();
-          probs.push_back(std::move(p));
-        }
-        SEMSLAM_ASSIGN_OR_RETURN(refined, RefineObjectsMeanField(probs, *cooccurrence, options.crf));
-      }
-      nlohmann::json list = nlohmann::json::array();
-      for (size_t i = 0; i < dets.size(); ++i) {
-        const Detection& d = dets[i];
-        nlohmann::json j;
-        j["class_id"] = d.class_id;
-        j["class"] = config.class_names[d.class_id];
-        if (!config.indoor_map.empty()) j["indoor_id"] = config.indoor_map[d.class_id];
-        j["score"] = d.score;
-        j["box"] = {d.x0, d.y0, d.x1, d.y1};
-        j["instance"] = i + 1;
-        if (!refined.empty()) {
-          const auto& q = refined[i];
-          const size_t best = std::max_element(q.begin(), q.end()) - q.begin();
-          j["crf_class_id"] = best;
-          j["crf_class"] = config.class_names[best];
-          j["crf_probability"] = q[best];
-        }
-        list.push_back(j);
-      }
-      summary.detections += dets.size();
-      const std::string key = ref.has_stamp ? FormatNsAsSeconds(ref.t_ns, 6) : ref.name;
-      detections_json["frames"][key] = {{"name", ref.name}, {"detections", list}};
-      if (ref.has_stamp) detections_json["frames"][key]["t_ns"] = ref.t_ns;
-      if (need_depth && !frame.depth.empty()) {
-        ScopedTimer t(&stats, "instances");
-        SEMSLAM_ASSIGN_OR_RETURN(LabelImage inst,
-                                 InstanceMasksFromDepth(frame.depth, rgb.width(), rgb.height(), dets, options.instances));
-        SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(options.out / "instances" / (ref.name + ".png"), inst));
-      }
-      if (options.overlay) {
-        ColorImage ov = rgb;
-        const LabelSet ls = config.ModelLabelSet();
-        for (const Detection& d : dets) {
-          const auto c = ls.Colour(static_cast<uint16_t>(d.class_id));
-          const int x0 = int(d.x0), y0 = int(d.y0), x1 = std::min(int(d.x1), ov.width() - 1),
-                    y1 = std::min(int(d.y1), ov.height() - 1);
-          for (int x = x0; x <= x1; ++x)
-            for (int k = 0; k < 3; ++k) ov.at(x, y0, k) = ov.at(x, y1, k) = c[k];
-          for (int y = y0; y <= y1; ++y)
-            for (int k = 0; k < 3; ++k) ov.at(x0, y, k) = ov.at(x1, y, k) = c[k];
-        }
-        SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ov));
-      }
+      SEMSLAM_RETURN_IF_ERROR(DetectFrame(options, in, out, cooccurrence, ref, rgb, frame, &state, &summary));
     }
-    stats.Add("frame_total", frame_watch.ElapsedMs());
+    state.stats.Add("frame_total", frame_watch.ElapsedMs());
     ++summary.frames;
-    if (!progress.Step()) return Status(StatusCode::kCancelled, "segment cancelled after " + std::to_string(summary.frames) + " frames");
+    if (!progress.Step())
+      return Status(StatusCode::kCancelled, "segment cancelled after " + std::to_string(summary.frames) + " frames");
   }
-  if (!segmentation)
-    SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(options.out / "detections.json", detections_json.dump(1) + "\n"));
-
-  for (const std::string& stage : stats.Stages()) {
-    summary.stages.push_back(stage);
-    summary.timings.push_back(stats.Summary(stage));
-  }
-  for (const auto& [k, n] : gravity_used)
-    summary.gravity_source += (summary.gravity_source.empty() ? "" : ", ") + k + " x" + std::to_string(n);
-  for (const std::string& w : summary.warnings) SEMSLAM_LOG_WARN("{}", w);
+  if (!in.segmentation) SEMSLAM_RETURN_IF_ERROR(out.WriteDetections(state.detections));
+  FinishSummary(state, &summary);
   return summary;
 }
 

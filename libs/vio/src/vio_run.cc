@@ -1,7 +1,6 @@
 #include "semslam/vio/vio_run.h"
 
 #include <algorithm>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -13,7 +12,7 @@
 #include "semslam/core/label_set.h"
 #include "semslam/core/trajectory.h"
 #include "semslam/datasets/frame_source.h"
-#include "semslam/io/image_io.h"
+#include "semslam/io/segmentation_folder.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/vio/depth_registration.h"
 
@@ -233,21 +232,6 @@ std::string VioOptionsToJson(const VioRunOptions& options) {
 
 namespace {
 
-// True when the dataset declares noise-free depth: the synth layout's semslam_synth.json with
-// options.depth_noise.enabled == false. Any other layout (real sensors) or an unreadable file: false.
-bool DatasetDepthIsNoiseFree(const datasets::FrameSource& source) {
-  if (source.layout() != "synth") return false;
-  std::ifstream in(source.root() / "semslam_synth.json");
-  if (!in) return false;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    const auto& dn = j.at("options").at("depth_noise");
-    return dn.contains("enabled") && dn.at("enabled").is_boolean() && !dn.at("enabled").get<bool>();
-  } catch (const nlohmann::json::exception&) {
-    return false;
-  }
-}
-
 nlohmann::json TimingJson(const TimingSummary& t) {
   return {{"count", t.count},   {"mean_ms", t.mean_ms}, {"median_ms", t.median_ms},
           {"p95_ms", t.p95_ms}, {"max_ms", t.max_ms},   {"total_ms", t.total_ms}};
@@ -297,7 +281,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   summary.depth_handling = summary.depth_registered ? "registered" : options.unregistered_depth;
   summary.depth_noise_model = "config";
   if (options.depth_noise_source == "auto" && source->has_depth() && source->depth_units_per_metre() > 0 &&
-      DatasetDepthIsNoiseFree(*source)) {
+      source->depth_noise_free()) {
     DepthNoiseModel& dn = options.odometry.window.depth_noise;
     dn.sigma0_m = std::max(options.noise_free_sigma0_m, 1.0 / source->depth_units_per_metre());
     dn.k_per_m = options.noise_free_k_per_m;
@@ -316,6 +300,10 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
 
   std::vector<int> dynamic = options.dynamic_classes;
   if (dynamic.empty() && !options.labels_dir.empty()) dynamic.push_back(indoor::kPerson);
+  std::optional<io::SegmentationFolderReader> labels_folder;
+  if (!options.labels_dir.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(labels_folder, io::SegmentationFolderReader::Open(options.labels_dir));
+  }
 
   RgbdOdometry odometry(options.odometry, camera);
   std::vector<FrameResult> results;
@@ -346,16 +334,13 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
     }
     if (!depth.empty() && (depth.width() != gray.width() || depth.height() != gray.height())) depth = DepthImage();
     GrayImage mask;
-    if (!options.labels_dir.empty()) {
-      const auto label_path = options.labels_dir / "labels" / (f.name + ".png");
-      if (std::filesystem::exists(label_path)) {
-        SEMSLAM_ASSIGN_OR_RETURN(LabelImage labels, io::ReadLabelPng(label_path));
-        if (labels.width() == gray.width() && labels.height() == gray.height()) {
-          mask = GrayImage(gray.width(), gray.height(), 1, 255);
-          for (size_t p = 0; p < labels.num_pixels(); ++p)
-            if (std::find(dynamic.begin(), dynamic.end(), labels.data()[p]) != dynamic.end()) mask.data()[p] = 0;
-          ++summary.frames_with_mask;
-        }
+    if (labels_folder && labels_folder->HasLabelsFor(f.name)) {
+      SEMSLAM_ASSIGN_OR_RETURN(LabelImage labels, labels_folder->ReadLabels(f.name));
+      if (labels.width() == gray.width() && labels.height() == gray.height()) {
+        mask = GrayImage(gray.width(), gray.height(), 1, 255);
+        for (size_t p = 0; p < labels.num_pixels(); ++p)
+          if (std::find(dynamic.begin(), dynamic.end(), labels.data()[p]) != dynamic.end()) mask.data()[p] = 0;
+        ++summary.frames_with_mask;
       }
     }
     FrameResult r = odometry.Process(i, f.t_ns, gray, depth, mask.empty() ? nullptr : &mask);
