@@ -6,6 +6,7 @@
 
 #include "semslam/core/label_set.h"
 #include "semslam/io/image_io.h"
+#include "semslam/io/segmentation_folder.h"
 #include "test_paths.h"
 
 namespace {
@@ -52,6 +53,63 @@ TEST(SegmentTool, ImagesWithEspnetWriteVocLabelsConfidenceAndRunJson) {
   for (const char* stage : {"preprocess", "inference", "postprocess"})
     for (const char* stat : {"mean_ms", "median_ms", "p95_ms"}) EXPECT_TRUE(run["timings"][stage].contains(stat)) << stage;
   EXPECT_EQ(run["results"]["frames"], 1);
+}
+
+// The folder segment writes is read back through the codec, its manifest saying what it holds.
+TEST(SegmentTool, OutputFolderReadsThroughTheCodecWithItsManifest) {
+  SEMSLAM_REQUIRE_PATH(SharedModelsDir() / "test_images" / "indoor_nyu_sample.png");
+  SEMSLAM_REQUIRE_PATH(SharedModelsDir() / "yolox_nano" / "yolox_nano.onnx");
+  const fs::path dir = ScratchDir();
+  fs::create_directories(dir / "in");
+  fs::copy_file(SharedModelsDir() / "test_images" / "indoor_nyu_sample.png", dir / "in" / "office.png");
+  std::string out;
+  ASSERT_EQ(RunCommand(Segment() + " --images " + (dir / "in").string() + " --model_config " +
+                           Config("espnetv2_voc.yaml") + " --models_root " + SharedModelsDir().string() + " --out " +
+                           (dir / "seg").string() + " --topk 2 --quiet --threads 2",
+                       &out),
+            0)
+      << out;
+  auto seg = semslam::io::SegmentationFolderReader::Open(dir / "seg");
+  ASSERT_TRUE(seg.ok()) << seg.status().ToString();
+  EXPECT_TRUE(seg->has_manifest());
+  EXPECT_EQ(seg->manifest().model, "espnetv2_s2.0_voc_384");  // configs/models/espnetv2_voc.yaml name
+  EXPECT_EQ(seg->manifest().task, "segmentation");
+  EXPECT_EQ(seg->manifest().topk, 2);
+  EXPECT_TRUE(seg->manifest().confidence);
+  EXPECT_FALSE(seg->manifest().indoor_ids);
+  EXPECT_TRUE(seg->manifest().topk_ids_are_label_ids());
+  auto labels = seg->ReadLabels("office", 512, 424);
+  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+  auto conf = seg->ReadConfidence("office", 512, 424);
+  ASSERT_TRUE(conf.ok()) << conf.status().ToString();
+  auto topk = seg->ReadTopk("office", 512, 424);
+  ASSERT_TRUE(topk.ok()) << topk.status().ToString();
+  ASSERT_EQ(topk->k(), 2);
+  size_t same = 0;
+  for (int y = 0; y < 424; ++y)
+    for (int x = 0; x < 512; ++x) {
+      same += topk->ids.at(x, y, 0) == labels->at(x, y);
+      EXPECT_GE(topk->probs.at(x, y, 0), topk->probs.at(x, y, 1));
+      EXPECT_EQ(topk->probs.at(x, y, 0), conf->at(x, y));  // the argmax's probability, encoded once
+    }
+  EXPECT_EQ(same, 512u * 424u);  // plane 0 is the argmax
+
+  ASSERT_EQ(RunCommand(Segment() + " --images " + (dir / "in").string() + " --model_config " +
+                           Config("yolox_nano.yaml") + " --models_root " + SharedModelsDir().string() + " --out " +
+                           (dir / "det").string() + " --quiet --threads 2",
+                       &out),
+            0)
+      << out;
+  auto det = semslam::io::SegmentationFolderReader::Open(dir / "det");
+  ASSERT_TRUE(det.ok()) << det.status().ToString();
+  EXPECT_EQ(det->manifest().task, "detection");
+  EXPECT_FALSE(det->manifest().instances);  // images: no depth
+  auto boxes = det->ReadDetections();
+  ASSERT_TRUE(boxes.ok()) << boxes.status().ToString();
+  ASSERT_EQ(boxes->frames.size(), 1u);
+  EXPECT_EQ(boxes->frames[0].key, "office");
+  EXPECT_FALSE(boxes->frames[0].t_ns.has_value());
+  EXPECT_EQ(boxes->classes.size(), 80u);  // COCO
 }
 
 TEST(SegmentTool, BadInputsExitWithTwoAndNameTheFile) {
