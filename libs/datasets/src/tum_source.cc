@@ -146,6 +146,38 @@ Status LoadTextImu(const fs::path& p, bool has_gyro, SourceSpec* spec) {
   return Status::Ok();
 }
 
+// The synth generator's semslam_synth.json: gravity in the world frame and whether the depth is
+// noise-free. A missing file reads as neither; malformed JSON is a warning.
+void ReadSynthMetadata(const fs::path& root, SourceSpec* spec) {
+  if (!fs::exists(root / "semslam_synth.json")) return;
+  auto text = ReadFileToString(root / "semslam_synth.json");
+  if (text.ok()) {
+    const auto j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) {
+      spec->Add(Severity::kWarning, "unreadable_file", (root / "semslam_synth.json").string() + ": not valid JSON");
+    } else {
+      for (const char* key : {"gravity_world", "gravity"}) {
+        const nlohmann::json* g = nullptr;
+        if (j.contains(key))
+          g = &j[key];
+        else if (j.contains("scene") && j["scene"].is_object() && j["scene"].contains(key))
+          g = &j["scene"][key];
+        if (g && g->is_array() && g->size() == 3 && (*g)[0].is_number()) {
+          spec->gravity_world = Eigen::Vector3d((*g)[0].get<double>(), (*g)[1].get<double>(), (*g)[2].get<double>());
+          break;
+        }
+      }
+      // options.depth_noise.enabled == false: the renderer's exact depth (`dataset synth` without
+      // --depth_noise). Absent or not a boolean: not declared noise-free.
+      const nlohmann::json* dn = nullptr;
+      if (j.contains("options") && j["options"].is_object() && j["options"].contains("depth_noise"))
+        dn = &j["options"]["depth_noise"];
+      spec->depth_noise_free = dn && dn->is_object() && dn->contains("enabled") && (*dn)["enabled"].is_boolean() &&
+                               !(*dn)["enabled"].get<bool>();
+    }
+  }
+}
+
 }  // namespace
 
 Status LoadTum(const fs::path& root, const OpenOptions& options, const std::string& layout, SourceSpec* spec) {
@@ -240,34 +272,7 @@ Status LoadTum(const fs::path& root, const OpenOptions& options, const std::stri
               (root / "accelerometer.txt").string() + ": accelerometer only (Kinect tilt sensor); no gyro readings");
   }
 
-  if (layout == "synth" && fs::exists(root / "semslam_synth.json")) {
-    auto text = ReadFileToString(root / "semslam_synth.json");
-    if (text.ok()) {
-      const auto j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded()) {
-        spec->Add(Severity::kWarning, "unreadable_file", (root / "semslam_synth.json").string() + ": not valid JSON");
-      } else {
-        for (const char* key : {"gravity_world", "gravity"}) {
-          const nlohmann::json* g = nullptr;
-          if (j.contains(key))
-            g = &j[key];
-          else if (j.contains("scene") && j["scene"].is_object() && j["scene"].contains(key))
-            g = &j["scene"][key];
-          if (g && g->is_array() && g->size() == 3 && (*g)[0].is_number()) {
-            spec->gravity_world = Eigen::Vector3d((*g)[0].get<double>(), (*g)[1].get<double>(), (*g)[2].get<double>());
-            break;
-          }
-        }
-        // options.depth_noise.enabled == false: the renderer's exact depth (`dataset synth` without
-        // --depth_noise). Absent or not a boolean: not declared noise-free.
-        const nlohmann::json* dn = nullptr;
-        if (j.contains("options") && j["options"].is_object() && j["options"].contains("depth_noise"))
-          dn = &j["options"]["depth_noise"];
-        spec->depth_noise_free = dn && dn->is_object() && dn->contains("enabled") && (*dn)["enabled"].is_boolean() &&
-                                 !(*dn)["enabled"].get<bool>();
-      }
-    }
-  }
+  if (layout == "synth") ReadSynthMetadata(root, spec);
   return Status::Ok();
 }
 

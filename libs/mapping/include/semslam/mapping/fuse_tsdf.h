@@ -44,14 +44,15 @@ struct FuseTsdfOptions {
   double max_pose_time_diff_s = 0.05;
   // Frames without a pose are an error unless this is set (then they are skipped and counted).
   bool skip_unposed_frames = false;
-  // `segment` output folder: labels/<frame name>.png (16-bit ids), optional
-  // confidence/<frame name>.png (16-bit, confidence * 65535), labels.csv. Empty = no semantics.
+  // Segmentation folder (io/segmentation_folder.h, written by `segment`): labels/<frame name>.png
+  // (16-bit ids), optional confidence/<frame name>.png, labels.csv. Empty = no semantics.
   std::filesystem::path labels_dir;
   // With labels_dir: fuse the top-k distributions (topk/<frame>.ids.png, .probs.png, written by
   // `segment --topk K`: K planes stacked vertically) or the argmax labels. Top-k ids are the
-  // model's class ids, which are labels.csv's ids unless segment ran with --indoor (its run.json
-  // says so): then auto falls back to argmax with a warning and topk is an error. labels/ is read
-  // in both cases (skip_classes applies to the argmax label).
+  // model's class ids, which are labels.csv's ids unless segment ran with --indoor (the folder's
+  // segmentation.json manifest says so, or io::SegmentationFolderReader infers it for a folder
+  // without one): then auto falls back to argmax with a warning and topk is an error. labels/ is
+  // read in both cases (skip_classes applies to the argmax label).
   LabelSource label_source = LabelSource::kAuto;
   // Classes not fused (names or numeric ids of the label set); applied only with labels_dir.
   std::vector<std::string> skip_classes = {"person"};

@@ -1,5 +1,8 @@
 // RunSegment: the `segment` tool as a library call. Runs one model over a folder of images or a
-// dataset's colour frames and writes (docs/tools/segment.md):
+// dataset's colour frames and writes a segmentation folder through io::SegmentationFolderWriter
+// (io/segmentation_folder.h, docs/formats.md; read it with io::SegmentationFolderReader) and
+// (docs/tools/segment.md):
+//   OUT/segmentation.json       the folder's manifest (model, task, indoor ids?, top-k K, ...)
 //   OUT/labels/<name>.png       16-bit class ids (the model's label set; indoor ids with `indoor`)
 //   OUT/confidence/<name>.png   16-bit, round(max softmax probability * 65535)
 //   OUT/topk/<name>.ids.png     16-bit, k planes stacked vertically (W x kH), most probable first
