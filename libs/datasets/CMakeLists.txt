@@ -2,7 +2,9 @@
 # 7-Scenes/3DMatch, Replica, Redwood, EuRoC, ETH3D, semslam synth), plus `dataset` tool ops.
 semslam_add_library(datasets
   SOURCES
+    src/spec_common.cc
     src/spec_source.cc
+    src/load_spec.cc
     src/tum_source.cc
     src/indexed_sources.cc
     src/euroc_source.cc

@@ -372,5 +372,34 @@ TEST(RealData, DatasetPropertiesPerReader) {
   EXPECT_FALSE((*euroc)->depth_noise_free());
 }
 
+// ReadGroundTruth (no frame decoded) gives exactly OpenDataset's ground_truth() for every layout
+// of the shared data that has one.
+TEST(RealData, ReadGroundTruthEqualsTheOpenedDatasets) {
+  const std::vector<std::string> names = {"7scenes_redkitchen", "euroc_v1_01_micro", "icl_nuim_livingroom_5frames",
+                                          "replica_office0", "sun3d_studyroom_5frames"};
+  size_t checked = 0;
+  for (const auto& name : names) {
+    const fs::path dir = Data(name);
+    if (!fs::exists(dir)) continue;
+    auto source = OpenDataset(dir);
+    ASSERT_TRUE(source.ok()) << name << ": " << source.status().message();
+    const auto& gt = (*source)->ground_truth();
+    if (!gt || gt->empty()) {
+      EXPECT_FALSE(datasets::ReadGroundTruth(dir).ok()) << name;
+      continue;
+    }
+    auto read = datasets::ReadGroundTruth(dir);
+    ASSERT_TRUE(read.ok()) << name << ": " << read.status().message();
+    ASSERT_EQ(read->size(), gt->size()) << name;
+    for (size_t i = 0; i < gt->size(); ++i) {
+      EXPECT_EQ(read->stamp(i), gt->stamp(i)) << name << " pose " << i;
+      EXPECT_EQ(read->pose(i).translation, gt->pose(i).translation) << name << " pose " << i;
+      EXPECT_EQ(read->pose(i).rotation.coeffs(), gt->pose(i).rotation.coeffs()) << name << " pose " << i;
+    }
+    ++checked;
+  }
+  if (checked == 0) GTEST_SKIP() << "real data not available under " << semslam::testing::SharedDataDir().string();
+}
+
 }  // namespace
 }  // namespace semslam

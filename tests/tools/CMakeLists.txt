@@ -33,3 +33,11 @@ set_tests_properties(longest_functions_libs PROPERTIES LABELS lint)
 if(NOT SEMSLAM_ENFORCE_FUNCTION_LENGTH)
   set_tests_properties(longest_functions_libs PROPERTIES DISABLED TRUE)
 endif()
+
+# eval_ate reads trajectories (and a dataset folder's ground truth) without image codecs: its
+# binary must not load OpenCV (nor, through it, GDAL, HDF5, ...). Linux only (ldd).
+if(TARGET eval_ate AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_test(NAME eval_ate_links_no_opencv
+           COMMAND sh -c "ldd \"$1\" > /dev/null && ! ldd \"$1\" | grep -i opencv" sh $<TARGET_FILE:eval_ate>)
+  set_tests_properties(eval_ate_links_no_opencv PROPERTIES LABELS unit)
+endif()

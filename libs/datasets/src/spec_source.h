@@ -51,6 +51,9 @@ struct SourceSpec {
 // stamp units) and the FrameSource wrapper. Fails on error diagnostics when the options say so.
 Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptions& options);
 
+// Detects the layout (options.layout "auto") and runs its reader: the spec before Finalize's checks.
+Expected<SourceSpec> LoadSpec(const std::filesystem::path& path, const OpenOptions& options);
+
 // Readers: fill *spec from the folder (which DetectLayout matched, or the user named).
 Status LoadTum(const std::filesystem::path& root, const OpenOptions& options, const std::string& layout,
                SourceSpec* spec);  // "tum", "eth3d", "synth"

@@ -12,14 +12,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Expected<Trajectory> LoadDatasetGroundTruth(const fs::path& dir) {
-  SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(dir));
-  const auto& gt = source->ground_truth();
-  if (!gt || gt->empty())
-    return FailedPrecondition(dir.string() + ": the dataset (layout " + source->layout() +
-                              ") has no ground-truth trajectory");
-  return *gt;
-}
+// A dataset folder as --gt: its ground truth, read without decoding a frame (no image codecs).
+Expected<Trajectory> LoadDatasetGroundTruth(const fs::path& dir) { return datasets::ReadGroundTruth(dir); }
 
 nlohmann::json PathStrings(const std::vector<fs::path>& paths) {
   nlohmann::json j = nlohmann::json::array();

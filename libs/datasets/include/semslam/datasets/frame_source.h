@@ -99,6 +99,11 @@ class FrameSource {
 // matches no layout but holds exactly one sub-folder that does (an unpacked archive) opens that.
 Expected<std::unique_ptr<FrameSource>> OpenDataset(const std::filesystem::path& path, const OpenOptions& options = {});
 std::vector<std::string> SupportedLayouts();
+// The dataset's ground truth (world_from_cam of the colour camera) as OpenDataset's
+// ground_truth() gives it, read from the index and pose files only: no frame is decoded, so a
+// caller that needs only the trajectory (eval_ate --gt FOLDER) links no image codecs. Fails
+// (kFailedPrecondition) when the dataset has no ground truth.
+Expected<Trajectory> ReadGroundTruth(const std::filesystem::path& path, const OpenOptions& options = {});
 // The layout a folder looks like, or an error listing what was looked for.
 Expected<std::string> DetectLayout(const std::filesystem::path& path);
 

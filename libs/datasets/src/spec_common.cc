@@ -1,0 +1,163 @@
+// The readers' shared text helpers (stamped lists, number files, severities, option checks):
+// nothing here decodes an image, so libs/datasets' ground-truth path (ReadGroundTruth) links no
+// image codecs. Finalize and the FrameSource that decodes frames are in spec_source.cc.
+#include "spec_source.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "semslam/core/file_util.h"
+
+namespace semslam::datasets {
+
+const char* SeverityName(Severity s) {
+  switch (s) {
+    case Severity::kInfo:
+      return "info";
+    case Severity::kWarning:
+      return "warning";
+    case Severity::kError:
+      return "error";
+  }
+  return "unknown";
+}
+
+Status OpenOptions::Check() const {
+  if (!(max_time_diff_s >= 0.0) || !std::isfinite(max_time_diff_s))
+    return InvalidArgument("max_time_diff_s must be a finite value >= 0, got " + std::to_string(max_time_diff_s));
+  if (!std::isfinite(time_offset_s)) return InvalidArgument("time_offset_s must be finite");
+  if (!(max_gt_gap_s >= 0.0) || !std::isfinite(max_gt_gap_s))
+    return InvalidArgument("max_gt_gap_s must be a finite value >= 0, got " + std::to_string(max_gt_gap_s));
+  const auto layouts = SupportedLayouts();
+  if (layout != "auto" && std::find(layouts.begin(), layouts.end(), layout) == layouts.end()) {
+    std::string all;
+    for (const auto& l : layouts) all += (all.empty() ? "" : ", ") + l;
+    return InvalidArgument("unknown layout '" + layout + "' (expected auto or one of: " + all + ")");
+  }
+  return Status::Ok();
+}
+
+namespace internal {
+namespace fs = std::filesystem;
+
+int64_t FrameNumberStamp(int64_t n) { return FrameIndexToNs(n, 30); }
+
+std::string LowerCase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool HasFrameFiles7Scenes(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return false;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("frame-", 0) == 0 && n.find(".color.") != std::string::npos) return true;
+  }
+  return false;
+}
+
+double MedianIntervalSeconds(const std::vector<int64_t>& stamps) {
+  std::vector<int64_t> d;
+  for (size_t i = 1; i < stamps.size(); ++i)
+    if (stamps[i] > stamps[i - 1]) d.push_back(stamps[i] - stamps[i - 1]);
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return NsToSeconds(d[d.size() / 2]);
+}
+
+Expected<std::vector<StampedEntry>> ReadStampedList(const fs::path& path, size_t min_fields, SourceSpec* spec) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path.string() + ": cannot open the file list");
+  std::vector<StampedEntry> out;
+  std::string line;
+  long n = 0;
+  size_t ns_like = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::string t = Trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    auto tok = SplitWhitespace(t);
+    if (tok.size() < 1 + min_fields)
+      return ParseError(path.string(), n,
+                        "expected a stamp and " + std::to_string(min_fields) + " field(s), found " +
+                            std::to_string(tok.size()) + " token(s)");
+    // An integer stamp of 12+ digits (above 1e11 s, year 5138) is a nanosecond count written
+    // where seconds belong: kept as nanoseconds, and reported.
+    int64_t t_ns = 0;
+    if (tok[0].find('.') == std::string::npos && tok[0].size() >= 12 && ParseInt64(tok[0], &t_ns)) {
+      ++ns_like;
+    } else {
+      auto stamp = ParseSecondsToNs(tok[0]);
+      if (!stamp.ok()) return ParseError(path.string(), n, "expected a stamp in seconds, found '" + tok[0] + "'");
+      t_ns = *stamp;
+    }
+    StampedEntry e;
+    e.t_ns = t_ns;
+    e.stamp_text = tok[0];
+    e.fields.assign(tok.begin() + 1, tok.end());
+    e.line = n;
+    out.push_back(std::move(e));
+  }
+  if (ns_like > 0 && ns_like * 2 >= out.size()) {
+    spec->Add(Severity::kError, "stamp_units",
+              path.string() + ": stamps such as '" + out.front().stamp_text +
+                  "' look like nanoseconds, but this file holds seconds (TUM convention); write them as seconds "
+                  "(read here as nanoseconds)");
+  }
+  return out;
+}
+
+bool CheckFiniteNumbers(const fs::path& path, SourceSpec* spec, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) return true;  // reported by the reader
+  std::string line;
+  long n = 0;
+  std::vector<long> bad;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::string t = Trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    std::vector<std::string> tok = SplitWhitespace(t);
+    if (tok.size() == 1) tok = SplitString(t, ',');
+    for (const auto& s : tok) {
+      double v;
+      if (ParseDouble(Trim(s), &v, /*allow_non_finite=*/true) && !std::isfinite(v)) {
+        bad.push_back(n);
+        break;
+      }
+    }
+  }
+  if (bad.empty()) return true;
+  std::string lines;
+  for (size_t i = 0; i < bad.size() && i < 5; ++i) lines += (i ? ", " : "") + std::to_string(bad[i]);
+  if (bad.size() > 5) lines += ", ...";
+  spec->Add(Severity::kError, "gt_non_finite",
+            path.string() + ":" + std::to_string(bad.front()) + ": " + what + " has " + std::to_string(bad.size()) +
+                " pose(s) with NaN/inf (lines " + lines + ")");
+  return false;
+}
+
+Expected<std::vector<double>> ReadNumbers(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path.string() + ": cannot open");
+  std::vector<double> v;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    for (const auto& tok : SplitWhitespace(line)) {
+      double x;
+      if (!ParseDouble(tok, &x, /*allow_non_finite=*/true))
+        return ParseError(path.string(), n, "expected a number, found '" + tok + "'");
+      v.push_back(x);
+    }
+  }
+  return v;
+}
+
+}  // namespace internal
+}  // namespace semslam::datasets
