@@ -1,11 +1,14 @@
-# libs/vio: RGB-D(-inertial) odometry. FAST/Shi-Tomasi/ORB + KLT front-end, feature depth, keyframe
-# selection, Ceres sliding-window back-end with Schur-complement marginalization, PnP tracking.
-# OpenCV and Ceres stay inside the .cc files (PRIVATE).
+# libs/vio: RGB-D odometry (no IMU yet: inertial factors are a later stage). FAST/Shi-Tomasi/ORB + KLT
+# front-end, feature depth, keyframe selection, Ceres sliding-window back-end with Schur-complement
+# marginalization, PnP tracking. OpenCV and Ceres stay inside the .cc files (PRIVATE); the internal
+# headers in src/ (window_factors.h, marginalization.h) use Ceres and are not installed.
 set(SEMSLAM_VIO_SOURCES
   src/feature_tracker.cc
   src/feature_depth.cc
   src/factors.cc
   src/pose_estimator.cc
+  src/window_factors.cc
+  src/marginalization.cc
   src/sliding_window.cc
   src/odometry.cc
   src/depth_registration.cc)

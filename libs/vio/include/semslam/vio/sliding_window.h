@@ -83,9 +83,16 @@ class SlidingWindow {
   const std::vector<std::pair<uint64_t, Rigid3d>>& retired_keyframes() const { return retired_; }
 
   struct Prior;  // linear prior left by marginalization (defined in the .cc)
+  struct Graph;  // parameter blocks and the list of residual blocks (defined in the .cc)
 
  private:
-  void MarginalizeOldest();
+  void AddParameterBlocks(Graph* graph) const;
+  // The window's factors, listed once: the same list builds the Ceres problem and is linearized
+  // for marginalization. Returns the number of measurement residuals (the prior not counted).
+  int AddFactors(Graph* graph) const;
+  void Solve(Graph* graph, WindowStats* stats);
+  void RemoveOutliers(const Graph& graph, WindowStats* stats);
+  void MarginalizeOldest(Graph* graph);
   void DropOldest();
   void RemoveObservationsOf(uint64_t keyframe_id);
 

@@ -1,0 +1,81 @@
+// Ceres side of the sliding window (internal to libs/vio; tests include it): the pose parameter
+// block and its manifold, and the cost functions of the window's factors. Every factor is one
+// ceres::CostFunction here; the window lists its factors once (SlidingWindow's residual list) and
+// that list both builds the Ceres problem and is linearized for marginalization (marginalization.h).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/ceres.h>
+
+#include "semslam/core/rigid3.h"
+
+namespace semslam::vio::internal {
+
+using Pose7 = std::array<double, 7>;  // tx ty tz qx qy qz qw
+
+Pose7 ToArray(const Rigid3d& pose);
+Rigid3d FromArray(const double* a);
+
+// t + dt, q * Exp(dphi). Cost functions return ambient Jacobians whose first six columns are the
+// tangent Jacobian (and the last column zero), so PlusJacobian is [I6; 0] (the convention the
+// marginalization relies on: tangent Jacobian = first TangentSize() ambient columns).
+class PoseManifold : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+// Reprojection of a landmark (block 2: world point) into a keyframe (block 1: Pose7), whitened by
+// sqrt_info (focal / sigma_px). A point behind the camera gives a zero residual and Jacobian.
+class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  ReprojectionCost(const Eigen::Vector2d& xy, double sqrt_info) : xy_(xy), sqrt_info_(sqrt_info) {}
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override;
+
+ private:
+  Eigen::Vector2d xy_;
+  double sqrt_info_;
+};
+
+// Measured depth of a landmark in a keyframe, whitened by 1 / sigma(depth). Two rows, the second
+// always zero, so that every residual block of a landmark has 2 rows: Ceres' Schur eliminator then
+// runs its fixed-size <2, 3, 6> specialization instead of the dynamic-size one (mixed 1- and 2-row
+// blocks). The cost (and the Huber loss of the block) is unchanged.
+class DepthCost : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  DepthCost(double depth, double inv_sigma) : depth_(depth), inv_sigma_(inv_sigma) {}
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override;
+
+ private:
+  double depth_, inv_sigma_;
+};
+
+// Linear prior 1/2 |r0 + J dx|^2 on keyframe poses, dx_i = BoxMinus(x_i, lin_i), left by
+// marginalization.
+struct LinearPrior {
+  std::vector<Rigid3d> lin;  // linearization points, one per pose block
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r0;
+
+  // Residual and per-pose Jacobians (m x 6) at the given poses.
+  void Linearize(const std::vector<Rigid3d>& poses, Eigen::VectorXd* r, std::vector<Eigen::MatrixXd>* jac) const;
+};
+
+// The prior as a cost on its pose blocks (Pose7 each), in the order of prior.lin.
+class PriorCost : public ceres::CostFunction {
+ public:
+  explicit PriorCost(const LinearPrior& prior);
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override;
+
+ private:
+  LinearPrior prior_;  // a copy: the window replaces its prior only between solves
+};
+
+}  // namespace semslam::vio::internal
