@@ -63,6 +63,12 @@ struct FeatureTracker::Impl {
   Eigen::Vector2d median_flow = Eigen::Vector2d::Zero();  // of the features tracked into the previous frame
   cv::Ptr<cv::ORB> orb;
   int fast_threshold = -1;  // starting FAST threshold of the next detection (-1: options' value)
+
+  // The frame being tracked (valid during Track).
+  cv::Mat image, usable;  // gray image; mask (empty: everything usable)
+  cv::Mat occupancy;      // 0 where no new corner may go (masked, border, near a feature)
+  int w = 0, h = 0;
+  Stopwatch stage;        // times the phases into TrackStats
 };
 
 FeatureTracker::FeatureTracker(const FeatureTrackerOptions& options, const Camera& camera)
@@ -98,6 +104,105 @@ bool Inside(const cv::Point2f& p, int w, int h, int border) {
   return p.x >= border && p.y >= border && p.x < w - 1 - border && p.y < h - 1 - border;
 }
 
+// KLT (forward, then the backward check) of the features `idx` from `prev_pts` to the guesses in
+// `cur_pts` (updated); `ok[k]` says whether feature idx[k] passed.
+struct KltPass {
+  const FeatureTrackerOptions& options;
+  const std::vector<cv::Mat>& prev_pyramid;
+  const std::vector<cv::Mat>& pyramid;
+  int w, h;
+
+  void operator()(const std::vector<size_t>& idx, int levels, const std::vector<cv::Point2f>& prev_pts,
+                  std::vector<cv::Point2f>* cur_pts, std::vector<uchar>* ok) const {
+    const cv::Size window(options.klt_window_px, options.klt_window_px);
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options.klt_max_iterations, 0.01);
+    const int fb_levels = std::min(options.fb_pyramid_levels, options.klt_pyramid_levels);
+    std::vector<cv::Point2f> p0, p1, back;
+    p0.reserve(idx.size());
+    p1.reserve(idx.size());
+    for (size_t i : idx) {
+      p0.push_back(prev_pts[i]);
+      p1.push_back((*cur_pts)[i]);
+    }
+    std::vector<uchar> status, back_status;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(prev_pyramid, pyramid, p0, p1, status, err, window, levels, criteria,
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    if (options.fb_max_error_px > 0) {
+      back = p0;
+      cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid, p1, back, back_status, err, window, fb_levels, criteria,
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+    }
+    ok->assign(idx.size(), 0);
+    for (size_t k = 0; k < idx.size(); ++k) {
+      (*cur_pts)[idx[k]] = p1[k];
+      bool good = status[k] && Inside(p1[k], w, h, options.border_px);
+      if (good && options.fb_max_error_px > 0) {
+        const double dx = back[k].x - p0[k].x, dy = back[k].y - p0[k].y;
+        good = back_status[k] && dx * dx + dy * dy <= options.fb_max_error_px * options.fb_max_error_px;
+      }
+      (*ok)[k] = good ? 1 : 0;
+    }
+  }
+};
+
+// FAST with the threshold adaptation of FeatureTrackerOptions (fast_* options); updates the
+// starting threshold of the next detection.
+std::vector<cv::KeyPoint> DetectFast(const cv::Mat& image, int wanted, const FeatureTrackerOptions& options,
+                                     int* next_threshold) {
+  std::vector<cv::KeyPoint> keypoints;
+  const int start = *next_threshold > 0 ? *next_threshold : options.fast_threshold;
+  int threshold = start;
+  while (true) {
+    keypoints.clear();
+    cv::FAST(image, keypoints, threshold, true);
+    if (static_cast<int>(keypoints.size()) >= 2 * wanted || threshold <= options.fast_min_threshold) break;
+    // Too few: back to the configured threshold first, then halve (as without adaptation).
+    threshold = threshold > options.fast_threshold ? options.fast_threshold
+                                                   : std::max(options.fast_min_threshold, threshold / 2);
+  }
+  *next_threshold = options.fast_threshold;
+  if (options.fast_surplus_factor > 0 && threshold == start) {
+    const double found = static_cast<double>(keypoints.size());
+    if (found > options.fast_surplus_factor * options.max_features)
+      *next_threshold = std::min(options.fast_max_threshold, start + 5);
+    else if (found > 0.5 * options.fast_surplus_factor * options.max_features)
+      *next_threshold = start;  // keep
+    else
+      *next_threshold = std::max(options.fast_threshold, start - 5);
+  }
+  return keypoints;
+}
+
+// Up to `wanted` keypoints on free pixels, strongest first, each occupying a min_distance disc.
+std::vector<cv::Point2f> SelectCorners(std::vector<cv::KeyPoint> keypoints, int wanted, int min_distance_px,
+                                       cv::Mat* occupancy) {
+  const int w = occupancy->cols, h = occupancy->rows;
+  // Corners on occupied pixels can never be taken (occupancy only grows): drop them before
+  // sorting. Then strongest first; ties broken by position for determinism.
+  keypoints.erase(std::remove_if(keypoints.begin(), keypoints.end(),
+                                 [&](const cv::KeyPoint& kp) {
+                                   const int x = static_cast<int>(std::lround(kp.pt.x)),
+                                             y = static_cast<int>(std::lround(kp.pt.y));
+                                   return x < 0 || y < 0 || x >= w || y >= h || occupancy->at<uchar>(y, x) == 0;
+                                 }),
+                  keypoints.end());
+  std::stable_sort(keypoints.begin(), keypoints.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+    if (a.response != b.response) return a.response > b.response;
+    if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
+    return a.pt.x < b.pt.x;
+  });
+  std::vector<cv::Point2f> candidates;
+  for (const cv::KeyPoint& kp : keypoints) {
+    if (static_cast<int>(candidates.size()) >= wanted) break;
+    const cv::Point p(static_cast<int>(std::lround(kp.pt.x)), static_cast<int>(std::lround(kp.pt.y)));
+    if (p.x < 0 || p.y < 0 || p.x >= w || p.y >= h || occupancy->at<uchar>(p) == 0) continue;
+    candidates.push_back(kp.pt);
+    cv::circle(*occupancy, p, min_distance_px, cv::Scalar(0), -1);
+  }
+  return candidates;
+}
+
 }  // namespace
 
 const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const GrayImage* mask) {
@@ -106,233 +211,182 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
     Reset();
     return features_;
   }
-  const int w = gray.width(), h = gray.height();
-  cv::Mat image(h, w, CV_8UC1, const_cast<uint8_t*>(gray.data()));
-  cv::Mat usable;
-  if (mask != nullptr && !mask->empty() && mask->width() == w && mask->height() == h)
-    usable = cv::Mat(h, w, CV_8UC1, const_cast<uint8_t*>(mask->data()));
-
-  Stopwatch stage;
-  const cv::Size window(options_.klt_window_px, options_.klt_window_px);
-  std::vector<cv::Mat>& pyramid = impl_->cur_pyramid;
-  if (!pyramid.empty() && pyramid[0].size() != image.size()) pyramid.clear();
-  cv::buildOpticalFlowPyramid(image, pyramid, window, options_.klt_pyramid_levels, true);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.klt_max_iterations, 0.01);
-
-  stats_.pyramid_ms = stage.ElapsedMs();
-  stage.Restart();
-  // 1. KLT tracking with forward-backward check.
-  const bool has_prev = impl_->has_prev && impl_->prev_pyramid.size() == pyramid.size() &&
-                        impl_->prev_pyramid[0].size() == pyramid[0].size();
-  if (!features_.empty() && has_prev) {
-    const size_t n = features_.size();
-    std::vector<cv::Point2f> prev_pts, cur_pts;
-    prev_pts.reserve(n);
-    cur_pts.reserve(n);
-    for (const Feature& f : features_) {
-      prev_pts.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
-      Eigen::Vector2d guess = f.uv;
-      if (options_.klt_predict_flow) guess += f.track_length > 1 ? f.flow_px : impl_->median_flow;
-      cur_pts.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
-    }
-    const int fb_levels = std::min(options_.fb_pyramid_levels, options_.klt_pyramid_levels);
-    // KLT (forward, then the backward check) of the features `idx` from the guesses in `cur_pts`;
-    // `ok[i]` says whether feature idx[i] passed.
-    auto track = [&](const std::vector<size_t>& idx, int levels, std::vector<uchar>* ok) {
-      std::vector<cv::Point2f> p0, p1, back;
-      p0.reserve(idx.size());
-      p1.reserve(idx.size());
-      for (size_t i : idx) {
-        p0.push_back(prev_pts[i]);
-        p1.push_back(cur_pts[i]);
-      }
-      std::vector<uchar> status, back_status;
-      std::vector<float> err;
-      cv::calcOpticalFlowPyrLK(impl_->prev_pyramid, pyramid, p0, p1, status, err, window, levels, criteria,
-                               cv::OPTFLOW_USE_INITIAL_FLOW);
-      if (options_.fb_max_error_px > 0) {
-        back = p0;
-        cv::calcOpticalFlowPyrLK(pyramid, impl_->prev_pyramid, p1, back, back_status, err, window, fb_levels, criteria,
-                                 cv::OPTFLOW_USE_INITIAL_FLOW);
-      }
-      ok->assign(idx.size(), 0);
-      for (size_t k = 0; k < idx.size(); ++k) {
-        cur_pts[idx[k]] = p1[k];
-        bool good = status[k] && Inside(p1[k], w, h, options_.border_px);
-        if (good && options_.fb_max_error_px > 0) {
-          const double dx = back[k].x - p0[k].x, dy = back[k].y - p0[k].y;
-          good = back_status[k] && dx * dx + dy * dy <= options_.fb_max_error_px * options_.fb_max_error_px;
-        }
-        (*ok)[k] = good ? 1 : 0;
-      }
-    };
-    std::vector<uchar> passed(n, 0), ok;
-    // Two-stage option: from its own predicted position, a feature with a velocity is found by a
-    // few coarse levels; features without one (new: only the median flow) and those the short pass
-    // misses (a sudden change of motion) go through the full pyramid, the latter from zero flow.
-    const bool two_stage = options_.klt_predict_flow && options_.klt_predicted_levels >= 0 &&
-                           options_.klt_predicted_levels < options_.klt_pyramid_levels;
-    std::vector<size_t> first, full;
-    for (size_t i = 0; i < n; ++i) (two_stage && features_[i].track_length > 1 ? first : full).push_back(i);
-    if (!first.empty()) {
-      track(first, options_.klt_predicted_levels, &ok);
-      for (size_t k = 0; k < first.size(); ++k) {
-        passed[first[k]] = ok[k];
-        if (ok[k]) continue;
-        full.push_back(first[k]);
-        cur_pts[first[k]] = prev_pts[first[k]];
-        ++stats_.klt_retracked;
-      }
-    }
-    if (!full.empty()) {
-      track(full, options_.klt_pyramid_levels, &ok);
-      for (size_t k = 0; k < full.size(); ++k) passed[full[k]] = ok[k];
-    }
-    std::vector<Feature> kept;
-    kept.reserve(features_.size());
-    for (size_t i = 0; i < features_.size(); ++i) {
-      if (!passed[i]) {
-        ++stats_.lost_klt;
-        continue;
-      }
-      const int px = static_cast<int>(std::lround(cur_pts[i].x)), py = static_cast<int>(std::lround(cur_pts[i].y));
-      if (!usable.empty() && usable.at<uchar>(py, px) == 0) {
-        ++stats_.masked;
-        continue;
-      }
-      Feature f = features_[i];
-      const Eigen::Vector2d uv(cur_pts[i].x, cur_pts[i].y);
-      f.flow_px = uv - f.uv;
-      f.uv = uv;
-      f.xy = Normalize(camera_, f.uv);
-      ++f.track_length;
-      kept.push_back(f);
-    }
-    features_.swap(kept);
-    stats_.tracked = static_cast<int>(features_.size());
-  } else {
-    features_.clear();
-  }
-  // Median displacement of the tracked features: the prediction for features new in this frame.
-  impl_->median_flow.setZero();
-  if (!features_.empty()) {
-    std::vector<double> fx, fy;
-    fx.reserve(features_.size());
-    fy.reserve(features_.size());
-    for (const Feature& f : features_) {
-      fx.push_back(f.flow_px.x());
-      fy.push_back(f.flow_px.y());
-    }
-    const size_t mid = fx.size() / 2;
-    std::nth_element(fx.begin(), fx.begin() + mid, fx.end());
-    std::nth_element(fy.begin(), fy.begin() + mid, fy.end());
-    impl_->median_flow = Eigen::Vector2d(fx[mid], fy[mid]);
-  }
-
-  stats_.klt_ms = stage.ElapsedMs();
-  stage.Restart();
-  // 2. Minimum-distance mask: longest tracks first keep their place (VINS setMask).
-  cv::Mat occupancy(h, w, CV_8UC1, cv::Scalar(255));
-  if (!usable.empty()) occupancy.setTo(0, usable == 0);
-  if (options_.border_px > 0) {
-    const int b = options_.border_px;
-    occupancy.rowRange(0, std::min(b, h)).setTo(0);
-    occupancy.rowRange(std::max(0, h - b - 1), h).setTo(0);
-    occupancy.colRange(0, std::min(b, w)).setTo(0);
-    occupancy.colRange(std::max(0, w - b - 1), w).setTo(0);
-  }
-  {
-    std::vector<size_t> order(features_.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return features_[a].track_length > features_[b].track_length; });
-    std::vector<Feature> spread;
-    spread.reserve(features_.size());
-    for (size_t i : order) {
-      const Feature& f = features_[i];
-      const cv::Point p(static_cast<int>(std::lround(f.uv.x())), static_cast<int>(std::lround(f.uv.y())));
-      if (occupancy.at<uchar>(p) == 0) continue;  // too close to a longer track (or masked)
-      spread.push_back(f);
-      cv::circle(occupancy, p, options_.min_distance_px, cv::Scalar(0), -1);
-    }
-    // Keep the original (id) order for determinism of downstream processing.
-    std::sort(spread.begin(), spread.end(), [](const Feature& a, const Feature& b) { return a.id < b.id; });
-    features_.swap(spread);
-  }
-
-  stats_.mask_ms = stage.ElapsedMs();
-  stage.Restart();
-  // 3. New corners where features are missing.
-  const int wanted = options_.max_features - static_cast<int>(features_.size());
-  const bool detect = static_cast<double>(features_.size()) < options_.detect_below_fraction * options_.max_features;
-  if (wanted > 0 && detect) {
-    std::vector<cv::Point2f> candidates;
-    if (options_.detector == DetectorType::kShiTomasi) {
-      cv::goodFeaturesToTrack(image, candidates, wanted, options_.shi_tomasi_quality, options_.min_distance_px,
-                              occupancy);
-    } else {
-      std::vector<cv::KeyPoint> keypoints;
-      if (options_.detector == DetectorType::kFast) {
-        const int start = impl_->fast_threshold > 0 ? impl_->fast_threshold : options_.fast_threshold;
-        int threshold = start;
-        while (true) {
-          keypoints.clear();
-          cv::FAST(image, keypoints, threshold, true);
-          if (static_cast<int>(keypoints.size()) >= 2 * wanted || threshold <= options_.fast_min_threshold) break;
-          // Too few: back to the configured threshold first, then halve (as without adaptation).
-          threshold = threshold > options_.fast_threshold ? options_.fast_threshold
-                                                          : std::max(options_.fast_min_threshold, threshold / 2);
-        }
-        impl_->fast_threshold = options_.fast_threshold;
-        if (options_.fast_surplus_factor > 0 && threshold == start) {
-          const double found = static_cast<double>(keypoints.size());
-          if (found > options_.fast_surplus_factor * options_.max_features)
-            impl_->fast_threshold = std::min(options_.fast_max_threshold, start + 5);
-          else if (found > 0.5 * options_.fast_surplus_factor * options_.max_features)
-            impl_->fast_threshold = start;  // keep
-          else
-            impl_->fast_threshold = std::max(options_.fast_threshold, start - 5);
-        }
-      } else {
-        if (!impl_->orb) impl_->orb = cv::ORB::create(std::max(500, 4 * options_.max_features));
-        impl_->orb->detect(image, keypoints, occupancy);
-      }
-      // Corners on occupied pixels can never be taken (occupancy only grows): drop them before
-      // sorting. Then strongest first; ties broken by position for determinism.
-      keypoints.erase(std::remove_if(keypoints.begin(), keypoints.end(),
-                                     [&](const cv::KeyPoint& kp) {
-                                       const int x = static_cast<int>(std::lround(kp.pt.x)),
-                                                 y = static_cast<int>(std::lround(kp.pt.y));
-                                       return x < 0 || y < 0 || x >= w || y >= h || occupancy.at<uchar>(y, x) == 0;
-                                     }),
-                      keypoints.end());
-      std::stable_sort(keypoints.begin(), keypoints.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-        if (a.response != b.response) return a.response > b.response;
-        if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
-        return a.pt.x < b.pt.x;
-      });
-      for (const cv::KeyPoint& kp : keypoints) {
-        if (static_cast<int>(candidates.size()) >= wanted) break;
-        const cv::Point p(static_cast<int>(std::lround(kp.pt.x)), static_cast<int>(std::lround(kp.pt.y)));
-        if (p.x < 0 || p.y < 0 || p.x >= w || p.y >= h || occupancy.at<uchar>(p) == 0) continue;
-        candidates.push_back(kp.pt);
-        cv::circle(occupancy, p, options_.min_distance_px, cv::Scalar(0), -1);
-      }
-    }
-    for (const cv::Point2f& c : candidates) {
-      if (!Inside(c, w, h, options_.border_px)) continue;
-      Feature f;
-      f.id = next_id_++;
-      f.uv = Eigen::Vector2d(c.x, c.y);
-      f.xy = Normalize(camera_, f.uv);
-      features_.push_back(f);
-      ++stats_.detected;
-    }
-  }
-  stats_.detect_ms = stage.ElapsedMs();
+  BuildPyramid(gray, mask);
+  TrackFeatures();
+  UpdateMedianFlow();
+  stats_.klt_ms = impl_->stage.ElapsedMs();
+  impl_->stage.Restart();
+  SpreadFeatures();
+  stats_.mask_ms = impl_->stage.ElapsedMs();
+  impl_->stage.Restart();
+  DetectFeatures();
+  stats_.detect_ms = impl_->stage.ElapsedMs();
   std::swap(impl_->prev_pyramid, impl_->cur_pyramid);
   impl_->has_prev = true;
   return features_;
+}
+
+// The frame's image (and mask) as cv::Mat, and its pyramid with derivatives.
+void FeatureTracker::BuildPyramid(const GrayImage& gray, const GrayImage* mask) {
+  Impl& m = *impl_;
+  m.w = gray.width();
+  m.h = gray.height();
+  m.image = cv::Mat(m.h, m.w, CV_8UC1, const_cast<uint8_t*>(gray.data()));
+  m.usable = cv::Mat();
+  if (mask != nullptr && !mask->empty() && mask->width() == m.w && mask->height() == m.h)
+    m.usable = cv::Mat(m.h, m.w, CV_8UC1, const_cast<uint8_t*>(mask->data()));
+  m.stage.Restart();
+  const cv::Size window(options_.klt_window_px, options_.klt_window_px);
+  std::vector<cv::Mat>& pyramid = m.cur_pyramid;
+  if (!pyramid.empty() && pyramid[0].size() != m.image.size()) pyramid.clear();
+  cv::buildOpticalFlowPyramid(m.image, pyramid, window, options_.klt_pyramid_levels, true);
+  stats_.pyramid_ms = m.stage.ElapsedMs();
+  m.stage.Restart();
+}
+
+// 1. KLT tracking with forward-backward check. Two-stage option: from its own predicted position,
+// a feature with a velocity is found by a few coarse levels; features without one (new: only the
+// median flow) and those the short pass misses (a sudden change of motion) go through the full
+// pyramid, the latter from zero flow.
+void FeatureTracker::TrackFeatures() {
+  Impl& m = *impl_;
+  const bool has_prev = m.has_prev && m.prev_pyramid.size() == m.cur_pyramid.size() &&
+                        m.prev_pyramid[0].size() == m.cur_pyramid[0].size();
+  if (features_.empty() || !has_prev) {
+    features_.clear();
+    return;
+  }
+  const size_t n = features_.size();
+  std::vector<cv::Point2f> prev_pts, cur_pts;
+  prev_pts.reserve(n);
+  cur_pts.reserve(n);
+  for (const Feature& f : features_) {
+    prev_pts.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
+    Eigen::Vector2d guess = f.uv;
+    if (options_.klt_predict_flow) guess += f.track_length > 1 ? f.flow_px : m.median_flow;
+    cur_pts.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
+  }
+  const KltPass track{options_, m.prev_pyramid, m.cur_pyramid, m.w, m.h};
+  std::vector<uchar> passed(n, 0), ok;
+  const bool two_stage = options_.klt_predict_flow && options_.klt_predicted_levels >= 0 &&
+                         options_.klt_predicted_levels < options_.klt_pyramid_levels;
+  std::vector<size_t> first, full;
+  for (size_t i = 0; i < n; ++i) (two_stage && features_[i].track_length > 1 ? first : full).push_back(i);
+  if (!first.empty()) {
+    track(first, options_.klt_predicted_levels, prev_pts, &cur_pts, &ok);
+    for (size_t k = 0; k < first.size(); ++k) {
+      passed[first[k]] = ok[k];
+      if (ok[k]) continue;
+      full.push_back(first[k]);
+      cur_pts[first[k]] = prev_pts[first[k]];
+      ++stats_.klt_retracked;
+    }
+  }
+  if (!full.empty()) {
+    track(full, options_.klt_pyramid_levels, prev_pts, &cur_pts, &ok);
+    for (size_t k = 0; k < full.size(); ++k) passed[full[k]] = ok[k];
+  }
+  std::vector<Feature> kept;
+  kept.reserve(features_.size());
+  for (size_t i = 0; i < features_.size(); ++i) {
+    if (!passed[i]) {
+      ++stats_.lost_klt;
+      continue;
+    }
+    const int px = static_cast<int>(std::lround(cur_pts[i].x)), py = static_cast<int>(std::lround(cur_pts[i].y));
+    if (!m.usable.empty() && m.usable.at<uchar>(py, px) == 0) {
+      ++stats_.masked;
+      continue;
+    }
+    Feature f = features_[i];
+    const Eigen::Vector2d uv(cur_pts[i].x, cur_pts[i].y);
+    f.flow_px = uv - f.uv;
+    f.uv = uv;
+    f.xy = Normalize(camera_, f.uv);
+    ++f.track_length;
+    kept.push_back(f);
+  }
+  features_.swap(kept);
+  stats_.tracked = static_cast<int>(features_.size());
+}
+
+// Median displacement of the tracked features: the prediction for features new in this frame.
+void FeatureTracker::UpdateMedianFlow() {
+  impl_->median_flow.setZero();
+  if (features_.empty()) return;
+  std::vector<double> fx, fy;
+  fx.reserve(features_.size());
+  fy.reserve(features_.size());
+  for (const Feature& f : features_) {
+    fx.push_back(f.flow_px.x());
+    fy.push_back(f.flow_px.y());
+  }
+  const size_t mid = fx.size() / 2;
+  std::nth_element(fx.begin(), fx.begin() + mid, fx.end());
+  std::nth_element(fy.begin(), fy.begin() + mid, fy.end());
+  impl_->median_flow = Eigen::Vector2d(fx[mid], fy[mid]);
+}
+
+// 2. Minimum-distance mask: longest tracks first keep their place (VINS setMask).
+void FeatureTracker::SpreadFeatures() {
+  Impl& m = *impl_;
+  const int w = m.w, h = m.h;
+  m.occupancy = cv::Mat(h, w, CV_8UC1, cv::Scalar(255));
+  if (!m.usable.empty()) m.occupancy.setTo(0, m.usable == 0);
+  if (options_.border_px > 0) {
+    const int b = options_.border_px;
+    m.occupancy.rowRange(0, std::min(b, h)).setTo(0);
+    m.occupancy.rowRange(std::max(0, h - b - 1), h).setTo(0);
+    m.occupancy.colRange(0, std::min(b, w)).setTo(0);
+    m.occupancy.colRange(std::max(0, w - b - 1), w).setTo(0);
+  }
+  std::vector<size_t> order(features_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return features_[a].track_length > features_[b].track_length; });
+  std::vector<Feature> spread;
+  spread.reserve(features_.size());
+  for (size_t i : order) {
+    const Feature& f = features_[i];
+    const cv::Point p(static_cast<int>(std::lround(f.uv.x())), static_cast<int>(std::lround(f.uv.y())));
+    if (m.occupancy.at<uchar>(p) == 0) continue;  // too close to a longer track (or masked)
+    spread.push_back(f);
+    cv::circle(m.occupancy, p, options_.min_distance_px, cv::Scalar(0), -1);
+  }
+  // Keep the original (id) order for determinism of downstream processing.
+  std::sort(spread.begin(), spread.end(), [](const Feature& a, const Feature& b) { return a.id < b.id; });
+  features_.swap(spread);
+}
+
+// 3. New corners where features are missing.
+void FeatureTracker::DetectFeatures() {
+  Impl& m = *impl_;
+  const int wanted = options_.max_features - static_cast<int>(features_.size());
+  const bool detect = static_cast<double>(features_.size()) < options_.detect_below_fraction * options_.max_features;
+  if (wanted <= 0 || !detect) return;
+  std::vector<cv::Point2f> candidates;
+  if (options_.detector == DetectorType::kShiTomasi) {
+    cv::goodFeaturesToTrack(m.image, candidates, wanted, options_.shi_tomasi_quality, options_.min_distance_px,
+                            m.occupancy);
+  } else {
+    std::vector<cv::KeyPoint> keypoints;
+    if (options_.detector == DetectorType::kFast) {
+      keypoints = DetectFast(m.image, wanted, options_, &m.fast_threshold);
+    } else {
+      if (!m.orb) m.orb = cv::ORB::create(std::max(500, 4 * options_.max_features));
+      m.orb->detect(m.image, keypoints, m.occupancy);
+    }
+    candidates = SelectCorners(std::move(keypoints), wanted, options_.min_distance_px, &m.occupancy);
+  }
+  for (const cv::Point2f& c : candidates) {
+    if (!Inside(c, m.w, m.h, options_.border_px)) continue;
+    Feature f;
+    f.id = next_id_++;
+    f.uv = Eigen::Vector2d(c.x, c.y);
+    f.xy = Normalize(camera_, f.uv);
+    features_.push_back(f);
+    ++stats_.detected;
+  }
 }
 
 }  // namespace semslam::vio

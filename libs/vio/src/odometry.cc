@@ -105,7 +105,162 @@ struct RgbdOdometry::Impl {
     for (const Feature& f : features) kf_xy[f.id] = f.xy;
     frames_since_kf = 0;
   }
+
+  // The phases of Process, in order.
+  void FrontEnd(const GrayImage& gray, const DepthImage& depth, const GrayImage* mask, FrameResult* res);
+  FrameResult Finish(const Rigid3d& pose, FrameResult* res);
+  void ForgetLostFeatures();
+  PoseEstimate TrackPose(size_t index, FrameResult* res);
+  void RemoveOutliers(const PoseEstimate& est);
+  bool NeedKeyframe(const Rigid3d& pose, const PoseEstimate& est) const;
+  void AddKeyframe(size_t index, const PoseEstimate& est, Rigid3d* pose);
+
+  // The current frame (valid during Process).
+  std::vector<Feature> features;
+  std::vector<double> depths;                // per feature, 0 = none
+  std::vector<Correspondence> corr;          // features with a landmark
+  std::vector<size_t> corr_feature;          // corr index -> feature index
+  std::unordered_set<uint64_t> outlier_set;  // PnP outliers (feature ids)
 };
+
+// Front-end: tracking, detection, depth per feature.
+void RgbdOdometry::Impl::FrontEnd(const GrayImage& gray, const DepthImage& depth, const GrayImage* mask,
+                                  FrameResult* res) {
+  Stopwatch watch;
+  features = tracker.Track(gray, mask);
+  depths.assign(features.size(), 0.0);
+  for (size_t i = 0; i < features.size(); ++i) {
+    const auto d = SampleFeatureDepth(depth, features[i].uv, options.depth);
+    if (d) {
+      depths[i] = *d;
+      ++res->num_with_depth;
+    }
+  }
+  res->frontend_ms = watch.ElapsedMs();
+  res->num_features = static_cast<int>(features.size());
+  res->num_tracked = tracker.last_stats().tracked;
+  res->num_detected = tracker.last_stats().detected;
+}
+
+// Records the frame (relative to the current keyframe when there is one) and returns its result.
+FrameResult RgbdOdometry::Impl::Finish(const Rigid3d& pose, FrameResult* res) {
+  FrameRecord rec;
+  rec.pose_at_tracking = pose;
+  if (initialized && window.HasKeyframe(last_kf)) {
+    rec.anchor = last_kf;
+    rec.kf_from_frame = window.keyframe_poses().at(last_kf).Inverse() * pose;
+  }
+  rec.is_keyframe = res->is_keyframe;
+  records.push_back(rec);
+  if (records.size() >= 2 || have_prev) {
+    prev_pose = last_pose;
+    have_prev = true;
+  }
+  last_pose = pose;
+  res->world_from_cam = pose;
+  return *res;
+}
+
+// Landmarks whose feature the front-end lost are no longer tracked.
+void RgbdOdometry::Impl::ForgetLostFeatures() {
+  std::unordered_set<uint64_t> alive;
+  for (const Feature& f : features) alive.insert(f.id);
+  std::vector<uint64_t> gone;
+  for (const auto& [id, l] : window.landmarks())
+    if (l.tracked && alive.count(id) == 0) gone.push_back(id);
+  window.ForgetLandmarks(gone);
+}
+
+// Tracking: PnP (RANSAC with depth) against the window's landmarks.
+PoseEstimate RgbdOdometry::Impl::TrackPose(size_t index, FrameResult* res) {
+  Stopwatch watch;
+  Rigid3d guess = last_pose;
+  if (have_prev) guess = last_pose * (prev_pose.Inverse() * last_pose);
+  corr.clear();
+  corr_feature.clear();
+  for (size_t i = 0; i < features.size(); ++i) {
+    const Landmark* l = window.FindLandmark(features[i].id);
+    if (l == nullptr) continue;
+    Correspondence c;
+    c.p_world = l->p_world;
+    c.xy = features[i].xy;
+    c.depth_m = depths[i];
+    corr.push_back(c);
+    corr_feature.push_back(i);
+  }
+  res->num_landmarks_tracked = static_cast<int>(corr.size());
+  const uint64_t seed = options.seed * 0x9E3779B97F4A7C15ULL + index;
+  const PoseEstimate est = EstimatePose(corr, guess, focal, seed, options.pose);
+  res->tracking_ms = watch.ElapsedMs();
+  res->num_inliers = est.num_inliers;
+  return est;
+}
+
+// Outliers leave the front-end.
+void RgbdOdometry::Impl::RemoveOutliers(const PoseEstimate& est) {
+  std::vector<uint64_t> outliers;
+  for (size_t k = 0; k < corr.size(); ++k)
+    if (!est.inliers[k]) outliers.push_back(features[corr_feature[k]].id);
+  tracker.Remove(outliers);
+  window.ForgetLandmarks(outliers);
+  outlier_set = std::unordered_set<uint64_t>(outliers.begin(), outliers.end());
+}
+
+// Keyframe decision (VINS: parallax since the last keyframe, tracked count) + max interval.
+// With compensate_rotation the keyframe rays are first rotated into this frame by the tracked
+// relative rotation (VINS does this with the gyro), so parallax measures translation only.
+bool RgbdOdometry::Impl::NeedKeyframe(const Rigid3d& pose, const PoseEstimate& est) const {
+  const KeyframeOptions& ko = options.keyframe;
+  Eigen::Matrix3d cur_from_kf = Eigen::Matrix3d::Identity();
+  if (ko.compensate_rotation && window.HasKeyframe(last_kf))
+    cur_from_kf = (pose.rotation.conjugate() * window.keyframe_poses().at(last_kf).rotation).toRotationMatrix();
+  double parallax_sum = 0;
+  int parallax_n = 0;
+  for (const Feature& f : features) {
+    if (outlier_set.count(f.id)) continue;
+    const auto it = kf_xy.find(f.id);
+    if (it == kf_xy.end()) continue;
+    Eigen::Vector2d xy_kf = it->second;
+    if (ko.compensate_rotation) {
+      const Eigen::Vector3d r = cur_from_kf * Eigen::Vector3d(xy_kf.x(), xy_kf.y(), 1.0);
+      if (r.z() <= 1e-6) continue;
+      xy_kf = r.head<2>() / r.z();
+    }
+    parallax_sum += (f.xy - xy_kf).norm() * ko.parallax_focal_px;
+    ++parallax_n;
+  }
+  const double parallax = parallax_n > 0 ? parallax_sum / parallax_n : 1e9;
+  const bool parallax_allowed = static_cast<int>(frames_since_kf) >= ko.min_parallax_interval_frames;
+  return (parallax_allowed && parallax >= ko.min_parallax_px) || est.num_inliers < ko.min_tracked_landmarks ||
+         static_cast<int>(frames_since_kf) >= ko.max_interval_frames;
+}
+
+// Keyframe: inlier observations of existing landmarks, new landmarks from depth, back-end.
+void RgbdOdometry::Impl::AddKeyframe(size_t index, const PoseEstimate& est, Rigid3d* pose) {
+  std::vector<std::pair<uint64_t, Observation>> obs;
+  for (size_t k = 0; k < corr.size(); ++k) {
+    if (!est.inliers[k]) continue;
+    const size_t i = corr_feature[k];
+    Observation o;
+    o.xy = features[i].xy;
+    o.depth_m = depths[i];
+    obs.emplace_back(features[i].id, o);
+  }
+  window.AddKeyframe(index, *pose, obs);
+  for (size_t i = 0; i < features.size(); ++i) {
+    if (depths[i] <= 0 || outlier_set.count(features[i].id) || window.FindLandmark(features[i].id) != nullptr)
+      continue;
+    const Eigen::Vector3d p_cam = depths[i] * Eigen::Vector3d(features[i].xy.x(), features[i].xy.y(), 1.0);
+    Observation o;
+    o.xy = features[i].xy;
+    o.depth_m = depths[i];
+    window.AddLandmark(features[i].id, *pose * p_cam, o);
+  }
+  window.Optimize();
+  if (window.HasKeyframe(index)) *pose = window.keyframe_poses().at(index);
+  keyframes[index] = index;
+  SetKeyframeReference(index, tracker.features());
+}
 
 RgbdOdometry::RgbdOdometry(const OdometryOptions& options, const Camera& camera)
     : impl_(std::make_unique<Impl>(options, camera)) {}
@@ -118,44 +273,11 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   FrameResult res;
   res.index = index;
   res.t_ns = t_ns;
-
-  // Front-end: tracking, detection, depth per feature.
-  Stopwatch watch;
-  const std::vector<Feature> features = m.tracker.Track(gray, mask);
-  std::vector<double> depths(features.size(), 0.0);
-  for (size_t i = 0; i < features.size(); ++i) {
-    const auto d = SampleFeatureDepth(depth, features[i].uv, m.options.depth);
-    if (d) {
-      depths[i] = *d;
-      ++res.num_with_depth;
-    }
-  }
-  res.frontend_ms = watch.ElapsedMs();
-  res.num_features = static_cast<int>(features.size());
-  res.num_tracked = m.tracker.last_stats().tracked;
-  res.num_detected = m.tracker.last_stats().detected;
-
-  FrameRecord rec;
-  auto finish = [&](const Rigid3d& pose) {
-    rec.pose_at_tracking = pose;
-    if (m.initialized && m.window.HasKeyframe(m.last_kf)) {
-      rec.anchor = m.last_kf;
-      rec.kf_from_frame = m.window.keyframe_poses().at(m.last_kf).Inverse() * pose;
-    }
-    rec.is_keyframe = res.is_keyframe;
-    m.records.push_back(rec);
-    if (m.records.size() >= 2 || m.have_prev) {
-      m.prev_pose = m.last_pose;
-      m.have_prev = true;
-    }
-    m.last_pose = pose;
-    res.world_from_cam = pose;
-    return res;
-  };
+  m.FrontEnd(gray, depth, mask, &res);
 
   if (!m.initialized) {
     const Rigid3d pose = m.records.empty() ? Rigid3d::Identity() : m.last_pose;
-    if (m.Initialize(index, pose, features, depths)) {
+    if (m.Initialize(index, pose, m.features, m.depths)) {
       res.state = m.ever_initialized ? TrackingState::kReinitialized : TrackingState::kTracking;
       res.is_keyframe = true;
       m.ever_initialized = true;
@@ -163,47 +285,17 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
     } else {
       res.state = m.ever_initialized ? TrackingState::kLost : TrackingState::kNotInitialized;
     }
-    return finish(pose);
+    return m.Finish(pose, &res);
   }
 
-  // Landmarks whose feature the front-end lost are no longer tracked.
-  {
-    std::unordered_set<uint64_t> alive;
-    for (const Feature& f : features) alive.insert(f.id);
-    std::vector<uint64_t> gone;
-    for (const auto& [id, l] : m.window.landmarks())
-      if (l.tracked && alive.count(id) == 0) gone.push_back(id);
-    m.window.ForgetLandmarks(gone);
-  }
-
-  // Tracking: PnP (RANSAC with depth) against the window's landmarks.
-  watch.Restart();
-  Rigid3d guess = m.last_pose;
-  if (m.have_prev) guess = m.last_pose * (m.prev_pose.Inverse() * m.last_pose);
-  std::vector<Correspondence> corr;
-  std::vector<size_t> corr_feature;
-  for (size_t i = 0; i < features.size(); ++i) {
-    const Landmark* l = m.window.FindLandmark(features[i].id);
-    if (l == nullptr) continue;
-    Correspondence c;
-    c.p_world = l->p_world;
-    c.xy = features[i].xy;
-    c.depth_m = depths[i];
-    corr.push_back(c);
-    corr_feature.push_back(i);
-  }
-  res.num_landmarks_tracked = static_cast<int>(corr.size());
-  const uint64_t seed = m.options.seed * 0x9E3779B97F4A7C15ULL + index;
-  const PoseEstimate est = EstimatePose(corr, guess, m.focal, seed, m.options.pose);
-  res.tracking_ms = watch.ElapsedMs();
-  res.num_inliers = est.num_inliers;
-
+  m.ForgetLostFeatures();
+  const PoseEstimate est = m.TrackPose(index, &res);
   if (!est.ok) {
     // Tracking lost: re-initialize from depth at this frame, continuing from the last pose.
     m.initialized = false;
     m.tracker.Remove({});
     const Rigid3d pose = m.last_pose;
-    if (m.Initialize(index, pose, features, depths)) {
+    if (m.Initialize(index, pose, m.features, m.depths)) {
       res.state = TrackingState::kReinitialized;
       res.is_keyframe = true;
       m.have_prev = false;
@@ -211,78 +303,20 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
       m.window.Reset();
       res.state = TrackingState::kLost;
     }
-    return finish(pose);
+    return m.Finish(pose, &res);
   }
 
-  // Outliers leave the front-end.
-  std::vector<uint64_t> outliers;
-  for (size_t k = 0; k < corr.size(); ++k)
-    if (!est.inliers[k]) outliers.push_back(features[corr_feature[k]].id);
-  m.tracker.Remove(outliers);
-  m.window.ForgetLandmarks(outliers);
-  std::unordered_set<uint64_t> outlier_set(outliers.begin(), outliers.end());
-
+  m.RemoveOutliers(est);
   Rigid3d pose = est.world_from_cam;
   res.state = TrackingState::kTracking;
   ++m.frames_since_kf;
-
-  // Keyframe decision (VINS: parallax since the last keyframe, tracked count) + max interval.
-  // With compensate_rotation the keyframe rays are first rotated into this frame by the tracked
-  // relative rotation (VINS does this with the gyro), so parallax measures translation only.
-  Eigen::Matrix3d cur_from_kf = Eigen::Matrix3d::Identity();
-  if (m.options.keyframe.compensate_rotation && m.window.HasKeyframe(m.last_kf))
-    cur_from_kf = (pose.rotation.conjugate() * m.window.keyframe_poses().at(m.last_kf).rotation).toRotationMatrix();
-  double parallax_sum = 0;
-  int parallax_n = 0;
-  for (const Feature& f : features) {
-    if (outlier_set.count(f.id)) continue;
-    const auto it = m.kf_xy.find(f.id);
-    if (it == m.kf_xy.end()) continue;
-    Eigen::Vector2d kf_xy = it->second;
-    if (m.options.keyframe.compensate_rotation) {
-      const Eigen::Vector3d r = cur_from_kf * Eigen::Vector3d(kf_xy.x(), kf_xy.y(), 1.0);
-      if (r.z() <= 1e-6) continue;
-      kf_xy = r.head<2>() / r.z();
-    }
-    parallax_sum += (f.xy - kf_xy).norm() * m.options.keyframe.parallax_focal_px;
-    ++parallax_n;
-  }
-  const double parallax = parallax_n > 0 ? parallax_sum / parallax_n : 1e9;
-  const bool parallax_allowed =
-      static_cast<int>(m.frames_since_kf) >= m.options.keyframe.min_parallax_interval_frames;
-  const bool make_kf = (parallax_allowed && parallax >= m.options.keyframe.min_parallax_px) ||
-                       est.num_inliers < m.options.keyframe.min_tracked_landmarks ||
-                       static_cast<int>(m.frames_since_kf) >= m.options.keyframe.max_interval_frames;
-
-  if (make_kf) {
-    watch.Restart();
-    std::vector<std::pair<uint64_t, Observation>> obs;
-    for (size_t k = 0; k < corr.size(); ++k) {
-      if (!est.inliers[k]) continue;
-      const size_t i = corr_feature[k];
-      Observation o;
-      o.xy = features[i].xy;
-      o.depth_m = depths[i];
-      obs.emplace_back(features[i].id, o);
-    }
-    m.window.AddKeyframe(index, pose, obs);
-    for (size_t i = 0; i < features.size(); ++i) {
-      if (depths[i] <= 0 || outlier_set.count(features[i].id) || m.window.FindLandmark(features[i].id) != nullptr)
-        continue;
-      const Eigen::Vector3d p_cam = depths[i] * Eigen::Vector3d(features[i].xy.x(), features[i].xy.y(), 1.0);
-      Observation o;
-      o.xy = features[i].xy;
-      o.depth_m = depths[i];
-      m.window.AddLandmark(features[i].id, pose * p_cam, o);
-    }
-    m.window.Optimize();
-    if (m.window.HasKeyframe(index)) pose = m.window.keyframe_poses().at(index);
-    m.keyframes[index] = index;
-    m.SetKeyframeReference(index, m.tracker.features());
+  if (m.NeedKeyframe(pose, est)) {
+    Stopwatch watch;
+    m.AddKeyframe(index, est, &pose);
     res.is_keyframe = true;
     res.backend_ms = watch.ElapsedMs();
   }
-  return finish(pose);
+  return m.Finish(pose, &res);
 }
 
 std::vector<Rigid3d> RgbdOdometry::FinalPoses() const {

@@ -96,6 +96,13 @@ class FeatureTracker {
 
  private:
   struct Impl;
+  // The phases of Track, in order (the frame's images live in Impl).
+  void BuildPyramid(const GrayImage& gray, const GrayImage* mask);
+  void TrackFeatures();
+  void UpdateMedianFlow();
+  void SpreadFeatures();
+  void DetectFeatures();
+
   FeatureTrackerOptions options_;
   Camera camera_;
   std::vector<Feature> features_;
