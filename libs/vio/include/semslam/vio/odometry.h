@@ -1,6 +1,7 @@
-// RGB-D odometry: front-end (FeatureTracker) + feature depth + metric initialization from depth +
-// keyframe selection (VINS criteria) + sliding-window back-end + PnP tracking of every frame,
-// with tracking-loss detection and re-initialization from depth.
+// RGB-D odometry (visual only; IMU factors are a later stage): front-end (FeatureTracker) + feature
+// depth + metric initialization from depth + keyframe selection (VINS criteria) + sliding-window
+// back-end + PnP tracking of every frame, with tracking-loss detection and re-initialization from
+// depth.
 #pragma once
 
 #include <cstdint>
@@ -25,10 +26,10 @@ struct KeyframeOptions {
   int min_tracked_landmarks = 50;    // fewer landmarks tracked: new keyframe
   int max_interval_frames = 10;      // at most this many frames between keyframes
   // The parallax criterion fires only this many frames after the last keyframe (the tracked-count
-  // criterion always fires): a fast camera (the synthetic handheld sequences: 0.57 m/s, 34 deg/s)
-  // exceeds 10 px of parallax in every frame, and one keyframe per frame costs a back-end
-  // optimization per frame. 1 = VINS criteria unchanged (default: 2 halves the synthetic
-  // keyframes but loses accuracy with noisy depth, see docs/tools/vio_run.md).
+  // and interval criteria always fire). A fast camera exceeds min_parallax_px in every frame, and
+  // every keyframe costs a back-end optimization; N > 1 makes at most one parallax keyframe every
+  // N frames. 1 = VINS criteria unchanged (default; the trade-off is measured in
+  // docs/tools/vio_run.md).
   int min_parallax_interval_frames = 1;
   // Parallax after removing the tracked rotation since the keyframe (translation-induced only).
   bool compensate_rotation = false;

@@ -1,4 +1,4 @@
-// RunVio: RGB-D odometry over a dataset folder (any layout the datasets library reads), writing
+// RunVio: RGB-D odometry (no IMU yet) over a dataset folder (any layout the datasets library reads), writing
 // the per-frame trajectory and logs. Everything `vio_run` does is callable from here.
 #pragma once
 
@@ -42,8 +42,8 @@ struct VioRunOptions {
          unregistered_color_cy = 240;
   Rigid3d color_from_depth = DefaultKinectColorFromDepth();
   // Frame whose poses trajectory.txt holds: "color" (default), "depth" (world_from_depth =
-  // world_from_color * color_from_depth), or "auto" = depth when depth was registered here. On the
-  // 7-Scenes RedKitchen frames the colour poses fit the provided poses better (3.22 vs 3.33 cm).
+  // world_from_color * color_from_depth), or "auto" = depth when depth was registered here
+  // (docs/tools/vio_run.md compares the two on 7-Scenes).
   std::string pose_frame = "color";
   // Depth noise model used for the depth residuals and PnP depth gating:
   //   "auto":   the configured model (depth_noise.*), except when the dataset declares its depth
@@ -52,8 +52,8 @@ struct VioRunOptions {
   //             differs from a feature's true depth by the 3x3 median sampling at a sub-pixel corner on
   //             sloped surfaces and by quantization, hence not the 0.2 mm quantization alone (which
   //             rejects most PnP depth inliers and loses tracking). The sensor-like default model
-  //             (1.2 mm + 1.9 mm/m^2) is 4-8x too loose there and leaves translation to the
-  //             reprojection terms: 1.11 -> 0.71 cm ATE on the 600-frame 320x240 synth sequence;
+  //             (1.2 mm + 1.9 mm/m^2) is much looser than the actual error there and leaves
+  //             translation to the reprojection terms (measured in docs/tools/vio_run.md);
   //   "config": always the configured model.
   std::string depth_noise_source = "auto";
   double noise_free_sigma0_m = 0.0003, noise_free_k_per_m = 0.0002;
