@@ -9,6 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "marginalization.h"
+#include "semslam/core/check.h"
+#include "semslam/vio/feature_depth.h"
+#include "semslam/vio/sliding_window.h"
 #include "semslam/vio/factors.h"
 #include "window_factors.h"
 
@@ -223,6 +226,38 @@ TEST(Marginalization, WithoutLossFactorsAreUnweighted) {
   // The scene has residuals beyond the Huber threshold, so the robust system differs.
   const Reference robust = DenseReference(s, {0}, {0, 1, 2}, {1, 2, 3}, {});
   EXPECT_GT(RelativeError(system.H, robust.H), 1e-6);
+}
+
+// Programmer errors are SEMSLAM_CHECKs (CheckError), not silent fallbacks.
+TEST(Marginalization, ProgrammerErrorsAreChecks) {
+  Scene s = MakeScene(6);
+  // A factor on two marginalized points is not arrow-shaped.
+  std::vector<ResidualBlock> residuals;
+  residuals.push_back({std::make_unique<internal::ReprojectionCost>(Eigen::Vector2d::Zero(), 1.0), nullptr,
+                       {s.points[0].data(), s.points[1].data()}});
+  internal::MarginalizationProblem problem = MakeProblem(&s, {0, 1}, {1, 2, 3}, -1);
+  EXPECT_THROW(internal::MarginalizeSystem(residuals, problem), CheckError);
+  // A factor on a block the problem does not know.
+  Eigen::Vector3d stray(0, 0, 3);
+  residuals.clear();
+  residuals.push_back({std::make_unique<internal::ReprojectionCost>(Eigen::Vector2d::Zero(), 1.0), nullptr,
+                       {s.poses[0].data(), stray.data()}});
+  EXPECT_THROW(internal::MarginalizeSystem(residuals, MakeProblem(&s, {}, {1, 2, 3}, -1)), CheckError);
+
+  EXPECT_THROW(SchurMarginalize(Eigen::MatrixXd::Identity(6, 6), Eigen::VectorXd::Zero(6), 7, nullptr, nullptr),
+               CheckError);
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r0;
+  EXPECT_THROW(PriorFromHessian(Eigen::MatrixXd::Identity(6, 6), Eigen::VectorXd::Zero(5), &J, &r0), CheckError);
+
+  FeatureDepthOptions depth_options;
+  depth_options.window_radius_px = 6;  // beyond what Check() accepts
+  EXPECT_THROW(SampleFeatureDepth(DepthImage(10, 10, 1, 1.0f), Eigen::Vector2d(5, 5), depth_options), CheckError);
+
+  SlidingWindow window(SlidingWindowOptions(), 500.0);
+  EXPECT_THROW(window.AddLandmark(1, Eigen::Vector3d(0, 0, 2), Observation()), CheckError);
+  window.AddKeyframe(5, Rigid3d::Identity(), {});
+  EXPECT_THROW(window.AddKeyframe(5, Rigid3d::Identity(), {}), CheckError);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "semslam/core/check.h"
+
 #include "semslam/core/so3.h"
 
 namespace semslam::vio {
@@ -62,6 +64,9 @@ void DepthResidual(const Rigid3d& world_from_cam, const Eigen::Vector3d& p_world
 
 void SchurMarginalize(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int m, Eigen::MatrixXd* H_out,
                       Eigen::VectorXd* g_out, double eps) {
+  SEMSLAM_CHECK_EQ(H.rows(), H.cols());
+  SEMSLAM_CHECK_EQ(g.size(), H.rows());
+  SEMSLAM_CHECK(m >= 0 && m <= H.rows());
   const int n = static_cast<int>(H.rows());
   const int r = n - m;
   const Eigen::MatrixXd Hmm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
@@ -78,6 +83,8 @@ void SchurMarginalize(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int m,
 
 void PriorFromHessian(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, Eigen::MatrixXd* J, Eigen::VectorXd* r0,
                       double eps) {
+  SEMSLAM_CHECK_EQ(H.rows(), H.cols());
+  SEMSLAM_CHECK_EQ(g.size(), H.rows());
   const Eigen::MatrixXd Hs = 0.5 * (H + H.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
   const Eigen::VectorXd ev = es.eigenvalues();

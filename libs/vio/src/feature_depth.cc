@@ -1,5 +1,7 @@
 #include "semslam/vio/feature_depth.h"
 
+#include "semslam/core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -25,6 +27,7 @@ std::optional<double> SampleFeatureDepth(const DepthImage& depth, const Eigen::V
   if (depth.empty()) return std::nullopt;
   const int cx = static_cast<int>(std::lround(uv.x())), cy = static_cast<int>(std::lround(uv.y()));
   const int r = options.window_radius_px;
+  SEMSLAM_CHECK_MSG(r >= 0 && r <= 5, "depth.window_radius_px outside [0,5]: options not Check()ed");
   float values[121];
   int n = 0, total = 0;
   for (int y = cy - r; y <= cy + r; ++y) {

@@ -11,6 +11,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "semslam/core/alignment.h"
+#include "semslam/core/check.h"
 #include "semslam/core/so3.h"
 #include "semslam/vio/factors.h"
 
@@ -29,6 +30,7 @@ Status PoseEstimatorOptions::Check() const {
 }
 
 bool AlignPoints(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, Rigid3d* b_from_a) {
+  SEMSLAM_CHECK_EQ(a.size(), b.size());
   const Expected<Sim3d> aligned = UmeyamaAlignment(a, b, /*with_scale=*/false, /*require_rotation=*/true);
   if (!aligned.ok()) return false;
   *b_from_a = Rigid3d(aligned->rotation, aligned->translation);
@@ -75,6 +77,7 @@ bool Better(const Scored& a, const Scored& b) {
 
 Rigid3d RefinePose(const std::vector<Correspondence>& c, const std::vector<char>& use, const Rigid3d& start,
                    double focal_px, const PoseEstimatorOptions& o) {
+  SEMSLAM_CHECK_EQ(use.size(), c.size());
   Rigid3d pose = start;
   const double sqrt_info = focal_px / o.reprojection_sigma_px;
   for (int it = 0; it < o.refine_iterations; ++it) {

@@ -71,6 +71,7 @@ void SlidingWindow::ForgetLandmarks(const std::vector<uint64_t>& ids) {
 
 void SlidingWindow::AddKeyframe(uint64_t keyframe_id, const Rigid3d& world_from_cam,
                                 const std::vector<std::pair<uint64_t, Observation>>& observations) {
+  SEMSLAM_CHECK_MSG(poses_.empty() || keyframe_id > poses_.rbegin()->first, "keyframe ids must increase");
   if (poses_.empty() && prior_ == nullptr) {
     gauge_keyframe_ = keyframe_id;
     gauge_fixed_ = true;
@@ -86,12 +87,13 @@ void SlidingWindow::AddKeyframe(uint64_t keyframe_id, const Rigid3d& world_from_
 }
 
 void SlidingWindow::AddLandmark(uint64_t landmark_id, const Eigen::Vector3d& p_world, const Observation& observation) {
+  SEMSLAM_CHECK_MSG(!poses_.empty(), "AddLandmark before the first AddKeyframe");
   Landmark& l = landmarks_[landmark_id];
   l.p_world = p_world;
   l.tracked = true;
   l.observations.clear();
   Observation o = observation;
-  o.keyframe_id = poses_.empty() ? 0 : poses_.rbegin()->first;
+  o.keyframe_id = poses_.rbegin()->first;
   l.observations.push_back(o);
 }
 

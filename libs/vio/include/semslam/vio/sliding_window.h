@@ -61,8 +61,10 @@ class SlidingWindow {
 
   // Adds a keyframe with its observations of existing landmarks (ids not in the map are ignored).
   // The first keyframe after construction / Reset holds the gauge (kept constant until marginalized).
+  // Keyframe ids increase (SEMSLAM_CHECK).
   void AddKeyframe(uint64_t keyframe_id, const Rigid3d& world_from_cam, const std::vector<std::pair<uint64_t, Observation>>& observations);
-  // New landmark observed by the newest keyframe (its observation is added with it).
+  // New landmark observed by the newest keyframe (its observation is added with it); needs a
+  // keyframe (SEMSLAM_CHECK).
   void AddLandmark(uint64_t landmark_id, const Eigen::Vector3d& p_world, const Observation& observation);
 
   // Optimizes the window; then marginalizes (or drops) the oldest keyframe when over size.
