@@ -13,6 +13,7 @@ set(SEMSLAM_SEGMENTATION_SOURCES
 )
 semslam_add_library(segmentation
   SOURCES ${SEMSLAM_SEGMENTATION_SOURCES}
-  PUBLIC_DEPS semslam::core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS semslam::io semslam::io_image semslam::datasets opencv_core opencv_imgproc opencv_dnn yaml-cpp)
+  PUBLIC_DEPS semslam::core
+  PRIVATE_DEPS semslam::io semslam::io_image semslam::datasets opencv_core opencv_imgproc opencv_dnn yaml-cpp
+               nlohmann_json::nlohmann_json)
 target_compile_definitions(semslam_segmentation PRIVATE SEMSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

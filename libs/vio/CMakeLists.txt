@@ -18,7 +18,7 @@ set(SEMSLAM_VIO_PRIVATE_DEPS opencv_core opencv_imgproc opencv_features2d opencv
 if(TARGET semslam_datasets AND TARGET semslam_io)
   list(APPEND SEMSLAM_VIO_SOURCES src/vio_run.cc)
   list(APPEND SEMSLAM_VIO_PUBLIC_DEPS semslam::io semslam::datasets)
-  list(APPEND SEMSLAM_VIO_PRIVATE_DEPS semslam::io_image yaml-cpp nlohmann_json::nlohmann_json)
+  list(APPEND SEMSLAM_VIO_PRIVATE_DEPS semslam::io_image)
 endif()
 semslam_add_library(vio
   SOURCES ${SEMSLAM_VIO_SOURCES}

@@ -104,7 +104,8 @@ TEST(EvalAteCli, AcceptanceInterfaceSim3) {
   EXPECT_NE(ss.str().find("<polyline"), std::string::npos);
   const json run = ReadJson(out / "run.json");
   EXPECT_EQ(run["tool"], "eval_ate");
-  EXPECT_EQ(run["options"]["align"], "sim3");
+  // run.json "options" is the EvalAteOptions JSON (a valid --config): the alignment is nested.
+  EXPECT_EQ(run["options"]["evaluation"]["alignment"]["method"], "sim3");
 }
 
 TEST(EvalAteCli, Se3AndPosYawAndNone) {

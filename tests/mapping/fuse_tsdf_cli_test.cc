@@ -102,7 +102,9 @@ TEST(FuseTsdfCli, AcceptanceInterfaceWritesAnAccurateMesh) {
   EXPECT_TRUE(j["timings"].contains("read"));
   EXPECT_TRUE(j["timings"].contains("mesh"));
   EXPECT_GT(j["peak_rss_mb"].get<double>(), 0.0);
-  EXPECT_DOUBLE_EQ(j["options"]["truncation_m"].get<double>(), 0.12);
+  // run.json "options" is the FuseTsdfOptions JSON (a valid --config); the resolved truncation is a result.
+  EXPECT_DOUBLE_EQ(j["options"]["integrator"]["truncation_m"].get<double>(), 0.12);
+  EXPECT_DOUBLE_EQ(j["results"]["truncation_m"].get<double>(), 0.12);
 }
 
 TEST(FuseTsdfCli, LabelsTrajectoryMapAndPointCloud) {

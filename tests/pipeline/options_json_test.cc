@@ -1,6 +1,6 @@
 // The one to/from-JSON definition per Options / Summary struct (libs/pipeline/src/options_json.h):
 // round trips of every tool's options (defaults, hand-changed values, and every leaf changed on
-// its own), enum names, the vio config layout against configs/vio/default.yaml and LoadVioConfig,
+// its own), enum names, the vio config layout against configs/vio/default.yaml,
 // the synth layout against SynthOptionsJson, and the summary keys run.json shows today.
 #include "options_json.h"
 
@@ -379,7 +379,7 @@ TEST(OptionsJson, VioRoundTrips) {
   ExpectEveryLeafRoundTrips(changed, {"/color_from_depth/rotation_xyzw"});
 }
 
-TEST(OptionsJson, VioColorFromDepthRotationIsNormalizedLikeLoadVioConfig) {
+TEST(OptionsJson, VioColorFromDepthRotationIsNormalized) {
   json j = vio::VioRunOptions{};
   j["color_from_depth"]["rotation_xyzw"] = {0.0, 0.0, 0.0, 2.0};
   vio::VioRunOptions o;
@@ -540,7 +540,7 @@ TEST(OptionsJson, MissingKeysAreErrors) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// vio: the configs/vio/default.yaml / LoadVioConfig layout
+// vio: the configs/vio/default.yaml layout
 
 TEST(OptionsJson, VioKeysAreDefaultYamlKeysPlusTheListedOnes) {
   const YAML::Node yaml = YAML::LoadFile((testing::SourceDir() / "configs/vio/default.yaml").string());
@@ -578,53 +578,6 @@ TEST(OptionsJson, VioKeysAreDefaultYamlKeysPlusTheListedOnes) {
   json merged = defaults;
   MergeYaml(yaml, &merged);
   EXPECT_EQ(merged, defaults);
-}
-
-TEST(OptionsJson, VioKeysAreLoadVioConfigAndVioOptionsToJsonKeys) {
-  // Every key of VioOptionsToJson (LoadVioConfig's Fields() table flattened as "section.key",
-  // plus dataset / out_dir / labels_dir) is at that path with that value; odometry_seed is the
-  // only key beyond them.
-  const auto o = ChangedVio();
-  const json mine = o;
-  const json flat = json::parse(vio::VioOptionsToJson(o));
-  std::set<std::string> flat_keys;
-  for (const auto& [key, value] : flat.items()) {
-    flat_keys.insert(key);
-    const size_t dot = key.find('.');
-    const json& at = dot == std::string::npos ? mine.at(key) : mine.at(key.substr(0, dot)).at(key.substr(dot + 1));
-    EXPECT_EQ(at, value) << key;
-  }
-  std::set<std::string> expected = flat_keys;
-  expected.insert("odometry_seed");
-  EXPECT_EQ(KeyPaths(mine, 2), expected);
-}
-
-TEST(OptionsJson, VioConfigLoadsLikeLoadVioConfig) {
-  const auto path = testing::ScratchDir() / "vio.yaml";
-  {
-    std::ofstream f(path);
-    f << "seed: 3\nmax_frames: 25\nlayout: tum\ndynamic_classes: [14, 2]\npose_frame: auto\n"
-         "min_init_features: 22\n"
-         "color_from_depth:\n  translation: [0.01, 0.02, -0.03]\n  rotation_xyzw: [0, 0, 0, 2]\n"
-         "tracker:\n  detector: shi_tomasi\n  max_features: 222\n  klt_predict_flow: false\n"
-         "depth:\n  edge_abs_m: 0.05\n"
-         "depth_noise:\n  sigma0_m: 0.003\n  k_per_m: 0.001\n"
-         "pose:\n  use_depth: false\n  ransac_confidence: 0.99\n"
-         "window:\n  marginalize: false\n  window_size: 5\n"
-         "keyframe:\n  max_interval_frames: 4\n";
-  }
-  vio::VioRunOptions expected;
-  ASSERT_TRUE(vio::LoadVioConfig(path, &expected).ok());
-
-  json j = vio::VioRunOptions{};
-  json yaml_as_json = j;
-  MergeYaml(YAML::LoadFile(path.string()), &yaml_as_json);
-  // The detector name goes through the enum (YamlAs took it as a string).
-  vio::VioRunOptions mine;
-  yaml_as_json.get_to(mine);
-  EXPECT_EQ(json(mine), json(expected));
-  EXPECT_EQ(mine.odometry.pose.depth_noise.sigma0_m, 0.003);
-  EXPECT_EQ(mine.odometry.tracker.detector, vio::DetectorType::kShiTomasi);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -682,31 +635,29 @@ TEST(SummaryJson, FuseTsdf) {
   EXPECT_EQ(KeysOf(j), (std::set<std::string>{"frames_selected", "frames_fused", "frames_unposed", "valid_pixels",
                                                "skipped_pixels", "semantic", "label_source", "topk", "num_classes",
                                                "blocks", "observed_voxels", "map_mb", "mesh_vertices", "mesh_faces",
-                                               "mesh_min", "mesh_max", "outputs", "warnings"}));
+                                               "mesh_min", "mesh_max", "truncation_m", "outputs", "warnings"}));
   EXPECT_EQ(j.at("map_mb"), 3.0);
   EXPECT_EQ(j.at("frames_fused"), 12);
   EXPECT_EQ(j.at("mesh_min"), json({-1.0, -2.0, 0.0}));
   EXPECT_EQ(j.at("outputs"), json({"out/mesh.ply", "out/labels.csv"}));
 }
 
-TEST(SummaryJson, SegmentIsSegmentationSummaryToJson) {
+TEST(SummaryJson, SegmentKeysAreRunJsonResults) {
   segmentation::SegmentRunSummary s;
   s.model_name = "espnetv2";
   s.task = "segmentation";
   s.source = "images";
   s.frames = 4;
   s.warnings = {"a"};
-  EXPECT_EQ(json(s), segmentation::SummaryToJson(s));
   EXPECT_EQ(KeysOf(json(s)), (std::set<std::string>{"model", "task", "source", "frames", "warnings"}));
   s.task = "detection";
   s.detections = 9;
   s.gravity_source = "planes x4";
-  EXPECT_EQ(json(s), segmentation::SummaryToJson(s));
   EXPECT_EQ(KeysOf(json(s)), (std::set<std::string>{"model", "task", "source", "frames", "detections",
                                                      "gravity_source", "warnings"}));
 }
 
-TEST(SummaryJson, VioIsVioSummaryToJson) {
+TEST(SummaryJson, VioKeysAreRunJsonResults) {
   vio::VioSummary s;
   s.frames = 100;
   s.keyframes = 20;
@@ -720,7 +671,6 @@ TEST(SummaryJson, VioIsVioSummaryToJson) {
   s.total.p95_ms = 9.0;
   s.mean_features = 250.5;
   const json j = s;
-  EXPECT_EQ(j, json::parse(s.ToJson()));
   EXPECT_EQ(KeysOf(j), (std::set<std::string>{"frames", "keyframes", "tracked_frames", "lost_frames",
                                               "reinitializations", "gaps", "depth_registered", "depth_handling",
                                               "pose_frame", "depth_noise_model", "layout", "frontend_ms",

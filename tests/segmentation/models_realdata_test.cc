@@ -147,7 +147,9 @@ TEST(EspnetRealdata, LabelsTheSofaAndMatchesReferenceDecoding) {
       // second most probable
       std::vector<int> order(21);
       for (int c = 0; c < 21; ++c) order[c] = c;
-      std::sort(order.begin(), order.end(), [&](int a, int b) { return logit[a] > logit[b]; });
+      // Ties keep the lower class id first, as the decoder (and max_element above) does: std::sort
+      // left tied classes in an arbitrary order (pixel 408,258 of this frame has two equal logits).
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return logit[a] > logit[b]; });
       EXPECT_EQ(seg->topk_ids.at(x, y, 0), best);
       if (seg->topk_ids.at(x, y, 1) != order[1]) ++mismatches;
       max_topk_err = std::max(max_topk_err, std::abs(seg->topk_probs.at(x, y, 1) - std::exp(logit[order[1]] - logit[best]) / sum));

@@ -37,6 +37,7 @@ void to_json(nlohmann::json& j, const FuseTsdfSummary& s) {
        {"mesh_faces", s.mesh_faces},
        {"mesh_min", s.mesh_min},
        {"mesh_max", s.mesh_max},
+       {"truncation_m", s.truncation_m},
        {"outputs", s.outputs},
        {"warnings", s.warnings}};
 }

@@ -5,7 +5,6 @@
 #include <map>
 #include <set>
 
-#include <nlohmann/json.hpp>
 
 #include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
@@ -449,50 +448,5 @@ Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options) {
   return summary;
 }
 
-nlohmann::json SummaryToJson(const SegmentRunSummary& s) {
-  nlohmann::json j;
-  j["model"] = s.model_name;
-  j["task"] = s.task;
-  j["source"] = s.source;
-  j["frames"] = s.frames;
-  if (s.task == "detection") j["detections"] = s.detections;
-  if (!s.gravity_source.empty()) j["gravity_source"] = s.gravity_source;
-  j["warnings"] = s.warnings;
-  return j;
-}
-
-nlohmann::json OptionsToJson(const SegmentRunOptions& o) {
-  nlohmann::json j;
-  j["images"] = o.images_dir.string();
-  j["dataset"] = o.dataset.string();
-  j["dataset_layout"] = o.dataset_layout;
-  j["model_config"] = o.model_config.string();
-  j["models_root"] = (o.models_root.empty() ? DefaultModelsRoot() : o.models_root).string();
-  j["out"] = o.out.string();
-  j["stride"] = o.stride;
-  j["keyframes"] = o.keyframes.string();
-  j["max_frames"] = o.max_frames;
-  j["indoor"] = o.indoor;
-  j["gravity"] = o.gravity;
-  j["topk"] = o.topk;
-  j["overlay"] = o.overlay;
-  j["confidence"] = o.confidence;
-  j["instance_masks"] = o.instance_masks;
-  j["temporal_refinement"] = o.temporal_refinement;
-  j["object_crf"] = o.object_crf;
-  j["cooccurrence"] = o.cooccurrence.string();
-  j["threads"] = o.backend.threads;
-  j["fast_path"] = o.backend.fast_path;
-  j["structure"] = {{"grid_step_px", o.structure.grid_step_px},
-                    {"plane_distance_m", o.structure.plane_distance_m},
-                    {"min_plane_fraction", o.structure.min_plane_fraction},
-                    {"min_floor_fraction", o.structure.min_floor_fraction},
-                    {"on_plane_fraction", o.structure.on_plane_fraction},
-                    {"max_recess_m", o.structure.max_recess_m},
-                    {"max_walls", o.structure.max_walls}};
-  j["merge"] = {{"min_object_confidence", o.merge.min_object_confidence},
-                {"structure_confidence", o.merge.structure_confidence}};
-  return j;
-}
 
 }  // namespace semslam::segmentation

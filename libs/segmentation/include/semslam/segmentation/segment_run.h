@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
 
 #include "semslam/core/progress.h"
 #include "semslam/core/status.h"
@@ -77,8 +76,5 @@ struct SegmentRunSummary {
 
 Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options);
 
-// The summary and resolved options as JSON objects for run.json.
-nlohmann::json SummaryToJson(const SegmentRunSummary& summary);
-nlohmann::json OptionsToJson(const SegmentRunOptions& options);
 
 }  // namespace semslam::segmentation

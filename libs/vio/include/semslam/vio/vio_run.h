@@ -62,11 +62,8 @@ struct VioRunOptions {
   Status Check() const;
 };
 
-// Loads options from a YAML (or JSON) file: top-level keys of VioRunOptions and sections
-// tracker/depth/pose/window/keyframe/depth_noise for the odometry. Unknown keys are errors.
-Status LoadVioConfig(const std::filesystem::path& path, VioRunOptions* options);
-// Resolved options as a JSON object string (for run.json).
-std::string VioOptionsToJson(const VioRunOptions& options);
+// Options as JSON / YAML (--config, run.json): libs/pipeline (options_codec.h), keys as in
+// configs/vio/default.yaml.
 
 struct VioSummary {
   size_t frames = 0;
@@ -83,7 +80,6 @@ struct VioSummary {
   TimingSummary frontend, tracking, backend, total;
   double mean_features = 0, mean_inliers = 0;
   size_t frames_with_mask = 0;
-  std::string ToJson() const;
 };
 
 // Writes out_dir/trajectory.txt (TUM, one pose per input frame, world_from_cam), keyframes.txt,
