@@ -23,9 +23,9 @@ add_test(NAME longest_functions_scanner
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/longest_functions_test.py)
 set_tests_properties(longest_functions_scanner PROPERTIES LABELS unit)
 
-# Lint: no function in libs/ longer than 120 lines. Not enforced yet (DISABLED) while the splits of
-# the remaining long functions land; configure with -DSEMSLAM_ENFORCE_FUNCTION_LENGTH=ON to run it.
-option(SEMSLAM_ENFORCE_FUNCTION_LENGTH "Run the lint test that fails on functions over 120 lines in libs/" OFF)
+# Lint: no function in libs/ longer than 120 lines (scripts/longest_functions.py). Enforced; configure
+# with -DSEMSLAM_ENFORCE_FUNCTION_LENGTH=OFF to skip it while a split is under way.
+option(SEMSLAM_ENFORCE_FUNCTION_LENGTH "Run the lint test that fails on functions over 120 lines in libs/" ON)
 add_test(NAME longest_functions_libs
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/longest_functions.py --max-lines 120
                  ${CMAKE_SOURCE_DIR}/libs)

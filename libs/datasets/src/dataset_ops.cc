@@ -210,8 +210,9 @@ struct TempDirGuard {
 
 }  // namespace
 
-Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
-  SEMSLAM_RETURN_IF_ERROR(options.Check());
+namespace {
+
+Status CheckConvertOutput(const ConvertOptions& options) {
   std::error_code ec;
   if (fs::exists(options.output, ec)) {
     if (!fs::is_directory(options.output, ec))
@@ -219,6 +220,135 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
     if (!fs::is_empty(options.output, ec) && !options.overwrite)
       return InvalidArgument(options.output.string() + ": folder exists and is not empty (pass --overwrite)");
   }
+  return Status::Ok();
+}
+
+// Output names: the frames' own names when they are unique file stems, else their stamps; stamps
+// with 6 decimals when every frame and GT stamp is a whole microsecond, else 9.
+struct ConvertNaming {
+  bool use_frame_names = true;
+  int decimals = 6;
+};
+
+ConvertNaming ChooseNaming(const FrameSource& src) {
+  std::set<std::string> names;
+  bool names_ok = true;
+  bool whole_us = true;
+  for (size_t i = 0; i < src.size(); ++i) {
+    const std::string n = src.frame_name(i);
+    if (n.empty() || n.find('/') != std::string::npos || !names.insert(n).second) names_ok = false;
+    if (src.stamp(i) % 1000 != 0) whole_us = false;
+  }
+  if (src.ground_truth())
+    for (int64_t t : src.ground_truth()->stamps())
+      if (t % 1000 != 0) whole_us = false;
+  return {names_ok, whole_us ? 6 : 9};
+}
+
+// rgb/, depth/ (5000 units per metre; depth beyond 13.107 m written as 0 and counted), rgb.txt,
+// depth.txt into `dir`.
+Status WriteConvertedFrames(const FrameSource& src, const ConvertNaming& naming, const ConvertOptions& options,
+                            const fs::path& dir, ConvertSummary* sum) {
+  std::ostringstream rgb_txt, depth_txt;
+  rgb_txt << "# colour images\n# converted by semslam dataset convert from " << src.root().string() << " ("
+          << src.layout() << ")\n# timestamp filename\n";
+  depth_txt << "# depth images (16-bit PNG, 5000 units per metre, 0 = invalid)\n# converted by semslam dataset "
+               "convert from "
+            << src.root().string() << " (" << src.layout() << ")\n# timestamp filename\n";
+  Progress progress("convert", src.size(), options.progress);
+  const double max_depth_m = 65535.0 / 5000.0;
+  for (size_t i = 0; i < src.size(); ++i) {
+    ReadOptions ro;
+    ro.imu = false;
+    SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, src.Read(i, ro));
+    const std::string stamp = FormatNsAsSeconds(f.t_ns, naming.decimals);
+    const std::string name = naming.use_frame_names ? f.name : stamp;
+    const std::string rgb_rel = "rgb/" + name + ".png";
+    if (!f.color.empty()) {
+      SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(dir / rgb_rel, f.color));
+    } else if (!f.gray.empty()) {
+      SEMSLAM_RETURN_IF_ERROR(io::WriteGrayImage(dir / rgb_rel, f.gray));
+    } else {
+      return Internal("frame " + f.name + " decoded without an image");
+    }
+    rgb_txt << stamp << " " << rgb_rel << "\n";
+    if (src.has_depth() && !f.depth.empty()) {
+      for (float& d : f.depth.buffer()) {
+        if (d > max_depth_m) {
+          d = 0.0f;
+          ++sum->depth_pixels_clipped;
+        }
+      }
+      const std::string depth_rel = "depth/" + name + ".png";
+      SEMSLAM_RETURN_IF_ERROR(io::WriteDepthPng(dir / depth_rel, f.depth, 5000.0));
+      depth_txt << stamp << " " << depth_rel << "\n";
+    }
+    ++sum->frames;
+    if (!progress.Step()) return Status(StatusCode::kCancelled, "convert cancelled");
+  }
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "rgb.txt", rgb_txt.str()));
+  if (src.has_depth()) SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "depth.txt", depth_txt.str()));
+  return Status::Ok();
+}
+
+// imu.csv (or accelerometer.txt for accelerometer-only data); sets the calibration's IMU rate.
+Status WriteConvertedImu(const FrameSource& src, const fs::path& dir, io::Calibration* calib, ConvertSummary* sum) {
+  const ImuSamples& imu = src.imu();
+  if (imu.empty()) return Status::Ok();
+  std::vector<int64_t> t;
+  for (const auto& x : imu) t.push_back(x.t_ns);
+  const double dt = internal::MedianIntervalSeconds(t);
+  calib->imu_rate_hz = dt > 0 ? 1.0 / dt : 0.0;
+  if (src.imu_has_gyro()) {
+    SEMSLAM_RETURN_IF_ERROR(io::WriteImuCsv(dir / "imu.csv", imu));
+  } else {
+    std::ostringstream a;
+    a.precision(17);
+    a << "# accelerometer data\n# timestamp ax ay az\n";
+    for (const auto& x : imu)
+      a << FormatNsAsSeconds(x.t_ns, 9) << " " << x.accel_m_s2.x() << " " << x.accel_m_s2.y() << " "
+        << x.accel_m_s2.z() << "\n";
+    SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "accelerometer.txt", a.str()));
+  }
+  sum->imu_samples = imu.size();
+  return Status::Ok();
+}
+
+// calibration.yaml (+ the IMU files) and TUM's camera.txt line.
+Status WriteConvertedCalibration(const FrameSource& src, const fs::path& dir, ConvertSummary* sum) {
+  io::Calibration calib;
+  calib.camera = src.camera();
+  calib.depth_units_per_metre = 5000.0;
+  calib.imu_from_cam = src.imu_from_cam();
+  {
+    std::vector<int64_t> t;
+    for (size_t i = 0; i < src.size(); ++i) t.push_back(src.stamp(i));
+    const double dt = internal::MedianIntervalSeconds(t);
+    calib.camera_rate_hz = dt > 0 ? 1.0 / dt : 0.0;
+  }
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedImu(src, dir, &calib, sum));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteCalibrationYaml(dir / "calibration.yaml", calib));
+  // TUM-style camera line (vision.in.tum.de file formats): fx fy cx cy d0 d1 d2 d3 d4.
+  std::ostringstream c;
+  c.precision(17);
+  const Camera& k = calib.camera;
+  c << "# camera of " << k.width << "x" << k.height << " images (model " << CameraModelName(k.model)
+    << "); full calibration in calibration.yaml\n# fx fy cx cy d0 d1 d2 d3 d4\n";
+  c << k.fx << " " << k.fy << " " << k.cx << " " << k.cy;
+  if (k.model == CameraModel::kRadTan)
+    c << " " << k.distortion[0] << " " << k.distortion[1] << " " << k.distortion[2] << " " << k.distortion[3] << " 0";
+  else
+    c << " 0 0 0 0 0";
+  c << "\n";
+  return AtomicWriteString(dir / "camera.txt", c.str());
+}
+
+}  // namespace
+
+Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  SEMSLAM_RETURN_IF_ERROR(CheckConvertOutput(options));
+  std::error_code ec;
   OpenOptions oo = options.open;
   oo.fail_on_error_diagnostics = true;
   SEMSLAM_ASSIGN_OR_RETURN(std::unique_ptr<FrameSource> src, OpenDataset(options.input, oo));
@@ -234,113 +364,16 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "rgb"));
   if (src->has_depth()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "depth"));
 
-  // Names must be unique file stems; otherwise use the stamp.
-  std::set<std::string> names;
-  bool names_ok = true;
-  bool whole_us = true;
-  for (size_t i = 0; i < src->size(); ++i) {
-    const std::string n = src->frame_name(i);
-    if (n.empty() || n.find('/') != std::string::npos || !names.insert(n).second) names_ok = false;
-    if (src->stamp(i) % 1000 != 0) whole_us = false;
-  }
-  const Trajectory* gt = src->ground_truth() ? &*src->ground_truth() : nullptr;
-  if (gt)
-    for (int64_t t : gt->stamps())
-      if (t % 1000 != 0) whole_us = false;
-  const int decimals = whole_us ? 6 : 9;
-
-  std::ostringstream rgb_txt, depth_txt;
-  rgb_txt << "# colour images\n# converted by semslam dataset convert from " << src->root().string() << " ("
-          << src->layout() << ")\n# timestamp filename\n";
-  depth_txt << "# depth images (16-bit PNG, 5000 units per metre, 0 = invalid)\n# converted by semslam dataset "
-               "convert from "
-            << src->root().string() << " (" << src->layout() << ")\n# timestamp filename\n";
-  Progress progress("convert", src->size(), options.progress);
-  const double max_depth_m = 65535.0 / 5000.0;
-  for (size_t i = 0; i < src->size(); ++i) {
-    ReadOptions ro;
-    ro.imu = false;
-    SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, src->Read(i, ro));
-    const std::string stamp = FormatNsAsSeconds(f.t_ns, decimals);
-    const std::string name = names_ok ? f.name : stamp;
-    const std::string rgb_rel = "rgb/" + name + ".png";
-    if (!f.color.empty()) {
-      SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(tmp.dir / rgb_rel, f.color));
-    } else if (!f.gray.empty()) {
-      SEMSLAM_RETURN_IF_ERROR(io::WriteGrayImage(tmp.dir / rgb_rel, f.gray));
-    } else {
-      return Internal("frame " + f.name + " decoded without an image");
-    }
-    rgb_txt << stamp << " " << rgb_rel << "\n";
-    if (src->has_depth() && !f.depth.empty()) {
-      for (float& d : f.depth.buffer()) {
-        if (d > max_depth_m) {
-          d = 0.0f;
-          ++sum.depth_pixels_clipped;
-        }
-      }
-      const std::string depth_rel = "depth/" + name + ".png";
-      SEMSLAM_RETURN_IF_ERROR(io::WriteDepthPng(tmp.dir / depth_rel, f.depth, 5000.0));
-      depth_txt << stamp << " " << depth_rel << "\n";
-    }
-    ++sum.frames;
-    if (!progress.Step()) return Status(StatusCode::kCancelled, "convert cancelled");
-  }
-  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(tmp.dir / "rgb.txt", rgb_txt.str()));
-  if (src->has_depth()) SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(tmp.dir / "depth.txt", depth_txt.str()));
-  if (gt) {
+  const ConvertNaming naming = ChooseNaming(*src);
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedFrames(*src, naming, options, tmp.dir, &sum));
+  if (const auto& gt = src->ground_truth()) {
     io::TrajectoryWriteOptions wo;
     wo.format = io::TrajectoryFormat::kTum;
-    wo.stamp_decimals = decimals;
+    wo.stamp_decimals = naming.decimals;
     SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(tmp.dir / "groundtruth.txt", *gt, wo));
     sum.gt_poses = gt->size();
   }
-
-  io::Calibration calib;
-  calib.camera = src->camera();
-  calib.depth_units_per_metre = 5000.0;
-  calib.imu_from_cam = src->imu_from_cam();
-  {
-    std::vector<int64_t> t;
-    for (size_t i = 0; i < src->size(); ++i) t.push_back(src->stamp(i));
-    const double dt = internal::MedianIntervalSeconds(t);
-    calib.camera_rate_hz = dt > 0 ? 1.0 / dt : 0.0;
-  }
-  const ImuSamples& imu = src->imu();
-  if (!imu.empty()) {
-    std::vector<int64_t> t;
-    for (const auto& x : imu) t.push_back(x.t_ns);
-    const double dt = internal::MedianIntervalSeconds(t);
-    calib.imu_rate_hz = dt > 0 ? 1.0 / dt : 0.0;
-    if (src->imu_has_gyro()) {
-      SEMSLAM_RETURN_IF_ERROR(io::WriteImuCsv(tmp.dir / "imu.csv", imu));
-    } else {
-      std::ostringstream a;
-      a.precision(17);
-      a << "# accelerometer data\n# timestamp ax ay az\n";
-      for (const auto& x : imu)
-        a << FormatNsAsSeconds(x.t_ns, 9) << " " << x.accel_m_s2.x() << " " << x.accel_m_s2.y() << " "
-          << x.accel_m_s2.z() << "\n";
-      SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(tmp.dir / "accelerometer.txt", a.str()));
-    }
-    sum.imu_samples = imu.size();
-  }
-  SEMSLAM_RETURN_IF_ERROR(io::WriteCalibrationYaml(tmp.dir / "calibration.yaml", calib));
-  {
-    // TUM-style camera line (vision.in.tum.de file formats): fx fy cx cy d0 d1 d2 d3 d4.
-    std::ostringstream c;
-    c.precision(17);
-    const Camera& k = calib.camera;
-    c << "# camera of " << k.width << "x" << k.height << " images (model " << CameraModelName(k.model)
-      << "); full calibration in calibration.yaml\n# fx fy cx cy d0 d1 d2 d3 d4\n";
-    c << k.fx << " " << k.fy << " " << k.cx << " " << k.cy;
-    if (k.model == CameraModel::kRadTan)
-      c << " " << k.distortion[0] << " " << k.distortion[1] << " " << k.distortion[2] << " " << k.distortion[3] << " 0";
-    else
-      c << " 0 0 0 0 0";
-    c << "\n";
-    SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(tmp.dir / "camera.txt", c.str()));
-  }
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedCalibration(*src, tmp.dir, &sum));
 
   // Commit: replace the output folder by the finished temporary one.
   if (fs::exists(out_abs, ec)) {

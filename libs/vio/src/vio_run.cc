@@ -40,129 +40,137 @@ Status VioRunOptions::Check() const {
   return odometry.Check();
 }
 
-Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
-  VioRunOptions options = input_options;
-  options.odometry.pose.depth_noise = options.odometry.window.depth_noise;
-  SEMSLAM_RETURN_IF_ERROR(options.Check());
-  datasets::OpenOptions open;
-  open.layout = options.layout;
-  SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(options.dataset, open));
-  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
-  const size_t n = options.max_frames > 0 ? std::min(options.max_frames, source->size()) : source->size();
-  if (n == 0) return FailedPrecondition(options.dataset.string() + ": dataset has no frames");
+namespace {
 
-  VioSummary summary;
-  summary.layout = source->layout();
-  summary.depth_registered = source->depth_registered_to_color();
-  const bool register_depth = !summary.depth_registered && options.unregistered_depth == "register";
-  summary.depth_handling = summary.depth_registered ? "registered" : options.unregistered_depth;
-  summary.depth_noise_model = "config";
-  if (options.depth_noise_source == "auto" && source->has_depth() && source->depth_units_per_metre() > 0 &&
-      source->depth_noise_free()) {
-    DepthNoiseModel& dn = options.odometry.window.depth_noise;
-    dn.sigma0_m = std::max(options.noise_free_sigma0_m, 1.0 / source->depth_units_per_metre());
-    dn.k_per_m = options.noise_free_k_per_m;
-    options.odometry.pose.depth_noise = dn;
-    summary.depth_noise_model = "noise_free";
-  }
-  Camera camera = source->camera();
-  if (register_depth && options.unregistered_color_fx > 0) {
-    camera = Camera::Pinhole(camera.width, camera.height, options.unregistered_color_fx, options.unregistered_color_fy,
-                             options.unregistered_color_cx, options.unregistered_color_cy);
-  }
-  const bool depth_frame = options.pose_frame == "depth" || (options.pose_frame == "auto" && register_depth);
-  summary.pose_frame = depth_frame ? "depth" : "color";
-  Camera depth_camera = Camera::Pinhole(camera.width, camera.height, options.depth_fx, options.depth_fy,
-                                        options.depth_cx, options.depth_cy);
+// How depth is used: the colour camera (re-projection target), the depth camera of unregistered
+// depth, and which sensor's poses trajectory.txt holds.
+struct DepthSetup {
+  Camera camera;
+  Camera depth_camera;
+  bool register_depth = false;
+  bool depth_frame = false;  // poses of the depth sensor (world_from_color * color_from_depth)
+};
 
-  std::vector<int> dynamic = options.dynamic_classes;
-  if (dynamic.empty() && !options.labels_dir.empty()) dynamic.push_back(indoor::kPerson);
-  std::optional<io::SegmentationFolderReader> labels_folder;
-  if (!options.labels_dir.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(labels_folder, io::SegmentationFolderReader::Open(options.labels_dir));
+// Resolves depth registration, the depth noise model ("auto" on noise-free datasets) and the
+// pose frame; fills the summary's depth fields.
+DepthSetup ResolveDepth(const datasets::FrameSource& source, VioRunOptions* options, VioSummary* summary) {
+  DepthSetup d;
+  summary->layout = source.layout();
+  summary->depth_registered = source.depth_registered_to_color();
+  d.register_depth = !summary->depth_registered && options->unregistered_depth == "register";
+  summary->depth_handling = summary->depth_registered ? "registered" : options->unregistered_depth;
+  summary->depth_noise_model = "config";
+  if (options->depth_noise_source == "auto" && source.has_depth() && source.depth_units_per_metre() > 0 &&
+      source.depth_noise_free()) {
+    DepthNoiseModel& dn = options->odometry.window.depth_noise;
+    dn.sigma0_m = std::max(options->noise_free_sigma0_m, 1.0 / source.depth_units_per_metre());
+    dn.k_per_m = options->noise_free_k_per_m;
+    options->odometry.pose.depth_noise = dn;
+    summary->depth_noise_model = "noise_free";
   }
+  d.camera = source.camera();
+  if (d.register_depth && options->unregistered_color_fx > 0) {
+    d.camera = Camera::Pinhole(d.camera.width, d.camera.height, options->unregistered_color_fx,
+                               options->unregistered_color_fy, options->unregistered_color_cx,
+                               options->unregistered_color_cy);
+  }
+  d.depth_frame = options->pose_frame == "depth" || (options->pose_frame == "auto" && d.register_depth);
+  summary->pose_frame = d.depth_frame ? "depth" : "color";
+  d.depth_camera = Camera::Pinhole(d.camera.width, d.camera.height, options->depth_fx, options->depth_fy,
+                                   options->depth_cx, options->depth_cy);
+  return d;
+}
 
-  RgbdOdometry odometry(options.odometry, camera);
-  std::vector<FrameResult> results;
-  results.reserve(n);
-  datasets::ReadOptions read;
-  read.color = true;
-  read.gray = true;
-  read.depth = source->has_depth();
-  read.imu = false;
-  Progress progress("vio", n, options.progress ? options.progress : SilentProgress());
-  TimingStats timings;
-  for (size_t i = 0; i < n; ++i) {
-    auto frame = source->Read(i, read);
-    if (!frame.ok() && read.depth) {
-      // A frame whose depth cannot be read is tracked without depth.
-      datasets::ReadOptions no_depth = read;
-      no_depth.depth = false;
-      frame = source->Read(i, no_depth);
+// The odometry's inputs for one frame: grey image, depth (registered to colour when asked; empty
+// when unreadable or of another size) and the dynamic-object mask (empty without labels).
+struct FrameInputs {
+  int64_t t_ns = 0;
+  GrayImage gray;
+  DepthImage depth;
+  GrayImage mask;
+};
+
+// The dynamic-object filter: a segment folder and the class ids whose pixels are ignored.
+struct DynamicMasks {
+  std::optional<io::SegmentationFolderReader> folder;
+  std::vector<int> classes;
+};
+
+Expected<FrameInputs> ReadFrameInputs(const datasets::FrameSource& source, size_t i, const datasets::ReadOptions& read,
+                                      DepthSetup* depth_setup, const VioRunOptions& options,
+                                      const DynamicMasks& dynamic, VioSummary* summary) {
+  auto frame = source.Read(i, read);
+  if (!frame.ok() && read.depth) {
+    // A frame whose depth cannot be read is tracked without depth.
+    datasets::ReadOptions no_depth = read;
+    no_depth.depth = false;
+    frame = source.Read(i, no_depth);
+  }
+  if (!frame.ok()) return frame.status();
+  RgbdFrame& f = *frame;
+  FrameInputs in;
+  in.t_ns = f.t_ns;
+  in.gray = !f.gray.empty() ? f.gray : ToGray(f.color);
+  in.depth = f.depth;
+  if (depth_setup->register_depth && !in.depth.empty()) {
+    depth_setup->depth_camera.width = in.depth.width();
+    depth_setup->depth_camera.height = in.depth.height();
+    in.depth = RegisterDepthToColor(in.depth, depth_setup->depth_camera, depth_setup->camera, options.color_from_depth);
+  }
+  if (!in.depth.empty() && (in.depth.width() != in.gray.width() || in.depth.height() != in.gray.height()))
+    in.depth = DepthImage();
+  if (dynamic.folder && dynamic.folder->HasLabelsFor(f.name)) {
+    SEMSLAM_ASSIGN_OR_RETURN(LabelImage labels, dynamic.folder->ReadLabels(f.name));
+    if (labels.width() == in.gray.width() && labels.height() == in.gray.height()) {
+      in.mask = GrayImage(in.gray.width(), in.gray.height(), 1, 255);
+      for (size_t p = 0; p < labels.num_pixels(); ++p)
+        if (std::find(dynamic.classes.begin(), dynamic.classes.end(), labels.data()[p]) != dynamic.classes.end())
+          in.mask.data()[p] = 0;
+      ++summary->frames_with_mask;
     }
-    if (!frame.ok()) return frame.status();
-    RgbdFrame& f = *frame;
-    GrayImage gray = !f.gray.empty() ? f.gray : ToGray(f.color);
-    DepthImage depth = f.depth;
-    if (register_depth && !depth.empty()) {
-      depth_camera.width = depth.width();
-      depth_camera.height = depth.height();
-      depth = RegisterDepthToColor(depth, depth_camera, camera, options.color_from_depth);
-    }
-    if (!depth.empty() && (depth.width() != gray.width() || depth.height() != gray.height())) depth = DepthImage();
-    GrayImage mask;
-    if (labels_folder && labels_folder->HasLabelsFor(f.name)) {
-      SEMSLAM_ASSIGN_OR_RETURN(LabelImage labels, labels_folder->ReadLabels(f.name));
-      if (labels.width() == gray.width() && labels.height() == gray.height()) {
-        mask = GrayImage(gray.width(), gray.height(), 1, 255);
-        for (size_t p = 0; p < labels.num_pixels(); ++p)
-          if (std::find(dynamic.begin(), dynamic.end(), labels.data()[p]) != dynamic.end()) mask.data()[p] = 0;
-        ++summary.frames_with_mask;
-      }
-    }
-    FrameResult r = odometry.Process(i, f.t_ns, gray, depth, mask.empty() ? nullptr : &mask);
-    timings.Add("frontend", r.frontend_ms);
-    timings.Add("tracking", r.tracking_ms);
-    if (r.is_keyframe) timings.Add("backend", r.backend_ms);
-    timings.Add("total", r.frontend_ms + r.tracking_ms + r.backend_ms);
-    results.push_back(r);
-    if (!progress.Step()) return Status(StatusCode::kCancelled, "vio: cancelled");
   }
+  return in;
+}
 
-  // Summary.
+// Counts, tracking gaps and timing statistics of the run; fails when tracking never started.
+Status Summarize(const std::vector<FrameResult>& results, const TimingStats& timings, const VioRunOptions& options,
+                 VioSummary* summary) {
   bool ever = false;
   std::optional<size_t> gap_start;
   double feat = 0, inl = 0;
   for (const FrameResult& r : results) {
     feat += r.num_features;
     inl += r.num_inliers;
-    if (r.is_keyframe) ++summary.keyframes;
+    if (r.is_keyframe) ++summary->keyframes;
     const bool ok = r.state == TrackingState::kTracking || r.state == TrackingState::kReinitialized;
-    if (r.state == TrackingState::kReinitialized) ++summary.reinitializations;
+    if (r.state == TrackingState::kReinitialized) ++summary->reinitializations;
     if (ok) {
-      ++summary.tracked_frames;
-      if (gap_start) summary.gaps.emplace_back(*gap_start, r.index - 1);
+      ++summary->tracked_frames;
+      if (gap_start) summary->gaps.emplace_back(*gap_start, r.index - 1);
       gap_start.reset();
       ever = true;
     } else {
-      ++summary.lost_frames;
+      ++summary->lost_frames;
       if (!gap_start) gap_start = r.index;
     }
   }
-  if (gap_start) summary.gaps.emplace_back(*gap_start, results.back().index);
-  summary.frames = results.size();
-  summary.mean_features = feat / results.size();
-  summary.mean_inliers = inl / results.size();
-  summary.frontend = timings.Summary("frontend");
-  summary.tracking = timings.Summary("tracking");
-  summary.backend = timings.Summary("backend");
-  summary.total = timings.Summary("total");
+  if (gap_start) summary->gaps.emplace_back(*gap_start, results.back().index);
+  summary->frames = results.size();
+  summary->mean_features = feat / results.size();
+  summary->mean_inliers = inl / results.size();
+  summary->frontend = timings.Summary("frontend");
+  summary->tracking = timings.Summary("tracking");
+  summary->backend = timings.Summary("backend");
+  summary->total = timings.Summary("total");
   if (!ever)
     return AlgorithmFailed(options.dataset.string() + ": tracking never initialized (no frame had " +
                            std::to_string(options.odometry.min_init_features) + " features with valid depth)");
+  return Status::Ok();
+}
 
-  // Outputs (atomic).
-  std::vector<Rigid3d> poses = odometry.FinalPoses();
+// trajectory.txt, keyframes.txt, timings.csv, features.csv, tracking.txt (each atomic).
+Status WriteOutputs(const std::vector<FrameResult>& results, std::vector<Rigid3d> poses, bool depth_frame,
+                    const VioRunOptions& options, const VioSummary& summary) {
   if (depth_frame)
     for (Rigid3d& p : poses) p = p * options.color_from_depth;
   Trajectory trajectory, keyframes;
@@ -188,7 +196,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
          << (r.is_keyframe ? 1 : 0) << '\n';
     return Status::Ok();
   }));
-  SEMSLAM_RETURN_IF_ERROR(AtomicWrite(options.out_dir / "tracking.txt", [&](std::ostream& os) {
+  return AtomicWrite(options.out_dir / "tracking.txt", [&](std::ostream& os) {
     os << "# index t state keyframe inliers\n";
     for (const FrameResult& r : results)
       os << r.index << ' ' << FormatNsAsSeconds(r.t_ns, 6) << ' ' << TrackingStateName(r.state) << ' '
@@ -197,7 +205,54 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
     for (const auto& [a, b] : summary.gaps) os << ' ' << a << '-' << b;
     os << '\n';
     return Status::Ok();
-  }));
+  });
+}
+
+}  // namespace
+
+Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
+  VioRunOptions options = input_options;
+  options.odometry.pose.depth_noise = options.odometry.window.depth_noise;
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  datasets::OpenOptions open;
+  open.layout = options.layout;
+  SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(options.dataset, open));
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
+  const size_t n = options.max_frames > 0 ? std::min(options.max_frames, source->size()) : source->size();
+  if (n == 0) return FailedPrecondition(options.dataset.string() + ": dataset has no frames");
+
+  VioSummary summary;
+  DepthSetup depth_setup = ResolveDepth(*source, &options, &summary);
+  DynamicMasks dynamic;
+  dynamic.classes = options.dynamic_classes;
+  if (dynamic.classes.empty() && !options.labels_dir.empty()) dynamic.classes.push_back(indoor::kPerson);
+  if (!options.labels_dir.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(dynamic.folder, io::SegmentationFolderReader::Open(options.labels_dir));
+  }
+
+  RgbdOdometry odometry(options.odometry, depth_setup.camera);
+  std::vector<FrameResult> results;
+  results.reserve(n);
+  datasets::ReadOptions read;
+  read.color = true;
+  read.gray = true;
+  read.depth = source->has_depth();
+  read.imu = false;
+  Progress progress("vio", n, options.progress ? options.progress : SilentProgress());
+  TimingStats timings;
+  for (size_t i = 0; i < n; ++i) {
+    SEMSLAM_ASSIGN_OR_RETURN(FrameInputs in,
+                             ReadFrameInputs(*source, i, read, &depth_setup, options, dynamic, &summary));
+    FrameResult r = odometry.Process(i, in.t_ns, in.gray, in.depth, in.mask.empty() ? nullptr : &in.mask);
+    timings.Add("frontend", r.frontend_ms);
+    timings.Add("tracking", r.tracking_ms);
+    if (r.is_keyframe) timings.Add("backend", r.backend_ms);
+    timings.Add("total", r.frontend_ms + r.tracking_ms + r.backend_ms);
+    results.push_back(r);
+    if (!progress.Step()) return Status(StatusCode::kCancelled, "vio: cancelled");
+  }
+  SEMSLAM_RETURN_IF_ERROR(Summarize(results, timings, options, &summary));
+  SEMSLAM_RETURN_IF_ERROR(WriteOutputs(results, odometry.FinalPoses(), depth_setup.depth_frame, options, summary));
   return summary;
 }
 
