@@ -15,7 +15,7 @@
 using namespace semslam;
 
 namespace {
-std::array<uint8_t, 3> ColourMap(double t) {
+std::array<uint8_t, 3> ColorMap(double t) {
   // Piecewise-linear approximation of a perceptual rainbow (blue -> cyan -> green -> yellow -> red).
   t = std::clamp(t, 0.0, 1.0);
   const double stops[5][3] = {{48, 18, 59}, {40, 160, 230}, {90, 230, 90}, {250, 190, 40}, {180, 20, 10}};
@@ -54,8 +54,8 @@ int main(int argc, char** argv) {
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const float d = f.depth.at(x, y);
-      const auto c = d > 0 ? ColourMap((d - dmin) / std::max(1e-3f, dmax - dmin)) : std::array<uint8_t, 3>{0, 0, 0};
-      const auto l = set.Colour(f.labels.at(x, y));
+      const auto c = d > 0 ? ColorMap((d - dmin) / std::max(1e-3f, dmax - dmin)) : std::array<uint8_t, 3>{0, 0, 0};
+      const auto l = set.Color(f.labels.at(x, y));
       for (int k = 0; k < 3; ++k) depth.at(x, y, k) = c[k], labels.at(x, y, k) = l[k];
     }
   std::filesystem::create_directories(out);

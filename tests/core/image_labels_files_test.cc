@@ -91,7 +91,7 @@ TEST(LabelSet, CsvRoundTripAndErrors) {
   EXPECT_FALSE(LabelSet::ParseCsv("1,a,0,0,0\n1,b,0,0,0\n", "d.csv").ok());  // duplicated id
   EXPECT_FALSE(LabelSet::ParseCsv("1,a,0,0,300\n", "c.csv").ok());
   // Unknown ids still get a deterministic colour.
-  EXPECT_EQ(indoor.Colour(900), indoor.Colour(900));
+  EXPECT_EQ(indoor.Color(900), indoor.Color(900));
 }
 
 TEST(FileUtil, AtomicWriteCommitsOnlyComplete) {

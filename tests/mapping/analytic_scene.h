@@ -130,7 +130,7 @@ inline RenderedFrame Render(const Scene& scene, const Rigid3d& world_from_cam, i
       if (!scene.Intersect(world_from_cam.translation, r * ray_cam, &t, &label)) continue;
       f.depth.at(x, y) = static_cast<float>(t);  // ray_cam has z = 1: t is the z-depth
       f.labels.at(x, y) = label;
-      const auto rgb = IndoorLabelSet().Colour(label);
+      const auto rgb = IndoorLabelSet().Color(label);
       for (int c = 0; c < 3; ++c) f.color.at(x, y, c) = rgb[c];
     }
   return f;

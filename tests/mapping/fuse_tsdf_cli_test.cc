@@ -134,7 +134,7 @@ TEST(FuseTsdfCli, LabelsTrajectoryMapAndPointCloud) {
     if (v.z() > 0.06 && v.x() < 2.3) ++box;  // not floor, not wall: only the skipped box could be here
     if (std::abs(v.z()) < 0.01 && v.x() < 2.0 && v.x() > -0.2 && std::abs(v.y()) > 0.5) {
       EXPECT_EQ(mesh->labels[i], indoor::kFloor);
-      EXPECT_EQ(mesh->colors[i], IndoorLabelSet().Colour(indoor::kFloor));
+      EXPECT_EQ(mesh->colors[i], IndoorLabelSet().Color(indoor::kFloor));
     }
   }
   EXPECT_EQ(box, 0);

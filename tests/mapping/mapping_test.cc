@@ -91,7 +91,7 @@ TEST_P(IntegratorAccuracy, MeshVerticesLieOnTheTrueSurface) {
   const double top_area_voxels = (0.5 * 0.5) / (voxel * voxel);
   EXPECT_GT(top, 0.8 * top_area_voxels) << IntegratorTypeName(GetParam());
   // Colour is fused: the box top has the table colour.
-  const auto table_rgb = IndoorLabelSet().Colour(indoor::kTable);
+  const auto table_rgb = IndoorLabelSet().Color(indoor::kTable);
   int right = 0, total = 0;
   for (size_t i = 0; i < mesh.num_vertices(); ++i) {
     const auto& v = mesh.vertices[i];
@@ -465,7 +465,7 @@ TEST(Semantic, TopkDistributionsAndArgmaxGiveDifferentKnownAnswers) {
   }
 }
 
-TEST(Semantic, InstancesAndSemanticColours) {
+TEST(Semantic, InstancesAndSemanticColors) {
   Scene scene;
   const auto frames = RenderViews(scene);
   TsdfIntegrator integrator(IntegratorOptions{});
@@ -488,7 +488,7 @@ TEST(Semantic, InstancesAndSemanticColours) {
       ++top;
       EXPECT_EQ(mesh.labels[i], indoor::kTable);
       EXPECT_EQ(mesh.instances[i], 7u);
-      EXPECT_EQ(mesh.colors[i], IndoorLabelSet().Colour(indoor::kTable));
+      EXPECT_EQ(mesh.colors[i], IndoorLabelSet().Color(indoor::kTable));
     }
     if (std::abs(v.x() - 2.5) < 0.01 && v.z() > 0.8) {
       EXPECT_EQ(mesh.labels[i], indoor::kWall);

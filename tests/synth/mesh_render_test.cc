@@ -1,5 +1,5 @@
 // RenderMesh (a core Mesh through the synth rasterizer) against analytic geometry, against
-// Renderer on the same scene, and its colour interpolation and shading rules.
+// Renderer on the same scene, and its color interpolation and shading rules.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -13,20 +13,20 @@ namespace {
 
 using Eigen::Vector3f;
 
-// Quad a-b-c-d as two triangles, one colour per vertex.
+// Quad a-b-c-d as two triangles, one color per vertex.
 void AddQuad(Mesh* m, const Vector3f& a, const Vector3f& b, const Vector3f& c, const Vector3f& d,
-             const std::array<std::array<uint8_t, 3>, 4>& colours) {
+             const std::array<std::array<uint8_t, 3>, 4>& colors) {
   const auto base = static_cast<uint32_t>(m->vertices.size());
   for (const Vector3f& v : {a, b, c, d}) m->vertices.push_back(v);
-  for (const auto& c4 : colours) m->colors.push_back(c4);
+  for (const auto& c4 : colors) m->colors.push_back(c4);
   m->faces.push_back({base, base + 1, base + 2});
   m->faces.push_back({base, base + 2, base + 3});
 }
 
-// A square of half size h at depth z, facing the camera (identity pose), in one colour.
-Mesh Square(float h, float z, std::array<uint8_t, 3> colour) {
+// A square of half size h at depth z, facing the camera (identity pose), in one color.
+Mesh Square(float h, float z, std::array<uint8_t, 3> color) {
   Mesh m;
-  AddQuad(&m, {-h, -h, z}, {h, -h, z}, {h, h, z}, {-h, h, z}, {colour, colour, colour, colour});
+  AddQuad(&m, {-h, -h, z}, {h, -h, z}, {h, h, z}, {-h, h, z}, {color, color, color, color});
   return m;
 }
 
@@ -34,7 +34,7 @@ const Camera kCamera = Camera::Pinhole(64, 48, 50, 50, 31.5, 23.5);
 
 TEST(RenderMesh, DepthAndCoverageOfAFrontoParallelSquare) {
   MeshRenderOptions o;
-  o.ambient = 1.0;  // unshaded: the vertex colour itself
+  o.ambient = 1.0;  // unshaded: the vertex color itself
   const MeshRender r = RenderMesh(Square(0.5f, 2.0f, {10, 120, 250}), kCamera, Rigid3d::Identity(), o);
   ASSERT_EQ(r.color.width(), 64);
   ASSERT_EQ(r.depth.height(), 48);
@@ -81,7 +81,7 @@ TEST(RenderMesh, NearerSurfaceHidesFartherOneInEitherOrder) {
   }
 }
 
-TEST(RenderMesh, ColoursAreInterpolatedPerspectiveCorrectly) {
+TEST(RenderMesh, ColorsAreInterpolatedPerspectiveCorrectly) {
   // A floor-like strip receding from z = 1 to z = 5: black at the near edge, white at the far one.
   Mesh m;
   const std::array<uint8_t, 3> k{0, 0, 0}, w{255, 255, 255};
@@ -100,14 +100,14 @@ TEST(RenderMesh, ColoursAreInterpolatedPerspectiveCorrectly) {
   }
 }
 
-TEST(RenderMesh, HeadLightShadeAndDefaultColour) {
+TEST(RenderMesh, HeadLightShadeAndDefaultColor) {
   // A triangle tilted by 60 degrees about the y axis with its centroid straight ahead:
   // shade = ambient + (1 - ambient) * cos 60.
   Mesh m;
   const Eigen::Matrix3f R = Eigen::AngleAxisf(static_cast<float>(M_PI / 3), Vector3f::UnitY()).toRotationMatrix();
   for (const Vector3f& v : {Vector3f(0, 0.6f, 0), Vector3f(-0.52f, -0.3f, 0), Vector3f(0.52f, -0.3f, 0)})
     m.vertices.push_back(R * v + Vector3f(0, 0, 2));
-  m.faces.push_back({0, 1, 2});  // no colours: default_color
+  m.faces.push_back({0, 1, 2});  // no colors: default_color
   MeshRenderOptions o;
   o.default_color = {200, 100, 40};
   o.background = {1, 2, 3};

@@ -25,7 +25,7 @@ const LabelInfo* LabelSet::FindByName(const std::string& name) const {
   return nullptr;
 }
 
-std::array<uint8_t, 3> LabelSet::Colour(uint16_t id) const {
+std::array<uint8_t, 3> LabelSet::Color(uint16_t id) const {
   if (const LabelInfo* l = FindById(id)) return l->rgb;
   uint32_t h = static_cast<uint32_t>(id) * 2654435761u;
   return {static_cast<uint8_t>(64 + (h >> 24) % 192), static_cast<uint8_t>(64 + (h >> 16) % 192),

@@ -457,7 +457,7 @@ std::string MetricsToJson(const ReconstructionEvalResult& r, const LabelSet& lab
   return j.dump(2) + "\n";
 }
 
-std::array<uint8_t, 3> DistanceColour(double d, double max_d) {
+std::array<uint8_t, 3> DistanceColor(double d, double max_d) {
   if (!(d <= max_d)) return {128, 0, 0};
   const double t = std::clamp(max_d > 0 ? d / max_d : 0.0, 0.0, 1.0);
   double r, g, b;
@@ -602,7 +602,7 @@ Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOpti
     const double max_d = options.color_max_dist_m;
     PointCloud rec_vis;
     rec_vis.vertices = samples.rec.vertices;
-    for (float d : samples.rec_to_gt) rec_vis.colors.push_back(DistanceColour(d, max_d));
+    for (float d : samples.rec_to_gt) rec_vis.colors.push_back(DistanceColor(d, max_d));
     rec_vis.confidences.reserve(samples.rec_to_gt.size());
     for (float d : samples.rec_to_gt) rec_vis.confidences.push_back(d);  // distance in metres, for inspection
     SEMSLAM_RETURN_IF_ERROR(io::WritePly(options.out_dir / "rec_accuracy.ply", rec_vis));
@@ -629,7 +629,7 @@ Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOpti
         } else if (p == kNoPrediction) {
           sem_vis.colors.push_back({60, 60, 60});  // not reconstructed: dark grey
         } else if (p == g) {
-          sem_vis.colors.push_back(labels.Colour(g));  // correct: class colour
+          sem_vis.colors.push_back(labels.Color(g));  // correct: class colour
         } else {
           sem_vis.colors.push_back({255, 0, 0});  // wrong label: red
         }

@@ -95,10 +95,10 @@ void Axes(std::ostringstream& o, const Frame& f, const std::string& xl, const st
     << "</text>\n";
 }
 
-void LegendEntry(std::ostringstream& o, size_t k, const std::string& label, const std::string& colour, bool dashed) {
+void LegendEntry(std::ostringstream& o, size_t k, const std::string& label, const std::string& color, bool dashed) {
   const double y = kTop + 14 + 18 * static_cast<double>(k);
   const double x = kWidth - kRight + 12;
-  o << "<line x1=\"" << x << "\" y1=\"" << y << "\" x2=\"" << x + 24 << "\" y2=\"" << y << "\" stroke=\"" << colour
+  o << "<line x1=\"" << x << "\" y1=\"" << y << "\" x2=\"" << x + 24 << "\" y2=\"" << y << "\" stroke=\"" << color
     << "\" stroke-width=\"2\"" << (dashed ? " stroke-dasharray=\"6,3\"" : "") << "/>\n<text x=\"" << x + 30 << "\" y=\""
     << y + 4 << "\">" << Escape(label) << "</text>\n";
 }
@@ -133,10 +133,10 @@ std::string SvgLineChart(const std::string& title, const std::string& x_label, c
   Axes(o, f, x_label, y_label);
   for (size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
-    const std::string colour = s.colour.empty() ? kPalette[k % 10] : s.colour;
+    const std::string color = s.color.empty() ? kPalette[k % 10] : s.color;
     // Thin very long series: at most ~4000 vertices per polyline.
     const size_t stride = std::max<size_t>(1, s.points.size() / 4000);
-    o << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\""
+    o << "<polyline fill=\"none\" stroke=\"" << color << "\" stroke-width=\"1.5\""
       << (s.dashed ? " stroke-dasharray=\"6,3\"" : "") << " points=\"";
     for (size_t i = 0; i < s.points.size(); i += stride) {
       const auto& p = s.points[i];
@@ -144,7 +144,7 @@ std::string SvgLineChart(const std::string& title, const std::string& x_label, c
       o << F(f.px(p.x())) << "," << F(f.py(p.y())) << " ";
     }
     o << "\"/>\n";
-    LegendEntry(o, k, s.label, colour, s.dashed);
+    LegendEntry(o, k, s.label, color, s.dashed);
   }
   o << "</svg>\n";
   return o.str();
@@ -182,15 +182,15 @@ std::string SvgBoxplotChart(const std::string& title, const std::string& y_label
     if (b.stats.count == 0) continue;
     const size_t g = static_cast<size_t>(std::find(groups.begin(), groups.end(), b.group) - groups.begin());
     const size_t l = static_cast<size_t>(std::find(labels.begin(), labels.end(), b.label) - labels.begin());
-    const std::string colour = kPalette[l % 10];
+    const std::string color = kPalette[l % 10];
     const double x = kLeft + gw * static_cast<double>(g) + gw * 0.1 + bw * static_cast<double>(l);
     const double xc = x + bw / 2;
     const auto& s = b.stats;
     o << "<line x1=\"" << F(xc) << "\" y1=\"" << F(f.py(s.whisker_low)) << "\" x2=\"" << F(xc) << "\" y2=\""
-      << F(f.py(s.whisker_high)) << "\" stroke=\"" << colour << "\"/>\n";
+      << F(f.py(s.whisker_high)) << "\" stroke=\"" << color << "\"/>\n";
     o << "<rect x=\"" << F(x + bw * 0.1) << "\" y=\"" << F(f.py(s.q3)) << "\" width=\"" << F(bw * 0.8) << "\" height=\""
-      << F(std::max(0.5, f.py(s.q1) - f.py(s.q3))) << "\" fill=\"" << colour << "\" fill-opacity=\"0.3\" stroke=\""
-      << colour << "\"/>\n";
+      << F(std::max(0.5, f.py(s.q1) - f.py(s.q3))) << "\" fill=\"" << color << "\" fill-opacity=\"0.3\" stroke=\""
+      << color << "\"/>\n";
     o << "<line x1=\"" << F(x + bw * 0.1) << "\" y1=\"" << F(f.py(s.median)) << "\" x2=\"" << F(x + bw * 0.9)
       << "\" y2=\"" << F(f.py(s.median)) << "\" stroke=\"black\" stroke-width=\"2\"/>\n";
   }

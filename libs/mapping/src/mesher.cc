@@ -150,7 +150,7 @@ uint64_t EdgeKey(int x, int y, int z, int axis) {
          (static_cast<uint64_t>(static_cast<uint32_t>(z + kOffset) & 0xFFFFF) << 2) | static_cast<uint64_t>(axis);
 }
 
-std::array<uint8_t, 3> ConfidenceColour(float c) {
+std::array<uint8_t, 3> ConfidenceColor(float c) {
   c = std::clamp(c, 0.0f, 1.0f);
   // dark red -> red -> yellow -> white
   const float r = std::min(1.0f, 0.3f + 2.1f * c);
@@ -284,9 +284,9 @@ class BlockMesher {
     }
     SetSemantics(sem_[ax][ay][az], sem_[bx][by][bz], t, &vd);
     if (options_.color_mode == MeshColorMode::kSemantic)
-      vd.rgb = options_.label_set.Colour(vd.label);
+      vd.rgb = options_.label_set.Color(vd.label);
     else if (options_.color_mode == MeshColorMode::kConfidence)
-      vd.rgb = ConfidenceColour(vd.confidence);
+      vd.rgb = ConfidenceColor(vd.confidence);
     vertex_of_[slot] = static_cast<int32_t>(out_.vertices.size());
     out_.vertices.push_back(vd);
     return static_cast<uint32_t>(out_.vertices.size() - 1);

@@ -110,7 +110,7 @@ Expected<LabelImage> InstanceMasksFromDepth(const DepthImage& depth, int frame_w
   return out;
 }
 
-ColorImage ColourOverlay(const ColorImage& rgb, const LabelImage& labels, const LabelSet& label_set, bool skip_zero) {
+ColorImage ColorOverlay(const ColorImage& rgb, const LabelImage& labels, const LabelSet& label_set, bool skip_zero) {
   ColorImage out = rgb;
   if (rgb.empty() || labels.empty()) return out;
   for (int y = 0; y < rgb.height(); ++y)
@@ -119,7 +119,7 @@ ColorImage ColourOverlay(const ColorImage& rgb, const LabelImage& labels, const 
       const int ly = std::min(labels.height() - 1, y * labels.height() / rgb.height());
       const uint16_t l = labels.at(lx, ly);
       if (skip_zero && l == 0) continue;
-      const auto c = label_set.Colour(l);
+      const auto c = label_set.Color(l);
       for (int k = 0; k < 3; ++k) out.at(x, y, k) = static_cast<uint8_t>((rgb.at(x, y, k) + c[k] + 1) / 2);
     }
   return out;

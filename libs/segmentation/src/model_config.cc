@@ -44,10 +44,10 @@ LabelSet ModelConfig::ModelLabelSet() const {
     info.id = static_cast<uint16_t>(i);
     info.name = class_names[i];
     if (!indoor_map.empty()) {
-      info.rgb = indoor_set.Colour(indoor_map[i]);
-      if (indoor_map[i] == indoor::kOtherObject) info.rgb = LabelSet().Colour(info.id);
+      info.rgb = indoor_set.Color(indoor_map[i]);
+      if (indoor_map[i] == indoor::kOtherObject) info.rgb = LabelSet().Color(info.id);
     } else {
-      info.rgb = i == 0 && task == ModelTask::kSegmentation ? std::array<uint8_t, 3>{0, 0, 0} : set.Colour(info.id);
+      info.rgb = i == 0 && task == ModelTask::kSegmentation ? std::array<uint8_t, 3>{0, 0, 0} : set.Color(info.id);
     }
     if (!set.Add(info).ok()) {  // duplicated name: keep the id unique
       info.name += "_" + std::to_string(i);

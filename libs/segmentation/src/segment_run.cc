@@ -293,7 +293,7 @@ Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, c
   if (options.topk > 0) SEMSLAM_RETURN_IF_ERROR(out.WriteTopk(ref.name, seg.topk_ids, seg.topk_probs));
   if (options.overlay)
     SEMSLAM_RETURN_IF_ERROR(
-        io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColourOverlay(rgb, labels, label_set)));
+        io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColorOverlay(rgb, labels, label_set)));
   return Status::Ok();
 }
 
@@ -352,7 +352,7 @@ io::SegmentationFrameDetections FrameDetections(const ModelConfig& config, const
 ColorImage DetectionOverlay(const ColorImage& rgb, const std::vector<Detection>& dets, const LabelSet& ls) {
   ColorImage ov = rgb;
   for (const Detection& d : dets) {
-    const auto c = ls.Colour(static_cast<uint16_t>(d.class_id));
+    const auto c = ls.Color(static_cast<uint16_t>(d.class_id));
     const int x0 = int(d.x0), y0 = int(d.y0), x1 = std::min(int(d.x1), ov.width() - 1),
               y1 = std::min(int(d.y1), ov.height() - 1);
     for (int x = x0; x <= x1; ++x)

@@ -147,10 +147,10 @@ class IndoorBuilder {
   // Wall plane split on a grid of the openings' edges; cells inside openings are left out.
   void BuildWall(int w) {
     const uint32_t id = AddObject(&scene_, L::kWall, "wall");
-    if (wall_mat_.pattern != Pattern::kPlaster || wall_colour_set_ == false) {
+    if (wall_mat_.pattern != Pattern::kPlaster || wall_color_set_ == false) {
       wall_mat_ = Mat(Pattern::kPlaster, Jitter(rng_, Pick(rng_, {{0.8f, 0.76f, 0.66f}, {0.62f, 0.7f, 0.75f}, {0.72f, 0.78f, 0.65f}, {0.82f, 0.7f, 0.62f}}), 0.04),
                       {0.4f, 0.4f, 0.4f}, ts_, 0.42);
-      wall_colour_set_ = true;
+      wall_color_set_ = true;
     }
     Material m = wall_mat_;
     m.base = Jitter(rng_, m.base, 0.03);
@@ -577,7 +577,7 @@ class IndoorBuilder {
   std::vector<uint32_t> wall_instances_;
   std::vector<FaceTag> wall_tags_;
   Material wall_mat_;
-  bool wall_colour_set_ = false;
+  bool wall_color_set_ = false;
 };
 
 }  // namespace

@@ -29,7 +29,7 @@ class LabelSet {
   const LabelInfo* FindById(uint16_t id) const;
   const LabelInfo* FindByName(const std::string& name) const;
   // Display colour of `id`; a deterministic hashed colour for ids not in the set.
-  std::array<uint8_t, 3> Colour(uint16_t id) const;
+  std::array<uint8_t, 3> Color(uint16_t id) const;
 
   // CSV with header "id,name,r,g,b"; '#' comments and blank lines allowed.
   static Expected<LabelSet> ReadCsv(const std::filesystem::path& path);

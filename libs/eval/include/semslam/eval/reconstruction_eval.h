@@ -172,6 +172,6 @@ struct EvalCompletenessSummary {
 Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOptions& options);
 
 // Colour ramp for distances: 0 -> blue, max/2 -> green, max -> red, beyond -> dark red.
-std::array<uint8_t, 3> DistanceColour(double d, double max_d);
+std::array<uint8_t, 3> DistanceColor(double d, double max_d);
 
 }  // namespace semslam::eval

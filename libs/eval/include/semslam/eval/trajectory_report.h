@@ -138,7 +138,7 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options);
 struct SvgSeries {
   std::string label;
   std::vector<Eigen::Vector2d> points;
-  std::string colour;  // "#rrggbb"; empty = palette
+  std::string color;  // "#rrggbb"; empty = palette
   bool dashed = false;
 };
 std::string SvgLineChart(const std::string& title, const std::string& x_label, const std::string& y_label,

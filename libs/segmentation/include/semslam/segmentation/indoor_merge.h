@@ -46,7 +46,7 @@ Expected<LabelImage> InstanceMasksFromDepth(const DepthImage& depth, int frame_w
 
 // 50 % blend of the colour image and the label colours (label 0 / unknown left untinted when
 // `skip_zero`).
-ColorImage ColourOverlay(const ColorImage& rgb, const LabelImage& labels, const LabelSet& label_set,
+ColorImage ColorOverlay(const ColorImage& rgb, const LabelImage& labels, const LabelSet& label_set,
                          bool skip_zero = true);
 
 }  // namespace semslam::segmentation
