@@ -9,6 +9,25 @@ namespace {
 
 using semslam::Status;
 
+// Spellings before units were part of every length flag (hidden, deprecated).
+void AddDeprecatedSpellings(CLI::App& app, semslam::eval::EvalCompletenessOptions* o, double* icp_max_dist,
+                            semslam::pipeline::ObservedDatasetOptions* frames) {
+  semslam::tools::AddDeprecatedAlias(app, "--density", "--density_per_m2", o->eval.sampling.density_per_m2);
+  semslam::tools::AddDeprecatedAlias(app, "--voxel_size", "--voxel_size_m", o->eval.voxel_size_m);
+  semslam::tools::AddDeprecatedAlias(app, "--icp_max_dist", "--icp_max_dist_m", *icp_max_dist);
+  semslam::tools::AddDeprecatedAlias(app, "--crop_margin", "--crop_margin_m", o->eval.crop_margin_m);
+  semslam::tools::AddDeprecatedAlias(app, "--observed_max_depth", "--observed_max_depth_m", frames->max_depth_m);
+  semslam::tools::AddDeprecatedAlias(app, "--observed_voxel_size", "--observed_voxel_size_m", o->observed_voxel_size_m);
+  semslam::tools::AddDeprecatedAlias(app, "--thresholds", "--thresholds_m", o->eval.thresholds_m)->delimiter(',');
+  semslam::tools::AddDeprecatedAlias(app, "--tau", "--tau_m", o->eval.tnt_tau_m);
+  semslam::tools::AddDeprecatedAlias(app, "--eth3d_tolerances", "--eth3d_tolerances_m", o->eval.eth3d_tolerances_m)->delimiter(',');
+  semslam::tools::AddDeprecatedAlias(app, "--dtu_max_dist", "--dtu_max_dist_m", o->eval.dtu_max_dist_m);
+  semslam::tools::AddDeprecatedAlias(app, "--atlas_voxel", "--atlas_voxel_m", o->eval.atlas_voxel_m);
+  semslam::tools::AddDeprecatedAlias(app, "--atlas_threshold", "--atlas_threshold_m", o->eval.atlas_threshold_m);
+  semslam::tools::AddDeprecatedAlias(app, "--label_max_dist", "--label_max_dist_m", o->eval.label_max_dist_m);
+  semslam::tools::AddDeprecatedAlias(app, "--color_max_dist", "--color_max_dist_m", o->color_max_dist_m);
+}
+
 int Main(int argc, char** argv) {
   semslam::tools::ToolMain tool("eval_completeness", argc, argv);
   semslam::eval::EvalCompletenessOptions o;
@@ -91,21 +110,7 @@ int Main(int argc, char** argv) {
   app.add_flag("--no_colored", no_colored, "do not write the colourised PLYs");
   app.add_option("--color_max_dist_m", o.color_max_dist_m, "distance at the red end of the colour ramp (m)")
       ->capture_default_str();
-  // Spellings before units were part of every length/time flag (hidden, deprecated).
-  semslam::tools::AddDeprecatedAlias(app, "--density", "--density_per_m2", e.sampling.density_per_m2);
-  semslam::tools::AddDeprecatedAlias(app, "--voxel_size", "--voxel_size_m", e.voxel_size_m);
-  semslam::tools::AddDeprecatedAlias(app, "--icp_max_dist", "--icp_max_dist_m", icp_max_dist);
-  semslam::tools::AddDeprecatedAlias(app, "--crop_margin", "--crop_margin_m", e.crop_margin_m);
-  semslam::tools::AddDeprecatedAlias(app, "--observed_max_depth", "--observed_max_depth_m", frames.max_depth_m);
-  semslam::tools::AddDeprecatedAlias(app, "--observed_voxel_size", "--observed_voxel_size_m", o.observed_voxel_size_m);
-  semslam::tools::AddDeprecatedAlias(app, "--thresholds", "--thresholds_m", e.thresholds_m)->delimiter(',');
-  semslam::tools::AddDeprecatedAlias(app, "--tau", "--tau_m", e.tnt_tau_m);
-  semslam::tools::AddDeprecatedAlias(app, "--eth3d_tolerances", "--eth3d_tolerances_m", e.eth3d_tolerances_m)->delimiter(',');
-  semslam::tools::AddDeprecatedAlias(app, "--dtu_max_dist", "--dtu_max_dist_m", e.dtu_max_dist_m);
-  semslam::tools::AddDeprecatedAlias(app, "--atlas_voxel", "--atlas_voxel_m", e.atlas_voxel_m);
-  semslam::tools::AddDeprecatedAlias(app, "--atlas_threshold", "--atlas_threshold_m", e.atlas_threshold_m);
-  semslam::tools::AddDeprecatedAlias(app, "--label_max_dist", "--label_max_dist_m", e.label_max_dist_m);
-  semslam::tools::AddDeprecatedAlias(app, "--color_max_dist", "--color_max_dist_m", o.color_max_dist_m);
+  AddDeprecatedSpellings(app, &o, &icp_max_dist, &frames);
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   o.rec_path = rec_path;

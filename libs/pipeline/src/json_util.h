@@ -5,7 +5,6 @@
 //     error naming the accepted ones, never silently the first enumerator);
 //   - std::optional<T> as the value or null;
 //   - std::filesystem::path as a string (nlohmann's own conversion);
-//   - Rigid3d as {"translation": [x, y, z], "quaternion_xyzw": [qx, qy, qz, qw]};
 //   - Eigen fixed-size vectors as arrays.
 // A failed conversion throws OptionsJsonError; the callers (options_codec.cc) turn it into a Status.
 #pragma once
@@ -17,7 +16,6 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 
 namespace semslam::pipeline {
@@ -73,24 +71,6 @@ struct adl_serializer<Eigen::Matrix<Scalar, N, 1>> {
     if (!j.is_array() || j.size() != static_cast<size_t>(N))
       throw ::semslam::pipeline::OptionsJsonError("expected an array of " + std::to_string(N) + " numbers");
     for (int i = 0; i < N; ++i) v[i] = j[static_cast<size_t>(i)].get<Scalar>();
-  }
-};
-
-template <>
-struct adl_serializer<semslam::Rigid3d> {
-  static void to_json(json& j, const semslam::Rigid3d& p) {
-    const auto& q = p.rotation;
-    j = {{"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
-         {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
-  }
-  static void from_json(const json& j, semslam::Rigid3d& p) {
-    const Eigen::Vector3d t = j.at("translation").get<Eigen::Vector3d>();
-    const Eigen::Vector4d q = j.at("quaternion_xyzw").get<Eigen::Vector4d>();
-    const double n = q.norm();
-    if (!(std::abs(n - 1.0) < 1e-6))
-      throw ::semslam::pipeline::OptionsJsonError("quaternion_xyzw is not a unit quaternion (norm " +
-                                                   std::to_string(n) + ")");
-    p = semslam::Rigid3d(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), t);
   }
 };
 

@@ -6,7 +6,7 @@
 // a key named like the C++ member (nested Options structs as nested objects, enums by name);
 // callbacks (progress, loaders) and run-time data structures are skipped, as each definition
 // says. Two layouts are kept for compatibility instead: vio::VioRunOptions (the sections of
-// configs/vio/default.yaml / LoadVioConfig) and synth::SynthOptions (the keys SynthOptionsJson
+// configs/vio/default.yaml) and synth::SynthOptions (the keys SynthOptionsJson
 // writes into semslam_synth.json). from_json needs every key to_json writes (the --config loader
 // merges a file onto the JSON of the current options first); it throws nlohmann::json::exception
 // for a missing key or a value of the wrong JSON type and pipeline::OptionsJsonError for a value

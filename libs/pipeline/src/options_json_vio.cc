@@ -26,14 +26,14 @@ namespace {
 // The odometry sections of the config layout, each OdometryOptions' member of the same name.
 constexpr const char* kOdometrySections[] = {"tracker", "depth", "pose", "window", "keyframe"};
 
-// color_from_depth as LoadVioConfig reads it: {"translation": [x, y, z], "rotation_xyzw": [x, y, z, w]}.
+// color_from_depth as configs/vio/default.yaml writes it: {"translation": [x, y, z], "rotation_xyzw": [x, y, z, w]}.
 nlohmann::json ColorFromDepthJson(const Rigid3d& p) {
   const Eigen::Quaterniond& q = p.rotation;
   return {{"translation", p.translation}, {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
 // A quaternion that is unit up to rounding is kept bit for bit (exact round trip); any other
-// non-zero one is normalized, as LoadVioConfig does.
+// non-zero one is normalized (the rule of the former LoadVioConfig).
 Rigid3d ColorFromDepthFromJson(const nlohmann::json& j) {
   Rigid3d p;
   p.translation = j.at("translation").get<Eigen::Vector3d>();
@@ -48,7 +48,7 @@ Rigid3d ColorFromDepthFromJson(const nlohmann::json& j) {
 }
 
 // pose / window sections carry no depth_noise of their own: the shared depth_noise section is
-// applied to both (LoadVioConfig's rule).
+// applied to both.
 nlohmann::json WithSharedDepthNoise(const nlohmann::json& j, const char* section) {
   nlohmann::json s = j.at(section);
   if (!s.is_object()) throw pipeline::OptionsJsonError(std::string(section) + ": expected a section (object)");
@@ -61,11 +61,11 @@ nlohmann::json WithSharedDepthNoise(const nlohmann::json& j, const char* section
 
 }  // namespace
 
-// The key layout of configs/vio/default.yaml and LoadVioConfig's Fields() table: top-level keys of
+// The key layout of configs/vio/default.yaml (that of the former LoadVioConfig): top-level keys of
 // VioRunOptions (color_from_depth as {translation, rotation_xyzw}, min_init_features of the
 // odometry), the odometry's sections tracker / depth / pose / window / keyframe, and depth_noise
 // (window.depth_noise, applied to pose.depth_noise as well by from_json).
-// Beyond the Fields() table: dataset, out_dir, labels_dir (VioOptionsToJson adds them too) and
+// Beyond that file: dataset, out_dir, labels_dir and
 // odometry_seed (OdometryOptions::seed; vio_run sets it to seed). Not written: pose.depth_noise
 // (= depth_noise; RunVio sets it from window.depth_noise), progress (callback).
 void to_json(nlohmann::json& j, const VioRunOptions& o) {
