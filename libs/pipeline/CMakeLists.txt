@@ -18,6 +18,7 @@ semslam_add_library(pipeline
     src/options_json_synth.cc
     src/options_json_vio.cc
     src/run_record.cc
+    src/staged_output.cc
     src/dataset_tool.cc
     src/eval_ate_tool.cc
     src/eval_completeness_tool.cc

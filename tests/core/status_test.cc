@@ -24,6 +24,14 @@ TEST(StatusTest, ParseErrorNamesFileAndLine) {
   EXPECT_EQ(ExitCodeFor(Status::Ok()), 0);
 }
 
+TEST(StatusTest, ExitCodesSeparateBadInputFromSystemFailures) {
+  EXPECT_EQ(ExitCodeFor(InvalidArgument("--voxel_size_m must be > 0")), 2);
+  EXPECT_EQ(ExitCodeFor(NotFound("a.txt: file does not exist")), 2);
+  EXPECT_EQ(ExitCodeFor(FailedPrecondition("no overlapping stamps")), 2);
+  EXPECT_EQ(ExitCodeFor(IoError("write to mesh.ply failed: No space left on device")), 3);
+  EXPECT_EQ(ExitCodeFor(Internal("bug")), 1);
+}
+
 TEST(StatusTest, ExpectedPropagatesThroughMacros) {
   int out = 0;
   EXPECT_TRUE(UsesMacros(3, &out).ok());

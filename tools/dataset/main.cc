@@ -100,9 +100,7 @@ std::string ToolName(int argc, char** argv) {
   return "dataset";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   semslam::tools::ToolMain tool(ToolName(argc, argv), argc, argv);
   semslam::pipeline::DatasetInfoOptions info_options;
   ds::ConvertOptions conv;
@@ -161,3 +159,7 @@ int main(int argc, char** argv) {
   if (list->parsed()) return RunList(list_json);
   return synth_exit;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("dataset", argc, argv, Main); }

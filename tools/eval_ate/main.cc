@@ -22,9 +22,7 @@ std::string JoinCommas(const std::vector<std::string>& items) {
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   namespace eval = semslam::eval;
   semslam::tools::ToolMain tool("eval_ate", argc, argv);
   eval::EvalAteOptions o;
@@ -140,3 +138,7 @@ int main(int argc, char** argv) {
   ev.rpe.unit = *unit;
   return tool.Exit(semslam::pipeline::RunEvalAteTool(o, tool.context()));
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("eval_ate", argc, argv, Main); }

@@ -138,4 +138,4 @@ int Main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return Main(argc, argv); }
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("eval_completeness", argc, argv, Main); }

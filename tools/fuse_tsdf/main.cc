@@ -5,7 +5,9 @@
 #include "semslam/pipeline/fuse_tsdf_tool.h"
 #include "semslam/tools/tool_common.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   using namespace semslam;
   using namespace semslam::mapping;
   tools::ToolMain tool("fuse_tsdf", argc, argv);
@@ -104,3 +106,7 @@ int main(int argc, char** argv) {
   if (no_color) o.use_color = false;
   return tool.Exit(pipeline::RunFuseTsdfTool(o, tool.context()));
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("fuse_tsdf", argc, argv, Main); }

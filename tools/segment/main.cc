@@ -3,7 +3,9 @@
 #include "semslam/pipeline/segment_tool.h"
 #include "semslam/tools/tool_common.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   using namespace semslam;
   tools::ToolMain tool("segment", argc, argv);
   segmentation::SegmentRunOptions o;
@@ -59,3 +61,7 @@ int main(int argc, char** argv) {
   if (plain) o.backend.fast_path = false;
   return tool.Exit(pipeline::RunSegmentTool(o, tool.context()));
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("segment", argc, argv, Main); }

@@ -6,7 +6,9 @@
 #include "semslam/pipeline/vio_tool.h"
 #include "semslam/tools/tool_common.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   semslam::RetainFreedHeapMemory();
   using namespace semslam;
   tools::ToolMain tool("vio_run", argc, argv);
@@ -41,3 +43,7 @@ int main(int argc, char** argv) {
   o.labels_dir = labels;
   return tool.Exit(pipeline::RunVioTool(o, tool.context()));
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("vio_run", argc, argv, Main); }

@@ -38,10 +38,12 @@ Status AtomicWrite(const fs::path& path, const std::function<Status(std::ostream
   {
     std::ofstream out(tmp, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
     if (!out) return IoError("cannot open " + tmp.string() + " for writing: " + std::strerror(errno));
+    errno = 0;  // so a failed write below reports its own cause (ENOSPC, EFBIG, ...)
     Status s = writer(out);
     out.flush();
-    if (s.ok() && !out.good()) s = IoError("write to " + path.string() + " failed (disk full?)");
     out.close();
+    if (s.ok() && out.fail())
+      s = IoError("write to " + path.string() + " failed: " + (errno ? std::strerror(errno) : "disk full?"));
     if (!s.ok()) {
       std::error_code ec;
       fs::remove(tmp, ec);
@@ -91,7 +93,7 @@ Status EnsureDirectory(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return IoError("cannot create folder " + dir.string() + ": " + ec.message());
-  if (!fs::is_directory(dir, ec)) return IoError(dir.string() + " exists and is not a folder");
+  if (!fs::is_directory(dir, ec)) return InvalidArgument(dir.string() + " exists and is not a folder");
   return Status::Ok();
 }
 

@@ -47,9 +47,14 @@ Status ParseError(std::string_view file, long line, std::string_view what) {
 }
 
 int ExitCodeFor(const Status& status) {
-  if (status.ok()) return 0;
-  if (status.code() == StatusCode::kAlgorithmFailed || status.code() == StatusCode::kCancelled) return 1;
-  return 2;
+  switch (status.code()) {
+    case StatusCode::kOk: return 0;
+    case StatusCode::kAlgorithmFailed:
+    case StatusCode::kCancelled:
+    case StatusCode::kInternal: return 1;
+    case StatusCode::kIoError: return 3;
+    default: return 2;
+  }
 }
 
 }  // namespace semslam

@@ -4,11 +4,14 @@
 
 #include "options_json.h"
 #include "run_record.h"
+#include "staging.h"
 #include "semslam/core/logging.h"
 #include "semslam/core/progress.h"
 #include "semslam/core/timer.h"
 
 namespace semslam::pipeline {
+
+namespace fs = std::filesystem;
 
 Status RunDatasetInfoTool(const DatasetInfoOptions& options, const ToolContext& context) {
   datasets::OpenOptions open = options.open;
@@ -24,12 +27,14 @@ Status RunDatasetInfoTool(const DatasetInfoOptions& options, const ToolContext& 
   return Status::Ok();
 }
 
-Expected<datasets::ConvertSummary> RunConvertTool(const datasets::ConvertOptions& options,
-                                                  const ToolContext& context) {
-  Stopwatch timer;
-  datasets::ConvertOptions o = options;
-  if (!o.progress) o.progress = LogProgress(2.0);
-  SEMSLAM_ASSIGN_OR_RETURN(datasets::ConvertSummary result, datasets::ConvertDataset(o));
+namespace {
+
+// Converts into `dir` (the staging folder) and writes run.json there; run.json records `o` as given.
+Expected<datasets::ConvertSummary> ConvertAndRecord(const datasets::ConvertOptions& o, const std::filesystem::path& dir,
+                                                    const ToolContext& context, const Stopwatch& timer) {
+  datasets::ConvertOptions staged = o;
+  staged.output = dir;
+  SEMSLAM_ASSIGN_OR_RETURN(datasets::ConvertSummary result, datasets::ConvertDataset(staged));
   for (const auto& d : result.input_diagnostics)
     if (d.severity != datasets::Severity::kInfo) SEMSLAM_LOG_WARN("{}: {} [{}]", o.input.string(), d.message, d.code);
   if (result.depth_pixels_clipped > 0)
@@ -40,7 +45,41 @@ Expected<datasets::ConvertSummary> RunConvertTool(const datasets::ConvertOptions
   record.inputs = {{"dataset", o.input.string()}, {"layout", result.input_layout}};
   record.results = result;
   record.timings = {{"total_s", timer.ElapsedSeconds()}};
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.output, context, record));
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
+  return result;
+}
+
+// Generates into `dir` (the staging folder) and writes run.json there; run.json records `o` as given.
+Expected<synth::SynthSummary> SynthAndRecord(const synth::SynthOptions& o, const std::filesystem::path& dir,
+                                             const ToolContext& context) {
+  synth::SynthOptions staged = o;
+  staged.out_dir = dir;
+  SEMSLAM_ASSIGN_OR_RETURN(synth::SynthSummary s, synth::RunSynth(staged));
+  s.out_dir = o.out_dir;
+  RunRecord record;
+  record.options = o;
+  SplitResultsAndTimings(nlohmann::json(s), &record);
+  record.timings["total_s"] = s.total_s;
+  record.timings["render_ms_median"] = s.render_ms_median;
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
+  return s;
+}
+
+}  // namespace
+
+Expected<datasets::ConvertSummary> RunConvertTool(const datasets::ConvertOptions& options,
+                                                  const ToolContext& context) {
+  Stopwatch timer;
+  datasets::ConvertOptions o = options;
+  if (!o.progress) o.progress = LogProgress(2.0);
+  // Staging replaces a previous output set; convert asks for --overwrite before it replaces one.
+  std::error_code ec;
+  if (!o.overwrite && fs::is_directory(o.output, ec) && !fs::is_empty(o.output, ec))
+    return InvalidArgument(o.output.string() + ": folder exists and is not empty (pass --overwrite)");
+  SEMSLAM_ASSIGN_OR_RETURN(datasets::ConvertSummary result,
+                           RunStaged(o.output, context, [&](const std::filesystem::path& dir) {
+                             return ConvertAndRecord(o, dir, context, timer);
+                           }));
   SEMSLAM_LOG_INFO("wrote {} frames ({} layout) to {}", result.frames, result.input_layout, o.output.string());
   return result;
 }
@@ -48,13 +87,9 @@ Expected<datasets::ConvertSummary> RunConvertTool(const datasets::ConvertOptions
 Expected<synth::SynthSummary> RunSynthTool(const synth::SynthOptions& options, const ToolContext& context) {
   synth::SynthOptions o = options;
   if (!o.progress) o.progress = LogProgress(2.0);
-  SEMSLAM_ASSIGN_OR_RETURN(synth::SynthSummary s, synth::RunSynth(o));
-  RunRecord record;
-  record.options = o;
-  SplitResultsAndTimings(nlohmann::json(s), &record);
-  record.timings["total_s"] = s.total_s;
-  record.timings["render_ms_median"] = s.render_ms_median;
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.out_dir, context, record));
+  SEMSLAM_ASSIGN_OR_RETURN(synth::SynthSummary s, RunStaged(o.out_dir, context, [&](const std::filesystem::path& dir) {
+                             return SynthAndRecord(o, dir, context);
+                           }));
   SEMSLAM_LOG_INFO("dataset synth: {} frames ({} scene, {} trajectory, {} triangles) in {:.1f} s -> {}", s.frames,
                    s.scene, s.trajectory, s.triangles, s.total_s, o.out_dir.string());
   return s;

@@ -4,6 +4,7 @@
 
 #include "options_json.h"
 #include "run_record.h"
+#include "staging.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
 
@@ -21,17 +22,47 @@ nlohmann::json PathStrings(const std::vector<fs::path>& paths) {
   return j;
 }
 
-}  // namespace
-
-Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& options, const ToolContext& context) {
-  Stopwatch watch;
-  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, eval::RunCompare(options));
+// Merges into `dir` (the staging folder) and writes run.json there.
+Expected<eval::CompareSummary> CompareAndRecord(const eval::CompareOptions& options, const fs::path& dir,
+                                                const ToolContext& context, const Stopwatch& watch) {
+  eval::CompareOptions staged = options;
+  staged.out_dir = dir;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, eval::RunCompare(staged));
+  for (auto& p : summary.written) p = Unstaged(p, dir, options.out_dir);
   RunRecord record;
   record.options = options;
   record.inputs["compare"] = PathStrings(options.result_paths);
   record.results["rows"] = summary.rows;
   record.timings["total_s"] = watch.ElapsedSeconds();
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(options.out_dir, context, record));
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
+  return summary;
+}
+
+// Evaluates into `dir` (the staging folder) and writes run.json there.
+Expected<eval::EvalAteSummary> EvaluateAndRecord(const eval::EvalAteOptions& options, const fs::path& dir,
+                                                 const ToolContext& context, const Stopwatch& watch) {
+  eval::EvalAteOptions staged = options;
+  staged.out_dir = dir;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalAteSummary summary, eval::RunEvalAte(staged));
+  for (auto& p : summary.written) p = Unstaged(p, dir, options.out_dir);
+  RunRecord record;
+  record.options = options;
+  record.inputs = {{"gt", options.gt_path.string()},
+                   {"est", PathStrings(options.est_paths)},
+                   {"runs", PathStrings(options.run_paths)}};
+  record.results = summary;
+  record.timings["total_s"] = watch.ElapsedSeconds();
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
+  return summary;
+}
+
+}  // namespace
+
+Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& options, const ToolContext& context) {
+  Stopwatch watch;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, RunStaged(options.out_dir, context, [&](const fs::path& dir) {
+                             return CompareAndRecord(options, dir, context, watch);
+                           }));
   std::cout << "compared " << summary.rows << " rows into " << options.out_dir.string() << "\n";
   return summary;
 }
@@ -40,16 +71,9 @@ Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, cons
   Stopwatch watch;
   std::error_code ec;
   if (!options.gt_path.empty() && fs::is_directory(options.gt_path, ec)) options.gt_loader = LoadDatasetGroundTruth;
-  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalAteSummary summary, eval::RunEvalAte(options));
-
-  RunRecord record;
-  record.options = options;
-  record.inputs = {{"gt", options.gt_path.string()},
-                   {"est", PathStrings(options.est_paths)},
-                   {"runs", PathStrings(options.run_paths)}};
-  record.results = summary;
-  record.timings["total_s"] = watch.ElapsedSeconds();
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(options.out_dir, context, record));
+  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalAteSummary summary, RunStaged(options.out_dir, context, [&](const fs::path& dir) {
+                             return EvaluateAndRecord(options, dir, context, watch);
+                           }));
 
   for (const auto& e : summary.estimates) {
     std::cout << e.name << ": ate.rmse " << e.ate.translation_m.rmse << " m, pairs " << e.matches.size()

@@ -4,6 +4,7 @@
 
 #include "options_json.h"
 #include "run_record.h"
+#include "staging.h"
 #include "semslam/core/progress.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
@@ -50,21 +51,15 @@ void PrintSummary(const eval::ReconstructionEvalResult& r, const std::filesystem
   std::cout << "wrote " << (out_dir / "metrics.json").string() << std::endl;
 }
 
-}  // namespace
-
-Expected<eval::EvalCompletenessSummary> RunEvalCompletenessTool(const eval::EvalCompletenessOptions& options,
-                                                                const ObservedDatasetOptions& observed,
-                                                                const ToolContext& context) {
-  Stopwatch total;
-  eval::EvalCompletenessOptions o = options;
-  if (!context.quiet && !o.eval.progress) o.eval.progress = LogProgress(1.0);
-  if (!observed.dataset.empty()) {
-    if (!(o.observed_voxel_size_m > 0)) return InvalidArgument("--observed_voxel_size_m must be > 0");
-    SEMSLAM_ASSIGN_OR_RETURN(o.eval.observed_mask, MaskFromFrames(observed, o.observed_voxel_size_m,
-                                                                  o.observed_dilation));
-  }
-  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalCompletenessSummary summary, eval::RunEvalCompleteness(o));
-  if (!context.quiet) PrintSummary(summary.result, o.out_dir);
+// Evaluates into `dir` (the staging folder) and writes run.json there; run.json records `o` as given.
+Expected<eval::EvalCompletenessSummary> EvaluateAndRecord(const eval::EvalCompletenessOptions& o,
+                                                          const ObservedDatasetOptions& observed,
+                                                          const std::filesystem::path& dir,
+                                                          const ToolContext& context, const Stopwatch& total) {
+  eval::EvalCompletenessOptions staged = o;
+  staged.out_dir = dir;
+  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalCompletenessSummary summary, eval::RunEvalCompleteness(staged));
+  for (auto& p : summary.written) p = Unstaged(p, dir, o.out_dir);
 
   RunRecord record;
   record.options = o;
@@ -81,7 +76,28 @@ Expected<eval::EvalCompletenessSummary> RunEvalCompletenessTool(const eval::Eval
                     {"eval_s", summary.eval_seconds},
                     {"write_s", summary.write_seconds},
                     {"total_s", total.ElapsedSeconds()}};
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(o.out_dir, context, record));
+  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
+  return summary;
+}
+
+}  // namespace
+
+Expected<eval::EvalCompletenessSummary> RunEvalCompletenessTool(const eval::EvalCompletenessOptions& options,
+                                                                const ObservedDatasetOptions& observed,
+                                                                const ToolContext& context) {
+  Stopwatch total;
+  eval::EvalCompletenessOptions o = options;
+  if (!context.quiet && !o.eval.progress) o.eval.progress = LogProgress(1.0);
+  if (!observed.dataset.empty()) {
+    if (!(o.observed_voxel_size_m > 0)) return InvalidArgument("--observed_voxel_size_m must be > 0");
+    SEMSLAM_ASSIGN_OR_RETURN(o.eval.observed_mask, MaskFromFrames(observed, o.observed_voxel_size_m,
+                                                                  o.observed_dilation));
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(eval::EvalCompletenessSummary summary,
+                           RunStaged(o.out_dir, context, [&](const std::filesystem::path& dir) {
+                             return EvaluateAndRecord(o, observed, dir, context, total);
+                           }));
+  if (!context.quiet) PrintSummary(summary.result, o.out_dir);
   return summary;
 }
 

@@ -1,6 +1,6 @@
 // Helpers for the thin tool mains: parse CLI -> Options (over an optional --config file) -> call
 // one pipeline::RunXTool() -> map errors to exit codes (0 ok, 1 algorithm failed, 2 bad usage /
-// bad input).
+// bad input, 3 I/O error, 128 + signal when interrupted; docs/reliability.md).
 #pragma once
 
 #include <filesystem>
@@ -10,9 +10,20 @@
 
 #include "semslam/core/status.h"
 #include "semslam/pipeline/options_codec.h"
+#include "semslam/pipeline/staged_output.h"
 #include "semslam/pipeline/tool_context.h"
 
 namespace semslam::tools {
+
+// Every tool's main():   int main(int argc, char** argv) { return tools::GuardedMain("fuse_tsdf", argc, argv, Main); }
+// Runs `body` with the process-level guarantees of every tool: SIGINT / SIGTERM / SIGHUP remove
+// the run's staged output (ProcessCleanup()) and exit 128 + signal with one line on stderr; SIGXFSZ
+// is ignored so a write over the file-size limit fails as an I/O error (exit 3); no exception
+// escapes (std::bad_alloc -> "out of memory", exit 1; other exceptions -> exit 1 naming them).
+int GuardedMain(const char* tool, int argc, char** argv, int (*body)(int, char**));
+
+// The process's interruption clean-up registry (one per process: signals are process-wide).
+pipeline::InterruptCleanup& ProcessCleanup();
 
 struct CommonFlags {
   std::string log_level = "info";
@@ -28,7 +39,8 @@ Status ApplyCommonFlags(const CommonFlags& flags);
 int ReportStatus(const std::string& tool, const Status& status);
 
 // Parses argv with CLI11; on --help or a parse error returns the exit code to use (0 for help,
-// 2 for bad usage), otherwise -1 to continue.
+// 2 for bad usage), otherwise -1 to continue. Unsigned options reject negative values (CLI11 would
+// wrap them), and an unknown argument is reported by name even when a required one is missing.
 int ParseOrExit(CLI::App& app, int argc, char** argv);
 
 std::string CommandLine(int argc, char** argv);
@@ -55,6 +67,9 @@ CLI::Option* AddDeprecatedAlias(CLI::App& app, const std::string& old_flag, cons
 class ToolMain {
  public:
   ToolMain(std::string tool, int argc, char** argv);
+  ToolMain(const ToolMain&) = delete;
+  ToolMain& operator=(const ToolMain&) = delete;
+  ~ToolMain();
 
   // Loads --config (if given) into *options, so the flags bound afterwards start from its values
   // and override them when given.
@@ -83,6 +98,7 @@ class ToolMain {
   int argc_;
   char** argv_;
   std::string config_flag_;
+  const char* previous_name_ = nullptr;  // the process's tool name before this ToolMain
 };
 
 }  // namespace semslam::tools
