@@ -6,4 +6,5 @@ semslam_add_test(core_test
     camera_test.cc
     trajectory_test.cc
     image_labels_files_test.cc
+    number_parsing_test.cc
   DEPS semslam::core)

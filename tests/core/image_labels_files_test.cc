@@ -138,7 +138,9 @@ TEST(FileUtil, StrictParsingAndSplitting) {
   EXPECT_EQ(Trim(" \t x y \r\n"), "x y");
 }
 
-// ParseDouble's from_chars fast path must give strtod's value (bit for bit) and strtod's verdict.
+// ParseDouble's from_chars fast path must give strtod's value (bit for bit) and strtod's verdict,
+// where ERANGE counts as a failure only on overflow (+-HUGE_VAL): an underflowing value such as the
+// subnormal 1e-310 is valid input (issue 14).
 TEST(FileUtil, ParseDoubleMatchesStrtod) {
   std::vector<std::string> tokens = {"0",     "-0",      "0.000000", "+1.5",   " 1",     "1 ",      "0x1p3",  ".5",
                                      "5.",    "-.5e-3",  "1e-310",   "-1e-320", "1e-400", "1e308",   "1.8e308", "INF",
@@ -158,7 +160,8 @@ TEST(FileUtil, ParseDoubleMatchesStrtod) {
       errno = 0;
       char* end = nullptr;
       const double ref = std::strtod(t.c_str(), &end);
-      const bool ref_ok = end == t.c_str() + t.size() && errno != ERANGE && (allow_non_finite || std::isfinite(ref));
+      const bool overflow = errno == ERANGE && std::fabs(ref) == HUGE_VAL;
+      const bool ref_ok = end == t.c_str() + t.size() && !overflow && (allow_non_finite || std::isfinite(ref));
       double v = 12345.0;
       ASSERT_EQ(ParseDouble(t, &v, allow_non_finite), ref_ok) << "'" << t << "'";
       if (ref_ok && !std::isnan(ref)) EXPECT_EQ(std::memcmp(&v, &ref, sizeof v), 0) << "'" << t << "'";

@@ -6,6 +6,7 @@ semslam_add_test(io_test
     calibration_imu_test.cc
     colmap_table_test.cc
     segmentation_folder_test.cc
+    bounded_parsing_test.cc
   DEPS semslam::io semslam::io_image opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 semslam_add_test(io_realdata_test
@@ -14,3 +15,19 @@ semslam_add_test(io_realdata_test
     realdata_files_test.cc
   DEPS semslam::io
   LABELS realdata)
+
+# Bounded reading of the mapping layer's raw map files (it has no reader test of its own here).
+if(TARGET semslam::mapping)
+  semslam_add_test(io_map_bounds_test SOURCES map_io_bounds_test.cc DEPS semslam::mapping)
+endif()
+
+# Bounded memory: hostile headers and a 20 MB file of `a` lines under `ulimit -v` (the tools'
+# bound on a tiny input + 2x the file + 64 MiB) exit 2 naming the file, never a signal.
+if(TARGET eval_ate AND TARGET eval_completeness AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_test(NAME io_bounded_memory
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bounded_memory_test.sh $<TARGET_FILE:eval_ate>
+                   $<TARGET_FILE:eval_completeness> ${CMAKE_CURRENT_BINARY_DIR}/bounded_memory)
+  set_tests_properties(io_bounded_memory PROPERTIES LABELS unit)
+  # ctest runs whatever binaries exist: build the tools with the tests.
+  add_dependencies(io_test eval_ate eval_completeness)
+endif()

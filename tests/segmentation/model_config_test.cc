@@ -129,5 +129,64 @@ TEST(ModelConfig, ErrorsNameTheFileAndKey) {
   EXPECT_FALSE(LoadModelConfig(dir / "does_not_exist.yaml", dir).ok());
 }
 
+// Bounded, exception-free reading (issue 14): wrong YAML structure, non-finite numbers, oversized
+// files and too many classes are errors naming the file (and line), never an escaped exception.
+TEST(ModelConfig, MalformedStructureAndValuesAreErrorsNamingTheFile) {
+  const fs::path dir = ScratchDir();
+  struct Case {
+    std::string name, yaml;
+    long line;
+    std::string expected;
+  };
+  for (const Case& c :
+       {Case{"scalar_input.yaml", "model: a.onnx\ninput: 5\nclasses: [a]\n", 2, "must be a mapping"},
+        Case{"seq_output.yaml", "model: a.onnx\ninput: {width: 8, height: 8}\noutput: [1, 2]\nclasses: [a]\n", 3,
+             "must be a mapping"},
+        Case{"nan_mean.yaml", "model: a.onnx\ninput: {width: 8, height: 8, mean: [1, .nan, 3]}\nclasses: [a]\n", 2,
+             "finite"},
+        Case{"inf_pad.yaml", "model: a.onnx\ninput: {width: 8, height: 8, pad_value: .inf}\nclasses: [a]\n", 2,
+             "finite"},
+        Case{"big_width.yaml", "model: a.onnx\ninput: {width: 99999999999999, height: 8}\nclasses: [a]\n", 2,
+             "wrong type"}}) {
+    SCOPED_TRACE(c.name);
+    Write(dir / c.name, c.yaml);
+    const auto r = LoadModelConfig(dir / c.name, dir);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), StatusCode::kParseError);
+    EXPECT_NE(r.status().message().find(c.name + ":" + std::to_string(c.line) + ":"), std::string::npos)
+        << r.status().message();
+    EXPECT_NE(r.status().message().find(c.expected), std::string::npos) << r.status().message();
+  }
+  Write(dir / "huge.yaml", "model: a.onnx\n" + std::string(2 << 20, '#') + "\n");
+  const auto h = LoadModelConfig(dir / "huge.yaml", dir);
+  EXPECT_EQ(h.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(h.status().message().find("huge.yaml"), std::string::npos) << h.status().message();
+
+  // A label map whose key is a list (yaml-cpp threw from as<std::string>()).
+  Write(dir / "map_cfg.yaml", "model: a.onnx\ninput: {width: 8, height: 8}\nclasses: [a]\nlabel_map: km.yaml\n");
+  Write(dir / "km.yaml", "a: sofa\n[x, y]: table\n");
+  const auto k = LoadModelConfig(dir / "map_cfg.yaml", dir);
+  ASSERT_FALSE(k.ok());
+  EXPECT_NE(k.status().message().find("km.yaml:2"), std::string::npos) << k.status().message();
+}
+
+TEST(ModelConfig, ClassFilesAreReadLineByLineAndBounded) {
+  const fs::path dir = ScratchDir();
+  std::string many;
+  for (int i = 0; i < 70000; ++i) many += "c" + std::to_string(i) + "\n";
+  Write(dir / "many.txt", many);
+  const auto m = ReadClassNames(dir / "many.txt");
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("many.txt:65536"), std::string::npos) << m.status().message();
+  Write(dir / "gap.txt", "a\n\n  \nb\n");
+  const auto g = ReadClassNames(dir / "gap.txt");
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.status().message().find("gap.txt:2"), std::string::npos) << g.status().message();
+  Write(dir / "tail.txt", "a\r\nb\n\n\n");
+  const auto t = ReadClassNames(dir / "tail.txt");
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(*t, (std::vector<std::string>{"a", "b"}));
+}
+
 }  // namespace
 }  // namespace semslam::segmentation

@@ -146,7 +146,10 @@ bool ParseDouble(const std::string& token, double* value, bool allow_non_finite)
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(token.c_str(), &end);
-  if (end != token.c_str() + token.size() || errno == ERANGE) return false;
+  if (end != token.c_str() + token.size()) return false;
+  // strtod sets ERANGE on overflow (result +-HUGE_VAL) and on underflow (a subnormal or zero
+  // result, e.g. "1e-310"): only overflow is an error; an underflowing value is representable.
+  if (errno == ERANGE && std::fabs(v) == HUGE_VAL) return false;
   if (!allow_non_finite && !std::isfinite(v)) return false;
   *value = v;
   return true;
@@ -157,7 +160,10 @@ bool ParseInt64(const std::string& token, int64_t* value) {
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(token.c_str(), &end, 10);
-  if (end != token.c_str() + token.size() || errno == ERANGE) return false;
+  if (end != token.c_str() + token.size()) return false;
+  // Out of range: strtoll clamps to LLONG_MIN/LLONG_MAX and sets ERANGE; the clamped value is
+  // never returned.
+  if (errno == ERANGE) return false;
   *value = v;
   return true;
 }

@@ -1,6 +1,8 @@
 #include "semslam/core/label_set.h"
 
+#include <algorithm>
 #include <sstream>
+#include <unordered_set>
 
 #include "semslam/core/file_util.h"
 
@@ -34,6 +36,10 @@ std::array<uint8_t, 3> LabelSet::Color(uint16_t id) const {
 
 Expected<LabelSet> LabelSet::ParseCsv(const std::string& text, const std::string& source) {
   LabelSet set;
+  // Duplicates found in O(1) per line (ids are at most 65536, so the set stays small); Add()'s
+  // linear search made a 65536-line file quadratic.
+  std::unordered_set<uint16_t> ids;
+  std::unordered_set<std::string> names;
   std::istringstream in(text);
   std::string line;
   long line_no = 0;
@@ -42,14 +48,16 @@ Expected<LabelSet> LabelSet::ParseCsv(const std::string& text, const std::string
     ++line_no;
     const std::string t = Trim(line);
     if (t.empty() || t[0] == '#') continue;
-    auto fields = SplitString(t, ',');
-    for (auto& f : fields) f = Trim(f);
-    if (!header_seen && !fields.empty() && fields[0] == "id") {
+    // Count the fields before splitting, so a huge line is not split into a huge vector.
+    const size_t num_fields = static_cast<size_t>(std::count(t.begin(), t.end(), ',')) + 1;
+    if (!header_seen && Trim(t.substr(0, t.find(','))) == "id") {
       header_seen = true;
       continue;
     }
-    if (fields.size() != 5)
-      return ParseError(source, line_no, "expected 5 fields 'id,name,r,g,b', found " + std::to_string(fields.size()));
+    if (num_fields != 5)
+      return ParseError(source, line_no, "expected 5 fields 'id,name,r,g,b', found " + std::to_string(num_fields));
+    auto fields = SplitString(t, ',');
+    for (auto& f : fields) f = Trim(f);
     int64_t id, r, g, b;
     if (!ParseInt64(fields[0], &id) || id < 0 || id > 65535)
       return ParseError(source, line_no, "id '" + fields[0] + "' is not an integer in [0, 65535]");
@@ -57,9 +65,12 @@ Expected<LabelSet> LabelSet::ParseCsv(const std::string& text, const std::string
         g < 0 || g > 255 || b < 0 || b > 255)
       return ParseError(source, line_no, "colour must be three integers in [0, 255]");
     if (fields[1].empty()) return ParseError(source, line_no, "empty label name");
-    Status s = set.Add({static_cast<uint16_t>(id), fields[1],
-                        {static_cast<uint8_t>(r), static_cast<uint8_t>(g), static_cast<uint8_t>(b)}});
-    if (!s.ok()) return ParseError(source, line_no, s.message());
+    if (!ids.insert(static_cast<uint16_t>(id)).second)
+      return ParseError(source, line_no, "label id " + std::to_string(id) + " is defined twice");
+    if (!names.insert(fields[1]).second)
+      return ParseError(source, line_no, "label name '" + fields[1] + "' is defined twice");
+    set.labels_.push_back({static_cast<uint16_t>(id), fields[1],
+                           {static_cast<uint8_t>(r), static_cast<uint8_t>(g), static_cast<uint8_t>(b)}});
   }
   return set;
 }

@@ -134,7 +134,11 @@ Expected<int64_t> ParseSecondsToNs(std::string_view text) {
       const long double v = std::stold(std::string(text), &used);
       if (used != text.size() || !std::isfinite(static_cast<double>(v)))
         return InvalidArgument("malformed timestamp '" + std::string(text) + "'");
-      return static_cast<int64_t>(std::llround(v * 1e9L));
+      // llround of a value outside int64 is undefined (in practice INT64_MIN): reject it.
+      const long double ns = v * 1e9L;
+      if (!(std::fabs(ns) < 9223372036854775807.0L))
+        return InvalidArgument("timestamp '" + std::string(text) + "' is out of range");
+      return static_cast<int64_t>(std::llround(ns));
     } catch (...) {
       return InvalidArgument("malformed timestamp '" + std::string(text) + "'");
     }

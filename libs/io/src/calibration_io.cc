@@ -29,8 +29,19 @@ long LineOf(const YAML::Node& n) {
   }
 }
 
+// Calibration files are a few kB; yaml-cpp's node tree costs many times the text, so a larger
+// file is refused before it is parsed (documented in calibration_io.h).
+constexpr uintmax_t kMaxCalibrationFileBytes = uintmax_t{1} << 20;
+
 Expected<Doc> LoadYaml(const fs::path& path) {
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxCalibrationFileBytes)
+    return InvalidArgument(path.string() + ": " + std::to_string(size) +
+                           " bytes is more than a calibration file may have (1 MiB)");
   SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
+  if (text.size() > kMaxCalibrationFileBytes)
+    return InvalidArgument(path.string() + ": more than a calibration file may have (1 MiB)");
   // OpenCV-style "%YAML:1.0" directives are not YAML 1.2; blank them, keeping line numbers.
   std::string cleaned;
   std::istringstream in(text);
@@ -148,8 +159,11 @@ Expected<EurocCameraCalibration> ReadEurocCameraYaml(const fs::path& path) {
   c.fy = k[1];
   c.cx = k[2];
   c.cy = k[3];
-  if (res[0] != std::floor(res[0]) || res[1] != std::floor(res[1]))
-    return ParseError(d.file, LineOf(d.root["resolution"]), "resolution must be two integers [width, height]");
+  // Range first: converting a double outside int to int is undefined.
+  if (res[0] != std::floor(res[0]) || res[1] != std::floor(res[1]) || std::abs(res[0]) > 1e6 ||
+      std::abs(res[1]) > 1e6)
+    return ParseError(d.file, LineOf(d.root["resolution"]),
+                      "resolution must be two integers [width, height] of at most 1000000");
   c.width = static_cast<int>(res[0]);
   c.height = static_cast<int>(res[1]);
   c.model = CameraModel::kPinhole;
@@ -207,8 +221,8 @@ Expected<Calibration> ReadCalibrationYaml(const fs::path& path) {
   c.model = *m;
   SEMSLAM_ASSIGN_OR_RETURN(double w, GetDouble(d, cam, "width"));
   SEMSLAM_ASSIGN_OR_RETURN(double h, GetDouble(d, cam, "height"));
-  if (w != std::floor(w) || h != std::floor(h) || w > 1e6 || h > 1e6)
-    return ParseError(d.file, LineOf(cam), "camera width and height must be integers");
+  if (w != std::floor(w) || h != std::floor(h) || std::abs(w) > 1e6 || std::abs(h) > 1e6)
+    return ParseError(d.file, LineOf(cam), "camera width and height must be integers of at most 1000000");
   c.width = static_cast<int>(w);
   c.height = static_cast<int>(h);
   SEMSLAM_ASSIGN_OR_RETURN(c.fx, GetDouble(d, cam, "fx"));

@@ -55,28 +55,49 @@ Status CheckQuaternion(const std::string& file, long line, const Eigen::Quaterni
 
 // ---------------- text ----------------
 
-// Data lines (not blank, not '#') with their line numbers; images.txt needs raw pairs instead.
-struct TextLines {
-  std::vector<std::string> lines;  // all lines, trimmed
-};
+// The lines of a text file one at a time, trimmed (images.txt needs raw pairs, so comments are
+// skipped by the readers); the file is held once, never split into a vector of lines.
+class TextLines {
+ public:
+  explicit TextLines(std::string text) : text_(std::move(text)), cursor_(text_) {}
+  bool Next(std::string* line) {
+    std::string_view l;
+    if (!cursor_.Next(&l)) return false;
+    *line = std::string(internal::TrimView(l));
+    return true;
+  }
+  long line() const { return cursor_.line(); }
 
-Expected<TextLines> LoadLines(const fs::path& p) {
-  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(p));
-  TextLines t;
-  for (auto l : internal::SplitLines(text)) t.lines.push_back(Trim(std::string(l)));
-  return t;
-}
+ private:
+  std::string text_;
+  internal::LineCursor cursor_;
+};
 
 bool IsSkippable(const std::string& l) { return l.empty() || l[0] == '#'; }
 
+// Whitespace-separated fields of a line, at most `max_fields` of them (the count is exact).
+std::vector<std::string> Fields(const std::string& line, size_t max_fields, size_t* count) {
+  *count = internal::CountFields(line, false);
+  return internal::FirstFields(line, false, max_fields);
+}
+
+// Camera models have at most 12 parameters (kModels); an unknown model up to this many.
+constexpr size_t kMaxCameraParams = 64;
+
 Status ReadCamerasText(const fs::path& p, ColmapModel* model) {
-  SEMSLAM_ASSIGN_OR_RETURN(TextLines t, LoadLines(p));
+  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(p));
+  TextLines t(std::move(text));
   const std::string file = p.string();
-  for (size_t i = 0; i < t.lines.size(); ++i) {
-    if (IsSkippable(t.lines[i])) continue;
-    const long ln = static_cast<long>(i + 1);
-    const auto tok = SplitWhitespace(t.lines[i]);
-    if (tok.size() < 4) return ParseError(file, ln, "expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS...'");
+  for (std::string line; t.Next(&line);) {
+    if (IsSkippable(line)) continue;
+    const long ln = t.line();
+    size_t n = 0;
+    const auto tok = Fields(line, 4 + kMaxCameraParams, &n);
+    if (n < 4) return ParseError(file, ln, "expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS...'");
+    if (n > 4 + kMaxCameraParams)
+      return ParseError(file, ln,
+                        "expected at most " + std::to_string(kMaxCameraParams) + " camera parameters, found " +
+                            std::to_string(n - 4));
     ColmapCamera c;
     int64_t id = 0, w = 0, h = 0;
     if (!ParseInt64(tok[0], &id) || id < 0 || id > std::numeric_limits<uint32_t>::max())
@@ -102,17 +123,39 @@ Status ReadCamerasText(const fs::path& p, ColmapModel* model) {
   return Status::Ok();
 }
 
+// POINTS2D line of an image: triples 'X Y POINT3D_ID', counted before anything is stored.
+Status ReadPoints2dLine(const std::string& file, long ln, const std::string& line, ColmapImage* im) {
+  const size_t n = internal::CountFields(line, false);
+  if (n % 3 != 0)
+    return ParseError(file, ln, "expected POINTS2D as triples 'X Y POINT3D_ID', found " + std::to_string(n) + " values");
+  im->points2d.reserve(n / 3);
+  im->point3d_ids.reserve(n / 3);
+  internal::FieldCursor fields(line, false);
+  std::string_view f[3];
+  for (size_t k = 0; fields.Next(&f[0]) && fields.Next(&f[1]) && fields.Next(&f[2]); ++k) {
+    double x, y;
+    int64_t pid;
+    if (!ParseDouble(std::string(f[0]), &x) || !ParseDouble(std::string(f[1]), &y) ||
+        !ParseInt64(std::string(f[2]), &pid))
+      return ParseError(file, ln, "bad 2D point " + std::to_string(k));
+    im->points2d.emplace_back(x, y);
+    im->point3d_ids.push_back(pid);
+  }
+  return Status::Ok();
+}
+
 Status ReadImagesText(const fs::path& p, ColmapModel* model) {
-  SEMSLAM_ASSIGN_OR_RETURN(TextLines t, LoadLines(p));
+  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(p));
+  TextLines t(std::move(text));
   const std::string file = p.string();
-  for (size_t i = 0; i < t.lines.size(); ++i) {
-    if (IsSkippable(t.lines[i])) continue;
-    const long ln = static_cast<long>(i + 1);
-    const auto tok = SplitWhitespace(t.lines[i]);
-    if (tok.size() < 10)
-      return ParseError(
-          file, ln,
-          "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', found " + std::to_string(tok.size()) + " fields");
+  for (std::string line; t.Next(&line);) {
+    if (IsSkippable(line)) continue;
+    const long ln = t.line();
+    size_t n = 0;
+    const auto tok = Fields(line, 10, &n);
+    if (n < 10)
+      return ParseError(file, ln,
+                        "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', found " + std::to_string(n) + " fields");
     ColmapImage im;
     int64_t id = 0, cam = 0;
     if (!ParseInt64(tok[0], &id) || id < 0 || id > std::numeric_limits<uint32_t>::max())
@@ -128,41 +171,48 @@ Status ReadImagesText(const fs::path& p, ColmapModel* model) {
     SEMSLAM_RETURN_IF_ERROR(
         CheckQuaternion(file, ln, Eigen::Quaterniond(v[0], v[1], v[2], v[3]), &im.cam_from_world.rotation));
     im.cam_from_world.translation = Eigen::Vector3d(v[4], v[5], v[6]);
-    im.name = tok[9];
-    for (size_t k = 10; k < tok.size(); ++k) im.name += " " + tok[k];
+    // NAME may hold spaces: fields 10.. joined by one space.
+    internal::FieldCursor rest(line, false);
+    std::string_view f;
+    for (size_t k = 0; rest.Next(&f); ++k)
+      if (k >= 9) im.name += (k > 9 ? " " : "") + std::string(f);
     // The next line holds the 2D points (possibly empty).
-    ++i;
-    if (i < t.lines.size()) {
-      const auto pts = SplitWhitespace(t.lines[i]);
-      if (pts.size() % 3 != 0)
-        return ParseError(
-            file, ln + 1,
-            "expected POINTS2D as triples 'X Y POINT3D_ID', found " + std::to_string(pts.size()) + " values");
-      for (size_t k = 0; k < pts.size(); k += 3) {
-        double x, y;
-        int64_t pid;
-        if (!ParseDouble(pts[k], &x) || !ParseDouble(pts[k + 1], &y) || !ParseInt64(pts[k + 2], &pid))
-          return ParseError(file, ln + 1, "bad 2D point " + std::to_string(k / 3));
-        im.points2d.emplace_back(x, y);
-        im.point3d_ids.push_back(pid);
-      }
-    }
+    if (std::string pts_line; t.Next(&pts_line)) SEMSLAM_RETURN_IF_ERROR(ReadPoints2dLine(file, ln + 1, pts_line, &im));
     if (!model->images.emplace(im.image_id, im).second) return ParseError(file, ln, "duplicated IMAGE_ID " + tok[0]);
   }
   return Status::Ok();
 }
 
+// TRACK[] of a points3D.txt line: the `count` (IMAGE_ID, POINT2D_IDX) pairs after field 8.
+Status ReadTrack(const std::string& file, long ln, const std::string& line, size_t count, ColmapPoint3D* pt) {
+  internal::FieldCursor fields(line, false);
+  std::string_view f;
+  for (int k = 0; k < 8; ++k) (void)fields.Next(&f);
+  pt->track.reserve(count);
+  std::string_view a, b;
+  for (size_t k = 0; fields.Next(&a) && fields.Next(&b); ++k) {
+    int64_t im, idx;
+    if (!ParseInt64(std::string(a), &im) || !ParseInt64(std::string(b), &idx) || im < 0 || idx < 0 ||
+        im > std::numeric_limits<uint32_t>::max() || idx > std::numeric_limits<uint32_t>::max())
+      return ParseError(file, ln, "bad track element " + std::to_string(k));
+    pt->track.push_back({static_cast<uint32_t>(im), static_cast<uint32_t>(idx)});
+  }
+  return Status::Ok();
+}
+
 Status ReadPointsText(const fs::path& p, ColmapModel* model) {
-  SEMSLAM_ASSIGN_OR_RETURN(TextLines t, LoadLines(p));
+  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(p));
+  TextLines t(std::move(text));
   const std::string file = p.string();
-  for (size_t i = 0; i < t.lines.size(); ++i) {
-    if (IsSkippable(t.lines[i])) continue;
-    const long ln = static_cast<long>(i + 1);
-    const auto tok = SplitWhitespace(t.lines[i]);
-    if (tok.size() < 8 || (tok.size() - 8) % 2 != 0)
+  for (std::string line; t.Next(&line);) {
+    if (IsSkippable(line)) continue;
+    const long ln = t.line();
+    size_t n = 0;
+    const auto tok = Fields(line, 8, &n);
+    if (n < 8 || (n - 8) % 2 != 0)
       return ParseError(file, ln,
                         "expected 'POINT3D_ID X Y Z R G B ERROR (IMAGE_ID POINT2D_IDX)...', found " +
-                            std::to_string(tok.size()) + " fields");
+                            std::to_string(n) + " fields");
     ColmapPoint3D pt;
     int64_t id;
     if (!ParseInt64(tok[0], &id) || id < 0) return ParseError(file, ln, "bad POINT3D_ID '" + tok[0] + "'");
@@ -176,13 +226,7 @@ Status ReadPointsText(const fs::path& p, ColmapModel* model) {
       pt.rgb[static_cast<size_t>(k)] = static_cast<uint8_t>(c);
     }
     if (!ParseDouble(tok[7], &pt.error)) return ParseError(file, ln, "bad ERROR '" + tok[7] + "'");
-    for (size_t k = 8; k < tok.size(); k += 2) {
-      int64_t im, idx;
-      if (!ParseInt64(tok[k], &im) || !ParseInt64(tok[k + 1], &idx) || im < 0 || idx < 0 ||
-          im > std::numeric_limits<uint32_t>::max() || idx > std::numeric_limits<uint32_t>::max())
-        return ParseError(file, ln, "bad track element " + std::to_string((k - 8) / 2));
-      pt.track.push_back({static_cast<uint32_t>(im), static_cast<uint32_t>(idx)});
-    }
+    SEMSLAM_RETURN_IF_ERROR(ReadTrack(file, ln, line, (n - 8) / 2, &pt));
     if (!model->points3d.emplace(pt.point3d_id, pt).second)
       return ParseError(file, ln, "duplicated POINT3D_ID " + tok[0]);
   }
@@ -220,6 +264,14 @@ class Reader {
                             " does not fit in the remaining " + std::to_string(data_.size() - pos_) + " bytes");
     return Status::Ok();
   }
+  // A double that must be finite (text files reject NaN/inf the same way).
+  Status GetFinite(double* v, const char* what) {
+    SEMSLAM_RETURN_IF_ERROR(Get(v, what));
+    if (!std::isfinite(*v))
+      return ParseError(file_, 0,
+                        std::string(what) + " is not finite (offset " + std::to_string(pos_ - sizeof(double)) + ")");
+    return Status::Ok();
+  }
   bool AtEnd() const { return pos_ == data_.size(); }
   const std::string& file() const { return file_; }
 
@@ -247,10 +299,15 @@ Status ReadCamerasBinary(const fs::path& p, ColmapModel* model) {
     SEMSLAM_RETURN_IF_ERROR(r.Get(&c.width, "width"));
     SEMSLAM_RETURN_IF_ERROR(r.Get(&c.height, "height"));
     const ModelInfo* m = ModelById(model_id);
-    if (m == nullptr) return ParseError(r.file(), 0, "unknown camera model id " + std::to_string(model_id));
+    if (m == nullptr)
+      return ParseError(r.file(), 0,
+                        "camera " + std::to_string(c.camera_id) + ": unknown camera model id " +
+                            std::to_string(model_id) + " (expected 0 to 10)");
+    if (c.width == 0 || c.height == 0)
+      return ParseError(r.file(), 0, "camera " + std::to_string(c.camera_id) + ": width and height must be > 0");
     c.model = m->name;
     c.params.resize(m->num_params);
-    for (auto& v : c.params) SEMSLAM_RETURN_IF_ERROR(r.Get(&v, "camera parameters"));
+    for (auto& v : c.params) SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&v, "camera parameter"));
     if (!model->cameras.emplace(c.camera_id, c).second)
       return ParseError(r.file(), 0, "duplicated camera id " + std::to_string(c.camera_id));
   }
@@ -267,7 +324,7 @@ Status ReadImagesBinary(const fs::path& p, ColmapModel* model) {
     double q[4], t[3];
     SEMSLAM_RETURN_IF_ERROR(r.Get(&im.image_id, "image id"));
     for (double& v : q) SEMSLAM_RETURN_IF_ERROR(r.Get(&v, "qvec"));
-    for (double& v : t) SEMSLAM_RETURN_IF_ERROR(r.Get(&v, "tvec"));
+    for (double& v : t) SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&v, "tvec"));
     SEMSLAM_RETURN_IF_ERROR(r.Get(&im.camera_id, "camera id"));
     SEMSLAM_RETURN_IF_ERROR(r.GetString(&im.name));
     SEMSLAM_RETURN_IF_ERROR(
@@ -278,8 +335,8 @@ Status ReadImagesBinary(const fs::path& p, ColmapModel* model) {
     im.points2d.resize(np);
     im.point3d_ids.resize(np);
     for (uint64_t k = 0; k < np; ++k) {
-      SEMSLAM_RETURN_IF_ERROR(r.Get(&im.points2d[k].x(), "2D point"));
-      SEMSLAM_RETURN_IF_ERROR(r.Get(&im.points2d[k].y(), "2D point"));
+      SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&im.points2d[k].x(), "2D point"));
+      SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&im.points2d[k].y(), "2D point"));
       SEMSLAM_RETURN_IF_ERROR(r.Get(&im.point3d_ids[k], "3D point id"));
     }
     if (!model->images.emplace(im.image_id, im).second)
@@ -296,9 +353,9 @@ Status ReadPointsBinary(const fs::path& p, ColmapModel* model) {
   for (uint64_t i = 0; i < n; ++i) {
     ColmapPoint3D pt;
     SEMSLAM_RETURN_IF_ERROR(r.Get(&pt.point3d_id, "point id"));
-    for (int k = 0; k < 3; ++k) SEMSLAM_RETURN_IF_ERROR(r.Get(&pt.xyz[k], "xyz"));
+    for (int k = 0; k < 3; ++k) SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&pt.xyz[k], "xyz"));
     for (auto& c : pt.rgb) SEMSLAM_RETURN_IF_ERROR(r.Get(&c, "rgb"));
-    SEMSLAM_RETURN_IF_ERROR(r.Get(&pt.error, "error"));
+    SEMSLAM_RETURN_IF_ERROR(r.GetFinite(&pt.error, "error"));
     uint64_t len;
     SEMSLAM_RETURN_IF_ERROR(r.GetCount(&len, 8, "track length"));
     pt.track.resize(len);

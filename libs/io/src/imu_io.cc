@@ -14,25 +14,26 @@ Expected<ImuSamples> ReadImuCsv(const fs::path& path) {
   static const char* kNames[] = {"w_x", "w_y", "w_z", "a_x", "a_y", "a_z"};
   const std::string file = path.string();
   ImuSamples out;
-  const auto lines = internal::SplitLines(text);
+  // One line at a time; of a line only its first 7 fields are copied (the rest are counted).
+  internal::LineCursor lines(text);
   long prev_line = 0;
   bool first_data = true;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const long ln = static_cast<long>(i + 1);
-    const std::string line = Trim(std::string(lines[i]));
+  for (std::string_view raw; lines.Next(&raw);) {
+    const long ln = lines.line();
+    const std::string_view line = internal::TrimView(raw);
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> f = SplitString(line, ',');
-    for (auto& s : f) s = Trim(s);
+    const std::vector<std::string> f = internal::FirstFields(line, /*comma=*/true, 7, /*keep_trailing_empty=*/true);
     double probe;
     if (first_data && !f.empty() && !ParseDouble(f[0], &probe, true)) {  // header without '#'
       first_data = false;
       continue;
     }
     first_data = false;
-    if (f.size() != 7)
+    const size_t num_fields = internal::CountFields(line, /*comma=*/true, /*keep_trailing_empty=*/true);
+    if (num_fields != 7)
       return ParseError(file, ln,
                         "expected 7 comma-separated values (timestamp [ns], w_x, w_y, w_z, a_x, a_y, a_z), found " +
-                            std::to_string(f.size()));
+                            std::to_string(num_fields));
     ImuSample s;
     if (!ParseInt64(f[0], &s.t_ns))
       return ParseError(file, ln, "expected an integer timestamp in ns, found '" + f[0] + "'");

@@ -98,6 +98,9 @@ struct Element {
 
 enum class Format { kAscii, kBinaryLittle, kBinaryBig };
 
+// Hard limit on the records of one element (ply.h), checked before anything is allocated.
+constexpr uint64_t kMaxPlyElementCount = (uint64_t{1} << 31) - 1;
+
 Target VertexTarget(const std::string& n) {
   if (n == "x") return Target::kX;
   if (n == "y") return Target::kY;
@@ -229,6 +232,7 @@ class AsciiCursor {
     return ParseDouble(*token, out, /*allow_non_finite=*/true);
   }
   bool AtLineEnd() const { return cur_.find_first_not_of(" \t\r") == std::string_view::npos; }
+  size_t remaining() const { return data_.size() - pos_; }
   long line() const { return line_; }
 
  private:
@@ -254,14 +258,14 @@ uint8_t ToColor(double v, Type t) {
 bool AssignVertex(Mesh* mesh, size_t i, const Property& p, double v) {
   switch (p.target) {
     case Target::kX:
-      mesh->vertices[i].x() = static_cast<float>(v);
-      break;
     case Target::kY:
-      mesh->vertices[i].y() = static_cast<float>(v);
+    case Target::kZ: {
+      // Finite as a float: NaN, infinities and doubles beyond the float range are errors.
+      const float f = static_cast<float>(v);
+      if (!std::isfinite(f)) return false;
+      mesh->vertices[i][static_cast<int>(p.target) - static_cast<int>(Target::kX)] = f;
       break;
-    case Target::kZ:
-      mesh->vertices[i].z() = static_cast<float>(v);
-      break;
+    }
     case Target::kNx:
       mesh->normals[i].x() = static_cast<float>(v);
       break;
@@ -351,7 +355,11 @@ Status ParseElementLine(const std::vector<std::string>& tok, const fs::path& pat
                         std::vector<Element>* elements) {
   int64_t count = 0;
   if (tok.size() != 3 || !ParseInt64(tok[2], &count) || count < 0)
-    return HeaderError(path, line, "expected 'element <name> <count>'");
+    return HeaderError(path, line, "expected 'element <name> <count>' with a count in [0, 2^63)");
+  if (static_cast<uint64_t>(count) > kMaxPlyElementCount)
+    return HeaderError(path, line,
+                       "element '" + tok[1] + "' declares " + tok[2] + " records, more than the limit of " +
+                           std::to_string(kMaxPlyElementCount));
   Element e;
   e.name = tok[1];
   e.count = static_cast<uint64_t>(count);
@@ -416,6 +424,35 @@ Expected<PlyHeader> ParseHeader(const std::string& data, const fs::path& path) {
   h.body_pos = lines.pos();
   h.body_line = lines.line();
   return h;
+}
+
+// Smallest size one record of `e` can have: binary, its scalars plus the count of each list
+// (an empty list); ASCII, one character and one separator per value (a list at least its count).
+uint64_t MinRecordBytes(const Element& e, bool ascii) {
+  if (ascii) return 2 * static_cast<uint64_t>(std::max<size_t>(e.properties.size(), 1));
+  uint64_t n = 0;
+  for (const auto& p : e.properties) n += TypeSize(p.is_list ? p.count_type : p.type);
+  return n;
+}
+
+// Every count in the header against the bytes after it, before anything is allocated: a corrupt
+// or hostile count ("element face 1000000000000" in a 217-byte file) is an error, not a
+// std::bad_alloc. An ASCII file may lack the last newline, hence one byte of slack.
+Status CheckElementSizes(const PlyHeader& h, size_t data_size, const fs::path& path) {
+  const bool ascii = h.format == Format::kAscii;
+  const uint64_t body = data_size - h.body_pos;
+  uint64_t budget = body + (ascii ? 1 : 0);
+  for (const auto& e : h.elements) {
+    const uint64_t min_bytes = MinRecordBytes(e, ascii);
+    if (min_bytes == 0) continue;  // a binary element without properties occupies no bytes
+    if (e.count > budget / min_bytes)
+      return ParseError(path.string(), e.header_line,
+                        "truncated PLY: element '" + e.name + "' declares " + std::to_string(e.count) +
+                            " records of at least " + std::to_string(min_bytes) + " bytes each, but only " +
+                            std::to_string(body) + " bytes follow the header (for all elements)");
+    budget -= e.count * min_bytes;
+  }
+  return Status::Ok();
 }
 
 // ---- body ----
@@ -507,13 +544,30 @@ bool ScalarRecord(const Element& e, size_t* stride) {
 
 // Face checks and fan triangulation, shared by the binary fast path and the general reader
 // (line 0 for binary files).
-bool IsVertexIndex(double v, size_t num_vertices) { return v >= 0 && v < static_cast<double>(num_vertices); }
+// An index must be an integer in [0, num_vertices) (ASCII text may hold any number, e.g. 3.3e27).
+bool IsVertexIndex(double v, size_t num_vertices) {
+  return v >= 0 && v < static_cast<double>(num_vertices) && v == std::floor(v);
+}
 bool IsFaceLabel(double v) { return v >= 0 && v <= 65535; }
+
+// A value as text: integers as integers, anything else (3.3e27, 0.5, nan) in shortest form; no
+// conversion of an out-of-range double to an integer.
+std::string ValueText(double v) {
+  if (v == std::floor(v) && std::abs(v) < 9e15) return std::to_string(static_cast<int64_t>(v));
+  return internal::FormatDouble(v);
+}
 
 Status BadVertexIndex(const std::string& file, long line, uint64_t face, double v, size_t num_vertices) {
   return ParseError(file, line,
-                    "face " + std::to_string(face) + " refers to vertex " + std::to_string(static_cast<int64_t>(v)) +
-                        " but there are " + std::to_string(num_vertices) + " vertices");
+                    "face " + std::to_string(face) + " refers to vertex " + ValueText(v) + " but there are " +
+                        std::to_string(num_vertices) + " vertices");
+}
+
+Status BadVertexValue(const std::string& file, long line, uint64_t vertex, const Property& p, double v) {
+  const bool coordinate = p.target == Target::kX || p.target == Target::kY || p.target == Target::kZ;
+  return ParseError(file, line,
+                    "vertex " + std::to_string(vertex) + " has an invalid '" + p.name + "' value " + ValueText(v) +
+                        (coordinate ? " (coordinates must be finite floats)" : ""));
 }
 
 Status BadFaceLabel(const std::string& file, long line, uint64_t face) {
@@ -549,16 +603,39 @@ class BodyReader {
     size_t stride = 0;
     const bool all_scalar = ScalarRecord(e, &stride);
     // Fast skip of binary elements made only of scalars.
+    if (!ascii_ && all_scalar && stride == 0) return Status::Ok();  // no properties: no bytes, no data
     if (!ascii_ && !is_vertex && !is_face && all_scalar) return SkipBinaryScalars(e, stride);
     if (!ascii_ && is_vertex && all_scalar && stride > 0) return ReadBinaryVertices(e, stride);
-    if (is_face) mesh_->faces.reserve(mesh_->faces.size() + e.count);
+    if (is_face) ReserveFaces(e);
     if (!ascii_ && is_face) return ReadBinaryFaces(e);
     for (uint64_t k = 0; k < e.count; ++k) SEMSLAM_RETURN_IF_ERROR(ReadRecord(e, k, is_vertex, is_face));
     return Status::Ok();
   }
 
+  // After the last element: an ASCII file must hold nothing but blank lines (more records than
+  // the header declares are an error, not ignored). Binary files may carry trailing bytes.
+  Status CheckEnd(const PlyHeader& h) {
+    if (!ascii_ || !asc_.NextLine()) return Status::Ok();
+    if (h.elements.empty()) return ParseError(file_, asc_.line(), "data after the header, which declares no elements");
+    const Element& last = h.elements.back();
+    const std::string what = last.name == "face"     ? "faces"
+                             : last.name == "vertex" ? "vertices"
+                                                     : "'" + last.name + "' records";
+    return ParseError(file_, asc_.line(), "data after the declared " + std::to_string(last.count) + " " + what);
+  }
+
  private:
   long line() const { return ascii_ ? asc_.line() : 0; }
+
+  // Room for one triangle per face, but never more than the bytes left can hold: a face with a
+  // triangle takes at least its minimum record plus three indices.
+  void ReserveFaces(const Element& e) {
+    uint64_t triangle_bytes = MinRecordBytes(e, ascii_);
+    for (const auto& p : e.properties)
+      if (p.target == Target::kFaceIndices) triangle_bytes += 3 * (ascii_ ? 2 : TypeSize(p.type));
+    const uint64_t left = ascii_ ? asc_.remaining() + 1 : bin_.remaining();
+    mesh_->faces.reserve(mesh_->faces.size() + static_cast<size_t>(std::min<uint64_t>(e.count, left / triangle_bytes)));
+  }
 
   Status SkipBinaryScalars(const Element& e, size_t stride) {
     if (stride > 0 && bin_.remaining() / stride < e.count)
@@ -583,9 +660,7 @@ class BodyReader {
         if (p.target != Target::kSkip) {
           const double v = DecodeScalar(rec, p.type, swap);
           if (!AssignVertex(mesh_, i, p, v))
-            return ParseError(
-                file_, 0,
-                "vertex " + std::to_string(i) + " has an invalid '" + p.name + "' value " + std::to_string(v));
+            return BadVertexValue(file_, 0, i, p, v);
         }
         rec += TypeSize(p.type);
       }
@@ -620,7 +695,7 @@ class BodyReader {
           continue;
         }
         if (!(first >= 0) || first > 1e6)
-          return ParseError(file_, 0, "bad list length " + std::to_string(first) + " in face " + std::to_string(k));
+          return ParseError(file_, 0, "bad list length " + ValueText(first) + " in face " + std::to_string(k) + " (at most 1000000)");
         const size_t count = static_cast<size_t>(first);
         const size_t is = TypeSize(p.type);
         if (static_cast<size_t>(end - cur) / is < count) return truncated(k);
@@ -670,7 +745,8 @@ class BodyReader {
     if (!(count_d >= 0) || count_d > 1e6 || count_d != std::floor(count_d))
       return ParseError(
           file_, line(),
-          "bad list length " + std::to_string(count_d) + " in element '" + e.name + "' " + std::to_string(k));
+          "bad list length " + ValueText(count_d) + " in element '" + e.name + "' " + std::to_string(k) +
+              " (an integer in [0, 1000000])");
     const size_t count = static_cast<size_t>(count_d);
     double v = 0;
     if (p.target == Target::kFaceIndices) {
@@ -705,9 +781,7 @@ class BodyReader {
       SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
       if (is_vertex) {
         if (!AssignVertex(mesh_, static_cast<size_t>(k), p, v))
-          return ParseError(
-              file_, line(),
-              "vertex " + std::to_string(k) + " has an invalid '" + p.name + "' value " + std::to_string(v));
+          return BadVertexValue(file_, line(), k, p, v);
       } else if (is_face && p.target == Target::kFaceLabel) {
         if (!IsFaceLabel(v)) return BadFaceLabel(file_, line(), k);
         face_label = static_cast<uint16_t>(v);
@@ -737,14 +811,13 @@ Expected<Mesh> ReadPly(const fs::path& path) {
   SEMSLAM_ASSIGN_OR_RETURN(std::string data, ReadFileToString(path));
   const std::string file = path.string();
   SEMSLAM_ASSIGN_OR_RETURN(const PlyHeader header, ParseHeader(data, path));
+  SEMSLAM_RETURN_IF_ERROR(CheckElementSizes(header, data.size(), path));
   Mesh mesh;
   const Element* vertex_el = VertexElement(header);
   if (vertex_el != nullptr) SEMSLAM_RETURN_IF_ERROR(AllocateVertices(header, *vertex_el, path, data.size(), &mesh));
   BodyReader body(data, header, file, &mesh);
   for (const auto& e : header.elements) SEMSLAM_RETURN_IF_ERROR(body.Read(e, &e == vertex_el));
-  for (size_t i = 0; i < mesh.vertices.size(); ++i)
-    if (!mesh.vertices[i].allFinite())
-      return ParseError(file, 0, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+  SEMSLAM_RETURN_IF_ERROR(body.CheckEnd(header));
   return mesh;
 }
 

@@ -1,7 +1,10 @@
 #include "semslam/io/trajectory_io.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <regex>
@@ -16,13 +19,22 @@ namespace semslam::io {
 namespace fs = std::filesystem;
 using internal::FormatDouble;
 using internal::NormalizeReadQuaternion;
-using internal::SplitLines;
+using internal::CountFields;
+using internal::FirstFields;
+using internal::TrimView;
 
 namespace {
 
 constexpr int64_t kDefaultFramePeriodNs = 33333333;  // "1/30 s": stamps follow FrameIndexToNs(i, 30) exactly
 
-int64_t IndexStamp(int64_t index, const TrajectoryReadOptions& o) {
+// Stamp of frame `index` (>= 0) for formats without stamps; an error naming `where` when the
+// stamp would not fit int64 nanoseconds (FrameIndexToNs multiplies the index by 1e9).
+Expected<int64_t> IndexStamp(int64_t index, const TrajectoryReadOptions& o, const std::string& where) {
+  const int64_t max_index = std::numeric_limits<int64_t>::max() /
+                            (o.frame_period_ns == kDefaultFramePeriodNs ? 1000000000LL : o.frame_period_ns);
+  if (index < 0 || index > max_index)
+    return InvalidArgument(where + ": frame index " + std::to_string(index) +
+                           " is out of range (its stamp index * frame period must fit int64 nanoseconds)");
   if (o.frame_period_ns == kDefaultFramePeriodNs) return FrameIndexToNs(index, 30);
   return index * o.frame_period_ns;
 }
@@ -32,36 +44,42 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// A data line with its 1-based line number in the file.
+// A data line (comment stripped, trimmed, not empty) with its 1-based line number in the file.
 struct DataLine {
   long line = 0;
-  std::vector<std::string> tokens;
+  std::string_view text;
+  size_t num_fields = 0;            // all fields of the line
+  std::vector<std::string> tokens;  // the first min(num_fields, max_fields) of them
 };
 
-// Tokenized non-empty, non-comment lines, at most `max_data_lines`. '#' starts a comment;
-// `comma` splits on commas (fields trimmed) instead of whitespace.
-std::vector<DataLine> Tokenize(const std::string& text, bool comma,
-                               size_t max_data_lines = std::numeric_limits<size_t>::max()) {
-  std::vector<DataLine> out;
-  const auto lines = SplitLines(text);
-  for (size_t i = 0; i < lines.size() && out.size() < max_data_lines; ++i) {
-    std::string line(lines[i]);
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    line = Trim(line);
-    if (line.empty()) continue;
-    DataLine d;
-    d.line = static_cast<long>(i + 1);
-    if (comma) {
-      for (auto& f : SplitString(line, ',')) d.tokens.push_back(Trim(f));
-      if (!d.tokens.empty() && d.tokens.back().empty()) d.tokens.pop_back();  // trailing comma
-    } else {
-      d.tokens = SplitWhitespace(line);
+// The non-empty, non-comment lines of a text, one at a time ('#' starts a comment); `comma`
+// splits on commas (fields trimmed) instead of whitespace. Only the first `max_fields` fields of
+// a line are copied, so neither a huge file nor a huge line is tokenized as a whole.
+class DataLines {
+ public:
+  DataLines(std::string_view text, bool comma, size_t max_fields)
+      : cursor_(text), comma_(comma), max_fields_(max_fields) {}
+  bool Next(DataLine* d) {
+    std::string_view l;
+    while (cursor_.Next(&l)) {
+      const auto hash = l.find('#');
+      if (hash != std::string_view::npos) l = l.substr(0, hash);
+      l = TrimView(l);
+      if (l.empty()) continue;
+      d->line = cursor_.line();
+      d->text = l;
+      d->num_fields = CountFields(l, comma_);
+      d->tokens = FirstFields(l, comma_, max_fields_);
+      return true;
     }
-    out.push_back(std::move(d));
+    return false;
   }
-  return out;
-}
+
+ private:
+  internal::LineCursor cursor_;
+  bool comma_;
+  size_t max_fields_;
+};
 
 Status NumberError(const fs::path& path, long line, const std::string& token, const std::string& field) {
   std::string what;
@@ -71,6 +89,16 @@ Status NumberError(const fs::path& path, long line, const std::string& token, co
   else
     what = "expected a number for " + field + ", found '" + token + "'";
   return ParseError(path.string(), line, what);
+}
+
+// A stamp field that ParseSecondsToNs rejected: not finite, out of int64 nanoseconds, or no number.
+Status StampError(const fs::path& path, long line, const std::string& token, const std::string& expected) {
+  double v;
+  if (ParseDouble(token, &v) && std::abs(v) >= 9223372036.0)
+    return ParseError(path.string(), line,
+                      "timestamp '" + token + "' is out of range (stamps are int64 nanoseconds: |t| < 9223372036 s)");
+  if (ParseDouble(token, &v, true)) return NumberError(path, line, token, "timestamp");
+  return ParseError(path.string(), line, "expected " + expected + ", found '" + token + "'");
 }
 
 Status ParseNumbers(const fs::path& path, const DataLine& d, size_t first, size_t count,
@@ -149,16 +177,13 @@ Expected<Trajectory> ReadTum(const fs::path& path, const std::string& text, cons
   static const std::vector<std::string> kNames = {"tx", "ty", "tz", "qx", "qy", "qz", "qw"};
   Trajectory traj;
   long prev = 0;
-  for (const auto& d : Tokenize(text, false)) {
-    if (d.tokens.size() != 8)
+  DataLines lines(text, false, 8);
+  for (DataLine d; lines.Next(&d);) {
+    if (d.num_fields != 8)
       return ParseError(path.string(), d.line,
-                        "expected 8 numbers (t tx ty tz qx qy qz qw), found " + std::to_string(d.tokens.size()));
+                        "expected 8 numbers (t tx ty tz qx qy qz qw), found " + std::to_string(d.num_fields));
     auto t = ParseSecondsToNs(d.tokens[0]);
-    if (!t.ok()) {
-      double v;
-      if (ParseDouble(d.tokens[0], &v, true)) return NumberError(path, d.line, d.tokens[0], "timestamp");
-      return ParseError(path.string(), d.line, "expected a timestamp in seconds, found '" + d.tokens[0] + "'");
-    }
+    if (!t.ok()) return StampError(path, d.line, d.tokens[0], "a timestamp in seconds");
     double v[7];
     SEMSLAM_RETURN_IF_ERROR(ParseNumbers(path, d, 1, 7, kNames, v));
     SEMSLAM_ASSIGN_OR_RETURN(
@@ -175,7 +200,8 @@ Expected<Trajectory> ReadEuroc(const fs::path& path, const std::string& text, co
   Trajectory traj;
   long prev = 0;
   bool first = true;
-  for (const auto& d : Tokenize(text, true)) {
+  DataLines lines(text, true, 8);
+  for (DataLine d; lines.Next(&d);) {
     int64_t t_ns = 0;
     const bool stamp_ok = !d.tokens.empty() && ParseInt64(d.tokens[0], &t_ns);
     double number;
@@ -185,20 +211,22 @@ Expected<Trajectory> ReadEuroc(const fs::path& path, const std::string& text, co
       continue;
     }
     first = false;
-    if (d.tokens.size() < 8)
+    if (d.num_fields < 8)
       return ParseError(path.string(), d.line,
                         "expected at least 8 comma-separated values (timestamp [ns],p_x,p_y,p_z,q_w,q_x,q_y,q_z), "
                         "found " +
-                            std::to_string(d.tokens.size()));
+                            std::to_string(d.num_fields));
     if (!stamp_ok)
       return ParseError(path.string(), d.line, "expected an integer timestamp in ns, found '" + d.tokens[0] + "'");
     double v[7];
     SEMSLAM_RETURN_IF_ERROR(ParseNumbers(path, d, 1, 7, kNames, v));
     // Extra columns (velocity, biases) must still be numbers.
-    for (size_t k = 8; k < d.tokens.size(); ++k) {
+    internal::FieldCursor extra(d.text, true);
+    std::string_view field;
+    for (size_t k = 0; extra.Next(&field); ++k) {
       double x;
-      if (!ParseDouble(d.tokens[k], &x))
-        return NumberError(path, d.line, d.tokens[k], "column " + std::to_string(k + 1));
+      if (k >= 8 && !ParseDouble(std::string(field), &x))
+        return NumberError(path, d.line, std::string(field), "column " + std::to_string(k + 1));
     }
     SEMSLAM_ASSIGN_OR_RETURN(
         Rigid3d pose, PoseFromQuaternion(path, d.line, Eigen::Vector3d(v[0], v[1], v[2]),
@@ -214,9 +242,10 @@ Expected<std::vector<std::pair<long, Rigid3d>>> ReadMatrixRows(const fs::path& p
                                                                size_t count) {
   std::vector<std::pair<long, Rigid3d>> out;
   const std::string what = count == 12 ? "12 numbers (3x4 row-major matrix)" : "16 numbers (4x4 row-major matrix)";
-  for (const auto& d : Tokenize(text, false)) {
-    if (d.tokens.size() != count)
-      return ParseError(path.string(), d.line, "expected " + what + ", found " + std::to_string(d.tokens.size()));
+  DataLines lines(text, false, count);
+  for (DataLine d; lines.Next(&d);) {
+    if (d.num_fields != count)
+      return ParseError(path.string(), d.line, "expected " + what + ", found " + std::to_string(d.num_fields));
     double v[16];
     SEMSLAM_RETURN_IF_ERROR(ParseNumbers(path, d, 0, count, {}, v));
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
@@ -246,12 +275,13 @@ Expected<Trajectory> ReadKitti(const fs::path& path, const std::string& text, co
   const fs::path times = FindKittiTimes(path, o);
   if (!times.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(std::string ttext, ReadFileToString(times));
-    for (const auto& d : Tokenize(ttext, false)) {
-      if (d.tokens.size() != 1)
+    DataLines lines(ttext, false, 1);
+    for (DataLine d; lines.Next(&d);) {
+      if (d.num_fields != 1)
         return ParseError(times.string(), d.line,
-                          "expected 1 number (time in seconds), found " + std::to_string(d.tokens.size()));
+                          "expected 1 number (time in seconds), found " + std::to_string(d.num_fields));
       auto t = ParseSecondsToNs(d.tokens[0]);
-      if (!t.ok()) return ParseError(times.string(), d.line, "expected a time in seconds, found '" + d.tokens[0] + "'");
+      if (!t.ok()) return StampError(times, d.line, d.tokens[0], "a time in seconds");
       stamps.push_back(*t);
       stamp_lines.push_back(d.line);
     }
@@ -259,7 +289,10 @@ Expected<Trajectory> ReadKitti(const fs::path& path, const std::string& text, co
       return InvalidArgument(times.string() + ": has " + std::to_string(stamps.size()) + " times but " + path.string() +
                              " has " + std::to_string(rows.size()) + " poses");
   } else {
-    for (size_t i = 0; i < rows.size(); ++i) stamps.push_back(IndexStamp(static_cast<int64_t>(i), o));
+    for (size_t i = 0; i < rows.size(); ++i) {
+      SEMSLAM_ASSIGN_OR_RETURN(int64_t t, IndexStamp(static_cast<int64_t>(i), o, path.string()));
+      stamps.push_back(t);
+    }
   }
   Trajectory traj;
   long prev = 0;
@@ -272,8 +305,10 @@ Expected<Trajectory> ReadKitti(const fs::path& path, const std::string& text, co
 Expected<Trajectory> ReadMatrixLines(const fs::path& path, const std::string& text, const TrajectoryReadOptions& o) {
   SEMSLAM_ASSIGN_OR_RETURN(auto rows, ReadMatrixRows(path, text, 16));
   Trajectory traj;
-  for (size_t i = 0; i < rows.size(); ++i)
-    SEMSLAM_RETURN_IF_ERROR(traj.Append(IndexStamp(static_cast<int64_t>(i), o), rows[i].second));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    SEMSLAM_ASSIGN_OR_RETURN(int64_t t, IndexStamp(static_cast<int64_t>(i), o, path.string()));
+    SEMSLAM_RETURN_IF_ERROR(traj.Append(t, rows[i].second));
+  }
   return traj;
 }
 
@@ -283,7 +318,8 @@ std::optional<int64_t> PoseFileIndex(const std::string& name) {
   std::smatch m;
   if (!std::regex_match(name, m, kRe)) return std::nullopt;
   int64_t idx = 0;
-  if (!ParseInt64(m[1].str(), &idx)) return std::nullopt;
+  // Digits beyond int64: reported by IndexStamp as out of range, not skipped silently.
+  if (!ParseInt64(m[1].str(), &idx)) return std::numeric_limits<int64_t>::max();
   return idx;
 }
 
@@ -291,7 +327,8 @@ Expected<Rigid3d> ReadSinglePoseFile(const fs::path& file) {
   SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(file));
   std::vector<double> values;
   long last_line = 0;
-  for (const auto& d : Tokenize(text, false)) {
+  DataLines lines(text, false, 17);  // one field past a 4x4 matrix is enough to reject the file
+  for (DataLine d; lines.Next(&d);) {
     for (const auto& tok : d.tokens) {
       double v;
       if (!ParseDouble(tok, &v))
@@ -327,7 +364,8 @@ Expected<Trajectory> ReadPosePerFrame(const fs::path& dir, const TrajectoryReadO
       return InvalidArgument(files[i].second.string() + ": duplicated frame index " + std::to_string(files[i].first) +
                              " (also " + files[i - 1].second.filename().string() + ")");
     SEMSLAM_ASSIGN_OR_RETURN(Rigid3d pose, ReadSinglePoseFile(files[i].second));
-    SEMSLAM_RETURN_IF_ERROR(traj.Append(IndexStamp(files[i].first, o), pose));
+    SEMSLAM_ASSIGN_OR_RETURN(int64_t t, IndexStamp(files[i].first, o, files[i].second.string()));
+    SEMSLAM_RETURN_IF_ERROR(traj.Append(t, pose));
   }
   return traj;
 }
@@ -374,16 +412,20 @@ Expected<TrajectoryFormat> DetectTrajectoryFormat(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return TrajectoryFormat::kPosePerFrame;
   if (!fs::exists(path, ec)) return NotFound(path.string() + ": trajectory file does not exist");
-  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
-  const std::string ext = Lower(path.extension().string());
-  // The first data line decides.
-  const auto lines = Tokenize(text, false, 1);
-  for (const auto& d : lines) {
-    // Join back to look for commas (EuRoC CSV).
-    std::string joined;
-    for (const auto& t : d.tokens) joined += t + " ";
-    if (joined.find(',') != std::string::npos) return TrajectoryFormat::kEuroc;
-    switch (d.tokens.size()) {
+  // The first data line decides: read line by line up to it, never the whole file.
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return IoError(path.string() + ": cannot open for reading: " + std::strerror(errno));
+  std::string raw;
+  for (long line_no = 1; std::getline(in, raw); ++line_no) {
+    std::string_view l(raw);
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    const auto hash = l.find('#');
+    if (hash != std::string_view::npos) l = l.substr(0, hash);
+    l = TrimView(l);
+    if (l.empty()) continue;
+    if (l.find(',') != std::string_view::npos) return TrajectoryFormat::kEuroc;
+    const size_t n = CountFields(l, false);
+    switch (n) {
       case 8:
         return TrajectoryFormat::kTum;
       case 12:
@@ -391,13 +433,14 @@ Expected<TrajectoryFormat> DetectTrajectoryFormat(const fs::path& path) {
       case 16:
         return TrajectoryFormat::kMatrixLines;
       default:
-        return ParseError(path.string(), d.line,
+        return ParseError(path.string(), line_no,
                           "cannot detect the trajectory format: expected 8 (TUM), 12 (KITTI) or 16 (4x4 matrix) "
                           "numbers per line or comma-separated EuRoC values, found " +
-                              std::to_string(d.tokens.size()) + " values");
+                              std::to_string(n) + " values");
     }
   }
-  if (ext == ".csv") return TrajectoryFormat::kEuroc;
+  if (in.bad()) return IoError(path.string() + ": read failed");
+  if (Lower(path.extension().string()) == ".csv") return TrajectoryFormat::kEuroc;
   return ParseError(path.string(), 0, "cannot detect the trajectory format: no data lines");
 }
 

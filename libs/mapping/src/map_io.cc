@@ -110,6 +110,19 @@ Expected<TsdfMap> LoadMap(const std::filesystem::path& path) {
     return ParseError(name, 0, fmt::format("block size {} (this build uses {})", block_size, kBlockSize));
   if (!(voxel_size > 0.0) || !std::isfinite(voxel_size))
     return ParseError(name, 0, fmt::format("voxel size {} is not a positive finite number", voxel_size));
+  if (!std::isfinite(truncation) || truncation < 0)
+    return ParseError(name, 0, fmt::format("truncation {} is not a finite number >= 0", truncation));
+  if (classes < 0) return ParseError(name, 0, fmt::format("semantic class count {} is negative", classes));
+  // The block count against the bytes left, before any block is allocated.
+  std::error_code ec;
+  const uintmax_t file_size = std::filesystem::file_size(path, ec);
+  constexpr uint64_t kMinBlockBytes = 13 + 16 * kVoxelsPerBlock;  // index, flag, TSDF voxels
+  const uint64_t header_bytes = 16 + 4 + 4 + 8 + 8 + 4 + 8;
+  if (!ec && file_size >= header_bytes && count > (file_size - header_bytes) / kMinBlockBytes)
+    return ParseError(name, 0,
+                      fmt::format("truncated or corrupt: {} blocks of at least {} bytes do not fit in the {} bytes "
+                                  "after the header",
+                                  count, kMinBlockBytes, file_size - header_bytes));
   TsdfMap map(voxel_size);
   map.set_truncation_m(truncation);
   map.set_semantic_num_classes(classes);
@@ -118,12 +131,17 @@ Expected<TsdfMap> LoadMap(const std::filesystem::path& path) {
     uint8_t has_semantic;
     if (!Get(in, &x) || !Get(in, &y) || !Get(in, &z) || !Get(in, &has_semantic))
       return ParseError(name, 0, fmt::format("truncated at block {} of {}", k, count));
+    if (has_semantic > 1)
+      return ParseError(name, 0, fmt::format("block {} of {}: semantic flag {} is not 0 or 1", k, count, has_semantic));
     const BlockIndex bi{x, y, z};
     if (map.FindBlock(bi) != nullptr)
       return ParseError(name, 0, fmt::format("block ({}, {}, {}) appears twice", x, y, z));
     Block* b = map.AllocateBlock(bi);
-    for (TsdfVoxel& v : b->voxels)
+    for (TsdfVoxel& v : b->voxels) {
       if (!GetVoxel(in, &v)) return ParseError(name, 0, fmt::format("truncated in block {} of {}", k, count));
+      if (!std::isfinite(v.distance) || !std::isfinite(v.weight) || !std::isfinite(v.color_weight))
+        return ParseError(name, 0, fmt::format("block {} of {} has a non-finite voxel", k, count));
+    }
     if (has_semantic) {
       b->EnsureSemantic();
       for (SemanticVoxel& s : *b->semantic)

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
+#include <type_traits>
+#include <unordered_map>
 
 #include <yaml-cpp/yaml.h>
 
@@ -93,37 +96,76 @@ Status ModelConfig::Check() const {
   return Status::Ok();
 }
 
+namespace {
+
+// Model configs and label maps are small; yaml-cpp's node tree costs many times the text, so a
+// larger file is refused before it is parsed.
+constexpr uintmax_t kMaxYamlBytes = uintmax_t{1} << 20;
+constexpr size_t kMaxClasses = 65535;
+
+// Loads a small YAML file: NotFound when missing, an error naming the file when larger than
+// kMaxYamlBytes or not YAML.
+Expected<YAML::Node> LoadSmallYaml(const fs::path& path, const std::string& what) {
+  if (!fs::exists(path)) return NotFound(what + " " + path.string() + " does not exist");
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxYamlBytes)
+    return InvalidArgument(path.string() + ": " + std::to_string(size) + " bytes is more than a " + what +
+                           " may have (1 MiB)");
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  if (text->size() > kMaxYamlBytes) return InvalidArgument(path.string() + ": more than a " + what + " may have (1 MiB)");
+  try {
+    return YAML::Load(*text);
+  } catch (const YAML::Exception& e) {
+    return ParseError(path.string(), e.mark.line + 1, e.msg);
+  }
+}
+
+}  // namespace
+
 Expected<std::vector<std::string>> ReadClassNames(const fs::path& path) {
   if (!fs::exists(path)) return NotFound("class file " + path.string() + " does not exist");
   auto text = ReadFileToString(path);
   if (!text.ok()) return text.status();
+  // One line at a time: at most kMaxClasses names are kept, an empty line is an error unless
+  // only empty lines follow it.
   std::vector<std::string> names;
-  for (const std::string& raw : SplitString(*text, '\n')) names.push_back(Trim(raw));
-  while (!names.empty() && names.back().empty()) names.pop_back();
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i].empty()) return ParseError(path.string(), static_cast<long>(i + 1), "empty class name");
+  std::istringstream in(*text);
+  long first_empty = 0;
+  std::string raw;
+  for (long line = 1; std::getline(in, raw); ++line) {
+    std::string name = Trim(raw);
+    if (name.empty()) {
+      if (first_empty == 0) first_empty = line;
+      continue;
+    }
+    if (first_empty != 0) return ParseError(path.string(), first_empty, "empty class name");
+    if (names.size() == kMaxClasses)
+      return ParseError(path.string(), line, "more than " + std::to_string(kMaxClasses) + " class names");
+    names.push_back(std::move(name));
+  }
   if (names.empty()) return ParseError(path.string(), 0, "no class names");
   return names;
 }
 
 Expected<std::vector<uint16_t>> LoadIndoorMap(const fs::path& path, const std::vector<std::string>& class_names) {
-  if (!fs::exists(path)) return NotFound("label map " + path.string() + " does not exist");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    return ParseError(path.string(), e.mark.line + 1, e.msg);
-  }
+  SEMSLAM_ASSIGN_OR_RETURN(const YAML::Node root, LoadSmallYaml(path, "label map"));
   if (!root.IsMap()) return ParseError(path.string(), 0, "expected a map 'model class: indoor class'");
   const LabelSet indoor_set = IndoorLabelSet();
   uint16_t fallback = indoor::kOtherObject;
   std::vector<uint16_t> map(class_names.size(), fallback);
   std::vector<bool> set(class_names.size(), false);
+  // Class name -> its indices, so that a long map costs one look-up per key.
+  std::unordered_map<std::string, std::vector<size_t>> index_of;
+  for (size_t i = 0; i < class_names.size(); ++i) index_of[class_names[i]].push_back(i);
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      return ParseError(path.string(), kv.first.Mark().line + 1, "keys must be model class names");
+    const std::string key = kv.first.Scalar();
     if (!kv.second.IsScalar())
       return ParseError(path.string(), kv.first.Mark().line + 1, "value of '" + key + "' must be an indoor class name");
-    const std::string value = kv.second.as<std::string>();
+    const std::string value = kv.second.Scalar();
     const LabelInfo* info = indoor_set.FindByName(value);
     if (info == nullptr)
       return ParseError(path.string(), kv.second.Mark().line + 1,
@@ -134,8 +176,8 @@ Expected<std::vector<uint16_t>> LoadIndoorMap(const fs::path& path, const std::v
         if (!set[i]) map[i] = fallback;
       continue;
     }
-    for (size_t i = 0; i < class_names.size(); ++i)
-      if (class_names[i] == key) {
+    if (const auto it = index_of.find(key); it != index_of.end())
+      for (size_t i : it->second) {
         map[i] = info->id;
         set[i] = true;
       }
@@ -166,12 +208,17 @@ struct Reader {
 
   template <typename T>
   Status Get(const YAML::Node& parent, const std::string& key, T* out) const {
+    if (!parent.IsMap() && parent.IsDefined() && !parent.IsNull())
+      return Error(parent, key, "its section must be a mapping");
     const YAML::Node node = parent[key];
     if (!node) return Status::Ok();
     try {
       *out = node.as<T>();
     } catch (const YAML::Exception&) {
       return Error(node, key, "wrong type");
+    }
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(*out)) return Error(node, key, "must be a finite number");
     }
     return Status::Ok();
   }
@@ -192,6 +239,7 @@ struct Reader {
       } catch (const YAML::Exception&) {
         return Error(node, key, "expected 3 numbers");
       }
+      if (!std::isfinite((*out)[i])) return Error(node, key, "expected 3 finite numbers");
     }
     return Status::Ok();
   }
@@ -204,15 +252,9 @@ fs::path Resolve(const fs::path& p, const fs::path& root) {
 
 }  // namespace
 
-Expected<ModelConfig> LoadModelConfig(const fs::path& yaml_path, const fs::path& models_root) {
-  if (!fs::exists(yaml_path)) return NotFound("model config " + yaml_path.string() + " does not exist");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_path.string());
-  } catch (const YAML::Exception& e) {
-    return ParseError(yaml_path.string(), e.mark.line + 1, e.msg);
-  }
-  if (!root.IsMap()) return ParseError(yaml_path.string(), 0, "expected a YAML map (see docs/tools/segment.md)");
+namespace {
+
+Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& yaml_path, const fs::path& models_root) {
   Reader r{yaml_path.string()};
   ModelConfig c;
   c.source = yaml_path;
@@ -321,6 +363,19 @@ Expected<ModelConfig> LoadModelConfig(const fs::path& yaml_path, const fs::path&
   }
   SEMSLAM_RETURN_IF_ERROR(c.Check());
   return c;
+}
+
+}  // namespace
+
+Expected<ModelConfig> LoadModelConfig(const fs::path& yaml_path, const fs::path& models_root) {
+  SEMSLAM_ASSIGN_OR_RETURN(const YAML::Node root, LoadSmallYaml(yaml_path, "model config"));
+  if (!root.IsMap()) return ParseError(yaml_path.string(), 0, "expected a YAML map (see docs/tools/segment.md)");
+  try {
+    return ParseModelConfig(root, yaml_path, models_root);
+  } catch (const YAML::Exception& e) {
+    // A section of the wrong kind (e.g. "input: 5" indexed as a map) throws inside yaml-cpp.
+    return ParseError(yaml_path.string(), e.mark.line + 1, "unexpected YAML structure: " + e.msg);
+  }
 }
 
 }  // namespace semslam::segmentation

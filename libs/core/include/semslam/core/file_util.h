@@ -32,8 +32,12 @@ Status EnsureDirectory(const std::filesystem::path& dir);
 std::vector<std::string> SplitWhitespace(const std::string& line);
 std::vector<std::string> SplitString(const std::string& text, char sep);
 std::string Trim(const std::string& text);
-// Strict number parsing: the whole token must be consumed; rejects nan/inf unless allowed.
+// Strict number parsing: the whole token must be consumed; rejects nan/inf unless allowed and
+// values that overflow a double ("1e999", even with allow_non_finite); accepts subnormals
+// ("1e-310") and values that underflow to zero. On failure *value is unchanged.
 bool ParseDouble(const std::string& token, double* value, bool allow_non_finite = false);
+// Decimal int64; rejects values outside [INT64_MIN, INT64_MAX] (never clamps). *value unchanged
+// on failure.
 bool ParseInt64(const std::string& token, int64_t* value);
 
 }  // namespace semslam

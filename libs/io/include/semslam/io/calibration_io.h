@@ -1,4 +1,6 @@
 // Calibration files: EuRoC/ASL sensor.yaml (camera or IMU), and semslam's own calibration.yaml.
+// Every reader refuses a file over 1 MiB before parsing it (yaml-cpp's tree costs many times the
+// text); errors name the file and line; numbers must be finite; width/height integers <= 10^6.
 #pragma once
 
 #include <filesystem>

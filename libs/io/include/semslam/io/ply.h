@@ -20,7 +20,12 @@ struct PlyWriteOptions {
 };
 
 // Errors name the file (and, for ASCII, the line) and what was expected; a truncated file is
-// an error, never a short mesh.
+// an error, never a short mesh. Bounded: every element count in the header is at most 2^31 - 1
+// and is checked against the bytes after the header (binary: count * smallest record size; ASCII:
+// two bytes per value) before anything is allocated, so memory stays within the file (read
+// whole) plus the mesh it holds. Rejected: vertex coordinates that are not finite floats (NaN,
+// inf, beyond the float range), face indices that are not integers in [0, vertices), list
+// lengths above 10^6, and in ASCII files any data after the declared records.
 Expected<Mesh> ReadPly(const std::filesystem::path& path);
 Status WritePly(const std::filesystem::path& path, const Mesh& mesh, const PlyWriteOptions& options = {});
 
