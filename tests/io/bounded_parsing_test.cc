@@ -56,11 +56,11 @@ TEST(BoundedPly, AsciiCountsAboveTheLimitOrTheFileAreErrors) {
                         Case{"v1e6.ply", "element vertex 1000000", "declares 1000000 records"}}) {
     SCOPED_TRACE(c.name);
     const bool face = c.element_line.find("face") != std::string::npos;
-    const std::string ply = "ply\nformat ascii 1.0\n" +
-                            (face ? "element vertex 3\n" + kXyz + c.element_line +
-                                        "\nproperty list uchar int vertex_indices\n"
-                                  : c.element_line + "\n" + kXyz) +
-                            "end_header\n0 0 0\n1 0 0\n0 1 0\n" + (face ? "3 0 1 2\n" : "");
+    const std::string ply =
+        "ply\nformat ascii 1.0\n" +
+        (face ? "element vertex 3\n" + kXyz + c.element_line + "\nproperty list uchar int vertex_indices\n"
+              : c.element_line + "\n" + kXyz) +
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n" + (face ? "3 0 1 2\n" : "");
     WriteText(dir / c.name, ply);
     const Status st = ReadPly(dir / c.name).status();
     EXPECT_FALSE(st.ok());

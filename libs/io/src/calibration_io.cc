@@ -160,8 +160,7 @@ Expected<EurocCameraCalibration> ReadEurocCameraYaml(const fs::path& path) {
   c.cx = k[2];
   c.cy = k[3];
   // Range first: converting a double outside int to int is undefined.
-  if (res[0] != std::floor(res[0]) || res[1] != std::floor(res[1]) || std::abs(res[0]) > 1e6 ||
-      std::abs(res[1]) > 1e6)
+  if (res[0] != std::floor(res[0]) || res[1] != std::floor(res[1]) || std::abs(res[0]) > 1e6 || std::abs(res[1]) > 1e6)
     return ParseError(d.file, LineOf(d.root["resolution"]),
                       "resolution must be two integers [width, height] of at most 1000000");
   c.width = static_cast<int>(res[0]);

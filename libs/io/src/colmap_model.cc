@@ -127,7 +127,8 @@ Status ReadCamerasText(const fs::path& p, ColmapModel* model) {
 Status ReadPoints2dLine(const std::string& file, long ln, const std::string& line, ColmapImage* im) {
   const size_t n = internal::CountFields(line, false);
   if (n % 3 != 0)
-    return ParseError(file, ln, "expected POINTS2D as triples 'X Y POINT3D_ID', found " + std::to_string(n) + " values");
+    return ParseError(file, ln,
+                      "expected POINTS2D as triples 'X Y POINT3D_ID', found " + std::to_string(n) + " values");
   im->points2d.reserve(n / 3);
   im->point3d_ids.reserve(n / 3);
   internal::FieldCursor fields(line, false);
@@ -154,8 +155,8 @@ Status ReadImagesText(const fs::path& p, ColmapModel* model) {
     size_t n = 0;
     const auto tok = Fields(line, 10, &n);
     if (n < 10)
-      return ParseError(file, ln,
-                        "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', found " + std::to_string(n) + " fields");
+      return ParseError(
+          file, ln, "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', found " + std::to_string(n) + " fields");
     ColmapImage im;
     int64_t id = 0, cam = 0;
     if (!ParseInt64(tok[0], &id) || id < 0 || id > std::numeric_limits<uint32_t>::max())
@@ -210,9 +211,9 @@ Status ReadPointsText(const fs::path& p, ColmapModel* model) {
     size_t n = 0;
     const auto tok = Fields(line, 8, &n);
     if (n < 8 || (n - 8) % 2 != 0)
-      return ParseError(file, ln,
-                        "expected 'POINT3D_ID X Y Z R G B ERROR (IMAGE_ID POINT2D_IDX)...', found " +
-                            std::to_string(n) + " fields");
+      return ParseError(
+          file, ln,
+          "expected 'POINT3D_ID X Y Z R G B ERROR (IMAGE_ID POINT2D_IDX)...', found " + std::to_string(n) + " fields");
     ColmapPoint3D pt;
     int64_t id;
     if (!ParseInt64(tok[0], &id) || id < 0) return ParseError(file, ln, "bad POINT3D_ID '" + tok[0] + "'");

@@ -66,9 +66,7 @@ inline std::string_view TrimView(std::string_view s) {
 }
 
 // The separators of SplitWhitespace.
-inline bool IsFieldSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
-}
+inline bool IsFieldSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
 
 // The fields of one line, one at a time and without copies: whitespace-separated (as
 // SplitWhitespace), or comma-separated with each field trimmed (as SplitString(line, ',') +

@@ -659,8 +659,7 @@ class BodyReader {
       for (const auto& p : e.properties) {
         if (p.target != Target::kSkip) {
           const double v = DecodeScalar(rec, p.type, swap);
-          if (!AssignVertex(mesh_, i, p, v))
-            return BadVertexValue(file_, 0, i, p, v);
+          if (!AssignVertex(mesh_, i, p, v)) return BadVertexValue(file_, 0, i, p, v);
         }
         rec += TypeSize(p.type);
       }
@@ -695,7 +694,8 @@ class BodyReader {
           continue;
         }
         if (!(first >= 0) || first > 1e6)
-          return ParseError(file_, 0, "bad list length " + ValueText(first) + " in face " + std::to_string(k) + " (at most 1000000)");
+          return ParseError(
+              file_, 0, "bad list length " + ValueText(first) + " in face " + std::to_string(k) + " (at most 1000000)");
         const size_t count = static_cast<size_t>(first);
         const size_t is = TypeSize(p.type);
         if (static_cast<size_t>(end - cur) / is < count) return truncated(k);
@@ -743,10 +743,9 @@ class BodyReader {
     double count_d = 0;
     SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.count_type, &count_d));
     if (!(count_d >= 0) || count_d > 1e6 || count_d != std::floor(count_d))
-      return ParseError(
-          file_, line(),
-          "bad list length " + ValueText(count_d) + " in element '" + e.name + "' " + std::to_string(k) +
-              " (an integer in [0, 1000000])");
+      return ParseError(file_, line(),
+                        "bad list length " + ValueText(count_d) + " in element '" + e.name + "' " + std::to_string(k) +
+                            " (an integer in [0, 1000000])");
     const size_t count = static_cast<size_t>(count_d);
     double v = 0;
     if (p.target == Target::kFaceIndices) {
@@ -780,8 +779,7 @@ class BodyReader {
       double v = 0;
       SEMSLAM_RETURN_IF_ERROR(ReadValue(e, k, p, p.type, &v));
       if (is_vertex) {
-        if (!AssignVertex(mesh_, static_cast<size_t>(k), p, v))
-          return BadVertexValue(file_, line(), k, p, v);
+        if (!AssignVertex(mesh_, static_cast<size_t>(k), p, v)) return BadVertexValue(file_, line(), k, p, v);
       } else if (is_face && p.target == Target::kFaceLabel) {
         if (!IsFaceLabel(v)) return BadFaceLabel(file_, line(), k);
         face_label = static_cast<uint16_t>(v);

@@ -17,10 +17,10 @@
 
 namespace semslam::io {
 namespace fs = std::filesystem;
-using internal::FormatDouble;
-using internal::NormalizeReadQuaternion;
 using internal::CountFields;
 using internal::FirstFields;
+using internal::FormatDouble;
+using internal::NormalizeReadQuaternion;
 using internal::TrimView;
 
 namespace {
@@ -97,7 +97,7 @@ Status StampError(const fs::path& path, long line, const std::string& token, con
   if (ParseDouble(token, &v) && std::abs(v) >= 9223372036.0)
     return ParseError(path.string(), line,
                       "timestamp '" + token + "' is out of range (stamps are int64 nanoseconds: |t| < 9223372036 s)");
-  if (ParseDouble(token, &v, true)) return NumberError(path, line, token, "timestamp");
+  if (ParseDouble(token, &v, true) && !std::isfinite(v)) return NumberError(path, line, token, "timestamp");
   return ParseError(path.string(), line, "expected " + expected + ", found '" + token + "'");
 }
 

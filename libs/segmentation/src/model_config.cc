@@ -114,7 +114,8 @@ Expected<YAML::Node> LoadSmallYaml(const fs::path& path, const std::string& what
                            " may have (1 MiB)");
   auto text = ReadFileToString(path);
   if (!text.ok()) return text.status();
-  if (text->size() > kMaxYamlBytes) return InvalidArgument(path.string() + ": more than a " + what + " may have (1 MiB)");
+  if (text->size() > kMaxYamlBytes)
+    return InvalidArgument(path.string() + ": more than a " + what + " may have (1 MiB)");
   try {
     return YAML::Load(*text);
   } catch (const YAML::Exception& e) {
