@@ -18,6 +18,7 @@ option(SEMSLAM_BUILD_BENCHMARKS "Build benchmarks (peers such as Open3D are opti
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SemslamHelpers)
 include(SemslamDependencies)
+include(SemslamSanitizers)
 include(${CMAKE_CURRENT_SOURCE_DIR}/datasets.cmake OPTIONAL)
 
 # Layers, bottom to top (see docs/architecture.md). A layer is built when its folder exists.
@@ -38,6 +39,7 @@ endforeach()
 if(SEMSLAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()
 
 if(SEMSLAM_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
