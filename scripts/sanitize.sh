@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# ASan + UBSan build of the libraries, tools, unit tests and fuzz targets (clang-14, one build
+# dir shared with scripts/fuzz.sh: ${SEMSLAM_ASAN_BUILD_DIR:-build-asan}), then ctest there.
+#   -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g
+#   (cmake/SemslamSanitizers.cmake, SEMSLAM_FUZZ=ON: the libraries also carry libFuzzer's
+#   coverage instrumentation, so scripts/fuzz.sh reuses every object).
+# Excluded from the test run (each with its reason):
+#   label realdata  the real-data tests (fuse_tsdf / vio / eval on ../shared/data) run 3-10x slower
+#                   under ASan and would take most of CI's budget; SEMSLAM_SANITIZE_REALDATA=1 runs them.
+#   label lint      source scanners (Python), nothing a sanitizer can see.
+#   benchmarks      not built (SEMSLAM_BUILD_BENCHMARKS=OFF).
+#   PENDING_FIXES   tests that fail under a sanitizer because of a reader bug whose fix is not
+#                   merged yet (see below; the list must be empty on main).
+# Usage: scripts/sanitize.sh [extra ctest args...]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SEMSLAM_ASAN_BUILD_DIR:-$root/build-asan}"
+jobs="${SEMSLAM_JOBS:-$(nproc)}"
+
+# ---- PENDING_FIXES: sanitizer failures caused by bugs other branches are fixing. ----
+# One ctest regex per line; the lead empties this list when the fixes are merged.
+PENDING_FIXES=(
+)
+
+"$root/scripts/install_deps.sh"
+cxx="${SEMSLAM_CLANG_CXX:-clang++-14}"
+command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.txt lists clang-14)" >&2; exit 2; }
+
+start=$(date +%s)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
+  -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build.configure.log" 2>&1 ||
+  { cat "$build.configure.log"; exit 1; }
+cmake --build "$build" -j "$jobs"
+built=$(date +%s)
+echo "[sanitize] build: $((built - start)) s"
+
+exclude_labels="lint"
+[[ "${SEMSLAM_SANITIZE_REALDATA:-0}" == 1 ]] || exclude_labels="realdata|lint"
+exclude_tests=""
+if [[ ${#PENDING_FIXES[@]} -gt 0 ]]; then
+  exclude_tests="$(IFS='|'; echo "${PENDING_FIXES[*]}")"
+  echo "[sanitize] excluded until their fixes are merged: $exclude_tests"
+fi
+
+# halt_on_error / abort_on_error: a report fails the test; detect_leaks: LeakSanitizer at exit.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
+symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
+[[ -x "$symbolizer" ]] && export ASAN_SYMBOLIZER_PATH="${ASAN_SYMBOLIZER_PATH:-$symbolizer}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+if [[ -f "$root/scripts/lsan.supp" ]]; then export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp:print_suppressions=0}"; fi
+
+cd "$build"
+set +e
+ctest --output-on-failure -j "$jobs" --timeout 1800 -LE "$exclude_labels" ${exclude_tests:+-E "$exclude_tests"} "$@" 2>&1 |
+  tee ctest-sanitize.log
+rc=${PIPESTATUS[0]}
+set -e
+echo "[sanitize] tests: $(($(date +%s) - built)) s; $(grep -E 'tests passed|tests failed' ctest-sanitize.log | tail -1)"
+exit "$rc"
