@@ -8,6 +8,8 @@
 #   label realdata  the real-data tests (fuse_tsdf / vio / eval on ../shared/data) run 3-10x slower
 #                   under ASan and would take most of CI's budget; SEMSLAM_SANITIZE_REALDATA=1 runs them.
 #   label lint      source scanners (Python), nothing a sanitizer can see.
+#   label no_sanitize tests that cannot hold under a sanitizer by design: ASan reserves terabytes
+#                   of virtual memory, so a test that runs a tool under `ulimit -v` must carry it.
 #   benchmarks      not built (SEMSLAM_BUILD_BENCHMARKS=OFF).
 #   PENDING_FIXES   tests that fail under a sanitizer because of a reader bug whose fix is not
 #                   merged yet (see below; the list must be empty on main).
@@ -34,8 +36,8 @@ cmake --build "$build" -j "$jobs"
 built=$(date +%s)
 echo "[sanitize] build: $((built - start)) s"
 
-exclude_labels="lint"
-[[ "${SEMSLAM_SANITIZE_REALDATA:-0}" == 1 ]] || exclude_labels="realdata|lint"
+exclude_labels="lint|no_sanitize"
+[[ "${SEMSLAM_SANITIZE_REALDATA:-0}" == 1 ]] || exclude_labels="realdata|$exclude_labels"
 exclude_tests=""
 if [[ ${#PENDING_FIXES[@]} -gt 0 ]]; then
   exclude_tests="$(IFS='|'; echo "${PENDING_FIXES[*]}")"
