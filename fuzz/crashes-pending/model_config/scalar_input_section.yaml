@@ -1,0 +1,6 @@
+name: m
+task: segmentation
+framework: onnx
+model: model.onnx
+input: 384
+classes: [a, b]
