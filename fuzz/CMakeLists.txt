@@ -68,7 +68,8 @@ semslam_add_fuzz_target(model_config SOURCE targets/model_config.cc DEPS semslam
 semslam_add_fuzz_target(config_loader SOURCE targets/config_loader.cc DEPS semslam::pipeline)
 
 # The seed generator (writes small valid files with the project's own writers; fuzz/README.md).
-add_executable(fuzz_make_seeds seeds/make_seeds.cc)
+# Built on request only (cmake --build BUILD --target fuzz_make_seeds).
+add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL seeds/make_seeds.cc)
 target_link_libraries(fuzz_make_seeds PRIVATE semslam::io semslam::pipeline semslam::core)
 semslam_link_as_needed(fuzz_make_seeds)
 semslam_set_warnings(fuzz_make_seeds)
