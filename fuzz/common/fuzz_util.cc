@@ -35,13 +35,15 @@ const bool kQuiet = [] {
 }  // namespace
 
 const fs::path& ScratchDir() {
-  static const fs::path dir = [] {
-    fs::path d = ScratchBase() / ("semslam-fuzz-" + std::to_string(getpid()));
+  // Never destroyed: RemoveScratch runs at exit, after the destructors of function statics
+  // constructed before its registration.
+  static const fs::path& dir = *[] {
+    auto* d = new fs::path(ScratchBase() / ("semslam-fuzz-" + std::to_string(getpid())));
     std::error_code ec;
-    fs::remove_all(d, ec);
-    fs::create_directories(d, ec);
+    fs::remove_all(*d, ec);
+    fs::create_directories(*d, ec);
     if (ec) {
-      std::fprintf(stderr, "fuzz: cannot create the scratch folder %s: %s\n", d.c_str(), ec.message().c_str());
+      std::fprintf(stderr, "fuzz: cannot create the scratch folder %s: %s\n", d->c_str(), ec.message().c_str());
       std::abort();
     }
     std::atexit(RemoveScratch);
