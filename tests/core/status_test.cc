@@ -59,7 +59,7 @@ TEST(CheckTest, FailedCheckThrowsWithFileLineConditionAndOperands) {
 TEST(CheckTest, ExpectedValueOfAnErrorIsAProgrammerError) {
   Expected<int> e = InvalidArgument("bad");
   EXPECT_THROW(e.value(), CheckError);
-  EXPECT_THROW((Expected<int>(Status::Ok())), CheckError);
+  EXPECT_THROW((void)Expected<int>(Status::Ok()), CheckError);
 }
 
 }  // namespace
