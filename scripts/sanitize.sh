@@ -29,9 +29,10 @@ cxx="${SEMSLAM_CLANG_CXX:-clang++-14}"
 command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.txt lists clang-14)" >&2; exit 2; }
 
 start=$(date +%s)
+mkdir -p "$build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
-  -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log"; exit 1; }
+  -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
+  { cat "$build/configure.log"; exit 1; }
 cmake --build "$build" -j "$jobs"
 built=$(date +%s)
 echo "[sanitize] build: $((built - start)) s"
