@@ -27,7 +27,8 @@ if(TARGET eval_ate AND TARGET eval_completeness AND CMAKE_SYSTEM_NAME STREQUAL "
   add_test(NAME io_bounded_memory
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bounded_memory_test.sh $<TARGET_FILE:eval_ate>
                    $<TARGET_FILE:eval_completeness> ${CMAKE_CURRENT_BINARY_DIR}/bounded_memory)
-  set_tests_properties(io_bounded_memory PROPERTIES LABELS unit)
+  # no_sanitize: ASan reserves terabytes of virtual memory, so ulimit -v cannot hold under it.
+  set_tests_properties(io_bounded_memory PROPERTIES LABELS "unit;no_sanitize")
   # ctest runs whatever binaries exist: build the tools with the tests.
   add_dependencies(io_test eval_ate eval_completeness)
 endif()
