@@ -2,7 +2,7 @@ if(NOT TARGET semslam_datasets)
   return()
 endif()
 semslam_add_test(datasets_test
-  SOURCES tum_fixture_test.cc
+  SOURCES tum_fixture_test.cc corrupt_frames_test.cc
   DEPS semslam::datasets opencv_core opencv_imgcodecs)
 
 semslam_add_test(datasets_realdata_test
@@ -17,3 +17,15 @@ semslam_add_test(dataset_tool_test
 if(TARGET dataset)
   add_dependencies(dataset_tool_test dataset)
 endif()
+
+# The tools (vio_run, fuse_tsdf, segment, dataset) on corrupt copies of a synth dataset and of a
+# few 7-Scenes frames (those tests skip without the shared data).
+semslam_add_test(corrupt_inputs_cli_test
+  SOURCES corrupt_inputs_cli_test.cc
+  DEPS semslam::datasets opencv_core opencv_imgcodecs
+  LABELS realdata)
+foreach(tool dataset vio_run fuse_tsdf segment)
+  if(TARGET ${tool})
+    add_dependencies(corrupt_inputs_cli_test ${tool})
+  endif()
+endforeach()

@@ -4,11 +4,16 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
+
+#include <signal.h>
+#include <sys/resource.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "semslam/core/file_util.h"
+#include "semslam/core/status.h"
 #include "test_paths.h"
 #include "test_util.h"
 
@@ -162,6 +167,197 @@ TEST(ImageIo, FailedWriteLeavesNoFile) {
   EXPECT_EQ(CountFiles(dir), 0u);
   ASSERT_TRUE(WriteColorImage(dir / "sub" / "ok.jpg", rgb).ok());  // creates the folder
   EXPECT_EQ(CountFiles(dir / "sub"), 1u);
+}
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A smooth image (JPEG-friendly) with some texture so the file has a few kB of scan data.
+ColorImage TexturedImage(int w, int h) {
+  ColorImage img(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = static_cast<uint8_t>((x * (c + 1) + y * 3 + (x * y) % 17) % 256);
+  return img;
+}
+
+// What `status` says, with the file named and nothing printed by libpng / libjpeg.
+#define EXPECT_REJECTED(expr, code_, file, what)                                             \
+  do {                                                                                       \
+    ::testing::internal::CaptureStderr();                                                    \
+    const ::semslam::Status st_ = (expr).status();                                           \
+    const std::string err_ = ::testing::internal::GetCapturedStderr();                       \
+    EXPECT_EQ(st_.code(), code_) << st_.ToString();                                          \
+    EXPECT_NE(st_.message().find(std::string(file)), std::string::npos) << st_.message();   \
+    EXPECT_NE(st_.message().find(what), std::string::npos) << st_.message();                 \
+    EXPECT_EQ(err_, "") << "a decoder printed its own line";                                 \
+  } while (0)
+
+TEST(ImageVerify, TruncatedAndCorruptPngAreParseErrorsBeforeDecoding) {
+  const fs::path dir = ScratchDir();
+  ASSERT_TRUE(WriteRawDepthPng(dir / "d.png", RandomImage<uint16_t>(40, 30, 1, 5, 65535)).ok());
+  const std::string png = Bytes(dir / "d.png");
+  WriteText(dir / "half.png", png.substr(0, png.size() / 2));
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "half.png"), StatusCode::kParseError, "half.png", "truncated PNG");
+  EXPECT_REJECTED(ReadLabelPng(dir / "half.png"), StatusCode::kParseError, "half.png", "truncated PNG");
+  EXPECT_REJECTED(ReadColorImage(dir / "half.png"), StatusCode::kParseError, "half.png", "truncated PNG");
+  EXPECT_REJECTED(ReadGrayImage(dir / "half.png"), StatusCode::kParseError, "half.png", "truncated PNG");
+  EXPECT_REJECTED(InspectImageFile(dir / "half.png"), StatusCode::kParseError, "half.png", "truncated PNG");
+  // Without its IEND chunk (the last 12 bytes).
+  WriteText(dir / "noend.png", png.substr(0, png.size() - 12));
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "noend.png"), StatusCode::kParseError, "noend.png", "without an IEND chunk");
+  // One flipped bit in the image data: the chunk's CRC no longer matches.
+  std::string flipped = png;
+  flipped[flipped.size() / 2] ^= 0x10;
+  WriteText(dir / "flip.png", flipped);
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "flip.png"), StatusCode::kParseError, "flip.png", "CRC mismatch");
+  // Every strict prefix holding the signature is rejected (and none crashes); shorter ones are
+  // no PNG at all (left to the decoders, which find none).
+  for (size_t n = 8; n < png.size(); ++n)
+    EXPECT_FALSE(InspectImageBytes(std::string_view(png).substr(0, n), "p.png").ok()) << n;
+  // A header declaring far more pixels than the data can hold (a decompression bomb).
+  std::string bomb = png;
+  bomb[16] = 0x40;  // IHDR width: 40 -> 0x40000028 pixels
+  const uint32_t crc = [&] {
+    uint32_t c = 0xFFFFFFFFu;
+    for (size_t i = 12; i < 12 + 17; ++i) {
+      c ^= static_cast<unsigned char>(bomb[i]);
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xFFFFFFFFu;
+  }();
+  for (int b = 0; b < 4; ++b) bomb[29 + b] = static_cast<char>((crc >> (24 - 8 * b)) & 0xFF);
+  WriteText(dir / "bomb.png", bomb);
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "bomb.png"), StatusCode::kParseError, "bomb.png", "more than its");
+}
+
+TEST(ImageVerify, TruncatedJpegIsAParseErrorWithoutLibjpegWarnings) {
+  const fs::path dir = ScratchDir();
+  ASSERT_TRUE(WriteColorImage(dir / "c.jpg", TexturedImage(160, 120)).ok());
+  const std::string jpg = Bytes(dir / "c.jpg");
+  ASSERT_GT(jpg.size(), 3000u);
+  WriteText(dir / "cut.jpg", jpg.substr(0, jpg.size() * 2 / 3));
+  EXPECT_REJECTED(ReadColorImage(dir / "cut.jpg"), StatusCode::kParseError, "cut.jpg", "truncated JPEG");
+  EXPECT_REJECTED(ReadGrayImage(dir / "cut.jpg"), StatusCode::kParseError, "cut.jpg", "truncated JPEG");
+  // Only the EOI marker missing.
+  WriteText(dir / "noeoi.jpg", jpg.substr(0, jpg.size() - 2));
+  EXPECT_REJECTED(ReadColorImage(dir / "noeoi.jpg"), StatusCode::kParseError, "noeoi.jpg", "without an EOI marker");
+  // Every prefix that stops before the EOI marker is rejected.
+  for (size_t n = 0; n + 1 < jpg.size(); n += 7)
+    EXPECT_FALSE(InspectImageBytes(std::string_view(jpg).substr(0, n), "c.jpg").ok()) << n;
+  // Bytes after EOI (padding some writers add) are ignored, as libjpeg ignores them.
+  WriteText(dir / "padded.jpg", jpg + std::string(64, '\0'));
+  auto padded = ReadColorImage(dir / "padded.jpg");
+  ASSERT_TRUE(padded.ok()) << padded.status().ToString();
+  auto plain = ReadColorImage(dir / "c.jpg");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(*padded == *plain);
+  auto info = InspectImageFile(dir / "c.jpg");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->format, "jpeg");
+  EXPECT_EQ(info->width, 160);
+  EXPECT_EQ(info->height, 120);
+  EXPECT_EQ(info->channels, 3);
+  EXPECT_EQ(info->bit_depth, 8);
+}
+
+TEST(ImageVerify, TextAndEmptyFilesNameTheFile) {
+  const fs::path dir = ScratchDir();
+  WriteText(dir / "text.png", "this is not a png\n");
+  WriteText(dir / "empty.jpg", "");
+  EXPECT_REJECTED(ReadColorImage(dir / "text.png"), StatusCode::kParseError, "text.png", "not an image file");
+  EXPECT_REJECTED(InspectImageFile(dir / "text.png"), StatusCode::kParseError, "text.png", "not an image file");
+  EXPECT_REJECTED(ReadColorImage(dir / "empty.jpg"), StatusCode::kParseError, "empty.jpg", "empty file");
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "text.png", 4, 3), StatusCode::kParseError, "text.png", "not an image file");
+  EXPECT_REJECTED(ReadLabelPng(dir / "text.png"), StatusCode::kParseError, "text.png", "not an image file");
+}
+
+TEST(ImageVerify, DepthOfTheWrongTypeOrSizeSaysWhatWasExpected) {
+  const fs::path dir = ScratchDir();
+  ASSERT_TRUE(WriteGrayImage(dir / "g8.png", GrayImage(8, 6, 1, 7)).ok());
+  ASSERT_TRUE(WriteColorImage(dir / "c.png", ColorImage(8, 6, 3, 7)).ok());
+  ASSERT_TRUE(WriteColorImage(dir / "c.jpg", ColorImage(8, 6, 3, 7)).ok());
+  ASSERT_TRUE(WriteRawDepthPng(dir / "small.png", RawDepthImage(4, 3, 1, 1000)).ok());
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "g8.png", 8, 6), StatusCode::kInvalidArgument, "g8.png",
+                  "g8.png: 8-bit image, expected 16-bit depth (CV_16U) of 8x6");
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "c.png", 8, 6), StatusCode::kInvalidArgument, "c.png",
+                  "8-bit 3-channel image, expected 16-bit depth (CV_16U) of 8x6");
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "c.jpg"), StatusCode::kInvalidArgument, "c.jpg", "JPEG image");
+  EXPECT_REJECTED(ReadRawDepthPng(dir / "small.png", 8, 6), StatusCode::kInvalidArgument, "small.png",
+                  "small.png: image is 4x3, expected 16-bit depth (CV_16U) of 8x6");
+  EXPECT_TRUE(ReadRawDepthPng(dir / "small.png", 4, 3).ok());
+  EXPECT_TRUE(ReadRawDepthPng(dir / "small.png").ok());  // no size expected
+  auto info = InspectImageFile(dir / "small.png");
+  ASSERT_TRUE(info.ok());
+  EXPECT_TRUE(CheckDepthFormat(dir / "small.png", *info, 4, 3).ok());
+  EXPECT_EQ(CheckDepthFormat(dir / "small.png", *info, 5, 3).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(ImageVerify, ValidFilesDecodeAndEncodeExactlyAsOpenCvDoes) {
+  const fs::path dir = ScratchDir();
+  const ColorImage rgb = TexturedImage(64, 48);
+  const RawDepthImage raw = RandomImage<uint16_t>(33, 21, 1, 6, 65535);
+  const GrayImage gray = RandomImage<uint8_t>(19, 7, 1, 7, 255);
+  ASSERT_TRUE(WriteColorImage(dir / "c.png", rgb).ok());
+  ASSERT_TRUE(WriteColorImage(dir / "c.jpg", rgb).ok());
+  ASSERT_TRUE(WriteRawDepthPng(dir / "d.png", raw).ok());
+  ASSERT_TRUE(WriteGrayImage(dir / "g.png", gray).ok());
+  // The files hold the bytes cv::imwrite writes.
+  cv::Mat bgr(rgb.height(), rgb.width(), CV_8UC3);
+  for (int y = 0; y < rgb.height(); ++y)
+    for (int x = 0; x < rgb.width(); ++x)
+      bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(rgb.at(x, y, 2), rgb.at(x, y, 1), rgb.at(x, y, 0));
+  const cv::Mat d16(raw.height(), raw.width(), CV_16UC1, const_cast<uint16_t*>(raw.data()));
+  const cv::Mat g8(gray.height(), gray.width(), CV_8UC1, const_cast<uint8_t*>(gray.data()));
+  ASSERT_TRUE(cv::imwrite((dir / "ref_c.png").string(), bgr));
+  ASSERT_TRUE(cv::imwrite((dir / "ref_c.jpg").string(), bgr));
+  ASSERT_TRUE(cv::imwrite((dir / "ref_d.png").string(), d16));
+  ASSERT_TRUE(cv::imwrite((dir / "ref_g.png").string(), g8));
+  for (const char* n : {"c.png", "c.jpg", "d.png", "g.png"})
+    EXPECT_EQ(Bytes(dir / n), Bytes(dir / (std::string("ref_") + n))) << n;
+  // Decoding gives what cv::imread gives.
+  auto jc = ReadColorImage(dir / "c.jpg");
+  ASSERT_TRUE(jc.ok());
+  const cv::Mat ref = cv::imread((dir / "c.jpg").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(ref.type(), CV_8UC3);
+  for (int y = 0; y < ref.rows; ++y)
+    for (int x = 0; x < ref.cols; ++x)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(jc->at(x, y, c), ref.at<cv::Vec3b>(y, x)[2 - c]) << x << "," << y;
+  auto jd = ReadRawDepthPng(dir / "d.png");
+  ASSERT_TRUE(jd.ok());
+  EXPECT_TRUE(*jd == raw);
+  auto info = InspectImageFile(dir / "d.png");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->format, "png");
+  EXPECT_EQ(info->width, 33);
+  EXPECT_EQ(info->height, 21);
+  EXPECT_EQ(info->channels, 1);
+  EXPECT_EQ(info->bit_depth, 16);
+}
+
+// A write that the OS refuses (here: past the file size limit, EFBIG with SIGXFSZ ignored) is an
+// I/O error naming the file, and leaves neither the file nor a temporary behind.
+TEST(ImageVerify, FailedWriteIsAnIoErrorAndLeavesNoPartialFile) {
+  const fs::path dir = ScratchDir();
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  auto* old_handler = signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old;
+  small.rlim_cur = 2000;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  const Status png = WriteRawDepthPng(dir / "big.png", RandomImage<uint16_t>(200, 100, 1, 8, 65535));
+  const Status jpg = WriteColorImage(dir / "big.jpg", TexturedImage(320, 240));
+  setrlimit(RLIMIT_FSIZE, &old);
+  signal(SIGXFSZ, old_handler);
+  EXPECT_EQ(png.code(), StatusCode::kIoError) << png.ToString();
+  EXPECT_NE(png.message().find("big.png"), std::string::npos) << png.message();
+  EXPECT_EQ(jpg.code(), StatusCode::kIoError) << jpg.ToString();
+  EXPECT_NE(jpg.message().find("big.jpg"), std::string::npos) << jpg.message();
+  EXPECT_EQ(CountFiles(dir), 0u);
+  // An extension without an encoder is bad usage, not an I/O error.
+  EXPECT_EQ(WriteColorImage(dir / "c.unknown_ext", ColorImage(4, 4, 3, 1)).code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -26,6 +26,30 @@ bool DatasetSummary::has_errors() const {
   return false;
 }
 
+namespace {
+
+// Adds an error diagnostic for a failed frame read unless one already says it.
+void AddReadFailure(const Status& status, std::vector<Diagnostic>* diagnostics) {
+  for (const auto& d : *diagnostics)
+    if (d.message.find(status.message()) != std::string::npos) return;
+  diagnostics->push_back({Severity::kError, internal::FrameFileProblemCode(status), status.message()});
+}
+
+// Every frame file's container, colour size and depth type / size (no decoding), then the first
+// and last frames decoded completely.
+void VerifyFrames(const FrameSource& source, std::vector<Diagnostic>* diagnostics) {
+  for (const Diagnostic& d : source.VerifyFrameFiles()) diagnostics->push_back(d);
+  if (source.size() == 0) return;
+  ReadOptions all;
+  all.imu = false;
+  for (size_t i : {size_t{0}, source.size() - 1}) {
+    auto f = source.Read(i, all);
+    if (!f.ok()) AddReadFailure(f.status(), diagnostics);
+  }
+}
+
+}  // namespace
+
 Expected<DatasetSummary> SummarizeDataset(const FrameSource& source, const SummaryOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   DatasetSummary s;
@@ -37,6 +61,7 @@ Expected<DatasetSummary> SummarizeDataset(const FrameSource& source, const Summa
   s.depth_registered_to_color = source.depth_registered_to_color();
   s.depth_units_per_metre = source.depth_units_per_metre();
   s.diagnostics = source.diagnostics();
+  VerifyFrames(source, &s.diagnostics);
   std::vector<int64_t> stamps;
   for (size_t i = 0; i < source.size(); ++i) stamps.push_back(source.stamp(i));
   if (!stamps.empty()) {
@@ -77,7 +102,10 @@ Expected<DatasetSummary> SummarizeDataset(const FrameSource& source, const Summa
     for (size_t k = 0; k < n; ++k) {
       const size_t i = n == 1 ? s.frames / 2 : k * (s.frames - 1) / (n - 1);
       auto f = source.Read(i, ro);
-      if (!f.ok()) continue;  // already a diagnostic (missing / unreadable file)
+      if (!f.ok()) {
+        AddReadFailure(f.status(), &s.diagnostics);
+        continue;
+      }
       ++s.depth_frames_sampled;
       total += f->depth.num_pixels();
       for (float d : f->depth.buffer())

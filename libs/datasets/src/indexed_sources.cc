@@ -26,20 +26,34 @@ std::vector<fs::path> SortedEntries(const fs::path& dir) {
   return v;
 }
 
-// Parses 16 numbers (row-major 4x4) into a pose; nullopt + *non_finite when it has NaN/inf.
-Expected<std::optional<Rigid3d>> ReadPoseMatrix(const fs::path& p, bool* non_finite, bool* not_rigid) {
+// Per-file pose problems of one kind (diagnostic code): how many, and the first one's message.
+struct PoseErrors {
+  std::map<std::string, std::pair<size_t, std::string>> by_code;
+  void Add(const std::string& code, const std::string& message) {
+    auto& e = by_code[code];
+    if (e.first++ == 0) e.second = message;
+  }
+  // One error diagnostic per kind, naming the first bad file and the count. A bad pose is an
+  // error, never a frame left without ground truth (whose pose a tool would then interpolate).
+  void Report(SourceSpec* spec, const std::string& what) const {
+    for (const auto& [code, e] : by_code)
+      spec->Add(Severity::kError, code,
+                e.second + (e.first > 1 ? " (and " + std::to_string(e.first - 1) + " more " + what + ")" : ""));
+  }
+};
+
+// Parses 16 numbers (row-major 4x4; 12 for 3x4) into a camera-to-world pose; nullopt with the
+// problem added to *errors when the file does not hold a finite rigid transform.
+Expected<std::optional<Rigid3d>> ReadPoseMatrix(const fs::path& p, PoseErrors* errors) {
   SEMSLAM_ASSIGN_OR_RETURN(std::vector<double> v, ReadNumbers(p));
   if (v.size() != 16 && v.size() != 12)
     return ParseError(p.string(), 0, "expected a 4x4 matrix (16 numbers), found " + std::to_string(v.size()));
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   for (size_t k = 0; k < v.size(); ++k) m(k / 4, k % 4) = v[k];
-  if (!m.allFinite()) {
-    *non_finite = true;
-    return std::optional<Rigid3d>();
-  }
-  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-2 || R.determinant() < 0) {
-    *not_rigid = true;
+  std::string code;
+  const std::string problem = RigidTransformProblem(m, &code);
+  if (!problem.empty()) {
+    errors->Add(code, p.string() + ": " + problem + ", expected a finite rigid 4x4 camera-to-world matrix");
     return std::optional<Rigid3d>();
   }
   return std::optional<Rigid3d>(Rigid3d::FromMatrix(m));
@@ -117,8 +131,7 @@ Status LoadSevenScenes(const fs::path& root, const OpenOptions& options, const s
       if (!colors.count(num) || p.extension() == ".png") colors[num] = p;
     }
   }
-  size_t non_finite_n = 0, not_rigid_n = 0;
-  std::string first_bad;
+  PoseErrors pose_errors;
   for (const auto& [num, color] : colors) {
     const std::string stem = color.filename().string().substr(0, color.filename().string().find(".color."));
     FrameRecord r;
@@ -130,27 +143,16 @@ Status LoadSevenScenes(const fs::path& root, const OpenOptions& options, const s
     const fs::path pose = dir / (stem + ".pose.txt");
     std::optional<Rigid3d> gt;
     if (fs::exists(pose)) {
-      bool nf = false, nr = false;
-      auto g = ReadPoseMatrix(pose, &nf, &nr);
-      if (!g.ok()) {
-        spec->Add(Severity::kError, "gt_unreadable", g.status().message());
-      } else {
+      auto g = ReadPoseMatrix(pose, &pose_errors);
+      if (g.ok()) {
         gt = *g;
+      } else {
+        pose_errors.Add("gt_unreadable", g.status().message());
       }
-      if (nf) ++non_finite_n;
-      if (nr) ++not_rigid_n;
-      if ((nf || nr) && first_bad.empty()) first_bad = pose.string();
     }
     spec->frame_gt.push_back(gt);
   }
-  if (non_finite_n > 0)
-    spec->Add(Severity::kWarning, "gt_non_finite",
-              std::to_string(non_finite_n) + " pose file(s) hold NaN/inf (first: " + first_bad +
-                  "); those frames have no ground truth");
-  if (not_rigid_n > 0)
-    spec->Add(Severity::kWarning, "gt_not_rigid",
-              std::to_string(not_rigid_n) + " pose file(s) are not rigid transforms (first: " + first_bad +
-                  "); those frames have no ground truth");
+  pose_errors.Report(spec, "pose files");
   bool any = false;
   for (const auto& g : spec->frame_gt) any = any || g.has_value();
   if (any) {
@@ -225,7 +227,7 @@ Status LoadReplica(const fs::path& root, const OpenOptions& options, SourceSpec*
   }
 
   const fs::path traj = scene / "traj.txt";
-  if (fs::exists(traj) && CheckFiniteNumbers(traj, spec, "traj.txt")) {
+  if (fs::exists(traj) && CheckFiniteNumbers(traj, spec, "traj.txt") && CheckRigidMatrixLines(traj, spec)) {
     io::TrajectoryReadOptions o;
     o.format = io::TrajectoryFormat::kMatrixLines;
     auto t = io::ReadTrajectory(traj, o);
@@ -251,7 +253,7 @@ Status ReadRedwoodLog(const fs::path& p, SourceSpec* spec) {
   std::string line;
   long n = 0;
   std::vector<StampedPose> poses;
-  size_t non_finite = 0;
+  PoseErrors errors;
   while (std::getline(in, line)) {
     ++n;
     auto head = SplitWhitespace(line);
@@ -269,15 +271,16 @@ Status ReadRedwoodLog(const fs::path& p, SourceSpec* spec) {
         if (!ParseDouble(tok[c], &m(r, c), true))
           return ParseError(p.string(), n, "expected a number, found '" + tok[c] + "'");
     }
-    if (!m.allFinite()) {
-      ++non_finite;
+    std::string code;
+    const std::string problem = RigidTransformProblem(m, &code);
+    if (!problem.empty()) {
+      errors.Add(code, p.string() + ":" + std::to_string(n - 4) + ": pose of frame " + head[0] + " " + problem +
+                           ", expected a finite rigid 4x4 camera-to-world matrix");
       continue;
     }
     poses.push_back({FrameNumberStamp(id), Rigid3d::FromMatrix(m)});
   }
-  if (non_finite > 0)
-    spec->Add(Severity::kWarning, "gt_non_finite",
-              p.string() + ": " + std::to_string(non_finite) + " pose(s) with NaN/inf left out");
+  errors.Report(spec, "poses");
   auto t = Trajectory::FromUnsorted(std::move(poses));
   if (!t.ok()) {
     spec->Add(Severity::kError, "gt_unreadable", p.string() + ": " + t.status().message());

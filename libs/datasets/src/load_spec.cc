@@ -135,6 +135,11 @@ Expected<SourceSpec> LoadSpec(const fs::path& path_in, const OpenOptions& option
 
 Expected<Trajectory> ReadGroundTruth(const fs::path& path, const OpenOptions& options) {
   SEMSLAM_ASSIGN_OR_RETURN(const internal::SourceSpec spec, internal::LoadSpec(path, options));
+  // Ground-truth errors (poses with NaN/inf, not rigid, unreadable) fail as OpenDataset fails.
+  if (options.fail_on_error_diagnostics)
+    for (const auto& d : spec.diagnostics)
+      if (d.severity == Severity::kError && d.code.rfind("gt_", 0) == 0)
+        return FailedPrecondition(path.string() + " (layout " + spec.layout + "): " + d.message + " [" + d.code + "]");
   if (!spec.gt || spec.gt->empty())
     return FailedPrecondition(path.string() + ": the dataset (layout " + spec.layout + ") has no ground-truth trajectory");
   return *spec.gt;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -58,6 +59,17 @@ bool HasFrameFiles7Scenes(const fs::path& dir) {
     if (n.rfind("frame-", 0) == 0 && n.find(".color.") != std::string::npos) return true;
   }
   return false;
+}
+
+const char* FrameFileProblemCode(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kInvalidArgument:
+      return "depth_format";
+    case StatusCode::kFailedPrecondition:
+      return "resolution_mismatch";
+    default:
+      return "unreadable_file";
+  }
 }
 
 double MedianIntervalSeconds(const std::vector<int64_t>& stamps) {
@@ -139,6 +151,49 @@ bool CheckFiniteNumbers(const fs::path& path, SourceSpec* spec, const std::strin
             path.string() + ":" + std::to_string(bad.front()) + ": " + what + " has " + std::to_string(bad.size()) +
                 " pose(s) with NaN/inf (lines " + lines + ")");
   return false;
+}
+
+std::string RigidTransformProblem(const Eigen::Matrix4d& m, std::string* code) {
+  *code = "gt_not_rigid";
+  if (!m.allFinite()) {
+    *code = "gt_non_finite";
+    return "pose holds NaN/inf";
+  }
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  const double err = (R * R.transpose() - Eigen::Matrix3d::Identity()).norm();
+  char buf[160];
+  if (!(err <= kRigidTolerance)) {
+    std::snprintf(buf, sizeof(buf), "rotation is not orthonormal (|R R^T - I| = %.3g, tolerance %g)", err,
+                  kRigidTolerance);
+    return buf;
+  }
+  if (R.determinant() < 0) return "rotation has determinant -1 (a reflection)";
+  if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-6) return "last row is not 0 0 0 1";
+  return "";
+}
+
+bool CheckRigidMatrixLines(const fs::path& path, SourceSpec* spec) {
+  std::ifstream in(path);
+  if (!in) return true;  // reported by the reader
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::vector<std::string> tok = SplitWhitespace(line);
+    if (tok.size() != 16) continue;  // comments, blank lines; other shapes are the reader's error
+    Eigen::Matrix4d m;
+    bool numbers = true;
+    for (int k = 0; k < 16 && numbers; ++k) numbers = ParseDouble(tok[k], &m(k / 4, k % 4), true);
+    std::string code;
+    const std::string problem = numbers ? RigidTransformProblem(m, &code) : "";
+    if (!problem.empty()) {
+      spec->Add(Severity::kError, code,
+                path.string() + ":" + std::to_string(n) + ": " + problem +
+                    ", expected a finite rigid 4x4 camera-to-world matrix");
+      return false;
+    }
+  }
+  return true;
 }
 
 Expected<std::vector<double>> ReadNumbers(const fs::path& path) {

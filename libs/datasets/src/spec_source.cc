@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "semslam/core/file_util.h"
@@ -14,6 +15,56 @@ namespace internal {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The one depth check of every frame read (every tool's, `dataset info`'s samples, Finalize's):
+// a 16-bit single-channel PNG of the dataset's depth size, else an error naming the file and
+// what was expected ("depth/000012.png: 8-bit image, expected 16-bit depth (CV_16U) of
+// 640x480"); corrupt and truncated files are errors naming the file (io's container checks).
+Expected<DepthImage> ReadFrameDepth(const fs::path& path, const SourceSpec& spec) {
+  SEMSLAM_ASSIGN_OR_RETURN(RawDepthImage raw, io::ReadRawDepthPng(path, spec.depth_width, spec.depth_height));
+  return DepthFromRaw(raw, spec.depth_units_per_metre, spec.invalid_raw);
+}
+
+// The same check from the file's header alone (no decoding): `dataset info`'s scan of every file.
+Status CheckFrameDepthFile(const fs::path& path, const SourceSpec& spec) {
+  SEMSLAM_ASSIGN_OR_RETURN(io::ImageFileInfo info, io::InspectImageFile(path));
+  return io::CheckDepthFormat(path, info, spec.depth_width, spec.depth_height);
+}
+
+Status SizeMismatch(const fs::path& p, int iw, int ih, int w, int h) {
+  return FailedPrecondition(p.string() + ": image is " + std::to_string(iw) + "x" + std::to_string(ih) +
+                            ", expected " + std::to_string(w) + "x" + std::to_string(h) +
+                            " like the rest of the dataset");
+}
+
+std::string JoinPaths(const std::vector<fs::path>& paths, size_t max_n);
+
+// Findings over many files: per diagnostic code, the first message and every file.
+class FileFindings {
+ public:
+  void Add(const Status& s, const fs::path& file) {
+    auto& f = by_code_[FrameFileProblemCode(s)];
+    if (f.files.empty()) f.first = s.message();
+    f.files.push_back(file);
+  }
+  // One error per code: the first file's message, and how many files (the first few named).
+  std::vector<Diagnostic> Report() const {
+    std::vector<Diagnostic> out;
+    for (const auto& [code, f] : by_code_)
+      out.push_back({Severity::kError, code,
+                     f.first + (f.files.size() > 1 ? " (" + std::to_string(f.files.size()) +
+                                                         " files in all: " + JoinPaths(f.files, 3) + ")"
+                                                   : std::string())});
+    return out;
+  }
+
+ private:
+  struct Kind {
+    std::string first;
+    std::vector<fs::path> files;
+  };
+  std::map<std::string, Kind> by_code_;
+};
 
 class SpecSource final : public FrameSource {
  public:
@@ -51,11 +102,7 @@ class SpecSource final : public FrameSource {
     f.gt_world_from_cam = frame_gt_[i];
     const int w = spec_.camera.width, h = spec_.camera.height;
     auto check_size = [&](int iw, int ih, const fs::path& p) -> Status {
-      if (iw != w || ih != h)
-        return FailedPrecondition(p.string() + ": image is " + std::to_string(iw) + "x" + std::to_string(ih) +
-                                  ", expected " + std::to_string(w) + "x" + std::to_string(h) +
-                                  " like the rest of the dataset");
-      return Status::Ok();
+      return iw != w || ih != h ? SizeMismatch(p, iw, ih, w, h) : Status::Ok();
     };
     if (!r.color.empty() && (options.color || options.gray)) {
       SEMSLAM_ASSIGN_OR_RETURN(ColorImage c, io::ReadColorImage(r.color));
@@ -68,13 +115,33 @@ class SpecSource final : public FrameSource {
       SEMSLAM_RETURN_IF_ERROR(check_size(f.gray.width(), f.gray.height(), r.gray));
     }
     if (options.depth && !r.depth.empty()) {
-      SEMSLAM_ASSIGN_OR_RETURN(f.depth, io::ReadDepthPng(r.depth, spec_.depth_units_per_metre, spec_.invalid_raw));
-      if (spec_.depth_registered) SEMSLAM_RETURN_IF_ERROR(check_size(f.depth.width(), f.depth.height(), r.depth));
+      SEMSLAM_ASSIGN_OR_RETURN(f.depth, ReadFrameDepth(r.depth, spec_));
     }
     if (options.imu && !spec_.imu.empty()) {
       f.imu.assign(spec_.imu.begin() + imu_begin_[i], spec_.imu.begin() + imu_begin_[i + 1]);
     }
     return f;
+  }
+
+  std::vector<Diagnostic> VerifyFrameFiles() const override {
+    FileFindings found;
+    const int w = spec_.camera.width, h = spec_.camera.height;
+    for (const FrameRecord& r : spec_.frames) {
+      std::error_code ec;
+      for (const fs::path* p : {&r.color, &r.gray}) {
+        if (p->empty() || !fs::is_regular_file(*p, ec)) continue;  // missing files: reported at open
+        auto info = io::InspectImageFile(*p);
+        if (!info.ok()) {
+          found.Add(info.status(), *p);
+        } else if (info->width > 0 && w > 0 && (info->width != w || info->height != h)) {
+          found.Add(SizeMismatch(*p, info->width, info->height, w, h), *p);
+        }
+      }
+      if (spec_.has_depth && !r.depth.empty() && fs::is_regular_file(r.depth, ec)) {
+        if (Status st = CheckFrameDepthFile(r.depth, spec_); !st.ok()) found.Add(st, r.depth);
+      }
+    }
+    return found.Report();
   }
 
  private:
@@ -224,7 +291,35 @@ void CheckResolution(SourceSpec* spec, const std::vector<bool>& frame_missing) {
   }
 }
 
-// 4b. Sample decode of the middle frame whose files exist: depth scale plausibility, depth size.
+// 4b. The size every depth image must have: the camera's when depth is registered to colour,
+// else the size that the headers of the first, middle and last depth images agree on (the first
+// one's when they all differ).
+void SetDepthSize(SourceSpec* spec, const std::vector<bool>& frame_missing) {
+  if (!spec->has_depth) return;
+  if (spec->depth_registered) {
+    spec->depth_width = spec->camera.width;
+    spec->depth_height = spec->camera.height;
+    return;
+  }
+  std::vector<size_t> with_depth;
+  for (size_t i = 0; i < spec->frames.size(); ++i)
+    if (!frame_missing[i] && !spec->frames[i].depth.empty()) with_depth.push_back(i);
+  if (with_depth.empty()) return;
+  std::vector<std::pair<int, int>> sizes;
+  for (size_t k : {size_t{0}, with_depth.size() / 2, with_depth.size() - 1}) {
+    auto info = io::InspectImageFile(spec->frames[with_depth[k]].depth);
+    if (info.ok() && info->format == "png") sizes.push_back({info->width, info->height});
+  }
+  if (sizes.empty()) return;
+  std::pair<int, int> pick = sizes.front();
+  for (const auto& c : sizes)
+    if (std::count(sizes.begin(), sizes.end(), c) >= 2) pick = c;
+  spec->depth_width = pick.first;
+  spec->depth_height = pick.second;
+}
+
+// 4c. Sample decode of the middle frame whose files exist: depth type, size and scale
+// plausibility, and that frame's colour.
 void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing) {
   if (!spec->has_depth) return;
   // Sampled depth frame: the middle frame whose files exist.
@@ -238,9 +333,9 @@ void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing)
   }
   if (mid < spec->frames.size() && !frame_missing[mid] && !spec->frames[mid].depth.empty()) {
     const fs::path& p = spec->frames[mid].depth;
-    auto d = io::ReadDepthPng(p, spec->depth_units_per_metre, spec->invalid_raw);
+    auto d = ReadFrameDepth(p, *spec);
     if (!d.ok()) {
-      spec->Add(Severity::kError, "unreadable_file", d.status().message());
+      spec->Add(Severity::kError, FrameFileProblemCode(d.status()), d.status().message());
     } else {
       const DepthStats st = ComputeDepthStats(*d);
       if (st.valid == 0) {
@@ -255,12 +350,6 @@ void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing)
                       st.median_m * spec->depth_units_per_metre, st.median_m * spec->depth_units_per_metre / 1000.0,
                       st.median_m * spec->depth_units_per_metre / 5000.0);
         spec->Add(Severity::kWarning, "depth_scale_implausible", buf);
-      }
-      if (spec->depth_registered && spec->camera.width > 0 &&
-          (d->width() != spec->camera.width || d->height() != spec->camera.height)) {
-        spec->Add(Severity::kError, "resolution_mismatch",
-                 p.string() + ": depth is " + std::to_string(d->width()) + "x" + std::to_string(d->height()) +
-                     ", colour is " + std::to_string(spec->camera.width) + "x" + std::to_string(spec->camera.height));
       }
     }
     // Also make sure the colour of that frame decodes.
@@ -365,6 +454,7 @@ Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptio
   const std::vector<bool> frame_missing = CheckMissingFiles(&spec);
   CheckFrameRate(&spec);
   CheckResolution(&spec, frame_missing);
+  SetDepthSize(&spec, frame_missing);
   CheckSampledDepth(&spec, frame_missing);
   std::vector<std::optional<Rigid3d>> frame_gt = FrameGroundTruth(&spec, options);
   // 6. Gravity: the reader's, else a gravity-direction.txt beside the data.

@@ -32,6 +32,9 @@ struct SourceSpec {
   double depth_units_per_metre = 5000.0;
   bool depth_noise_free = false;  // the dataset declares exact depth (synth without depth noise)
   std::vector<uint16_t> invalid_raw = {0, 65535};
+  // The size every depth image must have (0: not known): the camera's when depth is registered to
+  // colour, else the first depth image's. Set by Finalize; every depth read checks it.
+  int depth_width = 0, depth_height = 0;
   std::optional<Trajectory> gt;  // world_from_cam of the colour camera
   // Per-frame GT given by the dataset itself (7-Scenes pose files), same size as frames; when
   // empty the per-frame GT is associated from `gt` by stamp.
@@ -86,11 +89,26 @@ Expected<std::vector<StampedEntry>> ReadStampedList(const std::filesystem::path&
 // Returns true when the file is clean.
 bool CheckFiniteNumbers(const std::filesystem::path& path, SourceSpec* spec, const std::string& what);
 
+// Empty when m (camera-to-world, 4x4) is a finite rigid transform: rotation orthonormal within
+// kRigidTolerance (Frobenius norm of R R^T - I), determinant +1, last row 0 0 0 1. Else what is
+// wrong ("holds NaN/inf", "rotation is not orthonormal (...)"), with *code set to the diagnostic
+// code ("gt_non_finite" or "gt_not_rigid").
+constexpr double kRigidTolerance = 1e-2;
+std::string RigidTransformProblem(const Eigen::Matrix4d& m, std::string* code);
+// Lines of 16 numbers (row-major 4x4 camera-to-world, Replica's traj.txt) checked as above: a
+// "gt_not_rigid" error naming file:line. Returns true when every pose is rigid.
+bool CheckRigidMatrixLines(const std::filesystem::path& path, SourceSpec* spec);
+
 // Reads a whitespace-separated matrix of rows x 4 numbers (camera-intrinsics 3x3 uses cols=3).
 Expected<std::vector<double>> ReadNumbers(const std::filesystem::path& path);
 
 // Median of positive frame intervals in seconds (0 when fewer than 2 stamps).
 double MedianIntervalSeconds(const std::vector<int64_t>& stamps);
+
+// Diagnostic code of a failed frame read or file check: "depth_format" (kInvalidArgument: depth
+// of the wrong type or size), "resolution_mismatch" (kFailedPrecondition: colour of another
+// size), else "unreadable_file".
+const char* FrameFileProblemCode(const Status& status);
 
 // Detection helpers.
 std::string LowerCase(std::string s);

@@ -1,6 +1,11 @@
 #include "semslam/io/image_io.h"
 
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -36,18 +41,214 @@ std::string DepthName(int depth) {
   }
 }
 
-Expected<cv::Mat> Load(const fs::path& path, int flags) {
+// ---- container verification (before any decoder sees the bytes) ----
+
+const unsigned char* Bytes(std::string_view b) { return reinterpret_cast<const unsigned char*>(b.data()); }
+uint32_t Be32(const unsigned char* p) {
+  return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
+}
+uint16_t Be16(const unsigned char* p) { return static_cast<uint16_t>(p[0] << 8 | p[1]); }
+
+// CRC-32 as PNG defines it (ISO 3309, polynomial 0xEDB88320, reflected), one table lookup a byte.
+uint32_t Crc32(const unsigned char* p, size_t n) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+Status Corrupt(const std::string& name, const std::string& what) { return ParseError(name, 0, what); }
+
+std::string Hex2(unsigned v) {
+  char buf[8];
+  std::snprintf(buf, sizeof(buf), "%02X", v & 0xFFu);
+  return buf;
+}
+
+bool IsPngSignature(std::string_view b) { return b.size() >= 8 && b.substr(0, 8) == "\x89PNG\r\n\x1a\n"; }
+bool IsJpegSignature(std::string_view b) { return b.size() >= 3 && b.substr(0, 3) == "\xFF\xD8\xFF"; }
+
+// IHDR: size, bit depth and colour type (a combination the PNG specification allows).
+Status ParsePngHeader(const unsigned char* d, const std::string& name, ImageFileInfo* info) {
+  const uint32_t w = Be32(d), h = Be32(d + 4);
+  const int bits = d[8], type = d[9];
+  if (w == 0 || h == 0 || w > 0x7FFFFFFFu || h > 0x7FFFFFFFu)
+    return Corrupt(name, "corrupt PNG: IHDR declares a " + std::to_string(w) + "x" + std::to_string(h) + " image");
+  const bool ok_bits = (type == 0 && (bits == 1 || bits == 2 || bits == 4 || bits == 8 || bits == 16)) ||
+                       (type == 3 && (bits == 1 || bits == 2 || bits == 4 || bits == 8)) ||
+                       ((type == 2 || type == 4 || type == 6) && (bits == 8 || bits == 16));
+  if (!ok_bits)
+    return Corrupt(name, "corrupt PNG: IHDR declares bit depth " + std::to_string(bits) + " with colour type " +
+                             std::to_string(type) + ", which PNG does not allow");
+  info->format = "png";
+  info->width = static_cast<int>(w);
+  info->height = static_cast<int>(h);
+  info->bit_depth = bits;
+  info->palette = type == 3;
+  info->channels = type == 2 ? 3 : type == 4 ? 2 : type == 6 ? 4 : 1;
+  return Status::Ok();
+}
+
+// Every chunk lies inside the file with a matching CRC; IHDR first, IDAT, IEND last. The image
+// data must be able to hold the declared image (deflate expands at most 1032:1), so a header
+// that declares far more pixels than the file can hold is rejected before anything allocates.
+Status VerifyPng(std::string_view b, const std::string& name, ImageFileInfo* info) {
+  const unsigned char* d = Bytes(b);
+  const size_t n = b.size();
+  size_t pos = 8, idat_bytes = 0;
+  bool have_header = false;
+  while (true) {
+    if (n - pos < 12)
+      return Corrupt(name, "truncated PNG: the file ends at byte " + std::to_string(n) + " without an IEND chunk");
+    const uint32_t len = Be32(d + pos);
+    const std::string type(b.substr(pos + 4, 4));
+    if (len > 0x7FFFFFFFu || !std::all_of(type.begin(), type.end(), [](char c) { return std::isalpha(c & 0xFF); }))
+      return Corrupt(name, "corrupt PNG: invalid chunk header at byte " + std::to_string(pos));
+    if (len > n - pos - 12)
+      return Corrupt(name, "truncated PNG: chunk '" + type + "' at byte " + std::to_string(pos) + " declares " +
+                               std::to_string(len) + " bytes, the file ends at byte " + std::to_string(n));
+    if (Crc32(d + pos + 4, len + 4) != Be32(d + pos + 8 + len))
+      return Corrupt(name, "corrupt PNG: CRC mismatch in chunk '" + type + "' at byte " + std::to_string(pos));
+    if (!have_header) {
+      if (type != "IHDR" || len != 13)
+        return Corrupt(name, "corrupt PNG: the first chunk is '" + type + "', expected a 13-byte IHDR");
+      SEMSLAM_RETURN_IF_ERROR(ParsePngHeader(d + pos + 8, name, info));
+      have_header = true;
+    }
+    if (type == "IDAT") idat_bytes += len;
+    if (type == "IEND") break;
+    pos += 12 + static_cast<size_t>(len);
+  }
+  if (idat_bytes == 0) return Corrupt(name, "corrupt PNG: no image data (IDAT chunk)");
+  const double samples = static_cast<double>(info->width) * (info->palette ? 1 : info->channels);
+  const double raw_bytes = info->height * (1.0 + std::ceil(samples * info->bit_depth / 8.0));
+  if (raw_bytes > 1040.0 * static_cast<double>(idat_bytes) + 65536.0)
+    return Corrupt(name, "corrupt PNG: IHDR declares " + std::to_string(info->width) + "x" +
+                             std::to_string(info->height) + " pixels, more than its " + std::to_string(idat_bytes) +
+                             " bytes of image data can hold");
+  return Status::Ok();
+}
+
+// Entropy-coded data after an SOS header: up to the next marker (0xFF not followed by a stuffed
+// 0x00 or a restart marker). Returns its position, or n when the file ends first.
+size_t SkipScanData(const unsigned char* d, size_t pos, size_t n) {
+  while (pos < n) {
+    const void* ff = std::memchr(d + pos, 0xFF, n - pos);
+    if (!ff) return n;
+    const size_t q = static_cast<const unsigned char*>(ff) - d;
+    if (q + 1 >= n) return n;
+    const unsigned char next = d[q + 1];
+    if (next == 0x00 || (next >= 0xD0 && next <= 0xD7)) {
+      pos = q + 2;
+      continue;
+    }
+    return q;
+  }
+  return n;
+}
+
+// SOF0..SOF15 (not DHT C4, JPG C8, DAC CC): precision, height, width, components.
+bool IsStartOfFrame(unsigned m) { return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC; }
+
+// SOI, then marker segments that lie inside the file, a frame header before the first scan, scan
+// data, and an EOI marker (bytes after EOI are ignored, as libjpeg ignores them).
+Status VerifyJpeg(std::string_view b, const std::string& name, ImageFileInfo* info) {
+  const unsigned char* d = Bytes(b);
+  const size_t n = b.size();
+  const std::string no_eoi = "truncated JPEG: the file ends at byte " + std::to_string(n) + " without an EOI marker";
+  size_t pos = 2;
+  bool have_frame = false, have_scan = false;
+  while (true) {
+    if (pos >= n) return Corrupt(name, no_eoi);
+    if (d[pos] != 0xFF)
+      return Corrupt(name, "corrupt JPEG: expected a marker at byte " + std::to_string(pos) + ", found 0x" + Hex2(d[pos]));
+    while (pos < n && d[pos] == 0xFF) ++pos;  // fill bytes
+    if (pos >= n) return Corrupt(name, no_eoi);
+    const unsigned m = d[pos++];
+    if (m == 0xD9) break;                                  // EOI
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // TEM, RSTn: no length
+    if (m == 0x00 || m == 0xD8)
+      return Corrupt(name, "corrupt JPEG: unexpected marker 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2));
+    if (n - pos < 2) return Corrupt(name, no_eoi);
+    const size_t len = Be16(d + pos);
+    if (len < 2) return Corrupt(name, "corrupt JPEG: segment 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2) +
+                                          " has length " + std::to_string(len));
+    if (len > n - pos)
+      return Corrupt(name, "truncated JPEG: segment 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2) +
+                               " declares " + std::to_string(len) + " bytes, the file ends at byte " +
+                               std::to_string(n));
+    if (IsStartOfFrame(m) && !have_frame) {
+      if (len < 8 || Be16(d + pos + 3) == 0 || Be16(d + pos + 5) == 0 || d[pos + 7] == 0)
+        return Corrupt(name, "corrupt JPEG: frame header at byte " + std::to_string(pos - 2) + " declares no pixels");
+      info->format = "jpeg";
+      info->bit_depth = d[pos + 2];
+      info->height = Be16(d + pos + 3);
+      info->width = Be16(d + pos + 5);
+      info->channels = d[pos + 7];
+      have_frame = true;
+    }
+    pos += len;
+    if (m == 0xDA) {  // SOS: scan data follows
+      if (!have_frame) return Corrupt(name, "corrupt JPEG: scan before the frame header (SOF)");
+      have_scan = true;
+      pos = SkipScanData(d, pos, n);
+    }
+  }
+  if (!have_scan) return Corrupt(name, "corrupt JPEG: EOI marker before any image data");
+  return Status::Ok();
+}
+
+// Existence / folder checks with the image readers' messages, then the file's bytes.
+Expected<std::string> ReadImageBytes(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFound(path.string() + ": image file does not exist");
   if (fs::is_directory(path, ec)) return InvalidArgument(path.string() + ": is a folder, expected an image file");
+  return ReadFileToString(path);
+}
+
+// The file's bytes and the header they were verified against.
+struct VerifiedFile {
+  std::string bytes;
+  ImageFileInfo info;
+};
+
+Expected<VerifiedFile> ReadVerified(const fs::path& path) {
+  VerifiedFile f;
+  SEMSLAM_ASSIGN_OR_RETURN(f.bytes, ReadImageBytes(path));
+  if (f.bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+    return InvalidArgument(path.string() + ": image file of " + std::to_string(f.bytes.size()) +
+                           " bytes exceeds the 2 GiB limit");
+  SEMSLAM_ASSIGN_OR_RETURN(f.info, InspectImageBytes(f.bytes, path.string()));
+  return f;
+}
+
+// Decodes verified bytes (cv::imdecode: imread's decoders); empty decoder output is an error.
+Expected<cv::Mat> Decode(const fs::path& path, const std::string& bytes, int flags) {
   cv::Mat m;
   try {
-    m = cv::imread(path.string(), flags);
+    m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), flags);
   } catch (const cv::Exception& e) {
     return Status(StatusCode::kParseError, path.string() + ": cannot decode image: " + e.what());
   }
   if (m.empty())
     return Status(StatusCode::kParseError, path.string() + ": cannot decode image (corrupt or unsupported format)");
+  return m;
+}
+
+constexpr const char* kNotAnImage = "not an image file (neither PNG nor JPEG, nor another format OpenCV reads)";
+
+Expected<cv::Mat> Load(const fs::path& path, int flags) {
+  SEMSLAM_ASSIGN_OR_RETURN(VerifiedFile f, ReadVerified(path));
+  auto m = Decode(path, f.bytes, flags);
+  if (!m.ok() && f.info.format.empty()) return Corrupt(path.string(), kNotAnImage);
   return m;
 }
 
@@ -72,24 +273,29 @@ Status CheckWritable(const fs::path& path, const char* what, int width, int heig
   return Status::Ok();
 }
 
-// cv::imwrite into a temporary beside `path`, then rename (never a partial file at `path`).
+// Encodes in memory (cv::imencode: the bytes cv::imwrite writes) and writes them atomically (a
+// temporary beside `path`, renamed into place), so a failed write never leaves a file at `path`.
 Status WriteMat(const fs::path& path, const cv::Mat& m, const std::vector<int>& params = {}) {
-  const fs::path tmp = TemporaryPathFor(path);
-  bool ok = false;
+  const std::string ext = path.extension().string();
   std::string why;
   try {
-    ok = cv::imwrite(tmp.string(), m, params);
+    if (!cv::haveImageWriter(path.string()))
+      return InvalidArgument("cannot write " + path.string() + ": no image encoder for the extension '" + ext +
+                             "' (expected .png or .jpg)");
+    std::vector<uchar> buf;
+    if (cv::imencode(ext, m, buf, params)) {
+      return AtomicWrite(
+          path,
+          [&](std::ostream& out) {
+            out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+            return Status::Ok();
+          },
+          true);
+    }
   } catch (const cv::Exception& e) {
     why = e.what();
-    ok = false;
   }
-  if (!ok) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    return IoError("cannot write image " + path.string() +
-                   (why.empty() ? " (unsupported extension or folder not writable)" : ": " + why));
-  }
-  return CommitTemporary(tmp, path);
+  return IoError("cannot write image " + path.string() + ": " + (why.empty() ? "the encoder failed" : why));
 }
 
 bool IsPng(const fs::path& path) {
@@ -98,7 +304,61 @@ bool IsPng(const fs::path& path) {
   return ext == ".png";
 }
 
+std::string ImageTypeName(const ImageFileInfo& info) {
+  std::string s = std::to_string(info.bit_depth) + "-bit";
+  if (info.palette)
+    s += " palette";
+  else if (info.channels != 1)
+    s += " " + std::to_string(info.channels) + "-channel";
+  return s + " image";
+}
+
+std::string ExpectedDepth(int width, int height) {
+  return "expected 16-bit depth (CV_16U)" +
+         (width > 0 && height > 0 ? " of " + std::to_string(width) + "x" + std::to_string(height) : std::string());
+}
+
 }  // namespace
+
+Expected<ImageFileInfo> InspectImageBytes(std::string_view bytes, const std::string& name) {
+  ImageFileInfo info;
+  if (bytes.empty()) return Corrupt(name, "empty file, expected an image");
+  if (IsPngSignature(bytes)) {
+    SEMSLAM_RETURN_IF_ERROR(VerifyPng(bytes, name, &info));
+  } else if (IsJpegSignature(bytes)) {
+    SEMSLAM_RETURN_IF_ERROR(VerifyJpeg(bytes, name, &info));
+  }
+  return info;
+}
+
+Expected<ImageFileInfo> InspectImageFile(const fs::path& path) {
+  SEMSLAM_ASSIGN_OR_RETURN(std::string bytes, ReadImageBytes(path));
+  SEMSLAM_ASSIGN_OR_RETURN(ImageFileInfo info, InspectImageBytes(bytes, path.string()));
+  bool known = !info.format.empty();
+  if (!known) {
+    try {
+      known = cv::haveImageReader(path.string());
+    } catch (const cv::Exception&) {
+      known = false;
+    }
+  }
+  if (!known) return Corrupt(path.string(), kNotAnImage);
+  return info;
+}
+
+Status CheckDepthFormat(const fs::path& path, const ImageFileInfo& info, int width, int height) {
+  const bool sized = width > 0 && height > 0;
+  const std::string expected = ExpectedDepth(width, height);
+  if (info.format.empty()) return Status::Ok();  // no header parsed: the decoded image is checked
+  if (info.format == "jpeg")
+    return InvalidArgument(path.string() + ": JPEG image (" + ImageTypeName(info) + "), " + expected + " in a PNG");
+  if (info.bit_depth != 16 || info.channels != 1 || info.palette)
+    return InvalidArgument(path.string() + ": " + ImageTypeName(info) + ", " + expected);
+  if (sized && (info.width != width || info.height != height))
+    return InvalidArgument(path.string() + ": image is " + std::to_string(info.width) + "x" +
+                           std::to_string(info.height) + ", " + expected);
+  return Status::Ok();
+}
 
 Expected<ColorImage> ReadColorImage(const fs::path& path) {
   SEMSLAM_ASSIGN_OR_RETURN(cv::Mat m, Load(path, cv::IMREAD_UNCHANGED));
@@ -144,11 +404,20 @@ Expected<GrayImage> ReadGrayImage(const fs::path& path) {
   return FromMat<uint8_t>(gray);
 }
 
-Expected<RawDepthImage> ReadRawDepthPng(const fs::path& path) {
-  SEMSLAM_ASSIGN_OR_RETURN(cv::Mat m, Load(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH));
+Expected<RawDepthImage> ReadRawDepthPng(const fs::path& path, int width, int height) {
+  // The header is checked before decoding; the decoded image again (formats without a header
+  // check, and what the decoder made of the file).
+  SEMSLAM_ASSIGN_OR_RETURN(VerifiedFile f, ReadVerified(path));
+  SEMSLAM_RETURN_IF_ERROR(CheckDepthFormat(path, f.info, width, height));
+  auto decoded = Decode(path, f.bytes, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  if (!decoded.ok() && f.info.format.empty()) return Corrupt(path.string(), kNotAnImage);
+  SEMSLAM_ASSIGN_OR_RETURN(cv::Mat m, std::move(decoded));
   if (m.depth() != CV_16U || m.channels() != 1)
-    return InvalidArgument(path.string() + ": expected a 16-bit single-channel image, found " + DepthName(m.depth()) +
-                           " with " + std::to_string(m.channels()) + " channel(s)");
+    return InvalidArgument(path.string() + ": " + DepthName(m.depth()) + " image with " +
+                           std::to_string(m.channels()) + " channel(s), " + ExpectedDepth(width, height));
+  if (width > 0 && height > 0 && (m.cols != width || m.rows != height))
+    return InvalidArgument(path.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                           ", " + ExpectedDepth(width, height));
   return FromMat<uint16_t>(m);
 }
 

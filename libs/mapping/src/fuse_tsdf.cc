@@ -255,6 +255,10 @@ Expected<std::vector<Selected>> SelectFrames(const FuseTsdfOptions& options, con
   const int64_t tol_ns = static_cast<int64_t>(options.max_pose_time_diff_s * 1e9);
   std::vector<Selected> selected;
   std::optional<Rigid3d> last_key;
+  if (options.first_frame >= source.size())
+    return InvalidArgument(fmt::format("--first_frame {} is past the end of {}: it has {} frames (0 .. {})",
+                                       options.first_frame, options.dataset.string(), source.size(),
+                                       source.size() == 0 ? 0 : source.size() - 1));
   for (size_t i = options.first_frame; i < source.size(); i += options.stride) {
     if (options.max_frames > 0 && summary->frames_selected >= options.max_frames) break;
     ++summary->frames_selected;

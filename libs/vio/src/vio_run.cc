@@ -81,8 +81,8 @@ DepthSetup ResolveDepth(const datasets::FrameSource& source, VioRunOptions* opti
   return d;
 }
 
-// The odometry's inputs for one frame: grey image, depth (registered to colour when asked; empty
-// when unreadable or of another size) and the dynamic-object mask (empty without labels).
+// The odometry's inputs for one frame: grey image, depth (registered to colour when asked) and
+// the dynamic-object mask (empty without labels).
 struct FrameInputs {
   int64_t t_ns = 0;
   GrayImage gray;
@@ -99,13 +99,9 @@ struct DynamicMasks {
 Expected<FrameInputs> ReadFrameInputs(const datasets::FrameSource& source, size_t i, const datasets::ReadOptions& read,
                                       DepthSetup* depth_setup, const VioRunOptions& options,
                                       const DynamicMasks& dynamic, VioSummary* summary) {
+  // A frame whose colour or depth cannot be read (missing, corrupt, of the wrong type or size) is
+  // an error naming the file, never a frame tracked without depth.
   auto frame = source.Read(i, read);
-  if (!frame.ok() && read.depth) {
-    // A frame whose depth cannot be read is tracked without depth.
-    datasets::ReadOptions no_depth = read;
-    no_depth.depth = false;
-    frame = source.Read(i, no_depth);
-  }
   if (!frame.ok()) return frame.status();
   RgbdFrame& f = *frame;
   FrameInputs in;
@@ -118,7 +114,10 @@ Expected<FrameInputs> ReadFrameInputs(const datasets::FrameSource& source, size_
     in.depth = RegisterDepthToColor(in.depth, depth_setup->depth_camera, depth_setup->camera, options.color_from_depth);
   }
   if (!in.depth.empty() && (in.depth.width() != in.gray.width() || in.depth.height() != in.gray.height()))
-    in.depth = DepthImage();
+    return InvalidArgument(source.root().string() + ": frame '" + f.name + "': depth is " +
+                           std::to_string(in.depth.width()) + "x" + std::to_string(in.depth.height()) +
+                           ", the colour image " + std::to_string(in.gray.width()) + "x" +
+                           std::to_string(in.gray.height()) + " (unregistered_depth as_is needs both of one size)");
   if (dynamic.folder && dynamic.folder->HasLabelsFor(f.name)) {
     SEMSLAM_ASSIGN_OR_RETURN(LabelImage labels, dynamic.folder->ReadLabels(f.name));
     if (labels.width() == in.gray.width() && labels.height() == in.gray.height()) {

@@ -48,6 +48,9 @@ struct DatasetSummary {
   bool has_errors() const;
 };
 
+// Besides the source's own diagnostics: every frame file checked without decoding
+// (FrameSource::VerifyFrameFiles: containers, colour size, depth type and size), the first and
+// last frames and the depth samples decoded; their failures are error diagnostics naming the file.
 Expected<DatasetSummary> SummarizeDataset(const FrameSource& source, const SummaryOptions& options = {});
 // One JSON object: layout, root, frames, duration_s, rate_hz, resolution [w, h], camera {...},
 // depth {...}, imu {...}, ground_truth {...}, diagnostics [{severity, code, message}].

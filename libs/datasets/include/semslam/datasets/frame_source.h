@@ -66,8 +66,15 @@ class FrameSource {
   // renderer's exact depth, quantised only by depth_units_per_metre). Real sensors: false.
   virtual bool depth_noise_free() const { return false; }
 
-  // Decodes frame i. Errors name the file that is missing or unreadable.
+  // Decodes frame i. Errors name the file that is missing, unreadable, corrupt or truncated
+  // (kParseError), or of the wrong type or size (depth that is not a 16-bit single-channel PNG of
+  // the dataset's depth size: kInvalidArgument; colour of another size: kFailedPrecondition).
   virtual Expected<RgbdFrame> Read(size_t i, const ReadOptions& options = {}) const = 0;
+  // Checks every frame's image files without decoding them (each file read once): the container
+  // (PNG chunks and CRCs, JPEG markers up to EOI), the colour size and the depth type and size.
+  // Error diagnostics, one per kind of problem, naming the first files ("unreadable_file",
+  // "resolution_mismatch", "depth_format"). `dataset info` runs it; OpenDataset does not.
+  virtual std::vector<Diagnostic> VerifyFrameFiles() const { return {}; }
 
   // world_from_cam of the colour camera, when the dataset has ground truth.
   virtual const std::optional<Trajectory>& ground_truth() const = 0;
@@ -102,7 +109,9 @@ std::vector<std::string> SupportedLayouts();
 // The dataset's ground truth (world_from_cam of the colour camera) as OpenDataset's
 // ground_truth() gives it, read from the index and pose files only: no frame is decoded, so a
 // caller that needs only the trajectory (eval_ate --gt FOLDER) links no image codecs. Fails
-// (kFailedPrecondition) when the dataset has no ground truth.
+// (kFailedPrecondition) when the dataset has no ground truth, or (unless
+// options.fail_on_error_diagnostics is false) when a ground-truth pose is non-finite, not rigid
+// or unreadable (the error diagnostic's message, naming the file).
 Expected<Trajectory> ReadGroundTruth(const std::filesystem::path& path, const OpenOptions& options = {});
 // The layout a folder looks like, or an error listing what was looked for.
 Expected<std::string> DetectLayout(const std::filesystem::path& path);
