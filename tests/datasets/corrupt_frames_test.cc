@@ -253,8 +253,8 @@ TEST(BadPoses, NonRigid7ScenesPoseIsAnErrorNamingTheFile) {
   SevenScenesFixture fx;
   fx.dir = testing::ScratchDir() / "7scenes" / "seq-01";
   fx.Write();
-  fx.WritePose(1, "1.5 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");   // scaled
-  fx.WritePose(3, "-1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");    // reflection
+  fx.WritePose(1, "1.5 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");  // scaled
+  fx.WritePose(3, "-1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");   // reflection
   auto src = OpenDataset(fx.dir, Lenient());
   ASSERT_TRUE(src.ok());
   const auto* d = FindError((*src)->diagnostics(), "gt_not_rigid", "frame-000001.pose.txt");
@@ -298,8 +298,8 @@ TEST(CorruptFrames, UnregisteredDepthOfAnotherSizeIsAnError) {
   EXPECT_FALSE((*src)->depth_registered_to_color());
   auto f = (*src)->Read(1);
   ASSERT_FALSE(f.ok());
-  EXPECT_TRUE(Contains(f.status().message(),
-                       "frame-000001.depth.png: image is 16x12, expected 16-bit depth (CV_16U) of 32x24"))
+  EXPECT_TRUE(
+      Contains(f.status().message(), "frame-000001.depth.png: image is 16x12, expected 16-bit depth (CV_16U) of 32x24"))
       << f.status().message();
   EXPECT_TRUE((*src)->Read(0).ok());
   EXPECT_NE(FindError((*src)->VerifyFrameFiles(), "depth_format", "frame-000001.depth.png"), nullptr);

@@ -30,9 +30,8 @@ fs::path SynthCopy(const fs::path& dest) {
     const fs::path d = semslam::testing::ScratchRoot() / "synth_source";
     fs::remove_all(d);
     std::string log;
-    const int rc = RunCommand(Bin("dataset") + " synth --out " + Q(d) +
-                                  " --frames 12 --width 160 --height 120 --no_progress --quiet",
-                              &log);
+    const int rc = RunCommand(
+        Bin("dataset") + " synth --out " + Q(d) + " --frames 12 --width 160 --height 120 --no_progress --quiet", &log);
     EXPECT_EQ(rc, 0) << log;
     return d;
   }();
@@ -92,7 +91,8 @@ TEST(CorruptInputsCli, SynthDepthEightBit) {
   const fs::path data = SynthCopy(dir / "data");
   const fs::path bad = ListedFile(data, "depth.txt", 4);
   ASSERT_TRUE(cv::imwrite(bad.string(), cv::Mat(120, 160, CV_8UC1, cv::Scalar(3))));
-  ExpectEveryToolFails(data, dir, {bad.filename().string() + ": 8-bit image, expected 16-bit depth (CV_16U) of 160x120"});
+  ExpectEveryToolFails(data, dir,
+                       {bad.filename().string() + ": 8-bit image, expected 16-bit depth (CV_16U) of 160x120"});
 }
 
 TEST(CorruptInputsCli, SynthDepthOfTheWrongSize) {
@@ -100,7 +100,8 @@ TEST(CorruptInputsCli, SynthDepthOfTheWrongSize) {
   const fs::path data = SynthCopy(dir / "data");
   const fs::path bad = ListedFile(data, "depth.txt", 4);
   ASSERT_TRUE(cv::imwrite(bad.string(), cv::Mat(60, 80, CV_16UC1, cv::Scalar(3000))));
-  ExpectEveryToolFails(data, dir, {bad.filename().string() + ": image is 80x60, expected 16-bit depth (CV_16U) of 160x120"});
+  ExpectEveryToolFails(data, dir,
+                       {bad.filename().string() + ": image is 80x60, expected 16-bit depth (CV_16U) of 160x120"});
 }
 
 TEST(CorruptInputsCli, SynthColorCutShort) {

@@ -184,15 +184,15 @@ ColorImage TexturedImage(int w, int h) {
 }
 
 // What `status` says, with the file named and nothing printed by libpng / libjpeg.
-#define EXPECT_REJECTED(expr, code_, file, what)                                             \
-  do {                                                                                       \
-    ::testing::internal::CaptureStderr();                                                    \
-    const ::semslam::Status st_ = (expr).status();                                           \
-    const std::string err_ = ::testing::internal::GetCapturedStderr();                       \
-    EXPECT_EQ(st_.code(), code_) << st_.ToString();                                          \
-    EXPECT_NE(st_.message().find(std::string(file)), std::string::npos) << st_.message();   \
-    EXPECT_NE(st_.message().find(what), std::string::npos) << st_.message();                 \
-    EXPECT_EQ(err_, "") << "a decoder printed its own line";                                 \
+#define EXPECT_REJECTED(expr, code_, file, what)                                          \
+  do {                                                                                    \
+    ::testing::internal::CaptureStderr();                                                 \
+    const ::semslam::Status st_ = (expr).status();                                        \
+    const std::string err_ = ::testing::internal::GetCapturedStderr();                    \
+    EXPECT_EQ(st_.code(), code_) << st_.ToString();                                       \
+    EXPECT_NE(st_.message().find(std::string(file)), std::string::npos) << st_.message(); \
+    EXPECT_NE(st_.message().find(what), std::string::npos) << st_.message();              \
+    EXPECT_EQ(err_, "") << "a decoder printed its own line";                              \
   } while (0)
 
 TEST(ImageVerify, TruncatedAndCorruptPngAreParseErrorsBeforeDecoding) {

@@ -5,8 +5,8 @@
 #include <cctype>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -169,18 +169,20 @@ Status VerifyJpeg(std::string_view b, const std::string& name, ImageFileInfo* in
   while (true) {
     if (pos >= n) return Corrupt(name, no_eoi);
     if (d[pos] != 0xFF)
-      return Corrupt(name, "corrupt JPEG: expected a marker at byte " + std::to_string(pos) + ", found 0x" + Hex2(d[pos]));
+      return Corrupt(name,
+                     "corrupt JPEG: expected a marker at byte " + std::to_string(pos) + ", found 0x" + Hex2(d[pos]));
     while (pos < n && d[pos] == 0xFF) ++pos;  // fill bytes
     if (pos >= n) return Corrupt(name, no_eoi);
     const unsigned m = d[pos++];
-    if (m == 0xD9) break;                                  // EOI
+    if (m == 0xD9) break;                                 // EOI
     if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // TEM, RSTn: no length
     if (m == 0x00 || m == 0xD8)
       return Corrupt(name, "corrupt JPEG: unexpected marker 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2));
     if (n - pos < 2) return Corrupt(name, no_eoi);
     const size_t len = Be16(d + pos);
-    if (len < 2) return Corrupt(name, "corrupt JPEG: segment 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2) +
-                                          " has length " + std::to_string(len));
+    if (len < 2)
+      return Corrupt(name, "corrupt JPEG: segment 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2) +
+                               " has length " + std::to_string(len));
     if (len > n - pos)
       return Corrupt(name, "truncated JPEG: segment 0xFF" + Hex2(m) + " at byte " + std::to_string(pos - 2) +
                                " declares " + std::to_string(len) + " bytes, the file ends at byte " +
@@ -413,8 +415,8 @@ Expected<RawDepthImage> ReadRawDepthPng(const fs::path& path, int width, int hei
   if (!decoded.ok() && f.info.format.empty()) return Corrupt(path.string(), kNotAnImage);
   SEMSLAM_ASSIGN_OR_RETURN(cv::Mat m, std::move(decoded));
   if (m.depth() != CV_16U || m.channels() != 1)
-    return InvalidArgument(path.string() + ": " + DepthName(m.depth()) + " image with " +
-                           std::to_string(m.channels()) + " channel(s), " + ExpectedDepth(width, height));
+    return InvalidArgument(path.string() + ": " + DepthName(m.depth()) + " image with " + std::to_string(m.channels()) +
+                           " channel(s), " + ExpectedDepth(width, height));
   if (width > 0 && height > 0 && (m.cols != width || m.rows != height))
     return InvalidArgument(path.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
                            ", " + ExpectedDepth(width, height));
