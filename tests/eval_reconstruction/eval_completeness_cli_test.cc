@@ -125,5 +125,53 @@ TEST(EvalCompletenessCli, BadInputsExitWithCode2) {
       << out;
 }
 
+
+// Numbers user input can push out of range: a sample count from a huge area, voxel grid indices
+// beyond the 21-bit keys, distances beyond the float range. Each is an error naming the input and
+// the option, with no metrics.json.
+TEST(EvalCompletenessCli, OutOfRangeNumbersAreErrorsNamingTheOption) {
+  const fs::path dir = ScratchDir();
+  const std::string gt = (dir / "gt.ply").string();
+  ASSERT_TRUE(io::WritePly(gt, MakePlane(2, 1.0, 0.0)).ok());
+  // A mesh whose vertices sit at 3e38: its area times the density overflows any sample count.
+  Mesh huge = MakePlane(2, 1.0, 0.0);
+  for (auto& v : huge.vertices) v *= 3e38f;
+  const std::string huge_mesh = (dir / "huge_mesh.ply").string();
+  ASSERT_TRUE(io::WritePly(huge_mesh, huge).ok());
+  ExpectBadInput("--rec " + huge_mesh + " --gt " + gt, dir / "o1", "--density_per_m2");
+  ExpectBadInput("--rec " + huge_mesh + " --gt " + gt, dir / "o1", "huge_mesh.ply");
+  ExpectBadInput("--rec " + gt + " --gt " + huge_mesh, dir / "o2", "the ground truth");
+  // A cloud at metre scale downsampled at 1 nm: 10^9 voxels per metre, beyond +-2^20.
+  Mesh cloud = MakePlane(4, 1.0, 0.5);
+  cloud.faces.clear();
+  const std::string rec_cloud = (dir / "rec_cloud.ply").string();
+  ASSERT_TRUE(io::WritePly(rec_cloud, cloud).ok());
+  ExpectBadInput("--rec " + rec_cloud + " --gt " + gt + " --voxel_size_m 1e-9", dir / "o3", "--voxel_size_m");
+  ExpectBadInput("--rec " + rec_cloud + " --gt " + gt + " --voxel_size_m 1e-9", dir / "o3", "21-bit key range");
+  ExpectBadInput("--rec " + rec_cloud + " --gt " + gt + " --atlas_voxel_m 1e-9", dir / "o4", "--atlas_voxel_m");
+  // Points 21 km apart at 1 cm voxels alias as well.
+  Mesh far = cloud;
+  far.vertices.push_back(Eigen::Vector3f(21000.f, 0.f, 0.f));
+  const std::string far_cloud = (dir / "far_cloud.ply").string();
+  ASSERT_TRUE(io::WritePly(far_cloud, far).ok());
+  ExpectBadInput("--rec " + far_cloud + " --gt " + gt + " --voxel_size_m 0.01", dir / "o5", "21000");
+  // The observed-voxel mask at 1 nm.
+  ExpectBadInput("--rec " + gt + " --gt " + gt + " --observed_voxels " + rec_cloud + " --observed_voxel_size_m 1e-9",
+                 dir / "o6", "--observed_voxel_size_m");
+  ExpectBadInput("--rec " + gt + " --gt " + gt + " --observed_voxels " + rec_cloud + " --observed_dilation 1000",
+                 dir / "o7", "--observed_dilation");
+  // A Sim(3) transform that scales finite points past the float range.
+  std::ofstream(dir / "scale.txt") << "1e39 0 0 0\n0 1e39 0 0\n0 0 1e39 0\n0 0 0 1\n";
+  ExpectBadInput("--rec " + rec_cloud + " --gt " + gt + " --transform " + (dir / "scale.txt").string(), dir / "o8",
+                 "float range");
+  // The same inputs at sane settings still evaluate.
+  std::string out;
+  EXPECT_EQ(RunCommand(Tool() + " --rec " + far_cloud + " --gt " + gt + " --voxel_size_m 0.1 --atlas_voxel_m 0.1 --quiet --out " +
+                           (dir / "ok").string(),
+                       &out),
+            0)
+      << out;
+}
+
 }  // namespace
 }  // namespace semslam

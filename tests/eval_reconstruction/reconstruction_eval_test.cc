@@ -243,7 +243,7 @@ TEST(EvaluateReconstruction, CropToGtBoxDropsFarOutliers) {
   // the centres of the 5 cm voxels covering x in [0, 0.5), y in [0, 1), z in [0, 0.05)).
   o.crop_margin_m = -1;
   VoxelMask mask(0.05);
-  mask.AddPoints(MakeGrid(9, 19, 0.025, 0.025, 0.45, 0.95, [](double, double) { return 0.025; }).vertices);
+  ASSERT_TRUE(mask.AddPoints(MakeGrid(9, 19, 0.025, 0.025, 0.45, 0.95, [](double, double) { return 0.025; }).vertices).ok());
   o.observed_mask = mask;
   auto masked = EvaluateReconstruction(rec, gt, o);
   ASSERT_TRUE(masked.ok());

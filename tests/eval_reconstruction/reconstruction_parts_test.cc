@@ -114,7 +114,7 @@ TEST(VoxelDownsample, CentroidAndMajorityPerVoxel) {
   PointCloud c;
   c.vertices = {{0.01f, 0.01f, 0.01f}, {0.03f, 0.05f, 0.07f}, {0.02f, 0.03f, 0.04f}, {0.15f, 0.01f, 0.01f}};
   c.labels = {4, 2, 4, 9};
-  const PointCloud d = VoxelDownsample(c, 0.1);
+  const PointCloud d = VoxelDownsample(c, 0.1).value();
   ASSERT_EQ(d.vertices.size(), 2u);
   ASSERT_EQ(d.labels.size(), 2u);
   // Order follows the voxel key: voxel (0,0,0) before (1,0,0).
@@ -123,11 +123,57 @@ TEST(VoxelDownsample, CentroidAndMajorityPerVoxel) {
   EXPECT_NEAR(d.vertices[0].z(), 0.04f, 1e-6f);
   EXPECT_EQ(d.labels[0], 4);
   EXPECT_EQ(d.labels[1], 9);
-  EXPECT_EQ(VoxelDownsample(c, 0).vertices.size(), 4u);
+  EXPECT_EQ(VoxelDownsample(c, 0)->vertices.size(), 4u);
   // Negative coordinates land in their own voxels (floor, not truncation).
   PointCloud n;
   n.vertices = {{-0.01f, 0, 0}, {0.01f, 0, 0}};
-  EXPECT_EQ(VoxelDownsample(n, 0.1).vertices.size(), 2u);
+  EXPECT_EQ(VoxelDownsample(n, 0.1)->vertices.size(), 2u);
+}
+
+TEST(VoxelDownsample, GridIndicesBeyondTheKeyRangeAreErrors) {
+  PointCloud c;
+  c.vertices = {{0.5f, 0.5f, 0.5f}, {21000.f, 0.f, 0.f}};
+  // Points 21 km apart at 1 cm would alias (the key keeps 21 bits per axis).
+  auto r = VoxelDownsample(c, 0.01);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("21000"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("21-bit key range"), std::string::npos) << r.status().message();
+  EXPECT_FALSE(VoxelDownsample(c, 1e-9).ok());
+  EXPECT_TRUE(VoxelDownsample(c, 0.1).ok());
+  c.vertices[1] = Eigen::Vector3f(std::nanf(""), 0.f, 0.f);
+  EXPECT_FALSE(VoxelDownsample(c, 0.1).ok());
+}
+
+TEST(VoxelMask, GridIndicesBeyondTheKeyRangeAreErrors) {
+  VoxelMask mask(1e-9);
+  const Status st = mask.AddPoints({{0.5f, 0.5f, 0.5f}});
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("21-bit key range"), std::string::npos) << st.message();
+  EXPECT_FALSE(mask.status().ok());  // remembered for EvaluateReconstruction's option check
+  EXPECT_EQ(mask.size(), 0u);
+  // Non-finite points mark nothing; far points are outside the mask, never aliased into it.
+  VoxelMask ok(0.1);
+  ASSERT_TRUE(ok.AddPoints({{0.05f, 0.05f, 0.05f}, {std::nanf(""), 0.f, 0.f}}).ok());
+  EXPECT_EQ(ok.size(), 1u);
+  EXPECT_TRUE(ok.Contains({0.05f, 0.05f, 0.05f}));
+  EXPECT_FALSE(ok.Contains({0.05f + 0.1f * 2097152.f, 0.05f, 0.05f}));
+  EXPECT_FALSE(ok.AddPoints({{0.f, 0.f, 0.f}}, VoxelMask::kMaxDilation + 1).ok());
+}
+
+TEST(SampleMeshSurface, CountIsBoundedBeforeAllocating) {
+  Mesh m = MakePlane(2, 1.0, 0.0);
+  for (auto& v : m.vertices) v *= 3e38f;
+  auto r = SampleMeshSurface(m, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("--density_per_m2"), std::string::npos) << r.status().message();
+  SurfaceSamplingOptions o;
+  o.max_samples = kMaxSurfaceSamples + 1;
+  EXPECT_FALSE(o.Check().ok());
+  Mesh nan = MakePlane(2, 1.0, 0.0);
+  nan.vertices[0].x() = std::nanf("");
+  EXPECT_FALSE(SampleMeshSurface(nan, {}).ok());
 }
 
 TEST(SurfaceDistance, MeshMatchesBruteForce) {
@@ -222,12 +268,12 @@ TEST(VoxelMask, DepthImageMarksTheObservedSurface) {
   DepthImage depth(64, 48, 1, 2.0f);
   depth.at(0, 0) = 0.f;  // invalid pixel
   VoxelMask mask(0.1);
-  mask.AddDepthImage(cam, depth, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0)), 2);
+  ASSERT_TRUE(mask.AddDepthImage(cam, depth, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0)), 2).ok());
   EXPECT_TRUE(mask.Contains(Eigen::Vector3f(1.f, 0.f, 2.05f)));
   EXPECT_FALSE(mask.Contains(Eigen::Vector3f(1.f, 0.f, 1.5f)));     // free space in front of the wall
   EXPECT_FALSE(mask.Contains(Eigen::Vector3f(-0.5f, 0.f, 2.05f)));  // outside the view (half width 1.26 m at 2 m)
   VoxelMask far(0.1);
-  far.AddDepthImage(cam, depth, Rigid3d::Identity(), 2, 0, /*max_depth_m=*/1.5);
+  ASSERT_TRUE(far.AddDepthImage(cam, depth, Rigid3d::Identity(), 2, 0, /*max_depth_m=*/1.5).ok());
   EXPECT_EQ(far.size(), 0u);
 }
 

@@ -76,7 +76,7 @@ TEST(ReplicaOffice0, BackProjectedDepthScoresAFewCentimetres) {
   o.sampling.density_per_m2 = 2500;
   // The 4 views see only part of the office: score completeness on what they observed.
   eval::VoxelMask mask(0.05);
-  mask.AddPoints(good.vertices, 1);
+  ASSERT_TRUE(mask.AddPoints(good.vertices, 1).ok());
   o.observed_mask = mask;
   auto r = eval::EvaluateReconstruction(good, *gt, o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();

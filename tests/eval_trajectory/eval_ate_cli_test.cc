@@ -290,5 +290,57 @@ TEST(EvalAteCli, EveryDiagnosticExitsWithCode2AndWritesNothing) {
   EXPECT_EQ(FilesUnder(dir / "x"), 0u);
 }
 
+
+// Positions near the double range: the errors overflow to inf / NaN. Every metric path is an error
+// (exit 2) naming the estimate, never a results.json with null metrics.
+TEST(EvalAteCli, NonFiniteResultsAreErrorsNamingTheEstimate) {
+  const fs::path dir = ScratchDir();
+  const auto p = MakePair(dir, testing::Kind::kSim3, 60);
+  struct Case {
+    std::string name;
+    double x, y;  // x alternates in sign
+    std::string flags;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {"huge_none", 1e308, 1e308, "--align none", "pose pair 0"},
+      {"huge_none_no_aligned", 1e308, 1e308, "--align none --no_aligned", "pose pair 0"},
+      {"huge_se3_no_aligned", 1e308, 1e308, "--no_aligned", "not finite"},
+      // Every error is finite (1e154 m) but the sum of their squares is not.
+      {"squares_overflow", 0, 1e154, "--align none", "ate.rmse is inf"},
+  };
+  for (const auto& c : cases) {
+    std::vector<Pose> est;
+    for (int i = 0; i < 60; ++i)
+      est.push_back({Stamp(1305031102.0, i, 30.0, 6), Eigen::Vector3d((i % 2 ? 1 : -1) * c.x, c.y, 0)});
+    const fs::path e = dir / (c.name + ".txt");
+    WriteTum(e, est);
+    const fs::path out = dir / ("out_" + c.name);
+    std::string log;
+    const int rc = RunCommand(Tool() + " --gt " + p.gt.string() + " --est " + e.string() + " " + c.flags + " --out " +
+                                  out.string(),
+                              &log);
+    EXPECT_EQ(rc, 2) << c.name << ": " << log;
+    EXPECT_NE(log.find(e.string()), std::string::npos) << c.name << ": " << log;
+    EXPECT_NE(log.find(c.expect), std::string::npos) << c.name << ": " << log;
+    EXPECT_EQ(log.find("null"), std::string::npos) << c.name << ": " << log;
+    EXPECT_FALSE(fs::exists(out / "results.json")) << c.name;
+    EXPECT_FALSE(fs::exists(out / "results.md")) << c.name;
+  }
+  // As one of --runs, the same estimate is a failed run, not an error.
+  std::string log;
+  ASSERT_EQ(RunCommand(Tool() + " --gt " + p.gt.string() + " --est " + p.est.string() + " --runs " +
+                           (dir / "huge_none.txt").string() + " " + p.est.string() + " --align none --out " +
+                           (dir / "runs").string(),
+                       &log),
+            0)
+      << log;
+  const json r = ReadJson(dir / "runs" / "results.json");
+  ASSERT_EQ(r["runs"]["runs"].size(), 2u);
+  EXPECT_FALSE(r["runs"]["runs"][0]["evaluated"].get<bool>());
+  EXPECT_NE(r["runs"]["runs"][0]["failure"].get<std::string>().find("not finite"), std::string::npos) << r.dump(2);
+  EXPECT_TRUE(r["runs"]["runs"][1]["evaluated"].get<bool>());
+}
+
 }  // namespace
 }  // namespace semslam

@@ -403,5 +403,47 @@ TEST(FuseTsdfCli, BadOptions) {
   EXPECT_NE(out.find("--voxel_size_m"), std::string::npos);
 }
 
+
+// Voxel grid indices beyond the 21-bit keys would alias blocks and mesh edges: a 1 nm voxel, or a
+// camera 21 km from the origin at 1 cm, is an error naming the voxel size option, not an empty
+// map blamed on the depth scale.
+TEST(FuseTsdfCli, GridIndicesBeyondTheKeyRangeAreAnError) {
+  const fs::path dir = testing::ScratchDir();
+  WriteDataset(dir / "data", Scene());
+  std::string out;
+  int rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() +
+                                   " --voxel_size_m 1e-9 --quiet --out " + (dir / "out").string(),
+                               &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--voxel_size_m"), std::string::npos) << out;
+  EXPECT_NE(out.find("21-bit key range"), std::string::npos) << out;
+  EXPECT_EQ(out.find("depth scale"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "mesh.ply"));
+  auto gt = io::ReadTrajectory(dir / "data" / "groundtruth.txt");
+  ASSERT_TRUE(gt.ok());
+  Trajectory far;
+  for (size_t i = 0; i < gt->size(); ++i) {
+    Rigid3d p = gt->pose(i);
+    p.translation.x() += 21000.0;
+    ASSERT_TRUE(far.Append(gt->stamp(i), p).ok());
+  }
+  ASSERT_TRUE(io::WriteTrajectory(dir / "far.txt", far).ok());
+  rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --trajectory " +
+                               (dir / "far.txt").string() + " --voxel_size_m 0.01 --quiet --out " +
+                               (dir / "out2").string(),
+                           &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("camera at (21"), std::string::npos) << out;
+  EXPECT_NE(out.find("21-bit key range"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out2" / "mesh.ply"));
+  // The same trajectory at 5 cm voxels is inside the range (+-52 km) and fuses.
+  rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --trajectory " +
+                               (dir / "far.txt").string() + " --voxel_size_m 0.05 --quiet --out " +
+                               (dir / "out3").string(),
+                           &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "out3" / "mesh.ply"));
+}
+
 }  // namespace
 }  // namespace semslam::mapping

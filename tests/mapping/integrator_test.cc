@@ -48,6 +48,38 @@ TEST(IntegratorInterface, ProgrammerErrorsAreChecks) {
   EXPECT_FALSE(bad_integrator.Integrate(InputOf(f), &map).ok());
 }
 
+// A frame that could reach grid indices beyond the 21-bit keys, or with a non-finite pose, is
+// refused before any block is allocated, for every integrator.
+TEST(IntegratorInterface, FramesBeyondTheKeyRangeAreInvalidArguments) {
+  const Scene scene;
+  const RenderedFrame f = Render(scene, ViewPoses()[0]);
+  for (IntegratorType type :
+       {IntegratorType::kSimple, IntegratorType::kMerged, IntegratorType::kFast, IntegratorType::kProjective}) {
+    IntegratorOptions o;
+    o.type = type;
+    TsdfIntegrator integrator(o);
+    TsdfMap tiny(1e-9);
+    auto r = integrator.Integrate(InputOf(f), &tiny);
+    ASSERT_FALSE(r.ok()) << IntegratorTypeName(type);
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find("21-bit key range"), std::string::npos) << r.status().message();
+    EXPECT_TRUE(tiny.empty());
+    // 21 km from the origin at 1 cm.
+    TsdfMap cm(0.01);
+    FrameInput far = InputOf(f);
+    far.world_from_cam.translation.x() += 21000.0;
+    EXPECT_EQ(integrator.Integrate(far, &cm).status().code(), StatusCode::kInvalidArgument);
+    EXPECT_TRUE(cm.empty());
+    FrameInput nan_pose = InputOf(f);
+    nan_pose.world_from_cam.translation.y() = std::nan("");
+    EXPECT_EQ(integrator.Integrate(nan_pose, &cm).status().code(), StatusCode::kInvalidArgument);
+    // Inside the range (+-52 km at 5 cm) the same frame fuses.
+    TsdfMap five(0.05);
+    EXPECT_TRUE(integrator.Integrate(far, &five).ok());
+    EXPECT_FALSE(five.empty());
+  }
+}
+
 // One frame of the wall x = 2.5 seen head-on from 1.5 m: every pixel measures depth 1.5, so
 // inverse-square weighting scales every voxel weight of every integrator by exactly 1 / 1.5^2
 // against constant weighting (the drop-off and the ray choice do not depend on the base weight).

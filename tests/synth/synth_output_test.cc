@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -158,6 +159,35 @@ TEST(SynthOutput, RefusesForeignNonEmptyFolderAndBadOptions) {
   EXPECT_FALSE(o.Check().ok());
 }
 
+// Sizes that would make the generator allocate absurd amounts are refused before anything is
+// allocated or written, naming the option.
+TEST(SynthOutput, AbsurdSizesAreErrorsNamingTheOption) {
+  const fs::path dir = testing::ScratchDir();
+  struct Case {
+    std::function<void(SynthOptions*)> set;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {[](SynthOptions* o) { o->width = 1000000; o->height = 1000000; }, "--width"},
+      {[](SynthOptions* o) { o->frames = 2000000; }, "--frames"},
+      {[](SynthOptions* o) { o->camera_rate_hz = 1e-6; }, "--camera_rate_hz"},
+      {[](SynthOptions* o) { o->frames = 1000000; o->imu.rate_hz = 100000; }, "--imu_rate_hz"},
+      {[](SynthOptions* o) { o->fx = 1e300; }, "--fx"},
+      {[](SynthOptions* o) { o->cy = 1e300; }, "--cy"},
+      {[](SynthOptions* o) { o->depth_noise.lateral_sigma_px = 1e300; }, "lateral_sigma_px"},
+  };
+  for (const auto& c : cases) {
+    SynthOptions o = SmallOptions(dir / "x");
+    c.set(&o);
+    const Status st = o.Check();
+    EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << c.needle;
+    EXPECT_NE(st.message().find(c.needle), std::string::npos) << st.message();
+    auto r = RunSynth(o);
+    EXPECT_FALSE(r.ok()) << c.needle;
+  }
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
 TEST(SynthOutput, TerrainSurveyWithGeoReference) {
   const fs::path dir = testing::ScratchDir() / "terrain";
   SynthOptions o = SmallOptions(dir);
@@ -207,6 +237,12 @@ TEST(SynthCli, DatasetSynthWritesTheLayoutAndInfoCountsFrames) {
   // Bad usage exits 2 with a one-line error and writes nothing.
   const fs::path bad = root / "bad";
   EXPECT_EQ(testing::RunCommand(tool.string() + " synth --out " + bad.string() + " --frames 0", &out), 2) << out;
+  EXPECT_FALSE(fs::exists(bad / "semslam_synth.json"));
+  // An absurd image size is an error naming the option, before any allocation (no bad_alloc).
+  EXPECT_EQ(testing::RunCommand(tool.string() + " synth --out " + bad.string() + " --width 1000000 --height 1000000", &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("--width"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(bad / "semslam_synth.json"));
 }
 

@@ -12,6 +12,10 @@ namespace {
 
 std::string Count(size_t n) { return std::to_string(n); }
 
+bool IsFinite(const Sim3d& s) {
+  return std::isfinite(s.scale) && s.rotation.coeffs().allFinite() && s.translation.allFinite();
+}
+
 }  // namespace
 
 const char* AlignmentMethodName(AlignmentMethod m) {
@@ -155,6 +159,16 @@ Expected<AlignmentResult> AlignTrajectories(const std::vector<Rigid3d>& gt, cons
       result.gt_from_est = Sim3d(gt[i] * est[i].Inverse());
       break;
     }
+  }
+  // Positions near the double range overflow the centroids and covariances: a NaN or infinite
+  // transform would turn every metric into NaN.
+  if (!IsFinite(result.gt_from_est)) {
+    std::ostringstream m;
+    m.precision(6);
+    m << "the '" << AlignmentMethodName(options.method) << "' alignment is not finite (scale " << result.gt_from_est.scale
+      << ", translation " << result.gt_from_est.translation.transpose()
+      << "): the positions are too large to align in double precision";
+    return FailedPrecondition(m.str());
   }
   return result;
 }

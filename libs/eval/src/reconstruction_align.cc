@@ -1,11 +1,13 @@
 #include "semslam/eval/reconstruction_align.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <Eigen/Dense>
 
 #include "semslam/core/file_util.h"
+#include "semslam/eval/reconstruction_sampling.h"
 
 namespace semslam::eval {
 
@@ -147,25 +149,64 @@ std::vector<bool> InsideBox(const std::vector<Eigen::Vector3f>& points, const Ei
   return inside;
 }
 
-uint64_t VoxelMask::Key(int64_t x, int64_t y, int64_t z) const {
-  const auto c = [](int64_t v) { return static_cast<uint64_t>(v + (int64_t{1} << 20)) & ((uint64_t{1} << 21) - 1); };
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+// Grid index of p (floor(p / voxel) per axis) when it lies in the key range (grown by `margin`
+// voxels on both sides), else false (also for non-finite points).
+bool GridIndex(const Eigen::Vector3f& p, double inv, int margin, Eigen::Matrix<int64_t, 3, 1>* g) {
+  const double lo = -static_cast<double>(kVoxelKeyRange) + margin, hi = static_cast<double>(kVoxelKeyRange) - margin;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double v = std::floor(p[axis] * inv);
+    if (!(v >= lo && v < hi)) return false;
+    (*g)[axis] = static_cast<int64_t>(v);
+  }
+  return true;
+}
+
+uint64_t MaskKey(int64_t x, int64_t y, int64_t z) {
+  const auto c = [](int64_t v) { return static_cast<uint64_t>(v + kVoxelKeyRange); };
   return (c(x) << 42) | (c(y) << 21) | c(z);
 }
 
-void VoxelMask::AddPoints(const std::vector<Eigen::Vector3f>& points, int dilation) {
+}  // namespace
+
+Status VoxelMask::AddPoints(const std::vector<Eigen::Vector3f>& points, int dilation) {
+  Status st;
+  if (dilation < 0 || dilation > kMaxDilation)
+    st = InvalidArgument("observed-voxel dilation must be in [0, " + std::to_string(kMaxDilation) + "] voxels, got " +
+                         std::to_string(dilation));
   const double inv = 1.0 / voxel_size_m_;
-  for (const auto& p : points) {
-    const int64_t x = static_cast<int64_t>(std::floor(p.x() * inv));
-    const int64_t y = static_cast<int64_t>(std::floor(p.y() * inv));
-    const int64_t z = static_cast<int64_t>(std::floor(p.z() * inv));
+  std::vector<Eigen::Matrix<int64_t, 3, 1>> cells;
+  cells.reserve(st.ok() ? points.size() : 0);
+  for (size_t i = 0; i < points.size() && st.ok(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    if (!p.allFinite()) continue;  // e.g. invalid depth written as NaN: marks nothing
+    cells.emplace_back();
+    if (!GridIndex(p, inv, dilation, &cells.back()))
+      st = InvalidArgument("observed voxel size " + Num(voxel_size_m_) + " m: the grid index of point " +
+                           std::to_string(i) + " (" + Num(p.x()) + ", " + Num(p.y()) + ", " + Num(p.z()) +
+                           ") grown by " + std::to_string(dilation) + " voxels is outside the 21-bit key range (+-" +
+                           std::to_string(kVoxelKeyRange) + " voxels); use a larger voxel or crop the input");
+  }
+  if (!st.ok()) {
+    if (status_.ok()) status_ = st;
+    return st;
+  }
+  for (const auto& c : cells)
     for (int dx = -dilation; dx <= dilation; ++dx)
       for (int dy = -dilation; dy <= dilation; ++dy)
-        for (int dz = -dilation; dz <= dilation; ++dz) keys_.insert(Key(x + dx, y + dy, z + dz));
-  }
+        for (int dz = -dilation; dz <= dilation; ++dz) keys_.insert(MaskKey(c.x() + dx, c.y() + dy, c.z() + dz));
+  return Status::Ok();
 }
 
-void VoxelMask::AddDepthImage(const Camera& camera, const DepthImage& depth, const Rigid3d& world_from_cam,
-                              int pixel_stride, int dilation, double max_depth_m) {
+Status VoxelMask::AddDepthImage(const Camera& camera, const DepthImage& depth, const Rigid3d& world_from_cam,
+                                int pixel_stride, int dilation, double max_depth_m) {
   const int step = std::max(1, pixel_stride);
   std::vector<Eigen::Vector3f> points;
   for (int y = 0; y < depth.height(); y += step)
@@ -175,13 +216,13 @@ void VoxelMask::AddDepthImage(const Camera& camera, const DepthImage& depth, con
       const auto p = camera.Backproject(Eigen::Vector2d(x, y), z);
       if (p) points.push_back((world_from_cam * *p).cast<float>());
     }
-  AddPoints(points, dilation);
+  return AddPoints(points, dilation);
 }
 
 bool VoxelMask::Contains(const Eigen::Vector3f& p) const {
-  const double inv = 1.0 / voxel_size_m_;
-  return keys_.count(Key(static_cast<int64_t>(std::floor(p.x() * inv)), static_cast<int64_t>(std::floor(p.y() * inv)),
-                         static_cast<int64_t>(std::floor(p.z() * inv)))) > 0;
+  Eigen::Matrix<int64_t, 3, 1> g;
+  if (!GridIndex(p, 1.0 / voxel_size_m_, 0, &g)) return false;
+  return keys_.count(MaskKey(g.x(), g.y(), g.z())) > 0;
 }
 
 }  // namespace semslam::eval

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "json_finite.h"
 #include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
 #include "semslam/core/timer.h"
@@ -84,6 +85,7 @@ Status ReconstructionEvalOptions::Check() const {
   SEMSLAM_RETURN_IF_ERROR(CheckPositive(atlas_threshold_m, "Atlas threshold"));
   SEMSLAM_RETURN_IF_ERROR(CheckPositive(label_max_dist_m, "label transfer distance"));
   if (observed_mask && !(observed_mask->voxel_size_m() > 0)) return InvalidArgument("observed voxel size must be > 0");
+  if (observed_mask) SEMSLAM_RETURN_IF_ERROR(observed_mask->status());
   if (ignore_label > 65535) return InvalidArgument("ignore label must be <= 65535 (or < 0 for none)");
   return Status::Ok();
 }
@@ -92,12 +94,16 @@ namespace {
 
 bool HasAnyLabels(const Mesh& m, bool as_mesh) { return m.has_labels() || (as_mesh && m.has_face_labels()); }
 
-// Samples of one input: area samples of a mesh or the voxel-downsampled cloud.
-Expected<PointCloud> MakeSamples(const Mesh& m, bool as_mesh, const ReconstructionEvalOptions& o, uint64_t seed) {
+// Samples of one input (`what` names it in errors): area samples of a mesh or the
+// voxel-downsampled cloud.
+Expected<PointCloud> MakeSamples(const Mesh& m, bool as_mesh, const ReconstructionEvalOptions& o, uint64_t seed,
+                                 const char* what) {
   if (as_mesh) {
     SurfaceSamplingOptions s = o.sampling;
     s.seed = seed;
-    return SampleMeshSurface(m, s);
+    auto samples = SampleMeshSurface(m, s);
+    if (!samples.ok()) return samples.status().WithContext(what);
+    return samples;
   }
   // Non-finite points (e.g. invalid depth written as NaN) are dropped.
   PointCloud cloud;
@@ -108,7 +114,9 @@ Expected<PointCloud> MakeSamples(const Mesh& m, bool as_mesh, const Reconstructi
     if (m.has_colors()) cloud.colors.push_back(m.colors[i]);
     if (m.has_labels()) cloud.labels.push_back(m.labels[i]);
   }
-  return VoxelDownsample(cloud, o.voxel_size_m);
+  auto down = VoxelDownsample(cloud, o.voxel_size_m);
+  if (!down.ok()) return down.status().WithContext(std::string(what) + " (--voxel_size_m)");
+  return down;
 }
 
 PointCloud Select(const PointCloud& c, const std::vector<bool>& keep) {
@@ -238,8 +246,12 @@ void ScoreDistances(const std::vector<float>& acc, const std::vector<float>& com
 // ScanNet / Atlas: point sets at atlas_voxel_m, nearest-neighbour both ways.
 Expected<AtlasResult> ScoreAtlas(const PointCloud& rec_samples, const PointCloud& gt_samples,
                                  const ReconstructionEvalOptions& o) {
-  const PointCloud rec_pts = VoxelDownsample(rec_samples, o.atlas_voxel_m);
-  const PointCloud gt_pts = VoxelDownsample(gt_samples, o.atlas_voxel_m);
+  auto rec_down = VoxelDownsample(rec_samples, o.atlas_voxel_m);
+  if (!rec_down.ok()) return rec_down.status().WithContext("the reconstruction samples (--atlas_voxel_m)");
+  auto gt_down = VoxelDownsample(gt_samples, o.atlas_voxel_m);
+  if (!gt_down.ok()) return gt_down.status().WithContext("the ground-truth samples (--atlas_voxel_m)");
+  const PointCloud& rec_pts = *rec_down;
+  const PointCloud& gt_pts = *gt_down;
   SEMSLAM_ASSIGN_OR_RETURN(auto gt_tree, SurfaceDistance::Build(gt_pts, SurfaceKind::kCloud));
   SEMSLAM_ASSIGN_OR_RETURN(auto rec_tree, SurfaceDistance::Build(rec_pts, SurfaceKind::kCloud));
   const DistanceQuery a = gt_tree->Query(rec_pts.vertices);
@@ -279,6 +291,38 @@ std::vector<int32_t> ScoreSemantics(const Mesh& rec, bool rec_is_mesh, const Poi
   return predicted;
 }
 
+// The metrics as metrics.json holds them (defined below, with MetricsToJson).
+nlohmann::json MetricsJson(const ReconstructionEvalResult& r, const LabelSet& labels);
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+// Every vertex that was finite before a transform is finite after it (a Sim(3) scale or points
+// near the float range can overflow to infinity, and infinite points would poison every metric).
+Status CheckStillFinite(const std::vector<Eigen::Vector3f>& before, const std::vector<Eigen::Vector3f>& after,
+                        const char* what, const char* transform) {
+  for (size_t i = 0; i < before.size(); ++i) {
+    if (!before[i].allFinite() || after[i].allFinite()) continue;
+    const Eigen::Vector3f& p = before[i];
+    return InvalidArgument(std::string(what) + ": vertex " + std::to_string(i) + " (" + Num(p.x()) + ", " +
+                           Num(p.y()) + ", " + Num(p.z()) + ") leaves the float range under " + transform);
+  }
+  return Status::Ok();
+}
+
+// No NaN or infinity reaches metrics.json (it would be written as null): distances beyond the
+// float range, or sums of them, are an error.
+Status CheckMetricsFinite(const ReconstructionEvalResult& r) {
+  const auto bad = internal::FirstNonFinite(MetricsJson(r, LabelSet()));
+  if (!bad) return Status::Ok();
+  return InvalidArgument("metric " + bad->key + " is " + internal::NonFiniteName(bad->value) +
+                         " (distances too large for float precision: check the inputs' units and the transform); "
+                         "no report is written");
+}
+
 }  // namespace
 
 Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, const Mesh& gt_in,
@@ -300,6 +344,7 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
   // Reconstruction in the GT frame, with its labels mapped to the GT label set.
   Mesh rec = rec_in;
   TransformMesh(o.gt_from_rec, &rec);
+  SEMSLAM_RETURN_IF_ERROR(CheckStillFinite(rec_in.vertices, rec.vertices, "the reconstruction", "gt_from_rec (--transform)"));
   Mesh gt = gt_in;
   SemanticResult sem;
   if (semantic) {
@@ -308,8 +353,9 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
   }
   if (!Step(o, "sampling", 0, 4, watch)) return Cancelled();
 
-  SEMSLAM_ASSIGN_OR_RETURN(PointCloud gt_samples, MakeSamples(gt, gt_is_mesh, o, o.sampling.seed));
-  SEMSLAM_ASSIGN_OR_RETURN(PointCloud rec_samples, MakeSamples(rec, rec_is_mesh, o, o.sampling.seed + 1));
+  SEMSLAM_ASSIGN_OR_RETURN(PointCloud gt_samples, MakeSamples(gt, gt_is_mesh, o, o.sampling.seed, "the ground truth"));
+  SEMSLAM_ASSIGN_OR_RETURN(PointCloud rec_samples,
+                           MakeSamples(rec, rec_is_mesh, o, o.sampling.seed + 1, "the reconstruction"));
   if (gt_samples.vertices.empty()) return FailedPrecondition("the ground truth gave no samples (zero surface area?)");
   if (rec_samples.vertices.empty())
     return FailedPrecondition("the reconstruction gave no samples (zero surface area?)");
@@ -324,8 +370,10 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
     if (!Step(o, "icp", 1, 4, watch)) return Cancelled();
     SEMSLAM_ASSIGN_OR_RETURN(IcpResult icp, RefinePointToPlane(rec_samples.vertices, *gt_target, o.icp));
     const Eigen::Matrix4d refine = icp.target_from_source.ToMatrix();
+    const std::vector<Eigen::Vector3f> before = rec_samples.vertices;
     TransformMesh(refine, &rec);
     TransformMesh(refine, &rec_samples);
+    SEMSLAM_RETURN_IF_ERROR(CheckStillFinite(before, rec_samples.vertices, "the reconstruction samples", "the ICP refinement"));
     res.gt_from_rec = refine * o.gt_from_rec;
     res.icp = icp;
   }
@@ -350,6 +398,7 @@ Expected<ReconstructionEvalResult> EvaluateReconstruction(const Mesh& rec_in, co
     res.semantic = sem;
   }
   res.seconds = watch.ElapsedSeconds();
+  SEMSLAM_RETURN_IF_ERROR(CheckMetricsFinite(res));
   Step(o, "done", 4, 4, watch);
 
   if (samples_out != nullptr) {
@@ -388,9 +437,7 @@ std::string ClassName(const LabelSet& labels, uint16_t id) {
   return info != nullptr ? info->name : "class_" + std::to_string(id);
 }
 
-}  // namespace
-
-std::string MetricsToJson(const ReconstructionEvalResult& r, const LabelSet& labels) {
+nlohmann::json MetricsJson(const ReconstructionEvalResult& r, const LabelSet& labels) {
   nlohmann::json j;
   j["units"] = "metres";
   j["accuracy"] = StatsJson(r.accuracy);
@@ -454,7 +501,13 @@ std::string MetricsToJson(const ReconstructionEvalResult& r, const LabelSet& lab
   j["alignment"] = align;
   j["samples"] = {{"rec", r.rec_samples}, {"gt", r.gt_samples}, {"rec_mode", r.rec_mode}, {"gt_mode", r.gt_mode}};
   j["seconds"] = r.seconds;
-  return j.dump(2) + "\n";
+  return j;
+}
+
+}  // namespace
+
+std::string MetricsToJson(const ReconstructionEvalResult& r, const LabelSet& labels) {
+  return MetricsJson(r, labels).dump(2) + "\n";
 }
 
 std::array<uint8_t, 3> DistanceColor(double d, double max_d) {
@@ -484,7 +537,9 @@ Status EvalCompletenessOptions::Check() const {
   if (!(color_max_dist_m > 0)) return InvalidArgument("colour ramp distance must be > 0 m");
   if (!observed_voxels_path.empty() && !(observed_voxel_size_m > 0))
     return InvalidArgument("observed voxel size must be > 0 m");
-  if (observed_dilation < 0) return InvalidArgument("observed dilation must be >= 0 voxels");
+  if (observed_dilation < 0 || observed_dilation > VoxelMask::kMaxDilation)
+    return InvalidArgument("--observed_dilation must be in [0, " + std::to_string(VoxelMask::kMaxDilation) +
+                           "] voxels, got " + std::to_string(observed_dilation));
   return eval.Check();
 }
 
@@ -576,14 +631,17 @@ Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOpti
     SEMSLAM_ASSIGN_OR_RETURN(const Mesh observed, ReadInput(options.observed_voxels_path, "observed voxels"));
     // Adds to a mask the caller built (e.g. from depth frames), else starts one.
     if (!eval.observed_mask) eval.observed_mask = VoxelMask(options.observed_voxel_size_m);
-    eval.observed_mask->AddPoints(observed.vertices, options.observed_dilation);
+    SEMSLAM_RETURN_IF_ERROR(eval.observed_mask->AddPoints(observed.vertices, options.observed_dilation)
+                                .WithContext(options.observed_voxels_path.string() + " (--observed_voxel_size_m)"));
   }
   summary.read_seconds = watch.ElapsedSeconds();
 
   watch.Restart();
   ReconstructionEvalSamples samples;
-  SEMSLAM_ASSIGN_OR_RETURN(summary.result,
-                           EvaluateReconstruction(rec, gt, eval, options.write_colored ? &samples : nullptr));
+  auto result = EvaluateReconstruction(rec, gt, eval, options.write_colored ? &samples : nullptr);
+  if (!result.ok() && result.status().code() != StatusCode::kCancelled)
+    return result.status().WithContext(options.rec_path.string() + " vs " + options.gt_path.string());
+  SEMSLAM_ASSIGN_OR_RETURN(summary.result, std::move(result));
   summary.eval_seconds = watch.ElapsedSeconds();
 
   watch.Restart();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 #include <unordered_map>
@@ -15,8 +17,44 @@ Status SurfaceSamplingOptions::Check() const {
     return InvalidArgument("sampling density must be a positive number of points per m^2, got " +
                            std::to_string(density_per_m2));
   if (max_samples == 0) return InvalidArgument("max_samples must be positive");
+  if (max_samples > kMaxSurfaceSamples)
+    return InvalidArgument("max_samples must be at most " + std::to_string(kMaxSurfaceSamples) + " (sample indices are 32-bit), got " +
+                           std::to_string(max_samples));
   return Status::Ok();
 }
+
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+std::string Point(const Eigen::Vector3f& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ", " + Num(p.z()) + ")"; }
+
+// Areas of every face (double; finite for any finite float vertices). Fails on a face with a
+// non-finite vertex: its area, normal and samples would be undefined.
+Status FaceAreas(const Mesh& mesh, std::vector<double>* areas, double* total_area) {
+  const size_t nf = mesh.faces.size();
+  areas->assign(nf, 0.0);
+  *total_area = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.faces[f];
+    for (uint32_t v : t)
+      if (!mesh.vertices[v].allFinite())
+        return InvalidArgument("face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " at " +
+                               Point(mesh.vertices[v]) + ", which is not finite");
+    const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
+    const Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
+    const Eigen::Vector3d c = mesh.vertices[t[2]].cast<double>();
+    (*areas)[f] = 0.5 * (b - a).cross(c - a).norm();
+    *total_area += (*areas)[f];
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 namespace {
 // Roberts' R2 sequence: 1/phi2 and 1/phi2^2 with phi2 the plastic number.
@@ -32,23 +70,16 @@ Expected<PointCloud> SampleMeshSurface(const Mesh& mesh, const SurfaceSamplingOp
   if (mesh.faces.empty()) return FailedPrecondition("cannot sample a surface: the mesh has no faces");
 
   const size_t nf = mesh.faces.size();
-  std::vector<double> areas(nf);
+  std::vector<double> areas;
   double total_area = 0;
-  for (size_t f = 0; f < nf; ++f) {
-    const auto& t = mesh.faces[f];
-    const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
-    const Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
-    const Eigen::Vector3d c = mesh.vertices[t[2]].cast<double>();
-    areas[f] = 0.5 * (b - a).cross(c - a).norm();
-    if (!std::isfinite(areas[f])) areas[f] = 0;
-    total_area += areas[f];
-  }
+  SEMSLAM_RETURN_IF_ERROR(FaceAreas(mesh, &areas, &total_area));
+  // Bounded before anything is allocated; compared in double (the count may be far beyond size_t).
   const double expected = total_area * options.density_per_m2;
-  if (expected > static_cast<double>(options.max_samples))
-    return InvalidArgument("sampling " + std::to_string(total_area) + " m^2 at " +
-                           std::to_string(options.density_per_m2) + " points/m^2 would give " +
-                           std::to_string(static_cast<size_t>(expected)) + " samples, more than the limit of " +
-                           std::to_string(options.max_samples));
+  if (!(expected <= static_cast<double>(options.max_samples)))
+    return InvalidArgument("sampling " + Num(total_area) + " m^2 of surface at " + Num(options.density_per_m2) +
+                           " points/m^2 (--density_per_m2) would give " + Num(expected) +
+                           " samples, more than the limit of " + std::to_string(options.max_samples) +
+                           " (max_samples); lower the density or check the mesh's units");
 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -59,6 +90,11 @@ Expected<PointCloud> SampleMeshSurface(const Mesh& mesh, const SurfaceSamplingOp
     counts[f] = static_cast<uint32_t>(std::floor(e + uni(rng)));
     total += counts[f];
   }
+  // Rounding adds at most one sample per face: only a mesh of billions of faces gets here.
+  if (total > kMaxSurfaceSamples)
+    return InvalidArgument("sampling " + std::to_string(nf) + " faces gives " + std::to_string(total) +
+                           " samples, more than the hard limit of " + std::to_string(kMaxSurfaceSamples) +
+                           "; lower the density (--density_per_m2)");
 
   PointCloud out;
   out.vertices.reserve(total);
@@ -143,25 +179,46 @@ T Majority(std::vector<std::pair<T, uint32_t>>& votes) {
 
 }  // namespace
 
-PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m) {
+namespace {
+
+// Point index -> 63-bit voxel key (21 bits per axis, offset by kVoxelKeyRange), sorted by key.
+// Every grid index is range-checked in double before the integer conversion.
+Expected<std::vector<std::pair<uint64_t, uint32_t>>> SortedVoxelKeys(const PointCloud& cloud, double voxel_size_m) {
+  const size_t n = cloud.vertices.size();
+  if (n > std::numeric_limits<uint32_t>::max())
+    return InvalidArgument("voxel downsampling takes at most 2^32 - 1 points, got " + std::to_string(n));
+  const double inv = 1.0 / voxel_size_m;
+  const double lo = -static_cast<double>(kVoxelKeyRange), hi = static_cast<double>(kVoxelKeyRange);
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = cloud.vertices[i];
+    uint64_t key = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double g = std::floor(p[axis] * inv);
+      if (!(g >= lo && g < hi))  // also NaN
+        return InvalidArgument("voxel size " + Num(voxel_size_m) + " m: the grid index of point " + std::to_string(i) +
+                               " " + Point(p) + " is " + Num(g) + " on " + "xyz"[axis] +
+                               ", outside the 21-bit key range (+-" + std::to_string(kVoxelKeyRange) +
+                               " voxels); use a larger voxel or crop the input");
+      key = (key << 21) | static_cast<uint64_t>(static_cast<int64_t>(g) + kVoxelKeyRange);
+    }
+    keyed[i] = {key, static_cast<uint32_t>(i)};
+  }
+  // Sorted by voxel key: deterministic and cache friendly.
+  std::sort(keyed.begin(), keyed.end());
+  return keyed;
+}
+
+}  // namespace
+
+Expected<PointCloud> VoxelDownsample(const PointCloud& cloud, double voxel_size_m) {
   PointCloud out = cloud;
   out.faces.clear();
   out.face_labels.clear();
   if (!(voxel_size_m > 0) || cloud.vertices.empty()) return out;
 
   const size_t n = cloud.vertices.size();
-  const double inv = 1.0 / voxel_size_m;
-  // Sort point indices by voxel key: deterministic and cache friendly.
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = cloud.vertices[i];
-    const auto coord = [&](float v) {
-      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + (int64_t{1} << 20)) &
-             ((uint64_t{1} << 21) - 1);
-    };
-    keyed[i] = {(coord(p.x()) << 42) | (coord(p.y()) << 21) | coord(p.z()), static_cast<uint32_t>(i)};
-  }
-  std::sort(keyed.begin(), keyed.end());
+  SEMSLAM_ASSIGN_OR_RETURN(const auto keyed, SortedVoxelKeys(cloud, voxel_size_m));
 
   out = PointCloud();
   const bool normals = cloud.has_normals(), colors = cloud.has_colors(), labels = cloud.has_labels(),

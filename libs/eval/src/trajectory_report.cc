@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "json_finite.h"
 #include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
 #include "semslam/io/table.h"
@@ -230,6 +231,61 @@ std::string SafeName(const std::string& name) {
   return o.empty() ? "estimate" : o;
 }
 
+bool IsFinitePose(const Rigid3d& p) { return p.translation.allFinite() && p.rotation.coeffs().allFinite(); }
+
+std::string Vec(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+// "pose pair 3 (estimate pose 7 at t = 1.5 s, GT t = 1.5 s)".
+std::string PairName(const PoseMatches& m, size_t k) {
+  return "pose pair " + std::to_string(k) + " (estimate pose " + std::to_string(m.est_index[k]) + " at t = " +
+         FormatNsAsSeconds(m.est_t_ns[k], 6) + " s, GT t = " + FormatNsAsSeconds(m.gt_t_ns[k], 6) + " s)";
+}
+
+// Every paired pose finite (the readers reject NaN, but a caller's Trajectory may hold one).
+Status CheckPairedPosesFinite(const PoseMatches& m, const std::string& gt_name, const std::string& est_name) {
+  for (size_t k = 0; k < m.size(); ++k) {
+    if (!IsFinitePose(m.est[k]))
+      return InvalidArgument(est_name + ": " + PairName(m, k) + ": the estimate pose is not finite (position " +
+                             Vec(m.est[k].translation) + ")");
+    if (!IsFinitePose(m.gt[k]))
+      return InvalidArgument(gt_name + ": " + PairName(m, k) + ": the GT pose is not finite (position " +
+                             Vec(m.gt[k].translation) + ")");
+  }
+  return Status::Ok();
+}
+
+// The first pair whose ATE or RPE is not finite (positions so large that differences or squares
+// overflow double), then any other non-finite value of the evaluation's report.
+Status CheckMetricsFinite(const TrajectoryEvaluation& e, const std::string& est_name) {
+  const std::string hint = ": positions this large cannot be evaluated in double precision";
+  for (size_t k = 0; k < e.ate.translation_errors_m.size(); ++k) {
+    const double t = e.ate.translation_errors_m[k], r = e.ate.rotation_errors_deg[k];
+    if (!std::isfinite(t) || !std::isfinite(r))
+      return InvalidArgument(est_name + ": the ATE of " + PairName(e.matches, k) + " is not finite (" +
+                             internal::NonFiniteName(std::isfinite(t) ? r : t) + "; aligned estimate at " +
+                             Vec(e.est_aligned[k].translation) + " m, GT at " + Vec(e.matches.gt[k].translation) +
+                             " m)" + hint);
+  }
+  if (e.rpe) {
+    for (size_t k = 0; k < e.rpe->pairs.size(); ++k) {
+      if (std::isfinite(e.rpe->translation_errors_m[k]) && std::isfinite(e.rpe->rotation_errors_deg[k])) continue;
+      const auto [i, j] = e.rpe->pairs[k];
+      return InvalidArgument(est_name + ": the RPE between " + PairName(e.matches, i) + " and pose pair " +
+                             std::to_string(j) + " is not finite" + hint);
+    }
+  }
+  const auto bad = internal::FirstNonFinite(EvaluationJson(e, ""));
+  if (bad)
+    return InvalidArgument(est_name + ": metric " + bad->key + " is " + internal::NonFiniteName(bad->value) +
+                           " (errors too large to summarize in double precision); no report is written");
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status TrajectoryEvaluationOptions::Check() const {
@@ -250,6 +306,7 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
   TrajectoryEvaluation e;
   e.name = est_name;
   SEMSLAM_ASSIGN_OR_RETURN(e.matches, MatchTrajectories(gt, est, options.association, gt_name, est_name));
+  SEMSLAM_RETURN_IF_ERROR(CheckPairedPosesFinite(e.matches, gt_name, est_name));
   auto aligned = AlignTrajectories(e.matches.gt, e.matches.est, e.matches.gt_t_ns, options.alignment);
   if (!aligned.ok()) return aligned.status().WithContext(est_name + " vs " + gt_name);
   e.alignment = *aligned;
@@ -278,6 +335,7 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
   for (int64_t t : gt.stamps())
     if (t >= lo && t <= hi) gt_stamps.push_back(t);
   e.completion = ComputeCompletion(gt_stamps, e.matches.gt_t_ns, options.completion_max_gap_s);
+  SEMSLAM_RETURN_IF_ERROR(CheckMetricsFinite(e, est_name));
   return e;
 }
 
@@ -416,6 +474,16 @@ json ResultsJson(const EvalAteOptions& options, const Trajectory& gt, const std:
   return results;
 }
 
+// The estimates were checked one by one (EvaluateTrajectory); this catches what the whole report
+// adds: the GT's own figures (path length) and the --runs statistics.
+Status CheckResultsFinite(const EvalAteOptions& options, const json& results) {
+  const auto bad = internal::FirstNonFinite(results);
+  if (!bad) return Status::Ok();
+  const std::string what = bad->key.rfind("runs", 0) == 0 ? std::string("the --runs summary") : options.gt_path.string();
+  return InvalidArgument(what + ": " + bad->key + " is " + internal::NonFiniteName(bad->value) +
+                         " (values too large for double precision); no report is written");
+}
+
 // plots/*.svg by file name (none without estimates or with write_plots off).
 std::map<std::string, std::string> MakePlots(const EvalAteOptions& options, const Trajectory& gt,
                                              const EvalAteSummary& summary) {
@@ -508,7 +576,9 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
   table.title = "eval_ate: " + sequence;
   table.set_precision(4);
   for (const auto& e : estimates) SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, sequence)));
-  summary.results_json = ResultsJson(options, gt, sequence, summary, estimates).dump(2) + "\n";
+  const json results = ResultsJson(options, gt, sequence, summary, estimates);
+  SEMSLAM_RETURN_IF_ERROR(CheckResultsFinite(options, results));
+  summary.results_json = results.dump(2) + "\n";
   const std::map<std::string, std::string> plots = MakePlots(options, gt, summary);
 
   // 3. Write.

@@ -46,8 +46,9 @@ Status IntegratorOptions::Check() const {
         fmt::format("depth range must satisfy 0 <= min_depth_m < max_depth_m, got [{}, {}]", min_depth_m, max_depth_m));
   if (!(max_weight > 0.0f)) return InvalidArgument(fmt::format("max_weight must be > 0, got {}", max_weight));
   if (num_threads < 0) return InvalidArgument(fmt::format("num_threads must be >= 0, got {}", num_threads));
-  if (!(start_voxel_subsampling >= 1.0))
-    return InvalidArgument(fmt::format("start_voxel_subsampling must be >= 1, got {}", start_voxel_subsampling));
+  if (!(start_voxel_subsampling >= 1.0 && start_voxel_subsampling <= 1024.0))
+    return InvalidArgument(
+        fmt::format("start_voxel_subsampling must be in [1, 1024], got {}", start_voxel_subsampling));
   if (max_consecutive_ray_collisions < 0)
     return InvalidArgument(
         fmt::format("max_consecutive_ray_collisions must be >= 0, got {}", max_consecutive_ray_collisions));
@@ -118,6 +119,8 @@ Expected<IntegrationStats> TsdfIntegratorBase::Integrate(const FrameInput& in, T
   stats.valid_pixels = f.valid;
   stats.skipped_pixels = f.skipped;
   if (f.valid == 0) return stats;
+  SEMSLAM_RETURN_IF_ERROR(
+      internal::CheckFrameInGrid(f, options_, *map, options_.TruncationMetres(map->voxel_size())));
 
   const internal::FrameContext c =
       internal::MakeFrameContext(options_, semantic_, f, *map, options_.TruncationMetres(map->voxel_size()));

@@ -1,6 +1,9 @@
 // The pieces every TSDF integrator shares: depth preparation, the frame context, the voxel update.
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include <fmt/format.h>
 
 #include "integrator_internal.h"
 
@@ -26,6 +29,7 @@ PreparedFrame FramePreparer::Prepare(const FrameInput& in, const IntegratorOptio
   UpdateRays(in.camera, f.num_pixels);
   f.rays = rays_.data();
   f.ray_norm = ray_norm_.data();
+  f.ray_extent = ray_extent_;
   PrepareDepth(in, options, &f);
   UpdateColorIndex(in, &f);
   return f;
@@ -37,13 +41,17 @@ void FramePreparer::UpdateRays(const Camera& camera, size_t num_pixels) {
   ray_camera_ = camera;
   rays_.resize(num_pixels);
   ray_norm_.resize(num_pixels);
+  float max_x = 0.0f, max_y = 0.0f;
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {
       const auto r = camera.Unproject(Eigen::Vector2d(x, y));
       const Eigen::Vector3f rf = r ? r->cast<float>() : Eigen::Vector3f(0, 0, 1);
       rays_[static_cast<size_t>(y) * camera.width + x] = rf;
       ray_norm_[static_cast<size_t>(y) * camera.width + x] = rf.norm();
+      max_x = std::max(max_x, std::abs(rf.x()));
+      max_y = std::max(max_y, std::abs(rf.y()));
     }
+  ray_extent_ = std::sqrt(max_x * max_x + max_y * max_y + 1.0f);
 }
 
 // Valid depths: 0 outside [min_depth_m, max_depth_m], for NaN and for skipped classes.
@@ -97,6 +105,50 @@ void FramePreparer::UpdateColorIndex(const FrameInput& in, PreparedFrame* f) {
       }
   }
   f->color_index = color_index_.data();
+}
+
+namespace {
+
+std::string Num(double v) { return fmt::format("{:.6g}", v); }
+
+}  // namespace
+
+Status CheckFrameInGrid(const PreparedFrame& f, const IntegratorOptions& options, const TsdfMap& map,
+                        double truncation_m) {
+  const Rigid3d& pose = f.input->world_from_cam;
+  if (!pose.translation.allFinite() || !pose.rotation.coeffs().allFinite())
+    return InvalidArgument(fmt::format("Integrate: the camera pose is not finite (position ({}, {}, {}))",
+                                       Num(pose.translation.x()), Num(pose.translation.y()),
+                                       Num(pose.translation.z())));
+  float max_depth = 0.0f;
+  for (size_t i = 0; i < f.num_pixels; ++i) max_depth = std::max(max_depth, f.depth[i]);
+  if (max_depth <= 0.0f) return Status::Ok();
+  // Every voxel a ray, the band or a frustum slice of this frame visits lies in this box (plus the
+  // block rounding and the mesher's +1 neighbours, which kMaxVoxelIndex leaves room for).
+  const double voxel = map.voxel_size();
+  const double reach = (static_cast<double>(max_depth) + truncation_m) * f.ray_extent + voxel;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double c = pose.translation[axis];
+    const double far = std::abs(c) + reach;
+    const double index = far / voxel;
+    if (!(index <= kMaxVoxelIndex))
+      return InvalidArgument(fmt::format(
+          "voxel size {} m (--voxel_size_m): the grid index of point {} = {} m (camera at ({}, {}, {}) m, points up "
+          "to {} m away) is {}, beyond the 21-bit key range (|index| <= {} voxels); use a larger voxel or crop the "
+          "input",
+          Num(voxel), "xyz"[axis], Num(c < 0 ? -far : far), Num(pose.translation.x()), Num(pose.translation.y()),
+          Num(pose.translation.z()), Num(max_depth * f.ray_extent), Num(c < 0 ? -index : index), kMaxVoxelIndex));
+  }
+  if (options.type == IntegratorType::kFast) {
+    // The start points' sub-voxel keys wrap every 2^21 cells: a frame must span fewer.
+    const double cells = 2.0 * reach / voxel * options.start_voxel_subsampling;
+    if (!(cells < static_cast<double>(1 << 21)))
+      return InvalidArgument(fmt::format(
+          "fast integrator: the frame spans {} start cells of {} m (voxel / start_voxel_subsampling {}), more than "
+          "the 21-bit start keys hold ({}); use a larger voxel, a lower start_voxel_subsampling or --max_depth_m",
+          Num(cells), Num(voxel / options.start_voxel_subsampling), Num(options.start_voxel_subsampling), 1 << 21));
+  }
+  return Status::Ok();
 }
 
 FrameContext MakeFrameContext(const IntegratorOptions& options, const SemanticOptions& semantic,

@@ -56,6 +56,7 @@ struct PreparedFrame {
   const float* depth = nullptr;            // valid depth (m) or 0 (out of range, NaN, skipped class)
   const Eigen::Vector3f* rays = nullptr;   // per pixel, z = 1, camera frame
   const float* ray_norm = nullptr;         // |ray|
+  float ray_extent = 1.0f;                 // sqrt(max |ray.x|^2 + max |ray.y|^2 + 1): bounds any ray of the frustum
   const int* color_index = nullptr;        // pixel -> colour pixel index; null: no colour this frame
   bool color_same_size = false;            // colour pixel index == depth pixel index
   const FrameInput* input = nullptr;
@@ -78,6 +79,7 @@ class FramePreparer {
   Camera ray_camera_;
   std::vector<Eigen::Vector3f> rays_;
   std::vector<float> ray_norm_;
+  float ray_extent_ = 1.0f;
   std::vector<float> depth_;
   int color_w_ = 0, color_h_ = 0;
   std::vector<int> color_index_;
@@ -97,6 +99,13 @@ struct FrameContext {
   Eigen::Matrix3f world_from_cam_R;
   Eigen::Vector3f world_from_cam_t;
 };
+
+// Fails (kInvalidArgument) when the frame could reach a grid index beyond kMaxVoxelIndex (or, for
+// the fast integrator, sub-voxel cells its 21-bit start keys would alias): the camera +- its
+// farthest valid point + truncation on every axis, in the map's voxels. Also fails on a
+// non-finite pose. A frame without valid pixels passes.
+Status CheckFrameInGrid(const PreparedFrame& f, const IntegratorOptions& options, const TsdfMap& map,
+                        double truncation_m);
 
 FrameContext MakeFrameContext(const IntegratorOptions& options, const SemanticOptions& semantic,
                               const PreparedFrame& frame, const TsdfMap& map, double truncation_m);

@@ -143,11 +143,13 @@ const CaseTable& Table() {
   return table;
 }
 
-uint64_t EdgeKey(int x, int y, int z, int axis) {
-  constexpr int kOffset = 1 << 19;  // 20 bits per coordinate: +-524288 voxels
-  return (static_cast<uint64_t>(static_cast<uint32_t>(x + kOffset) & 0xFFFFF) << 42) |
-         (static_cast<uint64_t>(static_cast<uint32_t>(y + kOffset) & 0xFFFFF) << 22) |
-         (static_cast<uint64_t>(static_cast<uint32_t>(z + kOffset) & 0xFFFFF) << 2) | static_cast<uint64_t>(axis);
+// The voxel an edge starts at, 21 bits per coordinate (+-2^20 voxels, which holds kMaxVoxelIndex
+// and its +1 neighbours); the edge's axis is kept beside it (MeshVertexData::edge_axis).
+uint64_t EdgeKey(int x, int y, int z) {
+  constexpr int kOffset = 1 << 20;
+  return (static_cast<uint64_t>(static_cast<uint32_t>(x + kOffset) & 0x1FFFFF) << 42) |
+         (static_cast<uint64_t>(static_cast<uint32_t>(y + kOffset) & 0x1FFFFF) << 21) |
+         (static_cast<uint64_t>(static_cast<uint32_t>(z + kOffset) & 0x1FFFFF));
 }
 
 std::array<uint8_t, 3> ConfidenceColor(float c) {
@@ -269,7 +271,8 @@ class BlockMesher {
     const TsdfVoxel& vb = *vox_[bx][by][bz];
     const float t = va.distance / (va.distance - vb.distance);
     MeshVertexData vd;
-    vd.edge_key = EdgeKey(gx0_ + ax, gy0_ + ay, gz0_ + az, edge.axis);
+    vd.edge_key = EdgeKey(gx0_ + ax, gy0_ + ay, gz0_ + az);
+    vd.edge_axis = static_cast<uint8_t>(edge.axis);
     Eigen::Vector3f pa((gx0_ + ax + 0.5f) * vs_, (gy0_ + ay + 0.5f) * vs_, (gz0_ + az + 0.5f) * vs_);
     pa[edge.axis] += t * vs_;
     vd.position = pa;
@@ -375,8 +378,8 @@ Mesh Mesher::Extract() const {
   mesh.vertices.reserve(total_vertices);
   mesh.colors.reserve(total_vertices);
   mesh.faces.reserve(total_triangles);
-  std::unordered_map<uint64_t, uint32_t> welded;
-  welded.reserve(total_vertices);
+  std::unordered_map<uint64_t, uint32_t> welded[3];  // per edge axis
+  for (auto& w : welded) w.reserve(total_vertices / 3 + 1);
   std::vector<uint32_t> remap;
   bool any_label = false, any_instance = false;
   std::vector<uint16_t> labels;
@@ -387,7 +390,7 @@ Mesh Mesher::Extract() const {
     remap.resize(bm.vertices.size());
     for (size_t i = 0; i < bm.vertices.size(); ++i) {
       const MeshVertexData& v = bm.vertices[i];
-      auto [it, inserted] = welded.emplace(v.edge_key, static_cast<uint32_t>(mesh.vertices.size()));
+      auto [it, inserted] = welded[v.edge_axis].emplace(v.edge_key, static_cast<uint32_t>(mesh.vertices.size()));
       if (inserted) {
         mesh.vertices.push_back(v.position);
         mesh.colors.push_back(v.rgb);

@@ -31,7 +31,9 @@ Expected<eval::VoxelMask> MaskFromFrames(const ObservedDatasetOptions& f, double
     const auto world_from_cam = gt->PoseAt(source->stamp(i), PoseLookup::ExactOnly());
     if (!world_from_cam) continue;
     SEMSLAM_ASSIGN_OR_RETURN(const RgbdFrame frame, source->Read(i, read));
-    mask.AddDepthImage(source->camera(), frame.depth, *world_from_cam, f.pixel_stride, dilation, f.max_depth_m);
+    SEMSLAM_RETURN_IF_ERROR(
+        mask.AddDepthImage(source->camera(), frame.depth, *world_from_cam, f.pixel_stride, dilation, f.max_depth_m)
+            .WithContext(name + ": frame '" + frame.name + "' (--observed_voxel_size_m)"));
     ++used;
   }
   if (used == 0) return FailedPrecondition(name + ": no depth frame has a ground-truth pose at its stamp");

@@ -14,8 +14,11 @@ using internal::HashNormal;
 using internal::HashUniform;
 
 Status DepthNoiseOptions::Check() const {
-  if (axial_a_m < 0 || axial_b_per_m < 0 || axial_angle_c < 0 || lateral_sigma_px < 0)
-    return InvalidArgument("depth noise coefficients must be >= 0");
+  if (!(axial_a_m >= 0) || !(axial_b_per_m >= 0) || !(axial_angle_c >= 0) || !(lateral_sigma_px >= 0) ||
+      !std::isfinite(axial_a_m) || !std::isfinite(axial_b_per_m) || !std::isfinite(axial_angle_c))
+    return InvalidArgument("depth noise coefficients must be finite and >= 0");
+  // The jittered read position is rounded to an int: keep the offset far inside its range.
+  if (!(lateral_sigma_px <= 1000)) return InvalidArgument("depth noise lateral_sigma_px must be in [0, 1000] pixels");
   if (!(baseline_m > 0)) return InvalidArgument("depth noise baseline must be positive");
   if (disparity_subpixel < 0) return InvalidArgument("disparity_subpixel must be >= 0");
   if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) return InvalidArgument("max_incidence_deg must be in (0, 90]");

@@ -220,12 +220,42 @@ std::string StampName(int64_t t_ns) {
 
 std::string SynthOptionsJson(const SynthOptions& options) { return OptionsJson(options).dump(); }
 
+namespace {
+
+// Bounds on what the options make the generator allocate before it renders the first frame: the
+// trajectory and IMU sample vectors grow with the sequence's duration.
+constexpr double kMaxDurationS = 1e6;          // frames / camera rate (11.6 days)
+constexpr double kMaxImuSamples = 100'000'000;  // duration x IMU rate
+constexpr double kMaxPixelValue = 1e6;         // |fx|, |fy|, |cx|, |cy|
+
+Status CheckSequenceSize(const SynthOptions& o) {
+  const double duration_s = o.frames / o.camera_rate_hz;
+  if (!(duration_s <= kMaxDurationS))
+    return InvalidArgument("--frames " + std::to_string(o.frames) + " at --camera_rate_hz " + Num(o.camera_rate_hz) +
+                           " last " + Num(duration_s) + " s, more than the limit of " + Num(kMaxDurationS) + " s");
+  if (!(o.imu.rate_hz > 0)) return Status::Ok();  // ImuSynthOptions::Check names the rate
+  const double imu_samples = (duration_s + 0.2) * o.imu.rate_hz;
+  if (!(imu_samples <= kMaxImuSamples))
+    return InvalidArgument("--imu_rate_hz " + Num(o.imu.rate_hz) + " over the " + Num(duration_s) + " s of --frames " +
+                           std::to_string(o.frames) + " gives " + Num(imu_samples) +
+                           " IMU samples, more than the limit of " + Num(kMaxImuSamples));
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status SynthOptions::Check() const {
   if (out_dir.empty()) return InvalidArgument("--out is required (the output folder)");
-  if (frames < 1 || frames > 1000000) return InvalidArgument("frames must be in [1, 1000000], got " + std::to_string(frames));
+  if (frames < 1 || frames > 1000000) return InvalidArgument("--frames must be in [1, 1000000], got " + std::to_string(frames));
   if (width < 8 || height < 8 || width > 8192 || height > 8192)
-    return InvalidArgument("image size must be in [8, 8192] pixels, got " + std::to_string(width) + "x" + std::to_string(height));
-  if (!(camera_rate_hz > 0 && camera_rate_hz <= 1000)) return InvalidArgument("camera rate must be in (0, 1000] Hz");
+    return InvalidArgument("image size (--width x --height) must be in [8, 8192] pixels, got " + std::to_string(width) +
+                           "x" + std::to_string(height));
+  if (!(camera_rate_hz > 0 && camera_rate_hz <= 1000)) return InvalidArgument("--camera_rate_hz must be in (0, 1000] Hz");
+  SEMSLAM_RETURN_IF_ERROR(CheckSequenceSize(*this));
+  for (const auto& [name, v] : {std::pair<const char*, double>{"--fx", fx}, {"--fy", fy}, {"--cx", cx}, {"--cy", cy}})
+    if (!(std::abs(v) <= kMaxPixelValue))
+      return InvalidArgument(std::string(name) + " must be a finite number of at most " + Num(kMaxPixelValue) +
+                             " pixels in magnitude, got " + Num(v));
   if (depth_units_per_metre < 0) return InvalidArgument("depth_units_per_metre must be >= 0 (0 = automatic)");
   if (!(speed_scale > 0 && speed_scale <= 10)) return InvalidArgument("speed_scale must be in (0, 10]");
   if (blur_samples < 1 || blur_samples > 64) return InvalidArgument("blur_samples must be in [1, 64]");

@@ -59,25 +59,35 @@ Expected<IcpResult> RefinePointToPlane(const std::vector<Eigen::Vector3f>& sourc
 std::vector<bool> InsideBox(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& min,
                             const Eigen::Vector3f& max, double margin_m);
 
-// Observed space as a set of voxels (grid anchored at the origin).
+// Observed space as a set of voxels (grid anchored at the origin; 21-bit grid indices per axis,
+// kVoxelKeyRange in reconstruction_sampling.h).
 class VoxelMask {
  public:
+  // Largest `dilation` (voxels): (2 * dilation + 1)^3 voxels are marked per point.
+  static constexpr int kMaxDilation = 16;
+
   explicit VoxelMask(double voxel_size_m) : voxel_size_m_(voxel_size_m) {}
-  // Marks the voxels holding these points, grown by `dilation` voxels in every direction.
-  void AddPoints(const std::vector<Eigen::Vector3f>& points, int dilation = 0);
+  // Marks the voxels holding these points, grown by `dilation` voxels in every direction
+  // (non-finite points mark nothing). Fails (kInvalidArgument, naming the voxel size and the
+  // point; nothing of this call is marked) when a point's grown grid index lies outside the 21-bit
+  // key range, or when dilation is outside [0, kMaxDilation]. The first failure stays in status().
+  Status AddPoints(const std::vector<Eigen::Vector3f>& points, int dilation = 0);
   // Marks the voxels of every `pixel_stride`-th valid pixel of a depth image (metres, z-depth)
   // back-projected with world_from_cam, grown by `dilation`: the surface this frame observed.
-  // Depths above max_depth_m (when > 0) are skipped.
-  void AddDepthImage(const Camera& camera, const DepthImage& depth, const Rigid3d& world_from_cam, int pixel_stride,
-                     int dilation = 0, double max_depth_m = 0);
+  // Depths above max_depth_m (when > 0) are skipped. Fails as AddPoints does.
+  Status AddDepthImage(const Camera& camera, const DepthImage& depth, const Rigid3d& world_from_cam, int pixel_stride,
+                       int dilation = 0, double max_depth_m = 0);
+  // False for points outside the key range (they cannot have been marked).
   bool Contains(const Eigen::Vector3f& p) const;
   size_t size() const { return keys_.size(); }
   double voxel_size_m() const { return voxel_size_m_; }
+  // OK, or the first failure of AddPoints / AddDepthImage (a mask that lost points).
+  const Status& status() const { return status_; }
 
  private:
-  uint64_t Key(int64_t x, int64_t y, int64_t z) const;
   double voxel_size_m_;
   std::unordered_set<uint64_t> keys_;
+  Status status_;
 };
 
 }  // namespace semslam::eval

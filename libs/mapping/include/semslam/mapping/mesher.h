@@ -48,7 +48,8 @@ struct MesherOptions {
 };
 
 struct MeshVertexData {
-  uint64_t edge_key = 0;  // global grid edge id (for welding)
+  uint64_t edge_key = 0;  // global grid edge id (for welding): the voxel the edge starts at
+  uint8_t edge_axis = 0;  // and its axis (0 x, 1 y, 2 z)
   Eigen::Vector3f position;
   std::array<uint8_t, 3> rgb{128, 128, 128};
   uint16_t label = 0;

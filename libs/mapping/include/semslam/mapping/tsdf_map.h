@@ -19,6 +19,10 @@ namespace semslam::mapping {
 
 constexpr int kBlockSize = 8;  // voxels per block side
 constexpr int kVoxelsPerBlock = kBlockSize * kBlockSize * kBlockSize;
+// Grid indices the integrators and the mesher handle: |voxel index| <= kMaxVoxelIndex on every
+// axis, i.e. the 21-bit keys (+-2^20) less two blocks of margin (+-10.5 km at 1 cm voxels). The
+// integrators refuse a frame that could reach beyond it (TsdfIntegratorBase::Integrate).
+constexpr int kMaxVoxelIndex = (1 << 20) - 2 * kBlockSize;
 constexpr int kSemanticTopK = 4;       // label entries stored per voxel
 constexpr uint16_t kNoLabel = 0xFFFF;  // empty top-k slot
 
@@ -109,6 +113,7 @@ class TsdfMap {
   // Blocks whose voxels changed since the last call; clears their `updated` flags.
   std::vector<BlockIndex> TakeUpdatedBlocks();
 
+  // p / voxel size must lie within int range (the integrators keep it within kMaxVoxelIndex).
   VoxelIndex VoxelIndexOf(const Eigen::Vector3d& p) const;
   Eigen::Vector3d VoxelCenter(const VoxelIndex& v) const;
   static BlockIndex BlockOf(const VoxelIndex& v);
