@@ -433,7 +433,8 @@ TEST(FuseTsdfCli, GridIndicesBeyondTheKeyRangeAreAnError) {
                                (dir / "out2").string(),
                            &out);
   EXPECT_EQ(rc, 2) << out;
-  EXPECT_NE(out.find("camera at (21"), std::string::npos) << out;
+  EXPECT_NE(out.find("camera at (20999"), std::string::npos) << out;
+  EXPECT_NE(out.find("--voxel_size_m"), std::string::npos) << out;
   EXPECT_NE(out.find("21-bit key range"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "out2" / "mesh.ply"));
   // The same trajectory at 5 cm voxels is inside the range (+-52 km) and fuses.
