@@ -18,7 +18,7 @@ enum class StatusCode {
   kOk = 0,
   kInvalidArgument,     // bad option or bad input value
   kNotFound,            // missing file / folder / key
-  kIoError,             // file exists but cannot be read or written
+  kIoError,             // the system failed a read or write (not bad content: that is kParseError)
   kParseError,          // malformed content (file:line in the message)
   kFailedPrecondition,  // input is well-formed but unusable (e.g. no overlapping stamps)
   kAlgorithmFailed,     // the algorithm ran and failed (e.g. tracking lost beyond recovery)
@@ -57,7 +57,8 @@ Status Internal(std::string message);
 // "file:line: what". line <= 0 omits the line number.
 Status ParseError(std::string_view file, long line, std::string_view what);
 
-// Exit code convention of every tool: 0 success, 1 algorithm failure, 2 bad usage / bad input.
+// Exit code of every tool for a Status (docs/reliability.md): 0 OK; 1 kAlgorithmFailed, kCancelled,
+// kInternal; 3 kIoError; 2 every other code (bad usage / bad input). Interrupted runs exit 128 + N.
 int ExitCodeFor(const Status& status);
 
 template <typename T>
