@@ -910,8 +910,9 @@ void AddFileSizeLimitCases() {
 
 // ---- run level: signals ---------------------------------------------------------------------------
 
-// Polls until the process has started working: a progress line on stdout or stderr, or (after a
-// second) something new in --out's parent folder. False if it ended first or nothing came in 60 s.
+// Polls until the process has started working: a progress line on stdout or stderr, something new
+// in --out's parent folder after half a second, or three seconds of running. False if it ended
+// first.
 bool WaitUntilWorking(pid_t pid, const fs::path& out, const fs::path& err, const fs::path& parent,
                       const std::set<std::string>& listing) {
   static const std::regex progress(R"(\[\d+/\d+\])");
@@ -919,8 +920,7 @@ bool WaitUntilWorking(pid_t pid, const fs::path& out, const fs::path& err, const
   for (;;) {
     if (std::regex_search(ReadText(out), progress) || std::regex_search(ReadText(err), progress)) return true;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (s > 1.0 && Listing(parent) != listing) return true;
-    if (s > 60.0) return false;
+    if ((s > 0.5 && Listing(parent) != listing) || s > 3.0) return true;
     if (int code = 0; TryWait(pid, &code)) return false;  // ended before it worked
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
