@@ -48,69 +48,6 @@ namespace fs = std::filesystem;
 // SEMSLAM_BAD_INPUT_STRICT=1 in the environment enforces every case regardless of the list;
 // SEMSLAM_BAD_INPUT_KEEP=1 keeps every case's folder (inputs, stdout / stderr files) to inspect.
 const std::set<std::string> kKnownFailingOnBranch = {
-    "eval_completeness_rec_face_count_1e12_binary",          // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_gt_face_count_1e12_binary",           // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_rec_vertex_count_4e9_ascii",          // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_gt_vertex_count_4e9_ascii",           // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_rec_face_count_int64_max_ascii",      // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_gt_face_count_int64_max_ascii",       // SIGABRT (bad_alloc); stderr names no file
-    "eval_completeness_rec_more_faces_than_declared_ascii",  // exit 0; stderr names no file; old --out changed
-    "eval_completeness_gt_more_faces_than_declared_ascii",   // exit 0; stderr names no file; --out created
-    "eval_completeness_rec_face_index_3e27_ascii",           // says '-9223372036854775808'
-    "eval_completeness_gt_face_index_3e27_ascii",            // says '-9223372036854775808'
-    "eval_ate_est_stamps_10e9",                              // says 'duplicated stamp'; warning on stdout
-    "eval_ate_est_1e308_align_none",                         // exit 0; stderr names no file; --out created
-    "eval_ate_n_to_align_negative",                          // exit 0; no line names the option; old --out changed
-    "vio_run_depth_png_replaced_by_text",                    // exit 0; stderr names no file; old --out changed
-    "dataset_info_depth_png_replaced_by_text",               // exit 0; stderr names no file
-    "dataset_info_depth_png_missing",                        // stderr names no file
-    "vio_run_depth_png_cut_short",            // exit 0; stderr names no file; libpng's line; --out created
-    "fuse_tsdf_depth_png_cut_short",          // libpng's line; --out created
-    "segment_depth_png_cut_short",            // libpng's line; --out created
-    "dataset_info_depth_png_cut_short",       // exit 0; stderr names no file; libpng's line
-    "dataset_convert_depth_png_cut_short",    // libpng's line
-    "vio_run_depth_png_8bit",                 // exit 0; stderr names no file; --out created
-    "fuse_tsdf_depth_png_8bit",               // --out created
-    "segment_depth_png_8bit",                 // --out created
-    "dataset_info_depth_png_8bit",            // exit 0; stderr names no file
-    "vio_run_depth_png_wrong_size",           // exit 0; stderr names no file; --out created
-    "fuse_tsdf_depth_png_wrong_size",         // --out created
-    "segment_depth_png_wrong_size",           // --out created
-    "dataset_info_depth_png_wrong_size",      // exit 0; stderr names no file
-    "vio_run_color_png_cut_short",            // libpng's line
-    "fuse_tsdf_color_png_cut_short",          // libpng's line
-    "segment_color_png_cut_short",            // libpng's line
-    "dataset_info_color_png_cut_short",       // exit 0; stderr names no file
-    "dataset_convert_color_png_cut_short",    // libpng's line
-    "vio_run_color_jpeg_cut_short",           // exit 0; stderr names no file; libjpeg's line; --out created
-    "fuse_tsdf_color_jpeg_cut_short",         // exit 0; stderr names no file; libjpeg's line; --out created
-    "segment_color_jpeg_cut_short",           // exit 0; stderr names no file; libjpeg's line; --out created
-    "dataset_info_color_jpeg_cut_short",      // exit 0; stderr names no file
-    "dataset_convert_color_jpeg_cut_short",   // exit 0; stderr names no file; libjpeg's line;
-                                              // --out created
-    "dataset_info_groundtruth_nan",           // stderr names no file
-    "dataset_synth_seed_negative",            // exit 0; no line names the option; --out created
-    "fuse_tsdf_voxel_size_1e_9",              // no line names the option; says 'check the depth scale'; --out created
-    "fuse_tsdf_first_frame_past_the_end",     // no line names the option; says 'no frame of'
-    "dataset_unknown_subcommand",             // no line names the option; says 'A subcommand is required'
-    "vio_run_unknown_flag_required_missing",  // no line names the option; says 'is required'
-    "ulimit_f_dataset_synth",                 // killed by SIGXFSZ; no message; --out created
-    "ulimit_f_dataset_synth_over_previous",   // killed by SIGXFSZ; no message; old --out changed
-    "ulimit_f_dataset_convert",               // killed by SIGXFSZ; no message; staging dir left
-    "ulimit_f_fuse_tsdf_over_previous",       // killed by SIGXFSZ; no message; old --out changed
-    "ulimit_f_vio_run",                       // killed by SIGXFSZ; no message; --out created
-    "ulimit_f_segment_over_previous",         // killed by SIGXFSZ; no message; old --out changed
-    "ulimit_f_eval_ate_over_previous",        // killed by SIGXFSZ; no message; old --out changed
-    "ulimit_f_eval_completeness",             // killed by SIGXFSZ; no message; --out created
-    "sigint_dataset_synth",                   // killed by SIGINT; no message; --out created
-    "sigint_dataset_synth_over_previous",     // killed by SIGINT; no message; old --out changed
-    "sigterm_dataset_synth",                  // killed by SIGTERM; no message; --out created
-    "sigterm_dataset_synth_over_previous",    // killed by SIGTERM; no message; old --out changed
-    "sigint_fuse_tsdf",                       // killed by SIGINT; no message; --out created
-    "sigterm_fuse_tsdf_over_previous",        // killed by SIGTERM; no message
-    "concurrent_dataset_synth_into_one_out",  // second run refused, no "another run" message
-    "replace_eval_ate_plots_then_no_plots",   // stale files kept
-    "replace_eval_completeness_colored_then_not",  // stale files kept
 };
 // ------------------------------------------------------------------------------------------------
 
