@@ -35,7 +35,29 @@ mkdir -p "$build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
-cmake --build "$build" -j "$jobs"
+# What is built and run (the CI budget of 40 min on 2 cores holds a Release build + the whole suite
+# and this build): every library, the tools the selected tests run, the unit tests of the layers
+# that parse, evaluate and fuse, and every fuzz target. Left out (SEMSLAM_SANITIZE_ALL=1 builds
+# and runs everything): the sequence-level vio tests (vio_frontend/odometry/run/synth: minutes of
+# tracking each, 10x slower under ASan), the segmentation tests (OpenCV dnn inference), the synth
+# rendering tests, and the all-tool CLI suites (bad_input_matrix_test, tool_contract_test), which
+# the Release suite of scripts/test.sh runs. Tests of unbuilt binaries carry no label and are not
+# selected by -L unit below.
+sanitize_targets=(
+  core_test io_test io_map_bounds_test datasets_test dataset_tool_test pipeline_test
+  eval_association_test eval_alignment_test eval_trajectory_metrics_test eval_ate_cli_test eval_ate_tum_equality_test
+  eval_reconstruction_parts_test eval_reconstruction_test eval_completeness_cli_test
+  mapping_test fuse_tsdf_cli_test vio_factors_test vio_marginalization_test
+  dataset eval_ate eval_completeness fuse_tsdf
+)
+while read -r t; do
+  [[ -n "$t" ]] && sanitize_targets+=("fuzz_$t" "fuzz_replay_$t")
+done <"$build/fuzz/targets.txt"
+if [[ "${SEMSLAM_SANITIZE_ALL:-0}" == 1 ]]; then
+  cmake --build "$build" -j "$jobs"
+else
+  cmake --build "$build" -j "$jobs" --target "${sanitize_targets[@]}"
+fi
 built=$(date +%s)
 echo "[sanitize] build: $((built - start)) s"
 
@@ -56,7 +78,7 @@ if [[ -f "$root/scripts/lsan.supp" ]]; then export LSAN_OPTIONS="${LSAN_OPTIONS:
 
 cd "$build"
 set +e
-ctest --output-on-failure -j "$jobs" --timeout 1800 -LE "$exclude_labels" ${exclude_tests:+-E "$exclude_tests"} "$@" 2>&1 |
+ctest --output-on-failure -j "$jobs" --timeout 1800 -L unit -LE "$exclude_labels" ${exclude_tests:+-E "$exclude_tests"} "$@" 2>&1 |
   tee ctest-sanitize.log
 rc=${PIPESTATUS[0]}
 set -e
