@@ -22,8 +22,18 @@ Status RunDatasetInfoTool(const DatasetInfoOptions& options, const ToolContext& 
     std::cout << datasets::SummaryToJson(summary) << std::endl;
   else
     std::cout << datasets::SummaryToText(summary);
-  if (options.strict && summary.has_errors())
-    return InvalidArgument(options.path.string() + " has error diagnostics (see above)");
+  if (options.strict && summary.has_errors()) {
+    // The error line names the first problem (and so the file), not only the folder.
+    size_t errors = 0;
+    const datasets::Diagnostic* first = nullptr;
+    for (const auto& d : summary.diagnostics) {
+      if (d.severity != datasets::Severity::kError) continue;
+      if (!first) first = &d;
+      ++errors;
+    }
+    std::string more = errors > 1 ? " (and " + std::to_string(errors - 1) + " more error diagnostics, see above)" : "";
+    return InvalidArgument(options.path.string() + ": " + first->message + " [" + first->code + "]" + more);
+  }
   return Status::Ok();
 }
 

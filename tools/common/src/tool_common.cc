@@ -1,15 +1,20 @@
 #include "semslam/tools/tool_common.h"
 
 #include <pthread.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <chrono>
+#include <filesystem>
 #include <new>
+#include <set>
 #include <thread>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -30,11 +35,50 @@ sigset_t InterruptSignals() {
   return set;
 }
 
+// Parking the process's other threads before the clean-up, so none of them writes into (or
+// re-creates) the staging folder while it is removed. The handler only counts and sleeps.
+const int kParkSignal = SIGRTMIN + 3;
+std::atomic<int> g_parked{0};
+
+void ParkThisThread(int) {
+  g_parked.fetch_add(1);
+  for (;;) pause();
+}
+
+void ParkOtherThreads() {
+  struct sigaction sa {};
+  sa.sa_handler = ParkThisThread;
+  sigemptyset(&sa.sa_mask);
+  sigaction(kParkSignal, &sa, nullptr);
+  const long self = syscall(SYS_gettid);
+  std::set<long> signaled;
+  // Twice over /proc/self/task: a thread started while the first round ran is parked by the second.
+  for (int round = 0; round < 2; ++round) {
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it("/proc/self/task", ec), end; !ec && it != end; it.increment(ec)) {
+      const long tid = std::atol(it->path().filename().c_str());
+      if (tid <= 0 || tid == self || signaled.count(tid)) continue;
+      if (syscall(SYS_tgkill, static_cast<long>(getpid()), tid, kParkSignal) == 0) signaled.insert(tid);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+    while (g_parked.load() < static_cast<int>(signaled.size()) && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 // Waits for SIGINT / SIGTERM / SIGHUP (blocked in every thread) and ends the process cleanly: the
-// staged output is removed, one line says so, exit 128 + signal.
+// other threads are parked, the staged output is removed, one line says so, exit 128 + signal.
 void WaitForInterrupt(sigset_t set) {
   int sig = 0;
   if (sigwait(&set, &sig) != 0) return;
+  // Watchdog: a thread parked inside the allocator could block the clean-up below; rather than
+  // hang, the process then ends by SIGALRM after 10 s.
+  alarm(10);
+  {
+    // A publish in progress finishes first (it holds the registry); then nothing else may run.
+    auto held = ProcessCleanup().Hold();
+    ParkOtherThreads();
+  }
   size_t removed = 0;
   const auto held = ProcessCleanup().RunAll(&removed);  // held until _exit: no publish starts
   const char* name = sigabbrev_np(sig);
