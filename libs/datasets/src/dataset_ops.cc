@@ -238,8 +238,6 @@ struct TempDirGuard {
 
 }  // namespace
 
-namespace {
-
 Status CheckConvertOutput(const ConvertOptions& options) {
   std::error_code ec;
   if (fs::exists(options.output, ec)) {
@@ -250,6 +248,8 @@ Status CheckConvertOutput(const ConvertOptions& options) {
   }
   return Status::Ok();
 }
+
+namespace {
 
 // Output names: the frames' own names when they are unique file stems, else their stamps; stamps
 // with 6 decimals when every frame and GT stamp is a whole microsecond, else 9.

@@ -11,8 +11,6 @@
 
 namespace semslam::pipeline {
 
-namespace fs = std::filesystem;
-
 Status RunDatasetInfoTool(const DatasetInfoOptions& options, const ToolContext& context) {
   datasets::OpenOptions open = options.open;
   open.fail_on_error_diagnostics = false;
@@ -83,9 +81,7 @@ Expected<datasets::ConvertSummary> RunConvertTool(const datasets::ConvertOptions
   datasets::ConvertOptions o = options;
   if (!o.progress) o.progress = LogProgress(2.0);
   // Staging replaces a previous output set; convert asks for --overwrite before it replaces one.
-  std::error_code ec;
-  if (!o.overwrite && fs::is_directory(o.output, ec) && !fs::is_empty(o.output, ec))
-    return InvalidArgument(o.output.string() + ": folder exists and is not empty (pass --overwrite)");
+  SEMSLAM_RETURN_IF_ERROR(datasets::CheckConvertOutput(o));
   SEMSLAM_ASSIGN_OR_RETURN(datasets::ConvertSummary result,
                            RunStaged(o.output, context, [&](const std::filesystem::path& dir) {
                              return ConvertAndRecord(o, dir, context, timer);

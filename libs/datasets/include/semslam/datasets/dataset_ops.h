@@ -83,5 +83,8 @@ struct ConvertSummary {
 // every stamp is a whole microsecond, else 9), GT as world_from_cam. The folder is built under
 // a temporary name and renamed at the end, so OUT is complete or absent.
 Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options);
+// The output rule ConvertDataset applies: `output` absent, an empty folder, or (with overwrite)
+// any folder. Callers that stage the output elsewhere check the real folder with it first.
+Status CheckConvertOutput(const ConvertOptions& options);
 
 }  // namespace semslam::datasets
