@@ -36,6 +36,20 @@ function(semslam_add_tool name)
   semslam_set_warnings(${name})
 endfunction()
 
+# Test code is optimised for build time; the code under test is compiled as the build type says.
+# A test executable's own sources are -O1 in a Release build (-O3 costs ~30% more compile time in
+# GoogleTest-heavy files and buys nothing there) and -O0 under the sanitizers (clang's ASan + UBSan
+# instrumentation at -O1 doubles their compile time). The libraries they link keep -O3 (Release)
+# or -O1 (sanitizers), so the tests exercise the code the tools run. Later flags win, and target
+# options follow CMAKE_CXX_FLAGS_<CONFIG> and add_compile_options on the command line.
+function(semslam_set_test_optimization target)
+  if(SEMSLAM_SANITIZE)
+    target_compile_options(${target} PRIVATE -O0)
+  elseif(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${target} PRIVATE -O1)
+  endif()
+endfunction()
+
 # semslam_add_test(<name> SOURCES ... DEPS ... [LABELS ...])
 # One GoogleTest executable; each TEST becomes a CTest test carrying LABELS.
 # Tests that read ../shared/data carry the label "realdata" and GTEST_SKIP with a reason
@@ -46,6 +60,7 @@ function(semslam_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} semslam_test_common GTest::gtest_main GTest::gmock)
   semslam_link_as_needed(${name})
   semslam_set_warnings(${name})
+  semslam_set_test_optimization(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # gtest_discover_tests flattens list-valued properties, so each list element is passed with
   # its own keyword (LABELS unit LABELS realdata), which the generated script accumulates.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ASan + UBSan build of the libraries, tools, unit tests and fuzz targets (clang-14, one build
 # dir shared with scripts/fuzz.sh: ${SEMSLAM_ASAN_BUILD_DIR:-build-asan}), then ctest there.
-#   -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g
+#   -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -gline-tables-only (test sources -O0)
 #   (cmake/SemslamSanitizers.cmake, SEMSLAM_FUZZ=ON: the libraries also carry libFuzzer's
 #   coverage instrumentation, so scripts/fuzz.sh reuses every object).
 # Excluded from the test run (each with its reason):
