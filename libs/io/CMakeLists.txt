@@ -12,6 +12,7 @@ semslam_add_library(io
     src/ply.cc
     src/table.cc
     src/trajectory_io.cc
+    src/transform_io.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 

@@ -1,5 +1,6 @@
 // End-to-end tests of the fuse_tsdf tool on a small synthetic dataset written here (synth layout,
 // analytic depth of a floor, a wall and a box), including the bad-input errors.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -16,6 +17,7 @@
 #include "semslam/io/ply.h"
 #include "semslam/io/segmentation_folder.h"
 #include "semslam/io/trajectory_io.h"
+#include "semslam/io/transform_io.h"
 #include "semslam/mapping/map_io.h"
 #include "test_paths.h"
 
@@ -444,6 +446,121 @@ TEST(FuseTsdfCli, GridIndicesBeyondTheKeyRangeAreAnError) {
                            &out);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_TRUE(fs::exists(dir / "out3" / "mesh.ply"));
+}
+
+// Median distance of a mesh's vertices to the analytic scene, in voxels of 4 cm.
+double MedianSurfaceErrorVoxels(const Mesh& mesh, const Scene& scene) {
+  std::vector<double> err;
+  for (const auto& v : mesh.vertices) err.push_back(scene.SurfaceDistance(v.cast<double>()) / 0.04);
+  std::sort(err.begin(), err.end());
+  return err.empty() ? 1e9 : err[err.size() / 2];
+}
+
+// The odometry -> mesh path (issue 15, item 2): an estimate in its own frame (here the GT moved by
+// a Sim(3), as a monocular or first-camera-anchored odometry would be) fused with the alignment
+// file eval_ate writes (gt_from_est, io/transform_io.h) lands on the GT surface.
+TEST(FuseTsdfCli, TransformFileBringsAnEstimateIntoTheGtFrame) {
+  const fs::path dir = testing::ScratchDir();
+  const Scene scene;
+  WriteDataset(dir / "data", scene);
+  auto gt = io::ReadTrajectory(dir / "data" / "groundtruth.txt");
+  ASSERT_TRUE(gt.ok());
+  const Sim3d gt_from_est(0.5, Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.3, 1).normalized())),
+                          Eigen::Vector3d(1.5, -2.0, 0.3));
+  Trajectory est;
+  for (size_t i = 0; i < gt->size(); ++i)
+    ASSERT_TRUE(est.Append(gt->stamp(i), gt_from_est.Inverse().TransformPose(gt->pose(i))).ok());
+  ASSERT_TRUE(io::WriteTrajectory(dir / "est.txt", est).ok());
+  ASSERT_TRUE(io::WriteTransformFile(dir / "alignment.txt", gt_from_est, "gt_from_est, sim3").ok());
+  const std::string common = " --dataset " + (dir / "data").string() + " --trajectory " + (dir / "est.txt").string() +
+                             " --voxel_size_m 0.04 --truncation_m 0.12 --max_depth_m 6 --quiet";
+  std::string out;
+  int rc = testing::RunCommand(
+      Tool() + common + " --transform " + (dir / "alignment.txt").string() + " --out " + (dir / "out").string(), &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto mesh = io::ReadPly(dir / "out" / "mesh.ply");
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  EXPECT_LT(MedianSurfaceErrorVoxels(*mesh, scene), 0.05);
+  auto run = ReadFileToString(dir / "out" / "run.json");
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(nlohmann::json::parse(*run)["inputs"]["transform"].get<std::string>(), (dir / "alignment.txt").string());
+
+  // Without the transform the estimate's frame (at half scale) does not fit the GT surface.
+  rc = testing::RunCommand(Tool() + common + " --out " + (dir / "out_est").string(), &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto in_est = io::ReadPly(dir / "out_est" / "mesh.ply");
+  ASSERT_TRUE(in_est.ok());
+  EXPECT_GT(MedianSurfaceErrorVoxels(*in_est, scene), 2.0);
+
+  // --transform needs --trajectory; a bad matrix names the file.
+  rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --transform " +
+                               (dir / "alignment.txt").string() + " --quiet --out " + (dir / "out2").string(),
+                           &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--transform"), std::string::npos) << out;
+  ASSERT_TRUE(AtomicWriteString(dir / "bad.txt", "1 0 0 0\n0 1 0 0\n0 0 -1 0\n0 0 0 1\n").ok());
+  rc = testing::RunCommand(
+      Tool() + common + " --transform " + (dir / "bad.txt").string() + " --out " + (dir / "out3").string(), &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("bad.txt"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+  EXPECT_FALSE(fs::exists(dir / "out3"));
+}
+
+// Re-meshing a saved map (issue 15, item 9): --from_map gives the mesh a fused run gives with the
+// same mesher options, and other options without fusing again.
+TEST(FuseTsdfCli, FromMapRemeshesASavedMapWithOtherOptions) {
+  const fs::path dir = testing::ScratchDir();
+  const Scene scene;
+  const auto frames = WriteDataset(dir / "data", scene);
+  WriteLabels(dir / "seg", frames);
+  std::string out;
+  int rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                   (dir / "seg").string() +
+                                   " --voxel_size_m 0.04 --max_depth_m 6 --save_map --quiet --out " +
+                                   (dir / "fused").string(),
+                               &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto fused = io::ReadPly(dir / "fused" / "mesh.ply");
+  ASSERT_TRUE(fused.ok());
+
+  rc = testing::RunCommand(Tool() + " --from_map " + (dir / "fused" / "map.tsdf").string() + " --quiet --out " +
+                               (dir / "same").string(),
+                           &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto same = io::ReadPly(dir / "same" / "mesh.ply");
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->vertices, fused->vertices);
+  EXPECT_EQ(same->faces, fused->faces);
+  EXPECT_EQ(same->labels, fused->labels);
+  EXPECT_EQ(same->colors, fused->colors);
+
+  rc = testing::RunCommand(Tool() + " --from_map " + (dir / "fused" / "map.tsdf").string() +
+                               " --color_by semantic --min_weight 3 --quiet --out " + (dir / "remeshed").string(),
+                           &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto remeshed = io::ReadPly(dir / "remeshed" / "mesh.ply");
+  ASSERT_TRUE(remeshed.ok());
+  EXPECT_LT(remeshed->num_faces(), fused->num_faces());  // fewer cubes pass the higher weight
+  EXPECT_GT(remeshed->num_faces(), 1000u);
+  ASSERT_TRUE(remeshed->has_labels());
+  for (size_t i = 0; i < remeshed->num_vertices(); ++i)
+    EXPECT_EQ(remeshed->colors[i], IndoorLabelSet().Color(remeshed->labels[i])) << i;
+  EXPECT_LT(MedianSurfaceErrorVoxels(*remeshed, scene), 0.05);
+
+  // The saved map is all it reads: a dataset beside it is an error, as is a missing map.
+  rc = testing::RunCommand(Tool() + " --from_map " + (dir / "fused" / "map.tsdf").string() + " --dataset " +
+                               (dir / "data").string() + " --quiet --out " + (dir / "x").string(),
+                           &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--from_map"), std::string::npos) << out;
+  rc = testing::RunCommand(Tool() + " --from_map " + (dir / "none.tsdf").string() + " --quiet --out " +
+                               (dir / "y").string(),
+                           &out);
+  EXPECT_NE(rc, 0) << out;
+  EXPECT_NE(out.find("none.tsdf"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  EXPECT_FALSE(fs::exists(dir / "y"));
 }
 
 }  // namespace

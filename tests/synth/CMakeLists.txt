@@ -7,3 +7,9 @@ semslam_add_test(synth_test
 if(TARGET dataset)
   add_dependencies(synth_test dataset)
 endif()
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+semslam_add_test(synth_geo_test
+  SOURCES geo_reference_test.cc
+  DEPS semslam::synth semslam::io nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+target_include_directories(synth_geo_test PRIVATE ${GeographicLib_INCLUDE_DIRS})

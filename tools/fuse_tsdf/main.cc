@@ -16,21 +16,29 @@ int Main(int argc, char** argv) {
   CLI::App app{"Fuse RGB-D frames (and semantic labels) into a TSDF and write its mesh (mesh.ply) into --out."};
   tool.AddStandardFlags(app);
   std::string dataset = o.dataset.string(), trajectory = o.trajectory.string(), labels = o.labels_dir.string();
+  std::string transform = o.transform.string(), from_map = o.from_map.string();
   std::string out = o.out_dir.string(), integrator = IntegratorTypeName(o.integrator.type);
   std::string weighting = WeightingModeName(o.integrator.weighting);
   std::string color_by = MeshColorModeName(o.mesher.color_mode);
   std::string label_source = LabelSourceName(o.label_source);
   bool no_color = false, no_dropoff = false;
   int threads = o.integrator.num_threads;
-  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")
-      ->required(o.dataset.empty());
+  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads); required unless "
+                 "--from_map");
+  app.add_option("--from_map", from_map,
+                 "re-mesh a saved map.tsdf (a --save_map run) with the mesher and output options given here, instead "
+                 "of fusing: voxel size and truncation are the map's, labels.csv beside it names the classes");
   app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
   app.add_option("--trajectory", trajectory,
                  "world_from_cam trajectory (TUM or another io format) matched by stamp; default: the dataset's "
                  "ground truth");
-  app.add_option("--max_pose_time_diff_s", o.max_pose_time_diff_s,
+  app.add_option("--transform", transform,
+                 "4x4 transform file (rigid or Sim(3), e.g. eval_ate's alignment.txt) applied to every --trajectory "
+                 "pose: fuse the estimate in the GT frame");
+  app.add_option("--max_time_diff_s", o.max_pose_time_diff_s,
                  "largest gap between the bracketing poses (or to the nearest pose) a frame may take its pose from")
       ->capture_default_str();
+  tools::AddDeprecatedAlias(app, "--max_pose_time_diff_s", "--max_time_diff_s", o.max_pose_time_diff_s);
   app.add_flag("--skip_unposed_frames", o.skip_unposed_frames,
                "skip frames the trajectory does not cover instead of failing");
   app.add_option("--labels", labels,
@@ -94,7 +102,9 @@ int Main(int argc, char** argv) {
   if (!source.ok()) return tool.Fail(source.status());
   o.label_source = *source;
   o.dataset = dataset;
+  o.from_map = from_map;
   o.trajectory = trajectory;
+  o.transform = transform;
   o.labels_dir = labels;
   o.out_dir = out;
   o.integrator.type = *type;

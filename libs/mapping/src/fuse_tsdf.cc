@@ -18,6 +18,7 @@
 #include "semslam/io/segmentation_folder.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
+#include "semslam/io/transform_io.h"
 #include "semslam/mapping/map_io.h"
 #include "semslam/mapping/tsdf_map.h"
 
@@ -43,7 +44,14 @@ Expected<LabelSource> ParseLabelSource(const std::string& name) {
 }
 
 Status FuseTsdfOptions::Check() const {
-  if (dataset.empty()) return InvalidArgument("fuse_tsdf: --dataset is required");
+  if (!from_map.empty()) {
+    if (!dataset.empty() || !trajectory.empty() || !labels_dir.empty())
+      return InvalidArgument(fmt::format(
+          "--from_map {} re-meshes a saved map: --dataset, --trajectory and --labels are not read (drop them)",
+          from_map.string()));
+  } else if (dataset.empty()) {
+    return InvalidArgument("fuse_tsdf: --dataset is required (or --from_map map.tsdf to re-mesh a saved map)");
+  }
   if (out_dir.empty()) return InvalidArgument("fuse_tsdf: --out is required");
   if (!(voxel_size_m > 0.0) || !std::isfinite(voxel_size_m))
     return InvalidArgument(fmt::format("voxel_size_m must be > 0, got {}", voxel_size_m));
@@ -228,9 +236,18 @@ Expected<std::unique_ptr<datasets::FrameSource>> OpenSource(const FuseTsdfOption
 Expected<Trajectory> LoadPoses(const FuseTsdfOptions& options, const datasets::FrameSource& source,
                                std::string* pose_source) {
   Trajectory traj;
+  if (!options.transform.empty() && options.trajectory.empty())
+    return InvalidArgument(fmt::format("--transform {} applies to the poses of --trajectory, and none was given",
+                                       options.transform.string()));
   if (!options.trajectory.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(traj, io::ReadTrajectory(options.trajectory));
     *pose_source = options.trajectory.string();
+    if (!options.transform.empty()) {
+      SEMSLAM_ASSIGN_OR_RETURN(const Eigen::Matrix4d m, io::ReadTransformFile(options.transform));
+      const Sim3d target_from_world = io::SimilarityFromMatrix(m);
+      for (size_t i = 0; i < traj.size(); ++i) traj.mutable_pose(i) = target_from_world.TransformPose(traj.pose(i));
+      *pose_source += " with --transform " + options.transform.string();
+    }
   } else {
     if (!source.ground_truth() || source.ground_truth()->empty())
       return InvalidArgument(
@@ -529,10 +546,46 @@ Status MeshAndWrite(const FuseTsdfOptions& options, const LabelSet& label_set, T
   return Status::Ok();
 }
 
+// The from_map path: a saved map (SaveMap) meshed and written as a fused one would be; its label
+// set is labels.csv beside the map, which fuse_tsdf writes next to map.tsdf.
+Expected<FuseTsdfSummary> RemeshSavedMap(const FuseTsdfOptions& options_in) {
+  FuseTsdfOptions options = options_in;
+  Stopwatch total_watch;
+  FuseTsdfSummary summary;
+  TimingStats timings;
+  Stopwatch load_watch;
+  SEMSLAM_ASSIGN_OR_RETURN(TsdfMap map, LoadMap(options.from_map));
+  timings.Add("load_map", load_watch.ElapsedMs());
+  if (map.empty()) return InvalidArgument(fmt::format("{}: the saved map has no blocks", options.from_map.string()));
+  map.ForEachBlock([](Block& block) { block.updated = true; });  // the mesher meshes updated blocks
+  options.voxel_size_m = map.voxel_size();
+  options.dataset = options.from_map;  // names the source in MeshAndWrite's messages
+  summary.truncation_m = map.truncation_m();
+  summary.semantic = map.semantic_num_classes() > 0;
+  LabelSet label_set = IndoorLabelSet();
+  const fs::path csv = options.from_map.parent_path() / "labels.csv";
+  std::error_code ec;
+  if (fs::exists(csv, ec)) {
+    SEMSLAM_ASSIGN_OR_RETURN(label_set, LabelSet::ReadCsv(csv));
+  } else if (summary.semantic) {
+    SEMSLAM_LOG_WARN("{}: no labels.csv beside the map; naming its classes with the indoor label set",
+                     options.from_map.string());
+  }
+  summary.num_classes = map.semantic_num_classes();
+  options.mesher.label_set = label_set;
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
+  SEMSLAM_RETURN_IF_ERROR(MeshAndWrite(options, label_set, &map, &summary, &timings));
+  for (const std::string& stage : timings.Stages()) summary.timings.emplace_back(stage, timings.Summary(stage));
+  summary.total_s = total_watch.ElapsedSeconds();
+  summary.peak_rss_bytes = PeakRssBytes();
+  return summary;
+}
+
 }  // namespace
 
 Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
   SEMSLAM_RETURN_IF_ERROR(options_in.Check());
+  if (!options_in.from_map.empty()) return RemeshSavedMap(options_in);
   FuseTsdfOptions options = options_in;
   Stopwatch total_watch;
   FuseTsdfSummary summary;

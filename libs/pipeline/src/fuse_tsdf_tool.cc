@@ -20,8 +20,10 @@ Expected<mapping::FuseTsdfSummary> FuseAndRecord(const mapping::FuseTsdfOptions&
   RunRecord record;
   record.options = o;
   record.inputs = {{"dataset", o.dataset.string()},
+                   {"from_map", o.from_map.string()},
                    {"layout", s.layout},
                    {"trajectory", o.trajectory.empty() ? "ground truth" : o.trajectory.string()},
+                   {"transform", o.transform.string()},
                    {"labels", o.labels_dir.string()},
                    {"dataset_frames", s.dataset_frames},
                    {"depth_registered_to_color", s.depth_registered_to_color}};

@@ -11,7 +11,8 @@ SEMSLAM_JSON_DEFINE_FIELDS(SemanticOptions, num_classes, measurement_probability
 SEMSLAM_JSON_DEFINE_FIELDS(MesherOptions, min_weight, min_color_weight, min_label_observations, color_mode, label_set,
                            compute_normals, num_threads)
 // Skipped: progress (callback).
-SEMSLAM_JSON_DEFINE_FIELDS(FuseTsdfOptions, dataset, layout, trajectory, max_pose_time_diff_s, skip_unposed_frames,
+SEMSLAM_JSON_DEFINE_FIELDS(FuseTsdfOptions, dataset, from_map, layout, trajectory, transform, max_pose_time_diff_s,
+                           skip_unposed_frames,
                            labels_dir, label_source, skip_classes, out_dir, voxel_size_m, integrator, semantic, mesher,
                            depth_units_per_metre, use_color, first_frame, stride, max_frames,
                            keyframe_min_translation_m, keyframe_min_rotation_deg, prefetch_frames, write_point_cloud,

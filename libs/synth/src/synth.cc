@@ -170,17 +170,24 @@ Status WriteImuGroundTruth(const fs::path& path, const std::vector<ImuTruth>& tr
   return AtomicWriteString(path, s.str());
 }
 
-Status WriteGeo(const fs::path& dir, const SynthOptions& o, const Trajectory& gt) {
-  const GeographicLib::LocalCartesian enu(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, GeographicLib::Geocentric::WGS84());
-  double lat, lon, h;
+// The ENU frame at the origin in ECEF: Geocentric::Forward's M is the rotation from the local
+// ENU axes at (lat, lon, h) to ECEF, and the translation is the origin's ECEF position.
+// (LocalCartesian::Reverse(0, 0, 0, ..., M) is no substitute: its M maps the ENU frame at a point
+// to the ENU frame at the origin, which is the identity at the origin itself.)
+Rigid3d EcefFromEnu(double lat_deg, double lon_deg, double alt_m) {
+  double X, Y, Z;
   std::vector<double> M(9);
-  enu.Reverse(0, 0, 0, lat, lon, h, M);
+  GeographicLib::Geocentric::WGS84().Forward(lat_deg, lon_deg, alt_m, X, Y, Z, M);
   Eigen::Matrix3d ecef_R_enu;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) ecef_R_enu(r, c) = M[r * 3 + c];
-  double X, Y, Z;
-  GeographicLib::Geocentric::WGS84().Forward(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, X, Y, Z);
-  const Rigid3d ecef_from_enu(Eigen::Quaterniond(ecef_R_enu), Eigen::Vector3d(X, Y, Z));
+  return Rigid3d(Eigen::Quaterniond(ecef_R_enu), Eigen::Vector3d(X, Y, Z));
+}
+
+Status WriteGeo(const fs::path& dir, const SynthOptions& o, const Trajectory& gt) {
+  const GeographicLib::LocalCartesian enu(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, GeographicLib::Geocentric::WGS84());
+  double lat, lon, h;
+  const Rigid3d ecef_from_enu = EcefFromEnu(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m);
   json g;
   g["datum"] = "WGS84";
   g["world_frame"] = "ENU (x east, y north, z up) at the origin";

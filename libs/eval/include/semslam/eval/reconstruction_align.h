@@ -15,15 +15,14 @@
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 #include "semslam/eval/reconstruction_distance.h"
+#include "semslam/io/transform_io.h"
 
 namespace semslam::eval {
 
-// A 4x4 row-major matrix as 16 numbers (whitespace or commas, '#' comments), mapping reconstruction
-// points into the GT frame (gt_from_rec). The last row must be 0 0 0 1 and the upper-left block a
-// positive scale times a rotation (rigid or Sim(3)); errors name the file.
-Expected<Eigen::Matrix4d> ReadTransformFile(const std::filesystem::path& path);
-// Checks a matrix as ReadTransformFile does; returns its scale through *scale.
-Status CheckSimilarity(const Eigen::Matrix4d& m, double* scale = nullptr);
+// Transform files (gt_from_rec: reconstruction points into the GT frame) have one codec,
+// io/transform_io.h, shared with eval_ate's alignment.txt and fuse_tsdf --transform.
+using io::CheckSimilarity;
+using io::ReadTransformFile;
 // p -> m * p for vertices; normals are rotated.
 void TransformMesh(const Eigen::Matrix4d& m, Mesh* mesh);
 

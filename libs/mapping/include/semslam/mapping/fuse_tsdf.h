@@ -35,10 +35,19 @@ const char* LabelSourceName(LabelSource source);
 Expected<LabelSource> ParseLabelSource(const std::string& name);  // "auto", "argmax", "topk"
 
 struct FuseTsdfOptions {
-  std::filesystem::path dataset;  // required
+  std::filesystem::path dataset;  // required, unless from_map is set
+  // Re-mesh a saved map (map.tsdf of a run with save_map) with these mesher and output options
+  // instead of fusing: no dataset, poses or labels are read; the voxel size and truncation are the
+  // map's, and labels.csv beside the map names its classes. Empty = fuse the dataset.
+  std::filesystem::path from_map;
   std::string layout = "auto";    // datasets::OpenDataset layout
   // TUM (or any io::ReadTrajectory format) world_from_cam trajectory; empty = the dataset's ground truth.
   std::filesystem::path trajectory;
+  // Optional 4x4 transform file (io/transform_io.h: rigid or Sim(3), e.g. eval_ate's
+  // alignment.txt, gt_from_est) applied to every pose of `trajectory` before fusing:
+  // world_from_cam becomes target_from_world * world_from_cam (a Sim(3) scales the positions;
+  // the depth stays metric). Needs `trajectory`.
+  std::filesystem::path transform;
   // A frame takes the pose interpolated between the bracketing trajectory poses when they are at
   // most this far apart, or the nearest pose within this tolerance.
   double max_pose_time_diff_s = 0.05;
