@@ -34,7 +34,7 @@ step "3/6 trajectory evaluation (eval_ate, SE(3) alignment)"
 # vio_run starts at the identity; eval_ate's SE(3)-aligned copy of the estimate lives in the
 # ground-truth world frame, so the fused mesh can be compared with the scene mesh directly.
 step "4/6 semantic TSDF fusion with the estimated (aligned) poses and the sequence's class images (fuse_tsdf)"
-"$bin/fuse_tsdf" --dataset "$out/synth" --trajectory "$out/ate/aligned/trajectory.txt" --labels "$out/synth" \
+"$bin/fuse_tsdf" --dataset "$out/synth" --trajectory "$out/ate/aligned.txt" --labels "$out/synth" \
   --voxel_size_m 0.03 --truncation_m 0.12 --out "$out/fusion"
 
 step "5/6 reconstruction evaluation against the scene mesh (eval_completeness)"

@@ -6,5 +6,7 @@ set(SEMSLAM_EVAL_TRAJECTORY_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/alignment.cc
   ${CMAKE_CURRENT_LIST_DIR}/src/trajectory_metrics.cc
   ${CMAKE_CURRENT_LIST_DIR}/src/trajectory_report.cc
+  ${CMAKE_CURRENT_LIST_DIR}/src/trajectory_report_names.cc
+  ${CMAKE_CURRENT_LIST_DIR}/src/trajectory_report_plots.cc
   ${CMAKE_CURRENT_LIST_DIR}/src/trajectory_report_svg.cc)
 set(SEMSLAM_EVAL_TRAJECTORY_PRIVATE_DEPS nlohmann_json::nlohmann_json)

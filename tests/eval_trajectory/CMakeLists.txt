@@ -11,4 +11,11 @@ if(TARGET eval_ate)
   semslam_add_test(eval_ate_tum_equality_test SOURCES tum_equality_test.cc DEPS semslam::core nlohmann_json::nlohmann_json
                    LABELS realdata)
   add_dependencies(eval_ate_tum_equality_test eval_ate)
+  # The outputs as docs/tools/eval_ate.md shows them; alignment.txt is read back with
+  # eval::ReadTransformFile (eval_reconstruction), as eval_completeness --transform reads it.
+  if(TARGET semslam_eval_reconstruction)
+    semslam_add_test(eval_ate_outputs_test SOURCES eval_ate_outputs_test.cc
+                     DEPS semslam::eval semslam::io nlohmann_json::nlohmann_json)
+    add_dependencies(eval_ate_outputs_test eval_ate)
+  endif()
 endif()

@@ -8,6 +8,7 @@
 // line of a duplicated stamp as associate.py's dict does, so the two files with duplicated stamps
 // (fr2_desk_groundtruth.txt, V102.txt) are evaluated with --duplicate_stamps last. KITTI has no
 // stamps in the pose files: both sides use KITTI_00_gt_times.txt, so poses pair by index.
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -128,6 +129,61 @@ TEST(TumEquality, DuplicatedGtStampKeepsTheLastLineWithAWarningByDefault) {
   EXPECT_NE(log.find("fr2_desk_groundtruth.txt:10863: duplicated stamp"), std::string::npos) << log;
   EXPECT_NE(log.find("--duplicate_stamps last"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(strict / "results.json"));
+}
+
+// Issue 15 item 8: a EuRoC folder as --gt gives the colour camera's poses; a body-frame (IMU)
+// estimate of it has a constant ~90 deg rotation error. eval_ate names the GT's frame, warns about
+// the offset, and --gt_frame body gives the body GT.
+TEST(EurocFrames, DatasetFolderGtNamesItsFrameAndBodyEstimatesGetAWarning) {
+  const fs::path seq = SharedDataDir() / "euroc_v1_01_micro";
+  SEMSLAM_REQUIRE_PATH(seq / "groundtruth_open_vins" / "V1_01_easy.txt");
+  const fs::path scratch = ScratchDir();
+  const std::string base = (BinDir() / "eval_ate").string() + " --gt " + seq.string() + " --est " +
+                           (seq / "groundtruth_open_vins" / "V1_01_easy.txt").string() + " --align se3 --no_plots";
+  std::string log;
+  ASSERT_EQ(RunCommand(base + " --out " + (scratch / "camera").string(), &log), 0) << log;
+  EXPECT_NE(log.find("ground truth in the colour camera's frame"), std::string::npos) << log;
+  EXPECT_NE(log.find("constant rotation offset"), std::string::npos) << log;
+  std::ifstream f(scratch / "camera" / "results.json");
+  const auto cam = nlohmann::json::parse(f);
+  EXPECT_EQ(cam["gt"]["frame"], "camera");
+  EXPECT_EQ(cam["sequence"], "euroc_v1_01_micro");
+  EXPECT_GT(cam["ate_rotation_deg"]["median"].get<double>(), 80.0);
+  ASSERT_EQ(RunCommand(base + " --gt_frame body --out " + (scratch / "body").string(), &log), 0) << log;
+  EXPECT_EQ(log.find("constant rotation offset"), std::string::npos) << log;
+  std::ifstream g(scratch / "body" / "results.json");
+  const auto body = nlohmann::json::parse(g);
+  EXPECT_EQ(body["gt"]["frame"], "body");
+  EXPECT_LT(body["ate_rotation_deg"]["rmse"].get<double>(), 0.01);
+  EXPECT_LT(body["ate"]["rmse"].get<double>(), 1e-4);
+}
+
+// Issue 15 item 7: KITTI's rotation error in the tables per 100 m (0.0025 deg/m printed with 4
+// decimals lost its digits).
+TEST(TumEquality, KittiRotationErrorIsTabulatedPer100m) {
+  const fs::path data = SharedDataDir() / "trajectories/evo_test_data";
+  SEMSLAM_REQUIRE_PATH(data / "KITTI_00_ORB.txt");
+  const fs::path out = ScratchDir() / "kitti";
+  std::string log;
+  ASSERT_EQ(RunCommand((BinDir() / "eval_ate").string() + " " +
+                           Prefixed("--gt KITTI_00_gt.txt --gt_times KITTI_00_gt_times.txt --est KITTI_00_ORB.txt "
+                                    "--est_times KITTI_00_gt_times.txt --align se3",
+                                    data) +
+                           " --no_plots --quiet --out " + out.string(),
+                       &log),
+            0)
+      << log;
+  std::ifstream f(out / "results.json");
+  const auto j = nlohmann::json::parse(f);
+  const double per100 = j["kitti"]["r_err_deg_per_100m"].get<double>();
+  EXPECT_GT(per100, 0.01);
+  std::ifstream m(out / "results.md");
+  std::stringstream md;
+  md << m.rdbuf();
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4f", per100);
+  EXPECT_NE(md.str().find("kitti_r_err_deg_per_100m"), std::string::npos) << md.str();
+  EXPECT_NE(md.str().find(buf), std::string::npos) << buf << "\n" << md.str();
 }
 
 }  // namespace

@@ -45,10 +45,14 @@ int Main(int argc, char** argv) {
 
   app.add_option("--gt", gt, "ground truth: trajectory file (TUM, EuRoC CSV, KITTI, ...) or dataset folder");
   app.add_option("--est", est, "estimated trajectory file(s); one result row each");
-  app.add_option("--names", o.est_names, "labels for the --est files (default: file stems)");
+  app.add_option("--names", o.est_names,
+                 "labels for the --est files (default: the tool of a run.json beside the file, else the file stem)");
   app.add_option("--runs", runs, "several runs of one method on the sequence: success rate, median, spread");
   app.add_option("--compare", compare, "merge these results.json files (or folders) into one table, then exit");
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
+  app.add_option("--gt_frame", o.gt_frame,
+                 "dataset folder --gt: camera (its colour camera's poses) or body (IMU/body frame, e.g. for VIO results)")
+      ->capture_default_str();
   app.add_option("--gt_format", o.gt_format, "auto, tum, euroc, kitti, matrix_lines, pose_per_frame")
       ->capture_default_str();
   app.add_option("--est_format", o.est_format, "format of the estimates")->capture_default_str();
@@ -57,7 +61,9 @@ int Main(int argc, char** argv) {
   app.add_option("--duplicate_stamps", o.duplicate_stamps,
                  "equal stamps on consecutive lines: error, first, last (last = what evaluate_ate.py does)")
       ->capture_default_str();
-  app.add_option("--sequence", o.sequence, "sequence label in tables (default: GT file stem)");
+  app.add_option("--sequence", o.sequence,
+                 "sequence label in tables (default: the GT's dataset folder, from --gt or an estimate's run.json, "
+                 "else the GT file stem)");
   app.add_option("--max_time_diff_s", ev.association.max_diff_s, "association: max |t_gt - (t_est + offset)| in s")
       ->capture_default_str();
   app.add_option("--time_offset_s", ev.association.offset_s, "association: seconds added to the estimate's stamps")
@@ -92,9 +98,15 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min_completion", o.runs.min_completion, "--runs: success needs this completion (time fraction)")
       ->capture_default_str();
+  app.add_option("--completion_span", o.runs.completion_span,
+                 "--runs: completion over the GT span all runs cover (runs) or the whole GT (gt)")
+      ->capture_default_str();
   app.add_option("--table_formats", tables, "result table formats (comma separated): md, csv, json, tex")
       ->capture_default_str();
   app.add_flag("--no_plots", no_plots, "do not write SVG plots");
+  app.add_option("--plot_plane", o.plot_plane,
+                 "top view plane: xy, xz, yz, or auto (the two axes of largest GT extent)")
+      ->capture_default_str();
   app.add_flag("--no_aligned", no_aligned, "do not write the aligned estimates");
 
   // Spellings before units were part of every length/time flag (hidden, deprecated).

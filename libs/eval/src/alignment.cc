@@ -1,5 +1,6 @@
 #include "semslam/eval/alignment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -171,6 +172,21 @@ Expected<AlignmentResult> AlignTrajectories(const std::vector<Rigid3d>& gt, cons
     return FailedPrecondition(m.str());
   }
   return result;
+}
+
+Expected<double> VerticalTiltDeg(const std::vector<Rigid3d>& gt, const std::vector<Rigid3d>& est) {
+  if (gt.size() != est.size()) return InvalidArgument("tilt: GT and estimate pose lists differ in size");
+  std::vector<Eigen::Vector3d> x, y;
+  x.reserve(est.size());
+  y.reserve(gt.size());
+  for (size_t i = 0; i < gt.size(); ++i) {
+    x.push_back(est[i].translation);
+    y.push_back(gt[i].translation);
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const Sim3d sim, UmeyamaAlignment(x, y, true));
+  const Eigen::Vector3d z = sim.rotation * Eigen::Vector3d::UnitZ();
+  const double c = std::clamp(z.z(), -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
 }
 
 std::vector<Rigid3d> ApplyAlignment(const Sim3d& gt_from_est, const std::vector<Rigid3d>& est) {

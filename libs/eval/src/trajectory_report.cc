@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
+#include <tuple>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -92,12 +94,18 @@ json EvaluationJson(const TrajectoryEvaluation& e, const std::string& path) {
       {"pairs_used", a.pairs_used},
       {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
       {"translation", {a.gt_from_est.translation.x(), a.gt_from_est.translation.y(), a.gt_from_est.translation.z()}}};
+  if (e.vertical_tilt_deg) j["alignment"]["vertical_tilt_deg"] = *e.vertical_tilt_deg;
   if (e.rpe) {
     j["rpe"] = json{{"translation_m", StatsJson(e.rpe->translation_m)},
                     {"rotation_deg", StatsJson(e.rpe->rotation_deg)},
                     {"pairs", e.rpe->pairs.size()}};
   } else {
     j["rpe"] = json{{"note", e.rpe_note}};
+  }
+  if (e.rpe_options) {
+    j["rpe"]["delta"] = e.rpe_options->delta;
+    j["rpe"]["delta_unit"] = DeltaUnitName(e.rpe_options->unit);
+    j["rpe"]["all_pairs"] = e.rpe_options->all_pairs;
   }
   json kitti{{"segments", e.kitti.segments},
              {"t_err_percent", e.kitti.t_err_percent},
@@ -134,25 +142,34 @@ json EvaluationJson(const TrajectoryEvaluation& e, const std::string& path) {
   return j;
 }
 
-const std::vector<std::string>& TableColumns() {
-  static const std::vector<std::string> kColumns = {"method",
-                                                    "sequence",
-                                                    "align",
-                                                    "pairs",
-                                                    "ate_rmse_m",
-                                                    "ate_mean_m",
-                                                    "ate_median_m",
-                                                    "ate_std_m",
-                                                    "ate_max_m",
-                                                    "ate_rot_rmse_deg",
-                                                    "scale",
-                                                    "rpe_trans_rmse_m",
-                                                    "rpe_rot_rmse_deg",
-                                                    "kitti_t_err_pct",
-                                                    "kitti_r_err_deg_per_m",
-                                                    "completion_time",
-                                                    "completion_poses"};
-  return kColumns;
+// " [per 1 f]": the RPE delta and unit of a results.json estimate ("" when it has none).
+std::string RpeLabel(const json& e) {
+  if (!e.contains("rpe") || !e["rpe"].is_object()) return "";
+  const json& r = e["rpe"];
+  if (!r.contains("delta") || !r["delta"].is_number() || !r.contains("delta_unit") || !r["delta_unit"].is_string())
+    return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%g", r["delta"].get<double>());
+  return std::string(" [per ") + buf + " " + r["delta_unit"].get<std::string>() + "]";
+}
+
+// The table's columns: one pair of RPE columns per RPE delta (label from RpeLabel) and, with
+// --runs, the run outcome.
+std::vector<std::string> TableColumns(std::vector<std::string> rpe_labels, bool with_runs = false) {
+  if (rpe_labels.empty()) rpe_labels.push_back("");
+  std::vector<std::string> c = {"method",    "sequence",   "align",     "pairs",     "ate_rmse_m",       "ate_mean_m",
+                                "ate_median_m", "ate_std_m", "ate_max_m", "ate_rot_rmse_deg", "scale"};
+  for (const auto& l : rpe_labels) {
+    c.push_back("rpe_trans_rmse_m" + l);
+    c.push_back("rpe_rot_rmse_deg" + l);
+  }
+  for (const char* k : {"kitti_t_err_pct", "kitti_r_err_deg_per_100m", "completion_time", "completion_poses"})
+    c.push_back(k);
+  if (with_runs) {
+    c.push_back("run_success");
+    c.push_back("run_failure");
+  }
+  return c;
 }
 
 double Get(const json& j, const std::vector<std::string>& keys, bool* found) {
@@ -172,7 +189,9 @@ double Get(const json& j, const std::vector<std::string>& keys, bool* found) {
   return p->get<double>();
 }
 
-std::vector<io::TableCell> RowFromJson(const json& e, const std::string& sequence) {
+std::vector<io::TableCell> RowFromJson(const json& e, const std::string& sequence,
+                                       std::vector<std::string> rpe_labels) {
+  if (rpe_labels.empty()) rpe_labels.push_back("");
   std::vector<io::TableCell> row;
   row.emplace_back(e.value("name", std::string("?")));
   row.emplace_back(sequence);
@@ -192,12 +211,15 @@ std::vector<io::TableCell> RowFromJson(const json& e, const std::string& sequenc
   row.push_back(num({"ate", "max"}));
   row.push_back(num({"ate_rotation_deg", "rmse"}));
   row.push_back(num({"scale"}));
-  row.push_back(num({"rpe", "translation_m", "rmse"}));
-  row.push_back(num({"rpe", "rotation_deg", "rmse"}));
+  const std::string label = RpeLabel(e);
+  for (const auto& l : rpe_labels) {
+    row.push_back(l == label ? num({"rpe", "translation_m", "rmse"}) : io::TableCell(std::monostate{}));
+    row.push_back(l == label ? num({"rpe", "rotation_deg", "rmse"}) : io::TableCell(std::monostate{}));
+  }
   const double segs = Get(e, {"kitti", "segments"}, &found);
   if (found && segs > 0) {
     row.push_back(num({"kitti", "t_err_percent"}));
-    row.push_back(num({"kitti", "r_err_deg_per_m"}));
+    row.push_back(num({"kitti", "r_err_deg_per_100m"}));
   } else {
     row.emplace_back(std::monostate{});
     row.emplace_back(std::monostate{});
@@ -223,6 +245,12 @@ Status WriteTables(const io::ResultTable& table, const fs::path& dir, const std:
     written->push_back(p);
   }
   return Status::Ok();
+}
+
+std::string FolderNameOf(const fs::path& results_json) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(results_json, ec).lexically_normal();
+  return (ec ? results_json : a).parent_path().filename().string();
 }
 
 std::string SafeName(const std::string& name) {
@@ -286,7 +314,52 @@ Status CheckMetricsFinite(const TrajectoryEvaluation& e, const std::string& est_
   return Status::Ok();
 }
 
+// posyaw rotates about z only: warn when the estimate's z axis is not the GT's (gravity).
+void CheckPosYawTilt(const std::string& est_name, TrajectoryEvaluation* e) {
+  const auto tilt = VerticalTiltDeg(e->matches.gt, e->matches.est);
+  if (!tilt.ok()) return;
+  e->vertical_tilt_deg = *tilt;
+  if (*tilt <= kPosYawMaxTiltDeg) return;
+  e->warnings.push_back(est_name + ": --align posyaw rotates about the vertical axis z only, but the best-fit Sim(3) "
+                        "tilts the estimate's z axis by " + Fixed(*tilt, 1) + " deg (> " +
+                        Fixed(kPosYawMaxTiltDeg, 0) +
+                        " deg) from the GT's: its vertical axis is not gravity (e.g. a world frame that is the first "
+                        "camera); use --align se3 or --align sim3");
+}
+
+// A large rotation error that is nearly the same at every pose: the estimate and the GT describe
+// different bodies (IMU vs camera), which no alignment of the world frames can remove.
+void CheckRotationOffset(const std::string& est_name, TrajectoryEvaluation* e) {
+  if (e->ate.rotation_errors_deg.size() < 3) return;
+  const BoxplotStats b = ComputeBoxplotStats(e->ate.rotation_errors_deg);
+  const double iqr = b.q3 - b.q1;
+  if (!(b.median > kRotationOffsetMinMedianDeg) || !(iqr < std::max(kRotationOffsetMaxIqrDeg, 0.1 * b.median))) return;
+  e->warnings.push_back(est_name + ": the rotation error after alignment is " + Fixed(b.median, 1) +
+                        " deg at almost every pose (median; interquartile range " + Fixed(iqr, 2) +
+                        " deg): a constant rotation offset, most likely an estimate of the IMU/body frame against a "
+                        "camera-frame GT or the reverse (a dataset folder as --gt gives the camera frame: try "
+                        "--gt_frame body; for files, convert one side with the body-camera extrinsic T_BS)");
+}
+
 }  // namespace
+
+std::string AlignmentFileText(const TrajectoryEvaluation& e, const std::string& est_path) {
+  const Eigen::Matrix4d m = e.alignment.gt_from_est.ToMatrix();
+  char buf[64];
+  std::string out = "# eval_ate alignment gt_from_est: 4x4 row-major, p_gt = A * p_est, top-left 3x3 = scale * R\n";
+  out += "# estimate " + e.name + (est_path.empty() ? std::string() : " (" + est_path + ")") + "\n";
+  std::snprintf(buf, sizeof(buf), "%.17g", e.alignment.scale());
+  out += std::string("# method ") + AlignmentMethodName(e.alignment.method) + ", scale " + buf + ", pairs " +
+         std::to_string(e.alignment.pairs_used) + "\n";
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buf, sizeof(buf), "%.17g", m(r, c));
+      out += (c == 0 ? "" : " ") + std::string(buf);
+    }
+    out += "\n";
+  }
+  return out;
+}
 
 Status TrajectoryEvaluationOptions::Check() const {
   SEMSLAM_RETURN_IF_ERROR(association.Check());
@@ -311,8 +384,11 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
   if (!aligned.ok()) return aligned.status().WithContext(est_name + " vs " + gt_name);
   e.alignment = *aligned;
   e.est_aligned = ApplyAlignment(e.alignment.gt_from_est, e.matches.est);
+  if (options.alignment.method == AlignmentMethod::kPosYaw) CheckPosYawTilt(est_name, &e);
   e.ate = ComputeAte(e.matches.gt, e.est_aligned);
+  CheckRotationOffset(est_name, &e);
   if (options.compute_rpe) {
+    e.rpe_options = options.rpe;
     auto rpe = ComputeRpe(e.matches.gt, e.est_aligned, e.matches.gt_t_ns, options.rpe);
     if (rpe.ok())
       e.rpe = std::move(rpe).value();
@@ -342,6 +418,8 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
 Status RunsOptions::Check() const {
   if (!(success_threshold_m >= 0)) return InvalidArgument("success_threshold must be >= 0 m (0 = none)");
   if (!(min_completion >= 0 && min_completion <= 1)) return InvalidArgument("min_completion must be in [0, 1]");
+  if (completion_span != "runs" && completion_span != "gt")
+    return InvalidArgument("--completion_span must be runs or gt, got '" + completion_span + "'");
   return Status::Ok();
 }
 
@@ -378,6 +456,10 @@ Status EvalAteOptions::Check() const {
                            std::to_string(est_names.size()));
   if (duplicate_stamps != "error" && duplicate_stamps != "first" && duplicate_stamps != "last")
     return InvalidArgument("--duplicate_stamps must be error, first or last");
+  if (plot_plane != "auto" && plot_plane != "xy" && plot_plane != "xz" && plot_plane != "yz")
+    return InvalidArgument("--plot_plane must be auto, xy, xz or yz, got '" + plot_plane + "'");
+  if (gt_frame != "camera" && gt_frame != "body")
+    return InvalidArgument("--gt_frame must be camera or body, got '" + gt_frame + "'");
   SEMSLAM_RETURN_IF_ERROR(CheckFormats(table_formats));
   SEMSLAM_RETURN_IF_ERROR(runs.Check());
   return evaluation.Check();
@@ -393,24 +475,65 @@ Status EvaluateEstimates(const EvalAteOptions& options, const Trajectory& gt, Ev
     const fs::path& p = options.est_paths[k];
     SEMSLAM_ASSIGN_OR_RETURN(const Trajectory est,
                              LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps));
-    std::string name = options.est_names.empty() ? p.stem().string() : options.est_names[k];
-    for (int n = 2; used_names.count(name); ++n) name = p.stem().string() + "_" + std::to_string(n);
+    const std::string base = options.est_names.empty() ? DefaultMethodName(p) : options.est_names[k];
+    std::string name = base;
+    // Two estimates of one tool: the later one also names its run folder.
+    if (used_names.count(name) && options.est_names.empty())
+      name = base + "_" + fs::absolute(p).lexically_normal().parent_path().filename().string();
+    for (int n = 2; used_names.count(name); ++n) name = base + "_" + std::to_string(n);
     used_names.insert(name);
     SEMSLAM_ASSIGN_OR_RETURN(TrajectoryEvaluation e,
                              EvaluateTrajectory(gt, est, options.evaluation, gt_name, p.string()));
     e.name = name;
+    for (const auto& w : e.warnings) {
+      SEMSLAM_LOG_WARN("{}", w);
+      summary->warnings.push_back(w);
+    }
     summary->estimates.push_back(std::move(e));
   }
   return Status::Ok();
 }
 
+// Table labels of the --runs entries: DefaultMethodName, numbered when several share one.
+std::vector<std::string> RunNames(const std::vector<fs::path>& paths) {
+  std::vector<std::string> names;
+  for (const auto& p : paths) names.push_back(DefaultMethodName(p));
+  std::vector<std::string> out = names;
+  for (size_t k = 0; k < names.size(); ++k)
+    if (std::count(names.begin(), names.end(), names[k]) > 1) out[k] = names[k] + " #" + std::to_string(k + 1);
+  return out;
+}
+
+// completion_span "runs": every evaluated run's completion over the GT between the earliest and
+// the latest paired stamp of all evaluated runs.
+void CompletionOverRunSpan(const EvalAteOptions& options, const Trajectory& gt, EvalAteSummary* summary) {
+  int64_t lo = std::numeric_limits<int64_t>::max(), hi = std::numeric_limits<int64_t>::min();
+  for (const auto& e : summary->run_evaluations) {
+    if (!e || e->matches.gt_t_ns.empty()) continue;
+    lo = std::min(lo, e->matches.gt_t_ns.front());
+    hi = std::max(hi, e->matches.gt_t_ns.back());
+  }
+  if (lo > hi) return;
+  std::vector<int64_t> stamps;
+  for (int64_t t : gt.stamps())
+    if (t >= lo && t <= hi) stamps.push_back(t);
+  for (auto& e : summary->run_evaluations)
+    if (e) e->completion = ComputeCompletion(stamps, e->matches.gt_t_ns, options.evaluation.completion_max_gap_s);
+  summary->runs->completion_start_s = NsToSeconds(lo);
+  summary->runs->completion_end_s = NsToSeconds(hi);
+}
+
 // The --runs trajectories: one that cannot be read or evaluated is a failed run, not an error.
-RunsSummary EvaluateRuns(const EvalAteOptions& options, const Trajectory& gt) {
+void EvaluateRuns(const EvalAteOptions& options, const Trajectory& gt, EvalAteSummary* summary) {
   const std::string gt_name = options.gt_path.string();
+  const std::vector<std::string> names = RunNames(options.run_paths);
   std::vector<RunOutcome> outcomes;
-  for (const auto& p : options.run_paths) {
+  for (size_t k = 0; k < options.run_paths.size(); ++k) {
+    const fs::path& p = options.run_paths[k];
     RunOutcome r;
     r.path = p.string();
+    r.name = names[k];
+    std::optional<TrajectoryEvaluation> ev;
     auto est = LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps);
     if (!est.ok()) {
       r.failure = est.status().message();
@@ -420,19 +543,36 @@ RunsSummary EvaluateRuns(const EvalAteOptions& options, const Trajectory& gt) {
         r.failure = e.status().message();
       } else {
         r.evaluated = true;
-        r.ate_rmse_m = e->ate.translation_m.rmse;
-        r.completion = e->completion.time_fraction;
+        e->name = r.name;
+        for (const auto& w : e->warnings) {
+          SEMSLAM_LOG_WARN("{}", w);
+          summary->warnings.push_back(w);
+        }
+        ev = std::move(e).value();
       }
     }
     outcomes.push_back(std::move(r));
+    summary->run_evaluations.push_back(std::move(ev));
   }
-  return SummarizeRuns(std::move(outcomes), options.runs);
+  summary->runs = RunsSummary{};
+  if (options.runs.completion_span == "runs") CompletionOverRunSpan(options, gt, summary);
+  for (size_t k = 0; k < outcomes.size(); ++k) {
+    const auto& e = summary->run_evaluations[k];
+    if (!e) continue;
+    outcomes[k].ate_rmse_m = e->ate.translation_m.rmse;
+    outcomes[k].completion = e->completion.time_fraction;
+  }
+  const double start = summary->runs->completion_start_s, end = summary->runs->completion_end_s;
+  summary->runs = SummarizeRuns(std::move(outcomes), options.runs);
+  summary->runs->completion_start_s = start;
+  summary->runs->completion_end_s = end;
 }
 
 json RunsJson(const RunsSummary& rs, const EvalAteOptions& options) {
   json runs = json::array();
   for (const auto& r : rs.runs)
     runs.push_back({{"path", r.path},
+                    {"name", r.name},
                     {"evaluated", r.evaluated},
                     {"success", r.success},
                     {"failure", r.failure},
@@ -443,8 +583,47 @@ json RunsJson(const RunsSummary& rs, const EvalAteOptions& options) {
               {"success_rate", rs.success_rate},
               {"success_threshold_m", options.runs.success_threshold_m},
               {"min_completion", options.runs.min_completion},
+              {"completion_span", options.runs.completion_span},
+              {"completion_start_s", rs.completion_start_s},
+              {"completion_end_s", rs.completion_end_s},
               {"ate_rmse_m", BoxJson(rs.ate_rmse_m)},
               {"runs", runs}};
+}
+
+// results.{md,csv,tex} and results_table.json: a row per estimate, then with --runs a row per run
+// with its outcome (run_success, run_failure).
+Expected<io::ResultTable> ResultsTable(const EvalAteOptions& options, const std::string& sequence,
+                                       const EvalAteSummary& summary, const json& estimates) {
+  const auto& ev = options.evaluation;
+  const std::string label =
+      ev.compute_rpe
+          ? RpeLabel(json{{"rpe", {{"delta", ev.rpe.delta}, {"delta_unit", DeltaUnitName(ev.rpe.unit)}}}})
+          : std::string();
+  const bool with_runs = summary.runs.has_value();
+  io::ResultTable table(TableColumns({label}, with_runs));
+  table.title = "eval_ate: " + sequence;
+  table.set_precision(4);
+  for (const auto& e : estimates) {
+    std::vector<io::TableCell> row = RowFromJson(e, sequence, {label});
+    if (with_runs) row.resize(row.size() + 2, io::TableCell(std::monostate{}));
+    SEMSLAM_RETURN_IF_ERROR(table.AddRow(std::move(row)));
+  }
+  if (!with_runs) return table;
+  for (size_t k = 0; k < summary.runs->runs.size(); ++k) {
+    const RunOutcome& r = summary.runs->runs[k];
+    const auto& e = summary.run_evaluations[k];
+    std::vector<io::TableCell> row;
+    if (e) {
+      row = RowFromJson(EvaluationJson(*e, r.path), sequence, {label});
+    } else {
+      row = {r.name, sequence, std::string(AlignmentMethodName(ev.alignment.method))};
+      row.resize(table.columns().size() - 2, io::TableCell(std::monostate{}));
+    }
+    row.emplace_back(std::string(r.success ? "yes" : "no"));
+    row.emplace_back(r.failure);
+    SEMSLAM_RETURN_IF_ERROR(table.AddRow(std::move(row)));
+  }
+  return table;
 }
 
 // results.json: the GT, the association, every estimate (the first one also at the top level)
@@ -459,6 +638,7 @@ json ResultsJson(const EvalAteOptions& options, const Trajectory& gt, const std:
                        {"start_s", gt.empty() ? 0.0 : NsToSeconds(gt.start_ns())},
                        {"end_s", gt.empty() ? 0.0 : NsToSeconds(gt.end_ns())},
                        {"path_length_m", gt.PathLength()}};
+  if (options.gt_loader) results["gt"]["frame"] = options.gt_frame;
   const auto& ao = options.evaluation.association;
   results["association"] = json{{"max_diff_s", ao.max_diff_s},
                                 {"offset_s", ao.offset_s},
@@ -484,42 +664,27 @@ Status CheckResultsFinite(const EvalAteOptions& options, const json& results) {
                          " (values too large for double precision); no report is written");
 }
 
-// plots/*.svg by file name (none without estimates or with write_plots off).
-std::map<std::string, std::string> MakePlots(const EvalAteOptions& options, const Trajectory& gt,
-                                             const EvalAteSummary& summary) {
-  std::map<std::string, std::string> plots;
-  if (!options.write_plots || summary.estimates.empty()) return plots;
-  std::vector<SvgSeries> top;
-  SvgSeries gt_series{"ground truth", {}, "#000000", true};
-  gt_series.points.reserve(gt.size());
-  for (const auto& p : gt.poses()) gt_series.points.emplace_back(p.translation.x(), p.translation.y());
-  top.push_back(std::move(gt_series));
-  std::vector<SvgSeries> over_time;
-  std::vector<SvgBox> boxes;
-  const double t0 = gt.empty() ? 0.0 : NsToSeconds(gt.start_ns());
-  for (const auto& e : summary.estimates) {
-    SvgSeries s{e.name, {}, "", false}, t{e.name, {}, "", false};
-    for (size_t i = 0; i < e.est_aligned.size(); ++i) {
-      s.points.emplace_back(e.est_aligned[i].translation.x(), e.est_aligned[i].translation.y());
-      t.points.emplace_back(NsToSeconds(e.matches.gt_t_ns[i]) - t0, e.ate.translation_errors_m[i]);
+// alignment.txt (the first estimate's gt_from_est) and alignments/<name>.txt (every estimate's).
+Status WriteAlignmentFiles(const EvalAteOptions& options, EvalAteSummary* summary) {
+  if (summary->estimates.empty()) return Status::Ok();
+  const fs::path dir = options.out_dir / "alignments";
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
+  for (size_t k = 0; k < summary->estimates.size(); ++k) {
+    const auto& e = summary->estimates[k];
+    const std::string text = AlignmentFileText(e, options.est_paths[k].string());
+    const fs::path p = dir / (SafeName(e.name) + ".txt");
+    SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(p, text));
+    summary->written.push_back(p);
+    if (k == 0) {
+      SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(options.out_dir / "alignment.txt", text));
+      summary->written.push_back(options.out_dir / "alignment.txt");
     }
-    top.push_back(std::move(s));
-    over_time.push_back(std::move(t));
-    for (const auto& r : e.relative)
-      boxes.push_back({Fixed(r.percentage, 0) + "% (" + Fixed(r.length_m, 1) + " m)", e.name, r.translation_m});
   }
-  // Palette offsets: the GT takes black, estimates follow in both charts.
-  plots["top_view.svg"] = SvgLineChart(
-      "Top view (x-y), aligned (" + std::string(AlignmentMethodName(options.evaluation.alignment.method)) + ")",
-      "x [m]", "y [m]", top, true);
-  plots["ate_over_time.svg"] =
-      SvgLineChart("ATE translation error over time", "t - t0 [s]", "error [m]", over_time, false);
-  plots["relative_error_boxplot.svg"] =
-      SvgBoxplotChart("Relative translation error per sub-trajectory length", "error [m]", boxes);
-  return plots;
+  return Status::Ok();
 }
 
-// results.json, the tables, aligned/<name>.txt and plots/ under out_dir; appends to summary->written.
+// results.json, the tables, alignment files, aligned trajectories and plots/ under out_dir;
+// appends to summary->written.
 Status WriteEvalAteOutputs(const EvalAteOptions& options, const io::ResultTable& table,
                            const std::map<std::string, std::string>& plots, EvalAteSummary* summary) {
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
@@ -527,16 +692,22 @@ Status WriteEvalAteOutputs(const EvalAteOptions& options, const io::ResultTable&
   SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(rp, summary->results_json));
   summary->written.push_back(rp);
   SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "results", options.table_formats, &summary->written));
+  SEMSLAM_RETURN_IF_ERROR(WriteAlignmentFiles(options, summary));
   if (options.write_aligned) {
     const fs::path dir = options.out_dir / "aligned";
     if (!summary->estimates.empty()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
-    for (const auto& e : summary->estimates) {
+    for (size_t k = 0; k < summary->estimates.size(); ++k) {
+      const auto& e = summary->estimates[k];
       Trajectory t;
       for (size_t i = 0; i < e.est_aligned.size(); ++i)
         SEMSLAM_RETURN_IF_ERROR(t.Append(e.matches.est_t_ns[i], e.est_aligned[i]));
-      const fs::path p = dir / (SafeName(e.name) + ".txt");
-      SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(p, t));
-      summary->written.push_back(p);
+      // aligned.txt: the first estimate under a name that does not depend on --names.
+      for (const fs::path& p : k == 0 ? std::vector<fs::path>{dir / (SafeName(e.name) + ".txt"),
+                                                              options.out_dir / "aligned.txt"}
+                                      : std::vector<fs::path>{dir / (SafeName(e.name) + ".txt")}) {
+        SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(p, t));
+        summary->written.push_back(p);
+      }
     }
   }
   if (!plots.empty()) {
@@ -564,22 +735,27 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
         gt, LoadTrajectory(options.gt_path, options.gt_format, options.gt_times, options.duplicate_stamps));
   }
   summary.gt_poses = gt.size();
-  const std::string sequence = options.sequence.empty() ? options.gt_path.stem().string() : options.sequence;
+  const std::string sequence = DefaultSequenceName(options);
   SEMSLAM_RETURN_IF_ERROR(EvaluateEstimates(options, gt, &summary));
-  if (!options.run_paths.empty()) summary.runs = EvaluateRuns(options, gt);
+  if (!options.run_paths.empty()) EvaluateRuns(options, gt, &summary);
 
   // 2. Build the report in memory.
   json estimates = json::array();
   for (size_t k = 0; k < summary.estimates.size(); ++k)
     estimates.push_back(EvaluationJson(summary.estimates[k], options.est_paths[k].string()));
-  io::ResultTable table(TableColumns());
-  table.title = "eval_ate: " + sequence;
-  table.set_precision(4);
-  for (const auto& e : estimates) SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, sequence)));
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable table, ResultsTable(options, sequence, summary, estimates));
   const json results = ResultsJson(options, gt, sequence, summary, estimates);
   SEMSLAM_RETURN_IF_ERROR(CheckResultsFinite(options, results));
   summary.results_json = results.dump(2) + "\n";
-  const std::map<std::string, std::string> plots = MakePlots(options, gt, summary);
+  std::map<std::string, std::string> plots =
+      options.write_plots ? MakeTrajectoryPlots(options, gt, summary.estimates) : std::map<std::string, std::string>{};
+  if (options.write_plots && summary.runs && summary.runs->ate_rmse_m.count > 0) {
+    const RunsSummary& rs = *summary.runs;
+    plots["runs_ate_rmse_boxplot.svg"] = SvgBoxplotChart(
+        "ATE RMSE over " + std::to_string(rs.runs.size()) + " runs (" + std::to_string(rs.successes) + " successful)",
+        "ATE RMSE [m]", {{sequence, "evaluated runs (" + std::to_string(rs.ate_rmse_m.count) + ")", rs.ate_rmse_m}},
+        "sequence");
+  }
 
   // 3. Write.
   SEMSLAM_RETURN_IF_ERROR(WriteEvalAteOutputs(options, table, plots, &summary));
@@ -592,13 +768,16 @@ Status CompareOptions::Check() const {
   return CheckFormats(table_formats);
 }
 
-Expected<CompareSummary> RunCompare(const CompareOptions& options) {
-  SEMSLAM_RETURN_IF_ERROR(options.Check());
-  io::ResultTable table(TableColumns());
-  table.title = "eval_ate --compare";
-  std::vector<std::string> methods, sequences;
-  std::map<std::pair<std::string, std::string>, double> ate;
-  CompareSummary summary;
+namespace {
+
+struct CompareInput {
+  fs::path path;
+  std::string sequence;
+  json estimates;
+};
+
+Expected<std::vector<CompareInput>> ReadCompareInputs(const CompareOptions& options) {
+  std::vector<CompareInput> inputs;
   for (fs::path p : options.result_paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) p /= "results.json";
@@ -611,30 +790,73 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options) {
     }
     if (!j.is_object() || !j.contains("estimates") || !j["estimates"].is_array())
       return ParseError(p.string(), 0, "not an eval_ate results.json (no \"estimates\" array)");
-    const std::string seq = j.value("sequence", p.parent_path().filename().string());
-    if (std::find(sequences.begin(), sequences.end(), seq) == sequences.end()) sequences.push_back(seq);
-    for (const auto& e : j["estimates"]) {
-      SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, seq)));
-      ++summary.rows;
-      const std::string m = e.value("name", std::string("?"));
-      if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+    inputs.push_back({p, j.value("sequence", p.parent_path().filename().string()), j["estimates"]});
+  }
+  return inputs;
+}
+
+// compare_ate_rmse: rows (method, alignment), columns sequences. A cell that is already filled is
+// never overwritten: the second row gets the method label "<method> (<results folder>)".
+Expected<io::ResultTable> ComparePivot(const std::vector<CompareInput>& inputs, CompareSummary* summary) {
+  std::vector<std::string> sequences;
+  std::vector<std::pair<std::string, std::string>> keys;  // (method, align) in first-seen order
+  std::map<std::tuple<std::string, std::string, std::string>, double> ate;
+  for (const auto& in : inputs) {
+    if (std::find(sequences.begin(), sequences.end(), in.sequence) == sequences.end())
+      sequences.push_back(in.sequence);
+    for (const auto& e : in.estimates) {
       bool found = false;
       const double v = Get(e, {"ate", "rmse"}, &found);
-      if (found) ate[{m, seq}] = v;
+      std::string m = e.value("name", std::string("?"));
+      const std::string align =
+          e.contains("alignment") ? e["alignment"].value("method", std::string("")) : std::string("");
+      if (found && ate.count({m, align, in.sequence})) {
+        const std::string other = m + " (" + FolderNameOf(in.path) + ")";
+        const std::string w = in.path.string() + ": a second '" + m + "' row (alignment " + align + ") for sequence '" +
+                              in.sequence + "': shown as '" + other + "' in the pivot";
+        SEMSLAM_LOG_WARN("{}", w);
+        summary->warnings.push_back(w);
+        m = other;
+      }
+      if (std::find(keys.begin(), keys.end(), std::make_pair(m, align)) == keys.end()) keys.emplace_back(m, align);
+      if (found) ate[{m, align, in.sequence}] = v;
     }
   }
-  std::vector<std::string> pivot_cols{"method"};
-  for (const auto& s : sequences) pivot_cols.push_back(s);
-  io::ResultTable pivot(pivot_cols);
+  std::vector<std::string> cols{"method", "align"};
+  cols.insert(cols.end(), sequences.begin(), sequences.end());
+  io::ResultTable pivot(cols);
   pivot.title = "ATE RMSE [m]";
-  for (const auto& m : methods) {
-    std::vector<io::TableCell> row{m};
+  for (const auto& [m, align] : keys) {
+    std::vector<io::TableCell> row{m, align};
     for (const auto& s : sequences) {
-      auto it = ate.find({m, s});
+      auto it = ate.find({m, align, s});
       row.push_back(it == ate.end() ? io::TableCell(std::monostate{}) : io::TableCell(it->second));
     }
     SEMSLAM_RETURN_IF_ERROR(pivot.AddRow(row));
   }
+  return pivot;
+}
+
+}  // namespace
+
+Expected<CompareSummary> RunCompare(const CompareOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<CompareInput> inputs, ReadCompareInputs(options));
+  // One pair of RPE columns per RPE delta/unit: rows of different deltas are never in one column.
+  std::vector<std::string> labels;
+  for (const auto& in : inputs)
+    for (const auto& e : in.estimates)
+      if (std::find(labels.begin(), labels.end(), RpeLabel(e)) == labels.end()) labels.push_back(RpeLabel(e));
+  io::ResultTable table(TableColumns(labels));
+  table.title = "eval_ate --compare";
+  CompareSummary summary;
+  for (const auto& in : inputs) {
+    for (const auto& e : in.estimates) {
+      SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, in.sequence, labels)));
+      ++summary.rows;
+    }
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &summary));
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
   SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "compare", options.table_formats, &summary.written));
   SEMSLAM_RETURN_IF_ERROR(

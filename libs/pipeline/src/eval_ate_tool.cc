@@ -5,6 +5,7 @@
 #include "options_json.h"
 #include "run_record.h"
 #include "staging.h"
+#include "semslam/core/logging.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
 
@@ -13,8 +14,37 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A dataset folder as --gt: its ground truth, read without decoding a frame (no image codecs).
+// A dataset folder as --gt: its ground truth (world_from_cam of the colour camera), read without
+// decoding a frame (no image codecs).
 Expected<Trajectory> LoadDatasetGroundTruth(const fs::path& dir) { return datasets::ReadGroundTruth(dir); }
+
+// --gt_frame body: world_from_imu = world_from_cam * cam_from_imu, with the dataset's camera-IMU
+// extrinsic (this opens the dataset, which decodes one frame).
+Expected<Trajectory> LoadDatasetBodyGroundTruth(const fs::path& dir) {
+  SEMSLAM_ASSIGN_OR_RETURN(const Trajectory gt, datasets::ReadGroundTruth(dir));
+  SEMSLAM_ASSIGN_OR_RETURN(const auto source, datasets::OpenDataset(dir));
+  const std::optional<Rigid3d> imu_from_cam = source->imu_from_cam();
+  if (!imu_from_cam)
+    return FailedPrecondition(dir.string() +
+                              ": --gt_frame body: the dataset gives no camera-IMU extrinsic, so its ground truth is "
+                              "only available in the colour camera's frame (--gt_frame camera)");
+  return gt.RightMultiplied(imu_from_cam->Inverse());
+}
+
+// Which frame a dataset folder's GT is in, as one info line (and results.json gt.frame).
+void LogGroundTruthFrame(const eval::EvalAteOptions& o) {
+  const auto layout = datasets::DetectLayout(o.gt_path);
+  const std::string what = layout.ok() ? "a " + *layout + " dataset" : std::string("a dataset folder");
+  if (o.gt_frame == "body") {
+    SEMSLAM_LOG_INFO("--gt {} is {}: ground truth in the IMU/body frame (world_from_imu, --gt_frame body)",
+                     o.gt_path.string(), what);
+  } else {
+    SEMSLAM_LOG_INFO(
+        "--gt {} is {}: ground truth in the colour camera's frame (world_from_cam{}); for estimates of the IMU/body "
+        "frame use --gt_frame body",
+        o.gt_path.string(), what, layout.ok() && *layout == "euroc" ? ", from the body GT and cam0's T_BS" : "");
+  }
+}
 
 nlohmann::json PathStrings(const std::vector<fs::path>& paths) {
   nlohmann::json j = nlohmann::json::array();
@@ -33,6 +63,7 @@ Expected<eval::CompareSummary> CompareAndRecord(const eval::CompareOptions& opti
   record.options = options;
   record.inputs["compare"] = PathStrings(options.result_paths);
   record.results["rows"] = summary.rows;
+  record.warnings = summary.warnings;
   record.timings["total_s"] = watch.ElapsedSeconds();
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return summary;
@@ -51,6 +82,7 @@ Expected<eval::EvalAteSummary> EvaluateAndRecord(const eval::EvalAteOptions& opt
                    {"est", PathStrings(options.est_paths)},
                    {"runs", PathStrings(options.run_paths)}};
   record.results = summary;
+  record.warnings = summary.warnings;
   record.timings["total_s"] = watch.ElapsedSeconds();
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return summary;
@@ -70,7 +102,13 @@ Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& option
 Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, const ToolContext& context) {
   Stopwatch watch;
   std::error_code ec;
-  if (!options.gt_path.empty() && fs::is_directory(options.gt_path, ec)) options.gt_loader = LoadDatasetGroundTruth;
+  if (!options.gt_path.empty() && fs::is_directory(options.gt_path, ec)) {
+    options.gt_loader = options.gt_frame == "body" ? LoadDatasetBodyGroundTruth : LoadDatasetGroundTruth;
+    if (!context.quiet) LogGroundTruthFrame(options);
+  } else if (options.gt_frame == "body") {
+    return InvalidArgument("--gt_frame body needs a dataset folder as --gt (" + options.gt_path.string() +
+                           " is a file: its poses are whatever frame the file holds)");
+  }
   SEMSLAM_ASSIGN_OR_RETURN(eval::EvalAteSummary summary, RunStaged(options.out_dir, context, [&](const fs::path& dir) {
                              return EvaluateAndRecord(options, dir, context, watch);
                            }));
@@ -79,6 +117,8 @@ Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, cons
     std::cout << e.name << ": ate.rmse " << e.ate.translation_m.rmse << " m, pairs " << e.matches.size()
               << ", scale " << e.alignment.scale() << ", rotation rmse " << e.ate.rotation_deg.rmse << " deg\n";
   }
+  if (!summary.estimates.empty())
+    std::cout << "alignment (gt_from_est, for --transform): " << (options.out_dir / "alignment.txt").string() << "\n";
   if (summary.runs) {
     std::cout << "runs: " << summary.runs->successes << "/" << summary.runs->runs.size()
               << " successful, median ATE " << summary.runs->ate_rmse_m.median << " m\n";

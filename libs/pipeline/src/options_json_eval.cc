@@ -22,11 +22,11 @@ SEMSLAM_JSON_DEFINE_FIELDS(KittiOptions, lengths_m, step_frames)
 SEMSLAM_JSON_DEFINE_FIELDS(RelativeErrorOptions, percentages, max_dist_diff_ratio)
 SEMSLAM_JSON_DEFINE_FIELDS(TrajectoryEvaluationOptions, association, alignment, compute_rpe, rpe, compute_kitti, kitti,
                            compute_relative, relative, completion_max_gap_s)
-SEMSLAM_JSON_DEFINE_FIELDS(RunsOptions, success_threshold_m, min_completion)
+SEMSLAM_JSON_DEFINE_FIELDS(RunsOptions, success_threshold_m, min_completion, completion_span)
 // Skipped: gt_loader (callback: eval_ate sets it for a dataset folder given as --gt).
 SEMSLAM_JSON_DEFINE_FIELDS(EvalAteOptions, gt_path, gt_format, gt_times, est_paths, est_names, est_format, est_times,
-                           duplicate_stamps, run_paths, runs, sequence, evaluation, out_dir, table_formats,
-                           write_aligned, write_plots)
+                           duplicate_stamps, run_paths, runs, sequence, gt_frame, evaluation, out_dir, table_formats,
+                           write_aligned, write_plots, plot_plane)
 SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats)
 
 // run.json "results" of eval_ate: one object per estimate, keyed by its name, with ate_rmse_m,

@@ -56,6 +56,13 @@ Expected<Sim3d> PosYawAlignment(const std::vector<Eigen::Vector3d>& x, const std
 Expected<AlignmentResult> AlignTrajectories(const std::vector<Rigid3d>& gt, const std::vector<Rigid3d>& est,
                                             const std::vector<int64_t>& gt_t_ns, const AlignmentOptions& options);
 
+// How far the estimate's z axis is from the GT's: the angle in degrees between R z and z for the
+// rotation R of the best-fit Sim(3) (Umeyama) of the estimate positions onto the GT positions
+// (same length, paired by index). posyaw assumes both z axes are gravity, so a tilt of more than a
+// few degrees means it is the wrong alignment. Fails when the Sim(3) is undetermined (fewer than 3
+// pairs, coincident or collinear positions).
+Expected<double> VerticalTiltDeg(const std::vector<Rigid3d>& gt, const std::vector<Rigid3d>& est);
+
 // Applies the alignment: every pose becomes gt_from_est.TransformPose(pose).
 std::vector<Rigid3d> ApplyAlignment(const Sim3d& gt_from_est, const std::vector<Rigid3d>& est);
 

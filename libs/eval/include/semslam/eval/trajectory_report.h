@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <utility>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,10 +45,22 @@ struct TrajectoryEvaluation {
   AteResult ate;
   std::optional<RpeResult> rpe;  // unset when no pair reaches the delta
   std::string rpe_note;          // why it is unset
+  std::optional<RpeOptions> rpe_options;  // the delta and unit, set when the RPE was asked for
   KittiResult kitti;
   std::vector<RelativeErrorAtLength> relative;
   CompletionResult completion;
+  // posyaw only: VerticalTiltDeg of the pairs (unset when the Sim(3) fit is undetermined).
+  std::optional<double> vertical_tilt_deg;
+  std::vector<std::string> warnings;  // one line each (also logged by RunEvalAte)
 };
+
+// posyaw warns when the estimate's z axis is tilted by more than this from the GT's.
+inline constexpr double kPosYawMaxTiltDeg = 5.0;
+// A rotation error after alignment whose median exceeds this while its interquartile range stays
+// below max(kRotationOffsetMaxIqrDeg, 10% of the median) is a constant rotation offset between the
+// two trajectories' bodies (IMU vs camera), not an estimation error: EvaluateTrajectory warns.
+inline constexpr double kRotationOffsetMinMedianDeg = 20.0;
+inline constexpr double kRotationOffsetMaxIqrDeg = 2.0;
 
 // Fails (kFailedPrecondition) with an explanation on no matching stamps, too few pairs for the
 // alignment, or degenerate geometry.
@@ -60,10 +74,16 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
 struct RunsOptions {
   double success_threshold_m = 0;  // ATE RMSE at most this (0 = no threshold)
   double min_completion = 0.9;     // and completion time_fraction at least this
+  // The GT span a run's completion is measured over: "runs" (default) the GT between the earliest
+  // and the latest paired stamp of all evaluated runs, so runs over a sub-range of the GT are
+  // complete when they cover what the runs together cover; "gt" the whole GT (inside
+  // --t_start_s/--t_end_s), as for --est.
+  std::string completion_span = "runs";
   Status Check() const;
 };
 struct RunOutcome {
   std::string path;
+  std::string name;        // table label (DefaultMethodName, "#k" when several share it)
   bool evaluated = false;  // false: unreadable, no matching stamps, alignment failed
   bool success = false;
   std::string failure;  // why it failed
@@ -76,6 +96,9 @@ struct RunsSummary {
   double success_rate = 0;
   // Over evaluated runs' ATE RMSE (failed-to-evaluate runs are excluded, counted in success_rate).
   BoxplotStats ate_rmse_m;
+  // The GT span completion was measured over (seconds, absolute stamps; both 0 when no run was
+  // evaluated or completion_span is "gt").
+  double completion_start_s = 0, completion_end_s = 0;
 };
 RunsSummary SummarizeRuns(std::vector<RunOutcome> runs, const RunsOptions& options);
 
@@ -86,7 +109,7 @@ struct EvalAteOptions {
   std::string gt_format = "auto";                // auto, tum, euroc, kitti, matrix, pose_per_frame
   std::filesystem::path gt_times;                // KITTI times.txt for the GT
   std::vector<std::filesystem::path> est_paths;  // one row per estimate
-  std::vector<std::string> est_names;            // labels (default: file stems)
+  std::vector<std::string> est_names;            // labels (default: DefaultMethodName)
   std::string est_format = "auto";
   std::filesystem::path est_times;  // KITTI times.txt for the estimates
   // Equal stamps on consecutive lines: "last" (default: what TUM's evaluate_ate.py does, its dict
@@ -95,33 +118,65 @@ struct EvalAteOptions {
   std::string duplicate_stamps = "last";
   std::vector<std::filesystem::path> run_paths;  // --runs
   RunsOptions runs;
-  std::string sequence;  // label (default: GT file stem)
+  std::string sequence;  // label (default: DefaultSequenceName)
+  // Which body the GT of a dataset folder given as --gt describes: "camera" (the colour camera,
+  // world_from_cam: what libs/datasets delivers) or "body" (the IMU/body frame, world_from_imu, for
+  // estimates of the IMU such as published VIO results; needs the dataset's camera-IMU extrinsic).
+  // The tool's gt_loader applies it; results.json records it as gt.frame. Files: camera only
+  // (the frame is whatever the file holds).
+  std::string gt_frame = "camera";
   TrajectoryEvaluationOptions evaluation;
   std::filesystem::path out_dir;
   std::vector<std::string> table_formats{"md", "csv", "json", "tex"};
   bool write_aligned = true;  // DIR/aligned/<name>.txt (TUM)
   bool write_plots = true;    // DIR/plots/*.svg
+  // The top view's plane: "xy", "xz", "yz", or "auto" (the two axes of largest GT extent, e.g.
+  // x-z for KITTI, whose y is vertical).
+  std::string plot_plane = "auto";
   // Reads the GT when set (e.g. a dataset folder through libs/datasets); else io::ReadTrajectory.
   std::function<Expected<Trajectory>(const std::filesystem::path&)> gt_loader;
   Status Check() const;
 };
 
+// What eval_ate reads from the run.json beside an estimate (written by the tool that made it).
+struct RunInfo {
+  std::string tool;     // "vio_run"
+  std::string config;   // its --config file, "" when none
+  std::string dataset;  // its inputs.dataset, "" when none
+};
+// The run.json in the file's folder; nullopt when there is none or it is not a tool's run.json.
+std::optional<RunInfo> ReadRunInfo(const std::filesystem::path& file);
+// Default method label of an estimate: the run.json's tool (":<config stem>" when it ran with
+// --config), except for eval_ate's and `dataset`'s own outputs; else the file stem.
+std::string DefaultMethodName(const std::filesystem::path& est_path);
+// Default sequence label: options.sequence; a dataset folder's name when --gt is one; the dataset
+// folder named by an estimate's (then a run's) run.json; the GT file stem, unless it names a role
+// (groundtruth, gt, data, poses, ...): then the folder holding it (above EuRoC's mav0/...).
+std::string DefaultSequenceName(const EvalAteOptions& options);
+
 struct EvalAteSummary {
   std::vector<TrajectoryEvaluation> estimates;
   std::optional<RunsSummary> runs;
+  // One per --runs entry, in order: its evaluation, unset for a run that could not be evaluated.
+  std::vector<std::optional<TrajectoryEvaluation>> run_evaluations;
   size_t gt_poses = 0;
   std::vector<std::filesystem::path> written;  // files written under out_dir
   std::string results_json;                    // content of DIR/results.json
+  std::vector<std::string> warnings;           // every warning line (logged; run.json "warnings")
 };
 
 // Evaluates everything in memory first, then writes DIR/results.json, DIR/results.{md,csv,tex}
-// and DIR/results_table.json, DIR/aligned/<name>.txt, DIR/plots/{top_view,ate_over_time,
-// relative_error_boxplot}.svg. Any input problem is reported before the first file is written.
+// and DIR/results_table.json, DIR/alignment.txt (the first estimate's gt_from_est) and
+// DIR/alignments/<name>.txt (every estimate's), DIR/aligned.txt (the first estimate aligned) and
+// DIR/aligned/<name>.txt, DIR/plots/{top_view,ate_over_time,relative_error_boxplot}.svg. Any input
+// problem is reported before the first file is written.
 Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options);
 
 // ---------------------------------------------------------------------------------------------
 // --compare: merges several results.json into one table (methods x sequences x metrics) and a
-// pivot of ATE RMSE (rows methods, columns sequences), like evo_res.
+// pivot of ATE RMSE (rows method + alignment, columns sequences), like evo_res. Rows whose RPE
+// delta/unit differ get separate RPE columns (the delta in the header); a second value for one
+// (method, alignment, sequence) cell becomes a row of its own, labelled with its results folder.
 struct CompareOptions {
   std::vector<std::filesystem::path> result_paths;  // results.json files (or folders holding one)
   std::filesystem::path out_dir;
@@ -130,9 +185,26 @@ struct CompareOptions {
 };
 struct CompareSummary {
   size_t rows = 0;
+  std::vector<std::string> warnings;  // one line each (logged; run.json "warnings")
   std::vector<std::filesystem::path> written;
 };
 Expected<CompareSummary> RunCompare(const CompareOptions& options);
+
+// DIR/alignment.txt: gt_from_est as 4 lines of 4 numbers (row-major, %.17g; the top-left 3x3 is
+// scale * R) after '#' comment lines naming the estimate, method, scale and pairs: the format
+// ReadTransformFile (reconstruction_align.h, eval_completeness --transform) reads.
+std::string AlignmentFileText(const TrajectoryEvaluation& e, const std::string& est_path);
+
+// plots/*.svg by file name (empty without estimates): top_view (the plot_plane), top_view_ate
+// (the first estimate coloured by its ATE), ate_over_time
+// (with mean and median lines, broken at gaps longer than the completion gap), rpe_over_time,
+// rotation_error_over_time, xyz_over_time, rpy_over_time and relative_error_boxplot. Estimate k
+// has SvgPaletteColor(k) in every plot; the GT is black and dashed.
+std::map<std::string, std::string> MakeTrajectoryPlots(const EvalAteOptions& options, const Trajectory& gt,
+                                                       const std::vector<TrajectoryEvaluation>& estimates);
+// The top view's two axes (0 = x, 1 = y, 2 = z) for a plot_plane; "auto": the two of largest GT
+// extent, in axis order.
+std::pair<int, int> TopViewAxes(const std::string& plot_plane, const Trajectory& gt);
 
 // The SVG plots (exposed for tests): a polyline chart and a boxplot chart as SVG text.
 struct SvgSeries {
@@ -140,14 +212,28 @@ struct SvgSeries {
   std::vector<Eigen::Vector2d> points;
   std::string color;  // "#rrggbb"; empty = palette
   bool dashed = false;
+  bool dotted = false;
 };
+// Polylines break at non-finite points (a gap in the data). The legend column widens so that no
+// label is clipped.
 std::string SvgLineChart(const std::string& title, const std::string& x_label, const std::string& y_label,
                          const std::vector<SvgSeries>& series, bool equal_axes);
 struct SvgBox {
   std::string group;  // x category (e.g. "10%")
   std::string label;  // series (method)
   BoxplotStats stats;
+  std::string color = {};  // "#rrggbb"; empty = palette by series index
 };
-std::string SvgBoxplotChart(const std::string& title, const std::string& y_label, const std::vector<SvgBox>& boxes);
+std::string SvgBoxplotChart(const std::string& title, const std::string& y_label, const std::vector<SvgBox>& boxes,
+                            const std::string& x_label = "sub-trajectory length");
+// The k-th colour of the plots' palette (10 colours, repeating): estimate k's colour in every plot.
+std::string SvgPaletteColor(size_t k);
+// A path (equal axes) whose segments are coloured by `values` (one per point; blue = lowest,
+// red = highest, with a colour bar), over a reference series (the GT, grey unless coloured).
+std::string SvgErrorColoredPath(const std::string& title, const std::string& x_label, const std::string& y_label,
+                                const SvgSeries& reference, const SvgSeries& path, const std::vector<double>& values,
+                                const std::string& value_label);
+// Charts (SvgLineChart's output) stacked vertically in one SVG.
+std::string SvgStack(const std::vector<std::string>& charts);
 
 }  // namespace semslam::eval

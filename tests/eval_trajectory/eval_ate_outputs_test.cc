@@ -1,0 +1,528 @@
+// eval_ate's outputs as the docs (docs/tools/eval_ate.md) show them, run through the binary:
+// alignment.txt (the acceptance interface read by eval_completeness --transform), aligned.txt,
+// the posyaw tilt warning, table names, the RPE unit, --runs rows, the frame warnings and the
+// plots.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "semslam/core/rigid3.h"
+#include "semslam/eval/reconstruction_align.h"
+#include "semslam/io/trajectory_io.h"
+#include "synthetic_cases.h"
+#include "test_paths.h"
+
+namespace semslam {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using semslam::testing::BinDir;
+using semslam::testing::RunCommand;
+using semslam::testing::ScratchDir;
+
+std::string Tool() { return (BinDir() / "eval_ate").string(); }
+
+struct Pose {
+  std::string stamp;
+  Eigen::Vector3d p;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+};
+
+void WriteTum(const fs::path& path, const std::vector<Pose>& poses) {
+  std::ofstream f(path);
+  f << "# t x y z qx qy qz qw\n";
+  f.precision(17);
+  for (const auto& x : poses)
+    f << x.stamp << " " << x.p.x() << " " << x.p.y() << " " << x.p.z() << " " << x.q.x() << " " << x.q.y() << " "
+      << x.q.z() << " " << x.q.w() << "\n";
+}
+
+std::string Stamp(int i, double rate_hz = 30.0) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.6f", 1305031102.0 + i / rate_hz);
+  return buf;
+}
+
+json ReadJson(const fs::path& p) {
+  std::ifstream f(p);
+  return json::parse(f);
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// GT = gt_from_est * estimate + orthogonal noise (synthetic_cases.h), at the same stamps.
+struct Pair {
+  fs::path gt, est;
+  testing::Case c;
+};
+Pair MakePair(const fs::path& dir, testing::Kind kind, const std::string& est_name = "est.txt", uint32_t seed = 7) {
+  Pair p{dir / "gt.txt", dir / est_name, testing::MakeCase(kind, 200, 0.01, seed)};
+  std::vector<Pose> gt, est;
+  const Eigen::Quaterniond r = p.c.gt_from_est.rotation;
+  for (size_t i = 0; i < p.c.est.size(); ++i) {
+    // Orientations: the estimate's body rotates slowly; the GT's is the aligned one.
+    const Eigen::Quaterniond qe(Eigen::AngleAxisd(0.01 * static_cast<double>(i), Eigen::Vector3d(0.2, 0.3, 1).normalized()));
+    est.push_back({Stamp(static_cast<int>(i)), p.c.est[i], qe});
+    gt.push_back({Stamp(static_cast<int>(i)), p.c.gt[i], (r * qe).normalized()});
+  }
+  WriteTum(p.gt, gt);
+  WriteTum(p.est, est);
+  return p;
+}
+
+int EvalAte(const std::string& args, std::string* log) { return RunCommand(Tool() + " " + args, log); }
+
+// ------------------------------------------------------------------------------------------
+// Item 2 of issue 15: A/alignment.txt is gt_from_est in ReadTransformFile's format.
+
+TEST(EvalAteAlignmentFile, Sim3AlignmentRoundTripsThroughReadTransformFile) {
+  const fs::path dir = ScratchDir();
+  const Pair p = MakePair(dir, testing::Kind::kSim3);
+  std::string log;
+  // docs/tools/eval_ate.md: eval_ate --gt GT --est EST --align sim3 --out A
+  ASSERT_EQ(EvalAte("--gt " + p.gt.string() + " --est " + p.est.string() + " --align sim3 --out " + (dir / "A").string(),
+                &log),
+            0)
+      << log;
+  const fs::path a = dir / "A" / "alignment.txt";
+  ASSERT_TRUE(fs::exists(a)) << log;
+  const std::string text = ReadText(a);
+  EXPECT_NE(text.find("# "), std::string::npos);
+  EXPECT_NE(text.find("method sim3"), std::string::npos) << text;
+  EXPECT_NE(text.find("pairs 200"), std::string::npos) << text;
+  EXPECT_NE(text.find("scale "), std::string::npos) << text;
+  auto m = eval::ReadTransformFile(a);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  // The same transform as results.json's alignment (printed to full precision there too).
+  const json j = ReadJson(dir / "A" / "results.json");
+  const auto& al = j["alignment"];
+  const auto q = al["rotation_xyzw"].get<std::vector<double>>();
+  const auto t = al["translation"].get<std::vector<double>>();
+  const Sim3d s(al["scale"].get<double>(), Eigen::Quaterniond(q[3], q[0], q[1], q[2]), Eigen::Vector3d(t[0], t[1], t[2]));
+  EXPECT_LT((*m - s.ToMatrix()).cwiseAbs().maxCoeff(), 1e-12) << *m;
+  // The known Sim(3): scale 0.37 in the top-left block.
+  EXPECT_NEAR(std::cbrt(m->topLeftCorner<3, 3>().determinant()), p.c.gt_from_est.scale, 1e-9);
+  EXPECT_LT((*m - p.c.gt_from_est.ToMatrix()).cwiseAbs().maxCoeff(), 1e-6);
+
+  // Applying it to the estimate reproduces aligned/est.txt and aligned.txt.
+  auto est = io::ReadTrajectory(p.est);
+  ASSERT_TRUE(est.ok());
+  for (const char* name : {"aligned/est.txt", "aligned.txt"}) {
+    auto aligned = io::ReadTrajectory(dir / "A" / name);
+    ASSERT_TRUE(aligned.ok()) << name << ": " << aligned.status().ToString();
+    ASSERT_EQ(aligned->size(), est->size()) << name;
+    const double scale = std::cbrt(m->topLeftCorner<3, 3>().determinant());
+    const Eigen::Matrix3d rot = m->topLeftCorner<3, 3>() / scale;
+    for (size_t i = 0; i < est->size(); ++i) {
+      ASSERT_EQ(aligned->stamp(i), est->stamp(i));
+      const Eigen::Vector3d pos = m->topLeftCorner<3, 3>() * est->pose(i).translation + m->topRightCorner<3, 1>();
+      EXPECT_LT((pos - aligned->pose(i).translation).norm(), 1e-9) << name << " pose " << i;
+      const Eigen::Matrix3d r = rot * est->pose(i).rotation.toRotationMatrix();
+      EXPECT_LT((r - aligned->pose(i).rotation.toRotationMatrix()).cwiseAbs().maxCoeff(), 1e-9) << name << " " << i;
+    }
+  }
+}
+
+TEST(EvalAteAlignmentFile, EveryEstimateGetsItsOwnAlignmentFile) {
+  const fs::path dir = ScratchDir();
+  const Pair p = MakePair(dir, testing::Kind::kSe3);
+  const Pair p2 = MakePair(dir, testing::Kind::kSim3, "est2.txt", 11);  // rewrites gt.txt: same stamps, other GT
+  // p2's GT is in gt.txt now; p's estimate is just another estimate of it.
+  std::string log;
+  ASSERT_EQ(EvalAte("--gt " + p2.gt.string() + " --est " + p2.est.string() + " " + p.est.string() +
+                    " --names first second --align sim3 --out " + (dir / "A").string(),
+                &log),
+            0)
+      << log;
+  const fs::path a = dir / "A";
+  ASSERT_TRUE(fs::exists(a / "alignments" / "first.txt"));
+  ASSERT_TRUE(fs::exists(a / "alignments" / "second.txt"));
+  EXPECT_EQ(ReadText(a / "alignment.txt"), ReadText(a / "alignments" / "first.txt"));
+  EXPECT_NE(ReadText(a / "alignments" / "second.txt"), ReadText(a / "alignments" / "first.txt"));
+  EXPECT_EQ(ReadText(a / "aligned.txt"), ReadText(a / "aligned" / "first.txt"));
+  auto second = eval::ReadTransformFile(a / "alignments" / "second.txt");
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  const json j = ReadJson(a / "results.json");
+  EXPECT_NEAR(std::cbrt(second->topLeftCorner<3, 3>().determinant()), j["estimates"][1]["scale"].get<double>(), 1e-12);
+  // --no_aligned keeps the alignment files (the acceptance interface), drops the trajectories.
+  ASSERT_EQ(EvalAte("--gt " + p2.gt.string() + " --est " + p2.est.string() + " --align se3 --no_aligned --out " +
+                    (dir / "B").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_TRUE(fs::exists(dir / "B" / "alignment.txt"));
+  EXPECT_FALSE(fs::exists(dir / "B" / "aligned.txt"));
+}
+
+// An estimate whose world frame is a camera's (x right, y down, z forward): its vertical is -y.
+TEST(EvalAteAlignmentFile, PosYawWarnsWhenTheEstimateVerticalIsNotGravity) {
+  const fs::path dir = ScratchDir();
+  // GT: a wavy loop at 30 Hz, z up.
+  const Eigen::Quaterniond world_from_cam0(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
+  std::vector<Pose> gt, est;
+  for (int i = 0; i < 300; ++i) {
+    const double a = 2 * M_PI * i / 300.0;
+    const Eigen::Vector3d pg(3 * std::cos(a), 2 * std::sin(a), 0.4 * std::sin(3 * a));
+    const Eigen::Quaterniond qg(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+    gt.push_back({Stamp(i), pg, qg});
+    // Estimate in the first camera's frame: p_cam0 = cam0_from_world * p_world.
+    est.push_back({Stamp(i), world_from_cam0.inverse() * (pg - Eigen::Vector3d(3, 0, 0)),
+                   (world_from_cam0.inverse() * qg).normalized()});
+  }
+  WriteTum(dir / "gt.txt", gt);
+  WriteTum(dir / "cam.txt", est);
+  std::string log;
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "cam.txt").string() +
+                    " --align posyaw --out " + (dir / "posyaw").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("not gravity"), std::string::npos) << log;
+  EXPECT_NE(log.find("use --align se3 or --align sim3"), std::string::npos) << log;
+  EXPECT_NE(log.find("90.0 deg"), std::string::npos) << log;
+  const json j = ReadJson(dir / "posyaw" / "results.json");
+  EXPECT_NEAR(j["alignment"]["vertical_tilt_deg"].get<double>(), 90.0, 1e-6);
+  const json run = ReadJson(dir / "posyaw" / "run.json");
+  bool recorded = false;
+  for (const auto& w : run["warnings"]) recorded |= w.get<std::string>().find("not gravity") != std::string::npos;
+  EXPECT_TRUE(recorded) << run["warnings"].dump();
+  // se3 finds the rotation: no warning, and the ATE is zero.
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "cam.txt").string() +
+                    " --align se3 --out " + (dir / "se3").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(log.find("not gravity"), std::string::npos) << log;
+  EXPECT_LT(ReadJson(dir / "se3" / "results.json")["ate"]["rmse"].get<double>(), 1e-9);
+  // A gravity-aligned estimate (yaw offset only): posyaw without a warning.
+  const Pair y = MakePair(dir, testing::Kind::kPosYaw, "yaw.txt");
+  ASSERT_EQ(EvalAte("--gt " + y.gt.string() + " --est " + y.est.string() + " --align posyaw --out " +
+                    (dir / "yaw").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(log.find("not gravity"), std::string::npos) << log;
+  EXPECT_LT(ReadJson(dir / "yaw" / "results.json")["alignment"]["vertical_tilt_deg"].get<double>(), 1.0);
+}
+
+
+// ------------------------------------------------------------------------------------------
+// Item 7 of issue 15: table labels from the run, the alignment in the pivot, the RPE delta in
+// every table, KITTI's rotation error per 100 m, --runs rows.
+
+// A helix: frames [first, last) of 300 at 30 Hz, positions shifted by `offset`.
+std::vector<Pose> Helix(int first, int last, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  std::vector<Pose> out;
+  for (int i = first; i < last; ++i) {
+    const double a = 2 * M_PI * i / 300.0;
+    out.push_back({Stamp(i), Eigen::Vector3d(3 * std::cos(a), 2 * std::sin(a), 0.3 * a) + offset,
+                   Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()))});
+  }
+  return out;
+}
+
+void WriteText(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+// A dataset folder <dir>/<seq> with groundtruth.txt, and a vio_run-like output <dir>/<run>/
+// trajectory.txt whose run.json names the dataset.
+fs::path MakeSequenceAndRun(const fs::path& dir, const std::string& seq, const std::string& run, double noise) {
+  fs::create_directories(dir / seq);
+  WriteTum(dir / seq / "groundtruth.txt", Helix(0, 300));
+  std::vector<Pose> est = Helix(0, 300, Eigen::Vector3d(1, 2, 3));
+  for (size_t i = 0; i < est.size(); ++i) est[i].p.x() += (i % 2 ? noise : -noise);
+  fs::create_directories(dir / run);
+  WriteTum(dir / run / "trajectory.txt", est);
+  WriteText(dir / run / "run.json", "{\"tool\": \"vio_run\", \"config\": \"\", \"inputs\": {\"dataset\": \"" +
+                                        (dir / seq).string() + "\"}, \"completed\": true}\n");
+  return dir / run / "trajectory.txt";
+}
+
+TEST(EvalAteTables, NamesComeFromTheRunAndThePivotKeepsEveryAlignment) {
+  const fs::path dir = ScratchDir();
+  const fs::path e1 = MakeSequenceAndRun(dir, "V1_01_easy", "vio_v101", 0.01);
+  const fs::path e2 = MakeSequenceAndRun(dir, "MH_01_easy", "vio_mh01", 0.02);
+  std::string log;
+  // eval_ate --gt SEQ/groundtruth.txt --est RUN/trajectory.txt --out A (docs: "Names in tables")
+  for (const auto& [gt, est, out, flags] : std::vector<std::tuple<std::string, fs::path, std::string, std::string>>{
+           {"V1_01_easy", e1, "a1", "--align se3"},
+           {"MH_01_easy", e2, "a2", "--align se3"},
+           {"V1_01_easy", e1, "a3", "--align none"},
+           {"V1_01_easy", e1, "a4", "--align se3 --delta 2 --delta_unit m"}}) {
+    ASSERT_EQ(EvalAte("--gt " + (dir / gt / "groundtruth.txt").string() + " --est " + est.string() + " " + flags +
+                      " --out " + (dir / out).string(),
+                  &log),
+              0)
+        << log;
+  }
+  const json a1 = ReadJson(dir / "a1" / "results.json");
+  EXPECT_EQ(a1["estimates"][0]["name"], "vio_run");
+  EXPECT_EQ(a1["sequence"], "V1_01_easy");
+  EXPECT_TRUE(fs::exists(dir / "a1" / "aligned" / "vio_run.txt"));
+  // The RPE delta and unit: in results.json and in the RPE columns' headers.
+  EXPECT_EQ(a1["rpe"]["delta"].get<double>(), 1.0);
+  EXPECT_EQ(a1["rpe"]["delta_unit"], "f");
+  const std::string md = ReadText(dir / "a1" / "results.md");
+  EXPECT_NE(md.find("rpe_trans_rmse_m [per 1 f]"), std::string::npos) << md;
+  EXPECT_NE(md.find("rpe_rot_rmse_deg [per 1 f]"), std::string::npos) << md;
+  EXPECT_NE(md.find("kitti_r_err_deg_per_100m"), std::string::npos) << md;
+  EXPECT_NE(ReadText(dir / "a4" / "results.csv").find("rpe_trans_rmse_m [per 2 m]"), std::string::npos);
+
+  ASSERT_EQ(EvalAte("--compare " + (dir / "a1").string() + " " + (dir / "a2").string() + " " + (dir / "a3").string() +
+                    " " + (dir / "a4").string() + " --out " + (dir / "cmp").string(),
+                &log),
+            0)
+      << log;
+  // The pivot: one row per (method, alignment), one column per sequence, nothing overwritten.
+  const json pivot = json::parse(ReadText(dir / "cmp" / "compare_ate_rmse_table.json"));
+  const auto cols = pivot["columns"].get<std::vector<std::string>>();
+  EXPECT_EQ(cols, (std::vector<std::string>{"method", "align", "V1_01_easy", "MH_01_easy"}));
+  std::map<std::string, json> rows;
+  for (const auto& r : pivot["rows"]) rows[r["method"].get<std::string>() + "/" + r["align"].get<std::string>()] = r;
+  ASSERT_TRUE(rows.count("vio_run/se3")) << pivot.dump(1);
+  ASSERT_TRUE(rows.count("vio_run/none")) << pivot.dump(1);
+  EXPECT_NEAR(rows["vio_run/se3"]["V1_01_easy"].get<double>(), a1["ate"]["rmse"].get<double>(), 1e-12);
+  EXPECT_NEAR(rows["vio_run/se3"]["MH_01_easy"].get<double>(),
+              ReadJson(dir / "a2" / "results.json")["ate"]["rmse"].get<double>(), 1e-12);
+  EXPECT_GT(rows["vio_run/none"]["V1_01_easy"].get<double>(), 3.0);
+  // a4 repeats (vio_run, se3, V1_01_easy): its own row, named after its folder, with a warning.
+  ASSERT_TRUE(rows.count("vio_run (a4)/se3")) << pivot.dump(1);
+  EXPECT_NE(log.find("a second 'vio_run' row"), std::string::npos) << log;
+  // Different RPE deltas are separate columns of compare.*.
+  const std::string cmp = ReadText(dir / "cmp" / "compare.md");
+  EXPECT_NE(cmp.find("rpe_trans_rmse_m [per 1 f]"), std::string::npos) << cmp;
+  EXPECT_NE(cmp.find("rpe_trans_rmse_m [per 2 m]"), std::string::npos) << cmp;
+}
+
+TEST(EvalAteTables, GenericGtStemsAreNamedAfterTheirFolder) {
+  const fs::path dir = ScratchDir();
+  fs::create_directories(dir / "office" / "mav0" / "state_groundtruth_estimate0");
+  WriteTum(dir / "office" / "mav0" / "state_groundtruth_estimate0" / "data.txt", Helix(0, 100));
+  WriteTum(dir / "est.txt", Helix(0, 100));
+  std::string log;
+  ASSERT_EQ(EvalAte("--gt " + (dir / "office" / "mav0" / "state_groundtruth_estimate0" / "data.txt").string() +
+                    " --est " + (dir / "est.txt").string() + " --out " + (dir / "a").string(),
+                &log),
+            0)
+      << log;
+  const json j = ReadJson(dir / "a" / "results.json");
+  EXPECT_EQ(j["sequence"], "office");
+  EXPECT_EQ(j["estimates"][0]["name"], "est");  // no run.json: the file stem
+}
+
+TEST(EvalAteRuns, SubRangeRunsAreCompleteAndEveryRunIsARowOfResultsMd) {
+  const fs::path dir = ScratchDir();
+  WriteTum(dir / "gt.txt", Helix(0, 300));
+  // Two runs over the first half of the GT, one that loses tracking after 60 frames, one with no
+  // matching stamps.
+  WriteTum(dir / "r1.txt", Helix(0, 150));
+  WriteTum(dir / "r2.txt", Helix(0, 150, Eigen::Vector3d(0.001, 0, 0)));
+  WriteTum(dir / "r3.txt", Helix(0, 60));
+  WriteTum(dir / "r4.txt", {{"10.0", Eigen::Vector3d(0, 0, 0)}, {"10.1", Eigen::Vector3d(1, 0, 0)}});
+  const std::string runs = " --runs " + (dir / "r1.txt").string() + " " + (dir / "r2.txt").string() + " " +
+                           (dir / "r3.txt").string() + " " + (dir / "r4.txt").string();
+  std::string log;
+  // docs: eval_ate --gt GT --runs run1.txt run2.txt ... --success_threshold_m 0.05 --out DIR
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + runs + " --success_threshold_m 0.05 --out " +
+                    (dir / "a").string(),
+                &log),
+            0)
+      << log;
+  const json j = ReadJson(dir / "a" / "results.json");
+  EXPECT_EQ(j["runs"]["successes"].get<int>(), 2) << j["runs"].dump(1);
+  EXPECT_EQ(j["runs"]["completion_span"], "runs");
+  EXPECT_NEAR(j["runs"]["runs"][0]["completion"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["runs"]["runs"][2]["completion"].get<double>(), 59.0 / 149.0, 1e-5);
+  EXPECT_NE(j["runs"]["runs"][2]["failure"].get<std::string>().find("completion"), std::string::npos);
+  EXPECT_EQ(j["runs"]["runs"][0]["name"], "r1");
+  const std::string md = ReadText(dir / "a" / "results.md");
+  EXPECT_NE(md.find("run_success"), std::string::npos) << md;
+  EXPECT_NE(md.find("run_failure"), std::string::npos) << md;
+  for (const char* name : {"| r1 |", "| r2 |", "| r3 |", "| r4 |"}) EXPECT_NE(md.find(name), std::string::npos) << md;
+  EXPECT_NE(md.find("completion 0.396 < 0.900"), std::string::npos) << md;
+  EXPECT_NE(md.find("no matching"), std::string::npos) << md;
+  EXPECT_NE(ReadText(dir / "a" / "plots" / "runs_ate_rmse_boxplot.svg").find("ATE RMSE over 4 runs (2 successful)"),
+            std::string::npos);
+  // --completion_span gt: completion over the whole GT, so no run reaches 0.9.
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + runs + " --completion_span gt --out " + (dir / "b").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(ReadJson(dir / "b" / "results.json")["runs"]["successes"].get<int>(), 0);
+}
+
+// ------------------------------------------------------------------------------------------
+// Item 8 of issue 15: frame traps. An estimate of another body (IMU vs camera) has a constant
+// rotation error that no alignment removes: eval_ate says so.
+TEST(EvalAteFrames, ConstantRotationOffsetWarnsAboutBodyVersusCameraFrame) {
+  const fs::path dir = ScratchDir();
+  // EuRoC-like cam0 extrinsic: ~90 deg about z plus a small tilt, 5 cm lever arm.
+  const Rigid3d body_from_cam(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                                                 Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX())),
+                              Eigen::Vector3d(-0.02, -0.06, 0.01));
+  std::vector<Pose> body = Helix(0, 300), cam;
+  for (auto& b : body) {
+    b.q = Eigen::Quaterniond(Eigen::AngleAxisd(std::sin(b.p.z()), Eigen::Vector3d::UnitX())) * b.q;  // vary roll
+    const Rigid3d world_from_cam = Rigid3d(b.q.normalized(), b.p) * body_from_cam;
+    cam.push_back({b.stamp, world_from_cam.translation, world_from_cam.rotation});
+  }
+  WriteTum(dir / "gt_cam.txt", cam);
+  WriteTum(dir / "est_body.txt", body);
+  std::string log;
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt_cam.txt").string() + " --est " + (dir / "est_body.txt").string() +
+                    " --align se3 --out " + (dir / "a").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("constant rotation offset"), std::string::npos) << log;
+  EXPECT_NE(log.find("--gt_frame body"), std::string::npos) << log;
+  const json run = ReadJson(dir / "a" / "run.json");
+  ASSERT_EQ(run["warnings"].size(), 1u) << run["warnings"].dump();
+  EXPECT_NEAR(ReadJson(dir / "a" / "results.json")["ate_rotation_deg"]["median"].get<double>(), 90.0, 3.0);
+  // The same body: no warning.
+  ASSERT_EQ(EvalAte("--gt " + (dir / "est_body.txt").string() + " --est " + (dir / "est_body.txt").string() +
+                    " --align se3 --out " + (dir / "b").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(log.find("constant rotation offset"), std::string::npos) << log;
+  // A large but varying rotation error (a bad estimate, not a frame offset): no warning either.
+  std::vector<Pose> bad = body;
+  for (size_t i = 0; i < bad.size(); ++i)
+    bad[i].q = (Eigen::Quaterniond(Eigen::AngleAxisd(0.02 * static_cast<double>(i), Eigen::Vector3d::UnitY())) * bad[i].q)
+                   .normalized();
+  WriteTum(dir / "bad.txt", bad);
+  ASSERT_EQ(EvalAte("--gt " + (dir / "est_body.txt").string() + " --est " + (dir / "bad.txt").string() +
+                    " --align se3 --out " + (dir / "c").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(log.find("constant rotation offset"), std::string::npos) << log;
+  EXPECT_GT(ReadJson(dir / "c" / "results.json")["ate_rotation_deg"]["median"].get<double>(), 20.0);
+  // --gt_frame body needs a dataset folder.
+  EXPECT_EQ(EvalAte("--gt " + (dir / "gt_cam.txt").string() + " --est " + (dir / "est_body.txt").string() +
+                    " --gt_frame body --out " + (dir / "d").string(),
+                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("--gt_frame body needs a dataset folder"), std::string::npos) << log;
+}
+
+// ------------------------------------------------------------------------------------------
+// Item 10 of issue 15 (trajectory plots): legends, colours, the top view's plane, gaps, mean and
+// median lines, the new over-time plots. The SVG text is parsed.
+
+double ViewBoxWidth(const std::string& svg) {
+  const size_t v = svg.find("viewBox=\"0 0 ");
+  return v == std::string::npos ? 0 : std::stod(svg.substr(v + 13));
+}
+
+// The x of the <text> element holding exactly `label`, and the stroke of the legend line before it.
+struct LegendHit {
+  bool found = false;
+  double x = 0;
+  std::string stroke;
+};
+LegendHit FindLegend(const std::string& svg, const std::string& label) {
+  LegendHit h;
+  const size_t end = svg.find(">" + label + "</text>");
+  if (end == std::string::npos) return h;
+  const size_t t = svg.rfind("<text x=\"", end);
+  const size_t line = svg.rfind("stroke=\"", t);
+  if (t == std::string::npos || line == std::string::npos) return h;
+  h.found = true;
+  h.x = std::stod(svg.substr(t + 9));
+  h.stroke = svg.substr(line + 8, 7);
+  return h;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST(EvalAtePlots, LegendsColoursPlaneGapsAndOverTimePlots) {
+  const fs::path dir = ScratchDir();
+  // KITTI-like: the loop lies in x-z, y (vertical) barely changes.
+  std::vector<Pose> gt, est;
+  for (int i = 0; i < 300; ++i) {
+    const double a = 2 * M_PI * i / 300.0;
+    gt.push_back({Stamp(i), Eigen::Vector3d(30 * std::cos(a), 0.2 * std::sin(3 * a), 20 * std::sin(a)),
+                  Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()))});
+    if (i >= 100 && i < 200) continue;  // tracking lost for 3.3 s
+    Pose p = gt.back();
+    p.p += Eigen::Vector3d(0.05 * std::sin(0.1 * i), 0.02, -0.03 * std::cos(0.2 * i));
+    est.push_back(p);
+  }
+  WriteTum(dir / "gt.txt", gt);
+  WriteTum(dir / "est.txt", est);
+  const std::string name = "a_method_with_a_rather_long_descriptive_name_from_the_paper_v2";
+  std::string log;
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "est.txt").string() + " " +
+                    (dir / "gt.txt").string() + " --names " + name + " gt_copy --align se3 --out " +
+                    (dir / "a").string(),
+                &log),
+            0)
+      << log;
+  const fs::path plots = dir / "a" / "plots";
+  for (const char* f : {"top_view.svg", "top_view_ate.svg", "ate_over_time.svg", "rpe_over_time.svg",
+                        "rotation_error_over_time.svg", "xyz_over_time.svg", "rpy_over_time.svg",
+                        "relative_error_boxplot.svg"})
+    ASSERT_TRUE(fs::exists(plots / f)) << f;
+  // Legends: the long name is inside the viewBox; one colour per method in every plot.
+  std::string color;
+  for (const char* f : {"top_view.svg", "ate_over_time.svg", "relative_error_boxplot.svg", "rpe_over_time.svg"}) {
+    const std::string svg = ReadText(plots / f);
+    const LegendHit h = FindLegend(svg, name);
+    ASSERT_TRUE(h.found) << f;
+    EXPECT_LE(h.x + 7.2 * static_cast<double>(name.size()), ViewBoxWidth(svg)) << f;
+    if (color.empty()) color = h.stroke;
+    EXPECT_EQ(h.stroke, color) << f;
+    EXPECT_NE(FindLegend(svg, "gt_copy").stroke, color) << f;
+  }
+  // The top view shows the plane of largest extent: x-z.
+  const std::string top = ReadText(plots / "top_view.svg");
+  EXPECT_NE(top.find("Top view (x-z)"), std::string::npos);
+  EXPECT_NE(top.find(">z [m]</text>"), std::string::npos);
+  // ATE over time: broken at the gap (two solid polylines for the estimate), mean and median lines.
+  const std::string ate = ReadText(plots / "ate_over_time.svg");
+  EXPECT_EQ(Count(ate, "<polyline fill=\"none\" stroke=\"" + color + "\" stroke-width=\"1.5\" points="), 2u) << ate;
+  EXPECT_NE(ate.find(">" + name + " mean "), std::string::npos);
+  EXPECT_NE(ate.find(">" + name + " median "), std::string::npos);
+  EXPECT_NE(ate.find("stroke=\"" + color + "\" stroke-width=\"1.5\" stroke-dasharray=\"6,3\""), std::string::npos);
+  // RPE: the delta in the axis label; xyz/rpy: three stacked charts.
+  EXPECT_NE(ReadText(plots / "rpe_over_time.svg").find("error [m / 1 f]"), std::string::npos);
+  const std::string xyz = ReadText(plots / "xyz_over_time.svg");
+  EXPECT_EQ(Count(xyz, "<svg"), 4u);
+  EXPECT_NE(xyz.find(">z [m]</text>"), std::string::npos);
+  EXPECT_NE(ReadText(plots / "rpy_over_time.svg").find(">yaw [deg]</text>"), std::string::npos);
+  // The first estimate coloured by its ATE: one segment per consecutive pair, none across the gap.
+  const std::string colored = ReadText(plots / "top_view_ate.svg");
+  EXPECT_NE(colored.find("coloured by ATE"), std::string::npos);
+  EXPECT_EQ(Count(colored, "\" stroke-width=\"2\"/>"), 198u);
+  // --plot_plane chooses the plane.
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "est.txt").string() +
+                    " --plot_plane xy --out " + (dir / "b").string(),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(ReadText(dir / "b" / "plots" / "top_view.svg").find("Top view (x-y)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace semslam
