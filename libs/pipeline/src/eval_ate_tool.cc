@@ -8,6 +8,7 @@
 #include "semslam/core/logging.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/io/calibration_io.h"
 
 namespace semslam::pipeline {
 namespace {
@@ -18,17 +19,37 @@ namespace fs = std::filesystem;
 // decoding a frame (no image codecs).
 Expected<Trajectory> LoadDatasetGroundTruth(const fs::path& dir) { return datasets::ReadGroundTruth(dir); }
 
-// --gt_frame body: world_from_imu = world_from_cam * cam_from_imu, with the dataset's camera-IMU
-// extrinsic (this opens the dataset, which decodes one frame).
+// A dataset folder's camera-IMU extrinsic, read from its calibration files through the io codecs
+// (no frame is opened, so eval_ate links no image codecs): EuRoC's cam0/imu0 sensor.yaml
+// (imu_from_cam = body_from_imu^-1 * body_from_cam, as the EuRoC reader composes it), or a
+// calibration.yaml's imu_from_cam (synthetic and converted datasets).
+Expected<Rigid3d> ImuFromCam(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path mav = fs::is_directory(dir / "mav0", ec) ? dir / "mav0" : dir;
+  if (fs::exists(mav / "cam0" / "sensor.yaml", ec)) {
+    SEMSLAM_ASSIGN_OR_RETURN(const io::EurocCameraCalibration cam, io::ReadEurocCameraYaml(mav / "cam0" / "sensor.yaml"));
+    Rigid3d body_from_imu;
+    if (fs::exists(mav / "imu0" / "sensor.yaml", ec)) {
+      SEMSLAM_ASSIGN_OR_RETURN(const io::EurocImuCalibration imu, io::ReadEurocImuYaml(mav / "imu0" / "sensor.yaml"));
+      body_from_imu = imu.body_from_imu;
+    }
+    return body_from_imu.Inverse() * cam.body_from_cam;
+  }
+  if (fs::exists(dir / "calibration.yaml", ec)) {
+    SEMSLAM_ASSIGN_OR_RETURN(const io::Calibration c, io::ReadCalibrationYaml(dir / "calibration.yaml"));
+    if (c.imu_from_cam) return *c.imu_from_cam;
+  }
+  return FailedPrecondition(dir.string() +
+                            ": --gt_frame body: no camera-IMU extrinsic found (EuRoC mav0/cam0/sensor.yaml or a "
+                            "calibration.yaml with imu_from_cam), so its ground truth is only available in the colour "
+                            "camera's frame (--gt_frame camera)");
+}
+
+// --gt_frame body: world_from_imu = world_from_cam * cam_from_imu.
 Expected<Trajectory> LoadDatasetBodyGroundTruth(const fs::path& dir) {
   SEMSLAM_ASSIGN_OR_RETURN(const Trajectory gt, datasets::ReadGroundTruth(dir));
-  SEMSLAM_ASSIGN_OR_RETURN(const auto source, datasets::OpenDataset(dir));
-  const std::optional<Rigid3d> imu_from_cam = source->imu_from_cam();
-  if (!imu_from_cam)
-    return FailedPrecondition(dir.string() +
-                              ": --gt_frame body: the dataset gives no camera-IMU extrinsic, so its ground truth is "
-                              "only available in the colour camera's frame (--gt_frame camera)");
-  return gt.RightMultiplied(imu_from_cam->Inverse());
+  SEMSLAM_ASSIGN_OR_RETURN(const Rigid3d imu_from_cam, ImuFromCam(dir));
+  return gt.RightMultiplied(imu_from_cam.Inverse());
 }
 
 // Which frame a dataset folder's GT is in, as one info line (and results.json gt.frame).
