@@ -16,6 +16,7 @@
 #include "semslam/core/logging.h"
 #include "semslam/io/table.h"
 #include "semslam/io/trajectory_io.h"
+#include "semslam/io/transform_io.h"
 
 namespace semslam::eval {
 namespace fs = std::filesystem;
@@ -344,21 +345,14 @@ void CheckRotationOffset(const std::string& est_name, TrajectoryEvaluation* e) {
 }  // namespace
 
 std::string AlignmentFileText(const TrajectoryEvaluation& e, const std::string& est_path) {
-  const Eigen::Matrix4d m = e.alignment.gt_from_est.ToMatrix();
-  char buf[64];
-  std::string out = "# eval_ate alignment gt_from_est: 4x4 row-major, p_gt = A * p_est, top-left 3x3 = scale * R\n";
-  out += "# estimate " + e.name + (est_path.empty() ? std::string() : " (" + est_path + ")") + "\n";
-  std::snprintf(buf, sizeof(buf), "%.17g", e.alignment.scale());
-  out += std::string("# method ") + AlignmentMethodName(e.alignment.method) + ", scale " + buf + ", pairs " +
-         std::to_string(e.alignment.pairs_used) + "\n";
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) {
-      std::snprintf(buf, sizeof(buf), "%.17g", m(r, c));
-      out += (c == 0 ? "" : " ") + std::string(buf);
-    }
-    out += "\n";
-  }
-  return out;
+  char scale[64];
+  std::snprintf(scale, sizeof(scale), "%.17g", e.alignment.scale());
+  const std::string comment =
+      "eval_ate alignment gt_from_est: 4x4 row-major, p_gt = A * p_est, top-left 3x3 = scale * R\n"
+      "estimate " + e.name + (est_path.empty() ? std::string() : " (" + est_path + ")") + "\n" +
+      "method " + AlignmentMethodName(e.alignment.method) + ", scale " + scale + ", pairs " +
+      std::to_string(e.alignment.pairs_used);
+  return io::FormatTransformFile(e.alignment.gt_from_est, comment);
 }
 
 Status TrajectoryEvaluationOptions::Check() const {

@@ -68,7 +68,7 @@ Sim3d SimilarityFromMatrix(const Eigen::Matrix4d& m) {
   return Sim3d(s, Eigen::Quaterniond(r), m.topRightCorner<3, 1>());
 }
 
-Status WriteTransformFile(const std::filesystem::path& path, const Sim3d& transform, const std::string& comment) {
+std::string FormatTransformFile(const Sim3d& transform, const std::string& comment) {
   std::string text;
   for (const std::string& line : SplitString(comment, '\n'))
     if (!line.empty()) text += "# " + line + "\n";
@@ -81,7 +81,11 @@ Status WriteTransformFile(const std::filesystem::path& path, const Sim3d& transf
     }
     text += "\n";
   }
-  return AtomicWriteString(path, text);
+  return text;
+}
+
+Status WriteTransformFile(const std::filesystem::path& path, const Sim3d& transform, const std::string& comment) {
+  return AtomicWriteString(path, FormatTransformFile(transform, comment));
 }
 
 }  // namespace semslam::io

@@ -192,7 +192,7 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options);
 
 // DIR/alignment.txt: gt_from_est as 4 lines of 4 numbers (row-major, %.17g; the top-left 3x3 is
 // scale * R) after '#' comment lines naming the estimate, method, scale and pairs: the format
-// ReadTransformFile (reconstruction_align.h, eval_completeness --transform) reads.
+// of io/transform_io.h (FormatTransformFile), which eval_completeness and fuse_tsdf --transform read.
 std::string AlignmentFileText(const TrajectoryEvaluation& e, const std::string& est_path);
 
 // plots/*.svg by file name (empty without estimates): top_view (the plot_plane), top_view_ate

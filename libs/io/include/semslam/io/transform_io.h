@@ -25,8 +25,10 @@ Expected<Eigen::Matrix4d> ReadTransformFile(const std::filesystem::path& path);
 // The similarity of a matrix that passed CheckSimilarity (R is re-orthonormalised).
 Sim3d SimilarityFromMatrix(const Eigen::Matrix4d& m);
 
-// Writes the matrix of `transform` atomically, at full precision (%.17g: ReadTransformFile gives
-// back the same doubles), after one '#' line per line of `comment`.
+// The file's text: one '#' line per line of `comment`, then the matrix of `transform` at full
+// precision (%.17g: ReadTransformFile gives back the same doubles).
+std::string FormatTransformFile(const Sim3d& transform, const std::string& comment);
+// Writes FormatTransformFile's text atomically.
 Status WriteTransformFile(const std::filesystem::path& path, const Sim3d& transform, const std::string& comment);
 
 }  // namespace semslam::io
