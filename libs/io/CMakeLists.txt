@@ -9,6 +9,7 @@ semslam_add_library(io
     src/calibration_io.cc
     src/colmap_model.cc
     src/imu_io.cc
+    src/label_map.cc
     src/ply.cc
     src/table.cc
     src/trajectory_io.cc

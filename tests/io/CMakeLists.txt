@@ -6,6 +6,7 @@ semslam_add_test(io_test
     calibration_imu_test.cc
     colmap_table_test.cc
     segmentation_folder_test.cc
+    label_map_test.cc
     bounded_parsing_test.cc
   DEPS semslam::io semslam::io_image opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 

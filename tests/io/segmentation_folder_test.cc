@@ -321,5 +321,44 @@ TEST(SegmentationFolder, BadFilesAreNamed) {
   EXPECT_FALSE(SegmentationFolderReader::Open(dir / "absent").ok());
 }
 
+// segment with a detection model and a label map: labels/ (indoor ids) + confidence/ beside
+// detections.json, announced by the manifest's "labels"; a segmentation's manifest has no such key.
+TEST(SegmentationFolder, DetectionLabelsAreAnnouncedByTheManifest) {
+  const fs::path dir = testing::ScratchDir();
+  SegmentationManifest m;
+  m.model = "yolox_nano_416";
+  m.task = "detection";
+  m.labels = true;
+  m.indoor_ids = true;
+  m.confidence = true;
+  m.instances = true;
+  auto writer = SegmentationFolderWriter::Create(dir / "det", m, IndoorLabelSet());
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  EXPECT_TRUE(fs::is_directory(dir / "det" / "labels"));
+  EXPECT_TRUE(fs::is_directory(dir / "det" / "confidence"));
+  EXPECT_TRUE(fs::exists(dir / "det" / "labels.csv"));
+  ASSERT_TRUE(writer->WriteLabels("f0", Labels(1)).ok());
+  auto reader = SegmentationFolderReader::Open(dir / "det");
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  EXPECT_EQ(reader->manifest().task, "detection");
+  EXPECT_TRUE(reader->manifest().labels);
+  EXPECT_TRUE(reader->manifest().has_labels());
+  EXPECT_TRUE(reader->manifest().indoor_ids);
+  auto labels = reader->ReadLabels("f0", kW, kH);
+  ASSERT_TRUE(labels.ok());
+  EXPECT_EQ(labels->buffer(), Labels(1).buffer());
+
+  SegmentationManifest seg;
+  seg.model = "espnet";
+  ASSERT_TRUE(SegmentationFolderWriter::Create(dir / "seg", seg, IndoorLabelSet()).ok());
+  auto text = ReadFileToString(dir / "seg" / kSegmentationManifestFile);
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(text->find("\"labels\""), std::string::npos) << *text;
+  auto seg_reader = SegmentationFolderReader::Open(dir / "seg");
+  ASSERT_TRUE(seg_reader.ok());
+  EXPECT_FALSE(seg_reader->manifest().labels);
+  EXPECT_TRUE(seg_reader->manifest().has_labels());
+}
+
 }  // namespace
 }  // namespace semslam::io

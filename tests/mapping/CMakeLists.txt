@@ -8,6 +8,13 @@ if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)
     DEPS semslam::mapping_pipeline semslam::io_image nlohmann_json::nlohmann_json fmt::fmt)
   add_dependencies(fuse_tsdf_cli_test fuse_tsdf)
 
+  if(TARGET dataset)
+    semslam_add_test(fuse_tsdf_labels_test
+      SOURCES fuse_tsdf_labels_test.cc
+      DEPS semslam::mapping_pipeline semslam::io_image nlohmann_json::nlohmann_json)
+    add_dependencies(fuse_tsdf_labels_test fuse_tsdf dataset)
+  endif()
+
   semslam_add_test(fuse_tsdf_realdata_test
     SOURCES fuse_tsdf_realdata_test.cc
     DEPS semslam::mapping_pipeline

@@ -1,12 +1,15 @@
 semslam_add_test(segmentation_test
-  SOURCES model_config_test.cc decoders_test.cc structure_labeller_test.cc
+  SOURCES model_config_test.cc decoders_test.cc structure_labeller_test.cc detection_labels_test.cc
   DEPS semslam::segmentation semslam::io)
 semslam_add_test(segmentation_realdata_test
-  SOURCES models_realdata_test.cc structure_realdata_test.cc segment_tool_test.cc
+  SOURCES models_realdata_test.cc structure_realdata_test.cc segment_tool_test.cc detector_fusion_realdata_test.cc
   DEPS semslam::segmentation semslam::io_image nlohmann_json::nlohmann_json
   LABELS realdata)
 if(TARGET segment)
   add_dependencies(segmentation_realdata_test segment)
+endif()
+if(TARGET fuse_tsdf)
+  add_dependencies(segmentation_realdata_test fuse_tsdf)
 endif()
 if(TARGET semslam_synth AND TARGET semslam_datasets)
   semslam_add_test(segmentation_synth_test

@@ -100,9 +100,15 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--unpredicted_as_errors", e.unpredicted_as_errors,
                "GT samples without a transferred label count as errors in IoU/accuracy");
-  app.add_option("--rec_label_map", rec_map, "CSV src_id,dst_id mapping rec labels to the GT label set");
-  app.add_option("--gt_label_map", gt_map, "CSV src_id,dst_id mapping GT labels");
+  app.add_option("--rec_label_map", rec_map,
+                 "label map YAML by class name (configs/label_maps/*.yaml; rec classes named by the labels.csv "
+                 "beside --rec) into the --labels set; a CSV src_id,dst_id is deprecated");
+  app.add_option("--gt_label_map", gt_map,
+                 "label map YAML mapping GT classes (named by the labels.csv beside --gt) into the --labels set");
   app.add_option("--labels", label_set, "label set CSV id,name,r,g,b for class names (default: indoor)");
+  app.add_option("--skip_classes", o.skip_classes,
+                 "GT classes removed before scoring, as fuse_tsdf skips them (names or ids of --labels; '' none)")
+      ->capture_default_str();
   app.add_option("--table_formats", o.table_formats, "tables to write: md, csv, json, tex")
       ->capture_default_str()
       ->delimiter(',');

@@ -41,6 +41,9 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--skip_classes", o.skip_classes, "classes not fused (names or ids; with --labels)")
       ->capture_default_str();
+  app.add_option("--frames_without_labels", o.frames_without_labels,
+                 "with --labels, a frame without labels/<frame>.png: geometry (fused without labels), skip or error")
+      ->capture_default_str();
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--voxel_size_m", o.voxel_size_m, "voxel size in metres")->capture_default_str();
   app.add_option("--truncation_m", o.integrator.truncation_m,

@@ -12,6 +12,7 @@
 #include "semslam/core/logging.h"
 #include "semslam/core/timer.h"
 #include "semslam/eval/reconstruction_distance.h"
+#include "semslam/io/label_map.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/table.h"
 
@@ -603,6 +604,128 @@ io::ResultTable MakeTable(const ReconstructionEvalResult& r, const LabelSet& lab
   return t;
 }
 
+
+// A --rec_label_map / --gt_label_map (EvalCompletenessOptions): the YAML map by class name resolved
+// from the labels.csv beside `ply` into `target`, or the deprecated CSV of ids (one warning).
+Expected<LabelMapping> LoadLabelMapping(const std::filesystem::path& map_path, const std::filesystem::path& ply,
+                                        const LabelSet& target, const std::string& flag,
+                                        std::vector<std::string>* warnings) {
+  if (!io::IsYamlLabelMap(map_path)) {
+    SEMSLAM_ASSIGN_OR_RETURN(LabelMapping csv, ReadLabelMapping(map_path));
+    warnings->push_back(map_path.string() + ": " + flag +
+                        " as a CSV of ids is deprecated; use a YAML map by class name (configs/label_maps/*.yaml, "
+                        "docs/labels.md)");
+    SEMSLAM_LOG_WARN("{}", warnings->back());
+    return csv;
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const io::LabelMapFile file, io::ReadLabelMap(map_path));
+  const std::filesystem::path names_path = ply.parent_path() / "labels.csv";
+  if (!std::filesystem::exists(names_path))
+    return FailedPrecondition(map_path.string() + " (" + flag + ") maps classes by name, but " + ply.string() +
+                              " has no labels.csv beside it to name its label ids (fuse_tsdf and dataset synth "
+                              "write one)");
+  SEMSLAM_ASSIGN_OR_RETURN(const LabelSet source, LabelSet::ReadCsv(names_path));
+  SEMSLAM_ASSIGN_OR_RETURN(const auto resolved,
+                           io::ResolveLabelMap(file, io::NamesById(source), target, "the evaluation's label set (--labels)"));
+  LabelMapping mapping;
+  for (size_t id = 0; id < resolved.size(); ++id)
+    if (resolved[id]) mapping.table[static_cast<uint16_t>(id)] = *resolved[id];
+  return mapping;
+}
+
+// Removes the GT vertices (and the faces touching them) or faces labelled with a skipped class.
+SkippedClasses RemoveClasses(const std::vector<uint16_t>& ids, Mesh* gt) {
+  SkippedClasses s;
+  s.gt_vertices = gt->num_vertices();
+  s.gt_faces = gt->num_faces();
+  auto skipped = [&](uint16_t l) { return std::find(ids.begin(), ids.end(), l) != ids.end(); };
+  std::vector<bool> drop_vertex(gt->num_vertices(), false);
+  if (gt->has_labels())
+    for (size_t i = 0; i < gt->num_vertices(); ++i) drop_vertex[i] = skipped(gt->labels[i]);
+  Mesh out;
+  std::vector<int64_t> new_index(gt->num_vertices(), -1);
+  for (size_t i = 0; i < gt->num_vertices(); ++i) {
+    if (drop_vertex[i]) continue;
+    new_index[i] = static_cast<int64_t>(out.vertices.size());
+    out.vertices.push_back(gt->vertices[i]);
+    if (gt->has_normals()) out.normals.push_back(gt->normals[i]);
+    if (gt->has_colors()) out.colors.push_back(gt->colors[i]);
+    if (gt->has_labels()) out.labels.push_back(gt->labels[i]);
+    if (gt->has_instances()) out.instances.push_back(gt->instances[i]);
+    if (gt->has_confidences()) out.confidences.push_back(gt->confidences[i]);
+  }
+  for (size_t f = 0; f < gt->num_faces(); ++f) {
+    const auto& face = gt->faces[f];
+    if (gt->has_face_labels() && skipped(gt->face_labels[f])) continue;
+    if (new_index[face[0]] < 0 || new_index[face[1]] < 0 || new_index[face[2]] < 0) continue;
+    out.faces.push_back({static_cast<uint32_t>(new_index[face[0]]), static_cast<uint32_t>(new_index[face[1]]),
+                         static_cast<uint32_t>(new_index[face[2]])});
+    if (gt->has_face_labels()) out.face_labels.push_back(gt->face_labels[f]);
+  }
+  s.gt_vertices_removed = s.gt_vertices - out.num_vertices();
+  s.gt_faces_removed = s.gt_faces - out.num_faces();
+  *gt = std::move(out);
+  return s;
+}
+
+// --skip_classes on a labelled GT (nothing to do on an unlabelled one): removes them, one info line.
+Expected<std::optional<SkippedClasses>> SkipGtClasses(const std::vector<std::string>& names, const LabelSet& labels,
+                                                      Mesh* gt) {
+  const bool any = std::any_of(names.begin(), names.end(), [](const std::string& n) { return !n.empty(); });
+  if (!any || (!gt->has_labels() && !gt->has_face_labels())) return std::optional<SkippedClasses>();
+  std::vector<uint16_t> ids;
+  std::vector<std::string> resolved;
+  for (const std::string& n : names) {
+    if (n.empty()) continue;
+    int64_t id = 0;
+    if (const LabelInfo* info = labels.FindByName(n)) {
+      ids.push_back(info->id);
+      resolved.push_back(info->name);
+    } else if (ParseInt64(n, &id) && id >= 0 && id <= 65535) {
+      ids.push_back(static_cast<uint16_t>(id));
+      const LabelInfo* by_id = labels.FindById(static_cast<uint16_t>(id));
+      resolved.push_back(by_id != nullptr ? by_id->name : n);
+    } else {
+      return InvalidArgument("--skip_classes: '" + n + "' is no class name or id of the label set (--labels)");
+    }
+  }
+  SkippedClasses s = RemoveClasses(ids, gt);
+  s.classes = resolved;
+  std::string list;
+  for (const std::string& c : s.classes) list += (list.empty() ? "" : ", ") + c;
+  SEMSLAM_LOG_INFO("eval_completeness: --skip_classes {}: removed {} of {} GT vertices and {} of {} GT faces "
+                   "before scoring (--skip_classes '' keeps them)",
+                   list, s.gt_vertices_removed, s.gt_vertices, s.gt_faces_removed, s.gt_faces);
+  return std::optional<SkippedClasses>(s);
+}
+
+nlohmann::json SkippedJson(const SkippedClasses& s) {
+  return {{"classes", s.classes},
+          {"gt_vertices", s.gt_vertices},
+          {"gt_vertices_removed", s.gt_vertices_removed},
+          {"gt_faces", s.gt_faces},
+          {"gt_faces_removed", s.gt_faces_removed}};
+}
+
+// The label set, the label maps and --skip_classes (on *gt) of one run.
+Status PrepareLabels(const EvalCompletenessOptions& options, ReconstructionEvalOptions* eval, LabelSet* labels, Mesh* gt,
+                     EvalCompletenessSummary* summary) {
+  *labels = IndoorLabelSet();
+  if (!options.label_set_path.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(*labels, LabelSet::ReadCsv(options.label_set_path));
+  }
+  if (!options.rec_label_map_path.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(eval->rec_label_map, LoadLabelMapping(options.rec_label_map_path, options.rec_path,
+                                                                   *labels, "--rec_label_map", &summary->warnings));
+  }
+  if (!options.gt_label_map_path.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(eval->gt_label_map, LoadLabelMapping(options.gt_label_map_path, options.gt_path, *labels,
+                                                                  "--gt_label_map", &summary->warnings));
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(summary->skipped, SkipGtClasses(options.skip_classes, *labels, gt));
+  return Status::Ok();
+}
+
 }  // namespace
 
 Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOptions& options) {
@@ -611,22 +734,12 @@ Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOpti
   Stopwatch watch;
   ReconstructionEvalOptions eval = options.eval;
   SEMSLAM_ASSIGN_OR_RETURN(const Mesh rec, ReadInput(options.rec_path, "reconstruction"));
-  SEMSLAM_ASSIGN_OR_RETURN(const Mesh gt, ReadInput(options.gt_path, "ground truth"));
+  SEMSLAM_ASSIGN_OR_RETURN(Mesh gt, ReadInput(options.gt_path, "ground truth"));
   if (!options.transform_path.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(eval.gt_from_rec, ReadTransformFile(options.transform_path));
   }
-  if (!options.rec_label_map_path.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(LabelMapping m, ReadLabelMapping(options.rec_label_map_path));
-    eval.rec_label_map = std::move(m);
-  }
-  if (!options.gt_label_map_path.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(LabelMapping m, ReadLabelMapping(options.gt_label_map_path));
-    eval.gt_label_map = std::move(m);
-  }
-  LabelSet labels = IndoorLabelSet();
-  if (!options.label_set_path.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(labels, LabelSet::ReadCsv(options.label_set_path));
-  }
+  LabelSet labels;
+  SEMSLAM_RETURN_IF_ERROR(PrepareLabels(options, &eval, &labels, &gt, &summary));
   if (!options.observed_voxels_path.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(const Mesh observed, ReadInput(options.observed_voxels_path, "observed voxels"));
     // Adds to a mask the caller built (e.g. from depth frames), else starts one.
@@ -646,7 +759,9 @@ Expected<EvalCompletenessSummary> RunEvalCompleteness(const EvalCompletenessOpti
 
   watch.Restart();
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
-  summary.metrics_json = MetricsToJson(summary.result, labels);
+  nlohmann::json metrics = MetricsJson(summary.result, labels);
+  if (summary.skipped) metrics["skipped_classes"] = SkippedJson(*summary.skipped);
+  summary.metrics_json = metrics.dump(2) + "\n";
   const auto metrics_path = options.out_dir / "metrics.json";
   SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(metrics_path, summary.metrics_json));
   summary.written.push_back(metrics_path);

@@ -62,6 +62,7 @@ nlohmann::json ManifestToJson(const SegmentationManifest& m) {
   j["topk_ids"] = m.topk > 0 ? (m.indoor_ids ? "model" : "labels") : "none";
   j["confidence"] = m.confidence;
   j["instances"] = m.instances;
+  if (m.task == "detection") j["labels"] = m.labels;  // a segmentation always has labels/
   return j;
 }
 
@@ -88,6 +89,7 @@ Expected<SegmentationManifest> ParseManifest(const fs::path& path) {
   SEMSLAM_RETURN_IF_ERROR(field("topk", &m.topk, &nlohmann::json::is_number_integer));
   SEMSLAM_RETURN_IF_ERROR(field("confidence", &m.confidence, &nlohmann::json::is_boolean));
   SEMSLAM_RETURN_IF_ERROR(field("instances", &m.instances, &nlohmann::json::is_boolean));
+  if (j.contains("labels")) SEMSLAM_RETURN_IF_ERROR(field("labels", &m.labels, &nlohmann::json::is_boolean));
   if (Status s = m.Check(); !s.ok()) return InvalidArgument(path.string() + ": " + s.message());
   return m;
 }
@@ -191,7 +193,7 @@ Expected<SegmentationFolderWriter> SegmentationFolderWriter::Create(const fs::pa
   w.root_ = root;
   w.manifest_ = manifest;
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root));
-  if (manifest.task == "segmentation") {
+  if (manifest.has_labels()) {
     SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root / "labels"));
     if (manifest.confidence) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root / "confidence"));
     if (manifest.topk > 0) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root / "topk"));
@@ -245,6 +247,7 @@ Expected<SegmentationFolderReader> SegmentationFolderReader::Open(const fs::path
   m.task = IsFile(r.DetectionsPath()) && !r.has_labels() ? "detection" : "segmentation";
   m.confidence = r.has_confidence();
   m.instances = IsDirectory(root / "instances");
+  m.labels = r.has_labels();
   std::optional<LabelSet> labels;
   if (r.has_label_set()) {
     SEMSLAM_ASSIGN_OR_RETURN(labels, r.ReadLabelSet());

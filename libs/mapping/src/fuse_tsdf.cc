@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -58,6 +59,9 @@ Status FuseTsdfOptions::Check() const {
   if (keyframe_min_translation_m < 0.0 || keyframe_min_rotation_deg < 0.0)
     return InvalidArgument("keyframe thresholds must be >= 0");
   if (prefetch_frames < 0) return InvalidArgument("prefetch_frames must be >= 0");
+  if (frames_without_labels != "geometry" && frames_without_labels != "skip" && frames_without_labels != "error")
+    return InvalidArgument(fmt::format("--frames_without_labels must be geometry, skip or error, got '{}'",
+                                       frames_without_labels));
   const double trunc = integrator.TruncationMetres(voxel_size_m);
   if (trunc < voxel_size_m)
     return InvalidArgument(
@@ -74,7 +78,9 @@ struct LoadedFrame {
   LabelImage labels;
   ConfidenceImage confidence;
   LabelDistributionImage distributions;
-  bool has_labels = false, has_confidence = false;
+  LabelImage instances;  // frame-local ids (detection index + 1)
+  bool has_labels = false, has_confidence = false, has_instances = false;
+  bool missing_labels = false;  // the folder has no label image for this frame
   Rigid3d world_from_cam;
   double read_ms = 0.0;
 };
@@ -185,9 +191,21 @@ Status ReadTopkFor(const io::SegmentationFolderReader& folder, const RgbdFrame& 
   return Status::Ok();
 }
 
-// labels/<frame>.png and, when the folder has confidence/, confidence/<frame>.png: both at the
-// depth image's size.
-Status ReadLabelsFor(const io::SegmentationFolderReader& folder, const RgbdFrame& frame, LoadedFrame* out) {
+// Whether instances/ is fused: only a folder whose manifest announces it (segment with a
+// detection model), so folders without one (the synth generator's) fuse as before.
+bool FusesInstances(const io::SegmentationFolderReader& folder) {
+  return folder.has_manifest() && folder.manifest().instances;
+}
+
+// labels/<frame>.png and, when the folder has confidence/, confidence/<frame>.png (and instances/
+// when fused): all at the depth image's size. A frame without a label image is marked missing
+// unless frames_without_labels is "error" (then the read names the file).
+Status ReadLabelsFor(const io::SegmentationFolderReader& folder, const std::string& frames_without_labels,
+                     const RgbdFrame& frame, LoadedFrame* out) {
+  if (frames_without_labels != "error" && !folder.HasLabelsFor(frame.name)) {
+    out->missing_labels = true;
+    return Status::Ok();
+  }
   const std::string what = fmt::format("the depth image of frame '{}'", frame.name);
   const int w = frame.depth.width(), h = frame.depth.height();
   SEMSLAM_ASSIGN_OR_RETURN(out->labels, folder.ReadLabels(frame.name, w, h, what));
@@ -196,8 +214,61 @@ Status ReadLabelsFor(const io::SegmentationFolderReader& folder, const RgbdFrame
     SEMSLAM_ASSIGN_OR_RETURN(out->confidence, folder.ReadConfidence(frame.name, w, h, what));
     out->has_confidence = true;
   }
+  std::error_code ec;
+  if (FusesInstances(folder) && fs::exists(folder.InstancesPath(frame.name), ec)) {
+    SEMSLAM_ASSIGN_OR_RETURN(out->instances, folder.ReadInstances(frame.name, w, h, what));
+    out->has_instances = true;
+  }
   return Status::Ok();
 }
+
+// Frame-local instance ids -> map-wide ids (FuseTsdfSummary::instances, fuse_tsdf.h): each local
+// instance votes with the instance of the voxel at every 2nd pixel's surface point.
+class InstanceAssociator {
+ public:
+  LabelImage Associate(const LabelImage& local, const FrameInput& in, const TsdfMap& map) {
+    std::map<uint16_t, std::map<uint32_t, size_t>> votes;  // local -> map id -> pixels
+    std::map<uint16_t, size_t> pixels;
+    for (int y = 0; y < local.height(); y += 2)
+      for (int x = 0; x < local.width(); x += 2) {
+        const uint16_t k = local.at(x, y);
+        const float z = in.depth->at(x, y);
+        if (k == 0 || !(z > 0) || !std::isfinite(z)) continue;
+        ++pixels[k];
+        const auto p = in.camera.Backproject(Eigen::Vector2d(x, y), z);
+        if (!p) continue;
+        const SemanticVoxel* v = map.FindSemanticVoxel(map.VoxelIndexOf(in.world_from_cam * *p));
+        if (v != nullptr && v->instance != 0) ++votes[k][v->instance];
+      }
+    std::map<uint16_t, uint16_t> global;
+    for (const auto& [k, n] : pixels) {
+      size_t with_id = 0, best_n = 0;
+      uint32_t best = 0;
+      for (const auto& [id, c] : votes[k]) {
+        with_id += c;
+        if (c > best_n) {
+          best = id;
+          best_n = c;
+        }
+      }
+      if (best != 0 && 2 * best_n >= with_id && 5 * best_n >= n) {
+        global[k] = static_cast<uint16_t>(best);
+      } else if (next_ < 0xFFFF) {
+        global[k] = next_++;
+      }
+    }
+    LabelImage out(local.width(), local.height(), 1, 0);
+    for (size_t i = 0; i < local.num_pixels(); ++i) {
+      const auto it = global.find(local.data()[i]);
+      if (it != global.end()) out.data()[i] = it->second;
+    }
+    return out;
+  }
+  size_t count() const { return next_ - 1u; }
+
+ private:
+  uint16_t next_ = 1;
+};
 
 // The dataset, checked for depth and frames; a warning when depth is not registered to colour.
 Expected<std::unique_ptr<datasets::FrameSource>> OpenSource(const FuseTsdfOptions& options,
@@ -379,8 +450,9 @@ LoadedFrame LoadFrame(const FuseTsdfOptions& options, const datasets::FrameSourc
   lf.frame = std::move(*frame);
   if (depth_rescale != 1.0)
     for (float& d : lf.frame.depth.buffer()) d = static_cast<float>(d * depth_rescale);
-  if (plan.folder) lf.status = ReadLabelsFor(*plan.folder, lf.frame, &lf);
-  if (plan.folder && lf.status.ok() && plan.topk.enabled) lf.status = ReadTopkFor(*plan.folder, lf.frame, plan.topk, &lf);
+  if (plan.folder) lf.status = ReadLabelsFor(*plan.folder, options.frames_without_labels, lf.frame, &lf);
+  if (plan.folder && lf.status.ok() && plan.topk.enabled && !lf.missing_labels)
+    lf.status = ReadTopkFor(*plan.folder, lf.frame, plan.topk, &lf);
   lf.read_ms = w.ElapsedMs();
   return lf;
 }
@@ -443,6 +515,10 @@ Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSour
   } join_guard{&producer, &queue, &cancel};
 
   TsdfIntegrator integrator(options.integrator, options.semantic);
+  IntegratorOptions geometry_only = options.integrator;  // frames without a label image: nothing to skip
+  geometry_only.skip_classes.clear();
+  TsdfIntegrator geometry_integrator(geometry_only, options.semantic);
+  InstanceAssociator instances;
   Progress progress("fuse_tsdf", selected.size(), options.progress ? options.progress : LogProgress());
   for (size_t k = 0; k < selected.size(); ++k) {
     Stopwatch wait_watch;
@@ -462,9 +538,19 @@ Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSour
       *first_depth = ComputeDepthStats(frame.depth);
       *first_name = frame.name;
     }
+    summary->frames_without_labels += lf.missing_labels;
+    if (lf.missing_labels && options.frames_without_labels == "skip") {
+      if (!progress.Step()) return Status(StatusCode::kCancelled, "fuse_tsdf: cancelled");
+      continue;
+    }
     SEMSLAM_ASSIGN_OR_RETURN(FrameInput in, MakeFrameInput(options, lf, summary));
+    LabelImage global_instances;
+    if (lf.has_instances) {
+      global_instances = instances.Associate(lf.instances, in, *map);
+      in.instances = &global_instances;
+    }
     Stopwatch integrate_watch;
-    auto stats = integrator.Integrate(in, map);
+    auto stats = (lf.missing_labels ? geometry_integrator : integrator).Integrate(in, map);
     if (!stats.ok())
       return stats.status().WithContext(fmt::format("{}: frame '{}'", options.dataset.string(), frame.name));
     timings->Add("integrate", integrate_watch.ElapsedMs());
@@ -478,6 +564,11 @@ Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSour
     ++summary->frames_fused;
     if (!progress.Step()) return Status(StatusCode::kCancelled, "fuse_tsdf: cancelled");
   }
+  summary->instances = instances.count();
+  if (summary->frames_without_labels > 0)
+    SEMSLAM_LOG_INFO("fuse_tsdf: {} of {} frames have no label image in {} ({})", summary->frames_without_labels,
+                     selected.size(), (options.labels_dir / "labels").string(),
+                     options.frames_without_labels == "skip" ? "skipped" : "fused as geometry only");
   return Status::Ok();
 }
 

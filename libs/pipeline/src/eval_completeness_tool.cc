@@ -74,6 +74,7 @@ Expected<eval::EvalCompletenessSummary> EvaluateAndRecord(const eval::EvalComple
                                          {"max_depth_m", observed.max_depth_m}};
   }
   record.results = nlohmann::json::parse(summary.metrics_json);
+  record.warnings = summary.warnings;
   record.timings = {{"read_s", summary.read_seconds},
                     {"eval_s", summary.eval_seconds},
                     {"write_s", summary.write_seconds},

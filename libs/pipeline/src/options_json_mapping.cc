@@ -15,7 +15,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(FuseTsdfOptions, dataset, layout, trajectory, max_pos
                            labels_dir, label_source, skip_classes, out_dir, voxel_size_m, integrator, semantic, mesher,
                            depth_units_per_metre, use_color, first_frame, stride, max_frames,
                            keyframe_min_translation_m, keyframe_min_rotation_deg, prefetch_frames, write_point_cloud,
-                           save_map, ascii_ply)
+                           save_map, ascii_ply, frames_without_labels)
 
 // run.json "results" of fuse_tsdf, map_bytes as map_mb (MiB). Elsewhere in run.json: layout,
 // dataset_frames, depth_registered_to_color (inputs), truncation_m (options, resolved), timings
@@ -26,6 +26,8 @@ void to_json(nlohmann::json& j, const FuseTsdfSummary& s) {
        {"frames_unposed", s.frames_unposed},
        {"valid_pixels", s.valid_pixels},
        {"skipped_pixels", s.skipped_pixels},
+       {"frames_without_labels", s.frames_without_labels},
+       {"instances", s.instances},
        {"semantic", s.semantic},
        {"label_source", s.label_source},
        {"topk", s.topk},

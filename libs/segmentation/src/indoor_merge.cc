@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace semslam::segmentation {
 
@@ -107,6 +111,107 @@ Expected<LabelImage> InstanceMasksFromDepth(const DepthImage& depth, int frame_w
         const float z = depth.at(x, y);
         if (z >= m.lo && z < m.hi) out.at(x, y) = static_cast<uint16_t>(m.index + 1);
       }
+  return out;
+}
+
+namespace {
+
+// Detections painted into `out` (labels and scores): instance masks, or whole boxes (ascending
+// score, so the higher score wins).
+Status PaintDetections(const std::vector<Detection>& dets, const std::vector<uint16_t>& indoor_map,
+                       const LabelImage& instances, int frame_width, int frame_height, DetectionLabels* out) {
+  for (const Detection& d : dets)
+    if (d.class_id < 0 || static_cast<size_t>(d.class_id) >= indoor_map.size())
+      return InvalidArgument("detection class id " + std::to_string(d.class_id) + " is outside the label map (" +
+                             std::to_string(indoor_map.size()) + " classes)");
+  const int W = out->labels.width(), H = out->labels.height();
+  if (!instances.empty()) {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const uint16_t k = instances.at(x, y);
+        if (k == 0) continue;
+        if (k > dets.size())
+          return InvalidArgument("instance id " + std::to_string(k) + " has no detection (" +
+                                 std::to_string(dets.size()) + " detections)");
+        out->labels.at(x, y) = indoor_map[dets[k - 1].class_id];
+        out->confidence.at(x, y) = dets[k - 1].score;
+      }
+    return Status::Ok();
+  }
+  std::vector<size_t> order(dets.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return dets[a].score < dets[b].score; });
+  const double sx = static_cast<double>(W) / frame_width, sy = static_cast<double>(H) / frame_height;
+  for (size_t i : order) {
+    const Detection& d = dets[i];
+    const int x0 = std::clamp(int(std::floor(d.x0 * sx)), 0, W), x1 = std::clamp(int(std::ceil(d.x1 * sx)), 0, W);
+    const int y0 = std::clamp(int(std::floor(d.y0 * sy)), 0, H), y1 = std::clamp(int(std::ceil(d.y1 * sy)), 0, H);
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        out->labels.at(x, y) = indoor_map[d.class_id];
+        out->confidence.at(x, y) = d.score;
+      }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<DetectionLabels> RasterizeDetections(const std::vector<Detection>& detections,
+                                              const std::vector<uint16_t>& indoor_map, const LabelImage& instances,
+                                              int frame_width, int frame_height, const LabelImage& structure,
+                                              const MergeOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  if (indoor_map.empty()) return FailedPrecondition("the model config has no label_map into the indoor label set");
+  if (instances.empty() && (frame_width <= 0 || frame_height <= 0))
+    return InvalidArgument("detection labels: frame size must be positive");
+  const int W = instances.empty() ? frame_width : instances.width();
+  const int H = instances.empty() ? frame_height : instances.height();
+  DetectionLabels out{LabelImage(W, H, 1, indoor::kUnknown), ConfidenceImage(W, H, 1, 0.0f)};
+  SEMSLAM_RETURN_IF_ERROR(PaintDetections(detections, indoor_map, instances, frame_width, frame_height, &out));
+  if (structure.empty()) return out;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int sx = std::min(structure.width() - 1, x * structure.width() / W);
+      const int sy = std::min(structure.height() - 1, y * structure.height() / H);
+      const uint16_t s = structure.at(sx, sy);
+      if (s == indoor::kUnknown) continue;
+      if (out.labels.at(x, y) != indoor::kUnknown && out.confidence.at(x, y) >= options.min_object_confidence)
+        continue;
+      out.labels.at(x, y) = s;
+      out.confidence.at(x, y) = options.structure_confidence;
+    }
+  return out;
+}
+
+ColorImage DetectionOverlay(const ColorImage& rgb, const LabelImage& labels, const LabelSet& label_set,
+                            const std::vector<Detection>& detections, const std::vector<std::string>& names,
+                            const LabelSet& class_colors) {
+  ColorImage out = ColorOverlay(rgb, labels, label_set);
+  if (out.empty()) return out;
+  cv::Mat img(out.height(), out.width(), CV_8UC3, out.data());  // RGB: colours are given as RGB too
+  const double font_scale = 0.45 * std::max(1.0, out.width() / 640.0);
+  const int thickness = std::max(1, static_cast<int>(std::lround(font_scale * 2)));
+  for (const Detection& d : detections) {
+    const auto c = class_colors.Color(static_cast<uint16_t>(d.class_id));
+    const cv::Scalar colour(c[0], c[1], c[2]);
+    const cv::Point p0(static_cast<int>(d.x0), static_cast<int>(d.y0)), p1(static_cast<int>(d.x1), static_cast<int>(d.y1));
+    cv::rectangle(img, p0, p1, colour, 2);
+    const std::string name =
+        d.class_id >= 0 && static_cast<size_t>(d.class_id) < names.size() ? names[d.class_id] : std::to_string(d.class_id);
+    char score[16];
+    std::snprintf(score, sizeof(score), " %.2f", d.score);
+    const std::string text = name + score;
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);
+    const int tag_h = ts.height + baseline + 4;
+    const int top = p0.y - tag_h >= 0 ? p0.y - tag_h : p0.y;  // above the box, else inside it
+    cv::rectangle(img, cv::Point(p0.x, top), cv::Point(p0.x + ts.width + 4, top + tag_h), colour, cv::FILLED);
+    const double lum = 0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2];
+    const cv::Scalar ink = lum > 140 ? cv::Scalar(0, 0, 0) : cv::Scalar(255, 255, 255);
+    cv::putText(img, text, cv::Point(p0.x + 2, top + ts.height + 2), cv::FONT_HERSHEY_SIMPLEX, font_scale, ink,
+                thickness, cv::LINE_AA);
+  }
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "semslam/core/file_util.h"
+#include "semslam/io/label_map.h"
 
 namespace semslam::segmentation {
 namespace fs = std::filesystem;
@@ -151,38 +152,12 @@ Expected<std::vector<std::string>> ReadClassNames(const fs::path& path) {
 }
 
 Expected<std::vector<uint16_t>> LoadIndoorMap(const fs::path& path, const std::vector<std::string>& class_names) {
-  SEMSLAM_ASSIGN_OR_RETURN(const YAML::Node root, LoadSmallYaml(path, "label map"));
-  if (!root.IsMap()) return ParseError(path.string(), 0, "expected a map 'model class: indoor class'");
-  const LabelSet indoor_set = IndoorLabelSet();
-  uint16_t fallback = indoor::kOtherObject;
-  std::vector<uint16_t> map(class_names.size(), fallback);
-  std::vector<bool> set(class_names.size(), false);
-  // Class name -> its indices, so that a long map costs one look-up per key.
-  std::unordered_map<std::string, std::vector<size_t>> index_of;
-  for (size_t i = 0; i < class_names.size(); ++i) index_of[class_names[i]].push_back(i);
-  for (const auto& kv : root) {
-    if (!kv.first.IsScalar())
-      return ParseError(path.string(), kv.first.Mark().line + 1, "keys must be model class names");
-    const std::string key = kv.first.Scalar();
-    if (!kv.second.IsScalar())
-      return ParseError(path.string(), kv.first.Mark().line + 1, "value of '" + key + "' must be an indoor class name");
-    const std::string value = kv.second.Scalar();
-    const LabelInfo* info = indoor_set.FindByName(value);
-    if (info == nullptr)
-      return ParseError(path.string(), kv.second.Mark().line + 1,
-                        "'" + value + "' is not a class of the indoor label set (docs/labels.md)");
-    if (key == "default") {
-      fallback = info->id;
-      for (size_t i = 0; i < map.size(); ++i)
-        if (!set[i]) map[i] = fallback;
-      continue;
-    }
-    if (const auto it = index_of.find(key); it != index_of.end())
-      for (size_t i : it->second) {
-        map[i] = info->id;
-        set[i] = true;
-      }
-  }
+  SEMSLAM_ASSIGN_OR_RETURN(const io::LabelMapFile file, io::ReadLabelMap(path));
+  SEMSLAM_ASSIGN_OR_RETURN(const auto resolved,
+                           io::ResolveLabelMap(file, class_names, IndoorLabelSet(),
+                                               "the indoor label set (docs/labels.md)", indoor::kOtherObject));
+  std::vector<uint16_t> map(resolved.size(), indoor::kOtherObject);
+  for (size_t i = 0; i < resolved.size(); ++i) map[i] = resolved[i].value_or(indoor::kOtherObject);
   return map;
 }
 

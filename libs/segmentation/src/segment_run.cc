@@ -123,6 +123,7 @@ struct SegmentInputs {
   std::unique_ptr<datasets::FrameSource> source;  // null in images mode
   std::vector<FrameRef> frames;
   bool need_depth = false;
+  bool detection_labels = false;  // detection model with a label map: labels/ + confidence/ from the detections
   std::optional<Eigen::Vector3d> gravity_world;  // unit, from the dataset
 };
 
@@ -165,9 +166,13 @@ Expected<SegmentInputs> OpenInputs(const SegmentRunOptions& options, SegmentRunS
   SEMSLAM_RETURN_IF_ERROR(ListFrames(options, &in, summary));
 
   const datasets::FrameSource* source = in.source.get();
+  // Detection models read depth for instance masks and for their labels/ (detection masks, structure).
   in.need_depth = source && source->has_depth() &&
-                  ((in.segmentation && (options.indoor || options.temporal_refinement)) ||
-                   (!in.segmentation && options.instance_masks));
+                  ((in.segmentation && (options.indoor || options.temporal_refinement)) || !in.segmentation);
+  in.detection_labels = !in.segmentation && !in.config.indoor_map.empty();
+  if (!in.segmentation && !in.detection_labels)
+    summary->warnings.push_back(options.model_config.string() +
+                                ": no 'label_map' into the indoor label set: detections are written without labels/");
   if (source && source->gravity_world()) in.gravity_world = source->gravity_world()->normalized();
   if (options.gravity == "dataset" && in.segmentation && options.indoor && !in.gravity_world)
     return FailedPrecondition("--gravity dataset: " + options.dataset.string() +
@@ -189,9 +194,11 @@ Expected<io::SegmentationFolderWriter> CreateOutputs(const SegmentRunOptions& op
   manifest.task = in.segmentation ? "segmentation" : "detection";
   manifest.indoor_ids = in.segmentation && options.indoor;
   manifest.topk = in.segmentation ? options.topk : 0;
-  manifest.confidence = in.segmentation && options.confidence;
-  manifest.instances = !in.segmentation && in.need_depth;
-  *label_set = options.indoor ? IndoorLabelSet() : in.config.ModelLabelSet();
+  manifest.confidence = (in.segmentation || in.detection_labels) && options.confidence;
+  manifest.instances = !in.segmentation && in.need_depth && options.instance_masks;
+  manifest.labels = in.detection_labels;
+  if (in.detection_labels) manifest.indoor_ids = true;
+  *label_set = options.indoor || in.detection_labels ? IndoorLabelSet() : in.config.ModelLabelSet();
   SEMSLAM_ASSIGN_OR_RETURN(io::SegmentationFolderWriter writer,
                            io::SegmentationFolderWriter::Create(options.out, manifest, *label_set));
   if (options.overlay) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out / "overlay"));
@@ -253,6 +260,20 @@ struct SegmentRunState {
   io::SegmentationDetections detections;
 };
 
+// Floor / wall / ceiling of a frame from its depth (--indoor); empty without depth.
+Expected<LabelImage> StructureLabels(const SegmentRunOptions& options, const SegmentInputs& in, const FrameRef& ref,
+                                     const RgbdFrame& frame, SegmentRunState* state) {
+  if (!options.indoor || !in.need_depth || frame.depth.empty()) return LabelImage();
+  ScopedTimer t(&state->stats, "structure");
+  std::string used;
+  SEMSLAM_ASSIGN_OR_RETURN(std::optional<Eigen::Vector3d> g_cam, GravityInCamera(options, in, ref, frame, &used));
+  ++state->gravity_used[used];
+  Camera depth_camera = frame.camera;
+  auto st = LabelStructure(frame.depth, depth_camera, g_cam, options.structure);
+  if (!st.ok()) return st.status().WithContext("frame " + ref.name);
+  return std::move(st->labels);
+}
+
 // Segmentation models: labels (+ indoor merge, temporal refinement), confidence, top-k, overlay.
 Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
                     const LabelSet& label_set, const FrameRef& ref, const ColorImage& rgb, const RgbdFrame& frame,
@@ -267,17 +288,7 @@ Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, c
   ConfidenceImage confidence = std::move(seg.confidence);
   const bool have_depth = in.need_depth && !frame.depth.empty();
   if (options.indoor) {
-    LabelImage structure;
-    if (have_depth) {
-      ScopedTimer t(&stats, "structure");
-      std::string used;
-      SEMSLAM_ASSIGN_OR_RETURN(std::optional<Eigen::Vector3d> g_cam, GravityInCamera(options, in, ref, frame, &used));
-      ++state->gravity_used[used];
-      Camera depth_camera = frame.camera;
-      auto st = LabelStructure(frame.depth, depth_camera, g_cam, options.structure);
-      if (!st.ok()) return st.status().WithContext("frame " + ref.name);
-      structure = std::move(st->labels);
-    }
+    SEMSLAM_ASSIGN_OR_RETURN(LabelImage structure, StructureLabels(options, in, ref, frame, state));
     ScopedTimer t(&stats, "merge");
     SEMSLAM_ASSIGN_OR_RETURN(labels, MergeIndoor(labels, in.config.indoor_map, structure, options.merge, &confidence));
   }
@@ -348,21 +359,6 @@ io::SegmentationFrameDetections FrameDetections(const ModelConfig& config, const
   return f;
 }
 
-// Boxes drawn in the class colours.
-ColorImage DetectionOverlay(const ColorImage& rgb, const std::vector<Detection>& dets, const LabelSet& ls) {
-  ColorImage ov = rgb;
-  for (const Detection& d : dets) {
-    const auto c = ls.Color(static_cast<uint16_t>(d.class_id));
-    const int x0 = int(d.x0), y0 = int(d.y0), x1 = std::min(int(d.x1), ov.width() - 1),
-              y1 = std::min(int(d.y1), ov.height() - 1);
-    for (int x = x0; x <= x1; ++x)
-      for (int k = 0; k < 3; ++k) ov.at(x, y0, k) = ov.at(x, y1, k) = c[k];
-    for (int y = y0; y <= y1; ++y)
-      for (int k = 0; k < 3; ++k) ov.at(x0, y, k) = ov.at(x1, y, k) = c[k];
-  }
-  return ov;
-}
-
 // Detection models: boxes (+ CRF) into detections.json, instance masks from depth, overlay.
 Status DetectFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
                    const std::optional<CooccurrenceMatrix>& cooccurrence, const FrameRef& ref, const ColorImage& rgb,
@@ -376,15 +372,25 @@ Status DetectFrame(const SegmentRunOptions& options, const SegmentInputs& in, co
                            RefineDetections(dets, cooccurrence, options, &state->stats));
   summary->detections += dets.size();
   state->detections.frames.push_back(FrameDetections(in.config, ref, dets, refined));
+  LabelImage inst;
   if (in.need_depth && !frame.depth.empty()) {
     ScopedTimer t(&state->stats, "instances");
-    SEMSLAM_ASSIGN_OR_RETURN(LabelImage inst,
-                             InstanceMasksFromDepth(frame.depth, rgb.width(), rgb.height(), dets, options.instances));
-    SEMSLAM_RETURN_IF_ERROR(out.WriteInstances(ref.name, inst));
+    SEMSLAM_ASSIGN_OR_RETURN(inst, InstanceMasksFromDepth(frame.depth, rgb.width(), rgb.height(), dets, options.instances));
+    if (out.manifest().instances) SEMSLAM_RETURN_IF_ERROR(out.WriteInstances(ref.name, inst));
+  }
+  DetectionLabels labels;
+  if (in.detection_labels) {
+    SEMSLAM_ASSIGN_OR_RETURN(LabelImage structure, StructureLabels(options, in, ref, frame, state));
+    ScopedTimer t(&state->stats, "labels");
+    SEMSLAM_ASSIGN_OR_RETURN(labels, RasterizeDetections(dets, in.config.indoor_map, inst, rgb.width(), rgb.height(),
+                                                         structure, options.merge));
+    SEMSLAM_RETURN_IF_ERROR(out.WriteLabels(ref.name, labels.labels));
+    if (out.manifest().confidence) SEMSLAM_RETURN_IF_ERROR(out.WriteConfidence(ref.name, labels.confidence));
   }
   if (options.overlay)
-    SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"),
-                                                DetectionOverlay(rgb, dets, in.config.ModelLabelSet())));
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(
+        options.out / "overlay" / (ref.name + ".jpg"),
+        DetectionOverlay(rgb, labels.labels, IndoorLabelSet(), dets, in.config.class_names, in.config.ModelLabelSet())));
   return Status::Ok();
 }
 

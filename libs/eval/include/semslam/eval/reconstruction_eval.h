@@ -149,8 +149,15 @@ struct EvalCompletenessOptions {
   std::filesystem::path observed_voxels_path;
   double observed_voxel_size_m = 0.05;
   int observed_dilation = 1;                                    // voxels grown around each marked voxel
-  std::filesystem::path rec_label_map_path, gt_label_map_path;  // optional CSV src_id,dst_id
+  // Optional label maps (io/label_map.h, configs/label_maps/*.yaml): YAML by class name, the source
+  // classes named by the labels.csv beside the PLY (fuse_tsdf and dataset synth write one), the
+  // targets by the label set below. A CSV "src_id,dst_id" (deprecated) still reads, with a warning.
+  std::filesystem::path rec_label_map_path, gt_label_map_path;
   std::filesystem::path label_set_path;                         // optional labels.csv (default: IndoorLabelSet())
+  // GT vertices / faces of these classes (names or ids of the label set above, matched against the
+  // GT's own labels) are removed before scoring: fuse_tsdf does not fuse them by default either.
+  // One info line and metrics.json's "skipped_classes" say how many were removed.
+  std::vector<std::string> skip_classes = {"person"};
   std::vector<std::string> table_formats = {"md", "csv"};       // of md, csv, json, tex
   bool write_colored = true;
   double color_max_dist_m = 0.10;  // distance mapped to the end of the colour ramp
@@ -159,8 +166,17 @@ struct EvalCompletenessOptions {
   Status Check() const;
 };
 
+// What --skip_classes removed from the GT (applied when the GT has labels).
+struct SkippedClasses {
+  std::vector<std::string> classes;  // names as in the label set
+  size_t gt_vertices = 0, gt_vertices_removed = 0;
+  size_t gt_faces = 0, gt_faces_removed = 0;
+};
+
 struct EvalCompletenessSummary {
   ReconstructionEvalResult result;
+  std::optional<SkippedClasses> skipped;  // set when skip_classes was applied to a labelled GT
+  std::vector<std::string> warnings;
   std::string metrics_json;  // as written to metrics.json
   std::vector<std::filesystem::path> written;
   double read_seconds = 0, eval_seconds = 0, write_seconds = 0;

@@ -7,7 +7,8 @@
 //                              r*H+H-1) = the (r+1)-th most probable class (the model's ids)
 //   topk/<frame>.probs.png     matching probabilities, EncodeProbability, same layout
 //   instances/<frame>.png      16-bit instance ids (detection index + 1, 0 = none)
-//   detections.json            detection models: boxes per frame
+//   detections.json            detection models: boxes per frame (with a label map also labels/
+//                              and confidence/: the detections rasterized, manifest "labels")
 //   labels.csv                 the label set of labels/ ("id,name,r,g,b")
 //   segmentation.json          the manifest: properties consumers need (SegmentationManifest)
 // <frame> is the frame name (RgbdFrame::name or an image file's stem). Writes are atomic.
@@ -40,6 +41,12 @@ struct SegmentationManifest {
   int topk = 0;             // K of topk/ (0: no topk/)
   bool confidence = false;  // confidence/ is written
   bool instances = false;   // instances/ is written
+  // task "detection": labels/, confidence/ (when `confidence`) and labels.csv hold the detections
+  // rasterized per pixel (segment with a detection model and a label map; docs/labels.md). A
+  // segmentation always has labels/; its segmentation.json has no "labels" key.
+  bool labels = false;
+
+  bool has_labels() const { return task == "segmentation" || labels; }
 
   bool topk_ids_are_label_ids() const { return topk > 0 && !indoor_ids; }
   Status Check() const;
@@ -86,8 +93,8 @@ struct SegmentationDetections {
 class SegmentationFolderWriter {
  public:
   // Creates root and the folders the manifest announces (labels/, confidence/, topk/ for
-  // segmentation; instances/ when manifest.instances), writes labels.csv (segmentation) and
-  // segmentation.json.
+  // segmentation or detection with manifest.labels; instances/ when manifest.instances), writes
+  // labels.csv (with labels/) and segmentation.json.
   static Expected<SegmentationFolderWriter> Create(const std::filesystem::path& root,
                                                    const SegmentationManifest& manifest, const LabelSet& label_set);
 

@@ -4,7 +4,11 @@
 // (decoding of the next frames overlaps the integration of the current one), meshes the map and
 // writes the outputs atomically into out_dir:
 //   mesh.ply    triangle mesh, colour by rgb / semantic class / confidence, with vertex normals and
-//               (when labels were fused) label, confidence and instance properties
+//               (when labels were fused) label, confidence and instance properties. Instances come
+//               from a segment folder whose segmentation.json announces instances/ (detection
+//               models): each frame's instance (detection index + 1) takes the map-wide id most of
+//               its surface voxels carry (at least half of those with an id, and a fifth of its
+//               pixels), else a new id 1, 2, ...
 //   labels.csv  the label set the labels refer to
 //   points.ply  (write_point_cloud) the mesh vertices as a point cloud with the same properties
 //   map.tsdf    (save_map) the raw map, reloadable bit-exactly with mapping::LoadMap
@@ -56,6 +60,9 @@ struct FuseTsdfOptions {
   LabelSource label_source = LabelSource::kAuto;
   // Classes not fused (names or numeric ids of the label set); applied only with labels_dir.
   std::vector<std::string> skip_classes = {"person"};
+  // With labels_dir, a selected frame without labels/<frame>.png (e.g. `segment --stride 10`) is
+  // "geometry": fused without labels; "skip": not fused; "error": an error naming the file.
+  std::string frames_without_labels = "geometry";
   std::filesystem::path out_dir;  // required
 
   double voxel_size_m = 0.02;
@@ -92,6 +99,8 @@ struct FuseTsdfSummary {
   size_t frames_unposed = 0;  // skipped because no pose covered them
   size_t valid_pixels = 0;    // over all fused frames
   size_t skipped_pixels = 0;  // dropped by skip_classes
+  size_t frames_without_labels = 0;  // selected frames with no label image (fused as geometry or skipped)
+  size_t instances = 0;              // map-wide instances (segment folders with instances/ and a manifest)
   bool depth_registered_to_color = true;
   bool semantic = false;
   std::string label_source;  // "argmax" or "topk" as resolved ("" without labels)

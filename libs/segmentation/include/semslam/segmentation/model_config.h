@@ -101,7 +101,8 @@ Expected<ModelConfig> LoadModelConfig(const std::filesystem::path& yaml_path,
 // One class name per line (blank lines at the end ignored). Error names the file.
 Expected<std::vector<std::string>> ReadClassNames(const std::filesystem::path& path);
 
-// A label map file (configs/label_maps/*.yaml): "model class name: indoor class name" lines,
+// A label map file (configs/label_maps/*.yaml, read by io::ReadLabelMap, the one label-map codec):
+// "model class name: indoor class name" lines,
 // e.g. "sofa: sofa", "diningtable: table", "background: unknown". Classes of `class_names`
 // absent from the map go to indoor `other_object` (or `unknown` for background-like names when
 // the map says so with "default: unknown"). Errors name the file and the unknown indoor name.

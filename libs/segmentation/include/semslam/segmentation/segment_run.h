@@ -3,8 +3,11 @@
 // (io/segmentation_folder.h, docs/formats.md; read it with io::SegmentationFolderReader) and
 // (docs/tools/segment.md):
 //   OUT/segmentation.json       the folder's manifest (model, task, indoor ids?, top-k K, ...)
-//   OUT/labels/<name>.png       16-bit class ids (the model's label set; indoor ids with `indoor`)
-//   OUT/confidence/<name>.png   16-bit, round(max softmax probability * 65535)
+//   OUT/labels/<name>.png       16-bit class ids (the model's label set; indoor ids with `indoor`).
+//                               Detection models with a label map: the detections rasterized in
+//                               indoor ids (RasterizeDetections: instance masks from depth, else
+//                               boxes; structure classes with `indoor`), at the depth's size
+//   OUT/confidence/<name>.png   16-bit, round(max softmax probability * 65535) (detections: score)
 //   OUT/topk/<name>.ids.png     16-bit, k planes stacked vertically (W x kH), most probable first
 //   OUT/topk/<name>.probs.png   16-bit, matching probabilities * 65535   (only with topk > 0)
 //   OUT/overlay/<name>.jpg      colour overlay for inspection             (only with overlay)
