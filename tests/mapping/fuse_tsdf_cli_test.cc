@@ -206,12 +206,14 @@ TEST(FuseTsdfCli, LabelImageOfTheWrongSizeIsAnError) {
   EXPECT_NE(out.find((dir / "seg" / "labels" / (FrameName(0) + ".png")).string()), std::string::npos) << out;
   EXPECT_NE(out.find("80x60"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "out" / "mesh.ply"));
-  // A missing label file is named too.
+  // A missing label file is named too (with --frames_without_labels error; by default such a frame is
+  // fused as geometry only, issue 15 item 5: tests/mapping/fuse_tsdf_labels_test.cc).
   fs::remove(dir / "seg" / "labels" / (FrameName(1) + ".png"));
   WriteLabels(dir / "seg2", frames);
   fs::remove(dir / "seg2" / "labels" / (FrameName(2) + ".png"));
   const int rc2 = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
-                                          (dir / "seg2").string() + " --quiet --out " + (dir / "out2").string(),
+                                          (dir / "seg2").string() + " --frames_without_labels error --quiet --out " +
+                                          (dir / "out2").string(),
                                       &out);
   EXPECT_EQ(rc2, 2) << out;
   EXPECT_NE(out.find(FrameName(2) + ".png"), std::string::npos) << out;
