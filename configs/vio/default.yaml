@@ -1,6 +1,8 @@
 # vio_run defaults (every key optional; unknown keys are errors). vio_run --config FILE loads
 # this format; command-line flags override it.
 seed: 1
+first_frame: 0                # frames first_frame, first_frame + stride, ... (at most max_frames)
+stride: 1
 max_frames: 0                 # 0 = all frames
 unregistered_depth: register  # register | as_is (only used when the dataset's depth is not registered to colour)
 depth_fx: 585                 # depth camera (Kinect v1 / 7-Scenes)

@@ -10,5 +10,6 @@ semslam_add_library(datasets
     src/euroc_source.cc
     src/open_dataset.cc
     src/dataset_ops.cc
+    src/frame_selection.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS semslam::io semslam::io_image nlohmann_json::nlohmann_json)

@@ -29,3 +29,20 @@ foreach(tool dataset vio_run fuse_tsdf segment)
     add_dependencies(corrupt_inputs_cli_test ${tool})
   endif()
 endforeach()
+
+# Issue 15's dataset paths with the tools: convert / vio_run frame selection, the posed RGB-D
+# folder (built from `dataset synth`; the realdata half reads ../shared/data/hololens_dvmvs), the
+# models root / data dir messages, terrain depth plausibility, synth --geo and logging, progress.
+semslam_add_test(dataset_paths_test
+  SOURCES dataset_paths_test.cc dataset_messages_test.cc
+  DEPS semslam::datasets semslam::io semslam::io_image nlohmann_json::nlohmann_json)
+semslam_add_test(dataset_paths_realdata_test
+  SOURCES dataset_paths_realdata_test.cc
+  DEPS semslam::datasets semslam::io nlohmann_json::nlohmann_json
+  LABELS realdata)
+foreach(tool dataset vio_run fuse_tsdf segment)
+  if(TARGET ${tool})
+    add_dependencies(dataset_paths_test ${tool})
+    add_dependencies(dataset_paths_realdata_test ${tool})
+  endif()
+endforeach()

@@ -1,10 +1,11 @@
 // dataset: inspect, convert and list datasets.
 //   dataset info PATH [--json] [--layout L]
-//   dataset convert PATH --to tum OUT
+//   dataset convert PATH --to tum OUT [--first_frame F] [--stride N] [--max_frames M]
 //   dataset list [--json]
 //   dataset synth ...            (when libs/synth is built)
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -40,9 +41,26 @@ const RegistryEntry kRegistry[] = {
 #include "semslam_dataset_registry.inc"
 };
 
-fs::path DataDir() {
-  const char* v = std::getenv("SEMSLAM_DATA_DIR");
-  return fs::path(v != nullptr && *v != '\0' ? v : SEMSLAM_DEFAULT_DATA_DIR);
+// The data dir and where it came from: $SEMSLAM_DATA_DIR; else a SEMSLAM_DATA_DIR set at
+// configure time (-DSEMSLAM_DATA_DIR=...); else ../shared/data from the current directory, else
+// beside the source tree, when it exists (checked now, not when the build was configured); else
+// <build>/data, where the download targets unpack by default. Always absolute.
+struct DataDirChoice {
+  fs::path dir;
+  std::string source;
+};
+
+DataDirChoice DataDir() {
+  std::error_code ec;
+  if (const char* v = std::getenv("SEMSLAM_DATA_DIR"); v != nullptr && *v != '\0')
+    return {fs::absolute(v, ec).lexically_normal(), "$SEMSLAM_DATA_DIR"};
+  if (SEMSLAM_DATA_DIR_EXPLICIT) return {fs::path(SEMSLAM_DEFAULT_DATA_DIR), "-DSEMSLAM_DATA_DIR at configure time"};
+  const fs::path from_cwd = fs::path("..") / "shared" / "data";
+  if (fs::is_directory(from_cwd, ec))
+    return {fs::absolute(from_cwd, ec).lexically_normal(), "../shared/data from the current directory"};
+  if (fs::is_directory(SEMSLAM_SOURCE_SHARED_DATA_DIR, ec))
+    return {fs::path(SEMSLAM_SOURCE_SHARED_DATA_DIR), "../shared/data beside the source tree"};
+  return {fs::path(SEMSLAM_BUILD_DATA_DIR), "the build's data/ folder (no ../shared/data found)"};
 }
 
 void AddOpenOptions(CLI::App* cmd, ds::OpenOptions* o) {
@@ -62,10 +80,12 @@ void AddOpenOptions(CLI::App* cmd, ds::OpenOptions* o) {
 }
 
 int RunList(bool json) {
-  const fs::path data = DataDir();
+  const DataDirChoice choice = DataDir();
+  const fs::path& data = choice.dir;
   if (json) {
     nlohmann::json j;
     j["data_dir"] = data.string();
+    j["data_dir_source"] = choice.source;
     j["datasets"] = nlohmann::json::array();
     for (const auto& e : kRegistry) {
       std::error_code ec;
@@ -80,7 +100,7 @@ int RunList(bool json) {
     std::cout << j.dump(2) << std::endl;
     return 0;
   }
-  std::cout << "data dir: " << data.string() << " (SEMSLAM_DATA_DIR)\n";
+  std::cout << "data dir: " << data.string() << " (" << choice.source << "; set SEMSLAM_DATA_DIR to change it)\n";
   std::cout << "download one with: cmake --build <build> --target dataset-<name>\n\n";
   for (const auto& e : kRegistry) {
     std::error_code ec;
@@ -133,6 +153,9 @@ int Main(int argc, char** argv) {
       ->required(conv.output.empty());
   convert->add_option("--to", conv.to, "output layout (tum)")->capture_default_str();
   convert->add_flag("--overwrite", conv.overwrite, "replace a non-empty output folder");
+  convert->add_option("--first_frame", conv.first_frame, "first frame index")->capture_default_str();
+  convert->add_option("--stride", conv.stride, "use every n-th frame")->capture_default_str();
+  convert->add_option("--max_frames", conv.max_frames, "at most this many frames (0: all)")->capture_default_str();
   AddOpenOptions(convert, &conv.open);
 
   // list
@@ -140,9 +163,9 @@ int Main(int argc, char** argv) {
   bool list_json = false;
   list->add_flag("--json", list_json, "print JSON");
 
-  int synth_exit = 0;
+  std::function<int()> run_synth;
 #ifdef SEMSLAM_HAVE_SYNTH
-  if (semslam::Status s = semslam::tools::AddSynthSubcommand(app, tool, &synth_exit); !s.ok()) return tool.Fail(s);
+  if (semslam::Status s = semslam::tools::AddSynthSubcommand(app, tool, &run_synth); !s.ok()) return tool.Fail(s);
 #endif
 
   if (const int code = tool.Parse(app); code >= 0) return code;
@@ -157,7 +180,8 @@ int Main(int argc, char** argv) {
     return tool.Exit(semslam::pipeline::RunConvertTool(conv, tool.context()));
   }
   if (list->parsed()) return RunList(list_json);
-  return synth_exit;
+  if (run_synth && app.got_subcommand("synth")) return run_synth();
+  return 0;
 }
 
 }  // namespace

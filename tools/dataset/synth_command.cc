@@ -45,7 +45,7 @@ int Run(SynthCli& c) {
 
 }  // namespace
 
-Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, int* exit_code) {
+Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int()>* run) {
   auto cli = std::make_shared<SynthCli>();
   synth::SynthOptions& o = cli->o;
   cli->context = tool.context();
@@ -103,10 +103,11 @@ Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, int* exit_code) {
   AddDeprecatedAlias(*cmd, "--lat", "--lat_deg", o.origin_lat_deg);
   AddDeprecatedAlias(*cmd, "--lon", "--lon_deg", o.origin_lon_deg);
   AddDeprecatedAlias(*cmd, "--alt", "--alt_m", o.origin_alt_m);
-  cmd->callback([cli, exit_code, &tool]() {
+  // Not a CLI11 callback: those run inside the parse, before the logging flags are applied.
+  *run = [cli, &tool]() {
     cli->context.quiet = tool.quiet();
-    *exit_code = Run(*cli);
-  });
+    return Run(*cli);
+  };
   return Status::Ok();
 }
 

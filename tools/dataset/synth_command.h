@@ -1,7 +1,11 @@
 // `dataset synth`: the synthetic-scene generator's subcommand (libs/synth), registered by the
-// `dataset` tool's main. The callback stores the tool's exit code in *exit_code. Loads the
-// --config file into the subcommand's options when `tool` is "dataset synth".
+// `dataset` tool's main. *run is set to the function that runs it; main calls it after
+// ToolMain::Parse when the subcommand was given, so --quiet and --log_level (applied by Parse)
+// hold for every log line, as in the other tools. Loads the --config file into the
+// subcommand's options when `tool` is "dataset synth".
 #pragma once
+
+#include <functional>
 
 #include <CLI/CLI.hpp>
 
@@ -10,6 +14,6 @@
 
 namespace semslam::tools {
 
-Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, int* exit_code);
+Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int()>* run);
 
 }  // namespace semslam::tools

@@ -23,7 +23,9 @@ int Main(int argc, char** argv) {
       ->required(o.dataset.empty());
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--seed", o.seed, "RANSAC seed")->capture_default_str();
-  app.add_option("--max_frames", o.max_frames, "process at most this many frames (0 = all)")->capture_default_str();
+  app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
+  app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
+  app.add_option("--max_frames", o.max_frames, "at most this many frames (0: all)")->capture_default_str();
   app.add_option("--layout", o.layout, "dataset layout or auto")->capture_default_str();
   app.add_option("--detector", detector, "fast, shi_tomasi or orb")->capture_default_str();
   app.add_option("--max_features", o.odometry.tracker.max_features, "target number of tracked features")

@@ -8,10 +8,23 @@
 
 namespace semslam {
 
+namespace {
+
+// The rate part of a progress line: items per second, or seconds per item below one per second
+// ("0.0/s" says nothing about a 25 s step); none from fewer than two items or under 50 ms, where
+// the count is too small or the clock too coarse for a rate.
+std::string FormatRate(const ProgressInfo& p) {
+  if (p.done < 2 || p.elapsed_s < 0.05 || !(p.rate_per_s > 0)) return "";
+  if (p.rate_per_s >= 1.0) return fmt::format("  {:.1f}/s", p.rate_per_s);
+  return fmt::format("  {:.1f} s each", 1.0 / p.rate_per_s);
+}
+
+}  // namespace
+
 std::string FormatProgress(const ProgressInfo& p) {
   std::string out = p.total > 0 ? fmt::format("[{}/{}] {}", p.done, p.total, p.label)
                                 : fmt::format("[{}] {}", p.done, p.label);
-  out += fmt::format("  {:.1f}/s", p.rate_per_s);
+  out += FormatRate(p);
   if (p.total > 0 && p.done < p.total) out += fmt::format("  ETA {:.0f} s", p.eta_s);
   if (p.total > 0 && p.done >= p.total) out += fmt::format("  done in {:.1f} s", p.elapsed_s);
   return out;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "semslam/core/file_util.h"
+#include "semslam/datasets/frame_selection.h"
 #include "semslam/io/calibration_io.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/imu_io.h"
@@ -220,6 +221,7 @@ Status ConvertOptions::Check() const {
   std::error_code ec;
   if (fs::exists(output, ec) && fs::equivalent(input, output, ec))
     return InvalidArgument("output " + output.string() + " is the input folder");
+  if (stride == 0) return InvalidArgument("--stride must be >= 1");
   return open.Check();
 }
 
@@ -258,11 +260,11 @@ struct ConvertNaming {
   int decimals = 6;
 };
 
-ConvertNaming ChooseNaming(const FrameSource& src) {
+ConvertNaming ChooseNaming(const FrameSource& src, const std::vector<size_t>& frames) {
   std::set<std::string> names;
   bool names_ok = true;
   bool whole_us = true;
-  for (size_t i = 0; i < src.size(); ++i) {
+  for (size_t i : frames) {
     const std::string n = src.frame_name(i);
     if (n.empty() || n.find('/') != std::string::npos || !names.insert(n).second) names_ok = false;
     if (src.stamp(i) % 1000 != 0) whole_us = false;
@@ -275,17 +277,17 @@ ConvertNaming ChooseNaming(const FrameSource& src) {
 
 // rgb/, depth/ (5000 units per metre; depth beyond 13.107 m written as 0 and counted), rgb.txt,
 // depth.txt into `dir`.
-Status WriteConvertedFrames(const FrameSource& src, const ConvertNaming& naming, const ConvertOptions& options,
-                            const fs::path& dir, ConvertSummary* sum) {
+Status WriteConvertedFrames(const FrameSource& src, const std::vector<size_t>& frames, const ConvertNaming& naming,
+                            const ConvertOptions& options, const fs::path& dir, ConvertSummary* sum) {
   std::ostringstream rgb_txt, depth_txt;
   rgb_txt << "# colour images\n# converted by semslam dataset convert from " << src.root().string() << " ("
           << src.layout() << ")\n# timestamp filename\n";
   depth_txt << "# depth images (16-bit PNG, 5000 units per metre, 0 = invalid)\n# converted by semslam dataset "
                "convert from "
             << src.root().string() << " (" << src.layout() << ")\n# timestamp filename\n";
-  Progress progress("convert", src.size(), options.progress);
+  Progress progress("convert", frames.size(), options.progress);
   const double max_depth_m = 65535.0 / 5000.0;
-  for (size_t i = 0; i < src.size(); ++i) {
+  for (size_t i : frames) {
     ReadOptions ro;
     ro.imu = false;
     SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, src.Read(i, ro));
@@ -320,8 +322,8 @@ Status WriteConvertedFrames(const FrameSource& src, const ConvertNaming& naming,
 }
 
 // imu.csv (or accelerometer.txt for accelerometer-only data); sets the calibration's IMU rate.
-Status WriteConvertedImu(const FrameSource& src, const fs::path& dir, io::Calibration* calib, ConvertSummary* sum) {
-  const ImuSamples& imu = src.imu();
+Status WriteConvertedImu(const FrameSource& src, const ImuSamples& imu, const fs::path& dir, io::Calibration* calib,
+                         ConvertSummary* sum) {
   if (imu.empty()) return Status::Ok();
   std::vector<int64_t> t;
   for (const auto& x : imu) t.push_back(x.t_ns);
@@ -343,18 +345,19 @@ Status WriteConvertedImu(const FrameSource& src, const fs::path& dir, io::Calibr
 }
 
 // calibration.yaml (+ the IMU files) and TUM's camera.txt line.
-Status WriteConvertedCalibration(const FrameSource& src, const fs::path& dir, ConvertSummary* sum) {
+Status WriteConvertedCalibration(const FrameSource& src, const std::vector<size_t>& frames, const ImuSamples& imu,
+                                 const fs::path& dir, ConvertSummary* sum) {
   io::Calibration calib;
   calib.camera = src.camera();
   calib.depth_units_per_metre = 5000.0;
   calib.imu_from_cam = src.imu_from_cam();
   {
     std::vector<int64_t> t;
-    for (size_t i = 0; i < src.size(); ++i) t.push_back(src.stamp(i));
+    for (size_t i : frames) t.push_back(src.stamp(i));
     const double dt = internal::MedianIntervalSeconds(t);
     calib.camera_rate_hz = dt > 0 ? 1.0 / dt : 0.0;
   }
-  SEMSLAM_RETURN_IF_ERROR(WriteConvertedImu(src, dir, &calib, sum));
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedImu(src, imu, dir, &calib, sum));
   SEMSLAM_RETURN_IF_ERROR(io::WriteCalibrationYaml(dir / "calibration.yaml", calib));
   // TUM-style camera line (vision.in.tum.de file formats): fx fy cx cy d0 d1 d2 d3 d4.
   std::ostringstream c;
@@ -371,6 +374,46 @@ Status WriteConvertedCalibration(const FrameSource& src, const fs::path& dir, Co
   return AtomicWriteString(dir / "camera.txt", c.str());
 }
 
+// [first, last] of the sorted stamps t that cover [t0, t1]: the last one at or before t0 through
+// the first one at or after t1 (all of them when the span lies beyond either end).
+std::pair<size_t, size_t> CoveringRange(const std::vector<int64_t>& t, int64_t t0, int64_t t1) {
+  if (t.empty()) return {0, 0};
+  size_t a = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), t0) - t.begin());
+  a = a > 0 ? a - 1 : 0;
+  size_t b = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), t1) - t.begin());
+  b = std::min(b, t.size() - 1);
+  return {a, b};
+}
+
+// The GT and IMU samples a selection keeps: those covering the selected frames' time span (every
+// sample when the selection is all frames, so a plain convert copies them unchanged).
+struct SelectedStreams {
+  std::optional<Trajectory> gt;
+  ImuSamples imu;
+};
+
+Expected<SelectedStreams> SelectStreams(const FrameSource& src, const std::vector<size_t>& frames, bool all) {
+  SelectedStreams out;
+  out.gt = src.ground_truth();
+  out.imu = src.imu();
+  if (all || frames.empty()) return out;
+  const int64_t t0 = src.stamp(frames.front()), t1 = src.stamp(frames.back());
+  if (out.gt && !out.gt->empty()) {
+    const auto [a, b] = CoveringRange(out.gt->stamps(), t0, t1);
+    Trajectory kept;
+    for (size_t k = a; k <= b; ++k) SEMSLAM_RETURN_IF_ERROR(kept.Append(out.gt->stamp(k), out.gt->pose(k)));
+    out.gt = std::move(kept);
+  }
+  if (!out.imu.empty()) {
+    std::vector<int64_t> t;
+    for (const auto& x : out.imu) t.push_back(x.t_ns);
+    const auto [a, b] = CoveringRange(t, t0, t1);
+    out.imu = ImuSamples(out.imu.begin() + static_cast<std::ptrdiff_t>(a),
+                         out.imu.begin() + static_cast<std::ptrdiff_t>(b) + 1);
+  }
+  return out;
+}
+
 }  // namespace
 
 Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
@@ -383,6 +426,10 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
   ConvertSummary sum;
   sum.input_layout = src->layout();
   sum.input_diagnostics = src->diagnostics();
+  const FrameSelection selection{options.first_frame, options.stride, options.max_frames};
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> frames,
+                           SelectFrameIndices(selection, src->size(), options.input.string()));
+  SEMSLAM_ASSIGN_OR_RETURN(const SelectedStreams streams, SelectStreams(*src, frames, selection.SelectsAll()));
 
   const fs::path out_abs = fs::absolute(options.output).lexically_normal();
   TempDirGuard tmp;
@@ -392,16 +439,16 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "rgb"));
   if (src->has_depth()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "depth"));
 
-  const ConvertNaming naming = ChooseNaming(*src);
-  SEMSLAM_RETURN_IF_ERROR(WriteConvertedFrames(*src, naming, options, tmp.dir, &sum));
-  if (const auto& gt = src->ground_truth()) {
+  const ConvertNaming naming = ChooseNaming(*src, frames);
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedFrames(*src, frames, naming, options, tmp.dir, &sum));
+  if (const auto& gt = streams.gt) {
     io::TrajectoryWriteOptions wo;
     wo.format = io::TrajectoryFormat::kTum;
     wo.stamp_decimals = naming.decimals;
     SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(tmp.dir / "groundtruth.txt", *gt, wo));
     sum.gt_poses = gt->size();
   }
-  SEMSLAM_RETURN_IF_ERROR(WriteConvertedCalibration(*src, tmp.dir, &sum));
+  SEMSLAM_RETURN_IF_ERROR(WriteConvertedCalibration(*src, frames, streams.imu, tmp.dir, &sum));
 
   // Commit: replace the output folder by the finished temporary one.
   if (fs::exists(out_abs, ec)) {

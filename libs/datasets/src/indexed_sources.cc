@@ -387,4 +387,125 @@ Status LoadRedwood(const fs::path& root, const OpenOptions& options, SourceSpec*
   return Status::Ok();
 }
 
+namespace {
+
+// The posed RGB-D folder's colour images in frame order: numbered names ("00090.png") by number,
+// others by name. *numbers holds each image's number (its index when the names are not all numbers).
+std::vector<fs::path> PosedRgbdImages(const fs::path& cdir, std::vector<int64_t>* numbers) {
+  std::vector<fs::path> images;
+  for (const auto& p : SortedEntries(cdir)) {
+    const std::string ext = LowerCase(p.extension().string());
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") images.push_back(p);
+  }
+  static const std::regex digits("[0-9]{1,18}");
+  bool numbered = true;
+  for (const auto& p : images) numbered = numbered && std::regex_match(p.stem().string(), digits);
+  auto number = [](const fs::path& p) { return std::stoll(p.stem().string()); };
+  if (numbered)
+    std::stable_sort(images.begin(), images.end(),
+                     [&](const fs::path& a, const fs::path& b) { return number(a) < number(b); });
+  numbers->clear();
+  for (size_t k = 0; k < images.size(); ++k)
+    numbers->push_back(numbered ? number(images[k]) : static_cast<int64_t>(k));
+  // Two images of one number (00090.png and 00090.jpg): keep the first.
+  for (size_t k = images.size(); k-- > 1;)
+    if ((*numbers)[k] == (*numbers)[k - 1]) {
+      images.erase(images.begin() + static_cast<std::ptrdiff_t>(k));
+      numbers->erase(numbers->begin() + static_cast<std::ptrdiff_t>(k));
+    }
+  return images;
+}
+
+// poses.txt: one row-major camera-to-world matrix per line (16 numbers, or 12 for 3x4), "#"
+// comments and blank lines skipped. A pose that is not a finite rigid transform is a diagnostic
+// (nullopt in its place); a line of another shape is a parse error naming file:line.
+Expected<std::vector<std::optional<Rigid3d>>> ReadPoseLines(const fs::path& path, PoseErrors* errors) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path.string() + ": cannot open");
+  std::vector<std::optional<Rigid3d>> poses;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::vector<std::string> tok = SplitWhitespace(line);
+    if (tok.empty() || tok.front()[0] == '#') continue;
+    if (tok.size() != 16 && tok.size() != 12)
+      return ParseError(path.string(), n,
+                        "expected a row-major 4x4 camera-to-world matrix (16 numbers), found " +
+                            std::to_string(tok.size()) + " tokens");
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    for (size_t k = 0; k < tok.size(); ++k)
+      if (!ParseDouble(tok[k], &m(static_cast<int>(k / 4), static_cast<int>(k % 4)), true))
+        return ParseError(path.string(), n, "expected a number, found '" + tok[k] + "'");
+    std::string code;
+    const std::string problem = RigidTransformProblem(m, &code);
+    if (!problem.empty()) {
+      errors->Add(code, path.string() + ":" + std::to_string(n) + ": " + problem +
+                            ", expected a finite rigid 4x4 camera-to-world matrix");
+      poses.push_back(std::nullopt);
+      continue;
+    }
+    poses.push_back(Rigid3d::FromMatrix(m));
+  }
+  return poses;
+}
+
+}  // namespace
+
+// Generic posed RGB-D folder (DeepVideoMVS, many MVS / NeRF exports): images/ (or color/), depth/
+// with the same file stems (16-bit PNG, millimetres), K.txt (3x3 intrinsics of the images) and
+// poses.txt (one camera-to-world matrix per image, in frame order). docs/datasets.md.
+Status LoadPosedRgbd(const fs::path& root, const OpenOptions& options, SourceSpec* spec) {
+  spec->layout = "posed_rgbd";
+  spec->root = root;
+  fs::path cdir;
+  for (const char* n : {"images", "color"})
+    if (cdir.empty() && fs::is_directory(root / n)) cdir = root / n;
+  if (cdir.empty() || !fs::is_directory(root / "depth"))
+    return NotFound(root.string() + ": no images/ (or color/) and depth/ folders (posed RGB-D layout)");
+  const fs::path kfile = root / "K.txt";
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<double> k, ReadNumbers(kfile));
+  if (k.size() != 9)
+    return ParseError(kfile.string(), 0,
+                      "expected a 3x3 intrinsic matrix (9 numbers), found " + std::to_string(k.size()));
+  if (!(k[0] > 0 && k[4] > 0) || k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1)
+    return ParseError(kfile.string(), 0, "expected [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  spec->camera = Camera::Pinhole(0, 0, k[0], k[4], k[2], k[5]);
+  spec->depth_units_per_metre = 1000.0;
+  spec->invalid_raw = {0, 65535};
+
+  std::vector<int64_t> numbers;
+  const std::vector<fs::path> images = PosedRgbdImages(cdir, &numbers);
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string stem = images[i].stem().string();
+    spec->frames.push_back({FrameNumberStamp(numbers[i]), stem, images[i], {}, root / "depth" / (stem + ".png")});
+  }
+
+  const fs::path pose_file = root / "poses.txt";
+  if (!fs::exists(pose_file)) return Status::Ok();
+  PoseErrors errors;
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<std::optional<Rigid3d>> poses, ReadPoseLines(pose_file, &errors));
+  errors.Report(spec, "poses");
+  if (poses.size() != spec->frames.size()) {
+    // A window copied out of a longer sequence keeps the sequence's poses.txt: which line belongs
+    // to which image cannot be told, so no pose is guessed.
+    spec->Add(Severity::kWarning, "gt_count_mismatch",
+              pose_file.string() + " holds " + std::to_string(poses.size()) + " poses for " +
+                  std::to_string(spec->frames.size()) + " images in " + cdir.string() +
+                  " (expected one pose per image, line k = k-th image in frame order); reading the frames "
+                  "without ground truth");
+    return Status::Ok();
+  }
+  spec->frame_gt = std::move(poses);
+  bool any = false;
+  for (const auto& g : spec->frame_gt) any = any || g.has_value();
+  if (!any) {
+    spec->frame_gt.clear();
+    return Status::Ok();
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(Trajectory t, TrajectoryFromFrames(spec->frames, spec->frame_gt));
+  spec->gt = std::move(t);
+  return Status::Ok();
+}
+
 }  // namespace semslam::datasets::internal

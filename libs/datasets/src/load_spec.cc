@@ -9,7 +9,7 @@ namespace semslam::datasets {
 namespace fs = std::filesystem;
 
 std::vector<std::string> SupportedLayouts() {
-  return {"tum", "icl_nuim", "7scenes", "3dmatch", "replica", "redwood", "euroc", "eth3d", "synth"};
+  return {"tum", "icl_nuim", "7scenes", "3dmatch", "replica", "redwood", "euroc", "eth3d", "synth", "posed_rgbd"};
 }
 
 namespace {
@@ -44,6 +44,13 @@ bool IsRedwoodDir(const fs::path& d) {
   return (fs::is_directory(d / "color", ec) || fs::is_directory(d / "image", ec)) && fs::is_directory(d / "depth", ec);
 }
 
+// images/ (or color/) + depth/ + K.txt + poses.txt: the generic posed RGB-D folder.
+bool IsPosedRgbdDir(const fs::path& d) {
+  std::error_code ec;
+  return (fs::is_directory(d / "images", ec) || fs::is_directory(d / "color", ec)) &&
+         fs::is_directory(d / "depth", ec) && Exists(d / "K.txt") && Exists(d / "poses.txt");
+}
+
 bool HasSevenScenesSequences(const fs::path& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
@@ -73,6 +80,7 @@ Expected<std::string> DetectLayout(const fs::path& path) {
     if (internal::LoadSevenScenes(path, o, "", &probe).ok()) return probe.layout;
     return std::string("3dmatch");
   }
+  if (IsPosedRgbdDir(path)) return std::string("posed_rgbd");
   if (IsReplica(path)) return std::string("replica");
   if (IsRedwoodDir(path)) return std::string("redwood");
   for (const auto& e : fs::directory_iterator(path, ec))
@@ -80,8 +88,8 @@ Expected<std::string> DetectLayout(const fs::path& path) {
   return NotFound(path.string() +
                   ": no known dataset layout (looked for semslam_synth.json; mav0/ (EuRoC); rgb.txt (TUM, ETH3D "
                   "with calibration.txt); associations.txt or *.gt.freiburg (ICL-NUIM); frame-XXXXXX.color.* "
-                  "(7-Scenes/3DMatch, also in seq-XX/); results/ + traj.txt or cam_params.json (Replica); "
-                  "color/ + depth/ (Redwood))");
+                  "(7-Scenes/3DMatch, also in seq-XX/); images/ or color/ + depth/ + K.txt + poses.txt (posed RGB-D); "
+                  "results/ + traj.txt or cam_params.json (Replica); color/ + depth/ (Redwood))");
 }
 
 namespace internal {
@@ -124,6 +132,8 @@ Expected<SourceSpec> LoadSpec(const fs::path& path_in, const OpenOptions& option
     s = internal::LoadRedwood(path, options, &spec);
   } else if (layout == "euroc") {
     s = internal::LoadEuroc(path, options, &spec);
+  } else if (layout == "posed_rgbd") {
+    s = internal::LoadPosedRgbd(path, options, &spec);
   } else {
     return InvalidArgument("unknown layout '" + layout + "'");
   }

@@ -318,6 +318,15 @@ void SetDepthSize(SourceSpec* spec, const std::vector<bool>& frame_missing) {
   spec->depth_height = pick.second;
 }
 
+// The largest plausible median depth (m) of a dataset stored at `units_per_metre`: 20 m (indoor
+// RGB-D sensors), or half the range the 16-bit PNG holds when the dataset chose a coarser scale
+// for longer ranges (semslam's terrain synth: 200/m, 327 m; 1000/m: 32.8 m). The scale is the
+// dataset's own declaration, so outdoor data stored at an outdoor scale passes.
+double PlausibleMedianDepthMax(double units_per_metre) {
+  if (!(units_per_metre > 0)) return 20.0;
+  return std::max(20.0, 0.5 * 65535.0 / units_per_metre);
+}
+
 // 4c. Sample decode of the middle frame whose files exist: depth type, size and scale
 // plausibility, and that frame's colour.
 void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing) {
@@ -340,14 +349,16 @@ void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing)
       const DepthStats st = ComputeDepthStats(*d);
       if (st.valid == 0) {
         spec->Add(Severity::kWarning, "depth_empty", p.string() + ": sampled depth frame has no valid pixel");
-      } else if (st.median_m < 0.1 || st.median_m > 20.0) {
-        char buf[512];
+      } else if (const double max_m = PlausibleMedianDepthMax(spec->depth_units_per_metre);
+                 st.median_m < 0.1 || st.median_m > max_m) {
+        char buf[640];
         std::snprintf(buf, sizeof(buf),
-                      "%s: median depth %.3f m at %g units per metre is implausible for an indoor RGB-D "
-                      "camera (expected 0.1-20 m); the depth scale is probably wrong (raw median %.0f: "
-                      "1000/m would give %.3f m, 5000/m %.3f m)",
-                      p.string().c_str(), st.median_m, spec->depth_units_per_metre,
-                      st.median_m * spec->depth_units_per_metre, st.median_m * spec->depth_units_per_metre / 1000.0,
+                      "%s: median depth %.3f m at %g units per metre is implausible (expected 0.1-%.4g m: up to "
+                      "20 m, or half of the %.4g m the 16-bit depth can hold at this scale); the depth scale is "
+                      "probably wrong (raw median %.0f: 1000/m would give %.3f m, 5000/m %.3f m)",
+                      p.string().c_str(), st.median_m, spec->depth_units_per_metre, max_m,
+                      65535.0 / spec->depth_units_per_metre, st.median_m * spec->depth_units_per_metre,
+                      st.median_m * spec->depth_units_per_metre / 1000.0,
                       st.median_m * spec->depth_units_per_metre / 5000.0);
         spec->Add(Severity::kWarning, "depth_scale_implausible", buf);
       }

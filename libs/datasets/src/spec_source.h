@@ -66,6 +66,7 @@ Status LoadSevenScenes(const std::filesystem::path& root, const OpenOptions& opt
 Status LoadReplica(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadRedwood(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadEuroc(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
+Status LoadPosedRgbd(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 
 // ---- helpers shared by the readers ----
 

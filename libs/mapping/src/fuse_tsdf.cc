@@ -15,6 +15,7 @@
 #include "semslam/core/label_set.h"
 #include "semslam/core/logging.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/datasets/frame_selection.h"
 #include "semslam/io/segmentation_folder.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
@@ -255,12 +256,10 @@ Expected<std::vector<Selected>> SelectFrames(const FuseTsdfOptions& options, con
   const int64_t tol_ns = static_cast<int64_t>(options.max_pose_time_diff_s * 1e9);
   std::vector<Selected> selected;
   std::optional<Rigid3d> last_key;
-  if (options.first_frame >= source.size())
-    return InvalidArgument(fmt::format("--first_frame {} is past the end of {}: it has {} frames (0 .. {})",
-                                       options.first_frame, options.dataset.string(), source.size(),
-                                       source.size() == 0 ? 0 : source.size() - 1));
-  for (size_t i = options.first_frame; i < source.size(); i += options.stride) {
-    if (options.max_frames > 0 && summary->frames_selected >= options.max_frames) break;
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> indices,
+                           datasets::SelectFrameIndices({options.first_frame, options.stride, options.max_frames},
+                                                        source.size(), options.dataset.string()));
+  for (size_t i : indices) {
     ++summary->frames_selected;
     const int64_t t = source.stamp(i);
     const auto pose = traj.PoseAt(t, PoseLookup::Interpolated(tol_ns, tol_ns));

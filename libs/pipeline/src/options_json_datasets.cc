@@ -9,7 +9,7 @@ namespace semslam::datasets {
 SEMSLAM_JSON_DEFINE_FIELDS(SummaryOptions, depth_samples)
 SEMSLAM_JSON_DEFINE_FIELDS(OpenOptions, layout, max_time_diff_s, time_offset_s, fail_on_error_diagnostics, max_gt_gap_s)
 // Skipped: progress (callback).
-SEMSLAM_JSON_DEFINE_FIELDS(ConvertOptions, input, output, to, open, overwrite)
+SEMSLAM_JSON_DEFINE_FIELDS(ConvertOptions, input, output, to, open, overwrite, first_frame, stride, max_frames)
 
 // The one definition is datasets::SummaryToJson (what `dataset info --json` prints): layout, root,
 // frames, first_stamp_s / last_stamp_s (decimal strings, 9 digits), duration_s, rate_hz,

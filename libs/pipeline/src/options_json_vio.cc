@@ -73,6 +73,8 @@ void to_json(nlohmann::json& j, const VioRunOptions& o) {
        {"out_dir", o.out_dir},
        {"layout", o.layout},
        {"seed", o.seed},
+       {"first_frame", o.first_frame},
+       {"stride", o.stride},
        {"max_frames", o.max_frames},
        {"labels_dir", o.labels_dir},
        {"dynamic_classes", o.dynamic_classes},
@@ -104,6 +106,8 @@ void from_json(const nlohmann::json& j, VioRunOptions& o) {
   j.at("out_dir").get_to(o.out_dir);
   j.at("layout").get_to(o.layout);
   j.at("seed").get_to(o.seed);
+  j.at("first_frame").get_to(o.first_frame);
+  j.at("stride").get_to(o.stride);
   j.at("max_frames").get_to(o.max_frames);
   j.at("labels_dir").get_to(o.labels_dir);
   j.at("dynamic_classes").get_to(o.dynamic_classes);

@@ -186,16 +186,58 @@ Expected<std::vector<uint16_t>> LoadIndoorMap(const fs::path& path, const std::v
   return map;
 }
 
-fs::path DefaultModelsRoot() {
-  if (const char* env = std::getenv("SEMSLAM_MODELS_DIR"); env != nullptr && *env != '\0') return fs::path(env);
-  const fs::path relative = fs::path("..") / "shared" / "models";
+namespace {
+
+// The default models roots in the order DefaultModelsRoot tries them, absolute, each with what it is.
+struct RootCandidate {
+  fs::path dir;
+  std::string what;
+  bool usable = false;  // set (the env var) or an existing folder
+};
+
+std::vector<RootCandidate> DefaultModelsRootCandidates() {
+  std::vector<RootCandidate> c;
   std::error_code ec;
-  if (fs::is_directory(relative, ec)) return fs::absolute(relative, ec);
+  const char* env = std::getenv("SEMSLAM_MODELS_DIR");
+  if (env != nullptr && *env != '\0') {
+    c.push_back({fs::absolute(env, ec).lexically_normal(), "$SEMSLAM_MODELS_DIR", true});
+    return c;
+  }
+  const fs::path from_cwd = fs::absolute(fs::path("..") / "shared" / "models", ec).lexically_normal();
+  c.push_back({from_cwd, "../shared/models from the current directory", fs::is_directory(from_cwd, ec)});
 #ifdef SEMSLAM_SOURCE_DIR
-  const fs::path from_source = fs::path(SEMSLAM_SOURCE_DIR) / ".." / "shared" / "models";
-  if (fs::is_directory(from_source, ec)) return fs::weakly_canonical(from_source, ec);
+  const fs::path from_source = (fs::path(SEMSLAM_SOURCE_DIR) / ".." / "shared" / "models").lexically_normal();
+  c.push_back({from_source, "../shared/models beside the source tree", fs::is_directory(from_source, ec)});
 #endif
-  return relative;
+  return c;
+}
+
+// Why a relative path of a model config is not found: the models root it was resolved against,
+// the default roots that were tried (absolute, with which exist), the option and the env var.
+std::string ModelsRootHint(const fs::path& models_root) {
+  std::error_code ec;
+  const fs::path root = fs::absolute(models_root, ec).lexically_normal();
+  std::string hint = "relative paths are resolved against the models root " + root.string();
+  if (root == DefaultModelsRoot()) {
+    hint += " (the default; searched:";
+    for (const RootCandidate& r : DefaultModelsRootCandidates())
+      hint += " " + r.dir.string() + " [" + r.what + (r.usable ? "" : ", absent") + "]";
+    if (!std::getenv("SEMSLAM_MODELS_DIR") || !*std::getenv("SEMSLAM_MODELS_DIR"))
+      hint += "; $SEMSLAM_MODELS_DIR is not set";
+    hint += ")";
+  } else {
+    hint += " (--models_root)";
+  }
+  return hint + ": pass --models_root DIR (the folder holding the models) or set SEMSLAM_MODELS_DIR";
+}
+
+}  // namespace
+
+fs::path DefaultModelsRoot() {
+  const std::vector<RootCandidate> candidates = DefaultModelsRootCandidates();
+  for (const RootCandidate& c : candidates)
+    if (c.usable) return c.dir;
+  return candidates.front().dir;  // none exists: the first, absolute, so messages name a full path
 }
 
 namespace {
@@ -248,7 +290,8 @@ struct Reader {
 
 fs::path Resolve(const fs::path& p, const fs::path& root) {
   if (p.empty() || p.is_absolute()) return p;
-  return root / p;
+  std::error_code ec;
+  return fs::absolute(root / p, ec);  // messages and later opens name a full path, whatever the cwd
 }
 
 }  // namespace
@@ -274,6 +317,11 @@ Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& y
   if (model.empty()) return ParseError(yaml_path.string(), 0, "'model' (the network file) is required");
   c.model_path = Resolve(model, models_root);
   c.config_path = Resolve(second, models_root);
+  std::error_code ec;
+  if (fs::path(model).is_relative() && !fs::is_directory(models_root, ec))
+    return NotFound(yaml_path.string() + ": model '" + model + "' not found: the models root " +
+                    fs::absolute(models_root, ec).lexically_normal().string() + " does not exist; " +
+                    ModelsRootHint(models_root));
 
   std::string framework = "auto";
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "framework", &framework));
@@ -352,6 +400,9 @@ Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& y
     SEMSLAM_RETURN_IF_ERROR(r.Get(root, "class_file", &class_file));
     if (class_file.empty()) return ParseError(yaml_path.string(), 0, "set 'classes' (a list) or 'class_file'");
     auto names = ReadClassNames(Resolve(class_file, models_root));
+    if (!names.ok() && names.status().code() == StatusCode::kNotFound && fs::path(class_file).is_relative())
+      return NotFound(yaml_path.string() + ": class_file '" + class_file + "' not found: " +
+                      names.status().message() + "; " + ModelsRootHint(models_root));
     if (!names.ok()) return names.status().WithContext(yaml_path.string());
     c.class_names = std::move(*names);
   }

@@ -263,6 +263,9 @@ Status SynthOptions::Check() const {
   if (!(origin_lat_deg >= -90 && origin_lat_deg <= 90 && origin_lon_deg >= -180 && origin_lon_deg <= 360))
     return InvalidArgument("geo origin latitude must be in [-90, 90] and longitude in [-180, 360]");
   SEMSLAM_RETURN_IF_ERROR(ResolveStyle(*this).status());
+  if (geo_reference && scene != SceneKind::kTerrain)
+    return InvalidArgument("--geo geo-references the terrain scene's local ENU frame; the indoor scene has no "
+                           "geographic frame (pass --scene terrain, or leave out --geo)");
   SEMSLAM_RETURN_IF_ERROR(MakeCamera(*this).status());
   SEMSLAM_RETURN_IF_ERROR(imu.Check());
   SEMSLAM_RETURN_IF_ERROR(depth_noise.Check());

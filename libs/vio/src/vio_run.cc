@@ -9,6 +9,7 @@
 #include "semslam/core/label_set.h"
 #include "semslam/core/trajectory.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/datasets/frame_selection.h"
 #include "semslam/io/segmentation_folder.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/vio/depth_registration.h"
@@ -26,6 +27,7 @@ Rigid3d DefaultKinectColorFromDepth() {
 Status VioRunOptions::Check() const {
   if (dataset.empty()) return InvalidArgument("--dataset is required");
   if (out_dir.empty()) return InvalidArgument("--out is required");
+  if (stride == 0) return InvalidArgument("--stride must be >= 1");
   if (unregistered_depth != "register" && unregistered_depth != "as_is")
     return InvalidArgument("unregistered_depth must be 'register' or 'as_is', got '" + unregistered_depth + "'");
   if (!(depth_fx > 0 && depth_fy > 0)) return InvalidArgument("depth_fx / depth_fy must be > 0");
@@ -136,6 +138,7 @@ Status Summarize(const std::vector<FrameResult>& results, const TimingStats& tim
                  VioSummary* summary) {
   bool ever = false;
   std::optional<size_t> gap_start;
+  size_t previous_index = 0;  // the last frame before r (indices step by --stride)
   double feat = 0, inl = 0;
   for (const FrameResult& r : results) {
     feat += r.num_features;
@@ -145,13 +148,14 @@ Status Summarize(const std::vector<FrameResult>& results, const TimingStats& tim
     if (r.state == TrackingState::kReinitialized) ++summary->reinitializations;
     if (ok) {
       ++summary->tracked_frames;
-      if (gap_start) summary->gaps.emplace_back(*gap_start, r.index - 1);
+      if (gap_start) summary->gaps.emplace_back(*gap_start, previous_index);
       gap_start.reset();
       ever = true;
     } else {
       ++summary->lost_frames;
       if (!gap_start) gap_start = r.index;
     }
+    previous_index = r.index;
   }
   if (gap_start) summary->gaps.emplace_back(*gap_start, results.back().index);
   summary->frames = results.size();
@@ -217,8 +221,11 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   open.layout = options.layout;
   SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(options.dataset, open));
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
-  const size_t n = options.max_frames > 0 ? std::min(options.max_frames, source->size()) : source->size();
-  if (n == 0) return FailedPrecondition(options.dataset.string() + ": dataset has no frames");
+  if (source->size() == 0) return FailedPrecondition(options.dataset.string() + ": dataset has no frames");
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> frames,
+                           datasets::SelectFrameIndices({options.first_frame, options.stride, options.max_frames},
+                                                        source->size(), options.dataset.string()));
+  const size_t n = frames.size();
 
   VioSummary summary;
   DepthSetup depth_setup = ResolveDepth(*source, &options, &summary);
@@ -239,7 +246,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   read.imu = false;
   Progress progress("vio", n, options.progress ? options.progress : SilentProgress());
   TimingStats timings;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i : frames) {
     SEMSLAM_ASSIGN_OR_RETURN(FrameInputs in,
                              ReadFrameInputs(*source, i, read, &depth_setup, options, dynamic, &summary));
     FrameResult r = odometry.Process(i, in.t_ns, in.gray, in.depth, in.mask.empty() ? nullptr : &in.mask);

@@ -64,6 +64,12 @@ struct ConvertOptions {
   std::string to = "tum";  // only "tum" for now
   OpenOptions open;        // how the input is read (layout, association tolerance)
   bool overwrite = false;  // replace an existing non-empty output folder
+  // Frame selection (SelectFrameIndices, as fuse_tsdf and vio_run): frames first_frame,
+  // first_frame + stride, ... (at most max_frames, 0 = all). With a selection, GT poses and IMU
+  // samples are kept over the selected frames' time span (plus the one sample either side).
+  size_t first_frame = 0;
+  size_t stride = 1;
+  size_t max_frames = 0;
   ProgressCallback progress = SilentProgress();
   Status Check() const;
 };
@@ -77,7 +83,8 @@ struct ConvertSummary {
   std::vector<Diagnostic> input_diagnostics;
 };
 
-// Writes OUT/{rgb/,depth/,rgb.txt,depth.txt,groundtruth.txt,calibration.yaml,camera.txt} (and
+// Writes OUT/{rgb/,depth/,rgb.txt,depth.txt,groundtruth.txt,calibration.yaml,camera.txt} of the
+// selected frames (and
 // imu.csv or accelerometer.txt when the input has IMU data): colour as PNG, depth as 16-bit PNG
 // at 5000 units per metre, frame names kept ("rgb/<name>.png"), stamps exact (6 decimals when
 // every stamp is a whole microsecond, else 9), GT as world_from_cam. The folder is built under

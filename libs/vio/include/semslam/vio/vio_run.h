@@ -23,7 +23,11 @@ struct VioRunOptions {
   std::filesystem::path out_dir;     // outputs (created)
   std::string layout = "auto";
   uint64_t seed = 1;
-  size_t max_frames = 0;             // 0 = all frames
+  // Frame selection (datasets::SelectFrameIndices, as fuse_tsdf): frames first_frame,
+  // first_frame + stride, ... (at most max_frames, 0 = all). Outputs hold the selected frames only.
+  size_t first_frame = 0;
+  size_t stride = 1;
+  size_t max_frames = 0;
   // Dynamic-object filter: a `segment` output folder (labels/<frame name>.png, 16-bit class ids)
   // and the class ids whose pixels are ignored by the front-end. Empty folder = no filter.
   std::filesystem::path labels_dir;

@@ -1,0 +1,173 @@
+// Issue 15 items 6 and 11 with the tools as the docs show them: where the models root and the
+// data dir are looked for (and what the error says when they are not found), `dataset info` on
+// the project's own terrain data, `dataset synth --geo` on an indoor scene, progress rates, and
+// `dataset synth` logging like the other tools.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "semslam/core/progress.h"
+#include "test_paths.h"
+
+namespace semslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Bin(const std::string& tool) { return (semslam::testing::BinDir() / tool).string(); }
+std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// stdout and stderr of a command, apart.
+struct RunResult {
+  int rc = -1;
+  std::string out, err;
+};
+RunResult RunSplit(const std::string& cmd, const fs::path& dir) {
+  RunResult r;
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  r.rc = semslam::testing::RunCommand("( (" + cmd + ") >" + Q(out) + " 2>" + Q(err) + " )");
+  std::ifstream o(out), e(err);
+  r.out.assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
+  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  return r;
+}
+
+std::string Synth(const fs::path& dir, const std::string& extra) {
+  return Bin("dataset") + " synth --out " + Q(dir) + " --frames 6 --width 96 --height 72 " + extra;
+}
+
+// ---- item 6: models root and data dir -----------------------------------------------------------
+
+// segment --dataset D --model_config configs/models/espnetv2_voc.yaml --out O (docs/tools/segment.md)
+// with $SEMSLAM_MODELS_DIR pointing at a folder without the models: the error names the config,
+// the models root as an absolute path, --models_root and SEMSLAM_MODELS_DIR.
+TEST(ModelsRoot, MissingModelsNameTheRootTheOptionAndTheEnvVar) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  fs::create_directories(dir / "empty_models");
+  const std::string config = (semslam::testing::SourceDir() / "configs" / "models" / "espnetv2_voc.yaml").string();
+  const RunResult r = RunSplit("cd " + Q(dir) + " && SEMSLAM_MODELS_DIR=empty_models " + Bin("segment") + " --images " +
+                             Q(dir) + " --model_config " + Q(config) + " --out " + Q(dir / "seg"),
+                         dir);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("espnetv2_voc.yaml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((dir / "empty_models").string()), std::string::npos) << r.err;  // absolute
+  EXPECT_NE(r.err.find("$SEMSLAM_MODELS_DIR"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--models_root"), std::string::npos) << r.err;
+}
+
+// --models_root given as a relative path that does not exist: the message names it absolute.
+TEST(ModelsRoot, RelativeModelsRootIsNamedAbsolute) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  const std::string config = (semslam::testing::SourceDir() / "configs" / "models" / "espnetv2_voc.yaml").string();
+  const RunResult r = RunSplit("cd " + Q(dir) + " && " + Bin("segment") + " --images " + Q(dir) + " --model_config " +
+                             Q(config) + " --models_root no_such_models --out " + Q(dir / "seg"),
+                         dir);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find((dir / "no_such_models").string() + " does not exist"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--models_root"), std::string::npos) << r.err;
+}
+
+// `dataset list` run from a folder whose ../shared/data exists (the docs' default, as the tests
+// and segment's models root use it) reports that folder, absolute, and finds the datasets in it.
+TEST(DataDir, DatasetListUsesSharedDataFromTheCurrentDirectory) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  fs::create_directories(dir / "repo");
+  fs::create_directories(dir / "shared" / "data" / "tum_fr1_xyz");
+  const RunResult r =
+      RunSplit("cd " + Q(dir / "repo") + " && env -u SEMSLAM_DATA_DIR " + Bin("dataset") + " list --json", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  EXPECT_EQ(j["data_dir"], (dir / "shared" / "data").string());
+  EXPECT_NE(j["data_dir_source"].get<std::string>().find("current directory"), std::string::npos);
+  bool local = false;
+  for (const auto& d : j["datasets"])
+    if (d["name"] == "tum_fr1_xyz") local = d["local"].get<bool>();
+  EXPECT_TRUE(local);
+  // $SEMSLAM_DATA_DIR wins, made absolute.
+  const RunResult e = RunSplit("cd " + Q(dir) + " && SEMSLAM_DATA_DIR=shared " + Bin("dataset") + " list", dir);
+  ASSERT_EQ(e.rc, 0) << e.err;
+  EXPECT_NE(e.out.find("data dir: " + (dir / "shared").string() + " ($SEMSLAM_DATA_DIR"), std::string::npos) << e.out;
+}
+
+// ---- item 11 ------------------------------------------------------------------------------------
+
+// dataset synth --scene terrain, then dataset info: its depth (200 units/m, ~60 m median) is not
+// called implausible; depth of a TUM-scale folder far beyond its range still is (tum_fixture_test).
+TEST(DepthPlausibility, TerrainSynthIsNotImplausible) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  RunResult r = RunSplit(Synth(dir / "terrain", "--scene terrain --no_progress --quiet"), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = RunSplit(Bin("dataset") + " info " + Q(dir / "terrain") + " --json", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  EXPECT_EQ(j["depth"]["units_per_metre"], 200.0);
+  EXPECT_GT(j["depth"]["median_m"].get<double>(), 20.0);  // beyond the old fixed 20 m bound
+  for (const auto& d : j["diagnostics"]) EXPECT_NE(d["code"], "depth_scale_implausible") << d.dump();
+  EXPECT_EQ(r.err.find("implausible"), std::string::npos) << r.err;
+}
+
+// dataset synth --geo with the indoor scene: exit 2 naming --geo, nothing written.
+TEST(SynthGeo, GeoWithTheIndoorSceneIsAnError) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  const RunResult r = RunSplit(Synth(dir / "room", "--geo --no_progress"), dir);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("--geo"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--scene terrain"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "room" / "groundtruth.txt"));
+}
+
+TEST(ProgressFormat, RateIsSensibleForSlowAndShortSteps) {
+  ProgressInfo p;
+  p.label = "mesh";
+  p.done = 1;
+  p.total = 1;
+  p.elapsed_s = 25.0;
+  p.rate_per_s = 0.04;
+  EXPECT_EQ(FormatProgress(p), "[1/1] mesh  done in 25.0 s");  // one item: no rate
+  p.done = 3;
+  p.total = 10;
+  p.elapsed_s = 60.0;
+  p.rate_per_s = 0.05;
+  p.eta_s = 140.0;
+  EXPECT_EQ(FormatProgress(p), "[3/10] mesh  20.0 s each  ETA 140 s");  // slow: seconds per item, not 0.1/s
+  p.done = 40;
+  p.total = 100;
+  p.elapsed_s = 2.0;
+  p.rate_per_s = 20.0;
+  p.eta_s = 3.0;
+  EXPECT_EQ(FormatProgress(p), "[40/100] mesh  20.0/s  ETA 3 s");  // as before
+  p.done = 5;
+  p.total = 5;
+  p.elapsed_s = 0.01;
+  p.rate_per_s = 500.0;
+  EXPECT_EQ(FormatProgress(p), "[5/5] mesh  done in 0.0 s");  // too short to time
+}
+
+// dataset synth logs like the other tools: "[info] ..." lines without timestamps, and --quiet
+// leaves none of them (the closing summary and the progress included).
+TEST(SynthLogging, LinesLikeTheOtherToolsAndQuietHonoured) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  RunResult r = RunSplit(Synth(dir / "a", ""), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("[info] dataset synth: 6 frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::regex_search(r.err, std::regex(R"(\d{4}-\d{2}-\d{2} \d{2}:\d{2}:\d{2})"))) << r.err;
+  for (const char* quiet : {"--quiet", "--quiet --no_progress"}) {
+    r = RunSplit(Synth(dir / "b", quiet), dir);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err, "") << quiet;
+  }
+  // --quiet before the subcommand too (a common flag).
+  r = RunSplit(Bin("dataset") + " --quiet synth --out " + Q(dir / "c") + " --frames 6 --width 96 --height 72", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+}  // namespace
+}  // namespace semslam
