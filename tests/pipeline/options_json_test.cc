@@ -461,7 +461,8 @@ TEST(OptionsJson, DatasetRoundTrips) {
   datasets::ConvertOptions back;
   json(c).get_to(back);
   EXPECT_EQ(back.open.time_offset_s, -0.25);
-  EXPECT_EQ(KeysOf(json(c)), (std::set<std::string>{"input", "output", "to", "open", "overwrite"}));
+  EXPECT_EQ(KeysOf(json(c)), (std::set<std::string>{"input", "output", "to", "open", "overwrite", "first_frame",
+                                                    "stride", "max_frames"}));
   datasets::SummaryOptions s;
   s.depth_samples = 12;
   ExpectRoundTrip(s);
