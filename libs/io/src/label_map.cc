@@ -17,7 +17,7 @@ namespace {
 
 constexpr uintmax_t kMaxLabelMapBytes = uintmax_t{1} << 20;
 
-Expected<YAML::Node> LoadYaml(const fs::path& path) {
+Expected<YAML::Node> LoadLabelMapYaml(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFound("label map " + path.string() + " does not exist");
   const uintmax_t size = fs::file_size(path, ec);
@@ -35,7 +35,7 @@ Expected<YAML::Node> LoadYaml(const fs::path& path) {
 }  // namespace
 
 Expected<LabelMapFile> ReadLabelMap(const fs::path& path) {
-  SEMSLAM_ASSIGN_OR_RETURN(const YAML::Node root, LoadYaml(path));
+  SEMSLAM_ASSIGN_OR_RETURN(const YAML::Node root, LoadLabelMapYaml(path));
   LabelMapFile map;
   map.source_name = path.string();
   if (!root.IsMap())
