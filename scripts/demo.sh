@@ -31,10 +31,11 @@ step "3/6 trajectory evaluation (eval_ate, SE(3) alignment)"
 "$bin/eval_ate" --gt "$out/synth/groundtruth.txt" --est "$out/vio/trajectory.txt" --align se3 \
   --max_time_diff_s 0.02 --out "$out/ate"
 
-# vio_run starts at the identity; eval_ate's SE(3)-aligned copy of the estimate lives in the
+# vio_run starts at the identity; eval_ate's alignment.txt (gt_from_est) maps the estimate into the
 # ground-truth world frame, so the fused mesh can be compared with the scene mesh directly.
-step "4/6 semantic TSDF fusion with the estimated (aligned) poses and the sequence's class images (fuse_tsdf)"
-"$bin/fuse_tsdf" --dataset "$out/synth" --trajectory "$out/ate/aligned.txt" --labels "$out/synth" \
+step "4/6 semantic TSDF fusion with the estimated poses (in the GT frame) and the sequence's class images (fuse_tsdf)"
+"$bin/fuse_tsdf" --dataset "$out/synth" --trajectory "$out/vio/trajectory.txt" \
+  --transform "$out/ate/alignment.txt" --labels "$out/synth" \
   --voxel_size_m 0.03 --truncation_m 0.12 --out "$out/fusion"
 
 step "5/6 reconstruction evaluation against the scene mesh (eval_completeness)"

@@ -2,7 +2,9 @@
 // are errors), run.json with the same top-level fields whose "options" is a valid --config, and
 // deprecated flag spellings that still work with a warning.
 #include <fstream>
+#include <map>
 #include <set>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -159,6 +161,43 @@ TEST_F(ToolContractTest, DeprecatedSpellingsStillWorkWithAWarning) {
   EXPECT_EQ(out.find("deprecated"), std::string::npos) << out;
   EXPECT_EQ(ReadJson(Dir() / "old" / "run.json")["options"]["evaluation"]["association"]["max_diff_s"], 0.005);
   EXPECT_EQ(ReadJson(Dir() / "old" / "results.json"), ReadJson(Dir() / "new" / "results.json"));
+}
+
+// One spelling per concept (docs/conventions.md, "Option spellings"): no tool's --help offers an
+// old spelling, and every tool that has the concept uses the same name.
+TEST(OptionSpellings, OneSpellingPerConceptInEveryToolsHelp) {
+  const std::vector<std::string> tools = {"dataset synth", "dataset convert", "dataset info", "vio_run", "segment",
+                                          "fuse_tsdf", "eval_ate", "eval_completeness"};
+  const std::vector<std::string> old_spellings = {"--voxel_size ", "--max_diff ", "--max_time_diff ",
+                                                  "--max_pose_time_diff_s", "--depth_units ", "--tables ",
+                                                  "--atlas_voxel ", "--observed_voxel_size "};
+  std::map<std::string, std::string> help;
+  for (const std::string& tool : tools) {
+    std::string out;
+    ASSERT_EQ(RunCommand(Bin(tool) + " --help", &out), 0) << tool << ": " << out;
+    help[tool] = out;
+    for (const std::string& old : old_spellings) EXPECT_EQ(out.find(old), std::string::npos) << tool << " offers " << old;
+  }
+  for (const char* tool : {"fuse_tsdf", "eval_ate", "dataset convert"})
+    EXPECT_NE(help[tool].find("--max_time_diff_s"), std::string::npos) << tool;
+  for (const char* tool : {"fuse_tsdf", "eval_completeness"})
+    EXPECT_NE(help[tool].find("--voxel_size_m"), std::string::npos) << tool;
+  for (const char* tool : {"fuse_tsdf", "vio_run", "dataset convert"})
+    for (const char* flag : {"--first_frame", "--stride", "--max_frames"})
+      EXPECT_NE(help[tool].find(flag), std::string::npos) << tool << " lacks " << flag;
+}
+
+TEST_F(ToolContractTest, FuseTsdfOldPoseToleranceSpellingWarns) {
+  std::string out;
+  ASSERT_EQ(RunCommand(Bin("fuse_tsdf") + " --dataset " + Synth().string() + " --trajectory " +
+                           (Synth() / "groundtruth.txt").string() +
+                           " --max_pose_time_diff_s 0.01 --max_frames 3 --voxel_size_m 0.05 --out " +
+                           (Dir() / "fuse_old").string(),
+                       &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("--max_pose_time_diff_s is deprecated, use --max_time_diff_s"), std::string::npos) << out;
+  EXPECT_EQ(ReadJson(Dir() / "fuse_old" / "run.json")["options"]["max_pose_time_diff_s"], 0.01);
 }
 
 }  // namespace
