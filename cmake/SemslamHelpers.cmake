@@ -25,6 +25,13 @@ function(semslam_add_library layer)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(semslam_${layer} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   semslam_set_warnings(semslam_${layer})
+  # Layers listed in SEMSLAM_UNITY_LAYERS compile as unity batches of 16 sources (scripts/sanitize.sh
+  # sets it: under ASan + UBSan + coverage, instantiating and instrumenting the same header
+  # templates once per source dominates the build). Only layers whose sources share no
+  # file-local name are listed; the default build is one object per source.
+  if(layer IN_LIST SEMSLAM_UNITY_LAYERS)
+    set_target_properties(semslam_${layer} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
+  endif()
 endfunction()
 
 # semslam_add_tool(<name> SOURCES ... DEPS ...): a thin main in BUILD/bin/<name>.

@@ -32,12 +32,12 @@ command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.
 
 start=$(date +%s)
 mkdir -p "$build"
-# Unity build (CMake batches of 16 sources per target): under ASan + UBSan + coverage the same
-# header templates (nlohmann::json, Eigen, fmt) instantiated, instrumented and optimised once per
-# source dominate the build; batched they are compiled once per batch (libs/pipeline's 22 sources:
-# 135 s of CPU instead of ~500 s). The Release build (scripts/build.sh) stays one object per source.
+# Unity batches (16 sources) for the libraries with the most shared template code: under ASan +
+# UBSan + coverage the same header templates (nlohmann::json, Eigen, fmt) instantiated,
+# instrumented and optimised once per source dominate the build (libs/pipeline's 22 sources: 135 s
+# of CPU batched instead of ~500 s). The Release build (scripts/build.sh) is one object per source.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 \
+  "-DSEMSLAM_UNITY_LAYERS=core;io;mapping;pipeline" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 # What is built and run (the CI budget of 40 min on 2 cores holds a Release build + the whole suite

@@ -636,7 +636,8 @@ TEST(SummaryJson, FuseTsdf) {
   EXPECT_EQ(KeysOf(j), (std::set<std::string>{"frames_selected", "frames_fused", "frames_unposed", "valid_pixels",
                                                "skipped_pixels", "semantic", "label_source", "topk", "num_classes",
                                                "blocks", "observed_voxels", "map_mb", "mesh_vertices", "mesh_faces",
-                                               "mesh_min", "mesh_max", "truncation_m", "outputs", "warnings"}));
+                                               "mesh_min", "mesh_max", "truncation_m", "outputs", "warnings",
+                                               "frames_without_labels", "instances"}));
   EXPECT_EQ(j.at("map_mb"), 3.0);
   EXPECT_EQ(j.at("frames_fused"), 12);
   EXPECT_EQ(j.at("mesh_min"), json({-1.0, -2.0, 0.0}));
