@@ -22,6 +22,20 @@ std::string JoinCommas(const std::vector<std::string>& items) {
   return out;
 }
 
+// Spellings before units were part of every length/time flag (hidden, deprecated).
+void AddDeprecatedSpellings(CLI::App& app, semslam::eval::EvalAteOptions& o, std::string& tables) {
+  semslam::tools::AddDeprecatedAlias(app, "--max_diff", "--max_time_diff_s", o.evaluation.association.max_diff_s);
+  semslam::tools::AddDeprecatedAlias(app, "--offset", "--time_offset_s", o.evaluation.association.offset_s);
+  semslam::tools::AddDeprecatedAlias(app, "--max_interpolation_gap", "--max_interpolation_gap_s", o.evaluation.association.max_interpolation_gap_s);
+  semslam::tools::AddDeprecatedAlias(app, "--t_start", "--t_start_s", o.evaluation.association.t_start_s);
+  semslam::tools::AddDeprecatedAlias(app, "--t_end", "--t_end_s", o.evaluation.association.t_end_s);
+  semslam::tools::AddDeprecatedAlias(app, "--align_t_start", "--align_t_start_s", o.evaluation.alignment.align_t_start_s);
+  semslam::tools::AddDeprecatedAlias(app, "--align_t_end", "--align_t_end_s", o.evaluation.alignment.align_t_end_s);
+  semslam::tools::AddDeprecatedAlias(app, "--completion_max_gap", "--completion_max_gap_s", o.evaluation.completion_max_gap_s);
+  semslam::tools::AddDeprecatedAlias(app, "--success_threshold", "--success_threshold_m", o.runs.success_threshold_m);
+  semslam::tools::AddDeprecatedAlias(app, "--tables", "--table_formats", tables);
+}
+
 int Main(int argc, char** argv) {
   namespace eval = semslam::eval;
   semslam::tools::ToolMain tool("eval_ate", argc, argv);
@@ -109,17 +123,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no_aligned", no_aligned, "do not write the aligned estimates");
 
-  // Spellings before units were part of every length/time flag (hidden, deprecated).
-  semslam::tools::AddDeprecatedAlias(app, "--max_diff", "--max_time_diff_s", ev.association.max_diff_s);
-  semslam::tools::AddDeprecatedAlias(app, "--offset", "--time_offset_s", ev.association.offset_s);
-  semslam::tools::AddDeprecatedAlias(app, "--max_interpolation_gap", "--max_interpolation_gap_s", ev.association.max_interpolation_gap_s);
-  semslam::tools::AddDeprecatedAlias(app, "--t_start", "--t_start_s", ev.association.t_start_s);
-  semslam::tools::AddDeprecatedAlias(app, "--t_end", "--t_end_s", ev.association.t_end_s);
-  semslam::tools::AddDeprecatedAlias(app, "--align_t_start", "--align_t_start_s", ev.alignment.align_t_start_s);
-  semslam::tools::AddDeprecatedAlias(app, "--align_t_end", "--align_t_end_s", ev.alignment.align_t_end_s);
-  semslam::tools::AddDeprecatedAlias(app, "--completion_max_gap", "--completion_max_gap_s", ev.completion_max_gap_s);
-  semslam::tools::AddDeprecatedAlias(app, "--success_threshold", "--success_threshold_m", o.runs.success_threshold_m);
-  semslam::tools::AddDeprecatedAlias(app, "--tables", "--table_formats", tables);
+  AddDeprecatedSpellings(app, o, tables);
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   const std::vector<std::string> formats = SplitCommas(tables);
