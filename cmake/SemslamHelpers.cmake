@@ -14,6 +14,32 @@ function(semslam_link_as_needed target)
   target_link_options(${target} PRIVATE "LINKER:--as-needed")
 endfunction()
 
+# Unity builds (SEMSLAM_UNITY, default ON): a library compiles as batches of up to 16 of its sources,
+# one translation unit each. The same header templates (Eigen, fmt, spdlog, nlohmann-json) are then
+# parsed, instantiated and optimised once per batch instead of once per source, which is most of a
+# clean build's time (CI's 40 min budget on 2 cores holds two full builds). Hence every file-local
+# name in a library must be unique within its layer. A library whose objects must stay apart in its
+# archive (libs/pipeline: one tool must not link another tool's dependencies) names its batches
+# with the source property UNITY_GROUP instead (UNITY_BUILD_MODE GROUP). -DSEMSLAM_UNITY=OFF gives
+# one object per source, for quicker incremental rebuilds while editing one file.
+option(SEMSLAM_UNITY "Compile libraries as unity batches (faster clean builds)" ON)
+function(semslam_set_unity target)
+  if(SEMSLAM_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
+  endif()
+endfunction()
+
+# semslam_unity_group(<target> <group> <stem>...): src/<stem>.cc of <target> form the named batch
+# (call in the target's CMakeLists; sources in no group compile one by one).
+function(semslam_unity_group target group)
+  if(SEMSLAM_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD_MODE GROUP)
+    foreach(stem IN LISTS ARGN)
+      set_source_files_properties(src/${stem}.cc PROPERTIES UNITY_GROUP ${group})
+    endforeach()
+  endif()
+endfunction()
+
 # semslam_add_library(<layer> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Creates target semslam_<layer> with alias semslam::<layer>; public headers live in
 # libs/<layer>/include/semslam/<layer>/.
@@ -25,13 +51,7 @@ function(semslam_add_library layer)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(semslam_${layer} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   semslam_set_warnings(semslam_${layer})
-  # Layers listed in SEMSLAM_UNITY_LAYERS compile as unity batches of 16 sources (scripts/sanitize.sh
-  # sets it: under ASan + UBSan + coverage, instantiating and instrumenting the same header
-  # templates once per source dominates the build). Only layers whose sources share no
-  # file-local name are listed; the default build is one object per source.
-  if(layer IN_LIST SEMSLAM_UNITY_LAYERS)
-    set_target_properties(semslam_${layer} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
-  endif()
+  semslam_set_unity(semslam_${layer})
 endfunction()
 
 # semslam_add_tool(<name> SOURCES ... DEPS ...): a thin main in BUILD/bin/<name>.
@@ -68,6 +88,9 @@ function(semslam_add_test name)
   semslam_link_as_needed(${name})
   semslam_set_warnings(${name})
   semslam_set_test_optimization(${name})
+  if(TARGET semslam_test_pch)
+    target_precompile_headers(${name} REUSE_FROM semslam_test_pch)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # gtest_discover_tests flattens list-valued properties, so each list element is passed with
   # its own keyword (LABELS unit LABELS realdata), which the generated script accumulates.

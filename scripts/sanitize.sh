@@ -32,13 +32,7 @@ command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.
 
 start=$(date +%s)
 mkdir -p "$build"
-# Unity batches (16 sources) for core, io and mapping: under ASan + UBSan + coverage the same header
-# templates (Eigen, fmt) instantiated, instrumented and optimised once per source dominate the build.
-# Not libs/pipeline (its 22 sources would take ~135 s of CPU batched against ~500 s one by one): a
-# batch is one object in the static archive, so eval_ate would link segment_tool.cc's OpenCV
-# (CTest eval_ate_links_no_opencv). The Release build (scripts/build.sh) is one object per source.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
-  "-DSEMSLAM_UNITY_LAYERS=core;io;mapping" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 # What is built and run (the CI budget of 40 min on 2 cores holds a Release build + the whole suite

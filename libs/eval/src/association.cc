@@ -6,16 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include "number_text.h"
+
 namespace semslam::eval {
 namespace {
-
-std::string Num(double v, int precision = 6) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
 
 int64_t RoundNs(double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e9)); }
 
@@ -134,14 +128,14 @@ Expected<StampArithmetic> ParseStampArithmetic(const std::string& name) {
 
 Status AssociationOptions::Check() const {
   if (!std::isfinite(max_diff_s) || max_diff_s <= 0)
-    return InvalidArgument("max_diff must be a positive number of seconds, got " + Num(max_diff_s));
+    return InvalidArgument("max_diff must be a positive number of seconds, got " + internal::FixedText(max_diff_s));
   if (!std::isfinite(offset_s)) return InvalidArgument("offset must be finite");
   if (!std::isfinite(max_interpolation_gap_s) || max_interpolation_gap_s < 0)
     return InvalidArgument("max_interpolation_gap must be >= 0 seconds (0 = no limit)");
   if (t_start_s && !std::isfinite(*t_start_s)) return InvalidArgument("t_start must be finite");
   if (t_end_s && !std::isfinite(*t_end_s)) return InvalidArgument("t_end must be finite");
   if (t_start_s && t_end_s && *t_end_s <= *t_start_s)
-    return InvalidArgument("t_end (" + Num(*t_end_s, 3) + " s) must be after t_start (" + Num(*t_start_s, 3) + " s)");
+    return InvalidArgument("t_end (" + internal::FixedText(*t_end_s, 3) + " s) must be after t_start (" + internal::FixedText(*t_start_s, 3) + " s)");
   return Status::Ok();
 }
 
@@ -188,10 +182,10 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
   }
   const double gs = NsToSeconds(gt.start_ns()), ge = NsToSeconds(gt.end_ns());
   const double es = NsToSeconds(est.start_ns()) + options.offset_s, ee = NsToSeconds(est.end_ns()) + options.offset_s;
-  m << "no matching stamps between " << gt_name << " (" << gt.size() << " poses, t in [" << Num(gs) << ", " << Num(ge)
+  m << "no matching stamps between " << gt_name << " (" << gt.size() << " poses, t in [" << internal::FixedText(gs) << ", " << internal::FixedText(ge)
     << "] s) and " << est_name << " (" << est.size() << " poses, t";
-  if (options.offset_s != 0) m << " + offset " << Num(options.offset_s);
-  m << " in [" << Num(es) << ", " << Num(ee) << "] s) with max_diff " << Num(options.max_diff_s) << " s: ";
+  if (options.offset_s != 0) m << " + offset " << internal::FixedText(options.offset_s);
+  m << " in [" << internal::FixedText(es) << ", " << internal::FixedText(ee) << "] s) with max_diff " << internal::FixedText(options.max_diff_s) << " s: ";
   const double ag = std::max(std::abs(gs), std::abs(ge)), ae = std::max(std::abs(es), std::abs(ee));
   if (ag > 0 && ae > 0 && std::max(ae / ag, ag / ae) > 1e8 && std::max(ae / ag, ag / ae) < 1e10) {
     const bool est_big = ae > ag;
@@ -205,19 +199,19 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
   const double window_start = gs + options.t_start_s.value_or(-std::numeric_limits<double>::infinity());
   const double window_end = gs + options.t_end_s.value_or(std::numeric_limits<double>::infinity());
   if ((options.t_start_s || options.t_end_s) && (ee < window_start || es > window_end)) {
-    m << "no estimate stamp lies in the --t_start_s/--t_end_s window [" << Num(window_start) << ", " << Num(window_end)
+    m << "no estimate stamp lies in the --t_start_s/--t_end_s window [" << internal::FixedText(window_start) << ", " << internal::FixedText(window_end)
       << "] s";
     return m.str();
   }
   if (ee < gs || es > ge) {
-    m << "the time ranges are disjoint; an offset of " << Num(gs - (es - options.offset_s))
-      << " s would align their starts (--time_offset_s " << Num(gs - (es - options.offset_s))
-      << ", formerly --offset " << Num(gs - (es - options.offset_s)) << ")";
+    m << "the time ranges are disjoint; an offset of " << internal::FixedText(gs - (es - options.offset_s))
+      << " s would align their starts (--time_offset_s " << internal::FixedText(gs - (es - options.offset_s))
+      << ", formerly --offset " << internal::FixedText(gs - (es - options.offset_s)) << ")";
     return m.str();
   }
   if (options.interpolate_gt) {
     m << "no estimate stamp lies inside the GT range with bracketing GT poses at most "
-      << Num(options.max_interpolation_gap_s) << " s apart (--max_interpolation_gap_s)";
+      << internal::FixedText(options.max_interpolation_gap_s) << " s apart (--max_interpolation_gap_s)";
     return m.str();
   }
   // Overlapping ranges: report the closest pair of stamps.
@@ -230,7 +224,7 @@ std::string ExplainNoMatches(const Trajectory& gt, const Trajectory& est, const 
     best = std::min(best, std::abs(NsToSeconds(gt.stamp(i) - t)));
     if (i + 1 < gt.size()) best = std::min(best, std::abs(NsToSeconds(gt.stamp(i + 1) - t)));
   }
-  m << "the ranges overlap but the closest stamps are " << Num(best) << " s apart (not < max_diff); "
+  m << "the ranges overlap but the closest stamps are " << internal::FixedText(best) << " s apart (not < max_diff); "
     << "increase --max_time_diff_s (formerly --max_diff), check --time_offset_s (formerly --offset), or use "
        "--interpolate_gt";
   return m.str();

@@ -8,6 +8,7 @@
 
 #include "semslam/core/file_util.h"
 #include "semslam/eval/reconstruction_sampling.h"
+#include "number_text.h"
 
 namespace semslam::eval {
 
@@ -102,12 +103,6 @@ std::vector<bool> InsideBox(const std::vector<Eigen::Vector3f>& points, const Ei
 
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
 // Grid index of p (floor(p / voxel) per axis) when it lies in the key range (grown by `margin`
 // voxels on both sides), else false (also for non-finite points).
 bool GridIndex(const Eigen::Vector3f& p, double inv, int margin, Eigen::Matrix<int64_t, 3, 1>* g) {
@@ -140,8 +135,8 @@ Status VoxelMask::AddPoints(const std::vector<Eigen::Vector3f>& points, int dila
     if (!p.allFinite()) continue;  // e.g. invalid depth written as NaN: marks nothing
     cells.emplace_back();
     if (!GridIndex(p, inv, dilation, &cells.back()))
-      st = InvalidArgument("observed voxel size " + Num(voxel_size_m_) + " m: the grid index of point " +
-                           std::to_string(i) + " (" + Num(p.x()) + ", " + Num(p.y()) + ", " + Num(p.z()) +
+      st = InvalidArgument("observed voxel size " + internal::ShortText(voxel_size_m_) + " m: the grid index of point " +
+                           std::to_string(i) + " (" + internal::ShortText(p.x()) + ", " + internal::ShortText(p.y()) + ", " + internal::ShortText(p.z()) +
                            ") grown by " + std::to_string(dilation) + " voxels is outside the 21-bit key range (+-" +
                            std::to_string(kVoxelKeyRange) + " voxels); use a larger voxel or crop the input");
   }

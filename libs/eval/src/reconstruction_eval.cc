@@ -15,6 +15,7 @@
 #include "semslam/io/label_map.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/table.h"
+#include "number_text.h"
 
 namespace semslam::eval {
 
@@ -295,12 +296,6 @@ std::vector<int32_t> ScoreSemantics(const Mesh& rec, bool rec_is_mesh, const Poi
 // The metrics as metrics.json holds them (defined below, with MetricsToJson).
 nlohmann::json MetricsJson(const ReconstructionEvalResult& r, const LabelSet& labels);
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
 // Every vertex that was finite before a transform is finite after it (a Sim(3) scale or points
 // near the float range can overflow to infinity, and infinite points would poison every metric).
 Status CheckStillFinite(const std::vector<Eigen::Vector3f>& before, const std::vector<Eigen::Vector3f>& after,
@@ -308,8 +303,8 @@ Status CheckStillFinite(const std::vector<Eigen::Vector3f>& before, const std::v
   for (size_t i = 0; i < before.size(); ++i) {
     if (!before[i].allFinite() || after[i].allFinite()) continue;
     const Eigen::Vector3f& p = before[i];
-    return InvalidArgument(std::string(what) + ": vertex " + std::to_string(i) + " (" + Num(p.x()) + ", " +
-                           Num(p.y()) + ", " + Num(p.z()) + ") leaves the float range under " + transform);
+    return InvalidArgument(std::string(what) + ": vertex " + std::to_string(i) + " (" + internal::ShortText(p.x()) + ", " +
+                           internal::ShortText(p.y()) + ", " + internal::ShortText(p.z()) + ") leaves the float range under " + transform);
   }
   return Status::Ok();
 }

@@ -10,6 +10,8 @@
 
 #include <Eigen/Geometry>
 
+#include "number_text.h"
+
 namespace semslam::eval {
 
 Status SurfaceSamplingOptions::Check() const {
@@ -25,13 +27,7 @@ Status SurfaceSamplingOptions::Check() const {
 
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
-std::string Point(const Eigen::Vector3f& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ", " + Num(p.z()) + ")"; }
+std::string Point(const Eigen::Vector3f& p) { return "(" + internal::ShortText(p.x()) + ", " + internal::ShortText(p.y()) + ", " + internal::ShortText(p.z()) + ")"; }
 
 // Areas of every face (double; finite for any finite float vertices). Fails on a face with a
 // non-finite vertex: its area, normal and samples would be undefined.
@@ -76,8 +72,8 @@ Expected<PointCloud> SampleMeshSurface(const Mesh& mesh, const SurfaceSamplingOp
   // Bounded before anything is allocated; compared in double (the count may be far beyond size_t).
   const double expected = total_area * options.density_per_m2;
   if (!(expected <= static_cast<double>(options.max_samples)))
-    return InvalidArgument("sampling " + Num(total_area) + " m^2 of surface at " + Num(options.density_per_m2) +
-                           " points/m^2 (--density_per_m2) would give " + Num(expected) +
+    return InvalidArgument("sampling " + internal::ShortText(total_area) + " m^2 of surface at " + internal::ShortText(options.density_per_m2) +
+                           " points/m^2 (--density_per_m2) would give " + internal::ShortText(expected) +
                            " samples, more than the limit of " + std::to_string(options.max_samples) +
                            " (max_samples); lower the density or check the mesh's units");
 
@@ -196,8 +192,8 @@ Expected<std::vector<std::pair<uint64_t, uint32_t>>> SortedVoxelKeys(const Point
     for (int axis = 0; axis < 3; ++axis) {
       const double g = std::floor(p[axis] * inv);
       if (!(g >= lo && g < hi))  // also NaN
-        return InvalidArgument("voxel size " + Num(voxel_size_m) + " m: the grid index of point " + std::to_string(i) +
-                               " " + Point(p) + " is " + Num(g) + " on " + "xyz"[axis] +
+        return InvalidArgument("voxel size " + internal::ShortText(voxel_size_m) + " m: the grid index of point " + std::to_string(i) +
+                               " " + Point(p) + " is " + internal::ShortText(g) + " on " + "xyz"[axis] +
                                ", outside the 21-bit key range (+-" + std::to_string(kVoxelKeyRange) +
                                " voxels); use a larger voxel or crop the input");
       key = (key << 21) | static_cast<uint64_t>(static_cast<int64_t>(g) + kVoxelKeyRange);

@@ -17,6 +17,7 @@
 #include "semslam/io/table.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/io/transform_io.h"
+#include "number_text.h"
 
 namespace semslam::eval {
 namespace fs = std::filesystem;
@@ -39,14 +40,6 @@ json BoxJson(const BoxplotStats& b) {
               {"whisker_low", b.whisker_low},
               {"whisker_high", b.whisker_high},
               {"mean", b.mean}};
-}
-
-std::string Fixed(double v, int p) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(p);
-  s << v;
-  return s.str();
 }
 
 Expected<Trajectory> LoadTrajectory(const fs::path& path, const std::string& format, const fs::path& times,
@@ -322,8 +315,8 @@ void CheckPosYawTilt(const std::string& est_name, TrajectoryEvaluation* e) {
   e->vertical_tilt_deg = *tilt;
   if (*tilt <= kPosYawMaxTiltDeg) return;
   e->warnings.push_back(est_name + ": --align posyaw rotates about the vertical axis z only, but the best-fit Sim(3) "
-                        "tilts the estimate's z axis by " + Fixed(*tilt, 1) + " deg (> " +
-                        Fixed(kPosYawMaxTiltDeg, 0) +
+                        "tilts the estimate's z axis by " + internal::FixedText(*tilt, 1) + " deg (> " +
+                        internal::FixedText(kPosYawMaxTiltDeg, 0) +
                         " deg) from the GT's: its vertical axis is not gravity (e.g. a world frame that is the first "
                         "camera); use --align se3 or --align sim3");
 }
@@ -335,8 +328,8 @@ void CheckRotationOffset(const std::string& est_name, TrajectoryEvaluation* e) {
   const BoxplotStats b = ComputeBoxplotStats(e->ate.rotation_errors_deg);
   const double iqr = b.q3 - b.q1;
   if (!(b.median > kRotationOffsetMinMedianDeg) || !(iqr < std::max(kRotationOffsetMaxIqrDeg, 0.1 * b.median))) return;
-  e->warnings.push_back(est_name + ": the rotation error after alignment is " + Fixed(b.median, 1) +
-                        " deg at almost every pose (median; interquartile range " + Fixed(iqr, 2) +
+  e->warnings.push_back(est_name + ": the rotation error after alignment is " + internal::FixedText(b.median, 1) +
+                        " deg at almost every pose (median; interquartile range " + internal::FixedText(iqr, 2) +
                         " deg): a constant rotation offset, most likely an estimate of the IMU/body frame against a "
                         "camera-frame GT or the reverse (a dataset folder as --gt gives the camera frame: try "
                         "--gt_frame body; for files, convert one side with the body-camera extrinsic T_BS)");
@@ -427,8 +420,8 @@ RunsSummary SummarizeRuns(std::vector<RunOutcome> runs, const RunsOptions& optio
                   r.completion >= options.min_completion;
       if (!r.success && r.failure.empty()) {
         r.failure = r.completion < options.min_completion
-                        ? "completion " + Fixed(r.completion, 3) + " < " + Fixed(options.min_completion, 3)
-                        : "ATE RMSE " + Fixed(r.ate_rmse_m, 4) + " m > " + Fixed(options.success_threshold_m, 4) + " m";
+                        ? "completion " + internal::FixedText(r.completion, 3) + " < " + internal::FixedText(options.min_completion, 3)
+                        : "ATE RMSE " + internal::FixedText(r.ate_rmse_m, 4) + " m > " + internal::FixedText(options.success_threshold_m, 4) + " m";
       }
     } else {
       r.success = false;

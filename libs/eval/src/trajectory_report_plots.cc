@@ -7,20 +7,13 @@
 #include <sstream>
 
 #include "semslam/eval/trajectory_report.h"
+#include "number_text.h"
 
 namespace semslam::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kAxisNames[] = {"x", "y", "z"};
-
-std::string Fixed(double v, int p) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(p);
-  s << v;
-  return s.str();
-}
 
 double Seconds(int64_t t_ns, int64_t t0_ns) { return NsToSeconds(t_ns - t0_ns); }
 
@@ -68,9 +61,9 @@ std::string ErrorOverTime(const std::string& title, const std::string& y_label, 
     const std::string color = SvgPaletteColor(k);
     series.push_back(OverTime(estimates[k].name, color, estimates[k], values[k], t0_ns));
     if (stats[k].count == 0) continue;
-    levels.push_back(Level(estimates[k].name + " mean " + Fixed(stats[k].mean, decimals) + " " + unit, color,
+    levels.push_back(Level(estimates[k].name + " mean " + internal::FixedText(stats[k].mean, decimals) + " " + unit, color,
                            series.back(), stats[k].mean, false));
-    levels.push_back(Level(estimates[k].name + " median " + Fixed(stats[k].median, decimals) + " " + unit, color,
+    levels.push_back(Level(estimates[k].name + " median " + internal::FixedText(stats[k].median, decimals) + " " + unit, color,
                            series.back(), stats[k].median, true));
   }
   series.insert(series.end(), levels.begin(), levels.end());
@@ -164,7 +157,7 @@ std::map<std::string, std::string> MakeTrajectoryPlots(const EvalAteOptions& opt
     ate_stats.push_back(e.ate.translation_m);
     rot_stats.push_back(e.ate.rotation_deg);
     for (const auto& r : e.relative)
-      boxes.push_back({Fixed(r.percentage, 0) + "% (" + Fixed(r.length_m, 1) + " m)", e.name, r.translation_m,
+      boxes.push_back({internal::FixedText(r.percentage, 0) + "% (" + internal::FixedText(r.length_m, 1) + " m)", e.name, r.translation_m,
                        SvgPaletteColor(k)});
   }
   const std::string plane = std::string(kAxisNames[a]) + "-" + kAxisNames[b];

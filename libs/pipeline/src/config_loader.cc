@@ -49,7 +49,7 @@ struct Reader {
         return json(static_cast<long long>(v));
       }
       errno = 0;
-      const double d = std::strtod(begin, &end);
+      static_cast<void>(std::strtod(begin, &end));
       if (end == begin + s.size() && errno == 0)
         return Error(node, key, "expected a whole number, found " + s);
       return Error(node, key, "expected a whole number, found '" + s + "'");

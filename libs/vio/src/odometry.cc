@@ -44,18 +44,14 @@ const char* TrackingStateName(TrackingState state) {
   return "?";
 }
 
-namespace {
-
-struct FrameRecord {
-  Rigid3d pose_at_tracking;
-  std::optional<uint64_t> anchor;  // keyframe id the frame is expressed in
-  Rigid3d kf_from_frame;
-  bool is_keyframe = false;
-};
-
-}  // namespace
-
 struct RgbdOdometry::Impl {
+  struct FrameRecord {
+    Rigid3d pose_at_tracking;
+    std::optional<uint64_t> anchor;  // keyframe id the frame is expressed in
+    Rigid3d kf_from_frame;
+    bool is_keyframe = false;
+  };
+
   OdometryOptions options;
   Camera camera;
   double focal;
@@ -326,7 +322,7 @@ std::vector<Rigid3d> RgbdOdometry::FinalPoses() const {
   for (const auto& [id, pose] : m.window.keyframe_poses()) kf[id] = pose;
   std::vector<Rigid3d> out;
   out.reserve(m.records.size());
-  for (const FrameRecord& r : m.records) {
+  for (const Impl::FrameRecord& r : m.records) {
     if (r.anchor && kf.count(*r.anchor)) {
       out.push_back(kf.at(*r.anchor) * r.kf_from_frame);
     } else {
