@@ -14,6 +14,7 @@ semslam_add_library(io
     src/table.cc
     src/trajectory_io.cc
     src/transform_io.cc
+    src/yaml_file.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 

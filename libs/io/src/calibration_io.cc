@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "number_format.h"
+#include "yaml_file.h"
 #include "semslam/core/file_util.h"
 #include "semslam/core/so3.h"
 
@@ -29,34 +30,16 @@ long LineOf(const YAML::Node& n) {
   }
 }
 
-// Calibration files are a few kB; yaml-cpp's node tree costs many times the text, so a larger
-// file is refused before it is parsed (documented in calibration_io.h).
-constexpr uintmax_t kMaxCalibrationFileBytes = uintmax_t{1} << 20;
-
+// Calibration files are a few kB; a larger one is refused before it is parsed (documented in
+// calibration_io.h).
 Expected<Doc> LoadYaml(const fs::path& path) {
-  std::error_code ec;
-  const uintmax_t size = fs::file_size(path, ec);
-  if (!ec && size > kMaxCalibrationFileBytes)
-    return InvalidArgument(path.string() + ": " + std::to_string(size) +
-                           " bytes is more than a calibration file may have (1 MiB)");
-  SEMSLAM_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
-  if (text.size() > kMaxCalibrationFileBytes)
-    return InvalidArgument(path.string() + ": more than a calibration file may have (1 MiB)");
-  // OpenCV-style "%YAML:1.0" directives are not YAML 1.2; blank them, keeping line numbers.
-  std::string cleaned;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("%YAML", 0) == 0) line = "#" + line;
-    cleaned += line + "\n";
-  }
+  internal::BoundedYamlSpec spec;
+  spec.what = "a calibration file";
+  spec.blank_opencv_directives = true;
+  spec.parse_error_prefix = "invalid YAML: ";
   Doc doc;
   doc.file = path.string();
-  try {
-    doc.root = YAML::Load(cleaned);
-  } catch (const YAML::Exception& e) {
-    return ParseError(doc.file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "invalid YAML: " + e.msg);
-  }
+  SEMSLAM_ASSIGN_OR_RETURN(doc.root, internal::LoadBoundedYaml(path, spec));
   if (!doc.root.IsMap()) return ParseError(doc.file, 0, "expected a YAML mapping at the top level");
   return doc;
 }

@@ -9,27 +9,18 @@
 #include <yaml-cpp/yaml.h>
 
 #include "semslam/core/file_util.h"
+#include "yaml_file.h"
 
 namespace semslam::io {
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr uintmax_t kMaxLabelMapBytes = uintmax_t{1} << 20;
-
 Expected<YAML::Node> LoadLabelMapYaml(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return NotFound("label map " + path.string() + " does not exist");
-  const uintmax_t size = fs::file_size(path, ec);
-  if (!ec && size > kMaxLabelMapBytes)
-    return InvalidArgument(path.string() + ": " + std::to_string(size) + " bytes is more than a label map may have (1 MiB)");
-  SEMSLAM_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
-  if (text.size() > kMaxLabelMapBytes) return InvalidArgument(path.string() + ": more than a label map may have (1 MiB)");
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return ParseError(path.string(), e.mark.line + 1, e.msg);
-  }
+  internal::BoundedYamlSpec spec;
+  spec.what = "a label map";
+  spec.missing_name = "label map";
+  return internal::LoadBoundedYaml(path, spec);
 }
 
 }  // namespace
