@@ -72,6 +72,53 @@ TEST(ModelsRoot, RelativeModelsRootIsNamedAbsolute) {
   EXPECT_NE(r.err.find("--models_root"), std::string::npos) << r.err;
 }
 
+// A config whose relative model file is in neither root: segment --images DIR --model_config FILE
+// --models_root ROOT --out OUT (docs/tools/segment.md) names the models root, the config's folder
+// (both absolute), the option and the env var; with no --models_root, the default's candidates.
+TEST(ModelsRoot, MissingModelFileNamesTheSearchedRootsAndTheOption) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  fs::create_directories(dir / "models");
+  fs::create_directories(dir / "configs");
+  fs::create_directories(dir / "images");
+  std::ofstream(dir / "configs" / "net.yaml") << "task: segmentation\nmodel: nets/missing.onnx\n"
+                                                 "input: {width: 32, height: 32}\nclasses: [background, sofa]\n";
+  const std::string segment = Bin("segment") + " --images images --model_config configs/net.yaml";
+  const RunResult r = RunSplit("cd " + Q(dir) + " && " + segment + " --models_root models --out seg", dir);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find((dir / "models" / "nets" / "missing.onnx").string() + " does not exist"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("models root " + (dir / "models").string() + " (--models_root)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the config's folder " + (dir / "configs").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pass --models_root DIR"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("SEMSLAM_MODELS_DIR"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  // No --models_root: $SEMSLAM_MODELS_DIR is the root, named as such.
+  const RunResult d = RunSplit("cd " + Q(dir) + " && SEMSLAM_MODELS_DIR=models " + segment + " --out seg", dir);
+  EXPECT_EQ(d.rc, 2) << d.err;
+  EXPECT_NE(d.err.find((dir / "models").string() + " [$SEMSLAM_MODELS_DIR]"), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("the config's folder " + (dir / "configs").string()), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("--models_root"), std::string::npos) << d.err;
+}
+
+// The config's folder is the second root: a model beside its config is found there (a dummy file
+// here, so loading it is the error, naming the path that was found).
+TEST(ModelsRoot, ModelBesideTheConfigIsFound) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  fs::create_directories(dir / "models");
+  fs::create_directories(dir / "configs" / "nets");
+  fs::create_directories(dir / "images");
+  std::ofstream(dir / "configs" / "nets" / "beside.onnx") << "not a network";
+  std::ofstream(dir / "configs" / "net.yaml") << "task: segmentation\nmodel: nets/beside.onnx\n"
+                                                 "input: {width: 32, height: 32}\nclasses: [background, sofa]\n";
+  const RunResult r = RunSplit("cd " + Q(dir) + " && " + Bin("segment") +
+                                   " --images images --model_config configs/net.yaml --models_root models --out seg",
+                               dir);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("cannot load model file " + (dir / "configs" / "nets" / "beside.onnx").string()),
+            std::string::npos)
+      << r.err;
+}
+
 // `dataset list` run from a folder whose ../shared/data exists (the docs' default, as the tests
 // and segment's models root use it) reports that folder, absolute, and finds the datasets in it.
 TEST(DataDir, DatasetListUsesSharedDataFromTheCurrentDirectory) {

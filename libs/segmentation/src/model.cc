@@ -205,10 +205,11 @@ Expected<std::unique_ptr<Model>> CreateModel(const ModelConfig& config, const Ba
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   const std::string where =
       config.source.empty() ? std::string() : " (model config " + config.source.string() + ")";
+  const std::string hint = config.search_hint.empty() ? std::string() : "; " + config.search_hint;
   if (!fs::is_regular_file(config.model_path))
-    return NotFound("model file " + config.model_path.string() + " does not exist" + where);
+    return NotFound("model file " + config.model_path.string() + " does not exist" + where + hint);
   if (!config.config_path.empty() && !fs::is_regular_file(config.config_path))
-    return NotFound("model file " + config.config_path.string() + " does not exist" + where);
+    return NotFound("model file " + config.config_path.string() + " does not exist" + where + hint);
   if (options.threads > 0) cv::setNumThreads(options.threads);
   cv::dnn::Net net;
   try {

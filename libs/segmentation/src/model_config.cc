@@ -188,8 +188,9 @@ std::vector<RootCandidate> DefaultModelsRootCandidates() {
 }
 
 // Why a relative path of a model config is not found: the models root it was resolved against,
-// the default roots that were tried (absolute, with which exist), the option and the env var.
-std::string ModelsRootHint(const fs::path& models_root) {
+// the default roots that were tried (absolute, with which exist), the config's folder (searched
+// next), the option and the env var.
+std::string ModelsRootHint(const fs::path& models_root, const fs::path& config_dir) {
   std::error_code ec;
   const fs::path root = fs::absolute(models_root, ec).lexically_normal();
   std::string hint = "relative paths are resolved against the models root " + root.string();
@@ -203,6 +204,7 @@ std::string ModelsRootHint(const fs::path& models_root) {
   } else {
     hint += " (--models_root)";
   }
+  hint += ", then the config's folder " + fs::absolute(config_dir, ec).lexically_normal().string();
   return hint + ": pass --models_root DIR (the folder holding the models) or set SEMSLAM_MODELS_DIR";
 }
 
@@ -269,6 +271,17 @@ fs::path Resolve(const fs::path& p, const fs::path& root) {
   return fs::absolute(root / p, ec);  // messages and later opens name a full path, whatever the cwd
 }
 
+// A relative model/config/class file: under the models root, else in the config's folder when it
+// is there (a model downloaded beside its config); the models root's path when in neither.
+fs::path ResolveModelFile(const fs::path& p, const fs::path& models_root, const fs::path& config_dir) {
+  const fs::path in_root = Resolve(p, models_root);
+  if (p.empty() || p.is_absolute()) return in_root;
+  std::error_code ec;
+  if (fs::is_regular_file(in_root, ec)) return in_root;
+  const fs::path beside = Resolve(p, config_dir);
+  return fs::is_regular_file(beside, ec) ? beside : in_root;
+}
+
 }  // namespace
 
 namespace {
@@ -290,13 +303,16 @@ Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& y
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "model", &model));
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "config", &second));
   if (model.empty()) return ParseError(yaml_path.string(), 0, "'model' (the network file) is required");
-  c.model_path = Resolve(model, models_root);
-  c.config_path = Resolve(second, models_root);
+  const fs::path config_dir = yaml_path.parent_path();
+  c.model_path = ResolveModelFile(model, models_root, config_dir);
+  c.config_path = ResolveModelFile(second, models_root, config_dir);
+  if (fs::path(model).is_relative() || (!second.empty() && fs::path(second).is_relative()))
+    c.search_hint = ModelsRootHint(models_root, config_dir);
   std::error_code ec;
-  if (fs::path(model).is_relative() && !fs::is_directory(models_root, ec))
+  if (fs::path(model).is_relative() && !fs::is_directory(models_root, ec) && !fs::is_regular_file(c.model_path, ec))
     return NotFound(yaml_path.string() + ": model '" + model + "' not found: the models root " +
                     fs::absolute(models_root, ec).lexically_normal().string() + " does not exist; " +
-                    ModelsRootHint(models_root));
+                    c.search_hint);
 
   std::string framework = "auto";
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "framework", &framework));
@@ -374,10 +390,10 @@ Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& y
     std::string class_file;
     SEMSLAM_RETURN_IF_ERROR(r.Get(root, "class_file", &class_file));
     if (class_file.empty()) return ParseError(yaml_path.string(), 0, "set 'classes' (a list) or 'class_file'");
-    auto names = ReadClassNames(Resolve(class_file, models_root));
+    auto names = ReadClassNames(ResolveModelFile(class_file, models_root, yaml_path.parent_path()));
     if (!names.ok() && names.status().code() == StatusCode::kNotFound && fs::path(class_file).is_relative())
       return NotFound(yaml_path.string() + ": class_file '" + class_file + "' not found: " +
-                      names.status().message() + "; " + ModelsRootHint(models_root));
+                      names.status().message() + "; " + ModelsRootHint(models_root, yaml_path.parent_path()));
     if (!names.ok()) return names.status().WithContext(yaml_path.string());
     c.class_names = std::move(*names);
   }

@@ -78,6 +78,9 @@ struct ModelConfig {
   std::filesystem::path model_path;   // resolved (absolute or relative to the cwd)
   std::filesystem::path config_path;  // resolved second file, empty when none
   std::filesystem::path source;       // the YAML file this came from ("" when built in code)
+  // Where relative model/config paths were looked for and the option that sets the root; named
+  // by CreateModel's "does not exist" message ("" when both paths are absolute).
+  std::string search_hint;
   InputSpec input;
   DecoderSpec decoder;
   std::vector<std::string> class_names;  // index = the model's class id
@@ -93,8 +96,9 @@ struct ModelConfig {
 };
 
 // Loads a config file; relative model/config/class_file paths are resolved against
-// `models_root`, a relative label_map against the config file's folder. Errors name the file
-// (and the key) that is wrong; a class file that is missing is an error naming it.
+// `models_root`, else (when the file is there and not under `models_root`) the config file's
+// folder; a relative label_map against the config file's folder. Errors name the file (and the
+// key) that is wrong; a class file that is missing is an error naming it and the roots searched.
 Expected<ModelConfig> LoadModelConfig(const std::filesystem::path& yaml_path,
                                       const std::filesystem::path& models_root);
 
