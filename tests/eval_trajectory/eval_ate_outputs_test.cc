@@ -524,5 +524,151 @@ TEST(EvalAtePlots, LegendsColoursPlaneGapsAndOverTimePlots) {
   EXPECT_NE(ReadText(dir / "b" / "plots" / "top_view.svg").find("Top view (x-y)"), std::string::npos);
 }
 
+// ------------------------------------------------------------------------------------------
+// Item 9 of issue 15: trajectories without ground truth, like evo_traj (docs/tools/eval_ate.md,
+// "Trajectories without ground truth"): eval_ate --est A B --names ... --out DIR.
+
+TEST(EvalAteTrajectories, WithoutGtPlotsAndSummarizesEveryTrajectory) {
+  const fs::path dir = ScratchDir();
+  // "loop": a circle of radius 10 m in x-z (y vertical, as KITTI), 300 poses at 30 Hz.
+  // "line": 2 m/s along x at 10 Hz with 2 s missing (a gap the plots do not draw across).
+  std::vector<Pose> loop, line;
+  double loop_length = 0;
+  for (int i = 0; i < 300; ++i) {
+    const double a = 2 * M_PI * i / 300.0;
+    loop.push_back({Stamp(i), Eigen::Vector3d(10 * std::cos(a), 0.1 * std::sin(2 * a), 10 * std::sin(a)),
+                    Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()))});
+    if (i > 0) loop_length += (loop[i].p - loop[i - 1].p).norm();
+  }
+  for (int i = 0; i < 60; ++i) {
+    if (i >= 20 && i < 40) continue;
+    line.push_back({Stamp(i, 10.0), Eigen::Vector3d(0.2 * i, 1, 0)});
+  }
+  WriteTum(dir / "loop.txt", loop);
+  WriteTum(dir / "line.txt", line);
+  std::string log;
+  ASSERT_EQ(EvalAte("--est " + (dir / "loop.txt").string() + " " + (dir / "line.txt").string() +
+                        " --names loop line --out " + (dir / "t").string(),
+                    &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("loop: 300 poses"), std::string::npos) << log;
+  const json j = ReadJson(dir / "t" / "trajectories.json");
+  ASSERT_EQ(j["trajectories"].size(), 2u) << j;
+  const json& a = j["trajectories"][0];
+  EXPECT_EQ(a["name"], "loop");
+  EXPECT_EQ(a["poses"], 300);
+  EXPECT_NEAR(a["duration_s"].get<double>(), 299 / 30.0, 1e-6);
+  EXPECT_NEAR(a["path_length_m"].get<double>(), loop_length, 1e-6);
+  EXPECT_NEAR(a["mean_speed_m_s"].get<double>(), loop_length / (299 / 30.0), 1e-6);
+  const json& b = j["trajectories"][1];
+  EXPECT_EQ(b["poses"], 40);
+  EXPECT_NEAR(b["duration_s"].get<double>(), 5.9, 1e-6);
+  EXPECT_NEAR(b["path_length_m"].get<double>(), 11.8, 1e-9);
+  EXPECT_NEAR(b["mean_speed_m_s"].get<double>(), 2.0, 1e-6);
+  EXPECT_NEAR(b["max_speed_m_s"].get<double>(), 2.0, 1e-6);
+  EXPECT_NEAR(b["end_position"][0].get<double>(), 11.8, 1e-9);
+  // The table names every trajectory; nothing of an evaluation is written.
+  const std::string md = ReadText(dir / "t" / "trajectories.md");
+  EXPECT_NE(md.find("path_length_m"), std::string::npos) << md;
+  EXPECT_NE(md.find("| line "), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir / "t" / "trajectories.csv"));
+  EXPECT_FALSE(fs::exists(dir / "t" / "results.json"));
+  EXPECT_FALSE(fs::exists(dir / "t" / "alignment.txt"));
+  // Plots: the top view in the plane of the first trajectory's largest extent, one colour per
+  // trajectory in every plot, the line broken at its gap.
+  const fs::path plots = dir / "t" / "plots";
+  const std::string top = ReadText(plots / "top_view.svg");
+  EXPECT_NE(top.find("Top view (x-z)"), std::string::npos) << top;
+  const std::string xyz = ReadText(plots / "xyz_over_time.svg");
+  EXPECT_EQ(Count(xyz, "<svg"), 4u);
+  EXPECT_NE(ReadText(plots / "rpy_over_time.svg").find(">yaw [deg]</text>"), std::string::npos);
+  const std::string loop_color = FindLegend(top, "loop").stroke, line_color = FindLegend(top, "line").stroke;
+  ASSERT_FALSE(loop_color.empty());
+  EXPECT_NE(loop_color, line_color);
+  EXPECT_EQ(FindLegend(xyz, "loop").stroke, loop_color);
+  EXPECT_EQ(FindLegend(xyz, "line").stroke, line_color);
+  EXPECT_EQ(Count(top, "<polyline fill=\"none\" stroke=\"" + line_color + "\" stroke-width=\"1.5\" points="), 2u)
+      << top;
+  // --plot_plane as with a GT; --runs still needs one.
+  ASSERT_EQ(EvalAte("--est " + (dir / "loop.txt").string() + " --plot_plane xy --out " + (dir / "u").string(), &log),
+            0)
+      << log;
+  EXPECT_NE(ReadText(dir / "u" / "plots" / "top_view.svg").find("Top view (x-y)"), std::string::npos);
+  EXPECT_EQ(EvalAte("--runs " + (dir / "loop.txt").string() + " --out " + (dir / "v").string(), &log), 2) << log;
+  EXPECT_NE(log.find("--runs needs --gt"), std::string::npos) << log;
+}
+
+// ------------------------------------------------------------------------------------------
+// Item 10 of issue 15: --compare draws its table: ATE and rotation RMSE bars per sequence and a
+// boxplot per method over the sequences, each method in the colour it has in eval_ate's plots.
+
+// The height of the <rect> bars of one fill colour, in document order.
+std::vector<double> BarHeights(const std::string& svg, const std::string& color) {
+  std::vector<double> h;
+  const std::string key = "\" fill=\"" + color + "\" stroke=\"" + color + "\"/>";
+  for (size_t p = svg.find(key); p != std::string::npos; p = svg.find(key, p + 1)) {
+    const size_t a = svg.rfind("height=\"", p);
+    h.push_back(std::stod(svg.substr(a + 8)));
+  }
+  return h;
+}
+
+TEST(EvalAteComparePlots, BarsAndBoxesPerMethodInTheMethodsColours) {
+  const fs::path dir = ScratchDir();
+  // Two sequences; "good" is off by 1 cm, "poor" by 5 cm (an ATE of exactly that after origin).
+  for (const std::string seq : {"seq_a", "seq_b"}) {
+    fs::create_directories(dir / seq);
+    std::vector<Pose> gt, good, poor;
+    for (int i = 0; i < 120; ++i) {
+      const double a = 2 * M_PI * i / 120.0 + (seq == "seq_b" ? 1.0 : 0.0);
+      gt.push_back({Stamp(i), Eigen::Vector3d(3 * std::cos(a), 3 * std::sin(a), 0.1 * i / 120.0)});
+      const Eigen::Vector3d off(std::cos(5 * a), std::sin(5 * a), 0);
+      good.push_back({Stamp(i), gt.back().p + 0.01 * off});
+      poor.push_back({Stamp(i), gt.back().p + 0.05 * off});
+    }
+    WriteTum(dir / seq / "gt.txt", gt);
+    WriteTum(dir / seq / "good.txt", good);
+    WriteTum(dir / seq / "poor.txt", poor);
+    std::string log;
+    ASSERT_EQ(EvalAte("--gt " + (dir / seq / "gt.txt").string() + " --est " + (dir / seq / "good.txt").string() + " " +
+                          (dir / seq / "poor.txt").string() + " --names good poor --sequence " + seq +
+                          " --align none --out " + (dir / ("ate_" + seq)).string(),
+                      &log),
+              0)
+        << log;
+  }
+  // docs/tools/eval_ate.md: eval_ate --compare A B --out DIR
+  std::string log;
+  ASSERT_EQ(EvalAte("--compare " + (dir / "ate_seq_a").string() + " " + (dir / "ate_seq_b").string() + " --out " +
+                        (dir / "cmp").string(),
+                    &log),
+            0)
+      << log;
+  const fs::path plots = dir / "cmp" / "plots";
+  const std::string bars = ReadText(plots / "compare_ate_rmse.svg");
+  const std::string top = ReadText(dir / "ate_seq_a" / "plots" / "top_view.svg");
+  const std::string good = FindLegend(top, "good").stroke, poor = FindLegend(top, "poor").stroke;
+  ASSERT_FALSE(good.empty());
+  EXPECT_EQ(FindLegend(bars, "good").stroke, good);
+  EXPECT_EQ(FindLegend(bars, "poor").stroke, poor);
+  EXPECT_NE(bars.find(">seq_a</text>"), std::string::npos);
+  EXPECT_NE(bars.find(">seq_b</text>"), std::string::npos);
+  // One bar per method and sequence; 5 cm is five times 1 cm.
+  const std::vector<double> hg = BarHeights(bars, good), hp = BarHeights(bars, poor);
+  ASSERT_EQ(hg.size(), 2u) << bars;
+  ASSERT_EQ(hp.size(), 2u) << bars;
+  for (size_t k = 0; k < 2; ++k) EXPECT_NEAR(hp[k] / hg[k], 5.0, 0.05) << k;
+  EXPECT_EQ(FindLegend(ReadText(plots / "compare_rotation_rmse.svg"), "poor").stroke, poor);
+  const std::string box = ReadText(plots / "compare_ate_rmse_boxplot.svg");
+  EXPECT_EQ(FindLegend(box, "good").stroke, good);
+  EXPECT_NE(box.find(">2 sequences</text>"), std::string::npos) << box;
+  // --no_plots: none.
+  ASSERT_EQ(EvalAte("--compare " + (dir / "ate_seq_a").string() + " --no_plots --out " + (dir / "cmp2").string(), &log),
+            0)
+      << log;
+  EXPECT_FALSE(fs::exists(dir / "cmp2" / "plots"));
+}
+
 }  // namespace
 }  // namespace semslam

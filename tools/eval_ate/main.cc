@@ -57,7 +57,9 @@ int Main(int argc, char** argv) {
   std::string tables = JoinCommas(o.table_formats);
   bool no_plots = false, no_aligned = false, no_rpe = false;
 
-  app.add_option("--gt", gt, "ground truth: trajectory file (TUM, EuRoC CSV, KITTI, ...) or dataset folder");
+  app.add_option("--gt", gt,
+                 "ground truth: trajectory file (TUM, EuRoC CSV, KITTI, ...) or dataset folder; without it, the --est "
+                 "files are plotted and summarized (like evo_traj)");
   app.add_option("--est", est, "estimated trajectory file(s); one result row each");
   app.add_option("--names", o.est_names,
                  "labels for the --est files (default: the tool of a run.json beside the file, else the file stem)");
@@ -117,7 +119,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table_formats", tables, "result table formats (comma separated): md, csv, json, tex")
       ->capture_default_str();
-  app.add_flag("--no_plots", no_plots, "do not write SVG plots");
+  app.add_flag("--no_plots", no_plots, "do not write SVG plots (also for --compare)");
   app.add_option("--plot_plane", o.plot_plane,
                  "top view plane: xy, xz, yz, or auto (the two axes of largest GT extent)")
       ->capture_default_str();
@@ -132,6 +134,7 @@ int Main(int argc, char** argv) {
     for (const auto& p : compare) c.result_paths.emplace_back(p);
     c.out_dir = out;
     c.table_formats = formats;
+    c.write_plots = !no_plots;
     return tool.Exit(semslam::pipeline::RunCompareTool(c, tool.context()));
   }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <tuple>
@@ -409,6 +410,25 @@ Expected<TrajectoryEvaluation> EvaluateTrajectory(const Trajectory& gt, const Tr
   return e;
 }
 
+TrajectoryInfo ComputeTrajectoryInfo(const Trajectory& trajectory) {
+  TrajectoryInfo info;
+  info.poses = trajectory.size();
+  if (trajectory.empty()) return info;
+  info.start_s = NsToSeconds(trajectory.start_ns());
+  info.end_s = NsToSeconds(trajectory.end_ns());
+  info.duration_s = NsToSeconds(trajectory.end_ns() - trajectory.start_ns());
+  info.path_length_m = trajectory.PathLength();
+  info.start_position = trajectory.pose(0).translation;
+  info.end_position = trajectory.pose(trajectory.size() - 1).translation;
+  if (info.duration_s > 0) info.mean_speed_m_s = info.path_length_m / info.duration_s;
+  for (size_t i = 1; i < trajectory.size(); ++i) {
+    const double dt = NsToSeconds(trajectory.stamp(i) - trajectory.stamp(i - 1));
+    const double d = (trajectory.pose(i).translation - trajectory.pose(i - 1).translation).norm();
+    if (dt > 0) info.max_speed_m_s = std::max(info.max_speed_m_s, d / dt);
+  }
+  return info;
+}
+
 Status RunsOptions::Check() const {
   if (!(success_threshold_m >= 0)) return InvalidArgument("success_threshold must be >= 0 m (0 = none)");
   if (!(min_completion >= 0 && min_completion <= 1)) return InvalidArgument("min_completion must be in [0, 1]");
@@ -442,7 +462,10 @@ RunsSummary SummarizeRuns(std::vector<RunOutcome> runs, const RunsOptions& optio
 }
 
 Status EvalAteOptions::Check() const {
-  if (gt_path.empty()) return InvalidArgument("--gt is required");
+  if (gt_path.empty() && !run_paths.empty())
+    return InvalidArgument("--runs needs --gt (the ground truth the runs are scored against)");
+  if (gt_path.empty() && est_paths.empty())
+    return InvalidArgument("--gt is required (or --est files alone: plots and a table of them, no ground truth)");
   if (est_paths.empty() && run_paths.empty()) return InvalidArgument("give at least one --est or --runs");
   if (out_dir.empty()) return InvalidArgument("--out is required");
   if (!est_names.empty() && est_names.size() != est_paths.size())
@@ -461,14 +484,12 @@ Status EvalAteOptions::Check() const {
 
 namespace {
 
-// Every --est trajectory evaluated against gt, each under a unique name.
-Status EvaluateEstimates(const EvalAteOptions& options, const Trajectory& gt, EvalAteSummary* summary) {
-  const std::string gt_name = options.gt_path.string();
+// The table name of every --est: --names, else DefaultMethodName, made unique.
+std::vector<std::string> EstimateNames(const EvalAteOptions& options) {
   std::set<std::string> used_names;
+  std::vector<std::string> names;
   for (size_t k = 0; k < options.est_paths.size(); ++k) {
     const fs::path& p = options.est_paths[k];
-    SEMSLAM_ASSIGN_OR_RETURN(const Trajectory est,
-                             LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps));
     const std::string base = options.est_names.empty() ? DefaultMethodName(p) : options.est_names[k];
     std::string name = base;
     // Two estimates of one tool: the later one also names its run folder.
@@ -476,9 +497,22 @@ Status EvaluateEstimates(const EvalAteOptions& options, const Trajectory& gt, Ev
       name = base + "_" + fs::absolute(p).lexically_normal().parent_path().filename().string();
     for (int n = 2; used_names.count(name); ++n) name = base + "_" + std::to_string(n);
     used_names.insert(name);
+    names.push_back(name);
+  }
+  return names;
+}
+
+// Every --est trajectory evaluated against gt, each under a unique name.
+Status EvaluateEstimates(const EvalAteOptions& options, const Trajectory& gt, EvalAteSummary* summary) {
+  const std::string gt_name = options.gt_path.string();
+  const std::vector<std::string> names = EstimateNames(options);
+  for (size_t k = 0; k < options.est_paths.size(); ++k) {
+    const fs::path& p = options.est_paths[k];
+    SEMSLAM_ASSIGN_OR_RETURN(const Trajectory est,
+                             LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps));
     SEMSLAM_ASSIGN_OR_RETURN(TrajectoryEvaluation e,
                              EvaluateTrajectory(gt, est, options.evaluation, gt_name, p.string()));
-    e.name = name;
+    e.name = names[k];
     for (const auto& w : e.warnings) {
       SEMSLAM_LOG_WARN("{}", w);
       summary->warnings.push_back(w);
@@ -715,10 +749,70 @@ Status WriteEvalAteOutputs(const EvalAteOptions& options, const io::ResultTable&
   return Status::Ok();
 }
 
+json TrajectoryInfoJson(const TrajectoryInfo& t) {
+  return json{{"name", t.name},
+              {"path", t.path},
+              {"poses", t.poses},
+              {"start_s", t.start_s},
+              {"end_s", t.end_s},
+              {"duration_s", t.duration_s},
+              {"path_length_m", t.path_length_m},
+              {"mean_speed_m_s", t.mean_speed_m_s},
+              {"max_speed_m_s", t.max_speed_m_s},
+              {"start_position", {t.start_position.x(), t.start_position.y(), t.start_position.z()}},
+              {"end_position", {t.end_position.x(), t.end_position.y(), t.end_position.z()}}};
+}
+
+// eval_ate without --gt: every --est read through the one trajectory codec, summarized and
+// plotted (evo_traj); nothing is evaluated. Reads all first, then writes.
+Expected<EvalAteSummary> RunTrajectoriesOnly(const EvalAteOptions& options) {
+  EvalAteSummary summary;
+  const std::vector<std::string> names = EstimateNames(options);
+  std::vector<Trajectory> trajectories;
+  json list = json::array();
+  io::ResultTable table({"name", "poses", "t_start_s", "t_end_s", "duration_s", "path_length_m", "mean_speed_m_s",
+                         "max_speed_m_s"});
+  table.title = "eval_ate: trajectories";
+  table.set_precision(4);
+  for (size_t k = 0; k < options.est_paths.size(); ++k) {
+    const fs::path& p = options.est_paths[k];
+    SEMSLAM_ASSIGN_OR_RETURN(Trajectory t,
+                             LoadTrajectory(p, options.est_format, options.est_times, options.duplicate_stamps));
+    TrajectoryInfo info = ComputeTrajectoryInfo(t);
+    info.name = names[k];
+    info.path = p.string();
+    list.push_back(TrajectoryInfoJson(info));
+    SEMSLAM_RETURN_IF_ERROR(table.AddRow({info.name, static_cast<int64_t>(info.poses), info.start_s, info.end_s,
+                                          info.duration_s, info.path_length_m, info.mean_speed_m_s,
+                                          info.max_speed_m_s}));
+    summary.trajectories.push_back(std::move(info));
+    trajectories.push_back(std::move(t));
+  }
+  const json results{{"tool", "eval_ate"}, {"mode", "trajectories"}, {"trajectories", list}};
+  if (const auto bad = internal::FirstNonFinite(results))
+    return InvalidArgument("trajectories: " + bad->key + " is " + internal::NonFiniteName(bad->value));
+  summary.results_json = results.dump(2) + "\n";
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
+  const fs::path jp = options.out_dir / "trajectories.json";
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(jp, summary.results_json));
+  summary.written.push_back(jp);
+  SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "trajectories", options.table_formats, &summary.written));
+  if (options.write_plots) {
+    const fs::path dir = options.out_dir / "plots";
+    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
+    for (const auto& [name, svg] : MakeTrajectoryOnlyPlots(options.plot_plane, names, trajectories)) {
+      SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / name, svg));
+      summary.written.push_back(dir / name);
+    }
+  }
+  return summary;
+}
+
 }  // namespace
 
 Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
+  if (options.gt_path.empty()) return RunTrajectoriesOnly(options);
   EvalAteSummary summary;
   // 1. Read everything and evaluate in memory: no file is written before all inputs passed.
   Trajectory gt;
@@ -764,6 +858,8 @@ Status CompareOptions::Check() const {
 
 namespace {
 
+constexpr double kCompareNaN = std::numeric_limits<double>::quiet_NaN();
+
 struct CompareInput {
   fs::path path;
   std::string sequence;
@@ -789,9 +885,16 @@ Expected<std::vector<CompareInput>> ReadCompareInputs(const CompareOptions& opti
   return inputs;
 }
 
+// One filled pivot cell, for the --compare plots.
+struct CompareCell {
+  std::string method, align, sequence;
+  double ate_rmse_m = 0, rotation_rmse_deg = 0;
+};
+
 // compare_ate_rmse: rows (method, alignment), columns sequences. A cell that is already filled is
 // never overwritten: the second row gets the method label "<method> (<results folder>)".
-Expected<io::ResultTable> ComparePivot(const std::vector<CompareInput>& inputs, CompareSummary* summary) {
+Expected<io::ResultTable> ComparePivot(const std::vector<CompareInput>& inputs, CompareSummary* summary,
+                                       std::vector<CompareCell>* cells) {
   std::vector<std::string> sequences;
   std::vector<std::pair<std::string, std::string>> keys;  // (method, align) in first-seen order
   std::map<std::tuple<std::string, std::string, std::string>, double> ate;
@@ -814,6 +917,9 @@ Expected<io::ResultTable> ComparePivot(const std::vector<CompareInput>& inputs, 
       }
       if (std::find(keys.begin(), keys.end(), std::make_pair(m, align)) == keys.end()) keys.emplace_back(m, align);
       if (found) ate[{m, align, in.sequence}] = v;
+      bool rot_found = false;
+      const double rot = Get(e, {"ate_rotation_deg", "rmse"}, &rot_found);
+      if (found) cells->push_back({m, align, in.sequence, v, rot_found ? rot : kCompareNaN});
     }
   }
   std::vector<std::string> cols{"method", "align"};
@@ -829,6 +935,43 @@ Expected<io::ResultTable> ComparePivot(const std::vector<CompareInput>& inputs, 
     SEMSLAM_RETURN_IF_ERROR(pivot.AddRow(row));
   }
   return pivot;
+}
+
+// plots/ of --compare: ATE RMSE and rotation RMSE per sequence as grouped bars, and the ATE RMSE
+// of each method over the sequences as a boxplot. A method keeps one colour in every plot (the
+// palette by first appearance, as estimate k in eval_ate's plots); with several alignments in the
+// inputs a series is "<method> (<alignment>)".
+std::map<std::string, std::string> ComparePlots(const std::vector<CompareCell>& cells) {
+  std::map<std::string, std::string> plots;
+  if (cells.empty()) return plots;
+  std::vector<std::string> methods, sequences;
+  bool one_align = true;
+  for (const auto& c : cells) {
+    if (std::find(methods.begin(), methods.end(), c.method) == methods.end()) methods.push_back(c.method);
+    if (std::find(sequences.begin(), sequences.end(), c.sequence) == sequences.end()) sequences.push_back(c.sequence);
+    one_align = one_align && c.align == cells.front().align;
+  }
+  std::vector<SvgBar> ate, rot;
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<double>> per_label;
+  std::map<std::string, std::string> colors;
+  for (const auto& c : cells) {
+    const std::string label = one_align ? c.method : c.method + " (" + c.align + ")";
+    const size_t k = static_cast<size_t>(std::find(methods.begin(), methods.end(), c.method) - methods.begin());
+    colors[label] = SvgPaletteColor(k);
+    if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
+    ate.push_back({c.sequence, label, c.ate_rmse_m, colors[label]});
+    rot.push_back({c.sequence, label, c.rotation_rmse_deg, colors[label]});
+    per_label[label].push_back(c.ate_rmse_m);
+  }
+  plots["compare_ate_rmse.svg"] = SvgBarChart("ATE RMSE per sequence", "ATE RMSE [m]", ate);
+  plots["compare_rotation_rmse.svg"] = SvgBarChart("ATE rotation RMSE per sequence", "rotation RMSE [deg]", rot);
+  std::vector<SvgBox> boxes;
+  const std::string group = std::to_string(sequences.size()) + (sequences.size() == 1 ? " sequence" : " sequences");
+  for (const auto& l : labels) boxes.push_back({group, l, ComputeBoxplotStats(per_label[l]), colors[l]});
+  plots["compare_ate_rmse_boxplot.svg"] =
+      SvgBoxplotChart("ATE RMSE over the sequences, per method", "ATE RMSE [m]", boxes, "method");
+  return plots;
 }
 
 }  // namespace
@@ -850,11 +993,22 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options) {
       ++summary.rows;
     }
   }
-  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &summary));
+  std::vector<CompareCell> cells;
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &summary, &cells));
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
   SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "compare", options.table_formats, &summary.written));
   SEMSLAM_RETURN_IF_ERROR(
       WriteTables(pivot, options.out_dir, "compare_ate_rmse", options.table_formats, &summary.written));
+  const std::map<std::string, std::string> plots =
+      options.write_plots ? ComparePlots(cells) : std::map<std::string, std::string>{};
+  if (!plots.empty()) {
+    const fs::path dir = options.out_dir / "plots";
+    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));
+    for (const auto& [name, svg] : plots) {
+      SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / name, svg));
+      summary.written.push_back(dir / name);
+    }
+  }
   return summary;
 }
 

@@ -95,28 +95,55 @@ std::string RpeOverTime(const EvalAteOptions& options, const std::vector<Traject
                       "error [m / " + delta.str() + "]", series, false);
 }
 
-// x, y, z (or roll, pitch, yaw) over time: one stacked chart per component, GT and estimates.
-std::string ComponentsOverTime(const Trajectory& gt, const std::vector<TrajectoryEvaluation>& estimates, bool rpy) {
+// One trajectory's line in the over-time charts: its stamps, poses and style; a point further
+// than gap_s from the previous one starts a new piece (gap_s 0: never).
+struct PlotPoseLine {
+  SvgSeries style;
+  const std::vector<int64_t>* t_ns = nullptr;
+  std::vector<Rigid3d> poses;
+  double gap_s = 0;
+};
+
+SvgSeries PlotPoseLineSeries(const PlotPoseLine& line, const std::vector<double>& values, int64_t t0_ns) {
+  SvgSeries s = line.style;
+  const auto& t = *line.t_ns;
+  for (size_t i = 0; i < values.size() && i < t.size(); ++i) {
+    if (i > 0 && line.gap_s > 0 && Seconds(t[i], t[i - 1]) > line.gap_s) s.points.emplace_back(kNaN, kNaN);
+    s.points.emplace_back(Seconds(t[i], t0_ns), values[i]);
+  }
+  return s;
+}
+
+// x, y, z (or roll, pitch, yaw) over time: one stacked chart per component, one series per line.
+std::string ComponentsOverTime(const std::vector<PlotPoseLine>& lines, int64_t t0, bool rpy,
+                               const std::string& title_suffix) {
   const std::array<const char*, 3> names = rpy ? std::array<const char*, 3>{"roll", "pitch", "yaw"}
                                                : std::array<const char*, 3>{"x", "y", "z"};
-  const int64_t t0 = gt.empty() ? 0 : gt.start_ns();
   auto component = [&](const Rigid3d& p, int c) { return rpy ? Rpy(p.rotation)(c) : p.translation(c); };
   std::vector<std::string> charts;
   for (int c = 0; c < 3; ++c) {
     std::vector<SvgSeries> series;
-    SvgSeries g{"ground truth", {}, "#000000", true};
-    for (size_t i = 0; i < gt.size(); ++i) g.points.emplace_back(Seconds(gt.stamp(i), t0), component(gt.pose(i), c));
-    series.push_back(std::move(g));
-    for (size_t k = 0; k < estimates.size(); ++k) {
+    for (const PlotPoseLine& line : lines) {
       std::vector<double> v;
-      for (const auto& p : estimates[k].est_aligned) v.push_back(component(p, c));
-      series.push_back(OverTime(estimates[k].name, SvgPaletteColor(k), estimates[k], v, t0));
+      v.reserve(line.poses.size());
+      for (const auto& p : line.poses) v.push_back(component(p, c));
+      series.push_back(PlotPoseLineSeries(line, v, t0));
     }
     const std::string unit = rpy ? " [deg]" : " [m]";
-    charts.push_back(SvgLineChart(std::string(names[c]) + " over time (aligned)", "t - t0 [s]",
+    charts.push_back(SvgLineChart(std::string(names[c]) + " over time" + title_suffix, "t - t0 [s]",
                                   std::string(names[c]) + unit, series, false));
   }
   return SvgStack(charts);
+}
+
+// The GT (black, dashed, every pose) and the aligned estimates at their paired GT stamps.
+std::vector<PlotPoseLine> EvaluationPoseLines(const Trajectory& gt, const std::vector<TrajectoryEvaluation>& estimates) {
+  std::vector<PlotPoseLine> lines;
+  lines.push_back({SvgSeries{"ground truth", {}, "#000000", true}, &gt.stamps(), gt.poses(), 0});
+  for (size_t k = 0; k < estimates.size(); ++k)
+    lines.push_back({SvgSeries{estimates[k].name, {}, SvgPaletteColor(k), false}, &estimates[k].matches.gt_t_ns,
+                     estimates[k].est_aligned, estimates[k].completion.max_gap_s});
+  return lines;
 }
 
 }  // namespace
@@ -196,10 +223,54 @@ std::map<std::string, std::string> MakeTrajectoryPlots(const EvalAteOptions& opt
   plots["rotation_error_over_time.svg"] =
       ErrorOverTime("ATE rotation error over time", "error [deg]", "deg", estimates, rot, rot_stats, t0, 3);
   if (options.evaluation.compute_rpe) plots["rpe_over_time.svg"] = RpeOverTime(options, estimates, t0);
-  plots["xyz_over_time.svg"] = ComponentsOverTime(gt, estimates, false);
-  plots["rpy_over_time.svg"] = ComponentsOverTime(gt, estimates, true);
+  const std::vector<PlotPoseLine> lines = EvaluationPoseLines(gt, estimates);
+  plots["xyz_over_time.svg"] = ComponentsOverTime(lines, t0, false, " (aligned)");
+  plots["rpy_over_time.svg"] = ComponentsOverTime(lines, t0, true, " (aligned)");
   plots["relative_error_boxplot.svg"] =
       SvgBoxplotChart("Relative translation error per sub-trajectory length", "error [m]", boxes);
+  return plots;
+}
+
+namespace {
+
+// A trajectory's own gap: max(0.5 s, 10 x its median stamp step), the completion's automatic rule.
+double TrajectoryPlotGapS(const Trajectory& t) {
+  std::vector<double> steps;
+  for (size_t i = 1; i < t.size(); ++i) steps.push_back(Seconds(t.stamp(i), t.stamp(i - 1)));
+  if (steps.empty()) return 0;
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  return std::max(0.5, 10.0 * steps[steps.size() / 2]);
+}
+
+}  // namespace
+
+std::map<std::string, std::string> MakeTrajectoryOnlyPlots(const std::string& plot_plane,
+                                                           const std::vector<std::string>& names,
+                                                           const std::vector<Trajectory>& trajectories) {
+  std::map<std::string, std::string> plots;
+  if (trajectories.empty()) return plots;
+  const auto [a, b] = TopViewAxes(plot_plane, trajectories.front());
+  std::vector<SvgSeries> top;
+  std::vector<PlotPoseLine> lines;
+  int64_t t0 = std::numeric_limits<int64_t>::max();
+  for (size_t k = 0; k < trajectories.size(); ++k) {
+    const Trajectory& t = trajectories[k];
+    const double gap = TrajectoryPlotGapS(t);
+    SvgSeries s{names[k], {}, SvgPaletteColor(k), false};
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (i > 0 && gap > 0 && Seconds(t.stamp(i), t.stamp(i - 1)) > gap) s.points.emplace_back(kNaN, kNaN);
+      s.points.emplace_back(t.pose(i).translation(a), t.pose(i).translation(b));
+    }
+    top.push_back(std::move(s));
+    lines.push_back({SvgSeries{names[k], {}, SvgPaletteColor(k), false}, &t.stamps(), t.poses(), gap});
+    if (!t.empty()) t0 = std::min(t0, t.start_ns());
+  }
+  if (t0 == std::numeric_limits<int64_t>::max()) t0 = 0;
+  const std::string plane = std::string(kAxisNames[a]) + "-" + kAxisNames[b];
+  plots["top_view.svg"] = SvgLineChart("Top view (" + plane + ")", std::string(kAxisNames[a]) + " [m]",
+                                       std::string(kAxisNames[b]) + " [m]", top, true);
+  plots["xyz_over_time.svg"] = ComponentsOverTime(lines, t0, false, "");
+  plots["rpy_over_time.svg"] = ComponentsOverTime(lines, t0, true, "");
   return plots;
 }
 

@@ -330,4 +330,43 @@ std::string SvgBoxplotChart(const std::string& title, const std::string& y_label
   return o.str();
 }
 
+std::string SvgBarChart(const std::string& title, const std::string& y_label, const std::vector<SvgBar>& bars,
+                        const std::string& x_label) {
+  std::vector<std::string> groups, labels;
+  std::map<std::string, std::string> colors;
+  double y1 = 0;
+  for (const auto& b : bars) {
+    if (std::find(groups.begin(), groups.end(), b.group) == groups.end()) groups.push_back(b.group);
+    if (std::find(labels.begin(), labels.end(), b.label) == labels.end()) {
+      labels.push_back(b.label);
+      colors[b.label] = b.color.empty() ? kPalette[(labels.size() - 1) % 10] : b.color;
+    }
+    if (std::isfinite(b.value)) y1 = std::max(y1, b.value);
+  }
+  if (!(y1 > 0)) y1 = 1;
+  const double ng = std::max<size_t>(1, groups.size());
+  Frame f{0, ng, 0, y1 * 1.05};
+  std::ostringstream o;
+  Header(o, title, ChartWidth(labels));
+  Axes(o, f, x_label, y_label, false);
+  const double gw = (kWidth - kLeft - kRight) / ng;
+  const double bw = gw * 0.8 / static_cast<double>(std::max<size_t>(1, labels.size()));
+  for (size_t g = 0; g < groups.size(); ++g) {
+    o << "<text x=\"" << F(kLeft + gw * (static_cast<double>(g) + 0.5)) << "\" y=\"" << kHeight - kBottom + 16
+      << "\" text-anchor=\"middle\">" << Escape(groups[g]) << "</text>\n";
+  }
+  for (const auto& b : bars) {
+    if (!std::isfinite(b.value)) continue;
+    const size_t g = static_cast<size_t>(std::find(groups.begin(), groups.end(), b.group) - groups.begin());
+    const size_t l = static_cast<size_t>(std::find(labels.begin(), labels.end(), b.label) - labels.begin());
+    const double x = kLeft + gw * static_cast<double>(g) + gw * 0.1 + bw * static_cast<double>(l);
+    o << "<rect x=\"" << F(x + bw * 0.1) << "\" y=\"" << F(f.py(b.value)) << "\" width=\"" << F(bw * 0.8)
+      << "\" height=\"" << F(std::max(0.5, f.py(0) - f.py(b.value))) << "\" fill=\"" << colors[b.label]
+      << "\" stroke=\"" << colors[b.label] << "\"/>\n";
+  }
+  for (size_t l = 0; l < labels.size(); ++l) LegendEntry(o, l, labels[l], colors[labels[l]], false);
+  o << "</svg>\n";
+  return o.str();
+}
+
 }  // namespace semslam::eval

@@ -138,6 +138,10 @@ Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, cons
     std::cout << e.name << ": ate.rmse " << e.ate.translation_m.rmse << " m, pairs " << e.matches.size()
               << ", scale " << e.alignment.scale() << ", rotation rmse " << e.ate.rotation_deg.rmse << " deg\n";
   }
+  for (const auto& t : summary.trajectories) {
+    std::cout << t.name << ": " << t.poses << " poses, duration " << t.duration_s << " s, path length "
+              << t.path_length_m << " m, mean speed " << t.mean_speed_m_s << " m/s\n";
+  }
   if (!summary.estimates.empty())
     std::cout << "alignment (gt_from_est, for --transform): " << (options.out_dir / "alignment.txt").string() << "\n";
   if (summary.runs) {

@@ -27,15 +27,18 @@ SEMSLAM_JSON_DEFINE_FIELDS(RunsOptions, success_threshold_m, min_completion, com
 SEMSLAM_JSON_DEFINE_FIELDS(EvalAteOptions, gt_path, gt_format, gt_times, est_paths, est_names, est_format, est_times,
                            duplicate_stamps, run_paths, runs, sequence, gt_frame, evaluation, out_dir, table_formats,
                            write_aligned, write_plots, plot_plane)
-SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats)
+SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats, write_plots)
 
 // run.json "results" of eval_ate: one object per estimate, keyed by its name, with ate_rmse_m,
-// pairs and scale. The full report is results.json (results_json); runs, gt_poses and written
-// are not in run.json.
+// pairs and scale (without --gt: each trajectory's poses, duration_s and path_length_m). The full
+// report is results.json (results_json); runs, gt_poses and written are not in run.json.
 void to_json(nlohmann::json& j, const EvalAteSummary& s) {
   j = nlohmann::json::object();
   for (const TrajectoryEvaluation& e : s.estimates)
     j[e.name] = {{"ate_rmse_m", e.ate.translation_m.rmse}, {"pairs", e.matches.size()}, {"scale", e.alignment.scale()}};
+  // Without --gt: the trajectories' figures (trajectories.json has them all).
+  for (const TrajectoryInfo& t : s.trajectories)
+    j[t.name] = {{"poses", t.poses}, {"duration_s", t.duration_s}, {"path_length_m", t.path_length_m}};
 }
 
 // run.json "results" of eval_ate --compare (written is not in run.json).

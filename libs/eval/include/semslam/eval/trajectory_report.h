@@ -154,8 +154,22 @@ std::string DefaultMethodName(const std::filesystem::path& est_path);
 // (groundtruth, gt, data, poses, ...): then the folder holding it (above EuRoC's mav0/...).
 std::string DefaultSequenceName(const EvalAteOptions& options);
 
+// One trajectory's figures, for eval_ate without --gt (evo_traj's infos and speeds).
+struct TrajectoryInfo {
+  std::string name;
+  std::string path;
+  size_t poses = 0;
+  double start_s = 0, end_s = 0, duration_s = 0;  // stamps in seconds
+  double path_length_m = 0;
+  double mean_speed_m_s = 0;  // path length / duration (0 for a single pose)
+  double max_speed_m_s = 0;   // the largest step length / step time
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero(), end_position = Eigen::Vector3d::Zero();
+};
+TrajectoryInfo ComputeTrajectoryInfo(const Trajectory& trajectory);
+
 struct EvalAteSummary {
   std::vector<TrajectoryEvaluation> estimates;
+  std::vector<TrajectoryInfo> trajectories;  // without --gt: one per --est (nothing is evaluated)
   std::optional<RunsSummary> runs;
   // One per --runs entry, in order: its evaluation, unset for a run that could not be evaluated.
   std::vector<std::optional<TrajectoryEvaluation>> run_evaluations;
@@ -165,7 +179,10 @@ struct EvalAteSummary {
   std::vector<std::string> warnings;           // every warning line (logged; run.json "warnings")
 };
 
-// Evaluates everything in memory first, then writes DIR/results.json, DIR/results.{md,csv,tex}
+// Without --gt (gt_path empty, --est only): reads the estimates and writes DIR/trajectories.json,
+// DIR/trajectories.{md,csv,tex} and DIR/trajectories_table.json (one TrajectoryInfo row each) and
+// MakeTrajectoryOnlyPlots' plots/, like evo_traj. Otherwise it
+// evaluates everything in memory first, then writes DIR/results.json, DIR/results.{md,csv,tex}
 // and DIR/results_table.json, DIR/alignment.txt (the first estimate's gt_from_est) and
 // DIR/alignments/<name>.txt (every estimate's), DIR/aligned.txt (the first estimate aligned) and
 // DIR/aligned/<name>.txt, DIR/plots/{top_view,ate_over_time,relative_error_boxplot}.svg. Any input
@@ -181,6 +198,9 @@ struct CompareOptions {
   std::vector<std::filesystem::path> result_paths;  // results.json files (or folders holding one)
   std::filesystem::path out_dir;
   std::vector<std::string> table_formats{"md", "csv", "json", "tex"};
+  // DIR/plots/compare_ate_rmse.svg, compare_rotation_rmse.svg (bars per sequence, one colour per
+  // method) and compare_ate_rmse_boxplot.svg (each method over the sequences).
+  bool write_plots = true;
   Status Check() const;
 };
 struct CompareSummary {
@@ -202,6 +222,13 @@ std::string AlignmentFileText(const TrajectoryEvaluation& e, const std::string& 
 // has SvgPaletteColor(k) in every plot; the GT is black and dashed.
 std::map<std::string, std::string> MakeTrajectoryPlots(const EvalAteOptions& options, const Trajectory& gt,
                                                        const std::vector<TrajectoryEvaluation>& estimates);
+// Trajectories without ground truth (eval_ate --est A --est B --out DIR): plots/top_view.svg (the
+// plot_plane; "auto" from the first trajectory's extent), xyz_over_time.svg and rpy_over_time.svg,
+// trajectory k in SvgPaletteColor(k), each line broken at gaps longer than max(0.5 s, 10 x its
+// median stamp step).
+std::map<std::string, std::string> MakeTrajectoryOnlyPlots(const std::string& plot_plane,
+                                                           const std::vector<std::string>& names,
+                                                           const std::vector<Trajectory>& trajectories);
 // The top view's two axes (0 = x, 1 = y, 2 = z) for a plot_plane; "auto": the two of largest GT
 // extent, in axis order.
 std::pair<int, int> TopViewAxes(const std::string& plot_plane, const Trajectory& gt);
@@ -226,6 +253,15 @@ struct SvgBox {
 };
 std::string SvgBoxplotChart(const std::string& title, const std::string& y_label, const std::vector<SvgBox>& boxes,
                             const std::string& x_label = "sub-trajectory length");
+// A grouped bar chart (eval_ate --compare): one bar per (group, label), groups along x.
+struct SvgBar {
+  std::string group;  // x category (a sequence)
+  std::string label;  // series (a method)
+  double value = 0;   // non-finite: no bar
+  std::string color = {};  // "#rrggbb"; empty = palette by series index
+};
+std::string SvgBarChart(const std::string& title, const std::string& y_label, const std::vector<SvgBar>& bars,
+                        const std::string& x_label = "sequence");
 // The k-th colour of the plots' palette (10 colours, repeating): estimate k's colour in every plot.
 std::string SvgPaletteColor(size_t k);
 // A path (equal axes) whose segments are coloured by `values` (one per point; blue = lowest,
