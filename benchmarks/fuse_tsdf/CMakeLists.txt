@@ -4,7 +4,7 @@
 # The docs picture of a fused mesh, drawn by synth::RenderMesh (no peer needed).
 if(TARGET semslam::synth)
   add_executable(render_mesh_png render_mesh_png.cc)
-  target_link_libraries(render_mesh_png PRIVATE semslam::synth semslam::io semslam::io_image)
+  target_link_libraries(render_mesh_png PRIVATE semslam::synth semslam::io semslam::io_image opencv_core opencv_imgproc)
   semslam_set_warnings(render_mesh_png)
 endif()
 
