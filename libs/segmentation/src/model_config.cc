@@ -303,11 +303,10 @@ Expected<ModelConfig> ParseModelConfig(const YAML::Node& root, const fs::path& y
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "model", &model));
   SEMSLAM_RETURN_IF_ERROR(r.Get(root, "config", &second));
   if (model.empty()) return ParseError(yaml_path.string(), 0, "'model' (the network file) is required");
-  const fs::path config_dir = yaml_path.parent_path();
-  c.model_path = ResolveModelFile(model, models_root, config_dir);
-  c.config_path = ResolveModelFile(second, models_root, config_dir);
+  c.model_path = ResolveModelFile(model, models_root, yaml_path.parent_path());
+  c.config_path = ResolveModelFile(second, models_root, yaml_path.parent_path());
   if (fs::path(model).is_relative() || (!second.empty() && fs::path(second).is_relative()))
-    c.search_hint = ModelsRootHint(models_root, config_dir);
+    c.search_hint = ModelsRootHint(models_root, yaml_path.parent_path());
   std::error_code ec;
   if (fs::path(model).is_relative() && !fs::is_directory(models_root, ec) && !fs::is_regular_file(c.model_path, ec))
     return NotFound(yaml_path.string() + ": model '" + model + "' not found: the models root " +
