@@ -663,11 +663,6 @@ TEST(EvalAteComparePlots, BarsAndBoxesPerMethodInTheMethodsColours) {
   const std::string box = ReadText(plots / "compare_ate_rmse_boxplot.svg");
   EXPECT_EQ(FindLegend(box, "good").stroke, good);
   EXPECT_NE(box.find(">2 sequences</text>"), std::string::npos) << box;
-  // --no_plots: none.
-  ASSERT_EQ(EvalAte("--compare " + (dir / "ate_seq_a").string() + " --no_plots --out " + (dir / "cmp2").string(), &log),
-            0)
-      << log;
-  EXPECT_FALSE(fs::exists(dir / "cmp2" / "plots"));
 }
 
 }  // namespace

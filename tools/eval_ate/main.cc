@@ -119,7 +119,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table_formats", tables, "result table formats (comma separated): md, csv, json, tex")
       ->capture_default_str();
-  app.add_flag("--no_plots", no_plots, "do not write SVG plots (also for --compare)");
+  app.add_flag("--no_plots", no_plots, "do not write SVG plots");
   app.add_option("--plot_plane", o.plot_plane,
                  "top view plane: xy, xz, yz, or auto (the two axes of largest GT extent)")
       ->capture_default_str();
@@ -134,7 +134,6 @@ int Main(int argc, char** argv) {
     for (const auto& p : compare) c.result_paths.emplace_back(p);
     c.out_dir = out;
     c.table_formats = formats;
-    c.write_plots = !no_plots;
     return tool.Exit(semslam::pipeline::RunCompareTool(c, tool.context()));
   }
 

@@ -999,8 +999,7 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "compare", options.table_formats, &summary.written));
   SEMSLAM_RETURN_IF_ERROR(
       WriteTables(pivot, options.out_dir, "compare_ate_rmse", options.table_formats, &summary.written));
-  const std::map<std::string, std::string> plots =
-      options.write_plots ? ComparePlots(cells) : std::map<std::string, std::string>{};
+  const std::map<std::string, std::string> plots = ComparePlots(cells);
   if (!plots.empty()) {
     const fs::path dir = options.out_dir / "plots";
     SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(dir));

@@ -194,13 +194,12 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options);
 // pivot of ATE RMSE (rows method + alignment, columns sequences), like evo_res. Rows whose RPE
 // delta/unit differ get separate RPE columns (the delta in the header); a second value for one
 // (method, alignment, sequence) cell becomes a row of its own, labelled with its results folder.
+// Also DIR/plots/compare_ate_rmse.svg, compare_rotation_rmse.svg (bars per sequence, one colour
+// per method) and compare_ate_rmse_boxplot.svg (each method over the sequences).
 struct CompareOptions {
   std::vector<std::filesystem::path> result_paths;  // results.json files (or folders holding one)
   std::filesystem::path out_dir;
   std::vector<std::string> table_formats{"md", "csv", "json", "tex"};
-  // DIR/plots/compare_ate_rmse.svg, compare_rotation_rmse.svg (bars per sequence, one colour per
-  // method) and compare_ate_rmse_boxplot.svg (each method over the sequences).
-  bool write_plots = true;
   Status Check() const;
 };
 struct CompareSummary {
