@@ -57,7 +57,9 @@ int Main(int argc, char** argv) {
   std::string tables = JoinCommas(o.table_formats);
   bool no_plots = false, no_aligned = false, no_rpe = false;
 
-  app.add_option("--gt", gt, "ground truth: trajectory file (TUM, EuRoC CSV, KITTI, ...) or dataset folder");
+  app.add_option("--gt", gt,
+                 "ground truth: trajectory file (TUM, EuRoC CSV, KITTI, ...) or dataset folder; without it, the --est "
+                 "files are plotted and summarized (like evo_traj)");
   app.add_option("--est", est, "estimated trajectory file(s); one result row each");
   app.add_option("--names", o.est_names,
                  "labels for the --est files (default: the tool of a run.json beside the file, else the file stem)");

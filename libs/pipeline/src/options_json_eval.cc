@@ -30,12 +30,15 @@ SEMSLAM_JSON_DEFINE_FIELDS(EvalAteOptions, gt_path, gt_format, gt_times, est_pat
 SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats)
 
 // run.json "results" of eval_ate: one object per estimate, keyed by its name, with ate_rmse_m,
-// pairs and scale. The full report is results.json (results_json); runs, gt_poses and written
-// are not in run.json.
+// pairs and scale (without --gt: each trajectory's poses, duration_s and path_length_m). The full
+// report is results.json (results_json); runs, gt_poses and written are not in run.json.
 void to_json(nlohmann::json& j, const EvalAteSummary& s) {
   j = nlohmann::json::object();
   for (const TrajectoryEvaluation& e : s.estimates)
     j[e.name] = {{"ate_rmse_m", e.ate.translation_m.rmse}, {"pairs", e.matches.size()}, {"scale", e.alignment.scale()}};
+  // Without --gt: the trajectories' figures (trajectories.json has them all).
+  for (const TrajectoryInfo& t : s.trajectories)
+    j[t.name] = {{"poses", t.poses}, {"duration_s", t.duration_s}, {"path_length_m", t.path_length_m}};
 }
 
 // run.json "results" of eval_ate --compare (written is not in run.json).
