@@ -1,0 +1,18 @@
+# libs/mvs: multi-view stereo over core types (view selection, search domain, PatchMatch,
+# consistency filtering), and the mvs_depth pipeline (datasets + io + eval depth metrics), built
+# when those layers exist.
+semslam_add_library(mvs
+  SOURCES src/view_selection.cc src/search_domain.cc src/patch_match.cc src/consistency.cc
+  PUBLIC_DEPS semslam::core
+  PRIVATE_DEPS TBB::tbb)
+
+if(TARGET semslam::io AND TARGET semslam::datasets AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/mvs_depth.cc)
+  add_library(semslam_mvs_pipeline src/mvs_depth.cc)
+  add_library(semslam::mvs_pipeline ALIAS semslam_mvs_pipeline)
+  target_include_directories(semslam_mvs_pipeline PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  # eval_depth is defined later (libs/eval comes after mvs in SEMSLAM_LAYERS); a target name links fine.
+  target_link_libraries(semslam_mvs_pipeline PUBLIC semslam::mvs semslam::datasets semslam::io
+    PRIVATE semslam::io_image semslam_eval_depth fmt::fmt)
+  semslam_set_warnings(semslam_mvs_pipeline)
+endif()

@@ -1,0 +1,48 @@
+// PatchMatch multi-view stereo on the CPU (the COLMAP / ACMM scheme): every reference pixel keeps a
+// plane hypothesis (depth and normal in the reference camera frame). The matching cost of a
+// hypothesis in one source view is 1 - NCC over a window sampled with a step, each sample
+// weighted bilaterally (distance to the centre and intensity difference to the centre pixel),
+// the window warped by the plane's homography; the multi-view cost is the mean of the top_k
+// lowest view costs (per-pixel view selection: occluded or mismatched views drop out). Pixels of
+// one checkerboard colour are updated in parallel (TBB) from the other colour's hypotheses
+// (propagation from 8 neighbours at distances 1 and 5), then refined by random and perturbed
+// hypotheses whose range shrinks with the iterations. Initialisation: random planes within each
+// pixel's depth domain (uniform in inverse depth), or a fronto-parallel plane sweep.
+// Deterministic for a seed, whatever the number of threads.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "semslam/core/image.h"
+#include "semslam/core/status.h"
+#include "semslam/mvs/mvs_image.h"
+
+namespace semslam::mvs {
+
+struct PatchMatchOptions {
+  int window_radius = 5;       // window (2r + 1)^2 pixels ...
+  int window_step = 2;         // ... sampled every window_step pixels
+  double sigma_spatial_px = 3.0;
+  double sigma_color = 0.1;    // intensity units ([0, 1])
+  int iterations = 4;          // each: red pixels, then black pixels
+  int top_k = 2;               // views averaged per hypothesis (clamped to the source count)
+  int sweep_planes = 0;        // > 0: fronto-parallel plane-sweep initialisation with this many depths
+  double max_normal_angle_deg = 75.0;  // random normals within this angle of the viewing ray
+  int num_threads = 0;         // 0: all cores
+  uint64_t seed = 1;
+  Status Check() const;
+};
+
+struct PatchMatchResult {
+  DepthImage depth;      // z-depth in metres (every pixel has a hypothesis)
+  Image<float> normal;   // 3 channels, unit normal in the reference camera frame
+  Image<float> cost;     // multi-view cost in [0, 2]
+};
+
+// Errors: no source view, a reference or source of another size than its camera, a domain of
+// another size than the reference, a camera with distortion (kInvalidArgument).
+Expected<PatchMatchResult> RunPatchMatch(const MvsImage& reference, const std::vector<MvsImage>& sources,
+                                         const DepthDomain& domain, const PatchMatchOptions& options);
+
+}  // namespace semslam::mvs
