@@ -8,7 +8,7 @@
 #include "semslam/mvs/mvs_image.h"
 #include "semslam/synth/synth.h"
 
-namespace semslam::mvs::testing {
+namespace semslam::mvs::mvs_test {
 
 struct TerrainViews {
   synth::SynthSetup setup;
@@ -19,4 +19,4 @@ struct TerrainViews {
 // 16 frames at 1 Hz along the first survey line (6 m apart), rendered at 160x120.
 const TerrainViews& SmallTerrainSurvey();
 
-}  // namespace semslam::mvs::testing
+}  // namespace semslam::mvs::mvs_test

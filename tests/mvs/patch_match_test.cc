@@ -12,12 +12,12 @@
 namespace semslam::mvs {
 namespace {
 
-using testing::SmallTerrainSurvey;
-using testing::TerrainViews;
+using mvs_test::SmallTerrainSurvey;
+using mvs_test::TerrainViews;
 
 }  // namespace
 
-namespace testing {
+namespace mvs_test {
 
 const TerrainViews& SmallTerrainSurvey() {
   static const TerrainViews views = [] {
@@ -51,7 +51,7 @@ const TerrainViews& SmallTerrainSurvey() {
   return views;
 }
 
-}  // namespace testing
+}  // namespace mvs_test
 
 namespace {
 

@@ -10,14 +10,14 @@
 namespace semslam::mvs {
 namespace {
 
-std::vector<Rigid3d> Poses(const testing::TerrainViews& v) {
+std::vector<Rigid3d> Poses(const mvs_test::TerrainViews& v) {
   std::vector<Rigid3d> poses;
   for (const MvsImage& im : v.images) poses.push_back(im.world_from_cam);
   return poses;
 }
 
 TEST(ViewSelection, PicksViewsInTheDocumentedBaselineAndAngleRange) {
-  const testing::TerrainViews& v = testing::SmallTerrainSurvey();
+  const mvs_test::TerrainViews& v = mvs_test::SmallTerrainSurvey();
   const std::vector<Rigid3d> poses = Poses(v);
   const std::vector<Eigen::Vector3d> sparse = PointsFromDepth(v.depth[7], v.setup.camera, poses[7], 10);
   const std::vector<Eigen::Vector3d> scene = ReferenceScenePoints(v.setup.camera, poses[7], sparse, 0.0);
@@ -55,7 +55,7 @@ TEST(ViewSelection, PicksViewsInTheDocumentedBaselineAndAngleRange) {
 }
 
 TEST(ViewSelection, WithoutSparsePointsUsesTheDomainDepth) {
-  const testing::TerrainViews& v = testing::SmallTerrainSurvey();
+  const mvs_test::TerrainViews& v = mvs_test::SmallTerrainSurvey();
   const std::vector<Rigid3d> poses = Poses(v);
   const std::vector<Eigen::Vector3d> grid = ReferenceScenePoints(v.setup.camera, poses[7], {}, 60.0);
   EXPECT_EQ(grid.size(), 25u);
@@ -71,7 +71,7 @@ TEST(ViewSelection, WithoutSparsePointsUsesTheDomainDepth) {
 }
 
 TEST(ViewSelection, KeyframesFollowTheBaselineRatio) {
-  const testing::TerrainViews& v = testing::SmallTerrainSurvey();
+  const mvs_test::TerrainViews& v = mvs_test::SmallTerrainSurvey();
   const std::vector<Rigid3d> poses = Poses(v);
   const std::vector<size_t> every = SelectKeyframes(poses, 60.0, 0.09, 0.0);
   EXPECT_EQ(every.size(), poses.size());

@@ -39,6 +39,7 @@
 #include "semslam/mapping/integrator.h"
 #include "semslam/mapping/mesher.h"
 #include "semslam/mapping/semantic.h"
+#include "semslam/mvs/mvs_depth.h"
 #include "semslam/segmentation/indoor_merge.h"
 #include "semslam/segmentation/model.h"
 #include "semslam/segmentation/refinement.h"
@@ -107,6 +108,18 @@ SEMSLAM_JSON_DECLARE(FuseTsdfOptions);
 void to_json(nlohmann::json& j, const FuseTsdfSummary& s);
 
 }  // namespace semslam::mapping
+
+namespace semslam::mvs {
+
+SEMSLAM_JSON_DECLARE(ViewSelectionOptions);
+SEMSLAM_JSON_DECLARE(PatchMatchOptions);
+SEMSLAM_JSON_DECLARE(ConsistencyOptions);
+SEMSLAM_JSON_DECLARE(PlaneRansacOptions);
+SEMSLAM_JSON_DECLARE(SearchDomainOptions);
+SEMSLAM_JSON_DECLARE(MvsDepthOptions);
+void to_json(nlohmann::json& j, const MvsDepthSummary& s);
+
+}  // namespace semslam::mvs
 
 namespace semslam::segmentation {
 

@@ -14,6 +14,7 @@
 #include "semslam/eval/reconstruction_eval.h"
 #include "semslam/eval/trajectory_report.h"
 #include "semslam/mapping/fuse_tsdf.h"
+#include "semslam/mvs/mvs_depth.h"
 #include "semslam/segmentation/segment_run.h"
 #include "semslam/synth/synth.h"
 #include "semslam/vio/vio_run.h"
@@ -26,6 +27,7 @@ namespace semslam::pipeline {
   Status LoadConfig(const std::filesystem::path& file, Type* options);
 
 SEMSLAM_PIPELINE_OPTIONS_CODEC(mapping::FuseTsdfOptions)
+SEMSLAM_PIPELINE_OPTIONS_CODEC(mvs::MvsDepthOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(segmentation::SegmentRunOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(vio::VioRunOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(eval::EvalAteOptions)

@@ -1,0 +1,235 @@
+// bench_mvs: CPU PatchMatch MVS (libs/mvs) on a synthetic terrain survey.
+//   1. Seconds per keyframe at --width x --height (default 640x480) with the views the dynamic-
+//      baseline selection picks (4-8), TBB over all cores and one thread, median of --reps runs,
+//      beside OpenCV StereoSGBM (8-direction semi-global matching) on a rectified pair of the same
+//      scene (same reference camera, the partner shifted along its x axis), timed in the same run.
+//   2. With --table: the accuracy of 004 Table 1's rows (error within 1 %, outliers > 10 %, RMSE,
+//      mean error, density) over three flying heights and three relief levels scaled to the
+//      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
+//      global range side by side, printed beside 004's own numbers.
+// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--table] [--table_width W]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "semslam/core/timer.h"
+#include "semslam/eval/depth_metrics.h"
+#include "semslam/mvs/consistency.h"
+#include "semslam/mvs/patch_match.h"
+#include "semslam/mvs/search_domain.h"
+#include "semslam/mvs/view_selection.h"
+#include "semslam/synth/renderer.h"
+#include "semslam/synth/synth.h"
+
+namespace {
+
+using namespace semslam;  // benchmark main file, not a library
+
+struct BenchArgs {
+  int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
+  bool table = false;
+};
+
+struct BenchScene {
+  synth::SynthSetup setup;
+  std::vector<mvs::MvsImage> images;
+  std::vector<DepthImage> depth;
+};
+
+BenchScene MakeScene(int width, int height, double altitude, double hill, int frames) {
+  synth::SynthOptions o;
+  o.out_dir = "unused";
+  o.scene = synth::SceneKind::kTerrain;
+  o.trajectory = "survey_nadir";
+  o.width = width;
+  o.height = height;
+  o.frames = frames;
+  o.camera_rate_hz = 6.0 / (0.1 * altitude);  // frames 0.1 * altitude apart at 6 m/s
+  o.altitude_m = altitude;
+  o.terrain.size_m = 12.0 * altitude;
+  o.terrain.hill_height_m = hill;
+  o.terrain.buildings = 0;
+  o.terrain.trees = 0;
+  o.terrain.texture_scale_m = 0.5;
+  auto setup = synth::PrepareSynth(o);
+  if (!setup.ok()) {
+    std::fprintf(stderr, "bench_mvs: %s\n", setup.status().ToString().c_str());
+    std::exit(1);
+  }
+  BenchScene s{std::move(*setup), {}, {}};
+  const synth::Renderer renderer(s.setup.scene);
+  const synth::RenderCamera cam(s.setup.camera);
+  for (const int64_t t : s.setup.frame_stamps_ns) {
+    const Rigid3d pose = s.setup.WorldFromCam(t);
+    synth::RenderedFrame f = renderer.Render(cam, pose);
+    s.images.push_back({mvs::GrayFloat(f.color), s.setup.camera, pose});
+    s.depth.push_back(std::move(f.depth));
+  }
+  return s;
+}
+
+std::vector<mvs::MvsImage> SelectSources(const BenchScene& s, size_t ref, double depth_guess) {
+  std::vector<Rigid3d> poses;
+  for (const auto& im : s.images) poses.push_back(im.world_from_cam);
+  const auto scene = mvs::ReferenceScenePoints(s.setup.camera, poses[ref], {}, depth_guess);
+  mvs::ViewSelectionOptions vo;
+  vo.max_views = 6;
+  std::vector<mvs::MvsImage> out;
+  for (const auto& v : mvs::SelectSourceViews(ref, poses, s.setup.camera, scene, vo)) out.push_back(s.images[v.index]);
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+eval::DepthMetrics Score(const DepthImage& est, const DepthImage& gt) {
+  return eval::ComputeDepthMetrics(est, gt).value();
+}
+
+// StereoSGBM on a rectified pair: the reference camera and one shifted by `baseline` along its x axis.
+void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double* seconds, eval::DepthMetrics* m) {
+  const synth::Renderer renderer(s.setup.scene);
+  const synth::RenderCamera cam(s.setup.camera);
+  const Rigid3d left = s.images[ref].world_from_cam;
+  Rigid3d right = left;
+  right.translation += left.rotation * Eigen::Vector3d(baseline, 0, 0);
+  const synth::RenderedFrame r = renderer.Render(cam, right);
+  const mvs::MvsImage& l = s.images[ref];
+  const int w = l.gray.width(), h = l.gray.height();
+  cv::Mat lm(h, w, CV_8U), rm(h, w, CV_8U);
+  const Image<float> rg = mvs::GrayFloat(r.color);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      lm.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(255 * l.gray.at(x, y)));
+      rm.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(255 * rg.at(x, y)));
+    }
+  const double f = s.setup.camera.fx;
+  const int max_disp = (static_cast<int>(std::ceil(f * baseline / 20.0 / 16.0)) + 1) * 16;  // down to 20 m
+  auto sgbm = cv::StereoSGBM::create(0, max_disp, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_HH4);
+  cv::Mat disp;
+  std::vector<double> times;
+  for (int i = 0; i < reps; ++i) {
+    Stopwatch sw;
+    sgbm->compute(lm, rm, disp);
+    times.push_back(sw.ElapsedSeconds());
+  }
+  *seconds = Median(times);
+  DepthImage d(w, h, 1, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double dv = disp.at<int16_t>(y, x) / 16.0;
+      if (dv > 0) d.at(x, y) = static_cast<float>(f * baseline / dv);
+    }
+  *m = Score(d, s.depth[ref]);
+}
+
+void PrintMetricsRow(const std::string& name, const eval::DepthMetrics& m) {
+  std::printf("| %-34s | %7.2f | %6.2f | %7.3f | %7.3f | %6.2f |\n", name.c_str(), 100 * m.within_fraction(),
+              100 * m.outlier_rate(), m.rmse_m(), m.mean_abs_m(), 100 * m.density());
+}
+
+void SpeedSection(const BenchArgs& a) {
+  const BenchScene s = MakeScene(a.width, a.height, 60.0, 18.0, 13);
+  const size_t ref = 6;
+  const std::vector<mvs::MvsImage> src = SelectSources(s, ref, 60.0);
+  mvs::PatchMatchOptions o;
+  o.iterations = a.iterations;
+  const mvs::DepthDomain dom = mvs::GlobalDomain(a.width, a.height, 20.0, 200.0);
+  std::vector<double> t_tbb, t_one;
+  mvs::PatchMatchResult res;
+  for (int i = 0; i < a.reps; ++i) {
+    o.num_threads = 0;
+    Stopwatch sw;
+    res = mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
+    t_tbb.push_back(sw.ElapsedSeconds());
+    o.num_threads = 1;
+    sw.Restart();
+    (void)mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
+    t_one.push_back(sw.ElapsedSeconds());
+  }
+  const eval::DepthMetrics pm = Score(mvs::ApplyCostLimit(res.depth, res.cost, 0.5), s.depth[ref]);
+  double sgbm_s = 0;
+  eval::DepthMetrics sg;
+  RunSgbm(s, ref, 12.0, a.reps, &sgbm_s, &sg);
+  std::printf("## Speed: %dx%d, %zu source views, %d iterations, median of %d runs (global range 20-200 m)\n\n",
+              a.width, a.height, src.size(), a.iterations, a.reps);
+  std::printf("| method | s per keyframe | vs StereoSGBM |\n|---|---|---|\n");
+  std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx |\n", Median(t_tbb), Median(t_tbb) / sgbm_s);
+  std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx |\n", Median(t_one), Median(t_one) / sgbm_s);
+  std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x |\n", sgbm_s);
+  std::printf("\nTBB speed-up over one thread: %.2fx\n\n", Median(t_one) / Median(t_tbb));
+  std::printf("| depth of the same reference | within 1 %% | out %% | RMSE m | mean m | dens %% |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  PrintMetricsRow("mvs PatchMatch (cost <= 0.5)", pm);
+  PrintMetricsRow("StereoSGBM", sg);
+}
+
+void TableSection(const BenchArgs& a) {
+  // 004 Table 1 ("Ours"): within 1 % and outlier rate per flying height / relief.
+  struct Case { const char* name; double altitude, hill, w004, o004; };
+  const Case cases[] = {{"height 40 m (004: 800 m)", 40, 18, 83.741, 0.706},
+                        {"height 60 m (004: 1000 m)", 60, 18, 81.542, 1.227},
+                        {"height 80 m (004: 1200 m)", 80, 18, 85.974, 1.261},
+                        {"relief 9 m (004: 100 m)", 60, 9, 77.273, 0.612},
+                        {"relief 18 m (004: 200 m)", 60, 18, 83.791, 1.347},
+                        {"relief 36 m (004: 300 m)", 60, 36, 78.389, 1.682}};
+  const int w = a.table_width, h = a.table_width * 3 / 4;
+  std::printf("\n## Accuracy (%dx%d, survey_nadir, one keyframe per case, cost <= 0.5, no consistency filter)\n\n",
+              w, h);
+  std::printf("| case | domain | within 1 %% | out %% | RMSE m | mean m | dens %% | 004 within 1 %% | 004 out %% |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases) {
+    const BenchScene s = MakeScene(w, h, c.altitude, c.hill, 13);
+    const size_t ref = 6;
+    const auto src = SelectSources(s, ref, c.altitude);
+    mvs::PatchMatchOptions o;
+    o.iterations = a.iterations;
+    const auto sparse = mvs::PointsFromDepth(s.depth[ref + 2], s.setup.camera, s.images[ref + 2].world_from_cam, 8);
+    const auto plane = mvs::FitPlaneRansac(sparse, {}).value();
+    const double dmin = 0.3 * c.altitude, dmax = 3.0 * c.altitude;
+    const mvs::DepthDomain doms[2] = {
+        mvs::DomainFromPlane(s.setup.camera, s.images[ref].world_from_cam, plane, dmin, dmax, {}),
+        mvs::GlobalDomain(w, h, dmin, dmax)};
+    for (int k = 0; k < 2; ++k) {
+      const auto res = mvs::RunPatchMatch(s.images[ref], src, doms[k], o).value();
+      const eval::DepthMetrics m = Score(mvs::ApplyCostLimit(res.depth, res.cost, 0.5), s.depth[ref]);
+      std::printf("| %s | %s | %.2f | %.2f | %.3f | %.3f | %.2f | %.3f | %.3f |\n", c.name, k == 0 ? "dynamic" : "global",
+                  100 * m.within_fraction(), 100 * m.outlier_rate(), m.rmse_m(), m.mean_abs_m(), 100 * m.density(),
+                  c.w004, c.o004);
+    }
+  }
+  std::printf("\n004 Table 2: 0.229 s per keyframe (TX2 GPU), density 93.391 %%.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  BenchArgs a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    const auto next = [&]() { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
+    if (k == "--width") a.width = next();
+    else if (k == "--height") a.height = next();
+    else if (k == "--reps") a.reps = std::max(1, next());
+    else if (k == "--iterations") a.iterations = next();
+    else if (k == "--table") a.table = true;
+    else if (k == "--table_width") a.table_width = next();
+    else {
+      std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
+      return 2;
+    }
+  }
+  SpeedSection(a);
+  if (a.table) TableSection(a);
+  return 0;
+}

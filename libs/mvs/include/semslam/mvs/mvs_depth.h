@@ -1,0 +1,89 @@
+// mvs_depth as a library call: depth (and normal) maps for the keyframes of a posed image sequence
+// (any semslam dataset; its ground-truth poses unless a trajectory file is given), written as
+// depth/<frame>.pfm (z-depth in metres, 0 = no estimate) and normal/<frame>.pfm (3 channels, unit
+// normal in the camera frame, 0 where there is no estimate), plus depth_metrics.{md,csv,json}
+// when the dataset has depth. docs/tools/mvs_depth.md.
+//
+// Keyframes (dynamic baseline): the first posed frame, then the next frame whose baseline / depth
+// ratio to the last keyframe reaches keyframe_baseline_ratio, the scene depth being the median
+// depth of the last keyframe's estimate (first keyframe: sqrt(min_depth_m * max_depth_m)). Each
+// keyframe's source views come from all posed frames (mvs::SelectSourceViews, at the previous
+// keyframe's back-projected depth or the scene depth's ray grid). The search domain is the global
+// [min_depth_m, max_depth_m], or with dynamic_domain a RANSAC plane through the previous keyframe's
+// points (mvs::DomainFromPlane). After all keyframes: the photometric cost limit, then geometric
+// consistency against the neighbouring keyframes (up to 2 either side).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "semslam/core/progress.h"
+#include "semslam/core/status.h"
+#include "semslam/core/timer.h"
+#include "semslam/mvs/consistency.h"
+#include "semslam/mvs/patch_match.h"
+#include "semslam/mvs/search_domain.h"
+#include "semslam/mvs/view_selection.h"
+
+namespace semslam::mvs {
+
+struct MvsDepthOptions {
+  std::filesystem::path dataset;     // required
+  std::string layout = "auto";
+  std::filesystem::path trajectory;  // world_from_cam; empty: the dataset's ground truth
+  double max_time_diff_s = 0.05;     // pose lookup tolerance (interpolation gap / nearest pose)
+  std::filesystem::path out_dir;     // required
+  size_t first_frame = 0;
+  size_t stride = 1;
+  size_t max_frames = 0;
+  double min_depth_m = 1.0;          // global search range
+  double max_depth_m = 200.0;
+  bool dynamic_domain = true;
+  double keyframe_baseline_ratio = 0.1;
+  int neighbour_keyframes = 2;       // consistency partners either side
+  ViewSelectionOptions views;
+  PatchMatchOptions patch_match;
+  ConsistencyOptions filter;
+  PlaneRansacOptions plane;
+  SearchDomainOptions domain;
+  bool evaluate = true;              // depth metrics when the dataset has depth
+  ProgressCallback progress;         // optional
+  Status Check() const;
+};
+
+struct MvsKeyframeSummary {
+  std::string frame;                  // frame name (the file stem of depth/<frame>.pfm)
+  size_t index = 0;                   // dataset frame index
+  std::vector<std::string> sources;   // source frame names, cheapest first
+  std::vector<double> source_baseline_ratios;
+  std::string domain;                 // "global" or "plane"
+  double scene_depth_m = 0;
+  double patch_match_ms = 0;
+  size_t estimated_pixels = 0;        // after the cost limit
+  size_t consistent_pixels = 0;       // after geometric consistency (written)
+};
+
+struct MvsDepthMetricsSummary {
+  bool evaluated = false;
+  double within_1pct = 0, outlier_rate = 0, rmse_m = 0, mean_abs_m = 0, density = 0, abs_rel = 0, delta_1_25 = 0;
+  size_t evaluated_pixels = 0;
+};
+
+struct MvsDepthSummary {
+  std::string layout;
+  size_t dataset_frames = 0;
+  size_t frames_posed = 0;
+  std::vector<MvsKeyframeSummary> keyframes;
+  MvsDepthMetricsSummary metrics;  // pooled over the keyframes
+  std::vector<std::pair<std::string, TimingSummary>> timings;  // "read", "patch_match", "filter", "write"
+  double total_s = 0;
+  std::vector<std::filesystem::path> outputs;
+  std::vector<std::string> warnings;
+};
+
+Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options);
+
+}  // namespace semslam::mvs

@@ -1,0 +1,309 @@
+#include "semslam/mvs/mvs_depth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "semslam/core/logging.h"
+#include "semslam/core/trajectory.h"
+#include "semslam/datasets/frame_selection.h"
+#include "semslam/datasets/frame_source.h"
+#include "semslam/eval/depth_metrics.h"
+#include "semslam/io/image_io.h"
+#include "semslam/io/trajectory_io.h"
+
+namespace semslam::mvs {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MvsPosedFrame {
+  size_t index = 0;
+  std::string name;
+  Rigid3d pose;
+};
+
+struct MvsKeyResult {
+  size_t posed = 0;  // into the posed-frame list
+  DepthImage depth;  // after the cost limit, then after consistency
+  Image<float> normal;
+};
+
+struct MvsRun {
+  const MvsDepthOptions& o;
+  std::unique_ptr<datasets::FrameSource> source;
+  std::vector<MvsPosedFrame> frames;
+  std::vector<Rigid3d> poses;
+  std::map<size_t, MvsImage> cache;  // by posed-frame position
+  TimingStats timing;
+  MvsDepthSummary summary;
+};
+
+Expected<Trajectory> MvsLoadPoses(const MvsDepthOptions& o, const datasets::FrameSource& source, std::string* name) {
+  Trajectory traj;
+  if (!o.trajectory.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(traj, io::ReadTrajectory(o.trajectory));
+    *name = o.trajectory.string();
+  } else {
+    if (!source.ground_truth() || source.ground_truth()->empty())
+      return InvalidArgument(fmt::format("{}: the dataset has no ground-truth poses; pass --trajectory FILE",
+                                         o.dataset.string()));
+    traj = *source.ground_truth();
+    *name = o.dataset.string() + " (ground truth)";
+  }
+  if (traj.empty()) return InvalidArgument(fmt::format("{}: trajectory has no poses", *name));
+  return traj;
+}
+
+Status MvsOpen(MvsRun* run) {
+  const MvsDepthOptions& o = run->o;
+  datasets::OpenOptions open;
+  open.layout = o.layout;
+  SEMSLAM_ASSIGN_OR_RETURN(run->source, datasets::OpenDataset(o.dataset, open));
+  const datasets::FrameSource& src = *run->source;
+  run->summary.layout = src.layout();
+  run->summary.dataset_frames = src.size();
+  if (src.size() == 0) return InvalidArgument(fmt::format("{}: the dataset has no frames", o.dataset.string()));
+  if (src.camera().HasDistortion())
+    return InvalidArgument(fmt::format("{}: the camera has {} distortion; mvs_depth needs undistorted (pinhole) images",
+                                       o.dataset.string(), CameraModelName(src.camera().model)));
+  std::string pose_name;
+  SEMSLAM_ASSIGN_OR_RETURN(const Trajectory traj, MvsLoadPoses(o, src, &pose_name));
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> indices,
+                           datasets::SelectFrameIndices({o.first_frame, o.stride, o.max_frames}, src.size(),
+                                                        o.dataset.string()));
+  const auto tol = static_cast<int64_t>(o.max_time_diff_s * 1e9);
+  for (size_t i : indices) {
+    const auto pose = traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol));
+    if (!pose) continue;
+    run->frames.push_back({i, src.frame_name(i), *pose});
+    run->poses.push_back(*pose);
+  }
+  run->summary.frames_posed = run->frames.size();
+  if (run->frames.size() < 2)
+    return InvalidArgument(fmt::format("{}: {} of the {} selected frames have a pose; mvs_depth needs at least 2",
+                                       pose_name, run->frames.size(), indices.size()));
+  if (run->frames.size() < indices.size())
+    run->summary.warnings.push_back(fmt::format("{}: {} of {} selected frames have no pose and were skipped",
+                                                pose_name, indices.size() - run->frames.size(), indices.size()));
+  return Status::Ok();
+}
+
+Expected<const MvsImage*> MvsImageAt(MvsRun* run, size_t posed) {
+  if (auto it = run->cache.find(posed); it != run->cache.end()) return &it->second;
+  ScopedTimer t(&run->timing, "read");
+  datasets::ReadOptions ro;
+  ro.depth = false;
+  ro.imu = false;
+  SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, run->source->Read(run->frames[posed].index, ro));
+  MvsImage im;
+  im.gray = f.color.empty() ? GrayFloat(f.gray) : GrayFloat(f.color);
+  im.camera = f.camera;
+  im.world_from_cam = run->frames[posed].pose;
+  return &run->cache.emplace(posed, std::move(im)).first->second;
+}
+
+double MvsMedianDepth(const DepthImage& d) {
+  std::vector<float> v;
+  for (size_t i = 0; i < d.num_pixels(); ++i)
+    if (d.data()[i] > 0) v.push_back(d.data()[i]);
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// The search domain for a keyframe: a plane through the previous keyframe's points, else global.
+DepthDomain MvsDomain(const MvsRun& run, const Camera& camera, const Rigid3d& pose,
+                      const std::vector<Eigen::Vector3d>& prev_points, std::string* kind) {
+  const MvsDepthOptions& o = run.o;
+  *kind = "global";
+  if (o.dynamic_domain && prev_points.size() >= 3) {
+    if (auto plane = FitPlaneRansac(prev_points, o.plane); plane.ok()) {
+      *kind = "plane";
+      return DomainFromPlane(camera, pose, *plane, o.min_depth_m, o.max_depth_m, o.domain);
+    }
+  }
+  return GlobalDomain(camera.width, camera.height, o.min_depth_m, o.max_depth_m);
+}
+
+// One keyframe: view selection, domain, PatchMatch, cost limit.
+Expected<MvsKeyResult> MvsKeyframe(MvsRun* run, size_t posed, const std::vector<Eigen::Vector3d>& prev_points,
+                                   double scene_depth, MvsKeyframeSummary* ks) {
+  const MvsDepthOptions& o = run->o;
+  const Camera& camera = run->source->camera();
+  const std::vector<Eigen::Vector3d> scene =
+      ReferenceScenePoints(camera, run->poses[posed], prev_points, scene_depth);
+  const std::vector<ViewCandidate> views = SelectSourceViews(posed, run->poses, camera, scene, o.views);
+  ks->frame = run->frames[posed].name;
+  ks->index = run->frames[posed].index;
+  ks->scene_depth_m = scene_depth;
+  MvsKeyResult r;
+  r.posed = posed;
+  if (views.empty()) {
+    run->summary.warnings.push_back(fmt::format("frame {}: no source view passes the view selection; no depth",
+                                                ks->frame));
+    r.depth = DepthImage(camera.width, camera.height, 1, 0.0f);
+    r.normal = Image<float>(camera.width, camera.height, 3, 0.0f);
+    return r;
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const MvsImage* ref, MvsImageAt(run, posed));
+  std::vector<MvsImage> sources;
+  for (const ViewCandidate& v : views) {
+    SEMSLAM_ASSIGN_OR_RETURN(const MvsImage* s, MvsImageAt(run, v.index));
+    sources.push_back(*s);
+    ks->sources.push_back(run->frames[v.index].name);
+    ks->source_baseline_ratios.push_back(v.baseline_ratio);
+  }
+  const DepthDomain domain = MvsDomain(*run, camera, run->poses[posed], prev_points, &ks->domain);
+  Stopwatch watch;
+  SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatch(*ref, sources, domain, o.patch_match));
+  ks->patch_match_ms = watch.ElapsedMs();
+  run->timing.Add("patch_match", ks->patch_match_ms);
+  r.depth = ApplyCostLimit(pm.depth, pm.cost, o.filter.max_cost);
+  r.normal = std::move(pm.normal);
+  ks->estimated_pixels = ComputeDepthStats(r.depth).valid;
+  // Frames before the earliest source of this keyframe are not needed again.
+  size_t keep_from = posed;
+  for (const ViewCandidate& v : views) keep_from = std::min(keep_from, v.index);
+  for (auto it = run->cache.begin(); it != run->cache.end() && it->first < keep_from;) it = run->cache.erase(it);
+  return r;
+}
+
+// Keyframes in sequence: each next keyframe where the baseline ratio to the last reaches the threshold.
+Expected<std::vector<MvsKeyResult>> MvsAllKeyframes(MvsRun* run) {
+  const MvsDepthOptions& o = run->o;
+  std::vector<MvsKeyResult> keys;
+  double scene_depth = std::sqrt(o.min_depth_m * o.max_depth_m);
+  std::vector<Eigen::Vector3d> prev_points;
+  Progress progress("mvs_depth", run->frames.size(), o.progress ? o.progress : SilentProgress());
+  size_t last = 0;
+  for (size_t i = 0; i < run->frames.size(); ++i) {
+    if (!keys.empty() && TranslationDistance(run->poses[last], run->poses[i]) <
+                             o.keyframe_baseline_ratio * scene_depth)
+      continue;
+    MvsKeyframeSummary ks;
+    SEMSLAM_ASSIGN_OR_RETURN(MvsKeyResult r, MvsKeyframe(run, i, prev_points, scene_depth, &ks));
+    if (const double med = MvsMedianDepth(r.depth); med > 0) {
+      scene_depth = med;
+      prev_points = PointsFromDepth(r.depth, run->source->camera(), run->poses[i], 8);
+    }
+    run->summary.keyframes.push_back(std::move(ks));
+    keys.push_back(std::move(r));
+    last = i;
+    if (!progress.Step(i + 1 - progress.done())) return Status(StatusCode::kCancelled, "mvs_depth: cancelled");
+  }
+  return keys;
+}
+
+// Geometric consistency of every keyframe against up to neighbour_keyframes keyframes either side.
+void MvsFilterAll(MvsRun* run, std::vector<MvsKeyResult>* keys) {
+  const MvsDepthOptions& o = run->o;
+  const Camera& camera = run->source->camera();
+  std::vector<DepthImage> filtered(keys->size());
+  for (size_t k = 0; k < keys->size(); ++k) {
+    ScopedTimer t(&run->timing, "filter");
+    std::vector<PosedDepth> others;
+    const size_t lo = k >= static_cast<size_t>(o.neighbour_keyframes) ? k - o.neighbour_keyframes : 0;
+    const size_t hi = std::min(keys->size() - 1, k + static_cast<size_t>(o.neighbour_keyframes));
+    for (size_t j = lo; j <= hi; ++j)
+      if (j != k) others.push_back({(*keys)[j].depth, camera, run->poses[(*keys)[j].posed]});
+    const PosedDepth ref{(*keys)[k].depth, camera, run->poses[(*keys)[k].posed]};
+    if (others.size() < static_cast<size_t>(o.filter.min_consistent_views)) {
+      run->summary.warnings.push_back(fmt::format(
+          "frame {}: {} neighbouring keyframes, fewer than min_consistent_views {}: depth kept after the cost limit "
+          "only", run->summary.keyframes[k].frame, others.size(), o.filter.min_consistent_views));
+      filtered[k] = ref.depth;
+    } else {
+      filtered[k] = FilterGeometricConsistency(ref, others, o.filter);
+    }
+  }
+  for (size_t k = 0; k < keys->size(); ++k) {
+    (*keys)[k].depth = std::move(filtered[k]);
+    run->summary.keyframes[k].consistent_pixels = ComputeDepthStats((*keys)[k].depth).valid;
+    for (size_t i = 0; i < (*keys)[k].depth.num_pixels(); ++i)
+      if (!((*keys)[k].depth.data()[i] > 0))
+        for (int c = 0; c < 3; ++c) (*keys)[k].normal.data()[i * 3 + c] = 0.0f;
+  }
+}
+
+Status MvsWriteMaps(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
+  ScopedTimer t(&run->timing, "write");
+  const fs::path depth_dir = run->o.out_dir / "depth", normal_dir = run->o.out_dir / "normal";
+  std::error_code ec;
+  fs::create_directories(depth_dir, ec);
+  fs::create_directories(normal_dir, ec);
+  if (ec) return Status(StatusCode::kIoError, fmt::format("cannot create {}: {}", depth_dir.string(), ec.message()));
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const std::string& name = run->summary.keyframes[k].frame;
+    SEMSLAM_RETURN_IF_ERROR(io::WriteFloatPfm(depth_dir / (name + ".pfm"), keys[k].depth));
+    SEMSLAM_RETURN_IF_ERROR(io::WriteFloatPfm(normal_dir / (name + ".pfm"), keys[k].normal));
+  }
+  run->summary.outputs.push_back(depth_dir);
+  run->summary.outputs.push_back(normal_dir);
+  return Status::Ok();
+}
+
+Status MvsEvaluate(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
+  if (!run->o.evaluate || !run->source->has_depth()) return Status::Ok();
+  std::vector<eval::DepthMetrics> per;
+  std::vector<std::string> names;
+  datasets::ReadOptions ro;
+  ro.color = false;
+  ro.imu = false;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    SEMSLAM_ASSIGN_OR_RETURN(const RgbdFrame f, run->source->Read(run->frames[keys[k].posed].index, ro));
+    SEMSLAM_ASSIGN_OR_RETURN(const eval::DepthMetrics m, eval::ComputeDepthMetrics(keys[k].depth, f.depth));
+    per.push_back(m);
+    names.push_back(run->summary.keyframes[k].frame);
+  }
+  const eval::DepthMetrics p = eval::PoolDepthMetrics(per);
+  MvsDepthMetricsSummary& s = run->summary.metrics;
+  s = {true, p.within_fraction(), p.outlier_rate(), p.rmse_m(), p.mean_abs_m(), p.density(), p.abs_rel(),
+       p.delta_1_25(), p.evaluated_pixels};
+  const io::ResultTable table = eval::DepthMetricsTable(names, per);
+  for (const char* ext : {".md", ".csv", ".json"}) {
+    const fs::path path = run->o.out_dir / (std::string("depth_metrics") + ext);
+    SEMSLAM_RETURN_IF_ERROR(table.Write(path));
+    run->summary.outputs.push_back(path);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status MvsDepthOptions::Check() const {
+  if (dataset.empty()) return InvalidArgument("--dataset is required (the dataset folder)");
+  if (out_dir.empty()) return InvalidArgument("--out is required (the output folder)");
+  if (!(min_depth_m > 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
+    return InvalidArgument(fmt::format("--min_depth_m {} / --max_depth_m {}: expected 0 < min < max", min_depth_m,
+                                       max_depth_m));
+  if (!(keyframe_baseline_ratio >= 0)) return InvalidArgument("--keyframe_baseline_ratio must be >= 0");
+  if (!(max_time_diff_s >= 0)) return InvalidArgument("--max_time_diff_s must be >= 0");
+  if (neighbour_keyframes < 1) return InvalidArgument("--neighbour_keyframes must be at least 1");
+  SEMSLAM_RETURN_IF_ERROR(views.Check());
+  SEMSLAM_RETURN_IF_ERROR(patch_match.Check());
+  return filter.Check();
+}
+
+Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  Stopwatch total;
+  MvsRun run{options, nullptr, {}, {}, {}, {}, {}};
+  SEMSLAM_RETURN_IF_ERROR(MvsOpen(&run));
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<MvsKeyResult> keys, MvsAllKeyframes(&run));
+  run.cache.clear();
+  MvsFilterAll(&run, &keys);
+  SEMSLAM_RETURN_IF_ERROR(MvsWriteMaps(&run, keys));
+  SEMSLAM_RETURN_IF_ERROR(MvsEvaluate(&run, keys));
+  for (const std::string& stage : run.timing.Stages())
+    run.summary.timings.emplace_back(stage, run.timing.Summary(stage));
+  for (const std::string& w : run.summary.warnings) SEMSLAM_LOG_WARN("{}", w);
+  run.summary.total_s = total.ElapsedSeconds();
+  return std::move(run.summary);
+}
+
+}  // namespace semslam::mvs

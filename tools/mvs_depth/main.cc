@@ -1,0 +1,74 @@
+// mvs_depth: depth and normal maps of a posed image sequence by CPU PatchMatch multi-view stereo
+// (dynamic-baseline view selection, dynamic search domain, consistency filtering).
+// docs/tools/mvs_depth.md.
+#include <string>
+
+#include "semslam/pipeline/mvs_depth_tool.h"
+#include "semslam/tools/tool_common.h"
+
+namespace {
+
+int Main(int argc, char** argv) {
+  using namespace semslam;
+  using namespace semslam::mvs;
+  tools::ToolMain tool("mvs_depth", argc, argv);
+  MvsDepthOptions o;
+  if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
+  CLI::App app{"Estimate depth/<frame>.pfm and normal/<frame>.pfm for the keyframes of a posed image sequence by "
+               "PatchMatch multi-view stereo, into --out."};
+  tool.AddStandardFlags(app);
+  std::string dataset = o.dataset.string(), trajectory = o.trajectory.string(), out = o.out_dir.string();
+  bool global_domain = false, no_eval = false;
+  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")
+      ->required(o.dataset.empty());
+  app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
+  app.add_option("--trajectory", trajectory,
+                 "world_from_cam trajectory (TUM or another io format) matched by stamp; default: the dataset's "
+                 "ground truth");
+  app.add_option("--max_time_diff_s", o.max_time_diff_s, "largest stamp gap a frame may take its pose across")
+      ->capture_default_str();
+  app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
+  app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
+  app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
+  app.add_option("--max_frames", o.max_frames, "at most this many frames (0: all)")->capture_default_str();
+  app.add_option("--min_depth_m", o.min_depth_m, "global search range: nearest depth")->capture_default_str();
+  app.add_option("--max_depth_m", o.max_depth_m, "global search range: farthest depth")->capture_default_str();
+  app.add_flag("--global_domain", global_domain,
+               "search every pixel in [min_depth_m, max_depth_m] instead of the plane-bounded dynamic domain");
+  app.add_option("--keyframe_baseline_ratio", o.keyframe_baseline_ratio,
+                 "a new keyframe once the baseline to the last one reaches this fraction of the scene depth")
+      ->capture_default_str();
+  app.add_option("--max_views", o.views.max_views, "at most this many source views per keyframe")
+      ->capture_default_str();
+  app.add_option("--target_baseline_ratio", o.views.target_baseline_ratio,
+                 "view selection: preferred baseline / scene depth")
+      ->capture_default_str();
+  app.add_option("--target_angle_deg", o.views.target_angle_deg, "view selection: preferred triangulation angle")
+      ->capture_default_str();
+  app.add_option("--iterations", o.patch_match.iterations, "PatchMatch iterations (red + black sweeps each)")
+      ->capture_default_str();
+  app.add_option("--window_radius", o.patch_match.window_radius, "matching window radius in pixels")
+      ->capture_default_str();
+  app.add_option("--sweep_planes", o.patch_match.sweep_planes,
+                 "plane-sweep initialisation with this many fronto-parallel depths (0: random initialisation)")
+      ->capture_default_str();
+  app.add_option("--max_cost", o.filter.max_cost, "photometric cost limit (1 - NCC) of a kept pixel")
+      ->capture_default_str();
+  app.add_option("--min_consistent_views", o.filter.min_consistent_views,
+                 "neighbouring keyframes that must agree with a pixel (forward-backward reprojection)")
+      ->capture_default_str();
+  app.add_flag("--no_eval", no_eval, "do not score the depth maps against the dataset's depth");
+  app.add_option("--threads", o.patch_match.num_threads, "worker threads (0: all cores)")->capture_default_str();
+  if (const int code = tool.Parse(app); code >= 0) return code;
+
+  o.dataset = dataset;
+  o.trajectory = trajectory;
+  o.out_dir = out;
+  if (global_domain) o.dynamic_domain = false;
+  if (no_eval) o.evaluate = false;
+  return tool.Exit(pipeline::RunMvsDepthTool(o, tool.context()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return semslam::tools::GuardedMain("mvs_depth", argc, argv, Main); }
