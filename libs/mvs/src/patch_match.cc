@@ -64,6 +64,7 @@ struct PmState {
   const DepthDomain* domain = nullptr;
   const PatchMatchOptions* options = nullptr;
   std::vector<PmSource> sources;
+  Image<uint32_t>* views = nullptr;  // per pixel: the views of the current hypothesis' top_k
   Eigen::Matrix3f k_inv;
   int top_k = 1;
   PatchMatchResult* out = nullptr;
@@ -136,17 +137,29 @@ float PmViewCost(const PmWindow& w, const PmSource& s, const Eigen::Vector3f& m,
   return std::clamp(1.0f - cov / std::sqrt(vs * w.var), 0.0f, kPmMaxCost);
 }
 
-// Multi-view cost: the mean of the top_k lowest view costs.
-float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, const PmHyp& h) {
+// Multi-view cost: the mean of the top_k lowest view costs. With a view mask (per-pixel view
+// selection) only the masked views are evaluated and averaged; without one (mask 0) every view is
+// evaluated and *selected receives the mask of the top_k views.
+float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, const PmHyp& h, uint32_t mask,
+             uint32_t* selected) {
   const float plane_c = h.normal.dot(ray * h.depth);
   if (!(plane_c < 0.0f)) return kPmMaxCost;
   const Eigen::Vector3f m = st.k_inv.transpose() * h.normal;
-  std::array<float, kPmMaxViews> costs{};
   const int n = static_cast<int>(st.sources.size());
-  for (int j = 0; j < n; ++j) costs[j] = PmViewCost(w, st.sources[j], m, plane_c);
+  if (mask != 0) {
+    float sum = 0;
+    int count = 0;
+    for (int j = 0; j < n; ++j)
+      if (mask & (1u << j)) sum += PmViewCost(w, st.sources[j], m, plane_c), ++count;
+    return sum / static_cast<float>(count);
+  }
+  std::array<std::pair<float, int>, kPmMaxViews> costs{};
+  for (int j = 0; j < n; ++j) costs[j] = {PmViewCost(w, st.sources[j], m, plane_c), j};
   std::partial_sort(costs.begin(), costs.begin() + st.top_k, costs.begin() + n);
   float sum = 0;
-  for (int j = 0; j < st.top_k; ++j) sum += costs[j];
+  uint32_t sel = 0;
+  for (int j = 0; j < st.top_k; ++j) sum += costs[j].first, sel |= 1u << costs[j].second;
+  if (selected) *selected = sel;
   return sum / static_cast<float>(st.top_k);
 }
 
@@ -189,15 +202,18 @@ void PmInitPixel(const PmState& st, int x, int y, PmWindow* w) {
   PmFillWindow(st, x, y, w);
   PmRng rng = PmMakeRng(o.seed, x, y, -1);
   PmHyp best{PmRandomDepth(rng, dmin, dmax), PmRandomNormal(rng, ray_unit, min_cos)};
-  float best_cost = PmCost(st, *w, ray, best);
+  uint32_t sel = 0;
+  float best_cost = PmCost(st, *w, ray, best, 0, &sel);
   for (int k = 0; k < o.sweep_planes; ++k) {
     const float a = 1.0f / dmax, b = 1.0f / dmin;
     const float t = (static_cast<float>(k) + 0.5f) / static_cast<float>(o.sweep_planes);
     const PmHyp h{1.0f / (a + (b - a) * t), Eigen::Vector3f(0, 0, -1)};
-    const float c = PmCost(st, *w, ray, h);
-    if (c < best_cost) best = h, best_cost = c;
+    uint32_t s = 0;
+    const float c = PmCost(st, *w, ray, h, 0, &s);
+    if (c < best_cost) best = h, best_cost = c, sel = s;
   }
   PmSetHyp(st.out, x, y, best, best_cost);
+  st.views->at(x, y) = sel;
 }
 
 // Candidates of one update: propagation from the other colour, then random and perturbed planes.
@@ -241,18 +257,25 @@ int PmCandidates(const PmState& st, int x, int y, int iteration, const PmHyp& cu
   return n;
 }
 
+// Candidates are scored on the pixel's selected views (a candidate's cost there is at least its
+// top_k cost over all views); the winner is then re-scored on all views, which also reselects them.
 void PmUpdatePixel(const PmState& st, int x, int y, int iteration, PmWindow* w) {
   const Eigen::Vector3f ray = PmRay(st, x, y);
   PmHyp best = PmGetHyp(*st.out, x, y);
   float best_cost = st.out->cost.at(x, y);
+  const uint32_t mask = st.views->at(x, y);
   std::array<PmHyp, 16> cand;
   const int n = PmCandidates(st, x, y, iteration, best, ray, &cand);
   PmFillWindow(st, x, y, w);
+  bool changed = false;
   for (int i = 0; i < n; ++i) {
-    const float c = PmCost(st, *w, ray, cand[i]);
-    if (c < best_cost) best = cand[i], best_cost = c;
+    const float c = PmCost(st, *w, ray, cand[i], mask, nullptr);
+    if (c < best_cost) best = cand[i], best_cost = c, changed = true;
   }
+  uint32_t sel = mask;
+  if (changed) best_cost = PmCost(st, *w, ray, best, 0, &sel);
   PmSetHyp(st.out, x, y, best, best_cost);
+  st.views->at(x, y) = sel;
 }
 
 // colour < 0: initialisation of every pixel; else the pixels with (x + y) % 2 == colour.
@@ -338,6 +361,8 @@ Expected<PatchMatchResult> RunPatchMatch(const MvsImage& reference, const std::v
   st.domain = &domain;
   st.options = &options;
   st.out = &out;
+  Image<uint32_t> views(w, h, 1, 0u);
+  st.views = &views;
   st.k_inv = reference.camera.K().inverse().cast<float>();
   st.top_k = std::min<int>(options.top_k, static_cast<int>(sources.size()));
   for (const MvsImage& s : sources) {

@@ -3,7 +3,9 @@
 // hypothesis in one source view is 1 - NCC over a window sampled with a step, each sample
 // weighted bilaterally (distance to the centre and intensity difference to the centre pixel),
 // the window warped by the plane's homography; the multi-view cost is the mean of the top_k
-// lowest view costs (per-pixel view selection: occluded or mismatched views drop out). Pixels of
+// lowest view costs (per-pixel view selection: occluded or mismatched views drop out; candidate
+// hypotheses are scored on the pixel's current top_k views only and the winner is re-scored on all
+// views, which reselects them). Pixels of
 // one checkerboard colour are updated in parallel (TBB) from the other colour's hypotheses
 // (propagation from 8 neighbours at distances 1 and 5), then refined by random and perturbed
 // hypotheses whose range shrinks with the iterations. Initialisation: random planes within each
