@@ -1,4 +1,5 @@
-# libs/vio: RGB-D odometry (no IMU yet: inertial factors are a later stage). FAST/Shi-Tomasi/ORB + KLT
+# libs/vio: RGB-D odometry; IMU preintegration and the IMU factor (imu_preintegration.h; not yet in the
+# window). FAST/Shi-Tomasi/ORB + KLT
 # front-end, feature depth, keyframe selection, Ceres sliding-window back-end with Schur-complement
 # marginalization, PnP tracking. OpenCV and Ceres stay inside the .cc files (PRIVATE); the internal
 # headers in src/ (window_factors.h, marginalization.h) use Ceres and are not installed.
@@ -6,6 +7,7 @@ set(SEMSLAM_VIO_SOURCES
   src/feature_tracker.cc
   src/feature_depth.cc
   src/factors.cc
+  src/imu_preintegration.cc
   src/pose_estimator.cc
   src/window_factors.cc
   src/marginalization.cc

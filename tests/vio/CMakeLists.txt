@@ -17,3 +17,9 @@ endif()
 if(TARGET semslam_eval_trajectory AND TARGET semslam_synth)
   semslam_add_test(vio_synth_test SOURCES synth_sequence_test.cc DEPS semslam::vio semslam::synth semslam::eval_trajectory semslam::io)
 endif()
+# IMU preintegration and the IMU factor against the synthetic generator's exact IMU (libs/synth
+# spline); reads the internal Ceres header window_factors.h for the factor's cost function.
+if(TARGET semslam_synth)
+  semslam_add_test(vio_imu_test SOURCES imu_test.cc DEPS semslam::vio semslam::synth Ceres::ceres)
+  target_include_directories(vio_imu_test PRIVATE ${PROJECT_SOURCE_DIR}/libs/vio/src)
+endif()

@@ -1,6 +1,7 @@
 #include "window_factors.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "semslam/core/check.h"
 #include "semslam/core/so3.h"
@@ -92,6 +93,66 @@ bool DepthCost::Evaluate(double const* const* params, double* residuals, double*
       J1.setZero();
       J1.row(0) = Jl;
     }
+  }
+  return true;
+}
+
+namespace {
+
+// The IMU pose world_from_cam * cam_from_imu, and d(its tangent) / d(the camera pose's tangent):
+// dt_imu = dt_cam - R_wc [t_ci]x dphi_cam, dphi_imu = R_ci^T dphi_cam.
+Rigid3d ImuCostImuPose(const double* pose7, const Rigid3d& cam_from_imu, Eigen::Matrix<double, 6, 6>* d_cam) {
+  const Rigid3d world_from_cam = FromArray(pose7);
+  d_cam->setIdentity();
+  d_cam->block<3, 3>(0, 3) = -world_from_cam.rotation.toRotationMatrix() * Hat(cam_from_imu.translation);
+  d_cam->block<3, 3>(3, 3) = cam_from_imu.rotation.toRotationMatrix().transpose();
+  return world_from_cam * cam_from_imu;
+}
+
+ImuState ImuCostState(const Rigid3d& world_from_imu, const double* sb) {
+  ImuState s;
+  s.world_from_imu = world_from_imu;
+  s.velocity_world = Eigen::Vector3d(sb[0], sb[1], sb[2]);
+  s.bias.gyro = Eigen::Vector3d(sb[3], sb[4], sb[5]);
+  s.bias.accel = Eigen::Vector3d(sb[6], sb[7], sb[8]);
+  return s;
+}
+
+}  // namespace
+
+ImuCost::ImuCost(ImuPreintegration preintegration, const Eigen::Vector3d& gravity_world, const Rigid3d& imu_from_cam)
+    : pre_(std::move(preintegration)),
+      gravity_(gravity_world),
+      cam_from_imu_(imu_from_cam.Inverse()),
+      sqrt_info_(pre_.SqrtInformation()) {}
+
+bool ImuCost::Evaluate(double const* const* params, double* residuals, double** jacobians) const {
+  Eigen::Matrix<double, 6, 6> Mi, Mj;
+  const ImuState si = ImuCostState(ImuCostImuPose(params[0], cam_from_imu_, &Mi), params[1]);
+  const ImuState sj = ImuCostState(ImuCostImuPose(params[2], cam_from_imu_, &Mj), params[3]);
+  ImuResidualJacobians J;
+  const bool want = jacobians != nullptr;
+  const Vector15d r = ImuResidual(pre_, si, sj, gravity_, want ? &J : nullptr);
+  Eigen::Map<Vector15d> res(residuals);
+  res = sqrt_info_ * r;
+  if (!want) return true;
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 15, 7, Eigen::RowMajor>> Jp(jacobians[0]);
+    Jp.leftCols<6>() = sqrt_info_ * J.pose_i * Mi;
+    Jp.col(6).setZero();
+  }
+  if (jacobians[1] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> Js(jacobians[1]);
+    Js = sqrt_info_ * J.speed_bias_i;
+  }
+  if (jacobians[2] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 15, 7, Eigen::RowMajor>> Jp(jacobians[2]);
+    Jp.leftCols<6>() = sqrt_info_ * J.pose_j * Mj;
+    Jp.col(6).setZero();
+  }
+  if (jacobians[3] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> Js(jacobians[3]);
+    Js = sqrt_info_ * J.speed_bias_j;
   }
   return true;
 }

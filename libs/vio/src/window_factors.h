@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "semslam/core/rigid3.h"
+#include "semslam/vio/imu_preintegration.h"
 
 namespace semslam::vio::internal {
 
@@ -55,6 +56,23 @@ class DepthCost : public ceres::SizedCostFunction<2, 7, 3> {
 
  private:
   double depth_, inv_sigma_;
+};
+
+// The IMU factor between keyframes i and j (blocks: Pose7 world_from_cam i, speed-bias i, Pose7
+// j, speed-bias j; speed-bias = [v_world (3), b_g (3), b_a (3)] of the IMU): ImuResidual on the IMU
+// poses world_from_cam * cam_from_imu, whitened by the preintegration's SqrtInformation. The
+// pose Jacobians are mapped from the IMU pose's tangent to the camera pose's (PoseManifold).
+// The deltas are corrected to first order; the window re-integrates (UpdateBias) between solves.
+class ImuCost : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
+ public:
+  ImuCost(ImuPreintegration preintegration, const Eigen::Vector3d& gravity_world, const Rigid3d& imu_from_cam);
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override;
+
+ private:
+  ImuPreintegration pre_;
+  Eigen::Vector3d gravity_;
+  Rigid3d cam_from_imu_;
+  Matrix15d sqrt_info_;
 };
 
 // Linear prior 1/2 |r0 + J dx|^2 on keyframe poses, dx_i = BoxMinus(x_i, lin_i), left by
