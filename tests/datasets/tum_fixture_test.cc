@@ -1,6 +1,9 @@
 // TUM-layout reader and load diagnostics on tiny generated datasets (no real data needed).
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -172,6 +175,87 @@ TEST(TumLayout, AccelerometerSamplesAttachedBetweenFrames) {
   size_t total = 0;
   for (size_t i = 0; i < s.size(); ++i) total += s.Read(i)->imu.size();
   EXPECT_EQ(total, 6u + 3u + 3u + 4u);  // up to 100.100000 inclusive
+}
+
+// A plain imu.txt ("timestamp gx gy gz ax ay az", docs/formats.md) in a TUM folder.
+std::string PlainImuTxt(int n) {
+  std::string imu = "# timestamp gx gy gz ax ay az\n";
+  for (int k = 0; k < n; ++k)
+    imu += testing::Sec(99.95 + 0.005 * k) + " 0.01 -0.02 " + std::to_string(0.001 * k) + " 0.1 -9.81 0.25\n";
+  return imu;
+}
+
+TEST(TumLayout, PlainImuTxtIsInTheCameraFrame) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "seq";
+  fx.Write();
+  testing::WriteText(fx.dir / "imu.txt", PlainImuTxt(41));
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  const auto& s = **src;
+  EXPECT_EQ(s.layout(), "tum");
+  ASSERT_EQ(s.imu().size(), 41u);
+  EXPECT_TRUE(s.imu_has_gyro());
+  EXPECT_EQ(s.imu()[3].t_ns, Ns("99.965000"));
+  EXPECT_EQ(s.imu()[3].gyro_rad_s, Eigen::Vector3d(0.01, -0.02, 0.003));
+  EXPECT_EQ(s.imu()[3].accel_m_s2, Eigen::Vector3d(0.1, -9.81, 0.25));
+  ASSERT_TRUE(s.imu_from_cam().has_value());
+  EXPECT_EQ(s.imu_from_cam()->translation, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.imu_from_cam()->rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+  EXPECT_TRUE(HasDiagnostic(s, "imu_in_camera_frame", Severity::kInfo));
+  EXPECT_FALSE(s.imu_noise().has_value());
+  EXPECT_EQ(s.imu_time_offset_s(), 0.0);
+}
+
+TEST(TumLayout, PlainImuTxtWithCalibrationYamlExtrinsicNoiseAndTimeOffset) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "seq";
+  fx.Write();
+  testing::WriteText(fx.dir / "imu.txt", PlainImuTxt(41));
+  testing::WriteText(fx.dir / "calibration.yaml",
+                     "camera:\n  model: pinhole\n  width: 32\n  height: 24\n  fx: 20\n  fy: 21\n  cx: 15.5\n"
+                     "  cy: 11.5\ndepth_units_per_metre: 5000\nimu_from_cam:\n"
+                     "  rotation_xyzw: [0, 0, 0, 1]\n  translation: [0.1, 0, 0]\n"
+                     "imu_noise:\n  gyro_noise_density: 1e-4\n  gyro_random_walk: 2e-5\n"
+                     "  accel_noise_density: 3e-3\n  accel_random_walk: 4e-4\nimu_time_offset_s: -0.0025\n");
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  const auto& s = **src;
+  ASSERT_TRUE(s.imu_from_cam().has_value());
+  EXPECT_EQ(s.imu_from_cam()->translation, Eigen::Vector3d(0.1, 0, 0));
+  EXPECT_EQ(testing::FindDiagnostic(s, "imu_in_camera_frame"), nullptr);
+  ASSERT_TRUE(s.imu_noise().has_value());
+  EXPECT_DOUBLE_EQ(s.imu_noise()->gyro_noise_density, 1e-4);
+  EXPECT_DOUBLE_EQ(s.imu_noise()->gyro_random_walk, 2e-5);
+  EXPECT_DOUBLE_EQ(s.imu_noise()->accel_noise_density, 3e-3);
+  EXPECT_DOUBLE_EQ(s.imu_noise()->accel_random_walk, 4e-4);
+  EXPECT_DOUBLE_EQ(s.imu_time_offset_s(), -0.0025);
+}
+
+// Bad lines fail OpenDataset with a message naming imu.txt and the line.
+TEST(TumLayout, PlainImuTxtBadLineNamesFileAndLine) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"99.96 0.01 -0.02 0.0 0.1 -9.81\n", "expected 7 values"},             // 6 values
+      {"99.96 0.01 -0.02 0.0 0.1 -9.81 0.25 7\n", "expected 7 values"},      // 8 values
+      {"99.96 0.01 -0.02 nan 0.1 -9.81 0.25\n", "finite number"},            // NaN
+      {"99.96 0.01 -0.02 x 0.1 -9.81 0.25\n", "finite number"},              // not a number
+      {"99.95 0.01 -0.02 0.0 0.1 -9.81 0.25\n", "duplicated stamp 99.95"},   // repeats line 2
+      {"99.90 0.01 -0.02 0.0 0.1 -9.81 0.25\n", "unsorted stamp 99.90"},     // goes back
+      {"abc 0.01 -0.02 0.0 0.1 -9.81 0.25\n", "expected a stamp in seconds"}};
+  for (const auto& [line, what] : cases) {
+    TumFixture fx;
+    fx.dir = testing::ScratchDir() / "seq";
+    fx.Write();
+    testing::WriteText(fx.dir / "imu.txt",
+                       "# timestamp gx gy gz ax ay az\n99.95 0.01 -0.02 0.0 0.1 -9.81 0.25\n" + line +
+                           "100.0 0.01 -0.02 0.0 0.1 -9.81 0.25\n");
+    auto src = OpenDataset(fx.dir);
+    ASSERT_FALSE(src.ok()) << line;
+    EXPECT_EQ(src.status().code(), StatusCode::kParseError) << line;
+    const std::string& msg = src.status().message();
+    EXPECT_NE(msg.find((fx.dir / "imu.txt").string() + ":3"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
 }
 
 TEST(TumLayout, Eth3dCalibrationTxt) {

@@ -95,6 +95,27 @@ TEST(CalibrationIo, HandWrittenYamlAndErrors) {
   EXPECT_FALSE(fs::exists(dir / "out" / "never.yaml"));
 }
 
+// imu_time_offset_s (t_imu = t_cam + offset): written only when non-zero, so files without an
+// offset stay as they were; read back exactly; out of [-1, 1] s or not a number is an error.
+TEST(CalibrationIo, ImuTimeOffsetRoundTripAndErrors) {
+  const fs::path dir = ScratchDir();
+  Calibration c;
+  c.camera = Camera::Pinhole(64, 48, 50, 50, 31.5, 23.5);
+  ASSERT_TRUE(WriteCalibrationYaml(dir / "zero.yaml", c).ok());
+  EXPECT_EQ(ReadFileToString(dir / "zero.yaml")->find("imu_time_offset_s"), std::string::npos);
+  EXPECT_EQ(ReadCalibrationYaml(dir / "zero.yaml")->imu_time_offset_s, 0.0);
+  c.imu_time_offset_s = -0.0123456789;
+  ASSERT_TRUE(WriteCalibrationYaml(dir / "offset.yaml", c).ok());
+  auto b = ReadCalibrationYaml(dir / "offset.yaml");
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->imu_time_offset_s, c.imu_time_offset_s);
+  const std::string cam = "camera: {model: pinhole, width: 6, height: 4, fx: 5, fy: 5, cx: 3, cy: 2}\n";
+  WriteText(dir / "far.yaml", cam + "imu_time_offset_s: 2.5\n");
+  EXPECT_ERROR_AT(ReadCalibrationYaml(dir / "far.yaml").status(), "far.yaml", 2);
+  WriteText(dir / "word.yaml", cam + "depth_units_per_metre: 1000\nimu_time_offset_s: soon\n");
+  EXPECT_ERROR_AT(ReadCalibrationYaml(dir / "word.yaml").status(), "word.yaml", 3);
+}
+
 TEST(CalibrationIo, EurocStyleYamlErrors) {
   const fs::path dir = ScratchDir();
   const std::string good =

@@ -96,6 +96,7 @@ Status LoadEuroc(const fs::path& root, const OpenOptions& options, SourceSpec* s
       auto ic = io::ReadEurocImuYaml(mav / "imu0" / "sensor.yaml");
       if (ic.ok()) {
         body_from_imu = ic->body_from_imu;
+        spec->imu_noise = ic->noise;
       } else {
         spec->Add(Severity::kWarning, "unreadable_file", ic.status().message() + " (IMU extrinsic taken as identity)");
       }

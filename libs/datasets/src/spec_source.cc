@@ -87,6 +87,8 @@ class SpecSource final : public FrameSource {
   const ImuSamples& imu() const override { return spec_.imu; }
   std::optional<Rigid3d> imu_from_cam() const override { return spec_.imu_from_cam; }
   bool imu_has_gyro() const override { return !spec_.imu.empty() && spec_.imu_has_gyro; }
+  std::optional<ImuNoise> imu_noise() const override { return spec_.imu_noise; }
+  double imu_time_offset_s() const override { return spec_.imu_time_offset_s; }
   std::optional<Eigen::Vector3d> gravity_world() const override { return spec_.gravity_world; }
 
   Expected<RgbdFrame> Read(size_t i, const ReadOptions& options) const override {

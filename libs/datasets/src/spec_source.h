@@ -42,6 +42,8 @@ struct SourceSpec {
   ImuSamples imu;
   bool imu_has_gyro = true;
   std::optional<Rigid3d> imu_from_cam;
+  std::optional<ImuNoise> imu_noise;
+  double imu_time_offset_s = 0;
   std::optional<Eigen::Vector3d> gravity_world;  // reader's; else Finalize reads gravity-direction.txt
   std::vector<Diagnostic> diagnostics;
 

@@ -120,11 +120,21 @@ Status LoadGroundTruthTum(const fs::path& p, SourceSpec* spec) {
   return Status::Ok();
 }
 
-// accelerometer.txt (TUM: "t ax ay az") or ETH3D imu.txt ("t gx gy gz ax ay az").
+// accelerometer.txt (TUM: "t ax ay az") or the plain / ETH3D imu.txt ("t gx gy gz ax ay az",
+// docs/formats.md: exactly 7 values per line, stamps strictly increasing).
 Status LoadTextImu(const fs::path& p, bool has_gyro, SourceSpec* spec) {
-  SEMSLAM_ASSIGN_OR_RETURN(auto entries, ReadStampedList(p, has_gyro ? 6 : 3, spec));
+  SEMSLAM_ASSIGN_OR_RETURN(auto entries, ReadStampedList(p, has_gyro ? 0 : 3, spec));  // imu.txt: counted below
   ImuSamples imu;
+  long prev_line = 0;
   for (const auto& e : entries) {
+    if (has_gyro && e.fields.size() != 6)
+      return ParseError(p.string(), e.line,
+                        "expected 7 values (timestamp gx gy gz ax ay az), found " + std::to_string(e.fields.size() + 1));
+    if (has_gyro && !imu.empty() && e.t_ns <= imu.back().t_ns)
+      return ParseError(p.string(), e.line,
+                        std::string(e.t_ns == imu.back().t_ns ? "duplicated" : "unsorted") + " stamp " + e.stamp_text +
+                            " (not after the stamp at line " + std::to_string(prev_line) + ")");
+    prev_line = e.line;
     double v[6] = {0, 0, 0, 0, 0, 0};
     const size_t n = has_gyro ? 6 : 3;
     for (size_t k = 0; k < n; ++k) {
@@ -232,6 +242,8 @@ Status LoadTum(const fs::path& root, const OpenOptions& options, const std::stri
     spec->camera = c.camera;
     spec->depth_units_per_metre = c.depth_units_per_metre;
     spec->imu_from_cam = c.imu_from_cam;
+    spec->imu_noise = c.imu_noise;
+    spec->imu_time_offset_s = c.imu_time_offset_s;
   } else if (fs::exists(camera_txt)) {
     SEMSLAM_RETURN_IF_ERROR(LoadCameraTxt(camera_txt, spec));
   } else if (fs::exists(calib_txt)) {
@@ -266,6 +278,13 @@ Status LoadTum(const fs::path& root, const OpenOptions& options, const std::stri
     }
   } else if (fs::exists(root / "imu.txt")) {
     SEMSLAM_RETURN_IF_ERROR(LoadTextImu(root / "imu.txt", /*has_gyro=*/true, spec));
+    // The plain imu.txt is in the camera frame unless calibration.yaml says otherwise (ETH3D's
+    // extrinsic is not read: left unknown there).
+    if (!spec->imu_from_cam && layout != "eth3d") {
+      spec->imu_from_cam = Rigid3d::Identity();
+      spec->Add(Severity::kInfo, "imu_in_camera_frame",
+                (root / "imu.txt").string() + ": IMU frame taken as the camera frame (no imu_from_cam in calibration.yaml)");
+    }
   } else if (fs::exists(root / "accelerometer.txt")) {
     SEMSLAM_RETURN_IF_ERROR(LoadTextImu(root / "accelerometer.txt", /*has_gyro=*/false, spec));
     spec->Add(Severity::kInfo, "imu_accelerometer_only",

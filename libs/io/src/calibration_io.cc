@@ -269,6 +269,11 @@ Expected<Calibration> ReadCalibrationYaml(const fs::path& path) {
   if (d.root["imu_rate_hz"]) {
     SEMSLAM_ASSIGN_OR_RETURN(out.imu_rate_hz, GetDouble(d, d.root, "imu_rate_hz"));
   }
+  if (d.root["imu_time_offset_s"]) {
+    SEMSLAM_ASSIGN_OR_RETURN(out.imu_time_offset_s, GetDouble(d, d.root, "imu_time_offset_s"));
+    if (!(std::abs(out.imu_time_offset_s) <= 1.0))
+      return ParseError(d.file, LineOf(d.root["imu_time_offset_s"]), "imu_time_offset_s must be within [-1, 1] s");
+  }
   return out;
 }
 
@@ -307,6 +312,11 @@ Status WriteCalibrationYaml(const fs::path& path, const Calibration& calibration
   }
   if (calibration.camera_rate_hz > 0) o << "camera_rate_hz: " << FormatDouble(calibration.camera_rate_hz) << "\n";
   if (calibration.imu_rate_hz > 0) o << "imu_rate_hz: " << FormatDouble(calibration.imu_rate_hz) << "\n";
+  if (calibration.imu_time_offset_s != 0) {
+    if (!std::isfinite(calibration.imu_time_offset_s))
+      return InvalidArgument("cannot write " + path.string() + ": imu_time_offset_s is not finite");
+    o << "imu_time_offset_s: " << FormatDouble(calibration.imu_time_offset_s) << "\n";
+  }
   return AtomicWriteString(path, o.str());
 }
 

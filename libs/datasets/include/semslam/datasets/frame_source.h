@@ -83,6 +83,11 @@ class FrameSource {
   bool has_imu() const { return !imu().empty(); }
   // imu_from_cam (maps colour-camera points into the IMU frame) when the dataset gives it.
   virtual std::optional<Rigid3d> imu_from_cam() const { return std::nullopt; }
+  // The IMU's continuous-time noise densities when the dataset gives them (EuRoC imu0/sensor.yaml,
+  // calibration.yaml's imu_noise: the synthetic generator's), and the camera-IMU time offset
+  // (t_imu = t_cam + offset; calibration.yaml's imu_time_offset_s, else 0).
+  virtual std::optional<ImuNoise> imu_noise() const { return std::nullopt; }
+  virtual double imu_time_offset_s() const { return 0.0; }
   // False when the IMU stream carries accelerometer readings only (TUM RGB-D accelerometer.txt):
   // gyro_rad_s is then zero and must not be used.
   virtual bool imu_has_gyro() const { return !imu().empty(); }

@@ -37,11 +37,14 @@ Expected<EurocImuCalibration> ReadEurocImuYaml(const std::filesystem::path& path
 //   imu_from_cam: {rotation_xyzw: [..], translation: [..]}   (optional)
 //   imu_noise: {gyro_noise_density, gyro_random_walk, accel_noise_density, accel_random_walk} (optional)
 //   imu_rate_hz, camera_rate_hz (optional)
+//   imu_time_offset_s (optional, default 0): t_imu = t_cam + offset (Kalibr's timeshift_cam_imu),
+//                     written only when non-zero
 struct Calibration {
   Camera camera;
   double depth_units_per_metre = 5000.0;
   std::optional<Rigid3d> imu_from_cam;
   std::optional<ImuNoise> imu_noise;
+  double imu_time_offset_s = 0;
   double camera_rate_hz = 0;
   double imu_rate_hz = 0;
 };
