@@ -8,6 +8,7 @@ set(SEMSLAM_VIO_SOURCES
   src/feature_depth.cc
   src/factors.cc
   src/imu_preintegration.cc
+  src/imu_initialization.cc
   src/pose_estimator.cc
   src/window_factors.cc
   src/marginalization.cc

@@ -10,6 +10,7 @@
 #include "semslam/core/so3.h"
 #include "semslam/synth/imu_synth.h"
 #include "semslam/synth/spline.h"
+#include "semslam/vio/imu_initialization.h"
 #include "semslam/vio/imu_preintegration.h"
 #include "window_factors.h"
 
@@ -425,5 +426,109 @@ TEST(ImuFactor, CeresCostJacobiansMatchNumericOnTheManifold) {
   }
 }
 
+// ---- Depth-aided initialization ----
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct InitCase {
+  std::vector<Rigid3d> world_from_cam;  // in the odometry's world frame (not gravity-aligned)
+  std::vector<ImuPreintegration> pre;
+  Rigid3d imu_from_cam;
+  Eigen::Vector3d gravity_vo, gyro_bias;
+  std::vector<Eigen::Vector3d> velocities_vo;
+};
+
+// Keyframes every 0.2 s over [0.2, 2.2] s of `spline`; the generator's noisy IMU (EuRoC densities,
+// random-walking biases, seed 3) plus a constant gyroscope bias; the keyframe poses as an
+// odometry would give them: metric, in a world frame rotated and shifted from the true one.
+InitCase MakeInitCase(const synth::PoseSpline& spline, const Eigen::Vector3d& gyro_bias) {
+  InitCase c;
+  c.imu_from_cam = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d(1, 0.2, -0.3).normalized())),
+                           Eigen::Vector3d(0.03, 0.01, -0.02));
+  const Rigid3d vo_from_world(Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d(0.2, 1, 0.4).normalized())),
+                              Eigen::Vector3d(1, -2, 0.5));
+  synth::ImuSynthOptions o;
+  o.initial_gyro_bias_sigma = 0;  // the constant bias below instead
+  const std::vector<int64_t> stamps = synth::ImuStamps(0, 0, spline.end_ns(), o.rate_hz);
+  synth::SynthesizedImu imu = synth::SynthesizeImu(spline, stamps, o, 3);
+  for (auto& s : imu.samples) s.gyro_rad_s += gyro_bias;
+  c.gravity_vo = vo_from_world.rotation * kGravity;
+  c.gyro_bias = gyro_bias;
+  std::vector<int64_t> kf;
+  for (int k = 0; k <= 10; ++k) kf.push_back(200000000LL * (k + 1));
+  for (size_t k = 0; k < kf.size(); ++k) {
+    const synth::PoseState st = spline.Evaluate(kf[k]);
+    c.world_from_cam.push_back(vo_from_world * st.world_from_body * c.imu_from_cam);
+    c.velocities_vo.push_back(vo_from_world.rotation * st.velocity_world);
+    if (k + 1 < kf.size()) c.pre.push_back(Preintegrate(imu.samples, kf[k], kf[k + 1]));
+  }
+  return c;
+}
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
+}
+
+TEST(ImuInitialization, RecoversGravityGyroBiasAndVelocities) {
+  const Eigen::Vector3d bg(0.012, -0.018, 0.009);
+  InitCase c = MakeInitCase(TestSpline(), bg);
+  const ImuInitializationResult r = InitializeVisualInertial(c.world_from_cam, &c.pre, c.imu_from_cam);
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_TRUE(r.reason.empty());
+  EXPECT_LT(AngleDeg(r.gravity_world, c.gravity_vo), 1.0) << r.gravity_world.transpose();
+  EXPECT_NEAR(r.gravity_world.norm(), 9.81, 1e-9);
+  EXPECT_LT((r.gyro_bias - bg).norm(), 0.1 * bg.norm()) << r.gyro_bias.transpose();
+  ASSERT_EQ(r.velocities_world.size(), c.velocities_vo.size());
+  for (size_t k = 0; k < c.velocities_vo.size(); ++k)
+    EXPECT_LT((r.velocities_world[k] - c.velocities_vo[k]).norm(), 0.05) << k;
+  EXPECT_NEAR(r.unconstrained_gravity_m_s2, 9.81, 0.5);
+  // The preintegrations were re-integrated at the estimated gyroscope bias.
+  EXPECT_EQ(c.pre.front().linearization_bias().gyro, r.gyro_bias);
+  EXPECT_GT(r.rotation_deg, 10.0);
+  EXPECT_GT(r.accel_std_m_s2, 0.1);
+}
+
+TEST(ImuInitialization, FailsWithoutRotationOrAccelerationExcitation) {
+  // Translation along a curve, no rotation.
+  std::vector<synth::Waypoint> wps(6);
+  for (int k = 0; k < 6; ++k) wps[k].position = Eigen::Vector3d(0.3 * k, 0.2 * std::sin(k), 1 + 0.1 * (k % 2));
+  auto still = synth::PoseSpline::Through(0, kSecond / 2, wps);
+  ASSERT_TRUE(still.ok());
+  InitCase a = MakeInitCase(*still, Eigen::Vector3d(0.01, 0, 0));
+  const ImuInitializationResult ra = InitializeVisualInertial(a.world_from_cam, &a.pre, a.imu_from_cam);
+  EXPECT_FALSE(ra.success);
+  EXPECT_NE(ra.reason.find("not enough rotation"), std::string::npos) << ra.reason;
+  // Constant velocity (collinear, evenly spaced waypoints) while rotating.
+  for (int k = 0; k < 6; ++k) {
+    wps[k].position = Eigen::Vector3d(0.3 * k, -0.1 * k, 1);
+    wps[k].yaw = 0.3 * std::sin(1.3 * k);
+    wps[k].pitch = 0.2 * std::cos(k);
+  }
+  auto uniform = synth::PoseSpline::Through(0, kSecond / 2, wps);
+  ASSERT_TRUE(uniform.ok());
+  InitCase b = MakeInitCase(*uniform, Eigen::Vector3d(0.01, 0, 0));
+  const ImuInitializationResult rb = InitializeVisualInertial(b.world_from_cam, &b.pre, b.imu_from_cam);
+  EXPECT_FALSE(rb.success);
+  EXPECT_NE(rb.reason.find("not enough acceleration"), std::string::npos) << rb.reason;
+  // Too few keyframes.
+  std::vector<Rigid3d> two(a.world_from_cam.begin(), a.world_from_cam.begin() + 2);
+  std::vector<ImuPreintegration> one(a.pre.begin(), a.pre.begin() + 1);
+  EXPECT_NE(InitializeVisualInertial(two, &one, a.imu_from_cam).reason.find("at least 3 keyframes"),
+            std::string::npos);
+}
+
+TEST(ImuInitialization, OptionsIsValid) {
+  ImuInitializationOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.gravity_m_s2 = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("gravity_m_s2"), std::string::npos);
+  o = ImuInitializationOptions();
+  o.gyro_bias_iterations = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+}
+
 }  // namespace
 }  // namespace semslam::vio
+
