@@ -15,6 +15,17 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(SEMSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEMSLAM_BUILD_BENCHMARKS "Build benchmarks (peers such as Open3D are optional)" ON)
 
+# Linker: lld where installed (scripts/deps.txt lists it). It links an executable in about a tenth
+# of GNU ld's CPU time (pipeline_test: 0.13 s against 1.5 s), and a build links ~140 of them.
+option(SEMSLAM_USE_LLD "Link with lld when the compiler can use it" ON)
+if(SEMSLAM_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" SEMSLAM_HAVE_LLD)
+  if(SEMSLAM_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SemslamHelpers)
 include(SemslamDependencies)

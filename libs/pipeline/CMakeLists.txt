@@ -33,13 +33,15 @@ semslam_add_library(pipeline
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")
 # Unity batches by tool (SEMSLAM_UNITY): an archive member is one batch, so each batch holds what
-# one tool (or the two eval tools) links and nothing another tool needs; eval_ate must not link
+# one tool links and nothing another tool needs; eval_ate must not link
 # segment's OpenCV (CTest eval_ate_links_no_opencv). Measured with ld -Map: every tool links
-# config_loader, run_record and staged_output, and its own options_json_* / options_codec_*.
+# config_loader, run_record and staged_output, and its own options_json_* / options_codec_*
+# The two eval tools share the eval codecs' batch; their own sources compile one by one.
 semslam_unity_group(semslam_pipeline common config_loader run_record staged_output options_json)
 semslam_unity_group(semslam_pipeline dataset
   dataset_tool options_json_datasets options_codec_datasets options_json_synth options_codec_synth)
-semslam_unity_group(semslam_pipeline eval eval_ate_tool eval_completeness_tool options_json_eval options_codec_eval)
+semslam_unity_group(semslam_pipeline eval options_json_eval options_codec_eval)
 semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping options_codec_mapping)
+semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)
 semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec_vio)

@@ -164,8 +164,12 @@ TEST(FileUtil, ParseDoubleMatchesStrtod) {
       const bool ref_ok = end == t.c_str() + t.size() && !overflow && (allow_non_finite || std::isfinite(ref));
       double v = 12345.0;
       ASSERT_EQ(ParseDouble(t, &v, allow_non_finite), ref_ok) << "'" << t << "'";
-      if (ref_ok && !std::isnan(ref)) EXPECT_EQ(std::memcmp(&v, &ref, sizeof v), 0) << "'" << t << "'";
-      if (!ref_ok) EXPECT_EQ(v, 12345.0) << "'" << t << "' changed the output on failure";
+      if (ref_ok && !std::isnan(ref)) {
+        EXPECT_EQ(std::memcmp(&v, &ref, sizeof v), 0) << "'" << t << "'";
+      }
+      if (!ref_ok) {
+        EXPECT_EQ(v, 12345.0) << "'" << t << "' changed the output on failure";
+      }
     }
   }
 }
