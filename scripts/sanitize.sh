@@ -32,7 +32,12 @@ command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.
 
 start=$(date +%s)
 mkdir -p "$build"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
+# Ninja where installed (scripts/deps.txt lists ninja-build), for a new build dir only (an existing
+# one keeps its generator): it compiles a library's sources while the libraries it links are still
+# being built, where Make finishes each target first, which serialises the unity batches layer by layer.
+generator=()
+if [[ ! -f "$build/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 # What is built and run (the CI budget of 40 min on 2 cores holds a Release build + the whole suite
