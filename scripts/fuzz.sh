@@ -17,7 +17,8 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -gt 0 ]] || { echo "usage: scripts/fuzz.sh [SECONDS > 0]" >&2; exit 2; }
 build="${SEMSLAM_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-jobs="${SEMSLAM_JOBS:-$(nproc)}"
+source "$root/scripts/build_common.sh"
+jobs="$(semslam_jobs)"
 parallel="${SEMSLAM_FUZZ_PARALLEL:-1}"
 timeout_s="${SEMSLAM_FUZZ_TIMEOUT_S:-10}"
 "$root/scripts/install_deps.sh"
@@ -26,11 +27,7 @@ command -v "$cxx" >/dev/null || { echo "[fuzz] $cxx not found (scripts/deps.txt 
 
 start=$(date +%s)
 mkdir -p "$build"
-# Ninja where installed (scripts/deps.txt lists ninja-build), for a new build dir only (an existing
-# one keeps its generator): it compiles a library's sources while the libraries it links are still
-# being built, where Make finishes each target first, which serialises the unity batches layer by layer.
-generator=()
-if [[ ! -f "$build/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+read -r -a generator <<<"$(semslam_generator_args "$build")"
 cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }

@@ -17,7 +17,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SEMSLAM_ASAN_BUILD_DIR:-$root/build-asan}"
-jobs="${SEMSLAM_JOBS:-$(nproc)}"
+source "$root/scripts/build_common.sh"
+jobs="$(semslam_jobs)"
 
 # ---- EXCLUDED: one ctest regex per line, each with its reason. ----
 EXCLUDED=(
@@ -32,11 +33,7 @@ command -v "$cxx" >/dev/null || { echo "[sanitize] $cxx not found (scripts/deps.
 
 start=$(date +%s)
 mkdir -p "$build"
-# Ninja where installed (scripts/deps.txt lists ninja-build), for a new build dir only (an existing
-# one keeps its generator): it compiles a library's sources while the libraries it links are still
-# being built, where Make finishes each target first, which serialises the unity batches layer by layer.
-generator=()
-if [[ ! -f "$build/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+read -r -a generator <<<"$(semslam_generator_args "$build")"
 cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
   -DSEMSLAM_FUZZ=ON -DSEMSLAM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }

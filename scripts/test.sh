@@ -11,9 +11,10 @@ fi
 build="${SEMSLAM_BUILD_DIR:-$root/build}"
 "$root/scripts/install_deps.sh"
 "$root/scripts/build.sh"
+source "$root/scripts/build_common.sh"
 cd "$build"
 set +e
-ctest --output-on-failure -j "${SEMSLAM_JOBS:-$(nproc)}" --timeout 900 2>&1 | tee ctest.log
+ctest --output-on-failure -j "$(semslam_jobs)" --timeout 900 2>&1 | tee ctest.log
 rc=${PIPESTATUS[0]}
 set -e
 echo "[test] $(grep -E 'tests passed|tests failed' ctest.log | tail -1)"
