@@ -22,6 +22,10 @@ inline std::filesystem::path SharedModelsDir() { return EnvOr("SEMSLAM_MODELS_DI
 inline std::filesystem::path SourceDir() { return std::filesystem::path(SEMSLAM_TEST_SOURCE_DIR); }
 inline std::filesystem::path BinDir() { return EnvOr("SEMSLAM_BIN_DIR", SEMSLAM_TEST_BIN_DIR); }
 
+// A tool of the build as a path string, and a path single-quoted for a shell command line.
+inline std::string ToolPath(const std::string& tool) { return (BinDir() / tool).string(); }
+inline std::string ShellQuoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
 // Scratch root of this test process: temp/semslam_tests/<pid>, so that suites running at the same
 // time (several build trees, ctest -j) never share a folder.
 inline std::filesystem::path ScratchRoot() {

@@ -25,11 +25,6 @@ using testing::ReadText;
 using testing::TumFixture;
 using testing::WriteText;
 
-OpenOptions Lenient() {
-  OpenOptions o;
-  o.fail_on_error_diagnostics = false;
-  return o;
-}
 
 bool Contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -239,7 +234,7 @@ TEST(BadPoses, NonFinite7ScenesPoseIsAnErrorNamingTheFile) {
   ASSERT_FALSE(src.ok());
   EXPECT_EQ(src.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_TRUE(Contains(src.status().message(), "frame-000002.pose.txt: pose holds NaN/inf")) << src.status().message();
-  auto lenient = OpenDataset(fx.dir, Lenient());
+  auto lenient = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(lenient.ok());
   EXPECT_NE(FindError((*lenient)->diagnostics(), "gt_non_finite", "frame-000002.pose.txt"), nullptr)
       << Join((*lenient)->diagnostics());
@@ -255,7 +250,7 @@ TEST(BadPoses, NonRigid7ScenesPoseIsAnErrorNamingTheFile) {
   fx.Write();
   fx.WritePose(1, "1.5 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");  // scaled
   fx.WritePose(3, "-1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");   // reflection
-  auto src = OpenDataset(fx.dir, Lenient());
+  auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok());
   const auto* d = FindError((*src)->diagnostics(), "gt_not_rigid", "frame-000001.pose.txt");
   ASSERT_NE(d, nullptr) << Join((*src)->diagnostics());
@@ -277,7 +272,7 @@ TEST(BadPoses, RedwoodLogPoseWithNaNIsAnError) {
     log += "0 1 0 0\n0 0 1 0\n0 0 0 1\n";
   }
   WriteText(dir / "trajectory.log", log);
-  auto src = OpenDataset(dir, Lenient());
+  auto src = OpenDataset(dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok()) << src.status().message();
   EXPECT_EQ((*src)->layout(), "redwood");
   const auto* d = FindError((*src)->diagnostics(), "gt_non_finite", "trajectory.log:6");

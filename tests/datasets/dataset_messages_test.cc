@@ -19,8 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Bin(const std::string& tool) { return (semslam::testing::BinDir() / tool).string(); }
-std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 // stdout and stderr of a command, apart.
 struct RunResult {
@@ -30,7 +28,7 @@ struct RunResult {
 RunResult RunSplit(const std::string& cmd, const fs::path& dir) {
   RunResult r;
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  r.rc = semslam::testing::RunCommand("( (" + cmd + ") >" + Q(out) + " 2>" + Q(err) + " )");
+  r.rc = semslam::testing::RunCommand("( (" + cmd + ") >" + testing::ShellQuoted(out) + " 2>" + testing::ShellQuoted(err) + " )");
   std::ifstream o(out), e(err);
   r.out.assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
   r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
@@ -38,7 +36,7 @@ RunResult RunSplit(const std::string& cmd, const fs::path& dir) {
 }
 
 std::string Synth(const fs::path& dir, const std::string& extra) {
-  return Bin("dataset") + " synth --out " + Q(dir) + " --frames 6 --width 96 --height 72 " + extra;
+  return testing::ToolPath("dataset") + " synth --out " + testing::ShellQuoted(dir) + " --frames 6 --width 96 --height 72 " + extra;
 }
 
 // ---- item 6: models root and data dir -----------------------------------------------------------
@@ -50,8 +48,8 @@ TEST(ModelsRoot, MissingModelsNameTheRootTheOptionAndTheEnvVar) {
   const fs::path dir = semslam::testing::ScratchDir();
   fs::create_directories(dir / "empty_models");
   const std::string config = (semslam::testing::SourceDir() / "configs" / "models" / "espnetv2_voc.yaml").string();
-  const RunResult r = RunSplit("cd " + Q(dir) + " && SEMSLAM_MODELS_DIR=empty_models " + Bin("segment") + " --images " +
-                             Q(dir) + " --model_config " + Q(config) + " --out " + Q(dir / "seg"),
+  const RunResult r = RunSplit("cd " + testing::ShellQuoted(dir) + " && SEMSLAM_MODELS_DIR=empty_models " + testing::ToolPath("segment") + " --images " +
+                             testing::ShellQuoted(dir) + " --model_config " + testing::ShellQuoted(config) + " --out " + testing::ShellQuoted(dir / "seg"),
                          dir);
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find("espnetv2_voc.yaml"), std::string::npos) << r.err;
@@ -64,8 +62,8 @@ TEST(ModelsRoot, MissingModelsNameTheRootTheOptionAndTheEnvVar) {
 TEST(ModelsRoot, RelativeModelsRootIsNamedAbsolute) {
   const fs::path dir = semslam::testing::ScratchDir();
   const std::string config = (semslam::testing::SourceDir() / "configs" / "models" / "espnetv2_voc.yaml").string();
-  const RunResult r = RunSplit("cd " + Q(dir) + " && " + Bin("segment") + " --images " + Q(dir) + " --model_config " +
-                             Q(config) + " --models_root no_such_models --out " + Q(dir / "seg"),
+  const RunResult r = RunSplit("cd " + testing::ShellQuoted(dir) + " && " + testing::ToolPath("segment") + " --images " + testing::ShellQuoted(dir) + " --model_config " +
+                             testing::ShellQuoted(config) + " --models_root no_such_models --out " + testing::ShellQuoted(dir / "seg"),
                          dir);
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find((dir / "no_such_models").string() + " does not exist"), std::string::npos) << r.err;
@@ -82,8 +80,8 @@ TEST(ModelsRoot, MissingModelFileNamesTheSearchedRootsAndTheOption) {
   fs::create_directories(dir / "images");
   std::ofstream(dir / "configs" / "net.yaml") << "task: segmentation\nmodel: nets/missing.onnx\n"
                                                  "input: {width: 32, height: 32}\nclasses: [background, sofa]\n";
-  const std::string segment = Bin("segment") + " --images images --model_config configs/net.yaml";
-  const RunResult r = RunSplit("cd " + Q(dir) + " && " + segment + " --models_root models --out seg", dir);
+  const std::string segment = testing::ToolPath("segment") + " --images images --model_config configs/net.yaml";
+  const RunResult r = RunSplit("cd " + testing::ShellQuoted(dir) + " && " + segment + " --models_root models --out seg", dir);
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find((dir / "models" / "nets" / "missing.onnx").string() + " does not exist"), std::string::npos)
       << r.err;
@@ -93,7 +91,7 @@ TEST(ModelsRoot, MissingModelFileNamesTheSearchedRootsAndTheOption) {
   EXPECT_NE(r.err.find("SEMSLAM_MODELS_DIR"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   // No --models_root: $SEMSLAM_MODELS_DIR is the root, named as such.
-  const RunResult d = RunSplit("cd " + Q(dir) + " && SEMSLAM_MODELS_DIR=models " + segment + " --out seg", dir);
+  const RunResult d = RunSplit("cd " + testing::ShellQuoted(dir) + " && SEMSLAM_MODELS_DIR=models " + segment + " --out seg", dir);
   EXPECT_EQ(d.rc, 2) << d.err;
   EXPECT_NE(d.err.find((dir / "models").string() + " [$SEMSLAM_MODELS_DIR]"), std::string::npos) << d.err;
   EXPECT_NE(d.err.find("the config's folder " + (dir / "configs").string()), std::string::npos) << d.err;
@@ -110,7 +108,7 @@ TEST(ModelsRoot, ModelBesideTheConfigIsFound) {
   std::ofstream(dir / "configs" / "nets" / "beside.onnx") << "not a network";
   std::ofstream(dir / "configs" / "net.yaml") << "task: segmentation\nmodel: nets/beside.onnx\n"
                                                  "input: {width: 32, height: 32}\nclasses: [background, sofa]\n";
-  const RunResult r = RunSplit("cd " + Q(dir) + " && " + Bin("segment") +
+  const RunResult r = RunSplit("cd " + testing::ShellQuoted(dir) + " && " + testing::ToolPath("segment") +
                                    " --images images --model_config configs/net.yaml --models_root models --out seg",
                                dir);
   EXPECT_EQ(r.rc, 2) << r.err;
@@ -126,7 +124,7 @@ TEST(DataDir, DatasetListUsesSharedDataFromTheCurrentDirectory) {
   fs::create_directories(dir / "repo");
   fs::create_directories(dir / "shared" / "data" / "tum_fr1_xyz");
   const RunResult r =
-      RunSplit("cd " + Q(dir / "repo") + " && env -u SEMSLAM_DATA_DIR " + Bin("dataset") + " list --json", dir);
+      RunSplit("cd " + testing::ShellQuoted(dir / "repo") + " && env -u SEMSLAM_DATA_DIR " + testing::ToolPath("dataset") + " list --json", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
@@ -137,7 +135,7 @@ TEST(DataDir, DatasetListUsesSharedDataFromTheCurrentDirectory) {
     if (d["name"] == "tum_fr1_xyz") local = d["local"].get<bool>();
   EXPECT_TRUE(local);
   // $SEMSLAM_DATA_DIR wins, made absolute.
-  const RunResult e = RunSplit("cd " + Q(dir) + " && SEMSLAM_DATA_DIR=shared " + Bin("dataset") + " list", dir);
+  const RunResult e = RunSplit("cd " + testing::ShellQuoted(dir) + " && SEMSLAM_DATA_DIR=shared " + testing::ToolPath("dataset") + " list", dir);
   ASSERT_EQ(e.rc, 0) << e.err;
   EXPECT_NE(e.out.find("data dir: " + (dir / "shared").string() + " ($SEMSLAM_DATA_DIR"), std::string::npos) << e.out;
 }
@@ -150,7 +148,7 @@ TEST(DepthPlausibility, TerrainSynthIsNotImplausible) {
   const fs::path dir = semslam::testing::ScratchDir();
   RunResult r = RunSplit(Synth(dir / "terrain", "--scene terrain --no_progress --quiet"), dir);
   ASSERT_EQ(r.rc, 0) << r.err;
-  r = RunSplit(Bin("dataset") + " info " + Q(dir / "terrain") + " --json", dir);
+  r = RunSplit(testing::ToolPath("dataset") + " info " + testing::ShellQuoted(dir / "terrain") + " --json", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
@@ -211,7 +209,7 @@ TEST(SynthLogging, LinesLikeTheOtherToolsAndQuietHonoured) {
     EXPECT_EQ(r.err, "") << quiet;
   }
   // --quiet before the subcommand too (a common flag).
-  r = RunSplit(Bin("dataset") + " --quiet synth --out " + Q(dir / "c") + " --frames 6 --width 96 --height 72", dir);
+  r = RunSplit(testing::ToolPath("dataset") + " --quiet synth --out " + testing::ShellQuoted(dir / "c") + " --frames 6 --width 96 --height 72", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err, "");
 }

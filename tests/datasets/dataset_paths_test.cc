@@ -24,8 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using datasets::OpenDataset;
 
-std::string Bin(const std::string& tool) { return (semslam::testing::BinDir() / tool).string(); }
-std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
 std::string ReadText(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -39,7 +37,7 @@ const fs::path& Synth() {
     fs::create_directories(d.parent_path());
     std::string log;
     const int rc = semslam::testing::RunCommand(
-        Bin("dataset") + " synth --out " + Q(d) + " --frames 24 --width 160 --height 120 --no_progress --quiet", &log);
+        testing::ToolPath("dataset") + " synth --out " + testing::ShellQuoted(d) + " --frames 24 --width 160 --height 120 --no_progress --quiet", &log);
     EXPECT_EQ(rc, 0) << log;
     return d;
   }();
@@ -71,7 +69,7 @@ TEST(FrameSelection, IndicesFirstStrideMax) {
 TEST(DatasetPaths, ConvertWithFirstFrameStrideMaxFramesRoundTripsTheSelectedFrames) {
   const fs::path out = semslam::testing::ScratchDir() / "tum";
   std::string log;
-  ASSERT_EQ(semslam::testing::RunCommand(Bin("dataset") + " convert " + Q(Synth()) + " " + Q(out) +
+  ASSERT_EQ(semslam::testing::RunCommand(testing::ToolPath("dataset") + " convert " + testing::ShellQuoted(Synth()) + " " + testing::ShellQuoted(out) +
                                              " --first_frame 2 --stride 3 --max_frames 3 --quiet",
                                          &log),
             0)
@@ -123,13 +121,13 @@ TEST(DatasetPaths, ConvertWithFirstFrameStrideMaxFramesRoundTripsTheSelectedFram
 TEST(DatasetPaths, ConvertFirstFramePastTheEndExitsTwoNamingTheOption) {
   const fs::path out = semslam::testing::ScratchDir() / "tum";
   std::string log;
-  EXPECT_EQ(semslam::testing::RunCommand(Bin("dataset") + " convert " + Q(Synth()) + " " + Q(out) + " --first_frame 24",
+  EXPECT_EQ(semslam::testing::RunCommand(testing::ToolPath("dataset") + " convert " + testing::ShellQuoted(Synth()) + " " + testing::ShellQuoted(out) + " --first_frame 24",
                                          &log),
             2)
       << log;
   EXPECT_NE(log.find("--first_frame 24 is past the end"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(semslam::testing::RunCommand(Bin("dataset") + " convert " + Q(Synth()) + " " + Q(out) + " --stride 0", &log),
+  EXPECT_EQ(semslam::testing::RunCommand(testing::ToolPath("dataset") + " convert " + testing::ShellQuoted(Synth()) + " " + testing::ShellQuoted(out) + " --stride 0", &log),
             2)
       << log;
   EXPECT_NE(log.find("stride"), std::string::npos) << log;
@@ -140,7 +138,7 @@ TEST(DatasetPaths, ConvertFirstFramePastTheEndExitsTwoNamingTheOption) {
 TEST(DatasetPaths, VioRunFirstFrameAndStrideWritePosesOnlyForTheSelectedFrames) {
   const fs::path out = semslam::testing::ScratchDir() / "vio";
   std::string log;
-  ASSERT_EQ(semslam::testing::RunCommand(Bin("vio_run") + " --dataset " + Q(Synth()) + " --out " + Q(out) +
+  ASSERT_EQ(semslam::testing::RunCommand(testing::ToolPath("vio_run") + " --dataset " + testing::ShellQuoted(Synth()) + " --out " + testing::ShellQuoted(out) +
                                              " --first_frame 3 --stride 2 --max_frames 8 --quiet",
                                          &log),
             0)
@@ -157,7 +155,7 @@ TEST(DatasetPaths, VioRunFirstFrameAndStrideWritePosesOnlyForTheSelectedFrames) 
   EXPECT_EQ(run["options"]["stride"], 2);
   // Past the end: exit 2 naming the option, as fuse_tsdf.
   EXPECT_EQ(semslam::testing::RunCommand(
-                Bin("vio_run") + " --dataset " + Q(Synth()) + " --out " + Q(out.string() + "2") + " --first_frame 99",
+                testing::ToolPath("vio_run") + " --dataset " + testing::ShellQuoted(Synth()) + " --out " + testing::ShellQuoted(out.string() + "2") + " --first_frame 99",
                 &log),
             2)
       << log;
@@ -199,7 +197,7 @@ TEST(DatasetPaths, PosedRgbdFolderIsReadByDatasetInfoAndFusedByFuseTsdf) {
   const fs::path dir = scratch / "posed";
   WritePosedRgbdFolder(**src, dir);
   std::string out;
-  ASSERT_EQ(semslam::testing::RunCommand(Bin("dataset") + " info " + Q(dir) + " --json --quiet 2>/dev/null", &out), 0)
+  ASSERT_EQ(semslam::testing::RunCommand(testing::ToolPath("dataset") + " info " + testing::ShellQuoted(dir) + " --json --quiet 2>/dev/null", &out), 0)
       << out;
   const auto j = nlohmann::json::parse(out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << out;
@@ -233,8 +231,8 @@ TEST(DatasetPaths, PosedRgbdFolderIsReadByDatasetInfoAndFusedByFuseTsdf) {
 
   // fuse_tsdf --dataset FOLDER --voxel_size_m V --truncation_m T --out DIR (the docs' interface).
   const fs::path mesh_dir = scratch / "mesh";
-  ASSERT_EQ(semslam::testing::RunCommand(Bin("fuse_tsdf") + " --dataset " + Q(dir) +
-                                             " --voxel_size_m 0.05 --truncation_m 0.2 --quiet --out " + Q(mesh_dir),
+  ASSERT_EQ(semslam::testing::RunCommand(testing::ToolPath("fuse_tsdf") + " --dataset " + testing::ShellQuoted(dir) +
+                                             " --voxel_size_m 0.05 --truncation_m 0.2 --quiet --out " + testing::ShellQuoted(mesh_dir),
                                          &out),
             0)
       << out;
@@ -251,7 +249,7 @@ TEST(DatasetPaths, PosedRgbdFolderWithMorePosesThanImagesHasNoGroundTruthAndSays
   const fs::path dir = semslam::testing::ScratchDir() / "posed";
   WritePosedRgbdFolder(**src, dir, 3);
   std::string out;
-  ASSERT_EQ(semslam::testing::RunCommand(Bin("dataset") + " info " + Q(dir), &out), 0) << out;
+  ASSERT_EQ(semslam::testing::RunCommand(testing::ToolPath("dataset") + " info " + testing::ShellQuoted(dir), &out), 0) << out;
   EXPECT_NE(out.find("layout      posed_rgbd"), std::string::npos) << out;
   EXPECT_NE(out.find("poses.txt holds 27 poses for 24 images"), std::string::npos) << out;
   EXPECT_NE(out.find("[gt_count_mismatch]"), std::string::npos) << out;

@@ -89,6 +89,13 @@ struct TumFixture {
   }
 };
 
+// Open options that report error diagnostics instead of failing (tests read them back).
+inline datasets::OpenOptions LenientOpenOptions() {
+  datasets::OpenOptions o;
+  o.fail_on_error_diagnostics = false;
+  return o;
+}
+
 inline bool HasDiagnostic(const datasets::FrameSource& s, const std::string& code, datasets::Severity sev) {
   for (const auto& d : s.diagnostics())
     if (d.code == code && d.severity == sev) return true;

@@ -21,11 +21,6 @@ using datasets::Severity;
 using testing::HasDiagnostic;
 using testing::TumFixture;
 
-OpenOptions Lenient() {
-  OpenOptions o;
-  o.fail_on_error_diagnostics = false;
-  return o;
-}
 
 int64_t Ns(const std::string& seconds_text) { return *ParseSecondsToNs(seconds_text); }
 
@@ -102,7 +97,7 @@ TEST(TumLayout, DepthOffsetAndNonOverlappingStreams) {
   fx.dir = testing::ScratchDir() / "seq";
   fx.depth_shift = 0.5;  // depth stream 0.5 s late: no overlap with colour
   fx.Write();
-  auto bad = OpenDataset(fx.dir, Lenient());
+  auto bad = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(bad.ok());
   EXPECT_TRUE(HasDiagnostic(**bad, "rgb_depth_no_overlap", Severity::kError)) << testing::AllDiagnostics(**bad);
   auto strict = OpenDataset(fx.dir);
@@ -128,7 +123,7 @@ TEST(TumLayout, MaxTimeDiffLeavesOutUnmatchedFramesWithAWarning) {
   fx.Write();
   OpenOptions o;
   o.max_time_diff_s = 0.01;
-  auto none = OpenDataset(fx.dir, Lenient());
+  auto none = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(none.ok());
   EXPECT_EQ((*none)->size(), 4u);  // 0.012 <= default 0.02
   o.fail_on_error_diagnostics = false;
@@ -320,7 +315,7 @@ TEST(Diagnostics, NanosecondStampsInATumList) {
     rgb += std::to_string(Ns(t)) + " rgb/" + t + ".png\n";
   }
   testing::WriteText(fx.dir / "rgb.txt", rgb);
-  auto src = OpenDataset(fx.dir, Lenient());
+  auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok()) << src.status().message();
   const auto* d = testing::FindDiagnostic(**src, "stamp_units");
   ASSERT_NE(d, nullptr) << testing::AllDiagnostics(**src);
@@ -344,7 +339,7 @@ TEST(Diagnostics, SecondsInAnEurocCsv) {
                      "         0.0, 1.0, 0.0, 0.0,\n         0.0, 0.0, 1.0, 0.0,\n         0.0, 0.0, 0.0, 1.0]\n"
                      "rate_hz: 20\nresolution: [64, 48]\ncamera_model: pinhole\nintrinsics: [50.0, 50.0, 32.0, 24.0]\n"
                      "distortion_model: radial-tangential\ndistortion_coefficients: [0.0, 0.0, 0.0, 0.0]\n");
-  auto src = OpenDataset(dir, Lenient());
+  auto src = OpenDataset(dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok()) << src.status().message();
   EXPECT_EQ((*src)->layout(), "euroc");
   const auto* d = testing::FindDiagnostic(**src, "stamp_units");
@@ -384,7 +379,7 @@ TEST(Diagnostics, MissingFileIsNamed) {
   auto strict = OpenDataset(fx.dir);
   ASSERT_FALSE(strict.ok());
   EXPECT_NE(strict.status().message().find(gone.string()), std::string::npos) << strict.status().message();
-  auto src = OpenDataset(fx.dir, Lenient());
+  auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok());
   const auto* d = testing::FindDiagnostic(**src, "missing_file");
   ASSERT_NE(d, nullptr);
@@ -403,7 +398,7 @@ TEST(Diagnostics, UnreadableFileIsNamed) {
   fx.Write();
   const fs::path broken = fx.dir / "depth" / (testing::Sec(fx.depth_t[2]) + ".png");  // the sampled middle frame
   testing::WriteText(broken, "this is not a PNG");
-  auto src = OpenDataset(fx.dir, Lenient());
+  auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok());
   const auto* d = testing::FindDiagnostic(**src, "unreadable_file");
   ASSERT_NE(d, nullptr) << testing::AllDiagnostics(**src);
@@ -418,7 +413,7 @@ TEST(Diagnostics, NonFiniteGroundTruth) {
   std::string gt = testing::ReadText(fx.dir / "groundtruth.txt");
   gt += "101.5 nan 0 0 0 0 0 1\n";  // line 114: 2 header lines + 111 poses + this
   testing::WriteText(fx.dir / "groundtruth.txt", gt);
-  auto src = OpenDataset(fx.dir, Lenient());
+  auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
   ASSERT_TRUE(src.ok());
   const auto* d = testing::FindDiagnostic(**src, "gt_non_finite");
   ASSERT_NE(d, nullptr) << testing::AllDiagnostics(**src);
