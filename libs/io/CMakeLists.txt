@@ -12,6 +12,7 @@ semslam_add_library(io
     src/label_map.cc
     src/ply.cc
     src/table.cc
+    src/table_regression.cc
     src/trajectory_io.cc
     src/transform_io.cc
     src/yaml_file.cc

@@ -665,5 +665,104 @@ TEST(EvalAteComparePlots, BarsAndBoxesPerMethodInTheMethodsColours) {
   EXPECT_NE(box.find(">2 sequences</text>"), std::string::npos) << box;
 }
 
+// issue 21 item 4 / docs/tools/eval_ate.md: --compare ... --baseline compare_table.json --max_regression PCT.
+TEST(EvalAteRegressionGate, FailsNamingTheRegressedMethodSequenceAndMetricAndPassesOnTheBaseline) {
+  const fs::path dir = ScratchDir();
+  std::vector<Pose> gt, good, poor, worse_good;
+  for (int i = 0; i < 120; ++i) {
+    const double a = 2 * M_PI * i / 120.0;
+    gt.push_back({Stamp(i), Eigen::Vector3d(3 * std::cos(a), 3 * std::sin(a), 0.1 * i / 120.0)});
+    const Eigen::Vector3d off(std::cos(5 * a), std::sin(5 * a), 0);
+    good.push_back({Stamp(i), gt.back().p + 0.01 * off});
+    poor.push_back({Stamp(i), gt.back().p + 0.05 * off});
+    worse_good.push_back({Stamp(i), gt.back().p + 0.015 * off});  // "good" 50 % worse
+  }
+  WriteTum(dir / "gt.txt", gt);
+  WriteTum(dir / "good.txt", good);
+  WriteTum(dir / "poor.txt", poor);
+  WriteTum(dir / "good_now.txt", worse_good);
+  std::string log;
+  auto evaluate = [&](const std::string& good_file, const std::string& out) {
+    return EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / good_file).string() + " " +
+                       (dir / "poor.txt").string() + " --names good poor --sequence seq_a --align none --out " +
+                       (dir / out).string(),
+                   &log);
+  };
+  ASSERT_EQ(evaluate("good.txt", "ate_base"), 0) << log;
+  ASSERT_EQ(evaluate("good_now.txt", "ate_now"), 0) << log;
+  ASSERT_EQ(EvalAte("--compare " + (dir / "ate_base").string() + " --out " + (dir / "base").string(), &log), 0) << log;
+  const std::string baseline = (dir / "base" / "compare_table.json").string();
+
+  // The baseline's own results pass, and run.json says so.
+  ASSERT_EQ(EvalAte("--compare " + (dir / "ate_base").string() + " --baseline " + baseline + " --out " +
+                        (dir / "same").string(),
+                    &log),
+            0)
+      << log;
+  const json same = json::parse(ReadText(dir / "same" / "run.json"));
+  EXPECT_TRUE(same.at("results").at("gate").at("passed").get<bool>());
+  EXPECT_EQ(same.at("results").at("gate").at("rows_compared"), 2);
+
+  // "good" 50 % worse on seq_a: exit 4, one line naming method, sequence and metric; "poor" unchanged.
+  const fs::path now = dir / "now";
+  EXPECT_EQ(EvalAte("--compare " + (dir / "ate_now").string() + " --baseline " + baseline + " --out " + now.string(),
+                    &log),
+            4)
+      << log;
+  EXPECT_NE(log.find("eval_ate: regression: method=good, sequence=seq_a, align=none: ate_rmse_m"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("method=poor"), std::string::npos) << log;
+  EXPECT_NE(log.find("(+50.0 % worse, allowed 10.0 %)"), std::string::npos) << log;
+  // The comparison is complete and the verdict is in regression_table.json.
+  EXPECT_TRUE(fs::exists(now / "compare_table.json"));
+  const json verdict = json::parse(ReadText(now / "regression_table.json"));
+  ASSERT_FALSE(verdict.at("rows").empty());
+  EXPECT_EQ(verdict.at("rows").at(0).at("verdict"), "regressed");
+  EXPECT_EQ(verdict.at("rows").at(0).at("metric"), "ate_rmse_m");
+  EXPECT_FALSE(json::parse(ReadText(now / "run.json")).at("results").at("gate").at("passed").get<bool>());
+
+  // A looser bound lets the same change pass.
+  EXPECT_EQ(EvalAte("--compare " + (dir / "ate_now").string() + " --baseline " + baseline +
+                        " --max_regression 60 --out " + (dir / "loose").string(),
+                    &log),
+            0)
+      << log;
+
+  // A method of the baseline that is missing now fails the gate too.
+  ASSERT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "good.txt").string() +
+                        " --names good --sequence seq_a --align none --out " + (dir / "ate_one").string(),
+                    &log),
+            0)
+      << log;
+  EXPECT_EQ(EvalAte("--compare " + (dir / "ate_one").string() + " --baseline " + baseline + " --out " +
+                        (dir / "one").string(),
+                    &log),
+            4)
+      << log;
+  EXPECT_NE(log.find("method=poor, sequence=seq_a, align=none: in the baseline, missing from the new results"),
+            std::string::npos)
+      << log;
+
+  // Bad input: no baseline file (exit 2, --out not created), --baseline without --compare, a negative bound.
+  EXPECT_EQ(EvalAte("--compare " + (dir / "ate_base").string() + " --baseline " + (dir / "nope.json").string() +
+                        " --out " + (dir / "bad").string(),
+                    &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("nope.json"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  EXPECT_EQ(EvalAte("--gt " + (dir / "gt.txt").string() + " --est " + (dir / "good.txt").string() + " --baseline " +
+                        baseline + " --out " + (dir / "bad2").string(),
+                    &log),
+            2)
+      << log;
+  EXPECT_EQ(EvalAte("--compare " + (dir / "ate_base").string() + " --baseline " + baseline +
+                        " --max_regression -5 --out " + (dir / "bad3").string(),
+                    &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("--max_regression"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace semslam

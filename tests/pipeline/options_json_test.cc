@@ -419,7 +419,8 @@ TEST(OptionsJson, CompareRoundTrips) {
   c.out_dir = "cmp";
   c.table_formats = {"csv", "tex"};
   ExpectRoundTrip(c);
-  EXPECT_EQ(KeysOf(json(c)), (std::set<std::string>{"result_paths", "out_dir", "table_formats"}));
+  EXPECT_EQ(KeysOf(json(c)),
+            (std::set<std::string>{"result_paths", "out_dir", "table_formats", "baseline", "max_regression_pct"}));
   ExpectEveryLeafRoundTrips(c);
 }
 

@@ -1,5 +1,6 @@
 // eval_ate: trajectory evaluation (ATE, RPE, KITTI, rpg relative error, completion) that
 // reproduces TUM evaluate_ate.py / evo numbers. Thin main: CLI -> options -> pipeline::RunEvalAteTool.
+#include <iostream>
 #include <sstream>
 
 #include "semslam/pipeline/eval_ate_tool.h"
@@ -65,6 +66,13 @@ int Main(int argc, char** argv) {
                  "labels for the --est files (default: the tool of a run.json beside the file, else the file stem)");
   app.add_option("--runs", runs, "several runs of one method on the sequence: success rate, median, spread");
   app.add_option("--compare", compare, "merge these results.json files (or folders) into one table, then exit");
+  std::string baseline;
+  double max_regression = eval::CompareOptions{}.max_regression_pct;
+  app.add_option("--baseline", baseline,
+                 "with --compare: the compare_table.json of an earlier --compare; exit 4 naming each method, sequence and "
+                 "metric that got worse by more than --max_regression");
+  app.add_option("--max_regression", max_regression, "with --baseline: allowed worsening in percent of the baseline value")
+      ->capture_default_str();
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--gt_frame", o.gt_frame,
                  "dataset folder --gt: camera (its colour camera's poses) or body (IMU/body frame, e.g. for VIO results)")
@@ -129,12 +137,21 @@ int Main(int argc, char** argv) {
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   const std::vector<std::string> formats = SplitCommas(tables);
+  if (compare.empty() && !baseline.empty())
+    return tool.Fail(semslam::InvalidArgument("--baseline needs --compare (it gates a comparison of results.json files)"));
   if (!compare.empty()) {
     eval::CompareOptions c;
     for (const auto& p : compare) c.result_paths.emplace_back(p);
     c.out_dir = out;
     c.table_formats = formats;
-    return tool.Exit(semslam::pipeline::RunCompareTool(c, tool.context()));
+    c.baseline = baseline;
+    c.max_regression_pct = max_regression;
+    auto summary = semslam::pipeline::RunCompareTool(c, tool.context());
+    if (!summary.ok() || !summary->gate || summary->gate->passed) return tool.Exit(summary);
+    for (const auto& line : summary->gate->failures) std::cerr << "eval_ate: regression: " << line << "\n";
+    std::cerr << "eval_ate: error: the regression gate failed (" << summary->gate->failures.size()
+              << " finding(s) against " << baseline << "); the comparison is in " << out << "\n";
+    return 4;
   }
 
   auto method = eval::ParseAlignmentMethod(align);

@@ -16,6 +16,7 @@
 #include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
 #include "semslam/io/table.h"
+#include "semslam/io/table_regression.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/io/transform_io.h"
 #include "number_text.h"
@@ -846,6 +847,8 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options) {
 Status CompareOptions::Check() const {
   if (result_paths.empty()) return InvalidArgument("--compare needs at least one results.json");
   if (out_dir.empty()) return InvalidArgument("--out is required");
+  if (!std::isfinite(max_regression_pct) || max_regression_pct < 0)
+    return InvalidArgument("--max_regression must be a percentage >= 0, got " + std::to_string(max_regression_pct));
   return CheckFormats(table_formats);
 }
 
@@ -969,6 +972,39 @@ std::map<std::string, std::string> ComparePlots(const std::vector<CompareCell>& 
 
 }  // namespace
 
+namespace {
+
+// The new compare table against the baseline's (an earlier compare_table.json): every error metric is
+// lower-is-better; rows match by method, sequence and alignment.
+Expected<io::RegressionReport> CompareWithBaseline(const io::ResultTable& table, const CompareOptions& options) {
+  auto baseline = io::ReadResultTableJson(options.baseline);
+  if (!baseline.ok())
+    return Status(baseline.status().code(), "--baseline " + baseline.status().message() +
+                                                " (expected the compare_table.json of an earlier eval_ate --compare)");
+  io::RegressionGateOptions gate;
+  gate.key_columns = {"method", "sequence", "align"};
+  for (const char* m : {"ate_rmse_m", "ate_rot_rmse_deg", "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "kitti_t_err_pct",
+                        "kitti_r_err_deg_per_100m"})
+    gate.metrics.push_back({m, io::MetricDirection::kLowerIsBetter});
+  gate.max_regression_pct = options.max_regression_pct;
+  auto report = io::CompareToBaseline(table, *baseline, gate);
+  if (!report.ok())
+    return Status(report.status().code(), "--baseline " + options.baseline.string() + ": " + report.status().message());
+  return report;
+}
+
+CompareGate GateSummary(const io::RegressionReport& r, double max_regression_pct) {
+  CompareGate g;
+  g.passed = r.passed();
+  g.rows_compared = r.rows_compared;
+  g.values_compared = r.values_compared;
+  g.failures = r.FailureLines(max_regression_pct);
+  g.new_rows = r.new_rows;
+  return g;
+}
+
+}  // namespace
+
 Expected<CompareSummary> RunCompare(const CompareOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   SEMSLAM_ASSIGN_OR_RETURN(const std::vector<CompareInput> inputs, ReadCompareInputs(options));
@@ -988,8 +1024,16 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options) {
   }
   std::vector<CompareCell> cells;
   SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &summary, &cells));
+  std::optional<io::RegressionReport> gate;
+  if (!options.baseline.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(gate, CompareWithBaseline(table, options));
+    summary.gate = GateSummary(*gate, options.max_regression_pct);
+  }
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
   SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "compare", options.table_formats, &summary.written));
+  if (gate)
+    SEMSLAM_RETURN_IF_ERROR(
+        WriteTables(gate->ToTable(), options.out_dir, "regression", options.table_formats, &summary.written));
   SEMSLAM_RETURN_IF_ERROR(
       WriteTables(pivot, options.out_dir, "compare_ate_rmse", options.table_formats, &summary.written));
   const std::map<std::string, std::string> plots = ComparePlots(cells);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -205,6 +206,65 @@ Status ResultTable::Write(const fs::path& path) const {
   if (ext == ".tex") return AtomicWriteString(path, ToLatex());
   return InvalidArgument("cannot write table " + path.string() + ": unknown extension '" + ext +
                          "' (expected .md, .csv, .json or .tex)");
+}
+
+namespace {
+
+Expected<TableCell> TableCellFromJson(const nlohmann::json& v, const std::string& where) {
+  if (v.is_null()) return TableCell(std::monostate{});
+  if (v.is_string()) return TableCell(v.get<std::string>());
+  if (v.is_number_integer() && !v.is_number_unsigned()) return TableCell(v.get<int64_t>());
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<uint64_t>();
+    if (u <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) return TableCell(static_cast<int64_t>(u));
+    return TableCell(static_cast<double>(u));
+  }
+  if (v.is_number_float()) return TableCell(v.get<double>());
+  return InvalidArgument(where + ": expected a string, a number or null, found " + std::string(v.type_name()));
+}
+
+}  // namespace
+
+Expected<ResultTable> ParseResultTableJson(const std::string& text, const std::string& source) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return InvalidArgument(source + ": not valid JSON");
+  if (!j.is_object() || !j.contains("columns") || !j["columns"].is_array() || !j.contains("rows") ||
+      !j["rows"].is_array())
+    return InvalidArgument(source + ": expected a result table {\"columns\": [...], \"rows\": [...]}");
+  std::vector<std::string> columns;
+  for (const auto& c : j["columns"]) {
+    if (!c.is_string()) return InvalidArgument(source + ": every entry of \"columns\" must be a string");
+    columns.push_back(c.get<std::string>());
+  }
+  ResultTable table(columns);
+  if (j.contains("title") && j["title"].is_string()) table.title = j["title"].get<std::string>();
+  size_t index = 0;
+  for (const auto& r : j["rows"]) {
+    const std::string where = source + ": rows[" + std::to_string(index++) + "]";
+    if (!r.is_object()) return InvalidArgument(where + ": expected an object");
+    std::vector<TableCell> row;
+    for (const auto& c : columns) {
+      if (!r.contains(c)) {
+        row.emplace_back(std::monostate{});
+        continue;
+      }
+      SEMSLAM_ASSIGN_OR_RETURN(TableCell cell, TableCellFromJson(r[c], where + "." + c));
+      row.push_back(std::move(cell));
+    }
+    SEMSLAM_RETURN_IF_ERROR(table.AddRow(std::move(row)));
+  }
+  return table;
+}
+
+Expected<ResultTable> ReadResultTableJson(const fs::path& path) {
+  // A result table is a few kB per row; the cap keeps a wrong file from taking ~10x its size in JSON nodes.
+  constexpr uintmax_t kMaxTableBytes = uintmax_t{64} << 20;
+  std::error_code ec;
+  if (const uintmax_t size = fs::file_size(path, ec); !ec && size > kMaxTableBytes)
+    return InvalidArgument(path.string() + ": " + std::to_string(size) + " bytes, more than a result table's limit of " +
+                           std::to_string(kMaxTableBytes) + " bytes");
+  SEMSLAM_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
+  return ParseResultTableJson(text, path.string());
 }
 
 }  // namespace semslam::io

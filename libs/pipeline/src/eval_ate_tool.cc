@@ -84,6 +84,16 @@ Expected<eval::CompareSummary> CompareAndRecord(const eval::CompareOptions& opti
   record.options = options;
   record.inputs["compare"] = PathStrings(options.result_paths);
   record.results["rows"] = summary.rows;
+  if (summary.gate) {
+    const eval::CompareGate& g = *summary.gate;
+    record.inputs["baseline"] = options.baseline.string();
+    record.results["gate"] = {{"passed", g.passed},
+                              {"max_regression_pct", options.max_regression_pct},
+                              {"rows_compared", g.rows_compared},
+                              {"values_compared", g.values_compared},
+                              {"failures", g.failures},
+                              {"new_rows", g.new_rows}};
+  }
   record.warnings = summary.warnings;
   record.timings["total_s"] = watch.ElapsedSeconds();
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
@@ -117,6 +127,13 @@ Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& option
                              return CompareAndRecord(options, dir, context, watch);
                            }));
   std::cout << "compared " << summary.rows << " rows into " << options.out_dir.string() << "\n";
+  if (summary.gate) {
+    const eval::CompareGate& g = *summary.gate;
+    std::cout << "regression gate (" << options.baseline.string() << ", max " << options.max_regression_pct
+              << " %): " << (g.passed ? "passed" : "FAILED") << ", " << g.values_compared << " values in "
+              << g.rows_compared << " rows\n";
+    for (const auto& r : g.new_rows) SEMSLAM_LOG_INFO("regression gate: {} is not in the baseline", r);
+  }
   return summary;
 }
 

@@ -27,7 +27,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(RunsOptions, success_threshold_m, min_completion, com
 SEMSLAM_JSON_DEFINE_FIELDS(EvalAteOptions, gt_path, gt_format, gt_times, est_paths, est_names, est_format, est_times,
                            duplicate_stamps, run_paths, runs, sequence, gt_frame, evaluation, out_dir, table_formats,
                            write_aligned, write_plots, plot_plane)
-SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats)
+SEMSLAM_JSON_DEFINE_FIELDS(CompareOptions, result_paths, out_dir, table_formats, baseline, max_regression_pct)
 
 // run.json "results" of eval_ate: one object per estimate, keyed by its name, with ate_rmse_m,
 // pairs and scale (without --gt: each trajectory's poses, duration_s and path_length_m). The full

@@ -196,16 +196,32 @@ Expected<EvalAteSummary> RunEvalAte(const EvalAteOptions& options);
 // (method, alignment, sequence) cell becomes a row of its own, labelled with its results folder.
 // Also DIR/plots/compare_ate_rmse.svg, compare_rotation_rmse.svg (bars per sequence, one colour
 // per method) and compare_ate_rmse_boxplot.svg (each method over the sequences).
+//
+// Regression gate (--baseline FILE --max_regression PCT): FILE is the compare_table.json of an earlier
+// --compare (committed, e.g. configs/ci_study/baseline_compare_table.json). Rows match by (method,
+// sequence, align); ATE / rotation / RPE RMSE and the KITTI errors may grow by at most PCT % of
+// their baseline value; a baseline row missing now fails too (io/table_regression.h). The
+// comparison is written in full either way, plus DIR/regression.{md,csv,tex} and regression_table.json; the summary
+// says whether the gate passed (the tool then exits 4 naming each regression).
 struct CompareOptions {
   std::vector<std::filesystem::path> result_paths;  // results.json files (or folders holding one)
   std::filesystem::path out_dir;
   std::vector<std::string> table_formats{"md", "csv", "json", "tex"};
+  std::filesystem::path baseline;    // empty: no gate
+  double max_regression_pct = 10.0;  // with baseline
   Status Check() const;
+};
+struct CompareGate {
+  bool passed = true;
+  size_t rows_compared = 0, values_compared = 0;
+  std::vector<std::string> failures;  // one line per regression or missing row
+  std::vector<std::string> new_rows;  // rows the baseline does not have (not a failure)
 };
 struct CompareSummary {
   size_t rows = 0;
   std::vector<std::string> warnings;  // one line each (logged; run.json "warnings")
   std::vector<std::filesystem::path> written;
+  std::optional<CompareGate> gate;  // with CompareOptions::baseline
 };
 Expected<CompareSummary> RunCompare(const CompareOptions& options);
 

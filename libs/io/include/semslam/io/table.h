@@ -39,4 +39,9 @@ class ResultTable {
   int precision_ = 4;
 };
 
+// The table of ResultTable::ToJson back from its text (`source` names it in errors): the columns,
+// then every row's cells (strings, integers, numbers; null for an empty cell), in column order.
+Expected<ResultTable> ParseResultTableJson(const std::string& text, const std::string& source);
+Expected<ResultTable> ReadResultTableJson(const std::filesystem::path& path);
+
 }  // namespace semslam::io
