@@ -1,0 +1,7 @@
+# workflow/Snakefile: the job lists of the CI study, of a study using every rule, and of the Slurm
+# profile, by `snakemake -n` (no tool runs; skipped without snakemake). Label "lint": nothing a
+# sanitizer can see.
+add_test(NAME workflow.dry_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dry_run.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_CURRENT_BINARY_DIR}/dry_run_scratch)
+set_tests_properties(workflow.dry_run PROPERTIES LABELS "lint" SKIP_RETURN_CODE 77 TIMEOUT 120)

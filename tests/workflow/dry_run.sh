@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The Snakemake workflow's job lists without running a job (snakemake -n): the CI study's config,
+# a study of every rule (generated and folder sequences, a tool method and an imported one, two
+# seeds), and the same through the Slurm profile. Exit 77 (skip) without snakemake.
+# Usage: dry_run.sh SOURCE_DIR BIN_DIR SCRATCH_DIR
+set -euo pipefail
+src="$1" bin="$2" scratch="$3"
+command -v snakemake >/dev/null || { echo "SKIP: snakemake is not installed (scripts/deps.txt lists it)"; exit 77; }
+rm -rf "$scratch" && mkdir -p "$scratch/folder_seq"
+cd "$scratch"
+echo "0 0 0 0 0 0 0 1" >"$scratch/imported.txt"
+cat >"$scratch/study.yaml" <<YAML
+bin: $bin
+out: $scratch/out
+sequences:
+  gen: {generate: "--seed 3 --frames 10"}
+  folder: {path: $scratch/folder_seq}
+methods:
+  vo: {tool: vio_run, args: "--imu off"}
+  other: {tool: import, trajectories: {gen: $scratch/imported.txt, folder: $scratch/imported.txt}}
+seeds: [1, 2]
+baseline: $scratch/baseline.json
+YAML
+smk() { snakemake -s "$src/workflow/Snakefile" -n --quiet "$@"; }
+check() {  # check NAME EXPECTED_COUNT LOG: the job count snakemake lists for a rule
+  local n
+  n="$(awk -v r="$1" '$1 == r {print $2; exit}' "$3")"
+  [[ "$n" == "$2" ]] || { echo "FAIL: rule $1: $n jobs, expected $2"; cat "$3"; exit 1; }
+}
+smk --configfile "$src/workflow/config/ci.yaml" --config "bin=$bin" "out=$scratch/ci" >"$scratch/ci.log" 2>&1 ||
+  { cat "$scratch/ci.log"; exit 1; }
+check generate 2 "$scratch/ci.log"; check run_tool 2 "$scratch/ci.log"; check evaluate 2 "$scratch/ci.log"
+check compare 1 "$scratch/ci.log"; check gate 1 "$scratch/ci.log"
+smk --configfile "$scratch/study.yaml" >"$scratch/study.log" 2>&1 || { cat "$scratch/study.log"; exit 1; }
+# 1 generated sequence; vo: 2 sequences x 2 seeds; other: 2 imports; 4 evaluations.
+check generate 1 "$scratch/study.log"; check run_tool 4 "$scratch/study.log"
+check import_trajectory 2 "$scratch/study.log"; check evaluate 4 "$scratch/study.log"
+smk --configfile "$scratch/study.yaml" --profile "$src/workflow/profiles/slurm" >"$scratch/slurm.log" 2>&1 ||
+  { cat "$scratch/slurm.log"; exit 1; }
+check run_tool 4 "$scratch/slurm.log"
+echo "workflow dry runs: ci, study, slurm profile: ok"
