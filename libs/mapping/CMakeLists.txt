@@ -18,3 +18,17 @@ if(TARGET semslam::io AND TARGET semslam::datasets AND EXISTS ${CMAKE_CURRENT_SO
 else()
   message(STATUS "mapping: semslam::io / semslam::datasets not available yet; fuse_tsdf pipeline skipped")
 endif()
+
+# semslam::occupancy: the semantic occupancy octree on liboctomap (liboctomap-dev). OctoMap is linked
+# only into this target and what links it (fuse_octree); its headers stay in the .cc files.
+find_package(octomap QUIET)
+if(octomap_FOUND)
+  add_library(semslam_occupancy src/semantic_octree.cc)
+  add_library(semslam::occupancy ALIAS semslam_occupancy)
+  target_include_directories(semslam_occupancy PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_include_directories(semslam_occupancy SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(semslam_occupancy PUBLIC semslam::mapping PRIVATE octomap octomath TBB::tbb fmt::fmt)
+  semslam_set_warnings(semslam_occupancy)
+else()
+  message(STATUS "mapping: liboctomap not found (liboctomap-dev); semslam::occupancy and fuse_octree skipped")
+endif()

@@ -20,3 +20,7 @@ if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)
     DEPS semslam::mapping_pipeline
     LABELS realdata)
 endif()
+
+if(TARGET semslam::occupancy)
+  semslam_add_test(octree_test SOURCES octree_test.cc DEPS semslam::occupancy octomap octomath)
+endif()

@@ -54,37 +54,14 @@ void FramePreparer::UpdateRays(const Camera& camera, size_t num_pixels) {
   ray_extent_ = std::sqrt(max_x * max_x + max_y * max_y + 1.0f);
 }
 
-// Valid depths: 0 outside [min_depth_m, max_depth_m], for NaN and for skipped classes.
+// Valid depths: 0 outside [min_depth_m, max_depth_m], for NaN and for skipped classes (FilterDepth).
 void FramePreparer::PrepareDepth(const FrameInput& in, const IntegratorOptions& options, PreparedFrame* f) {
-  const DepthImage& depth = *in.depth;
-  depth_.resize(depth.num_pixels());
-  float* const out_depth = depth_.data();
-  f->depth = out_depth;
-  const float min_d = static_cast<float>(options.min_depth_m), max_d = static_cast<float>(options.max_depth_m);
-  const float* const raw = depth.data();
-  if (options.skip_classes.empty() || in.labels == nullptr) {
-    size_t valid = 0;
-    for (size_t i = 0; i < depth.num_pixels(); ++i) {
-      const float d = raw[i];
-      const bool ok = d >= min_d && d <= max_d;  // false for NaN
-      valid += ok ? 1 : 0;
-      out_depth[i] = ok ? d : 0.0f;
-    }
-    f->valid = valid;
-    return;
-  }
-  std::vector<bool> skip(65536, false);
-  for (uint16_t s : options.skip_classes) skip[s] = true;
-  for (size_t i = 0; i < depth.num_pixels(); ++i) {
-    float d = raw[i];
-    if (!(d >= min_d && d <= max_d)) d = 0.0f;  // also NaN
-    if (d > 0.0f && skip[in.labels->data()[i]]) {
-      d = 0.0f;
-      ++f->skipped;
-    }
-    if (d > 0.0f) ++f->valid;
-    out_depth[i] = d;
-  }
+  depth_.resize(in.depth->num_pixels());
+  f->depth = depth_.data();
+  const DepthFilterCounts counts =
+      FilterDepth(*in.depth, in.labels, options.min_depth_m, options.max_depth_m, options.skip_classes, depth_.data());
+  f->valid = counts.valid;
+  f->skipped = counts.skipped;
 }
 
 // Depth pixel -> colour pixel (nearest, by the size ratio), recomputed when the colour size changes.
@@ -201,3 +178,38 @@ void VoxelUpdater::FuseSemantics(int pixel, SemanticVoxel* sv) const {
 }
 
 }  // namespace semslam::mapping::internal
+
+namespace semslam::mapping {
+
+DepthFilterCounts FilterDepth(const DepthImage& depth, const LabelImage* labels, double min_depth_m,
+                              double max_depth_m, const std::vector<uint16_t>& skip_classes, float* out) {
+  DepthFilterCounts counts;
+  const float min_d = static_cast<float>(min_depth_m), max_d = static_cast<float>(max_depth_m);
+  const float* const raw = depth.data();
+  if (skip_classes.empty() || labels == nullptr) {
+    size_t valid = 0;
+    for (size_t i = 0; i < depth.num_pixels(); ++i) {
+      const float d = raw[i];
+      const bool ok = d >= min_d && d <= max_d;  // false for NaN
+      valid += ok ? 1 : 0;
+      out[i] = ok ? d : 0.0f;
+    }
+    counts.valid = valid;
+    return counts;
+  }
+  std::vector<bool> skip(65536, false);
+  for (uint16_t s : skip_classes) skip[s] = true;
+  for (size_t i = 0; i < depth.num_pixels(); ++i) {
+    float d = raw[i];
+    if (!(d >= min_d && d <= max_d)) d = 0.0f;  // also NaN
+    if (d > 0.0f && skip[labels->data()[i]]) {
+      d = 0.0f;
+      ++counts.skipped;
+    }
+    if (d > 0.0f) ++counts.valid;
+    out[i] = d;
+  }
+  return counts;
+}
+
+}  // namespace semslam::mapping

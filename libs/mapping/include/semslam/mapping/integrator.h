@@ -95,6 +95,16 @@ struct FrameInput {
   Rigid3d world_from_cam;
 };
 
+// The depth filter of every map fused from depth images (fuse_tsdf's integrators, fuse_octree):
+// out[i] = depth[i] when it lies in [min_depth_m, max_depth_m] (false for NaN) and, when labels is
+// given, its class is not one of skip_classes; else 0. out has depth.num_pixels() entries.
+struct DepthFilterCounts {
+  size_t valid = 0;    // pixels kept
+  size_t skipped = 0;  // in range but of a skipped class
+};
+DepthFilterCounts FilterDepth(const DepthImage& depth, const LabelImage* labels, double min_depth_m,
+                              double max_depth_m, const std::vector<uint16_t>& skip_classes, float* out);
+
 struct IntegrationStats {
   size_t valid_pixels = 0;    // depth in range and not skipped
   size_t skipped_pixels = 0;  // dropped because of skip_classes

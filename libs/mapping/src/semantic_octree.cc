@@ -1,0 +1,580 @@
+// SemanticOctree on liboctomap (semantic_octree.h). OctoMap's headers stay in this file.
+#include "semslam/mapping/semantic_octree.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <octomap/ColorOcTree.h>
+#include <octomap/OccupancyOcTreeBase.h>
+#include <octomap/OcTreeNode.h>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "semslam/core/check.h"
+
+namespace semslam::mapping {
+namespace {
+
+constexpr const char* kOctreeTreeType = "SemslamSemanticOcTree";
+
+// Leaf payload: OctoMap's log-odds (OcTreeNode::value), RGB with its fused weight and
+// fuse_tsdf's bounded top-k label distribution (SemanticVoxel, fused with semantic.h).
+class SemanticOcTreeNode : public octomap::OcTreeNode {
+ public:
+  SemanticOcTreeNode() = default;
+  SemanticOcTreeNode(const SemanticOcTreeNode& rhs)
+      : octomap::OcTreeNode(rhs), rgb(rhs.rgb), color_weight(rhs.color_weight), semantic(rhs.semantic) {}
+  SemanticOcTreeNode& operator=(const SemanticOcTreeNode&) = delete;
+
+  bool operator==(const SemanticOcTreeNode& o) const {
+    return value == o.value && rgb == o.rgb && color_weight == o.color_weight &&
+           semantic.observations == o.semantic.observations && semantic.label == o.semantic.label &&
+           semantic.log_prob == o.semantic.log_prob && semantic.floor_log_prob == o.semantic.floor_log_prob;
+  }
+  void copyData(const SemanticOcTreeNode& from) {
+    octomap::OcTreeNode::copyData(from);
+    rgb = from.rgb;
+    color_weight = from.color_weight;
+    semantic = from.semantic;
+  }
+  std::istream& readData(std::istream& s) {
+    s.read(reinterpret_cast<char*>(&value), sizeof(value));
+    s.read(reinterpret_cast<char*>(rgb.data()), 3);
+    s.read(reinterpret_cast<char*>(&color_weight), 1);
+    s.read(reinterpret_cast<char*>(semantic.log_prob.data()), sizeof(semantic.log_prob));
+    s.read(reinterpret_cast<char*>(semantic.label.data()), sizeof(semantic.label));
+    s.read(reinterpret_cast<char*>(&semantic.floor_log_prob), sizeof(float));
+    s.read(reinterpret_cast<char*>(&semantic.observations), sizeof(uint16_t));
+    return s;
+  }
+  std::ostream& writeData(std::ostream& s) const {
+    s.write(reinterpret_cast<const char*>(&value), sizeof(value));
+    s.write(reinterpret_cast<const char*>(rgb.data()), 3);
+    s.write(reinterpret_cast<const char*>(&color_weight), 1);
+    s.write(reinterpret_cast<const char*>(semantic.log_prob.data()), sizeof(semantic.log_prob));
+    s.write(reinterpret_cast<const char*>(semantic.label.data()), sizeof(semantic.label));
+    s.write(reinterpret_cast<const char*>(&semantic.floor_log_prob), sizeof(float));
+    s.write(reinterpret_cast<const char*>(&semantic.observations), sizeof(uint16_t));
+    return s;
+  }
+
+  std::array<uint8_t, 3> rgb{0, 0, 0};
+  uint8_t color_weight = 0;  // scans fused into rgb (saturating)
+  SemanticVoxel semantic;
+};
+
+class SemanticOcTree : public octomap::OccupancyOcTreeBase<SemanticOcTreeNode> {
+ public:
+  explicit SemanticOcTree(double resolution) : octomap::OccupancyOcTreeBase<SemanticOcTreeNode>(resolution) {}
+  SemanticOcTree* create() const override { return new SemanticOcTree(resolution); }
+  std::string getTreeType() const override { return kOctreeTreeType; }
+};
+
+// A ColorOcTree whose leaves can be created at any depth (to copy pruned leaves as they are).
+class OctreeColorExport : public octomap::ColorOcTree {
+ public:
+  explicit OctreeColorExport(double resolution) : octomap::ColorOcTree(resolution) {}
+  octomap::ColorOcTreeNode* NodeAt(const octomap::OcTreeKey& key, unsigned depth) {
+    if (root == nullptr) {
+      root = new octomap::ColorOcTreeNode();
+      ++tree_size;
+    }
+    octomap::ColorOcTreeNode* node = root;
+    for (unsigned d = 0; d < depth; ++d) {
+      const unsigned pos = octomap::computeChildIdx(key, static_cast<int>(tree_depth - 1 - d));
+      if (!nodeChildExists(node, pos)) createNodeChild(node, pos);
+      node = getNodeChild(node, pos);
+    }
+    return node;
+  }
+};
+
+// Packed key: x | y << 16 | z << 32.
+uint64_t OctreePackKey(const octomap::OcTreeKey& k) {
+  return static_cast<uint64_t>(k[0]) | (static_cast<uint64_t>(k[1]) << 16) | (static_cast<uint64_t>(k[2]) << 32);
+}
+octomap::OcTreeKey OctreeUnpackKey(uint64_t p) {
+  return octomap::OcTreeKey(static_cast<uint16_t>(p & 0xFFFF), static_cast<uint16_t>((p >> 16) & 0xFFFF),
+                            static_cast<uint16_t>((p >> 32) & 0xFFFF));
+}
+
+// Deduplicated cell set of one scan: a bitmap over the scan's key box (thread-safe Insert), or a
+// sorted vector when the box is too large for a bitmap. Keys() come out in a fixed order.
+class OctreeScanCellSet {
+ public:
+  OctreeScanCellSet(const std::array<int, 3>& lo, const std::array<int, 3>& hi) : lo_(lo) {
+    for (int i = 0; i < 3; ++i) n_[i] = static_cast<uint64_t>(hi[i] - lo[i] + 1);
+    const uint64_t bits = n_[0] * n_[1] * n_[2];
+    use_bitmap_ = bits <= (uint64_t{1} << 31);
+    if (use_bitmap_) words_ = std::vector<std::atomic<uint64_t>>((bits + 63) / 64);
+  }
+  bool use_bitmap() const { return use_bitmap_; }
+  // Bitmap mode only: marks the cell; true when it was not marked yet.
+  bool Insert(const octomap::OcTreeKey& k) {
+    const uint64_t i = Index(k);
+    const uint64_t bit = uint64_t{1} << (i & 63);
+    return (words_[i >> 6].fetch_or(bit, std::memory_order_relaxed) & bit) == 0;
+  }
+  bool Contains(const octomap::OcTreeKey& k) const {
+    const uint64_t i = Index(k);
+    return (words_[i >> 6].load(std::memory_order_relaxed) >> (i & 63)) & 1;
+  }
+  // Marked cells in index order (z, then y, then x), skipping those `exclude` contains.
+  std::vector<octomap::OcTreeKey> Keys(const OctreeScanCellSet* exclude) const {
+    std::vector<octomap::OcTreeKey> out;
+    for (size_t w = 0; w < words_.size(); ++w) {
+      uint64_t bits = words_[w].load(std::memory_order_relaxed);
+      if (exclude != nullptr) bits &= ~exclude->words_[w].load(std::memory_order_relaxed);
+      while (bits != 0) {
+        const int b = __builtin_ctzll(bits);
+        bits &= bits - 1;
+        const uint64_t i = w * 64 + static_cast<uint64_t>(b);
+        out.emplace_back(static_cast<uint16_t>(lo_[0] + i % n_[0]), static_cast<uint16_t>(lo_[1] + (i / n_[0]) % n_[1]),
+                         static_cast<uint16_t>(lo_[2] + i / (n_[0] * n_[1])));
+      }
+    }
+    return out;
+  }
+
+ private:
+  uint64_t Index(const octomap::OcTreeKey& k) const {
+    return (static_cast<uint64_t>(k[2] - lo_[2]) * n_[1] + static_cast<uint64_t>(k[1] - lo_[1])) * n_[0] +
+           static_cast<uint64_t>(k[0] - lo_[0]);
+  }
+  std::array<int, 3> lo_;
+  std::array<uint64_t, 3> n_{};
+  bool use_bitmap_ = false;
+  std::vector<std::atomic<uint64_t>> words_;
+};
+
+// Appends the cells of the integer 3D DDA from `origin` to the centre of cell `target` (the origin's
+// cell included, the target's excluded) by calling emit(key).
+template <typename Emit>
+void OctreeTraverseKeys(const SemanticOcTree& tree, const octomap::OcTreeKey& start, const Eigen::Vector3d& origin,
+                        const octomap::OcTreeKey& target, Emit&& emit) {
+  if (start == target) return;
+  const double res = tree.getResolution();
+  Eigen::Vector3d end(tree.keyToCoord(target[0]), tree.keyToCoord(target[1]), tree.keyToCoord(target[2]));
+  const Eigen::Vector3d dir = end - origin;
+  int step[3];
+  double t_max[3], t_delta[3];
+  int remaining = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int diff = static_cast<int>(target[i]) - static_cast<int>(start[i]);
+    remaining += std::abs(diff);
+    step[i] = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
+    if (step[i] == 0 || dir[i] == 0.0) {
+      t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const double border = tree.keyToCoord(start[i]) + step[i] * 0.5 * res;
+    t_max[i] = (border - origin[i]) / dir[i];
+    t_delta[i] = res / std::abs(dir[i]);
+  }
+  octomap::OcTreeKey k = start;
+  emit(k);
+  // Exactly |dx| + |dy| + |dz| steps reach the target: the last one is not emitted.
+  for (; remaining > 1; --remaining) {
+    int dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    if (k[dim] == target[dim]) {  // float ties: never step past the target on an axis
+      for (int i = 0; i < 3; ++i)
+        if (k[i] != target[i]) dim = i;
+    }
+    k[dim] = static_cast<uint16_t>(k[dim] + step[dim]);
+    t_max[dim] += t_delta[dim];
+    emit(k);
+  }
+}
+
+}  // namespace
+
+const char* OctreeInsertModeName(OctreeInsertMode mode) {
+  return mode == OctreeInsertMode::kCompatible ? "compatible" : "fast";
+}
+
+Expected<OctreeInsertMode> ParseOctreeInsertMode(const std::string& name) {
+  if (name == "compatible") return OctreeInsertMode::kCompatible;
+  if (name == "fast") return OctreeInsertMode::kFast;
+  return InvalidArgument(fmt::format("unknown octree insertion mode '{}' (expected compatible or fast)", name));
+}
+
+Status OctreeOptions::Check() const {
+  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
+    return InvalidArgument(fmt::format("--resolution_m must be > 0, got {}", resolution_m));
+  if (!(min_depth_m >= 0.0) || !(max_depth_m > min_depth_m))
+    return InvalidArgument(
+        fmt::format("depth range must satisfy 0 <= --min_depth_m < --max_depth_m, got [{}, {}]", min_depth_m, max_depth_m));
+  if (std::isnan(max_range_m)) return InvalidArgument("--max_range_m must be a number (<= 0: no limit)");
+  auto prob_ok = [](double p) { return p > 0.0 && p < 1.0; };
+  if (!prob_ok(prob_hit) || !prob_ok(prob_miss) || !(prob_hit > 0.5) || !(prob_miss < 0.5))
+    return InvalidArgument(
+        fmt::format("sensor model needs 0.5 < prob_hit < 1 and 0 < prob_miss < 0.5, got {} and {}", prob_hit, prob_miss));
+  if (!prob_ok(clamping_min) || !prob_ok(clamping_max) || !(clamping_min < clamping_max) ||
+      !(occupancy_threshold > clamping_min && occupancy_threshold < clamping_max))
+    return InvalidArgument(fmt::format("clamping needs 0 < min ({}) < occupancy threshold ({}) < max ({}) < 1",
+                                       clamping_min, occupancy_threshold, clamping_max));
+  if (num_threads < 0) return InvalidArgument(fmt::format("--threads must be >= 0, got {}", num_threads));
+  return Status::Ok();
+}
+
+struct SemanticOctree::Impl {
+  explicit Impl(const OctreeOptions& o) : tree(o.resolution_m) {
+    tree.setProbHit(o.prob_hit);
+    tree.setProbMiss(o.prob_miss);
+    tree.setClampingThresMin(o.clamping_min);
+    tree.setClampingThresMax(o.clamping_max);
+    tree.setOccupancyThres(o.occupancy_threshold);
+  }
+  SemanticOcTree tree;
+
+  // One scan's deduplicated updates: free cells (occupied ones removed) and occupied cells with
+  // the indices (into the scan's points) of the points in each.
+  struct ScanUpdate {
+    std::vector<octomap::OcTreeKey> free;
+    std::vector<std::pair<uint64_t, uint32_t>> occupied;  // (packed key, point index), sorted
+    size_t rays = 0;
+  };
+  ScanUpdate Compute(const OctreeOptions& o, const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin);
+  void Apply(const ScanUpdate& u);
+};
+
+namespace {
+
+// Ray ends: the point, or (beyond max range) the point at max range on its ray, with its key.
+struct OctreeRayEnd {
+  octomap::OcTreeKey key;
+  bool occupied = false;
+};
+
+}  // namespace
+
+SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptions& o,
+                                                               const std::vector<Eigen::Vector3f>& points,
+                                                               const Eigen::Vector3f& origin) {
+  ScanUpdate u;
+  const octomap::point3d org(origin.x(), origin.y(), origin.z());
+  octomap::OcTreeKey origin_key;
+  if (!tree.coordToKeyChecked(org, origin_key)) return u;
+  std::vector<octomap::point3d> ends(points.size());
+  std::vector<OctreeRayEnd> end_keys(points.size());
+  std::vector<char> end_ok(points.size(), 0);
+  std::array<int, 3> lo{origin_key[0], origin_key[1], origin_key[2]}, hi = lo;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const octomap::point3d p(points[i].x(), points[i].y(), points[i].z());
+    const bool in_range = o.max_range_m <= 0.0 || (p - org).norm() <= o.max_range_m;
+    ends[i] = in_range ? p : org + (p - org).normalized() * static_cast<float>(o.max_range_m);
+    end_keys[i].occupied = in_range;
+    if (!tree.coordToKeyChecked(ends[i], end_keys[i].key)) continue;
+    end_ok[i] = 1;
+    if (in_range) u.occupied.emplace_back(OctreePackKey(end_keys[i].key), static_cast<uint32_t>(i));
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min<int>(lo[a], end_keys[i].key[a]);
+      hi[a] = std::max<int>(hi[a], end_keys[i].key[a]);
+    }
+  }
+  std::sort(u.occupied.begin(), u.occupied.end());
+  OctreeScanCellSet occupied_set(lo, hi), free_set(lo, hi);
+  std::vector<uint64_t> free_sorted;  // when the box is too large for bitmaps
+  const bool bitmap = free_set.use_bitmap();
+  if (bitmap)
+    for (const auto& [packed, index] : u.occupied) occupied_set.Insert(OctreeUnpackKey(packed));
+  auto add_free = [&](const octomap::OcTreeKey& k, std::vector<uint64_t>* sink) {
+    if (bitmap) {
+      free_set.Insert(k);
+    } else {
+      sink->push_back(OctreePackKey(k));
+    }
+  };
+  if (o.mode == OctreeInsertMode::kCompatible) {
+    octomap::KeyRay ray;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!tree.computeRayKeys(org, ends[i], ray)) continue;
+      ++u.rays;
+      for (const octomap::OcTreeKey& k : ray) add_free(k, &free_sorted);
+    }
+  } else {
+    // One ray per distinct end cell, to its centre.
+    std::vector<uint64_t> targets;
+    targets.reserve(points.size());
+    for (size_t i = 0; i < points.size(); ++i)
+      if (end_ok[i]) targets.push_back(OctreePackKey(end_keys[i].key));
+    std::sort(targets.begin(), targets.end());
+    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+    u.rays = targets.size();
+    const Eigen::Vector3d origin_d = origin.cast<double>();
+    tbb::combinable<std::vector<uint64_t>> local;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+      std::vector<uint64_t>& sink = local.local();
+      for (size_t t = r.begin(); t != r.end(); ++t)
+        OctreeTraverseKeys(tree, origin_key, origin_d, OctreeUnpackKey(targets[t]),
+                           [&](const octomap::OcTreeKey& k) { add_free(k, &sink); });
+    });
+    local.combine_each([&](const std::vector<uint64_t>& v) { free_sorted.insert(free_sorted.end(), v.begin(), v.end()); });
+  }
+  if (bitmap) {
+    u.free = free_set.Keys(&occupied_set);
+  } else {
+    std::sort(free_sorted.begin(), free_sorted.end());
+    free_sorted.erase(std::unique(free_sorted.begin(), free_sorted.end()), free_sorted.end());
+    size_t j = 0;
+    for (uint64_t f : free_sorted) {
+      while (j < u.occupied.size() && u.occupied[j].first < f) ++j;
+      if (j < u.occupied.size() && u.occupied[j].first == f) continue;
+      u.free.push_back(OctreeUnpackKey(f));
+    }
+  }
+  return u;
+}
+
+void SemanticOctree::Impl::Apply(const ScanUpdate& u) {
+  for (const octomap::OcTreeKey& k : u.free) tree.updateNode(k, false, true);
+  for (size_t i = 0; i < u.occupied.size(); ++i)
+    if (i == 0 || u.occupied[i].first != u.occupied[i - 1].first)
+      tree.updateNode(OctreeUnpackKey(u.occupied[i].first), true, true);
+  tree.updateInnerOccupancy();
+}
+
+SemanticOctree::SemanticOctree(const OctreeOptions& options, const SemanticOptions& semantic)
+    : options_(options), semantic_(semantic) {
+  SEMSLAM_CHECK(options.Check().ok());
+  impl_ = std::make_unique<Impl>(options);
+}
+SemanticOctree::~SemanticOctree() = default;
+SemanticOctree::SemanticOctree(SemanticOctree&&) noexcept = default;
+SemanticOctree& SemanticOctree::operator=(SemanticOctree&&) noexcept = default;
+
+Expected<SemanticOctree::ScanPoints> SemanticOctree::PointsOf(const FrameInput& in) const {
+  if (in.depth == nullptr || in.depth->empty()) return InvalidArgument("octree insertion: the frame has no depth image");
+  const DepthImage& depth = *in.depth;
+  if (in.camera.width != depth.width() || in.camera.height != depth.height())
+    return InvalidArgument(fmt::format("octree insertion: depth image {}x{} does not match the camera {}x{}",
+                                       depth.width(), depth.height(), in.camera.width, in.camera.height));
+  if (in.labels != nullptr && (in.labels->width() != depth.width() || in.labels->height() != depth.height()))
+    return InvalidArgument(fmt::format("octree insertion: label image {}x{} does not match the depth image {}x{}",
+                                       in.labels->width(), in.labels->height(), depth.width(), depth.height()));
+  std::vector<float> filtered(depth.num_pixels());
+  const DepthFilterCounts counts =
+      FilterDepth(depth, in.labels, options_.min_depth_m, options_.max_depth_m, options_.skip_classes, filtered.data());
+  ScanPoints scan;
+  scan.skipped = counts.skipped;
+  scan.points.reserve(counts.valid);
+  scan.pixels.reserve(counts.valid);
+  const Eigen::Matrix3d r = in.world_from_cam.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = in.world_from_cam.translation;
+  scan.origin = t.cast<float>();
+  for (int y = 0; y < depth.height(); ++y)
+    for (int x = 0; x < depth.width(); ++x) {
+      const size_t i = static_cast<size_t>(y) * depth.width() + x;
+      if (filtered[i] <= 0.0f) continue;
+      const auto p = in.camera.Backproject(Eigen::Vector2d(x, y), filtered[i]);
+      if (!p) continue;
+      scan.points.push_back((r * *p + t).cast<float>());
+      scan.pixels.push_back(static_cast<uint32_t>(i));
+    }
+  return scan;
+}
+
+OctreeInsertStats SemanticOctree::InsertPoints(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin) {
+  std::unique_ptr<tbb::global_control> threads;
+  if (options_.num_threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    static_cast<size_t>(options_.num_threads));
+  const Impl::ScanUpdate u = impl_->Compute(options_, points, origin);
+  impl_->Apply(u);
+  OctreeInsertStats stats;
+  stats.points = points.size();
+  stats.rays = u.rays;
+  stats.free_updates = u.free.size();
+  for (size_t i = 0; i < u.occupied.size(); ++i)
+    stats.occupied_updates += (i == 0 || u.occupied[i].first != u.occupied[i - 1].first) ? 1 : 0;
+  return stats;
+}
+
+namespace {
+
+// The colour and the label measurement of one occupied cell from the scan's points in it: the
+// mean colour, and the most frequent label with its mean confidence (one measurement per cell and
+// scan, as the free/occupied update), or the first such pixel's distribution.
+void OctreeFuseCellAttributes(const FrameInput& in, const SemanticOptions& semantic,
+                              const std::vector<uint32_t>& pixels, SemanticOcTreeNode* node) {
+  if (in.color != nullptr && !in.color->empty() && in.color->width() == in.depth->width() &&
+      in.color->height() == in.depth->height()) {
+    std::array<uint32_t, 3> sum{0, 0, 0};
+    for (uint32_t px : pixels)
+      for (int c = 0; c < 3; ++c) sum[c] += in.color->data()[static_cast<size_t>(px) * in.color->channels() + c];
+    const uint32_t w = node->color_weight;
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t mean = (sum[c] + static_cast<uint32_t>(pixels.size()) / 2) / static_cast<uint32_t>(pixels.size());
+      node->rgb[c] = static_cast<uint8_t>((node->rgb[c] * w + mean + (w + 1) / 2) / (w + 1));
+    }
+    node->color_weight = static_cast<uint8_t>(std::min<uint32_t>(w + 1, 255));
+  }
+  if (in.labels == nullptr) return;
+  std::map<uint16_t, std::pair<size_t, double>> votes;  // label -> (pixels, confidence sum)
+  for (uint32_t px : pixels) {
+    const uint16_t l = in.labels->data()[px];
+    if (semantic.ignore_label_zero && l == 0) continue;
+    auto& v = votes[l];
+    ++v.first;
+    v.second += in.confidence != nullptr ? in.confidence->data()[px] : semantic.measurement_probability;
+  }
+  if (votes.empty()) return;
+  auto best = votes.begin();
+  for (auto it = votes.begin(); it != votes.end(); ++it)
+    if (it->second.first > best->second.first) best = it;
+  if (in.distributions != nullptr && !in.distributions->empty()) {
+    for (uint32_t px : pixels)
+      if (in.labels->data()[px] == best->first) {
+        FuseDistribution(semantic, in.distributions->entries.data() + static_cast<size_t>(px) * in.distributions->k,
+                         in.distributions->k, &node->semantic);
+        return;
+      }
+  }
+  const float confidence = static_cast<float>(best->second.second / static_cast<double>(best->second.first));
+  FuseLabel(semantic, best->first, ClampMeasurementProbability(semantic, confidence), &node->semantic);
+}
+
+}  // namespace
+
+Expected<OctreeInsertStats> SemanticOctree::Insert(const FrameInput& in) {
+  SEMSLAM_ASSIGN_OR_RETURN(ScanPoints scan, PointsOf(in));
+  std::unique_ptr<tbb::global_control> threads;
+  if (options_.num_threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    static_cast<size_t>(options_.num_threads));
+  const Impl::ScanUpdate u = impl_->Compute(options_, scan.points, scan.origin);
+  for (const octomap::OcTreeKey& k : u.free) impl_->tree.updateNode(k, false, true);
+  OctreeInsertStats stats;
+  stats.points = scan.points.size();
+  stats.rays = u.rays;
+  stats.free_updates = u.free.size();
+  std::vector<uint32_t> pixels;
+  for (size_t i = 0; i < u.occupied.size();) {
+    size_t j = i;
+    pixels.clear();
+    for (; j < u.occupied.size() && u.occupied[j].first == u.occupied[i].first; ++j)
+      pixels.push_back(scan.pixels[u.occupied[j].second]);
+    SemanticOcTreeNode* node = impl_->tree.updateNode(OctreeUnpackKey(u.occupied[i].first), true, true);
+    if (node != nullptr) OctreeFuseCellAttributes(in, semantic_, pixels, node);
+    ++stats.occupied_updates;
+    i = j;
+  }
+  impl_->tree.updateInnerOccupancy();
+  return stats;
+}
+
+void SemanticOctree::Prune() { impl_->tree.prune(); }
+
+OctreeCellState SemanticOctree::StateAt(const Eigen::Vector3d& p) const {
+  const SemanticOcTreeNode* node = impl_->tree.search(p.x(), p.y(), p.z());
+  if (node == nullptr) return OctreeCellState::kUnknown;
+  return impl_->tree.isNodeOccupied(node) ? OctreeCellState::kOccupied : OctreeCellState::kFree;
+}
+
+void SemanticOctree::ForEachKnownCell(const std::function<void(const OctreeCellKey&, OctreeCellState)>& fn) const {
+  const SemanticOcTree& tree = impl_->tree;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const OctreeCellState state = tree.isNodeOccupied(*it) ? OctreeCellState::kOccupied : OctreeCellState::kFree;
+    const octomap::OcTreeKey base = it.getIndexKey();
+    const int n = 1 << (tree.getTreeDepth() - it.getDepth());
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+          fn(OctreeCellKey{static_cast<uint16_t>(base[0] + x), static_cast<uint16_t>(base[1] + y),
+                           static_cast<uint16_t>(base[2] + z)},
+             state);
+  }
+}
+
+std::vector<OctreeVoxel> SemanticOctree::OccupiedVoxels() const {
+  std::vector<OctreeVoxel> out;
+  const SemanticOcTree& tree = impl_->tree;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    OctreeVoxel v;
+    const octomap::point3d c = it.getCoordinate();
+    v.center = Eigen::Vector3d(c.x(), c.y(), c.z());
+    v.size = it.getSize();
+    v.probability = static_cast<float>(it->getOccupancy());
+    v.color = it->rgb;
+    if (it->semantic.observations > 0) {
+      const LabelPosterior post = MostLikelyLabel(it->semantic, semantic_.num_classes);
+      v.label = post.label;
+      v.confidence = post.probability;
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+size_t SemanticOctree::num_nodes() const { return impl_->tree.size(); }
+size_t SemanticOctree::num_leaves() const { return impl_->tree.getNumLeafNodes(); }
+size_t SemanticOctree::MemoryBytes() const { return impl_->tree.memoryUsage(); }
+
+Status SemanticOctree::Save(const std::filesystem::path& path) const {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return IoError(fmt::format("{}: cannot open for writing", path.string()));
+  if (!impl_->tree.write(out) || !out.flush())
+    return IoError(fmt::format("{}: writing the octree failed", path.string()));
+  return Status::Ok();
+}
+
+Expected<SemanticOctree> SemanticOctree::Load(const std::filesystem::path& path, const SemanticOptions& semantic) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFound(fmt::format("{}: cannot open the octree file", path.string()));
+  std::string line, id;
+  if (!std::getline(in, line) || line.rfind("# Octomap OcTree file", 0) != 0)
+    return InvalidArgument(fmt::format("{}: not an OctoMap .ot file (first line '{}')", path.string(), line));
+  double res = 0.0;
+  bool data = false;
+  while (!data && std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string token;
+    ls >> token;
+    if (token == "id") ls >> id;
+    if (token == "res") ls >> res;
+    data = token == "data";
+  }
+  if (!data || id != kOctreeTreeType || !(res > 0.0))
+    return InvalidArgument(fmt::format("{}: expected an .ot file of tree type {} with a resolution, got id '{}' res {}",
+                                       path.string(), kOctreeTreeType, id, res));
+  OctreeOptions options;
+  options.resolution_m = res;
+  SemanticOctree map(options, semantic);
+  map.impl_->tree.readData(in);
+  if (!in) return InvalidArgument(fmt::format("{}: truncated octree data", path.string()));
+  return map;
+}
+
+Status SemanticOctree::SaveColorTree(const std::filesystem::path& path, bool semantic_colors,
+                                     const LabelSet& label_set) const {
+  const SemanticOcTree& tree = impl_->tree;
+  OctreeColorExport color(tree.getResolution());
+  color.setProbHit(tree.getProbHit());
+  color.setProbMiss(tree.getProbMiss());
+  color.setClampingThresMin(tree.getClampingThresMin());
+  color.setClampingThresMax(tree.getClampingThresMax());
+  color.setOccupancyThres(tree.getOccupancyThres());
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    octomap::ColorOcTreeNode* node = color.NodeAt(it.getIndexKey(), it.getDepth());
+    node->setLogOdds(it->getLogOdds());
+    std::array<uint8_t, 3> rgb = it->rgb;
+    if (semantic_colors && it->semantic.observations > 0)
+      rgb = label_set.Color(MostLikelyLabel(it->semantic, semantic_.num_classes).label);
+    node->setColor(rgb[0], rgb[1], rgb[2]);
+  }
+  color.updateInnerOccupancy();
+  if (!color.write(path.string())) return IoError(fmt::format("{}: writing the ColorOcTree failed", path.string()));
+  return Status::Ok();
+}
+
+}  // namespace semslam::mapping

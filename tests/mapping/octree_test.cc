@@ -1,0 +1,239 @@
+// SemanticOctree (semslam::occupancy) against liboctomap's insertPointCloud on the analytic scene
+// (analytic_scene.h: exact depth, labels and colour at 160x120), and its outputs read back.
+#include <cmath>
+#include <map>
+#include <memory>
+#include <unordered_map>
+
+#include <gtest/gtest.h>
+#include <octomap/ColorOcTree.h>
+#include <octomap/OcTree.h>
+
+#include "analytic_scene.h"
+#include "semslam/core/label_set.h"
+#include "semslam/mapping/semantic_octree.h"
+#include "test_paths.h"
+
+namespace semslam::mapping {
+namespace {
+
+uint64_t OctreeTestPack(uint16_t x, uint16_t y, uint16_t z) {
+  return static_cast<uint64_t>(x) | (static_cast<uint64_t>(y) << 16) | (static_cast<uint64_t>(z) << 32);
+}
+
+// Known cells of a map: packed key -> occupied.
+std::unordered_map<uint64_t, bool> KnownCells(const SemanticOctree& map) {
+  std::unordered_map<uint64_t, bool> cells;
+  map.ForEachKnownCell([&](const OctreeCellKey& k, OctreeCellState s) {
+    cells[OctreeTestPack(k.x, k.y, k.z)] = s == OctreeCellState::kOccupied;
+  });
+  return cells;
+}
+
+std::unordered_map<uint64_t, bool> KnownCells(const octomap::OcTree& tree) {
+  std::unordered_map<uint64_t, bool> cells;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const octomap::OcTreeKey base = it.getIndexKey();
+    const int n = 1 << (tree.getTreeDepth() - it.getDepth());
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+          cells[OctreeTestPack(static_cast<uint16_t>(base[0] + x), static_cast<uint16_t>(base[1] + y),
+                               static_cast<uint16_t>(base[2] + z))] = tree.isNodeOccupied(*it);
+  }
+  return cells;
+}
+
+struct CellDifference {
+  size_t known_a = 0, known_b = 0, only_a = 0, only_b = 0, state_differs = 0;
+};
+CellDifference Compare(const std::unordered_map<uint64_t, bool>& a, const std::unordered_map<uint64_t, bool>& b) {
+  CellDifference d;
+  d.known_a = a.size();
+  d.known_b = b.size();
+  for (const auto& [k, occ] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) {
+      ++d.only_a;
+    } else if (it->second != occ) {
+      ++d.state_differs;
+    }
+  }
+  for (const auto& [k, occ] : b) d.only_b += a.count(k) == 0 ? 1 : 0;
+  return d;
+}
+
+// The same scans into liboctomap's OcTree with the same sensor model.
+std::unique_ptr<octomap::OcTree> OctomapReference(const OctreeOptions& o, const std::vector<RenderedFrame>& frames,
+                                                  const SemanticOctree& points_from) {
+  auto tree = std::make_unique<octomap::OcTree>(o.resolution_m);
+  tree->setProbHit(o.prob_hit);
+  tree->setProbMiss(o.prob_miss);
+  tree->setClampingThresMin(o.clamping_min);
+  tree->setClampingThresMax(o.clamping_max);
+  tree->setOccupancyThres(o.occupancy_threshold);
+  for (const RenderedFrame& f : frames) {
+    const auto scan = points_from.PointsOf(InputOf(f));
+    EXPECT_TRUE(scan.ok());
+    octomap::Pointcloud cloud;
+    for (const Eigen::Vector3f& p : scan->points) cloud.push_back(p.x(), p.y(), p.z());
+    tree->insertPointCloud(cloud, octomap::point3d(scan->origin.x(), scan->origin.y(), scan->origin.z()),
+                           o.max_range_m);
+  }
+  return tree;
+}
+
+std::vector<RenderedFrame> Frames() {
+  std::vector<RenderedFrame> frames;
+  for (const Rigid3d& pose : ViewPoses()) frames.push_back(Render(Scene{}, pose));
+  return frames;
+}
+
+SemanticOptions Semantic() {
+  SemanticOptions s;
+  s.num_classes = static_cast<int>(IndoorLabelSet().size());
+  return s;
+}
+
+TEST(SemanticOctree, CompatibleModeEqualsOctomapInsertPointCloud) {
+  const auto frames = Frames();
+  for (double max_range : {-1.0, 2.0}) {
+    OctreeOptions o;
+    o.resolution_m = 0.05;
+    o.max_range_m = max_range;
+    o.mode = OctreeInsertMode::kCompatible;
+    SemanticOctree map(o, Semantic());
+    for (const RenderedFrame& f : frames) ASSERT_TRUE(map.Insert(InputOf(f, true)).ok());
+    const auto reference = OctomapReference(o, frames, map);
+    const CellDifference d = Compare(KnownCells(map), KnownCells(*reference));
+    EXPECT_GT(d.known_a, 10000u);
+    EXPECT_EQ(d.only_a, 0u) << "max range " << max_range;
+    EXPECT_EQ(d.only_b, 0u) << "max range " << max_range;
+    EXPECT_EQ(d.state_differs, 0u) << "max range " << max_range;
+  }
+}
+
+TEST(SemanticOctree, FastModeDiffersFromOctomapInFewCells) {
+  const auto frames = Frames();
+  OctreeOptions o;
+  o.resolution_m = 0.05;
+  SemanticOctree fast(o, Semantic());
+  for (const RenderedFrame& f : frames) ASSERT_TRUE(fast.Insert(InputOf(f)).ok());
+  const auto reference = OctomapReference(o, frames, fast);
+  const CellDifference d = Compare(KnownCells(fast), KnownCells(*reference));
+  const double known = static_cast<double>(d.known_b);
+  RecordProperty("known_octomap", static_cast<int>(d.known_b));
+  RecordProperty("only_fast", static_cast<int>(d.only_a));
+  RecordProperty("only_octomap", static_cast<int>(d.only_b));
+  RecordProperty("state_differs", static_cast<int>(d.state_differs));
+  std::printf("fast vs octomap: %zu known (octomap), %zu only fast, %zu only octomap, %zu differ in state\n",
+              d.known_b, d.only_a, d.only_b, d.state_differs);
+  EXPECT_LT(d.only_a + d.only_b + d.state_differs, 0.05 * known);
+}
+
+TEST(SemanticOctree, FastModeIsIndependentOfTheThreadCount) {
+  const auto frames = Frames();
+  OctreeOptions o;
+  o.resolution_m = 0.04;
+  o.num_threads = 1;
+  SemanticOctree one(o, Semantic());
+  o.num_threads = 2;
+  SemanticOctree two(o, Semantic());
+  for (const RenderedFrame& f : frames) {
+    ASSERT_TRUE(one.Insert(InputOf(f, true)).ok());
+    ASSERT_TRUE(two.Insert(InputOf(f, true)).ok());
+  }
+  const CellDifference d = Compare(KnownCells(one), KnownCells(two));
+  EXPECT_EQ(d.only_a + d.only_b + d.state_differs, 0u);
+}
+
+// The class of the scene surface nearest to p.
+uint16_t TrueLabel(const Scene& scene, const Eigen::Vector3d& p) {
+  const double floor = std::abs(p.z()), wall = std::abs(p.x() - scene.wall_x);
+  const Eigen::Vector3d c = 0.5 * (scene.box.lo + scene.box.hi), h = 0.5 * (scene.box.hi - scene.box.lo);
+  const Eigen::Vector3d q = (p - c).cwiseAbs() - h;
+  const double box = std::abs(q.cwiseMax(0.0).norm() + std::min(0.0, q.maxCoeff()));
+  if (box <= floor && box <= wall) return scene.box.label;
+  return floor <= wall ? indoor::kFloor : indoor::kWall;
+}
+
+TEST(SemanticOctree, OccupiedVoxelsCarryTheTrueClassAndLieOnTheSurface) {
+  const Scene scene;
+  OctreeOptions o;
+  o.resolution_m = 0.05;
+  SemanticOctree map(o, Semantic());
+  for (const RenderedFrame& f : Frames()) ASSERT_TRUE(map.Insert(InputOf(f, true)).ok());
+  const auto voxels = map.OccupiedVoxels();
+  ASSERT_GT(voxels.size(), 1000u);
+  size_t labelled = 0, correct = 0, near_surface = 0;
+  for (const OctreeVoxel& v : voxels) {
+    // A cell holding a surface point has its centre within half a cell diagonal of the surface.
+    near_surface += scene.SurfaceDistance(v.center) <= 0.5 * std::sqrt(3.0) * v.size + 1e-6 ? 1 : 0;
+    if (v.label == 0) continue;
+    ++labelled;
+    correct += v.label == TrueLabel(scene, v.center) ? 1 : 0;
+  }
+  EXPECT_EQ(near_surface, voxels.size());
+  EXPECT_EQ(labelled, voxels.size());
+  EXPECT_GE(static_cast<double>(correct), 0.95 * static_cast<double>(labelled));
+  // Free space: the camera positions and the room between them and the box are free.
+  EXPECT_EQ(map.StateAt(ViewPoses()[0].translation), OctreeCellState::kFree);
+  EXPECT_EQ(map.StateAt(Eigen::Vector3d(0.6, 0.0, 0.8)), OctreeCellState::kFree);
+  // The box top (z = 0.5, a cell border) is occupied in the cell below or above it.
+  EXPECT_TRUE(map.StateAt(Eigen::Vector3d(0.6, 0.0, 0.475)) == OctreeCellState::kOccupied ||
+              map.StateAt(Eigen::Vector3d(0.6, 0.0, 0.525)) == OctreeCellState::kOccupied);
+  EXPECT_EQ(map.StateAt(Eigen::Vector3d(0.6, 0.0, 0.25)), OctreeCellState::kUnknown);  // inside the box
+}
+
+TEST(SemanticOctree, SavedTreesReadBack) {
+  OctreeOptions o;
+  o.resolution_m = 0.05;
+  SemanticOctree map(o, Semantic());
+  for (const RenderedFrame& f : Frames()) ASSERT_TRUE(map.Insert(InputOf(f, true)).ok());
+  map.Prune();
+  const auto dir = testing::ScratchDir();
+  ASSERT_TRUE(map.Save(dir / "map.ot").ok());
+  auto loaded = SemanticOctree::Load(dir / "map.ot", Semantic());
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  const CellDifference d = Compare(KnownCells(map), KnownCells(*loaded));
+  EXPECT_EQ(d.only_a + d.only_b + d.state_differs, 0u);
+  const auto a = map.OccupiedVoxels(), b = loaded->OccupiedVoxels();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].label, b[i].label);
+    EXPECT_EQ(a[i].color, b[i].color);
+  }
+
+  ASSERT_TRUE(map.SaveColorTree(dir / "map_color.ot", true, IndoorLabelSet()).ok());
+  std::unique_ptr<octomap::AbstractOcTree> read(octomap::AbstractOcTree::read((dir / "map_color.ot").string()));
+  auto* color = dynamic_cast<octomap::ColorOcTree*>(read.get());
+  ASSERT_NE(color, nullptr);
+  size_t occupied = 0, semantic_colored = 0;
+  for (auto it = color->begin_leafs(), end = color->end_leafs(); it != end; ++it) {
+    if (!color->isNodeOccupied(*it)) continue;
+    ++occupied;
+    const auto c = it->getColor();
+    const auto p = it.getCoordinate();
+    const auto want = IndoorLabelSet().Color(TrueLabel(Scene{}, Eigen::Vector3d(p.x(), p.y(), p.z())));
+    semantic_colored += (c.r == want[0] && c.g == want[1] && c.b == want[2]) ? 1 : 0;
+  }
+  EXPECT_EQ(occupied, a.size());
+  EXPECT_GE(static_cast<double>(semantic_colored), 0.95 * static_cast<double>(occupied));
+  EXPECT_FALSE(SemanticOctree::Load(dir / "map_color.ot", Semantic()).ok());  // another tree type
+}
+
+TEST(SemanticOctree, BadOptionsAreRejected) {
+  OctreeOptions o;
+  o.resolution_m = 0.0;
+  EXPECT_FALSE(o.Check().ok());
+  o = OctreeOptions{};
+  o.prob_hit = 0.4;
+  EXPECT_FALSE(o.Check().ok());
+  o = OctreeOptions{};
+  o.max_depth_m = 0.05;
+  EXPECT_FALSE(o.Check().ok());
+  EXPECT_FALSE(ParseOctreeInsertMode("slow").ok());
+}
+
+}  // namespace
+}  // namespace semslam::mapping
