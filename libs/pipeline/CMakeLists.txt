@@ -45,3 +45,13 @@ semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping
 semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)
 semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec_vio)
+
+# fuse_octree's controller: its own target so that only fuse_octree links OctoMap
+# (semslam::occupancy_pipeline, built when liboctomap-dev is installed).
+if(TARGET semslam::occupancy_pipeline)
+  add_library(semslam_pipeline_octree src/fuse_octree_tool.cc)
+  add_library(semslam::pipeline_octree ALIAS semslam_pipeline_octree)
+  target_link_libraries(semslam_pipeline_octree PUBLIC semslam::pipeline semslam::occupancy_pipeline
+    PRIVATE nlohmann_json::nlohmann_json)
+  semslam_set_warnings(semslam_pipeline_octree)
+endif()

@@ -24,3 +24,10 @@ endif()
 if(TARGET semslam::occupancy)
   semslam_add_test(octree_test SOURCES octree_test.cc DEPS semslam::occupancy octomap octomath)
 endif()
+
+if(TARGET semslam::occupancy AND TARGET fuse_octree)
+  semslam_add_test(fuse_octree_cli_test
+    SOURCES fuse_octree_cli_test.cc
+    DEPS semslam::occupancy semslam::io semslam::io_image octomap octomath nlohmann_json::nlohmann_json)
+  add_dependencies(fuse_octree_cli_test fuse_octree)
+endif()

@@ -81,6 +81,16 @@ struct Scene {
     return std::min(BoxEdgeDistance(p), std::hypot(p.x() - wall_x, p.z()));
   }
 
+  // The class of the surface nearest to p (floor, wall or the box).
+  uint16_t SurfaceLabel(const Eigen::Vector3d& p) const {
+    const double floor = std::abs(p.z()), wall = std::abs(p.x() - wall_x);
+    const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
+    const Eigen::Vector3d q = (p - c).cwiseAbs() - h;
+    const double to_box = std::abs(q.cwiseMax(0.0).norm() + std::min(0.0, q.maxCoeff()));
+    if (to_box <= floor && to_box <= wall) return box.label;
+    return floor <= wall ? indoor::kFloor : indoor::kWall;
+  }
+
   // Unsigned distance of p to the nearest scene surface.
   double SurfaceDistance(const Eigen::Vector3d& p) const {
     double d = std::min(std::abs(p.z()), std::abs(p.x() - wall_x));

@@ -147,16 +147,6 @@ TEST(SemanticOctree, FastModeIsIndependentOfTheThreadCount) {
   EXPECT_EQ(d.only_a + d.only_b + d.state_differs, 0u);
 }
 
-// The class of the scene surface nearest to p.
-uint16_t TrueLabel(const Scene& scene, const Eigen::Vector3d& p) {
-  const double floor = std::abs(p.z()), wall = std::abs(p.x() - scene.wall_x);
-  const Eigen::Vector3d c = 0.5 * (scene.box.lo + scene.box.hi), h = 0.5 * (scene.box.hi - scene.box.lo);
-  const Eigen::Vector3d q = (p - c).cwiseAbs() - h;
-  const double box = std::abs(q.cwiseMax(0.0).norm() + std::min(0.0, q.maxCoeff()));
-  if (box <= floor && box <= wall) return scene.box.label;
-  return floor <= wall ? indoor::kFloor : indoor::kWall;
-}
-
 TEST(SemanticOctree, OccupiedVoxelsCarryTheTrueClassAndLieOnTheSurface) {
   const Scene scene;
   OctreeOptions o;
@@ -171,7 +161,7 @@ TEST(SemanticOctree, OccupiedVoxelsCarryTheTrueClassAndLieOnTheSurface) {
     near_surface += scene.SurfaceDistance(v.center) <= 0.5 * std::sqrt(3.0) * v.size + 1e-6 ? 1 : 0;
     if (v.label == 0) continue;
     ++labelled;
-    correct += v.label == TrueLabel(scene, v.center) ? 1 : 0;
+    correct += v.label == scene.SurfaceLabel(v.center) ? 1 : 0;
   }
   EXPECT_EQ(near_surface, voxels.size());
   EXPECT_EQ(labelled, voxels.size());
@@ -214,7 +204,7 @@ TEST(SemanticOctree, SavedTreesReadBack) {
     ++occupied;
     const auto c = it->getColor();
     const auto p = it.getCoordinate();
-    const auto want = IndoorLabelSet().Color(TrueLabel(Scene{}, Eigen::Vector3d(p.x(), p.y(), p.z())));
+    const auto want = IndoorLabelSet().Color(Scene{}.SurfaceLabel(Eigen::Vector3d(p.x(), p.y(), p.z())));
     semantic_colored += (c.r == want[0] && c.g == want[1] && c.b == want[2]) ? 1 : 0;
   }
   EXPECT_EQ(occupied, a.size());

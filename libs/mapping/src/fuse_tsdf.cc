@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <functional>
 
 #include <fmt/format.h>
 
@@ -502,11 +503,17 @@ Expected<FrameInput> MakeFrameInput(const FuseTsdfOptions& options, LoadedFrame&
   return in;
 }
 
-// Decodes (in a prefetch thread when options.prefetch_frames > 0) and integrates every selected
-// frame into *map.
-Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSource& source, const LabelPlan& plan,
-                       const std::vector<Selected>& selected, TsdfMap* map, FuseTsdfSummary* summary,
-                       TimingStats* timings, DepthStats* first_depth, std::string* first_name) {
+// What a map gets of each decoded frame: the frame (lf.missing_labels: no label image) and its
+// input; the fusion's stats are the sink's.
+using LoadedFrameSink = std::function<Status(LoadedFrame& lf, FrameInput& in)>;
+
+// Decodes (in a prefetch thread when options.prefetch_frames > 0) every selected frame and passes
+// it to `fuse` ("integrate" timing); frames without labels are skipped when
+// frames_without_labels is "skip". `tool` names the progress and the messages.
+Status FeedLoadedFrames(const FuseTsdfOptions& options, const char* tool, const datasets::FrameSource& source,
+                        const LabelPlan& plan, const std::vector<Selected>& selected, FuseTsdfSummary* summary,
+                        TimingStats* timings, DepthStats* first_depth, std::string* first_name,
+                        const LoadedFrameSink& fuse) {
   std::atomic<bool> cancel{false};
   FrameQueue queue(static_cast<size_t>(std::max(1, options.prefetch_frames)));
   std::thread producer;
@@ -530,18 +537,13 @@ Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSour
     }
   } join_guard{&producer, &queue, &cancel};
 
-  TsdfIntegrator integrator(options.integrator, options.semantic);
-  IntegratorOptions geometry_only = options.integrator;  // frames without a label image: nothing to skip
-  geometry_only.skip_classes.clear();
-  TsdfIntegrator geometry_integrator(geometry_only, options.semantic);
-  InstanceAssociator instances;
-  Progress progress("fuse_tsdf", selected.size(), options.progress ? options.progress : LogProgress());
+  Progress progress(tool, selected.size(), options.progress ? options.progress : LogProgress());
   for (size_t k = 0; k < selected.size(); ++k) {
     Stopwatch wait_watch;
     LoadedFrame lf;
     if (options.prefetch_frames > 0) {
       auto item = queue.Pop();
-      if (!item) return Internal("fuse_tsdf: the prefetch queue ended early");
+      if (!item) return Internal(fmt::format("{}: the prefetch queue ended early", tool));
       lf = std::move(*item);
     } else {
       lf = LoadFrame(options, source, plan, selected[k]);
@@ -549,42 +551,59 @@ Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSour
     timings->Add("wait", wait_watch.ElapsedMs());
     if (!lf.status.ok()) return lf.status;
     timings->Add("read", lf.read_ms);
-    const RgbdFrame& frame = lf.frame;
     if (k == 0) {
-      *first_depth = ComputeDepthStats(frame.depth);
-      *first_name = frame.name;
+      *first_depth = ComputeDepthStats(lf.frame.depth);
+      *first_name = lf.frame.name;
     }
     summary->frames_without_labels += lf.missing_labels;
     if (lf.missing_labels && options.frames_without_labels == "skip") {
-      if (!progress.Step()) return Status(StatusCode::kCancelled, "fuse_tsdf: cancelled");
+      if (!progress.Step()) return Status(StatusCode::kCancelled, fmt::format("{}: cancelled", tool));
       continue;
     }
     SEMSLAM_ASSIGN_OR_RETURN(FrameInput in, MakeFrameInput(options, lf, summary));
-    LabelImage global_instances;
-    if (lf.has_instances) {
-      global_instances = instances.Associate(lf.instances, in, *map);
-      in.instances = &global_instances;
-    }
     Stopwatch integrate_watch;
-    auto stats = (lf.missing_labels ? geometry_integrator : integrator).Integrate(in, map);
-    if (!stats.ok())
-      return stats.status().WithContext(fmt::format("{}: frame '{}'", options.dataset.string(), frame.name));
+    SEMSLAM_RETURN_IF_ERROR(fuse(lf, in));
     timings->Add("integrate", integrate_watch.ElapsedMs());
-    SEMSLAM_LOG_DEBUG(
-        "frame {}: {} valid px, {} blocks touched, {} voxel updates, prepare {:.2f} ms, allocate {:.2f} ms, update "
-        "{:.2f} ms",
-        frame.name, stats->valid_pixels, stats->blocks_touched, stats->voxel_updates, stats->prepare_ms,
-        stats->allocate_ms, stats->update_ms);
-    summary->valid_pixels += stats->valid_pixels;
-    summary->skipped_pixels += stats->skipped_pixels;
     ++summary->frames_fused;
-    if (!progress.Step()) return Status(StatusCode::kCancelled, "fuse_tsdf: cancelled");
+    if (!progress.Step()) return Status(StatusCode::kCancelled, fmt::format("{}: cancelled", tool));
   }
-  summary->instances = instances.count();
   if (summary->frames_without_labels > 0)
-    SEMSLAM_LOG_INFO("fuse_tsdf: {} of {} frames have no label image in {} ({})", summary->frames_without_labels,
+    SEMSLAM_LOG_INFO("{}: {} of {} frames have no label image in {} ({})", tool, summary->frames_without_labels,
                      selected.size(), (options.labels_dir / "labels").string(),
                      options.frames_without_labels == "skip" ? "skipped" : "fused as geometry only");
+  return Status::Ok();
+}
+
+// Integrates every selected frame into *map (FeedLoadedFrames), with instance association.
+Status IntegrateFrames(const FuseTsdfOptions& options, const datasets::FrameSource& source, const LabelPlan& plan,
+                       const std::vector<Selected>& selected, TsdfMap* map, FuseTsdfSummary* summary,
+                       TimingStats* timings, DepthStats* first_depth, std::string* first_name) {
+  TsdfIntegrator integrator(options.integrator, options.semantic);
+  IntegratorOptions geometry_only = options.integrator;  // frames without a label image: nothing to skip
+  geometry_only.skip_classes.clear();
+  TsdfIntegrator geometry_integrator(geometry_only, options.semantic);
+  InstanceAssociator instances;
+  SEMSLAM_RETURN_IF_ERROR(FeedLoadedFrames(
+      options, "fuse_tsdf", source, plan, selected, summary, timings, first_depth, first_name,
+      [&](LoadedFrame& lf, FrameInput& in) -> Status {
+        LabelImage global_instances;
+        if (lf.has_instances) {
+          global_instances = instances.Associate(lf.instances, in, *map);
+          in.instances = &global_instances;
+        }
+        auto stats = (lf.missing_labels ? geometry_integrator : integrator).Integrate(in, map);
+        if (!stats.ok())
+          return stats.status().WithContext(fmt::format("{}: frame '{}'", options.dataset.string(), lf.frame.name));
+        SEMSLAM_LOG_DEBUG(
+            "frame {}: {} valid px, {} blocks touched, {} voxel updates, prepare {:.2f} ms, allocate {:.2f} ms, "
+            "update {:.2f} ms",
+            lf.frame.name, stats->valid_pixels, stats->blocks_touched, stats->voxel_updates, stats->prepare_ms,
+            stats->allocate_ms, stats->update_ms);
+        summary->valid_pixels += stats->valid_pixels;
+        summary->skipped_pixels += stats->skipped_pixels;
+        return Status::Ok();
+      }));
+  summary->instances = instances.count();
   return Status::Ok();
 }
 
@@ -672,6 +691,24 @@ Expected<FuseTsdfSummary> RemeshSavedMap(const FuseTsdfOptions& options_in) {
 }
 
 }  // namespace
+
+Expected<LabelSet> FeedFusionFrames(FuseTsdfOptions* options, const char* tool, FuseTsdfSummary* summary,
+                                    TimingStats* timings, const FusionFrameSink& fuse) {
+  SEMSLAM_ASSIGN_OR_RETURN(std::unique_ptr<datasets::FrameSource> source, OpenSource(*options, summary));
+  std::string pose_source;
+  SEMSLAM_ASSIGN_OR_RETURN(Trajectory traj, LoadPoses(*options, *source, &pose_source));
+  SEMSLAM_ASSIGN_OR_RETURN(std::vector<Selected> selected, SelectFrames(*options, *source, traj, pose_source, summary));
+  SEMSLAM_ASSIGN_OR_RETURN(LabelPlan plan, PlanLabels(options, summary));
+  DepthStats first_depth;
+  std::string first_name;
+  SEMSLAM_RETURN_IF_ERROR(FeedLoadedFrames(*options, tool, *source, plan, selected, summary, timings, &first_depth,
+                                           &first_name, [&](LoadedFrame& lf, FrameInput& in) -> Status {
+                                             if (lf.missing_labels) in.labels = nullptr;
+                                             return fuse(in, lf.frame.name).WithContext(fmt::format(
+                                                 "{}: frame '{}'", options->dataset.string(), lf.frame.name));
+                                           }));
+  return plan.label_set;
+}
 
 Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options_in) {
   SEMSLAM_RETURN_IF_ERROR(options_in.Check());

@@ -16,10 +16,12 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "semslam/core/label_set.h"
 #include "semslam/core/progress.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
@@ -137,5 +139,16 @@ struct FuseTsdfSummary {
 };
 
 Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options);
+
+// fuse_tsdf's input side for any map fused from the same frames (fuse_octree): opens the dataset,
+// takes the poses (ground truth or trajectory + transform), selects the frames, plans the labels
+// (resolves options->semantic.num_classes and options->integrator.skip_classes from the label set)
+// and calls fuse(in, frame name) for every frame in order, decoded ahead when prefetch_frames > 0
+// (in.labels is null for a frame without a label image). Fills summary's input fields and the
+// "read" / "wait" / "integrate" timings; returns the label set. out_dir and the TSDF options are
+// not used. `tool` names the progress and messages.
+using FusionFrameSink = std::function<Status(const FrameInput& in, const std::string& frame_name)>;
+Expected<LabelSet> FeedFusionFrames(FuseTsdfOptions* options, const char* tool, FuseTsdfSummary* summary,
+                                    TimingStats* timings, const FusionFrameSink& fuse);
 
 }  // namespace semslam::mapping
