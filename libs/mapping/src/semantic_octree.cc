@@ -242,7 +242,9 @@ struct SemanticOctree::Impl {
     std::vector<std::pair<uint64_t, uint32_t>> occupied;  // (packed key, point index), sorted
     size_t rays = 0;
   };
-  ScanUpdate Compute(const OctreeOptions& o, const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin);
+  // with_points: occupied lists every (cell, point) pair (for the attributes), else one entry per cell.
+  ScanUpdate Compute(const OctreeOptions& o, const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin,
+                     bool with_points);
   void Apply(const ScanUpdate& u);
 };
 
@@ -258,7 +260,7 @@ struct OctreeRayEnd {
 
 SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptions& o,
                                                                const std::vector<Eigen::Vector3f>& points,
-                                                               const Eigen::Vector3f& origin) {
+                                                               const Eigen::Vector3f& origin, bool with_points) {
   ScanUpdate u;
   const octomap::point3d org(origin.x(), origin.y(), origin.z());
   octomap::OcTreeKey origin_key;
@@ -274,18 +276,26 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
     end_keys[i].occupied = in_range;
     if (!tree.coordToKeyChecked(ends[i], end_keys[i].key)) continue;
     end_ok[i] = 1;
-    if (in_range) u.occupied.emplace_back(OctreePackKey(end_keys[i].key), static_cast<uint32_t>(i));
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min<int>(lo[a], end_keys[i].key[a]);
       hi[a] = std::max<int>(hi[a], end_keys[i].key[a]);
     }
   }
-  std::sort(u.occupied.begin(), u.occupied.end());
   OctreeScanCellSet occupied_set(lo, hi), free_set(lo, hi);
   std::vector<uint64_t> free_sorted;  // when the box is too large for bitmaps
   const bool bitmap = free_set.use_bitmap();
-  if (bitmap)
-    for (const auto& [packed, index] : u.occupied) occupied_set.Insert(OctreeUnpackKey(packed));
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!end_ok[i] || !end_keys[i].occupied) continue;
+    const bool first = bitmap ? occupied_set.Insert(end_keys[i].key) : true;
+    if (first || with_points) u.occupied.emplace_back(OctreePackKey(end_keys[i].key), static_cast<uint32_t>(i));
+  }
+  if (with_points || !bitmap) {
+    std::sort(u.occupied.begin(), u.occupied.end());
+  } else {
+    std::vector<std::pair<uint64_t, uint32_t>> cells;  // bitmap order, no sort needed
+    for (const octomap::OcTreeKey& k : occupied_set.Keys(nullptr)) cells.emplace_back(OctreePackKey(k), 0u);
+    u.occupied.swap(cells);
+  }
   auto add_free = [&](const octomap::OcTreeKey& k, std::vector<uint64_t>* sink) {
     if (bitmap) {
       free_set.Insert(k);
@@ -303,11 +313,17 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
   } else {
     // One ray per distinct end cell, to its centre.
     std::vector<uint64_t> targets;
-    targets.reserve(points.size());
-    for (size_t i = 0; i < points.size(); ++i)
-      if (end_ok[i]) targets.push_back(OctreePackKey(end_keys[i].key));
-    std::sort(targets.begin(), targets.end());
-    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+    if (bitmap) {
+      OctreeScanCellSet end_set(lo, hi);
+      for (size_t i = 0; i < points.size(); ++i)
+        if (end_ok[i]) end_set.Insert(end_keys[i].key);
+      for (const octomap::OcTreeKey& k : end_set.Keys(nullptr)) targets.push_back(OctreePackKey(k));
+    } else {
+      for (size_t i = 0; i < points.size(); ++i)
+        if (end_ok[i]) targets.push_back(OctreePackKey(end_keys[i].key));
+      std::sort(targets.begin(), targets.end());
+      targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+    }
     u.rays = targets.size();
     const Eigen::Vector3d origin_d = origin.cast<double>();
     tbb::combinable<std::vector<uint64_t>> local;
@@ -387,7 +403,7 @@ OctreeInsertStats SemanticOctree::InsertPoints(const std::vector<Eigen::Vector3f
   if (options_.num_threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(options_.num_threads));
-  const Impl::ScanUpdate u = impl_->Compute(options_, points, origin);
+  const Impl::ScanUpdate u = impl_->Compute(options_, points, origin, false);
   impl_->Apply(u);
   OctreeInsertStats stats;
   stats.points = points.size();
@@ -450,7 +466,7 @@ Expected<OctreeInsertStats> SemanticOctree::Insert(const FrameInput& in) {
   if (options_.num_threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(options_.num_threads));
-  const Impl::ScanUpdate u = impl_->Compute(options_, scan.points, scan.origin);
+  const Impl::ScanUpdate u = impl_->Compute(options_, scan.points, scan.origin, true);
   for (const octomap::OcTreeKey& k : u.free) impl_->tree.updateNode(k, false, true);
   OctreeInsertStats stats;
   stats.points = scan.points.size();
