@@ -175,6 +175,51 @@ TEST(SemanticOctree, OccupiedVoxelsCarryTheTrueClassAndLieOnTheSurface) {
   EXPECT_EQ(map.StateAt(Eigen::Vector3d(0.6, 0.0, 0.25)), OctreeCellState::kUnknown);  // inside the box
 }
 
+// Free-space correctness against the analytic truth: cells marked free lie outside the box and
+// above the floor / in front of the wall (no surface through them); occupied cells hold a surface.
+TEST(SemanticOctree, FreeCellsAreTrulyFreeAndQueriesAnswer) {
+  const Scene scene;
+  OctreeOptions o;
+  o.resolution_m = 0.05;
+  SemanticOctree map(o, Semantic());
+  for (const RenderedFrame& f : Frames()) ASSERT_TRUE(map.Insert(InputOf(f, true)).ok());
+  size_t free = 0, crossed = 0, solid = 0;
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * o.resolution_m;
+  map.ForEachKnownCell([&](const OctreeCellKey& k, OctreeCellState s) {
+    if (s != OctreeCellState::kFree) return;
+    const Eigen::Vector3d c((k.x - 32768 + 0.5) * o.resolution_m, (k.y - 32768 + 0.5) * o.resolution_m,
+                            (k.z - 32768 + 0.5) * o.resolution_m);
+    ++free;
+    const double r = half_diagonal;
+    const bool in_box = (c.array() > scene.box.lo.array() + r).all() && (c.array() < scene.box.hi.array() - r).all();
+    const bool in_solid = in_box || c.z() < -r || c.x() > scene.wall_x + r;  // wholly inside a solid: wrong
+    solid += in_solid ? 1 : 0;
+    crossed += !in_solid && scene.SurfaceDistance(c) <= r ? 1 : 0;  // a surface crosses the cell
+  });
+  ASSERT_GT(free, 10000u);
+  std::printf("free cells %zu: %zu wholly inside a solid, %zu crossed by a surface (%.2f %%)\n", free, solid, crossed,
+              100.0 * static_cast<double>(crossed) / static_cast<double>(free));
+  // No free cell lies wholly inside the box, below the floor or behind the wall; the cells a surface
+  // crosses are free in front of it (rays to neighbouring points pass them at grazing angles).
+  EXPECT_EQ(solid, 0u);
+  EXPECT_LE(static_cast<double>(crossed), 0.06 * static_cast<double>(free));
+
+  // Ray cast from the first camera towards the box top: the first occupied cell is on the box.
+  const Eigen::Vector3d eye = ViewPoses()[0].translation;
+  Eigen::Vector3d hit;
+  ASSERT_TRUE(map.CastRay(eye, Eigen::Vector3d(0.6, 0.0, 0.5) - eye, -1.0, &hit));
+  EXPECT_LE(scene.SurfaceDistance(hit), half_diagonal + 1e-6);
+  EXPECT_EQ(map.LabelAt(hit).label, scene.box.label);
+  EXPECT_FALSE(map.CastRay(eye, Eigen::Vector3d(0.6, 0.0, 0.5) - eye, 0.3, &hit));  // out of range
+  // Counts in a box: the box's interior is unknown, the air above it free.
+  const auto inside = map.CountCells(Eigen::Vector3d(0.45, -0.15, 0.1), Eigen::Vector3d(0.75, 0.15, 0.4));
+  EXPECT_EQ(inside.free + inside.occupied, 0u);
+  EXPECT_EQ(inside.unknown, 6u * 6u * 6u);
+  const auto above = map.CountCells(Eigen::Vector3d(0.45, -0.15, 0.7), Eigen::Vector3d(0.75, 0.15, 0.9));
+  EXPECT_EQ(above.occupied, 0u);
+  EXPECT_GT(above.free, above.unknown);
+}
+
 TEST(SemanticOctree, SavedTreesReadBack) {
   OctreeOptions o;
   o.resolution_m = 0.05;

@@ -495,6 +495,52 @@ OctreeCellState SemanticOctree::StateAt(const Eigen::Vector3d& p) const {
   return impl_->tree.isNodeOccupied(node) ? OctreeCellState::kOccupied : OctreeCellState::kFree;
 }
 
+LabelPosterior SemanticOctree::LabelAt(const Eigen::Vector3d& p) const {
+  const SemanticOcTreeNode* node = impl_->tree.search(p.x(), p.y(), p.z());
+  if (node == nullptr || node->semantic.observations == 0) return {};
+  return MostLikelyLabel(node->semantic, semantic_.num_classes);
+}
+
+bool SemanticOctree::CastRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range_m,
+                             Eigen::Vector3d* hit) const {
+  if (!(direction.norm() > 0.0)) return false;
+  octomap::point3d end;
+  const bool found = impl_->tree.castRay(octomap::point3d(origin.x(), origin.y(), origin.z()),
+                                         octomap::point3d(direction.x(), direction.y(), direction.z()), end,
+                                         /*ignoreUnknownCells=*/true, max_range_m > 0.0 ? max_range_m : -1.0);
+  if (found && hit != nullptr) *hit = Eigen::Vector3d(end.x(), end.y(), end.z());
+  return found;
+}
+
+SemanticOctree::CellCounts SemanticOctree::CountCells(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+  const SemanticOcTree& tree = impl_->tree;
+  CellCounts counts;
+  octomap::OcTreeKey klo, khi;
+  if (!tree.coordToKeyChecked(octomap::point3d(lo.x(), lo.y(), lo.z()), klo) ||
+      !tree.coordToKeyChecked(octomap::point3d(hi.x(), hi.y(), hi.z()), khi))
+    return counts;
+  // Cells whose centre lies in the box.
+  std::array<int, 3> a{}, b{};
+  for (int i = 0; i < 3; ++i) {
+    a[i] = klo[i] + (tree.keyToCoord(klo[i]) < lo[i] ? 1 : 0);
+    b[i] = khi[i] - (tree.keyToCoord(khi[i]) > hi[i] ? 1 : 0);
+  }
+  for (int z = a[2]; z <= b[2]; ++z)
+    for (int y = a[1]; y <= b[1]; ++y)
+      for (int x = a[0]; x <= b[0]; ++x) {
+        const SemanticOcTreeNode* node = tree.search(
+            octomap::OcTreeKey(static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<uint16_t>(z)));
+        if (node == nullptr) {
+          ++counts.unknown;
+        } else if (tree.isNodeOccupied(node)) {
+          ++counts.occupied;
+        } else {
+          ++counts.free;
+        }
+      }
+  return counts;
+}
+
 void SemanticOctree::ForEachKnownCell(const std::function<void(const OctreeCellKey&, OctreeCellState)>& fn) const {
   const SemanticOcTree& tree = impl_->tree;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {

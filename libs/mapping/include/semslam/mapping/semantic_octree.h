@@ -111,6 +111,18 @@ class SemanticOctree {
   void Prune();
 
   OctreeCellState StateAt(const Eigen::Vector3d& p) const;
+  // The most likely label (0 = none) and its posterior at p; label 0 for an unknown or unlabelled cell.
+  LabelPosterior LabelAt(const Eigen::Vector3d& p) const;
+  // Casts a ray from origin along direction (any length > 0) through known free cells to the first
+  // occupied cell within max_range_m (<= 0: no limit; unknown cells are passed). True and the hit
+  // cell's centre in *hit when one was found.
+  bool CastRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range_m,
+               Eigen::Vector3d* hit) const;
+  // Finest-level cells in the axis-aligned box [lo, hi] (cells whose centre lies inside) by state.
+  struct CellCounts {
+    size_t unknown = 0, free = 0, occupied = 0;
+  };
+  CellCounts CountCells(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
   // Every known finest-level cell (pruned leaves expanded), in no particular order.
   void ForEachKnownCell(const std::function<void(const OctreeCellKey&, OctreeCellState)>& fn) const;
   // Occupied leaves with their attributes (num_classes for the label posterior).
