@@ -103,7 +103,10 @@ TEST(SemanticOctree, CompatibleModeEqualsOctomapInsertPointCloud) {
     o.max_range_m = max_range;
     o.mode = OctreeInsertMode::kCompatible;
     SemanticOctree map(o, Semantic());
-    for (const RenderedFrame& f : frames) ASSERT_TRUE(map.Insert(InputOf(f, true)).ok());
+    for (size_t i = 0; i < frames.size(); ++i) {
+      ASSERT_TRUE(map.Insert(InputOf(frames[i], true)).ok());
+      if (i % 2 == 1) map.Prune();  // later frames update (and expand) pruned leaves
+    }
     const auto reference = OctomapReference(o, frames, map);
     const CellDifference d = Compare(KnownCells(map), KnownCells(*reference));
     EXPECT_GT(d.known_a, 10000u);
@@ -142,6 +145,7 @@ TEST(SemanticOctree, FastModeIsIndependentOfTheThreadCount) {
   for (const RenderedFrame& f : frames) {
     ASSERT_TRUE(one.Insert(InputOf(f, true)).ok());
     ASSERT_TRUE(two.Insert(InputOf(f, true)).ok());
+    two.Prune();
   }
   const CellDifference d = Compare(KnownCells(one), KnownCells(two));
   EXPECT_EQ(d.only_a + d.only_b + d.state_differs, 0u);

@@ -66,6 +66,27 @@ class SemanticOcTreeNode : public octomap::OcTreeNode {
     return s;
   }
 
+  // Child access for the parallel update (SemanticOcTree::UpdateOctant), which counts the nodes it
+  // creates itself instead of through OcTreeBaseImpl::createNodeChild's shared counter.
+  SemanticOcTreeNode* Child(unsigned i) const {
+    return children != nullptr ? static_cast<SemanticOcTreeNode*>(children[i]) : nullptr;
+  }
+  bool HasChildren() const {
+    if (children == nullptr) return false;
+    for (int i = 0; i < 8; ++i)
+      if (children[i] != nullptr) return true;
+    return false;
+  }
+  SemanticOcTreeNode* NewChild(unsigned i) {
+    if (children == nullptr) {
+      children = new octomap::AbstractOcTreeNode*[8];
+      for (int k = 0; k < 8; ++k) children[k] = nullptr;
+    }
+    auto* child = new SemanticOcTreeNode();
+    children[i] = child;
+    return child;
+  }
+
   std::array<uint8_t, 3> rgb{0, 0, 0};
   uint8_t color_weight = 0;  // scans fused into rgb (saturating)
   SemanticVoxel semantic;
@@ -76,6 +97,76 @@ class SemanticOcTree : public octomap::OccupancyOcTreeBase<SemanticOcTreeNode> {
   explicit SemanticOcTree(double resolution) : octomap::OccupancyOcTreeBase<SemanticOcTreeNode>(resolution) {}
   SemanticOcTree* create() const override { return new SemanticOcTree(resolution); }
   std::string getTreeType() const override { return kOctreeTreeType; }
+
+  // updateNode(key, log_odds, lazy_eval = true) for every key, the keys split by the root's eight
+  // children and each octant's keys updated in order by one task: the same tree as the sequential
+  // calls (each subtree is touched by one task only; nodes are counted after the tasks).
+  void UpdateLazyParallel(const std::vector<octomap::OcTreeKey>& keys, float log_odds) {
+    if (keys.empty()) return;
+    std::array<std::vector<octomap::OcTreeKey>, 8> octants;
+    for (const octomap::OcTreeKey& k : keys) octants[octomap::computeChildIdx(k, static_cast<int>(tree_depth) - 1)].push_back(k);
+    bool root_created = false;
+    if (root == nullptr) {
+      root = new SemanticOcTreeNode();
+      ++tree_size;
+      root_created = true;
+    }
+    if (!root_created && !nodeHasChildren(root)) expandNode(root);  // a fully pruned tree
+    std::array<bool, 8> created{};
+    for (unsigned i = 0; i < 8; ++i)
+      if (!octants[i].empty() && !nodeChildExists(root, i)) {
+        createNodeChild(root, i);
+        created[i] = true;
+      }
+    std::array<size_t, 8> new_nodes{};
+    tbb::parallel_for(0u, 8u, [&](unsigned i) {
+      if (!octants[i].empty()) new_nodes[i] = UpdateOctant(getNodeChild(root, i), created[i], octants[i], log_odds);
+    });
+    for (size_t n : new_nodes) tree_size += n;
+    size_changed = true;
+  }
+
+ private:
+  // The keys under one depth-1 node: descend (expanding pruned leaves, creating missing children)
+  // and update the leaf's log-odds with clamping, skipping leaves already at the clamping bound as
+  // updateNode's early abort does. Returns the nodes created.
+  size_t UpdateOctant(SemanticOcTreeNode* top, bool top_created, const std::vector<octomap::OcTreeKey>& keys,
+                      float log_odds) const {
+    size_t created_nodes = 0;
+    for (const octomap::OcTreeKey& k : keys) {
+      SemanticOcTreeNode* node = top;
+      bool just_created = top_created;
+      for (unsigned depth = 1; depth < tree_depth; ++depth) {
+        if (!node->HasChildren() && !just_created &&
+            ((log_odds >= 0 && node->getLogOdds() >= clamping_thres_max) ||
+             (log_odds <= 0 && node->getLogOdds() <= clamping_thres_min))) {
+          node = nullptr;  // a pruned leaf at the bound: no change
+          break;
+        }
+        const unsigned pos = octomap::computeChildIdx(k, static_cast<int>(tree_depth - 1 - depth));
+        SemanticOcTreeNode* child = node->Child(pos);
+        if (child == nullptr) {
+          if (!node->HasChildren() && !just_created) {  // pruned leaf: eight children with its data
+            for (unsigned c = 0; c < 8; ++c) node->NewChild(c)->copyData(*node);
+            created_nodes += 8;
+            child = node->Child(pos);
+            just_created = false;
+          } else {
+            child = node->NewChild(pos);
+            ++created_nodes;
+            just_created = true;
+          }
+        } else {
+          just_created = false;
+        }
+        node = child;
+      }
+      if (node != nullptr && (just_created || !((log_odds >= 0 && node->getLogOdds() >= clamping_thres_max) ||
+                                                (log_odds <= 0 && node->getLogOdds() <= clamping_thres_min))))
+        updateNodeLogOdds(node, log_odds);
+    }
+    return created_nodes;
+  }
 };
 
 // A ColorOcTree whose leaves can be created at any depth (to copy pruned leaves as they are).
@@ -351,7 +442,7 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
 }
 
 void SemanticOctree::Impl::Apply(const ScanUpdate& u) {
-  for (const octomap::OcTreeKey& k : u.free) tree.updateNode(k, false, true);
+  tree.UpdateLazyParallel(u.free, tree.getProbMissLog());
   for (size_t i = 0; i < u.occupied.size(); ++i)
     if (i == 0 || u.occupied[i].first != u.occupied[i - 1].first)
       tree.updateNode(OctreeUnpackKey(u.occupied[i].first), true, true);
@@ -467,7 +558,7 @@ Expected<OctreeInsertStats> SemanticOctree::Insert(const FrameInput& in) {
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(options_.num_threads));
   const Impl::ScanUpdate u = impl_->Compute(options_, scan.points, scan.origin, true);
-  for (const octomap::OcTreeKey& k : u.free) impl_->tree.updateNode(k, false, true);
+  impl_->tree.UpdateLazyParallel(u.free, impl_->tree.getProbMissLog());
   OctreeInsertStats stats;
   stats.points = scan.points.size();
   stats.rays = u.rays;
