@@ -11,7 +11,9 @@
 //                traversed by an integer 3D DDA over octree keys; rays in parallel (TBB), cells
 //                deduplicated in a bitmap over the scan's key box. Results are deterministic
 //                (independent of the thread count).
-// Inner nodes are updated lazily once per scan (updateInnerOccupancy), pruned by Prune().
+// Free cells are updated in parallel, one task per octant of the root (the same tree as sequential
+// updateNode calls); inner nodes are updated lazily once per scan (updateInnerOccupancy), pruned
+// by Prune().
 #pragma once
 
 #include <array>
