@@ -71,7 +71,7 @@ TEST(FuseOctreeCli, LabelsTrajectoryAndMaxRange) {
   const int rc = testing::RunCommand(OctreeTool() + " --dataset " + (dir / "data").string() + " --labels " +
                                          (dir / "seg").string() + " --trajectory " +
                                          (dir / "data" / "groundtruth.txt").string() +
-                                         " --resolution_m 0.05 --max_range_m 2.0 --quiet --out " +
+                                         " --resolution_m 0.05 --max_range_m 2.0 --slice_z_m 0.2 0.4 --quiet --out " +
                                          (dir / "out").string(),
                                      &out);
   ASSERT_EQ(rc, 0) << out;
@@ -90,6 +90,10 @@ TEST(FuseOctreeCli, LabelsTrajectoryAndMaxRange) {
   }
   EXPECT_GE(static_cast<double>(correct), 0.95 * static_cast<double>(cloud->num_vertices()));
   EXPECT_TRUE(fs::exists(dir / "out" / "labels.csv"));
+  auto yaml = ReadFileToString(dir / "out" / "slice.yaml");
+  ASSERT_TRUE(yaml.ok());
+  EXPECT_NE(yaml->find("image: slice.pgm"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out" / "slice.pgm"));
 }
 
 TEST(FuseOctreeCli, BadInputsFailWithOneLineAndLeaveOutUntouched) {
@@ -99,6 +103,8 @@ TEST(FuseOctreeCli, BadInputsFailWithOneLineAndLeaveOutUntouched) {
   std::string out;
   EXPECT_EQ(testing::RunCommand(OctreeTool() + data + " --resolution_m -1 --out " + (dir / "o").string(), &out), 2);
   EXPECT_NE(out.find("--resolution_m"), std::string::npos) << out;
+  EXPECT_EQ(testing::RunCommand(OctreeTool() + data + " --slice_z_m 0.4 0.2 --out " + (dir / "o").string(), &out), 2);
+  EXPECT_NE(out.find("--slice_z_m"), std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(OctreeTool() + data + " --mode nope --out " + (dir / "o").string(), &out), 2);
   EXPECT_NE(out.find("nope"), std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(OctreeTool() + " --dataset " + (dir / "nothing").string() + " --out " +

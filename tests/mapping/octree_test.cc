@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <unordered_map>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <octomap/OcTree.h>
 
 #include "analytic_scene.h"
+#include "semslam/core/file_util.h"
 #include "semslam/core/label_set.h"
 #include "semslam/mapping/semantic_octree.h"
 #include "test_paths.h"
@@ -259,6 +261,47 @@ TEST(SemanticOctree, SavedTreesReadBack) {
   EXPECT_EQ(occupied, a.size());
   EXPECT_GE(static_cast<double>(semantic_colored), 0.95 * static_cast<double>(occupied));
   EXPECT_FALSE(SemanticOctree::Load(dir / "map_color.ot", Semantic()).ok());  // another tree type
+}
+
+// The 2D slice of the band z in [0.2, 0.4] m: the box's sides and the wall are occupied, the
+// box's inside unknown, the room in front of the box free; the YAML places the pixels.
+TEST(SemanticOctree, SliceIsAMapServerGrid) {
+  OctreeOptions o;
+  o.resolution_m = 0.05;
+  SemanticOctree map(o, Semantic());
+  for (const RenderedFrame& f : Frames()) ASSERT_TRUE(map.Insert(InputOf(f)).ok());
+  const auto dir = testing::ScratchDir();
+  ASSERT_TRUE(map.SaveSlice(dir / "slice.pgm", dir / "slice.yaml", 0.2, 0.4).ok());
+  const auto pgm = ReadFileToString(dir / "slice.pgm");
+  const auto yaml = ReadFileToString(dir / "slice.yaml");
+  ASSERT_TRUE(pgm.ok() && yaml.ok());
+  std::istringstream header(*pgm);
+  std::string magic, comment;
+  int w = 0, h = 0, maxval = 0;
+  header >> magic;
+  header.ignore();
+  std::getline(header, comment);
+  header >> w >> h >> maxval;
+  header.ignore();
+  ASSERT_EQ(magic, "P5");
+  ASSERT_EQ(maxval, 255);
+  const size_t offset = static_cast<size_t>(header.tellg());
+  ASSERT_EQ(pgm->size(), offset + static_cast<size_t>(w) * h);
+  double ox = 0, oy = 0;
+  const size_t at = yaml->find("origin: [");
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(std::sscanf(yaml->c_str() + at, "origin: [%lf, %lf", &ox, &oy), 2);
+  EXPECT_NE(yaml->find("image: slice.pgm"), std::string::npos);
+  EXPECT_NE(yaml->find("resolution: 0.05"), std::string::npos);
+  auto pixel = [&](double x, double y) {
+    const int col = static_cast<int>(std::floor((x - ox) / 0.05)), row = h - 1 - static_cast<int>(std::floor((y - oy) / 0.05));
+    EXPECT_TRUE(col >= 0 && col < w && row >= 0 && row < h) << x << " " << y;
+    return static_cast<unsigned char>((*pgm)[offset + static_cast<size_t>(row) * w + col]);
+  };
+  EXPECT_TRUE(pixel(0.29, 0.0) == 0 || pixel(0.31, 0.0) == 0);  // the box's near side x = 0.3, a cell border
+  EXPECT_EQ(pixel(0.6, 0.0), 205);          // inside the box
+  EXPECT_EQ(pixel(-0.25, 0.0), 254);        // in front of the box
+  EXPECT_FALSE(map.SaveSlice(dir / "s.pgm", dir / "s.yaml", 0.4, 0.2).ok());
 }
 
 TEST(SemanticOctree, BadOptionsAreRejected) {

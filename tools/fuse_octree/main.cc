@@ -2,6 +2,7 @@
 // occupancy octree on liboctomap and writes map.ot, map_color.ot and occupied.ply.
 // docs/tools/fuse_octree.md.
 #include <string>
+#include <vector>
 
 #include "semslam/pipeline/fuse_octree_tool.h"
 #include "semslam/tools/tool_common.h"
@@ -69,6 +70,11 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", o.octree.num_threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--ascii", o.ascii_ply, "ASCII PLY instead of binary");
+  std::vector<double> slice_z;
+  app.add_option("--slice_z_m", slice_z,
+                 "ZMIN ZMAX: also write slice.pgm + slice.yaml, the 2D occupancy grid of this height band (ROS "
+                 "map_server)")
+      ->expected(2);
   if (!tool.context().config.empty())
     return tool.Fail(InvalidArgument("fuse_octree: --config is not supported; pass the options as flags"));
   if (const int code = tool.Parse(app); code >= 0) return code;
@@ -88,6 +94,11 @@ int Main(int argc, char** argv) {
   o.input.out_dir = out;
   o.input.use_color = !no_color;
   o.semantic_colors = color_by == "semantic";
+  if (slice_z.size() == 2) {
+    o.write_slice = true;
+    o.slice_z_min_m = slice_z[0];
+    o.slice_z_max_m = slice_z[1];
+  }
   return tool.Exit(pipeline::RunFuseOctreeTool(o, tool.context()));
 }
 

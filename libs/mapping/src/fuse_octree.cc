@@ -14,6 +14,8 @@ Status FuseOctreeOptions::Check() const {
   if (input.dataset.empty()) return InvalidArgument("fuse_octree: --dataset is required");
   if (input.out_dir.empty()) return InvalidArgument("fuse_octree: --out is required");
   SEMSLAM_RETURN_IF_ERROR(octree.Check());
+  if (write_slice && !(slice_z_max_m >= slice_z_min_m))
+    return InvalidArgument(fmt::format("--slice_z_m {} {}: the band's top is below its bottom", slice_z_min_m, slice_z_max_m));
   return input.Check();
 }
 
@@ -84,6 +86,12 @@ Expected<FuseOctreeSummary> RunFuseOctree(const FuseOctreeOptions& options_in) {
                                            options.octree.resolution_m));
   SEMSLAM_RETURN_IF_ERROR(label_set.WriteCsv(out / "labels.csv"));
   summary.outputs = {out / "map.ot", out / "map_color.ot", out / "occupied.ply", out / "labels.csv"};
+  if (options.write_slice) {
+    SEMSLAM_RETURN_IF_ERROR(
+        map->SaveSlice(out / "slice.pgm", out / "slice.yaml", options.slice_z_min_m, options.slice_z_max_m));
+    summary.outputs.push_back(out / "slice.pgm");
+    summary.outputs.push_back(out / "slice.yaml");
+  }
   timings.Add("write", write_watch.ElapsedMs());
   for (const std::string& stage : timings.Stages()) summary.timings.emplace_back(stage, timings.Summary(stage));
   summary.total_s = total_watch.ElapsedSeconds();

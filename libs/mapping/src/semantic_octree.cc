@@ -19,6 +19,7 @@
 #include <tbb/parallel_for.h>
 
 #include "semslam/core/check.h"
+#include "semslam/core/file_util.h"
 
 namespace semslam::mapping {
 namespace {
@@ -706,6 +707,43 @@ Expected<SemanticOctree> SemanticOctree::Load(const std::filesystem::path& path,
   map.impl_->tree.readData(in);
   if (!in) return InvalidArgument(fmt::format("{}: truncated octree data", path.string()));
   return map;
+}
+
+Status SemanticOctree::SaveSlice(const std::filesystem::path& pgm_path, const std::filesystem::path& yaml_path,
+                                 double z_min_m, double z_max_m) const {
+  const SemanticOcTree& tree = impl_->tree;
+  if (!(z_max_m >= z_min_m)) return InvalidArgument(fmt::format("slice: z band [{}, {}] is empty", z_min_m, z_max_m));
+  if (tree.size() == 0) return FailedPrecondition("slice: the map is empty");
+  double x0, y0, z0, x1, y1, z1;
+  tree.getMetricMin(x0, y0, z0);
+  tree.getMetricMax(x1, y1, z1);
+  octomap::OcTreeKey lo, hi, zlo, zhi;
+  if (!tree.coordToKeyChecked(octomap::point3d(x0, y0, z_min_m), lo) ||
+      !tree.coordToKeyChecked(octomap::point3d(x1, y1, z_max_m), hi) ||
+      !tree.coordToKeyChecked(octomap::point3d(x0, y0, z_min_m), zlo) ||
+      !tree.coordToKeyChecked(octomap::point3d(x0, y0, z_max_m), zhi))
+    return InvalidArgument(fmt::format("slice: z band [{}, {}] is outside the octree's key range", z_min_m, z_max_m));
+  const int w = hi[0] - lo[0] + 1, h = hi[1] - lo[1] + 1;
+  std::string pgm = fmt::format("P5\n# semslam fuse_octree slice z [{}, {}] m\n{} {}\n255\n", z_min_m, z_max_m, w, h);
+  const size_t header = pgm.size();
+  pgm.resize(header + static_cast<size_t>(w) * h, static_cast<char>(205));
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col) {
+      bool free = false, occupied = false;
+      for (int z = zlo[2]; z <= zhi[2] && !occupied; ++z) {
+        const SemanticOcTreeNode* node = tree.search(octomap::OcTreeKey(
+            static_cast<uint16_t>(lo[0] + col), static_cast<uint16_t>(hi[1] - row), static_cast<uint16_t>(z)));
+        if (node == nullptr) continue;
+        (tree.isNodeOccupied(node) ? occupied : free) = true;
+      }
+      pgm[header + static_cast<size_t>(row) * w + col] = static_cast<char>(occupied ? 0 : (free ? 254 : 205));
+    }
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(pgm_path, pgm));
+  const double res = tree.getResolution();
+  const std::string yaml = fmt::format(
+      "image: {}\nresolution: {}\norigin: [{}, {}, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      pgm_path.filename().string(), res, tree.keyToCoord(lo[0]) - 0.5 * res, tree.keyToCoord(lo[1]) - 0.5 * res);
+  return AtomicWriteString(yaml_path, yaml);
 }
 
 Status SemanticOctree::SaveColorTree(const std::filesystem::path& path, bool semantic_colors,

@@ -36,7 +36,8 @@ nlohmann::json OctreeOptionsJson(const mapping::FuseOctreeOptions& o) {
           {"occupancy_threshold", t.occupancy_threshold},
           {"mode", mapping::OctreeInsertModeName(t.mode)},
           {"threads", t.num_threads},
-          {"semantic_colors", o.semantic_colors}};
+          {"semantic_colors", o.semantic_colors},
+          {"slice_z_m", o.write_slice ? nlohmann::json::array({o.slice_z_min_m, o.slice_z_max_m}) : nlohmann::json()}};
 }
 
 Expected<mapping::FuseOctreeSummary> FuseOctreeAndRecord(const mapping::FuseOctreeOptions& o, const fs::path& dir,

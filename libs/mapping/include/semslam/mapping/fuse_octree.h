@@ -6,6 +6,7 @@
 //   map_color.ot  an octomap::ColorOcTree (octovis opens it), coloured by class or RGB
 //   occupied.ply  occupied leaf centres: x y z, label, confidence, colour (io::ReadPly / eval_completeness)
 //   labels.csv    the label set the labels refer to
+//   slice.pgm, slice.yaml  (write_slice) the 2D occupancy grid of a height band, as ROS map_server reads it
 #pragma once
 
 #include <filesystem>
@@ -28,6 +29,9 @@ struct FuseOctreeOptions {
   // map_color.ot: class colours where a voxel has a label (else RGB), or RGB only.
   bool semantic_colors = true;
   bool ascii_ply = false;
+  // Also write slice.pgm + slice.yaml (SemanticOctree::SaveSlice) of the band [slice_z_min_m, slice_z_max_m].
+  bool write_slice = false;
+  double slice_z_min_m = 0.0, slice_z_max_m = 0.0;
 
   Status Check() const;
 };

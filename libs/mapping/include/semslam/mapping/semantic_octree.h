@@ -134,6 +134,14 @@ class SemanticOctree {
   size_t MemoryBytes() const;
   int num_classes() const { return semantic_.num_classes; }
 
+  // A 2D occupancy grid of the height band [z_min_m, z_max_m] as ROS map_server reads it: pgm_path
+  // (binary PGM, one pixel per leaf column over the map's x / y extent, row 0 at the largest y;
+  // occupied 0 where any cell of the column in the band is occupied, else free 254 where any is
+  // free, else unknown 205) and yaml_path (image, resolution, origin, negate 0, occupied_thresh
+  // 0.65, free_thresh 0.196).
+  Status SaveSlice(const std::filesystem::path& pgm_path, const std::filesystem::path& yaml_path, double z_min_m,
+                   double z_max_m) const;
+
   // map.ot: OctoMap's .ot format with tree id "SemslamSemanticOcTree" (readable by Load, not by
   // octovis: use SaveColorTree for it).
   Status Save(const std::filesystem::path& path) const;
