@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,9 @@ std::vector<mvs::MvsImage> SelectSources(const BenchScene& s, size_t ref, double
   return out;
 }
 
+// Process CPU seconds (all threads): the shared machine's load inflates wall time, not this.
+double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -97,7 +101,8 @@ eval::DepthMetrics Score(const DepthImage& est, const DepthImage& gt) {
 }
 
 // StereoSGBM on a rectified pair: the reference camera and one shifted by `baseline` along its x axis.
-void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double* seconds, eval::DepthMetrics* m) {
+void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double* seconds, double* cpu_seconds,
+             eval::DepthMetrics* m) {
   const synth::Renderer renderer(s.setup.scene);
   const synth::RenderCamera cam(s.setup.camera);
   const Rigid3d left = s.images[ref].world_from_cam;
@@ -117,13 +122,16 @@ void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double*
   const int max_disp = (static_cast<int>(std::ceil(f * baseline / 20.0 / 16.0)) + 1) * 16;  // down to 20 m
   auto sgbm = cv::StereoSGBM::create(0, max_disp, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_HH4);
   cv::Mat disp;
-  std::vector<double> times;
+  std::vector<double> times, cpu;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = CpuSeconds();
     Stopwatch sw;
     sgbm->compute(lm, rm, disp);
     times.push_back(sw.ElapsedSeconds());
+    cpu.push_back(CpuSeconds() - c0);
   }
   *seconds = Median(times);
+  *cpu_seconds = Median(cpu);
   DepthImage d(w, h, 1, 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -145,28 +153,35 @@ void SpeedSection(const BenchArgs& a) {
   mvs::PatchMatchOptions o;
   o.iterations = a.iterations;
   const mvs::DepthDomain dom = mvs::GlobalDomain(a.width, a.height, 20.0, 200.0);
-  std::vector<double> t_tbb, t_one;
+  std::vector<double> t_tbb, t_one, c_tbb, c_one;
   mvs::PatchMatchResult res;
   for (int i = 0; i < a.reps; ++i) {
     o.num_threads = 0;
+    double c0 = CpuSeconds();
     Stopwatch sw;
     res = mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_tbb.push_back(sw.ElapsedSeconds());
+    c_tbb.push_back(CpuSeconds() - c0);
     o.num_threads = 1;
+    c0 = CpuSeconds();
     sw.Restart();
     (void)mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_one.push_back(sw.ElapsedSeconds());
+    c_one.push_back(CpuSeconds() - c0);
   }
   const eval::DepthMetrics pm = Score(mvs::ApplyCostLimit(res.depth, res.cost, 0.5), s.depth[ref]);
-  double sgbm_s = 0;
+  double sgbm_s = 0, sgbm_cpu = 0;
   eval::DepthMetrics sg;
-  RunSgbm(s, ref, 12.0, a.reps, &sgbm_s, &sg);
+  RunSgbm(s, ref, 12.0, a.reps, &sgbm_s, &sgbm_cpu, &sg);
   std::printf("## Speed: %dx%d, %zu source views, %d iterations, median of %d runs (global range 20-200 m)\n\n",
               a.width, a.height, src.size(), a.iterations, a.reps);
-  std::printf("| method | s per keyframe | vs StereoSGBM |\n|---|---|---|\n");
-  std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx |\n", Median(t_tbb), Median(t_tbb) / sgbm_s);
-  std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx |\n", Median(t_one), Median(t_one) / sgbm_s);
-  std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x |\n", sgbm_s);
+  std::printf("| method | s per keyframe | vs StereoSGBM | CPU s | CPU vs StereoSGBM |\n|---|---|---|---|---|\n");
+  std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_tbb),
+              Median(t_tbb) / sgbm_s, Median(c_tbb), Median(c_tbb) / sgbm_cpu);
+  std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_one), Median(t_one) / sgbm_s,
+              Median(c_one), Median(c_one) / sgbm_cpu);
+  std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x | %.3f | 1.00x |\n", sgbm_s,
+              sgbm_cpu);
   std::printf("\nTBB speed-up over one thread: %.2fx\n\n", Median(t_one) / Median(t_tbb));
   std::printf("| depth of the same reference | within 1 %% | out %% | RMSE m | mean m | dens %% |\n");
   std::printf("|---|---|---|---|---|---|\n");
