@@ -7,7 +7,9 @@
 //      mean error, density) over three flying heights and three relief levels scaled to the
 //      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
 //      global range side by side, printed beside 004's own numbers.
-// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--table] [--table_width W]
+// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N]
+//                  [--no_single_thread] [--table] [--table_width W]
+// (--levels / --fine_iterations: PatchMatchOptions::pyramid_levels / fine_iterations; default theirs.)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -36,7 +38,8 @@ using namespace semslam;  // benchmark main file, not a library
 
 struct BenchArgs {
   int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
-  bool table = false;
+  int levels = -1, fine_iterations = -1;  // -1: PatchMatchOptions' defaults
+  bool table = false, single_thread = true;
 };
 
 struct BenchScene {
@@ -141,6 +144,14 @@ void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double*
   *m = Score(d, s.depth[ref]);
 }
 
+mvs::PatchMatchOptions PatchMatchOptionsFor(const BenchArgs& a) {
+  mvs::PatchMatchOptions o;
+  o.iterations = a.iterations;
+  if (a.levels >= 1) o.pyramid_levels = a.levels;
+  if (a.fine_iterations >= 0) o.fine_iterations = a.fine_iterations;
+  return o;
+}
+
 void PrintMetricsRow(const std::string& name, const eval::DepthMetrics& m) {
   std::printf("| %-34s | %7.2f | %6.2f | %7.3f | %7.3f | %6.2f |\n", name.c_str(), 100 * m.within_fraction(),
               100 * m.outlier_rate(), m.rmse_m(), m.mean_abs_m(), 100 * m.density());
@@ -150,8 +161,7 @@ void SpeedSection(const BenchArgs& a) {
   const BenchScene s = MakeScene(a.width, a.height, 60.0, 18.0, 13);
   const size_t ref = 6;
   const std::vector<mvs::MvsImage> src = SelectSources(s, ref, 60.0);
-  mvs::PatchMatchOptions o;
-  o.iterations = a.iterations;
+  mvs::PatchMatchOptions o = PatchMatchOptionsFor(a);
   const mvs::DepthDomain dom = mvs::GlobalDomain(a.width, a.height, 20.0, 200.0);
   std::vector<double> t_tbb, t_one, c_tbb, c_one;
   mvs::PatchMatchResult res;
@@ -162,6 +172,7 @@ void SpeedSection(const BenchArgs& a) {
     res = mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_tbb.push_back(sw.ElapsedSeconds());
     c_tbb.push_back(CpuSeconds() - c0);
+    if (!a.single_thread) continue;
     o.num_threads = 1;
     c0 = CpuSeconds();
     sw.Restart();
@@ -178,11 +189,13 @@ void SpeedSection(const BenchArgs& a) {
   std::printf("| method | s per keyframe | vs StereoSGBM | CPU s | CPU vs StereoSGBM |\n|---|---|---|---|---|\n");
   std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_tbb),
               Median(t_tbb) / sgbm_s, Median(c_tbb), Median(c_tbb) / sgbm_cpu);
-  std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_one), Median(t_one) / sgbm_s,
-              Median(c_one), Median(c_one) / sgbm_cpu);
+  if (a.single_thread)
+    std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_one),
+                Median(t_one) / sgbm_s, Median(c_one), Median(c_one) / sgbm_cpu);
   std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x | %.3f | 1.00x |\n", sgbm_s,
               sgbm_cpu);
-  std::printf("\nTBB speed-up over one thread: %.2fx\n\n", Median(t_one) / Median(t_tbb));
+  if (a.single_thread) std::printf("\nTBB speed-up over one thread: %.2fx\n", Median(t_one) / Median(t_tbb));
+  std::printf("\n");
   std::printf("| depth of the same reference | within 1 %% | out %% | RMSE m | mean m | dens %% |\n");
   std::printf("|---|---|---|---|---|---|\n");
   PrintMetricsRow("mvs PatchMatch (cost <= 0.5)", pm);
@@ -207,8 +220,7 @@ void TableSection(const BenchArgs& a) {
     const BenchScene s = MakeScene(w, h, c.altitude, c.hill, 13);
     const size_t ref = 6;
     const auto src = SelectSources(s, ref, c.altitude);
-    mvs::PatchMatchOptions o;
-    o.iterations = a.iterations;
+    const mvs::PatchMatchOptions o = PatchMatchOptionsFor(a);
     const auto sparse = mvs::PointsFromDepth(s.depth[ref + 2], s.setup.camera, s.images[ref + 2].world_from_cam, 8);
     const auto plane = mvs::FitPlaneRansac(sparse, {}).value();
     const double dmin = 0.3 * c.altitude, dmax = 3.0 * c.altitude;
@@ -239,6 +251,9 @@ int main(int argc, char** argv) {
     else if (k == "--iterations") a.iterations = next();
     else if (k == "--table") a.table = true;
     else if (k == "--table_width") a.table_width = next();
+    else if (k == "--levels") a.levels = next();
+    else if (k == "--fine_iterations") a.fine_iterations = next();
+    else if (k == "--no_single_thread") a.single_thread = false;
     else {
       std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
       return 2;

@@ -142,6 +142,36 @@ TEST(PatchMatch, SameResultForAnyThreadCount) {
   EXPECT_TRUE(a->normal == b->normal);
 }
 
+// Coarse to fine (80x60, then 160x120): as accurate as the single-scale run's bar, and the same
+// result for any thread count.
+TEST(PatchMatch, CoarseToFineRecoversTerrainDepthAndIsThreadIndependent) {
+  const TerrainViews& v = SmallTerrainSurvey();
+  const size_t ref = 7;
+  PatchMatchOptions o = TestPatchMatchOptions();
+  o.pyramid_levels = 2;
+  o.min_level_width_px = 80;
+  const std::vector<Eigen::Vector3d> sparse =
+      PointsFromDepth(v.depth[ref + 2], v.setup.camera, v.images[ref + 2].world_from_cam, 8);
+  auto plane = FitPlaneRansac(sparse, PlaneRansacOptions{});
+  ASSERT_TRUE(plane.ok()) << plane.status().ToString();
+  const DepthDomain dynamic =
+      DomainFromPlane(v.setup.camera, v.images[ref].world_from_cam, *plane, 20.0, 200.0, SearchDomainOptions{});
+  auto a = RunPatchMatch(v.images[ref], SourcesAround(v, ref), dynamic, o);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  const DepthScore s = ScoreDepth(ApplyCostLimit(a->depth, a->cost, 0.5), v.depth[ref]);
+  std::printf("coarse to fine: within 1%% %.4f density %.4f\n", s.within_1pct, s.density);
+  EXPECT_GE(s.within_1pct, 0.85);
+  EXPECT_GE(s.density, 0.85);
+  o.num_threads = 1;
+  auto b = RunPatchMatch(v.images[ref], SourcesAround(v, ref), dynamic, o);
+  ASSERT_TRUE(b.ok());
+  EXPECT_TRUE(a->depth == b->depth);
+  EXPECT_TRUE(a->normal == b->normal);
+  o.pyramid_levels = 0;
+  EXPECT_EQ(RunPatchMatch(v.images[ref], SourcesAround(v, ref), dynamic, o).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(PatchMatch, RejectsBadInput) {
   const TerrainViews& v = SmallTerrainSurvey();
   const DepthDomain dom = GlobalDomain(160, 120, 20.0, 200.0);

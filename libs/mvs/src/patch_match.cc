@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -16,6 +17,7 @@ namespace semslam::mvs {
 namespace {
 
 constexpr int kPmMaxSamples = 256;  // window samples ((2 r / step + 1)^2) at most
+constexpr int kPmMaxSide = 16;     // window samples per row at most (16^2 = kPmMaxSamples)
 constexpr int kPmMaxViews = 32;
 constexpr float kPmMaxCost = 2.0f;
 
@@ -53,86 +55,131 @@ struct PmHyp {
   Eigen::Vector3f normal{0, 0, -1};
 };
 
+// The reference window at one pixel: the (2r+1)^2 window sampled every `step` pixels and clipped
+// to the image is a rectangular grid of nx * ny samples starting at (x0, y0), stored row-major
+// with normalised bilateral weights (sum 1).
 struct PmWindow {
-  int count = 0;
-  std::array<float, kPmMaxSamples> dx{}, dy{}, value{}, weight{};
-  float sum_w = 0, mean = 0, var = 0;
+  int nx = 0, ny = 0;
+  float x0 = 0, y0 = 0, step = 1;
+  std::array<float, kPmMaxSamples> weight{}, weighted_value{};  // w_i, w_i * r_i
+  float mean = 0, var = 0;
 };
 
+// One pyramid level's PatchMatch problem.
 struct PmState {
-  const MvsImage* ref = nullptr;
+  const Image<float>* gray = nullptr;
   const DepthDomain* domain = nullptr;
   const PatchMatchOptions* options = nullptr;
   std::vector<PmSource> sources;
   Image<uint32_t>* views = nullptr;  // per pixel: the views of the current hypothesis' top_k
   Eigen::Matrix3f k_inv;
   int top_k = 1;
+  int level = 0;
+  float min_cos = 0;                 // cos(max_normal_angle_deg)
+  bool refine_only = false;          // finer levels: no hypotheses drawn from the whole domain
   PatchMatchResult* out = nullptr;
 };
 
-float PmBilinear(const Image<float>& im, float x, float y, bool* ok) {
-  if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(im.width() - 1) && y <= static_cast<float>(im.height() - 1))) {
-    *ok = false;
-    return 0.0f;
-  }
-  const int x0 = std::min(static_cast<int>(x), im.width() - 2), y0 = std::min(static_cast<int>(y), im.height() - 2);
-  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-  const float* r0 = im.row(y0) + x0;
-  const float* r1 = im.row(y0 + 1) + x0;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+// The first and last window offsets (-r + k * step) whose pixel x + offset lies in [0, size).
+void PmClipOffsets(int x, int size, int radius, int step, int* first, int* last) {
+  int a = -radius, b = -radius + (2 * radius / step) * step;
+  while (x + a < 0) a += step;
+  while (x + b >= size) b -= step;
+  *first = a, *last = b;
 }
 
 // The reference window at (x, y): samples inside the image with their bilateral weights.
 void PmFillWindow(const PmState& st, int x, int y, PmWindow* w) {
   const PatchMatchOptions& o = *st.options;
-  const Image<float>& im = st.ref->gray;
+  const Image<float>& im = *st.gray;
+  const int r = o.window_radius, step = o.window_step;
+  int ax = 0, bx = 0, ay = 0, by = 0;
+  PmClipOffsets(x, im.width(), r, step, &ax, &bx);
+  PmClipOffsets(y, im.height(), r, step, &ay, &by);
+  w->nx = (bx - ax) / step + 1;
+  w->ny = (by - ay) / step + 1;
+  w->x0 = static_cast<float>(x + ax);
+  w->y0 = static_cast<float>(y + ay);
+  w->step = static_cast<float>(step);
   const float centre = im.at(x, y);
   const float inv_s = 1.0f / static_cast<float>(2 * o.sigma_spatial_px * o.sigma_spatial_px);
   const float inv_c = 1.0f / static_cast<float>(2 * o.sigma_color * o.sigma_color);
-  w->count = 0;
   float sw = 0, swv = 0, swvv = 0;
-  for (int dy = -o.window_radius; dy <= o.window_radius; dy += o.window_step) {
-    for (int dx = -o.window_radius; dx <= o.window_radius; dx += o.window_step) {
-      if (!im.Contains(x + dx, y + dy)) continue;
-      const float v = im.at(x + dx, y + dy);
+  int i = 0;
+  for (int dy = ay; dy <= by; dy += step) {
+    const float* row = im.row(y + dy) + x;
+    for (int dx = ax; dx <= bx; dx += step, ++i) {
+      const float v = row[dx];
       const float dc = v - centre;
       const float wt = std::exp(-static_cast<float>(dx * dx + dy * dy) * inv_s - dc * dc * inv_c);
-      const int i = w->count++;
-      w->dx[i] = static_cast<float>(x + dx);
-      w->dy[i] = static_cast<float>(y + dy);
-      w->value[i] = v;
       w->weight[i] = wt;
+      w->weighted_value[i] = v;
       sw += wt, swv += wt * v, swvv += wt * v * v;
     }
   }
-  w->sum_w = sw;
-  w->mean = swv / sw;
-  w->var = swvv / sw - w->mean * w->mean;
+  const float inv_sw = 1.0f / sw;
+  for (int k = 0; k < i; ++k) {
+    w->weight[k] *= inv_sw;
+    w->weighted_value[k] *= w->weight[k];
+  }
+  w->mean = swv * inv_sw;
+  w->var = swvv * inv_sw - w->mean * w->mean;
 }
 
 Eigen::Vector3f PmRay(const PmState& st, int x, int y) {
   return st.k_inv * Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), 1.0f);
 }
 
-// 1 - weighted NCC of the window warped into one source by the hypothesis' plane.
+// 1 - weighted NCC of the window warped into one source by the hypothesis' plane. The samples
+// form a rectangle over which the homography's denominator is affine: when it is positive at the
+// four corners and they map into the image, every sample does (a convex quadrilateral), so the
+// inner loop needs no bounds test and steps the homography incrementally along each row.
 float PmViewCost(const PmWindow& w, const PmSource& s, const Eigen::Vector3f& m, float plane_c) {
-  const Eigen::Matrix3f h = s.a + s.b * m.transpose() / plane_c;
-  float sw = 0, sws = 0, swss = 0, swrs = 0;
-  for (int i = 0; i < w.count; ++i) {
-    const float qx = w.dx[i], qy = w.dy[i];
-    const float hz = h(2, 0) * qx + h(2, 1) * qy + h(2, 2);
-    if (!(hz > 1e-6f)) return kPmMaxCost;
-    const float u = (h(0, 0) * qx + h(0, 1) * qy + h(0, 2)) / hz;
-    const float v = (h(1, 0) * qx + h(1, 1) * qy + h(1, 2)) / hz;
-    bool ok = true;
-    const float sv = PmBilinear(*s.image, u, v, &ok);
-    if (!ok) return kPmMaxCost;
-    const float wt = w.weight[i];
-    sw += wt, sws += wt * sv, swss += wt * sv * sv, swrs += wt * sv * w.value[i];
+  const Eigen::Matrix3f h = s.a + s.b * (m.transpose() / plane_c);
+  const Image<float>& im = *s.image;
+  const int wd = im.width(), ht = im.height();
+  const float xmax = static_cast<float>(wd - 1), ymax = static_cast<float>(ht - 1);
+  const float xs[2] = {w.x0, w.x0 + static_cast<float>(w.nx - 1) * w.step};
+  const float ys[2] = {w.y0, w.y0 + static_cast<float>(w.ny - 1) * w.step};
+  for (const float qy : ys) {
+    for (const float qx : xs) {
+      const float hz = h(2, 0) * qx + h(2, 1) * qy + h(2, 2);
+      if (!(hz > 1e-6f)) return kPmMaxCost;
+      const float u = (h(0, 0) * qx + h(0, 1) * qy + h(0, 2)) / hz;
+      const float v = (h(1, 0) * qx + h(1, 1) * qy + h(1, 2)) / hz;
+      if (!(u >= 0.0f && v >= 0.0f && u <= xmax && v <= ymax)) return kPmMaxCost;
+    }
   }
-  const float ms = sws / sw;
-  const float vs = swss / sw - ms * ms;
-  const float cov = swrs / sw - ms * w.mean;
+  const float du = h(0, 0) * w.step, dv = h(1, 0) * w.step, dz = h(2, 0) * w.step;
+  const float* data = im.data();
+  float s1 = 0, s2 = 0, s3 = 0;
+  std::array<float, kPmMaxSide> us{}, vs_{};
+  for (int j = 0, i = 0; j < w.ny; ++j) {
+    const float qy = w.y0 + static_cast<float>(j) * w.step;
+    const float nu = h(0, 0) * w.x0 + h(0, 1) * qy + h(0, 2);
+    const float nv = h(1, 0) * w.x0 + h(1, 1) * qy + h(1, 2);
+    const float nz = h(2, 0) * w.x0 + h(2, 1) * qy + h(2, 2);
+    for (int k = 0; k < w.nx; ++k) {  // vectorisable: the row's source coordinates
+      const float kf = static_cast<float>(k);
+      const float inv = 1.0f / (nz + kf * dz);
+      us[k] = (nu + kf * du) * inv;
+      vs_[k] = (nv + kf * dv) * inv;
+    }
+    for (int k = 0; k < w.nx; ++k, ++i) {  // bilinear gathers
+      const float u = us[k], v = vs_[k];
+      const int x0 = std::min(static_cast<int>(u), wd - 2), y0 = std::min(static_cast<int>(v), ht - 2);
+      const float fx = u - static_cast<float>(x0), fy = v - static_cast<float>(y0);
+      const float* r0 = data + static_cast<size_t>(y0) * static_cast<size_t>(wd) + x0;
+      const float* r1 = r0 + wd;
+      const float top = r0[0] + fx * (r0[1] - r0[0]), bottom = r1[0] + fx * (r1[1] - r1[0]);
+      const float sv = top + fy * (bottom - top);
+      s1 += w.weight[i] * sv;
+      s2 += w.weight[i] * sv * sv;
+      s3 += w.weighted_value[i] * sv;
+    }
+  }
+  const float vs = s2 - s1 * s1;
+  const float cov = s3 - s1 * w.mean;
   if (vs < 1e-6f || w.var < 1e-6f) return kPmMaxCost;
   return std::clamp(1.0f - cov / std::sqrt(vs * w.var), 0.0f, kPmMaxCost);
 }
@@ -193,15 +240,19 @@ void PmSetHyp(PatchMatchResult* r, int x, int y, const PmHyp& h, float cost) {
   r->cost.at(x, y) = cost;
 }
 
+// The random stream of one pixel in one sweep: distinct per level and iteration (-1: initialisation).
+PmRng PmPixelRng(const PmState& st, int x, int y, int iteration) {
+  return PmMakeRng(st.options->seed, x, y, iteration + 1000 * st.level);
+}
+
 void PmInitPixel(const PmState& st, int x, int y, PmWindow* w) {
   const PatchMatchOptions& o = *st.options;
   const float dmin = st.domain->min_depth.at(x, y), dmax = st.domain->max_depth.at(x, y);
   const Eigen::Vector3f ray = PmRay(st, x, y);
   const Eigen::Vector3f ray_unit = ray.normalized();
-  const float min_cos = static_cast<float>(std::cos(o.max_normal_angle_deg * M_PI / 180.0));
   PmFillWindow(st, x, y, w);
-  PmRng rng = PmMakeRng(o.seed, x, y, -1);
-  PmHyp best{PmRandomDepth(rng, dmin, dmax), PmRandomNormal(rng, ray_unit, min_cos)};
+  PmRng rng = PmPixelRng(st, x, y, -1);
+  PmHyp best{PmRandomDepth(rng, dmin, dmax), PmRandomNormal(rng, ray_unit, st.min_cos)};
   uint32_t sel = 0;
   float best_cost = PmCost(st, *w, ray, best, 0, &sel);
   for (int k = 0; k < o.sweep_planes; ++k) {
@@ -216,15 +267,34 @@ void PmInitPixel(const PmState& st, int x, int y, PmWindow* w) {
   st.views->at(x, y) = sel;
 }
 
-// Candidates of one update: propagation from the other colour, then random and perturbed planes.
-int PmCandidates(const PmState& st, int x, int y, int iteration, const PmHyp& cur, const Eigen::Vector3f& ray,
-                 std::array<PmHyp, 16>* cand) {
+// A finer level's pixel starts from the plane of its parent pixel one level up (the same plane in
+// the camera frame, cut by this pixel's ray), scored on all views.
+void PmUpsamplePixel(const PmState& st, const PatchMatchResult& coarse, const Eigen::Matrix3f& coarse_k_inv, int x,
+                     int y, PmWindow* w) {
+  const int px = std::min(x / 2, coarse.depth.width() - 1), py = std::min(y / 2, coarse.depth.height() - 1);
+  PmHyp h = PmGetHyp(coarse, px, py);
+  const Eigen::Vector3f ray = PmRay(st, x, y);
+  const float c = h.normal.dot(coarse_k_inv * Eigen::Vector3f(static_cast<float>(px), static_cast<float>(py), 1.0f) *
+                               h.depth);
+  const float den = h.normal.dot(ray);
+  if (c < 0.0f && den < 0.0f) h.depth = c / den;
+  h.depth = std::clamp(h.depth, st.domain->min_depth.at(x, y), st.domain->max_depth.at(x, y));
+  PmFillWindow(st, x, y, w);
+  uint32_t sel = 0;
+  const float cost = PmCost(st, *w, ray, h, 0, &sel);
+  PmSetHyp(st.out, x, y, h, cost);
+  st.views->at(x, y) = sel;
+}
+
+// Candidates of one update: propagation from the other colour, then random and perturbed planes
+// whose ranges shrink with `scale_index`.
+int PmCandidates(const PmState& st, int x, int y, int iteration, int scale_index, const PmHyp& cur,
+                 const Eigen::Vector3f& ray, std::array<PmHyp, 16>* cand) {
   static constexpr int kOff[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-5, 0}, {5, 0}, {0, -5}, {0, 5}};
-  const PatchMatchOptions& o = *st.options;
   const PatchMatchResult& r = *st.out;
   const float dmin = st.domain->min_depth.at(x, y), dmax = st.domain->max_depth.at(x, y);
   const Eigen::Vector3f ray_unit = ray.normalized();
-  const float min_cos = static_cast<float>(std::cos(o.max_normal_angle_deg * M_PI / 180.0));
+  const float min_cos = st.min_cos;
   int n = 0;
   for (const auto& off : kOff) {
     const int qx = x + off[0], qy = y + off[1];
@@ -236,8 +306,8 @@ int PmCandidates(const PmState& st, int x, int y, int iteration, const PmHyp& cu
     const float d = c / den;
     if (d >= dmin && d <= dmax) (*cand)[n++] = {d, q.normal};
   }
-  PmRng rng = PmMakeRng(o.seed, x, y, iteration);
-  const float scale = std::pow(0.5f, static_cast<float>(iteration));
+  PmRng rng = PmPixelRng(st, x, y, iteration);
+  const float scale = std::pow(0.5f, static_cast<float>(scale_index));
   const auto perturb_depth = [&](float s) {
     return std::clamp(cur.depth * (1.0f + s * (2.0f * rng.Uniform() - 1.0f)), dmin, dmax);
   };
@@ -245,11 +315,13 @@ int PmCandidates(const PmState& st, int x, int y, int iteration, const PmHyp& cu
     Eigen::Vector3f p = (cur.normal + s * Eigen::Vector3f(rng.Gauss(), rng.Gauss(), rng.Gauss())).normalized();
     return PmNormalOk(p, ray_unit, min_cos) ? p : cur.normal;
   };
-  const float rand_d = PmRandomDepth(rng, dmin, dmax);
-  const Eigen::Vector3f rand_n = PmRandomNormal(rng, ray_unit, min_cos);
-  (*cand)[n++] = {rand_d, rand_n};
-  (*cand)[n++] = {rand_d, cur.normal};
-  (*cand)[n++] = {cur.depth, rand_n};
+  if (!st.refine_only) {
+    const float rand_d = PmRandomDepth(rng, dmin, dmax);
+    const Eigen::Vector3f rand_n = PmRandomNormal(rng, ray_unit, min_cos);
+    (*cand)[n++] = {rand_d, rand_n};
+    (*cand)[n++] = {rand_d, cur.normal};
+    (*cand)[n++] = {cur.depth, rand_n};
+  }
   (*cand)[n++] = {perturb_depth(0.1f * scale), cur.normal};
   (*cand)[n++] = {cur.depth, perturb_normal(0.3f * scale)};
   (*cand)[n++] = {perturb_depth(0.05f * scale), perturb_normal(0.15f * scale)};
@@ -257,18 +329,28 @@ int PmCandidates(const PmState& st, int x, int y, int iteration, const PmHyp& cu
   return n;
 }
 
+// True when two hypotheses are the same plane up to float rounding (neighbours that took the same
+// plane propagate it back: scoring it again cannot win).
+bool PmSamePlane(const PmHyp& a, const PmHyp& b) {
+  return a.normal == b.normal && std::abs(a.depth - b.depth) <= 1e-6f * a.depth;
+}
+
 // Candidates are scored on the pixel's selected views (a candidate's cost there is at least its
 // top_k cost over all views); the winner is then re-scored on all views, which also reselects them.
-void PmUpdatePixel(const PmState& st, int x, int y, int iteration, PmWindow* w) {
+void PmUpdatePixel(const PmState& st, int x, int y, int iteration, int scale_index, PmWindow* w) {
   const Eigen::Vector3f ray = PmRay(st, x, y);
-  PmHyp best = PmGetHyp(*st.out, x, y);
+  const PmHyp current = PmGetHyp(*st.out, x, y);
+  PmHyp best = current;
   float best_cost = st.out->cost.at(x, y);
   const uint32_t mask = st.views->at(x, y);
   std::array<PmHyp, 16> cand;
-  const int n = PmCandidates(st, x, y, iteration, best, ray, &cand);
+  const int n = PmCandidates(st, x, y, iteration, scale_index, best, ray, &cand);
   PmFillWindow(st, x, y, w);
   bool changed = false;
   for (int i = 0; i < n; ++i) {
+    bool seen = PmSamePlane(cand[i], current);
+    for (int j = 0; j < i && !seen; ++j) seen = PmSamePlane(cand[i], cand[j]);
+    if (seen) continue;
     const float c = PmCost(st, *w, ray, cand[i], mask, nullptr);
     if (c < best_cost) best = cand[i], best_cost = c, changed = true;
   }
@@ -278,19 +360,126 @@ void PmUpdatePixel(const PmState& st, int x, int y, int iteration, PmWindow* w) 
   st.views->at(x, y) = sel;
 }
 
-// colour < 0: initialisation of every pixel; else the pixels with (x + y) % 2 == colour.
-void PmSweep(const PmState& st, int colour, int iteration) {
-  const int h = st.ref->gray.height(), wd = st.ref->gray.width();
-  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+// Runs `pixel(x, y, window)` over the rows in parallel: every pixel (colour < 0) or the pixels with
+// (x + y) % 2 == colour.
+template <typename PixelFn>
+void PmForPixels(int width, int height, int colour, const PixelFn& pixel) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     PmWindow w;
     for (int y = rows.begin(); y < rows.end(); ++y) {
-      if (colour < 0) {
-        for (int x = 0; x < wd; ++x) PmInitPixel(st, x, y, &w);
-      } else {
-        for (int x = (y + colour) % 2; x < wd; x += 2) PmUpdatePixel(st, x, y, iteration, &w);
-      }
+      const int first = colour < 0 ? 0 : (y + colour) % 2, step = colour < 0 ? 1 : 2;
+      for (int x = first; x < width; x += step) pixel(x, y, &w);
     }
   });
+}
+
+// Red-black sweeps of one level; the perturbation ranges shrink from 0.5^first_scale.
+void PmIterate(const PmState& st, int iterations, int first_scale) {
+  const int w = st.gray->width(), h = st.gray->height();
+  for (int it = 0; it < iterations; ++it) {
+    for (int colour = 0; colour < 2; ++colour)
+      PmForPixels(w, h, colour,
+                  [&](int x, int y, PmWindow* win) { PmUpdatePixel(st, x, y, it, first_scale + it, win); });
+  }
+}
+
+// One pyramid level's inputs: the reference and sources scaled by 0.5^level, the domain likewise.
+struct PmLevelInput {
+  Image<float> ref_gray;
+  Camera ref_camera;
+  std::vector<Image<float>> src_gray;
+  std::vector<Camera> src_camera;
+  DepthDomain domain;
+};
+
+// Half-size image by 2x2 box averaging (odd sizes: the last column / row averages what exists).
+Image<float> PmHalve(const Image<float>& im, int w, int h) {
+  Image<float> out(w, h, 1, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float sum = 0;
+      int n = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx)
+          if (im.Contains(2 * x + dx, 2 * y + dy)) sum += im.at(2 * x + dx, 2 * y + dy), ++n;
+      out.at(x, y) = n ? sum / static_cast<float>(n)
+                       : im.at(std::min(2 * x, im.width() - 1), std::min(2 * y, im.height() - 1));
+    }
+  return out;
+}
+
+// Half-size domain: each coarse pixel searches the union of its 2x2 block's intervals.
+DepthDomain PmHalveDomain(const DepthDomain& d, int w, int h) {
+  DepthDomain out{Image<float>(w, h, 1, 0.0f), Image<float>(w, h, 1, 0.0f)};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float lo = std::numeric_limits<float>::max(), hi = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int fx = std::min(2 * x + dx, d.min_depth.width() - 1);
+          const int fy = std::min(2 * y + dy, d.min_depth.height() - 1);
+          lo = std::min(lo, d.min_depth.at(fx, fy));
+          hi = std::max(hi, d.max_depth.at(fx, fy));
+        }
+      out.min_depth.at(x, y) = lo;
+      out.max_depth.at(x, y) = hi;
+    }
+  return out;
+}
+
+// Levels: the full resolution, then halvings while at most pyramid_levels and the coarser
+// reference stays at least min_level_width_px wide.
+std::vector<PmLevelInput> PmBuildPyramid(const MvsImage& ref, const std::vector<MvsImage>& sources,
+                                         const DepthDomain& domain, const PatchMatchOptions& o) {
+  std::vector<PmLevelInput> levels(1);
+  levels[0].ref_gray = ref.gray;
+  levels[0].ref_camera = ref.camera;
+  for (const MvsImage& s : sources) {
+    levels[0].src_gray.push_back(s.gray);
+    levels[0].src_camera.push_back(s.camera);
+  }
+  levels[0].domain = domain;
+  while (static_cast<int>(levels.size()) < o.pyramid_levels) {
+    const PmLevelInput& fine = levels.back();
+    const Camera rc = fine.ref_camera.Scaled(0.5);
+    if (rc.width < o.min_level_width_px || rc.height < 8) break;
+    PmLevelInput next;
+    next.ref_camera = rc;
+    next.ref_gray = PmHalve(fine.ref_gray, rc.width, rc.height);
+    bool small = false;
+    for (size_t j = 0; j < fine.src_gray.size(); ++j) {
+      const Camera sc = fine.src_camera[j].Scaled(0.5);
+      small = small || sc.width < 2 || sc.height < 2;
+      next.src_gray.push_back(PmHalve(fine.src_gray[j], sc.width, sc.height));
+      next.src_camera.push_back(sc);
+    }
+    if (small) break;
+    next.domain = PmHalveDomain(fine.domain, rc.width, rc.height);
+    levels.push_back(std::move(next));
+  }
+  return levels;
+}
+
+PmState PmMakeState(const PmLevelInput& in, const Rigid3d& world_from_ref, const std::vector<MvsImage>& sources,
+                    const PatchMatchOptions& options, int level) {
+  PmState st;
+  st.gray = &in.ref_gray;
+  st.domain = &in.domain;
+  st.options = &options;
+  st.level = level;
+  st.k_inv = in.ref_camera.K().inverse().cast<float>();
+  st.top_k = std::min<int>(options.top_k, static_cast<int>(sources.size()));
+  st.min_cos = static_cast<float>(std::cos(options.max_normal_angle_deg * M_PI / 180.0));
+  for (size_t j = 0; j < sources.size(); ++j) {
+    const Rigid3d src_from_ref = sources[j].world_from_cam.Inverse() * world_from_ref;
+    const Eigen::Matrix3d k_src = in.src_camera[j].K();
+    PmSource ps;
+    ps.image = &in.src_gray[j];
+    ps.a = (k_src * src_from_ref.rotation.toRotationMatrix() * in.ref_camera.K().inverse()).cast<float>();
+    ps.b = (k_src * src_from_ref.translation).cast<float>();
+    st.sources.push_back(ps);
+  }
+  return st;
 }
 
 Status PmCheckInputs(const MvsImage& ref, const std::vector<MvsImage>& sources, const DepthDomain& domain) {
@@ -344,6 +533,9 @@ Status PatchMatchOptions::Check() const {
     return InvalidArgument("PatchMatch: iterations, sweep_planes, num_threads >= 0 and top_k >= 1 expected");
   if (!(max_normal_angle_deg > 0 && max_normal_angle_deg < 90))
     return InvalidArgument("PatchMatch: max_normal_angle_deg must be in (0, 90)");
+  if (pyramid_levels < 1 || min_level_width_px < 8 || fine_iterations < 0 || fine_first_scale < 0)
+    return InvalidArgument("PatchMatch: pyramid_levels >= 1, min_level_width_px >= 8, fine_iterations >= 0 and "
+                           "fine_first_scale >= 0 expected");
   return Status::Ok();
 }
 
@@ -351,39 +543,37 @@ Expected<PatchMatchResult> RunPatchMatch(const MvsImage& reference, const std::v
                                          const DepthDomain& domain, const PatchMatchOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   SEMSLAM_RETURN_IF_ERROR(PmCheckInputs(reference, sources, domain));
-  const int w = reference.gray.width(), h = reference.gray.height();
-  PatchMatchResult out;
-  out.depth = DepthImage(w, h, 1, 0.0f);
-  out.normal = Image<float>(w, h, 3, 0.0f);
-  out.cost = Image<float>(w, h, 1, kPmMaxCost);
-  PmState st;
-  st.ref = &reference;
-  st.domain = &domain;
-  st.options = &options;
-  st.out = &out;
-  Image<uint32_t> views(w, h, 1, 0u);
-  st.views = &views;
-  st.k_inv = reference.camera.K().inverse().cast<float>();
-  st.top_k = std::min<int>(options.top_k, static_cast<int>(sources.size()));
-  for (const MvsImage& s : sources) {
-    const Rigid3d src_from_ref = s.world_from_cam.Inverse() * reference.world_from_cam;
-    const Eigen::Matrix3d k_src = s.camera.K();
-    PmSource ps;
-    ps.image = &s.gray;
-    ps.a = (k_src * src_from_ref.rotation.toRotationMatrix() * reference.camera.K().inverse()).cast<float>();
-    ps.b = (k_src * src_from_ref.translation).cast<float>();
-    st.sources.push_back(ps);
-  }
   std::unique_ptr<tbb::global_control> limit;
   if (options.num_threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   static_cast<size_t>(options.num_threads));
-  PmSweep(st, -1, 0);
-  for (int it = 0; it < options.iterations; ++it) {
-    PmSweep(st, 0, it);
-    PmSweep(st, 1, it);
+  const std::vector<PmLevelInput> levels = PmBuildPyramid(reference, sources, domain, options);
+  PatchMatchResult coarse;
+  Eigen::Matrix3f coarse_k_inv = Eigen::Matrix3f::Identity();
+  for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l) {
+    const PmLevelInput& in = levels[static_cast<size_t>(l)];
+    const int w = in.ref_gray.width(), h = in.ref_gray.height();
+    PatchMatchResult out;
+    out.depth = DepthImage(w, h, 1, 0.0f);
+    out.normal = Image<float>(w, h, 3, 0.0f);
+    out.cost = Image<float>(w, h, 1, kPmMaxCost);
+    Image<uint32_t> views(w, h, 1, 0u);
+    PmState st = PmMakeState(in, reference.world_from_cam, sources, options, l);
+    st.refine_only = l + 1 < static_cast<int>(levels.size());
+    st.out = &out;
+    st.views = &views;
+    if (l + 1 == static_cast<int>(levels.size())) {
+      PmForPixels(w, h, -1, [&](int x, int y, PmWindow* win) { PmInitPixel(st, x, y, win); });
+      PmIterate(st, options.iterations, 0);
+    } else {
+      PmForPixels(w, h, -1,
+                  [&](int x, int y, PmWindow* win) { PmUpsamplePixel(st, coarse, coarse_k_inv, x, y, win); });
+      PmIterate(st, options.fine_iterations, options.fine_first_scale);
+    }
+    coarse = std::move(out);
+    coarse_k_inv = st.k_inv;
   }
-  return out;
+  return coarse;
 }
 
 }  // namespace semslam::mvs

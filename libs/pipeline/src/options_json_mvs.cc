@@ -6,7 +6,8 @@ namespace semslam::mvs {
 SEMSLAM_JSON_DEFINE_FIELDS(ViewSelectionOptions, target_baseline_ratio, min_baseline_ratio, max_baseline_ratio,
                            target_angle_deg, min_angle_deg, max_angle_deg, min_overlap, max_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PatchMatchOptions, window_radius, window_step, sigma_spatial_px, sigma_color, iterations,
-                           top_k, sweep_planes, max_normal_angle_deg, num_threads, seed)
+                           top_k, sweep_planes, max_normal_angle_deg, pyramid_levels, min_level_width_px, fine_iterations,
+                           fine_first_scale, num_threads, seed)
 SEMSLAM_JSON_DEFINE_FIELDS(ConsistencyOptions, max_cost, max_reprojection_px, max_relative_depth_diff,
                            min_consistent_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PlaneRansacOptions, inlier_threshold_m, iterations, quantile, seed)

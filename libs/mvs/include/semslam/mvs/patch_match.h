@@ -10,6 +10,12 @@
 // (propagation from 8 neighbours at distances 1 and 5), then refined by random and perturbed
 // hypotheses whose range shrinks with the iterations. Initialisation: random planes within each
 // pixel's depth domain (uniform in inverse depth), or a fronto-parallel plane sweep.
+// Coarse to fine: with pyramid_levels > 1 the images (2x2 box averages), cameras and domain are
+// halved while the reference stays at least min_level_width_px wide; the coarsest level runs the
+// initialisation and `iterations`, each finer level starts every pixel from its parent's plane
+// (cut by the pixel's ray, scored on all views) and runs fine_iterations of propagation and
+// perturbation only (no hypotheses drawn from the whole domain), the perturbation ranges from
+// 0.5^fine_first_scale. The window keeps its size in pixels at every level.
 // Deterministic for a seed, whatever the number of threads.
 #pragma once
 
@@ -31,6 +37,10 @@ struct PatchMatchOptions {
   int top_k = 2;               // views averaged per hypothesis (clamped to the source count)
   int sweep_planes = 0;        // > 0: fronto-parallel plane-sweep initialisation with this many depths
   double max_normal_angle_deg = 75.0;  // random normals within this angle of the viewing ray
+  int pyramid_levels = 3;      // coarse to fine: at most this many levels (1: full resolution only) ...
+  int min_level_width_px = 160;  // ... while the coarsest reference is at least this wide
+  int fine_iterations = 1;     // iterations on each finer level
+  int fine_first_scale = 2;    // perturbation ranges there start at 0.5^this of the coarsest level's
   int num_threads = 0;         // 0: all cores
   uint64_t seed = 1;
   Status Check() const;
