@@ -1,5 +1,6 @@
 #include "semslam/mvs/consistency.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -8,6 +9,22 @@
 namespace semslam::mvs {
 namespace {
 
+// The other view's depth at a sub-pixel position: bilinear where the 4 surrounding pixels all
+// have depth within 1 % of each other (one surface), else the nearest pixel's (0: none).
+float ConsistDepthAt(const DepthImage& depth, double u, double v) {
+  const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < depth.width() && y0 + 1 < depth.height()) {
+    const float a = depth.at(x0, y0), b = depth.at(x0 + 1, y0), c = depth.at(x0, y0 + 1), d = depth.at(x0 + 1, y0 + 1);
+    const float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
+    if (lo > 0 && hi - lo <= 0.01f * lo) {
+      const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
+      return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+    }
+  }
+  const int x = static_cast<int>(std::lround(u)), y = static_cast<int>(std::lround(v));
+  return depth.Contains(x, y) ? depth.at(x, y) : 0.0f;
+}
+
 // True when `other` agrees with reference depth d at pixel (x, y) (forward-backward reprojection).
 bool ConsistAgrees(const PosedDepth& ref, const PosedDepth& other, const Rigid3d& other_from_ref,
                    const Rigid3d& ref_from_other, int x, int y, double d, const ConsistencyOptions& o) {
@@ -15,9 +32,7 @@ bool ConsistAgrees(const PosedDepth& ref, const PosedDepth& other, const Rigid3d
   if (!p_ref) return false;
   const auto uv = other.camera.Project(other_from_ref * *p_ref);
   if (!uv) return false;
-  const int u = static_cast<int>(std::lround((*uv)(0))), v = static_cast<int>(std::lround((*uv)(1)));
-  if (!other.depth.Contains(u, v)) return false;
-  const float d_other = other.depth.at(u, v);
+  const float d_other = ConsistDepthAt(other.depth, (*uv)(0), (*uv)(1));
   if (!(d_other > 0)) return false;
   const auto p_other = other.camera.Backproject(*uv, d_other);
   if (!p_other) return false;

@@ -184,7 +184,9 @@ float PmViewCost(const PmWindow& w, const PmSource& s, const Eigen::Vector3f& m,
   return std::clamp(1.0f - cov / std::sqrt(vs * w.var), 0.0f, kPmMaxCost);
 }
 
-// Multi-view cost: the mean of the top_k lowest view costs. With a view mask (per-pixel view
+// Multi-view cost: the mean of the top_k lowest view costs, over the views the warped window falls
+// inside when fewer than top_k do (a pixel near the border seen by one source is matched in that
+// one: two-view stereo, left to the cost limit and the geometric consistency). With a view mask (per-pixel view
 // selection) only the masked views are evaluated and averaged; without one (mask 0) every view is
 // evaluated and *selected receives the mask of the top_k views.
 float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, const PmHyp& h, uint32_t mask,
@@ -201,13 +203,18 @@ float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, c
     return sum / static_cast<float>(count);
   }
   std::array<std::pair<float, int>, kPmMaxViews> costs{};
-  for (int j = 0; j < n; ++j) costs[j] = {PmViewCost(w, st.sources[j], m, plane_c), j};
-  std::partial_sort(costs.begin(), costs.begin() + st.top_k, costs.begin() + n);
+  int seen = 0;  // views the warped window falls inside
+  for (int j = 0; j < n; ++j) {
+    costs[j] = {PmViewCost(w, st.sources[j], m, plane_c), j};
+    seen += costs[j].first < kPmMaxCost ? 1 : 0;
+  }
+  const int k = std::max(1, std::min(st.top_k, seen));
+  std::partial_sort(costs.begin(), costs.begin() + k, costs.begin() + n);
   float sum = 0;
   uint32_t sel = 0;
-  for (int j = 0; j < st.top_k; ++j) sum += costs[j].first, sel |= 1u << costs[j].second;
+  for (int j = 0; j < k; ++j) sum += costs[j].first, sel |= 1u << costs[j].second;
   if (selected) *selected = sel;
-  return sum / static_cast<float>(st.top_k);
+  return sum / static_cast<float>(k);
 }
 
 bool PmNormalOk(const Eigen::Vector3f& n, const Eigen::Vector3f& ray_unit, float min_cos) {

@@ -1,6 +1,7 @@
 // Filtering of PatchMatch depth maps: the photometric cost limit, and geometric consistency by
 // forward-backward reprojection: a reference pixel p with depth d is back-projected, projected into
-// another view's depth map, that view's depth at the nearest pixel is back-projected and projected
+// another view's depth map, that view's depth there (bilinear where the 4 pixels around hold one
+// surface, within 1 % of each other; else the nearest pixel's) is back-projected and projected
 // into the reference again at p'; the view agrees when |p - p'| <= max_reprojection_px and the
 // depths differ by at most max_relative_depth_diff * d. A pixel is kept when at least
 // min_consistent_views views agree.

@@ -3,7 +3,8 @@
 // hypothesis in one source view is 1 - NCC over a window sampled with a step, each sample
 // weighted bilaterally (distance to the centre and intensity difference to the centre pixel),
 // the window warped by the plane's homography; the multi-view cost is the mean of the top_k
-// lowest view costs (per-pixel view selection: occluded or mismatched views drop out; candidate
+// lowest view costs, or of the views that see the window where fewer than top_k do (per-pixel
+// view selection: occluded or mismatched views drop out; candidate
 // hypotheses are scored on the pixel's current top_k views only and the winner is re-scored on all
 // views, which reselects them). Pixels of
 // one checkerboard colour are updated in parallel (TBB) from the other colour's hypotheses
@@ -38,7 +39,7 @@ struct PatchMatchOptions {
   int sweep_planes = 0;        // > 0: fronto-parallel plane-sweep initialisation with this many depths
   double max_normal_angle_deg = 75.0;  // random normals within this angle of the viewing ray
   int pyramid_levels = 3;      // coarse to fine: at most this many levels (1: full resolution only) ...
-  int min_level_width_px = 160;  // ... while the coarsest reference is at least this wide
+  int min_level_width_px = 80;  // ... while the coarsest reference is at least this wide
   int fine_iterations = 1;     // iterations on each finer level
   int fine_first_scale = 2;    // perturbation ranges there start at 0.5^this of the coarsest level's
   int num_threads = 0;         // 0: all cores
