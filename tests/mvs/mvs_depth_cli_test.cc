@@ -73,11 +73,13 @@ TEST(MvsDepthCli, WritesDepthNormalsRunJsonAndMetricsForASyntheticSurvey) {
   }
   const nlohmann::json& m = run["results"]["depth_metrics"];
   ASSERT_TRUE(m.is_object());
-  // End to end with 3 iterations and the first keyframe on the global range (83-85 % here); the
-  // >= 85 % bar of one keyframe on the dynamic domain is PatchMatch.RecoversTerrainDepth...'s.
-  EXPECT_GE(m["within_1pct"].get<double>(), 0.8);
+  // End to end with 3 iterations and the first keyframe on the global range (89.6 % within 1 %,
+  // density 77.6 % after the consistency filter here: the first and last keyframes' trailing /
+  // leading strips are seen by no other keyframe); the >= 85 % bar of one keyframe on the dynamic
+  // domain is PatchMatch.RecoversTerrainDepth...'s.
+  EXPECT_GE(m["within_1pct"].get<double>(), 0.85);
   EXPECT_LE(m["outlier_rate"].get<double>(), 0.02);
-  EXPECT_GE(m["density"].get<double>(), 0.5);
+  EXPECT_GE(m["density"].get<double>(), 0.7);
   EXPECT_TRUE(fs::exists(out / "depth_metrics.csv"));
   EXPECT_TRUE(fs::exists(out / "depth_metrics.md"));
   // The options block is a valid --config for the same tool.
