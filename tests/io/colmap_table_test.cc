@@ -209,6 +209,38 @@ std::vector<std::vector<std::string>> ParseCsv(const std::string& s) {
   return rows;
 }
 
+// COLMAP's dense array layout: "w&h&c&" then float32 little-endian, channel-planar, row-major.
+TEST(ColmapDenseArray, LayoutMatchesColmapAndRoundTripsExactly) {
+  const auto dir = ScratchDir();
+  Image<float> normal(3, 2, 3, 0.0f);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x)
+      for (int c = 0; c < 3; ++c) normal.at(x, y, c) = static_cast<float>(100 * c + 10 * y + x) + 0.25f;
+  ASSERT_TRUE(io::WriteColmapDenseArray(dir / "n.geometric.bin", normal).ok());
+  const std::string bytes = ReadFileToString(dir / "n.geometric.bin").value();
+  ASSERT_EQ(bytes.substr(0, 6), "3&2&3&");
+  ASSERT_EQ(bytes.size(), 6u + 18u * 4u);
+  float v = 0;
+  std::memcpy(&v, bytes.data() + 6 + 4 * 4, 4);  // channel 0, row 1, column 1
+  EXPECT_EQ(v, 11.25f);
+  std::memcpy(&v, bytes.data() + 6 + 4 * (6 + 2), 4);  // channel 1, row 0, column 2
+  EXPECT_EQ(v, 102.25f);
+  auto back = io::ReadColmapDenseArray(dir / "n.geometric.bin");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(*back == normal);
+  DepthImage depth(4, 3, 1, 0.0f);
+  depth.at(2, 1) = 61.5f;
+  ASSERT_TRUE(io::WriteColmapDenseArray(dir / "d.bin", depth).ok());
+  EXPECT_TRUE(io::ReadColmapDenseArray(dir / "d.bin").value() == depth);
+  // A header that does not match the data, and a missing header, name the file.
+  ASSERT_TRUE(AtomicWriteString(dir / "bad.bin", "4&3&1&" + std::string(8, '\0')).ok());
+  auto bad = io::ReadColmapDenseArray(dir / "bad.bin");
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("bad.bin"), std::string::npos);
+  ASSERT_TRUE(AtomicWriteString(dir / "text.bin", "hello").ok());
+  EXPECT_EQ(io::ReadColmapDenseArray(dir / "text.bin").status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(ResultTable, FormatsAndRoundTrips) {
   const ResultTable t = SampleTable();
   ResultTable bad({"a", "b"});

@@ -512,4 +512,53 @@ Status WriteColmapModel(const fs::path& dir, const ColmapModel& model, bool bina
   return AtomicWriteString(dir / ("points3D" + ext), pts);
 }
 
+Expected<Image<float>> ReadColmapDenseArray(const std::filesystem::path& path) {
+  SEMSLAM_ASSIGN_OR_RETURN(const std::string data, ReadFileToString(path));
+  int64_t dims[3] = {0, 0, 0};
+  size_t pos = 0;
+  for (int64_t& d : dims) {
+    const size_t amp = data.find('&', pos);
+    if (amp == std::string::npos || amp == pos || amp - pos > 9 || !ParseInt64(data.substr(pos, amp - pos), &d) ||
+        d < 1)
+      return InvalidArgument(path.string() + ": expected a COLMAP array header \"width&height&channels&\"");
+    pos = amp + 1;
+  }
+  const auto count = static_cast<uint64_t>(dims[0]) * static_cast<uint64_t>(dims[1]) * static_cast<uint64_t>(dims[2]);
+  if (dims[2] > 64 || count * sizeof(float) != data.size() - pos)
+    return InvalidArgument(path.string() + ": COLMAP array header " + std::to_string(dims[0]) + "x" +
+                           std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " does not match the " +
+                           std::to_string(data.size() - pos) + " data bytes");
+  const int w = static_cast<int>(dims[0]), h = static_cast<int>(dims[1]), c = static_cast<int>(dims[2]);
+  Image<float> image(w, h, c, 0.0f);
+  const size_t plane = static_cast<size_t>(w) * static_cast<size_t>(h);
+  for (int ch = 0; ch < c; ++ch)
+    for (size_t i = 0; i < plane; ++i) {
+      uint32_t bits = 0;
+      const auto* b = reinterpret_cast<const unsigned char*>(data.data() + pos + (ch * plane + i) * 4);
+      bits = static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
+             static_cast<uint32_t>(b[3]) << 24;
+      float v = 0;
+      std::memcpy(&v, &bits, 4);
+      image.data()[i * static_cast<size_t>(c) + static_cast<size_t>(ch)] = v;
+    }
+  return image;
+}
+
+Status WriteColmapDenseArray(const std::filesystem::path& path, const Image<float>& image) {
+  if (image.empty()) return InvalidArgument(path.string() + ": empty image for a COLMAP array");
+  std::string out = std::to_string(image.width()) + "&" + std::to_string(image.height()) + "&" +
+                    std::to_string(image.channels()) + "&";
+  const size_t plane = image.num_pixels(), c = static_cast<size_t>(image.channels());
+  const size_t header = out.size();
+  out.resize(header + plane * c * 4);
+  for (size_t ch = 0; ch < c; ++ch)
+    for (size_t i = 0; i < plane; ++i) {
+      uint32_t bits = 0;
+      std::memcpy(&bits, &image.data()[i * c + ch], 4);
+      char* b = &out[header + (ch * plane + i) * 4];
+      for (int k = 0; k < 4; ++k) b[k] = static_cast<char>((bits >> (8 * k)) & 0xFF);
+    }
+  return AtomicWriteString(path, out);
+}
+
 }  // namespace semslam::io

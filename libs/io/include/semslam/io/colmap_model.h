@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "semslam/core/image.h"
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 
@@ -54,5 +55,12 @@ struct ColmapModel {
 // Reads a model folder holding cameras/images/points3D as .bin or .txt (binary preferred).
 Expected<ColmapModel> ReadColmapModel(const std::filesystem::path& dir);
 Status WriteColmapModel(const std::filesystem::path& dir, const ColmapModel& model, bool binary);
+
+// COLMAP's dense arrays (stereo/depth_maps/<image>.{photometric,geometric}.bin, normal_maps/...):
+// the text header "width&height&channels&", then width * height * channels little-endian float32,
+// channel by channel, each row-major (COLMAP's mvs::Mat). Depth: z-depth, 0 = none; normals: 3
+// channels in the camera frame. Reading checks that the header's size matches the file's exactly.
+Expected<Image<float>> ReadColmapDenseArray(const std::filesystem::path& path);
+Status WriteColmapDenseArray(const std::filesystem::path& path, const Image<float>& image);
 
 }  // namespace semslam::io
