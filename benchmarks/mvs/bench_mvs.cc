@@ -7,12 +7,15 @@
 //      mean error, density) over three flying heights and three relief levels scaled to the
 //      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
 //      global range side by side, printed beside 004's own numbers.
-// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--table] [--table_width W]
+// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N]
+//                  [--no_single_thread] [--table] [--table_width W]
+// (--levels / --fine_iterations: PatchMatchOptions::pyramid_levels / fine_iterations; default theirs.)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -35,7 +38,8 @@ using namespace semslam;  // benchmark main file, not a library
 
 struct BenchArgs {
   int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
-  bool table = false;
+  int levels = -1, fine_iterations = -1;  // -1: PatchMatchOptions' defaults
+  bool table = false, single_thread = true;
 };
 
 struct BenchScene {
@@ -87,6 +91,9 @@ std::vector<mvs::MvsImage> SelectSources(const BenchScene& s, size_t ref, double
   return out;
 }
 
+// Process CPU seconds (all threads): the shared machine's load inflates wall time, not this.
+double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -97,7 +104,8 @@ eval::DepthMetrics Score(const DepthImage& est, const DepthImage& gt) {
 }
 
 // StereoSGBM on a rectified pair: the reference camera and one shifted by `baseline` along its x axis.
-void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double* seconds, eval::DepthMetrics* m) {
+void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double* seconds, double* cpu_seconds,
+             eval::DepthMetrics* m) {
   const synth::Renderer renderer(s.setup.scene);
   const synth::RenderCamera cam(s.setup.camera);
   const Rigid3d left = s.images[ref].world_from_cam;
@@ -117,13 +125,16 @@ void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double*
   const int max_disp = (static_cast<int>(std::ceil(f * baseline / 20.0 / 16.0)) + 1) * 16;  // down to 20 m
   auto sgbm = cv::StereoSGBM::create(0, max_disp, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_HH4);
   cv::Mat disp;
-  std::vector<double> times;
+  std::vector<double> times, cpu;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = CpuSeconds();
     Stopwatch sw;
     sgbm->compute(lm, rm, disp);
     times.push_back(sw.ElapsedSeconds());
+    cpu.push_back(CpuSeconds() - c0);
   }
   *seconds = Median(times);
+  *cpu_seconds = Median(cpu);
   DepthImage d(w, h, 1, 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -131,6 +142,14 @@ void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double*
       if (dv > 0) d.at(x, y) = static_cast<float>(f * baseline / dv);
     }
   *m = Score(d, s.depth[ref]);
+}
+
+mvs::PatchMatchOptions PatchMatchOptionsFor(const BenchArgs& a) {
+  mvs::PatchMatchOptions o;
+  o.iterations = a.iterations;
+  if (a.levels >= 1) o.pyramid_levels = a.levels;
+  if (a.fine_iterations >= 0) o.fine_iterations = a.fine_iterations;
+  return o;
 }
 
 void PrintMetricsRow(const std::string& name, const eval::DepthMetrics& m) {
@@ -142,32 +161,41 @@ void SpeedSection(const BenchArgs& a) {
   const BenchScene s = MakeScene(a.width, a.height, 60.0, 18.0, 13);
   const size_t ref = 6;
   const std::vector<mvs::MvsImage> src = SelectSources(s, ref, 60.0);
-  mvs::PatchMatchOptions o;
-  o.iterations = a.iterations;
+  mvs::PatchMatchOptions o = PatchMatchOptionsFor(a);
   const mvs::DepthDomain dom = mvs::GlobalDomain(a.width, a.height, 20.0, 200.0);
-  std::vector<double> t_tbb, t_one;
+  std::vector<double> t_tbb, t_one, c_tbb, c_one;
   mvs::PatchMatchResult res;
   for (int i = 0; i < a.reps; ++i) {
     o.num_threads = 0;
+    double c0 = CpuSeconds();
     Stopwatch sw;
     res = mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_tbb.push_back(sw.ElapsedSeconds());
+    c_tbb.push_back(CpuSeconds() - c0);
+    if (!a.single_thread) continue;
     o.num_threads = 1;
+    c0 = CpuSeconds();
     sw.Restart();
     (void)mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_one.push_back(sw.ElapsedSeconds());
+    c_one.push_back(CpuSeconds() - c0);
   }
   const eval::DepthMetrics pm = Score(mvs::ApplyCostLimit(res.depth, res.cost, 0.5), s.depth[ref]);
-  double sgbm_s = 0;
+  double sgbm_s = 0, sgbm_cpu = 0;
   eval::DepthMetrics sg;
-  RunSgbm(s, ref, 12.0, a.reps, &sgbm_s, &sg);
+  RunSgbm(s, ref, 12.0, a.reps, &sgbm_s, &sgbm_cpu, &sg);
   std::printf("## Speed: %dx%d, %zu source views, %d iterations, median of %d runs (global range 20-200 m)\n\n",
               a.width, a.height, src.size(), a.iterations, a.reps);
-  std::printf("| method | s per keyframe | vs StereoSGBM |\n|---|---|---|\n");
-  std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx |\n", Median(t_tbb), Median(t_tbb) / sgbm_s);
-  std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx |\n", Median(t_one), Median(t_one) / sgbm_s);
-  std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x |\n", sgbm_s);
-  std::printf("\nTBB speed-up over one thread: %.2fx\n\n", Median(t_one) / Median(t_tbb));
+  std::printf("| method | s per keyframe | vs StereoSGBM | CPU s | CPU vs StereoSGBM |\n|---|---|---|---|---|\n");
+  std::printf("| mvs PatchMatch, TBB (all cores) | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_tbb),
+              Median(t_tbb) / sgbm_s, Median(c_tbb), Median(c_tbb) / sgbm_cpu);
+  if (a.single_thread)
+    std::printf("| mvs PatchMatch, 1 thread | %.3f | %.2fx | %.3f | %.2fx |\n", Median(t_one),
+                Median(t_one) / sgbm_s, Median(c_one), Median(c_one) / sgbm_cpu);
+  std::printf("| OpenCV StereoSGBM (HH4, 1 rectified pair, 12 m) | %.3f | 1.00x | %.3f | 1.00x |\n", sgbm_s,
+              sgbm_cpu);
+  if (a.single_thread) std::printf("\nTBB speed-up over one thread: %.2fx\n", Median(t_one) / Median(t_tbb));
+  std::printf("\n");
   std::printf("| depth of the same reference | within 1 %% | out %% | RMSE m | mean m | dens %% |\n");
   std::printf("|---|---|---|---|---|---|\n");
   PrintMetricsRow("mvs PatchMatch (cost <= 0.5)", pm);
@@ -192,8 +220,7 @@ void TableSection(const BenchArgs& a) {
     const BenchScene s = MakeScene(w, h, c.altitude, c.hill, 13);
     const size_t ref = 6;
     const auto src = SelectSources(s, ref, c.altitude);
-    mvs::PatchMatchOptions o;
-    o.iterations = a.iterations;
+    const mvs::PatchMatchOptions o = PatchMatchOptionsFor(a);
     const auto sparse = mvs::PointsFromDepth(s.depth[ref + 2], s.setup.camera, s.images[ref + 2].world_from_cam, 8);
     const auto plane = mvs::FitPlaneRansac(sparse, {}).value();
     const double dmin = 0.3 * c.altitude, dmax = 3.0 * c.altitude;
@@ -224,6 +251,9 @@ int main(int argc, char** argv) {
     else if (k == "--iterations") a.iterations = next();
     else if (k == "--table") a.table = true;
     else if (k == "--table_width") a.table_width = next();
+    else if (k == "--levels") a.levels = next();
+    else if (k == "--fine_iterations") a.fine_iterations = next();
+    else if (k == "--no_single_thread") a.single_thread = false;
     else {
       std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
       return 2;
