@@ -58,6 +58,7 @@ semslam_add_fuzz_target(pose_per_frame SOURCE targets/pose_per_frame.cc DEPS sem
 semslam_add_fuzz_target(ply SOURCE targets/ply.cc DEPS semslam::io)
 semslam_add_fuzz_target(colmap_text SOURCE targets/colmap.cc DEPS semslam::io DEFINES SEMSLAM_FUZZ_EXT=".txt")
 semslam_add_fuzz_target(colmap_binary SOURCE targets/colmap.cc DEPS semslam::io DEFINES SEMSLAM_FUZZ_EXT=".bin")
+semslam_add_fuzz_target(colmap_dense SOURCE targets/colmap_dense.cc DEPS semslam::io)
 semslam_add_fuzz_target(calibration_yaml SOURCE targets/calibration_yaml.cc DEPS semslam::io)
 semslam_add_fuzz_target(imu_csv SOURCE targets/imu_csv.cc DEPS semslam::io)
 semslam_add_fuzz_target(label_csv SOURCE targets/label_csv.cc DEPS semslam::core)
