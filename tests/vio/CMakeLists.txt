@@ -23,3 +23,7 @@ if(TARGET semslam_synth)
   semslam_add_test(vio_imu_test SOURCES imu_test.cc DEPS semslam::vio semslam::synth Ceres::ceres)
   target_include_directories(vio_imu_test PRIVATE ${PROJECT_SOURCE_DIR}/libs/vio/src)
 endif()
+# VIO against VO on a short synthetic RGB-D + IMU sequence (160x120), with a dark stretch.
+if(TARGET semslam_eval_trajectory AND TARGET semslam_synth)
+  semslam_add_test(vio_inertial_test SOURCES inertial_sequence_test.cc DEPS semslam::vio semslam::synth semslam::eval_trajectory semslam::io semslam::io_image)
+endif()

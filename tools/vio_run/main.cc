@@ -1,6 +1,7 @@
-// vio_run: RGB-D odometry over a dataset folder.
-//   vio_run --dataset PATH --out DIR [--config FILE] [--seed S]
-// Writes DIR/trajectory.txt (TUM, one pose per input frame, world_from_cam), keyframes.txt,
+// vio_run: RGB-D (visual-inertial with --imu auto|on) odometry over a dataset folder.
+//   vio_run --dataset PATH --out DIR [--config FILE] [--seed S] [--imu auto|on|off]
+// Writes DIR/trajectory.txt (TUM, one pose per input frame, world_from_cam), odometry.txt (the
+// causal estimate), keyframes.txt,
 // timings.csv, features.csv, tracking.txt and run.json.
 #include "semslam/core/memory.h"
 #include "semslam/pipeline/vio_tool.h"
@@ -17,7 +18,7 @@ int Main(int argc, char** argv) {
   std::string dataset = o.dataset.string(), out = o.out_dir.string(), labels = o.labels_dir.string();
   std::string detector = vio::DetectorTypeName(o.odometry.tracker.detector);
 
-  CLI::App app{"RGB-D odometry (FAST + KLT front-end, Ceres sliding window) over a dataset folder"};
+  CLI::App app{"RGB-D / visual-inertial odometry (FAST + KLT front-end, Ceres sliding window) over a dataset folder"};
   tool.AddStandardFlags(app);
   app.add_option("--dataset", dataset, "dataset folder (any layout the datasets library reads)")
       ->required(o.dataset.empty());
@@ -26,6 +27,8 @@ int Main(int argc, char** argv) {
   app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
   app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
   app.add_option("--max_frames", o.max_frames, "at most this many frames (0: all)")->capture_default_str();
+  app.add_option("--imu", o.imu, "auto (visual-inertial when the dataset has IMU samples), on or off")
+      ->capture_default_str();
   app.add_option("--layout", o.layout, "dataset layout or auto")->capture_default_str();
   app.add_option("--detector", detector, "fast, shi_tomasi or orb")->capture_default_str();
   app.add_option("--max_features", o.odometry.tracker.max_features, "target number of tracked features")

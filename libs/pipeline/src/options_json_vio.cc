@@ -91,7 +91,8 @@ void to_json(nlohmann::json& j, const VioRunOptions& o) {
        {"pose_frame", o.pose_frame},
        {"depth_noise_source", o.depth_noise_source},
        {"noise_free_sigma0_m", o.noise_free_sigma0_m},
-       {"noise_free_k_per_m", o.noise_free_k_per_m}};
+       {"noise_free_k_per_m", o.noise_free_k_per_m},
+       {"imu", o.imu}};
   const nlohmann::json odometry = o.odometry;
   for (const char* section : kOdometrySections) j[section] = odometry.at(section);
   j["pose"].erase("depth_noise");
@@ -125,6 +126,7 @@ void from_json(const nlohmann::json& j, VioRunOptions& o) {
   j.at("depth_noise_source").get_to(o.depth_noise_source);
   j.at("noise_free_sigma0_m").get_to(o.noise_free_sigma0_m);
   j.at("noise_free_k_per_m").get_to(o.noise_free_k_per_m);
+  j.at("imu").get_to(o.imu);
   const nlohmann::json odometry = {{"tracker", j.at("tracker")},
                                    {"depth", j.at("depth")},
                                    {"pose", WithSharedDepthNoise(j, "pose")},
@@ -142,6 +144,25 @@ nlohmann::json VioTimingJson(const TimingSummary& t) {
   nlohmann::json j = t;
   j.erase("min_ms");
   return j;
+}
+
+// run.json "results.imu_initialization": whether and when (frame index, seconds from the first
+// frame) the visual-inertial initialization passed, its attempts, the last failure's reason, and
+// the estimate (gravity, gyroscope bias, excitation) of the successful (or last) attempt.
+nlohmann::json VioImuInitializationJson(const VioSummary& s) {
+  const ImuInitializationInfo& i = s.imu_initialization;
+  const ImuInitializationResult& r = i.result;
+  auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  return {{"initialized", i.initialized},
+          {"attempts", i.attempts},
+          {"frame_index", i.frame_index},
+          {"time_s", s.imu_initialization_time_s},
+          {"last_failure", i.last_failure},
+          {"gravity_world", vec(r.gravity_world)},
+          {"gyro_bias", vec(r.gyro_bias)},
+          {"rotation_deg", r.rotation_deg},
+          {"accel_std_m_s2", r.accel_std_m_s2},
+          {"unconstrained_gravity_m_s2", r.unconstrained_gravity_m_s2}};
 }
 
 }  // namespace
@@ -169,7 +190,10 @@ void to_json(nlohmann::json& j, const VioSummary& s) {
        {"total_ms", VioTimingJson(s.total)},
        {"mean_features", s.mean_features},
        {"mean_inliers", s.mean_inliers},
-       {"frames_with_mask", s.frames_with_mask}};
+       {"frames_with_mask", s.frames_with_mask},
+       {"inertial_frames", s.inertial_frames},
+       {"imu_used", s.imu_used},
+       {"imu_initialization", VioImuInitializationJson(s)}};
 }
 
 }  // namespace semslam::vio

@@ -6,6 +6,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "semslam/core/check.h"
 #include "semslam/core/timer.h"
 
 namespace semslam::vio {
@@ -20,12 +21,22 @@ Status KeyframeOptions::Check() const {
   return Status::Ok();
 }
 
+Status OdometryImuOptions::Check() const {
+  std::string error;
+  if (!preintegration.IsValid(&error)) return InvalidArgument("imu.preintegration: " + error);
+  if (!initialization.IsValid(&error)) return InvalidArgument("imu.initialization: " + error);
+  if (init_min_keyframes < 3) return InvalidArgument("imu.init_min_keyframes must be >= 3");
+  if (!(max_inertial_s >= 0)) return InvalidArgument("imu.max_inertial_s must be >= 0");
+  return Status::Ok();
+}
+
 Status OdometryOptions::Check() const {
   SEMSLAM_RETURN_IF_ERROR(tracker.Check());
   SEMSLAM_RETURN_IF_ERROR(depth.Check());
   SEMSLAM_RETURN_IF_ERROR(pose.Check());
   SEMSLAM_RETURN_IF_ERROR(window.Check());
   SEMSLAM_RETURN_IF_ERROR(keyframe.Check());
+  SEMSLAM_RETURN_IF_ERROR(imu.Check());
   if (min_init_features < 4) return InvalidArgument("min_init_features must be >= 4");
   return Status::Ok();
 }
@@ -40,6 +51,8 @@ const char* TrackingStateName(TrackingState state) {
       return "LOST";
     case TrackingState::kReinitialized:
       return "REINITIALIZED";
+    case TrackingState::kInertial:
+      return "INERTIAL";
   }
   return "?";
 }
@@ -66,6 +79,14 @@ struct RgbdOdometry::Impl {
   size_t frames_since_kf = 0;
   std::vector<FrameRecord> records;
   std::map<uint64_t, size_t> keyframes;  // keyframe id -> frame index
+  // Visual-inertial mode (SetImu).
+  bool has_imu = false;
+  ImuSamples imu;
+  Rigid3d imu_from_cam;
+  ImuInitializationInfo imu_info;
+  std::map<uint64_t, int64_t> kf_t;  // keyframe id -> stamp
+  int64_t cur_t = 0;                 // stamp of the frame being processed
+  std::optional<int64_t> inertial_since;  // first frame of the current vision failure
 
   Impl(const OdometryOptions& o, const Camera& c)
       : options(o),
@@ -80,7 +101,9 @@ struct RgbdOdometry::Impl {
     for (double d : depths) with_depth += d > 0 ? 1 : 0;
     if (with_depth < options.min_init_features) return false;
     window.Reset();
+    window.DisableImu();  // VIO resumes after the next successful initialization
     window.AddKeyframe(index, pose, {});
+    kf_t[index] = cur_t;
     for (size_t i = 0; i < features.size(); ++i) {
       if (depths[i] <= 0) continue;
       const Eigen::Vector3d p_cam = depths[i] * Eigen::Vector3d(features[i].xy.x(), features[i].xy.y(), 1.0);
@@ -110,6 +133,12 @@ struct RgbdOdometry::Impl {
   void RemoveOutliers(const PoseEstimate& est);
   bool NeedKeyframe(const Rigid3d& pose, const PoseEstimate& est) const;
   void AddKeyframe(size_t index, const PoseEstimate& est, Rigid3d* pose);
+  // IMU: the camera pose at t_ns predicted from the last keyframe's state (VIO active only).
+  std::optional<Rigid3d> ImuPredict(int64_t t_ns) const;
+  bool VioActive() const { return window.imu_enabled() && window.KeyframeImuState(last_kf).has_value(); }
+  void LinkNewKeyframe(uint64_t id);
+  void TryInitializeImu(size_t index);
+  bool TrackInertial(size_t index, Rigid3d* pose, FrameResult* res);
 
   // The current frame (valid during Process).
   std::vector<Feature> features;
@@ -172,6 +201,7 @@ PoseEstimate RgbdOdometry::Impl::TrackPose(size_t index, FrameResult* res) {
   Stopwatch watch;
   Rigid3d guess = last_pose;
   if (have_prev) guess = last_pose * (prev_pose.Inverse() * last_pose);
+  if (const auto predicted = ImuPredict(cur_t)) guess = *predicted;
   corr.clear();
   corr_feature.clear();
   for (size_t i = 0; i < features.size(); ++i) {
@@ -243,6 +273,8 @@ void RgbdOdometry::Impl::AddKeyframe(size_t index, const PoseEstimate& est, Rigi
     obs.emplace_back(features[i].id, o);
   }
   window.AddKeyframe(index, *pose, obs);
+  kf_t[index] = cur_t;
+  LinkNewKeyframe(index);
   for (size_t i = 0; i < features.size(); ++i) {
     if (depths[i] <= 0 || outlier_set.count(features[i].id) || window.FindLandmark(features[i].id) != nullptr)
       continue;
@@ -256,6 +288,90 @@ void RgbdOdometry::Impl::AddKeyframe(size_t index, const PoseEstimate& est, Rigi
   if (window.HasKeyframe(index)) *pose = window.keyframe_poses().at(index);
   keyframes[index] = index;
   SetKeyframeReference(index, tracker.features());
+  if (has_imu && !window.imu_enabled()) TryInitializeImu(index);
+}
+
+std::optional<Rigid3d> RgbdOdometry::Impl::ImuPredict(int64_t t_ns) const {
+  if (!window.imu_enabled()) return std::nullopt;
+  const auto state = window.KeyframeImuState(last_kf);
+  const auto t0 = kf_t.find(last_kf);
+  if (!state || t0 == kf_t.end() || t_ns <= t0->second) return std::nullopt;
+  auto pre = PreintegrateBetween(imu, t0->second, t_ns, options.imu.preintegration, state->bias);
+  if (!pre.ok()) return std::nullopt;
+  return PredictImuState(*pre, *state, window.gravity_world()).world_from_imu * imu_from_cam;
+}
+
+// The new keyframe `id` (already in the window, last_kf still the previous one): its speed-bias
+// state predicted by the IMU and the IMU factor from the previous keyframe.
+void RgbdOdometry::Impl::LinkNewKeyframe(uint64_t id) {
+  if (!window.imu_enabled()) return;
+  const auto state = window.KeyframeImuState(last_kf);
+  const auto t0 = kf_t.find(last_kf);
+  if (!state || t0 == kf_t.end() || !window.HasKeyframe(last_kf) || last_kf >= id) return;
+  auto pre = PreintegrateBetween(imu, t0->second, cur_t, options.imu.preintegration, state->bias);
+  if (!pre.ok()) return;
+  const ImuState predicted = PredictImuState(*pre, *state, window.gravity_world());
+  window.SetSpeedBias(id, predicted.velocity_world, state->bias);
+  window.AddImuFactor(last_kf, id, std::move(*pre));
+}
+
+// Depth-aided initialization over the window's keyframes; on success the window becomes
+// visual-inertial in place (poses unchanged, gravity in their world frame).
+void RgbdOdometry::Impl::TryInitializeImu(size_t index) {
+  const auto& poses = window.keyframe_poses();
+  if (static_cast<int>(poses.size()) < options.imu.init_min_keyframes) return;
+  std::vector<uint64_t> ids;
+  std::vector<Rigid3d> world_from_cam;
+  std::vector<ImuPreintegration> pres;
+  for (const auto& [id, pose] : poses) {
+    const auto t = kf_t.find(id);
+    if (t == kf_t.end()) return;
+    if (!ids.empty()) {
+      auto pre = PreintegrateBetween(imu, kf_t.at(ids.back()), t->second, options.imu.preintegration, ImuBias());
+      if (!pre.ok()) return;
+      pres.push_back(std::move(*pre));
+    }
+    ids.push_back(id);
+    world_from_cam.push_back(pose);
+  }
+  ++imu_info.attempts;
+  imu_info.result = InitializeVisualInertial(world_from_cam, &pres, imu_from_cam, options.imu.initialization);
+  const ImuInitializationResult& r = imu_info.result;
+  if (!r.success) {
+    imu_info.last_failure = r.reason;
+    return;
+  }
+  window.EnableImu(r.gravity_world, imu_from_cam);
+  ImuBias bias;
+  bias.gyro = r.gyro_bias;
+  for (size_t k = 0; k < ids.size(); ++k) window.SetSpeedBias(ids[k], r.velocities_world[k], bias);
+  for (size_t k = 0; k + 1 < ids.size(); ++k) window.AddImuFactor(ids[k], ids[k + 1], std::move(pres[k]));
+  imu_info.initialized = true;
+  imu_info.frame_index = index;
+  imu_info.t_ns = cur_t;
+}
+
+// Vision failed with VIO active: the frame is posed by the IMU; with enough depth features it
+// becomes a keyframe whose landmarks are new (linked to the window by its IMU factor). False when
+// VIO is not active or the failure lasted longer than imu.max_inertial_s.
+bool RgbdOdometry::Impl::TrackInertial(size_t index, Rigid3d* pose, FrameResult* res) {
+  if (!VioActive()) return false;
+  if (!inertial_since) inertial_since = cur_t;
+  if (static_cast<double>(cur_t - *inertial_since) * 1e-9 > options.imu.max_inertial_s) return false;
+  const auto predicted = ImuPredict(cur_t);
+  if (!predicted) return false;
+  *pose = *predicted;
+  res->state = TrackingState::kInertial;
+  if (res->num_with_depth >= options.min_init_features) {
+    Stopwatch watch;
+    corr.clear();
+    corr_feature.clear();
+    outlier_set.clear();
+    AddKeyframe(index, PoseEstimate(), pose);
+    res->is_keyframe = true;
+    res->backend_ms = watch.ElapsedMs();
+  }
+  return true;
 }
 
 RgbdOdometry::RgbdOdometry(const OdometryOptions& options, const Camera& camera)
@@ -269,6 +385,7 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   FrameResult res;
   res.index = index;
   res.t_ns = t_ns;
+  m.cur_t = t_ns;
   m.FrontEnd(gray, depth, mask, &res);
 
   if (!m.initialized) {
@@ -287,6 +404,9 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   m.ForgetLostFeatures();
   const PoseEstimate est = m.TrackPose(index, &res);
   if (!est.ok) {
+    Rigid3d inertial_pose;
+    if (m.TrackInertial(index, &inertial_pose, &res)) return m.Finish(inertial_pose, &res);
+    m.inertial_since.reset();
     // Tracking lost: re-initialize from depth at this frame, continuing from the last pose.
     m.initialized = false;
     m.tracker.Remove({});
@@ -302,6 +422,7 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
     return m.Finish(pose, &res);
   }
 
+  m.inertial_since.reset();
   m.RemoveOutliers(est);
   Rigid3d pose = est.world_from_cam;
   res.state = TrackingState::kTracking;
@@ -314,6 +435,18 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   }
   return m.Finish(pose, &res);
 }
+
+void RgbdOdometry::SetImu(ImuSamples samples, const Rigid3d& imu_from_cam) {
+  Impl& m = *impl_;
+  SEMSLAM_CHECK_MSG(m.records.empty(), "SetImu after the first Process");
+  std::sort(samples.begin(), samples.end(), [](const ImuSample& a, const ImuSample& b) { return a.t_ns < b.t_ns; });
+  m.imu = std::move(samples);
+  m.imu_from_cam = imu_from_cam;
+  m.has_imu = !m.imu.empty();
+  m.imu_info.enabled = m.has_imu;
+}
+
+const ImuInitializationInfo& RgbdOdometry::imu_initialization() const { return impl_->imu_info; }
 
 std::vector<Rigid3d> RgbdOdometry::FinalPoses() const {
   const Impl& m = *impl_;

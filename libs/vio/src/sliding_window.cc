@@ -29,6 +29,7 @@ using internal::ToArray;
 // Linear prior left by marginalization on the keyframes `ids` (in the prior's block order).
 struct SlidingWindow::Prior {
   std::vector<uint64_t> ids;
+  std::vector<uint64_t> speed_bias_ids;  // Euclidean blocks after the poses (linear.lin_vectors)
   internal::LinearPrior linear;
 };
 
@@ -36,6 +37,7 @@ struct SlidingWindow::Prior {
 struct SlidingWindow::Graph {
   std::map<uint64_t, Pose7> poses;
   std::map<uint64_t, Eigen::Vector3d> points;  // landmarks with factors
+  std::map<uint64_t, Eigen::Matrix<double, 9, 1>> speed_bias;  // keyframes with an IMU state
   std::unique_ptr<ceres::LossFunction> loss;   // robust loss of the measurement factors (null: none)
   std::vector<ResidualBlock> residuals;
 };
@@ -53,6 +55,48 @@ void SlidingWindow::Reset() {
   landmarks_.clear();
   prior_.reset();
   gauge_fixed_ = false;
+  speed_bias_.clear();
+  imu_factors_.clear();
+}
+
+void SlidingWindow::EnableImu(const Eigen::Vector3d& gravity_world, const Rigid3d& imu_from_cam) {
+  imu_enabled_ = true;
+  gravity_ = gravity_world;
+  imu_from_cam_ = imu_from_cam;
+}
+
+void SlidingWindow::DisableImu() {
+  imu_enabled_ = false;
+  speed_bias_.clear();
+  imu_factors_.clear();
+  if (prior_ != nullptr && !prior_->speed_bias_ids.empty()) prior_.reset();
+}
+
+void SlidingWindow::SetSpeedBias(uint64_t keyframe_id, const Eigen::Vector3d& velocity_world, const ImuBias& bias) {
+  SEMSLAM_CHECK_MSG(imu_enabled_, "SetSpeedBias before EnableImu");
+  SEMSLAM_CHECK_MSG(poses_.count(keyframe_id) > 0, "SetSpeedBias on a keyframe outside the window");
+  Eigen::Matrix<double, 9, 1> sb;
+  sb << velocity_world, bias.gyro, bias.accel;
+  speed_bias_[keyframe_id] = sb;
+}
+
+void SlidingWindow::AddImuFactor(uint64_t from_id, uint64_t to_id, ImuPreintegration preintegration) {
+  SEMSLAM_CHECK_MSG(imu_enabled_, "AddImuFactor before EnableImu");
+  SEMSLAM_CHECK_MSG(from_id < to_id && poses_.count(from_id) > 0 && poses_.count(to_id) > 0,
+                    "AddImuFactor needs two window keyframes in order");
+  imu_factors_.insert_or_assign(from_id, ImuFactor{to_id, std::move(preintegration)});
+}
+
+std::optional<ImuState> SlidingWindow::KeyframeImuState(uint64_t keyframe_id) const {
+  const auto sb = speed_bias_.find(keyframe_id);
+  const auto pose = poses_.find(keyframe_id);
+  if (sb == speed_bias_.end() || pose == poses_.end()) return std::nullopt;
+  ImuState s;
+  s.world_from_imu = pose->second * imu_from_cam_.Inverse();
+  s.velocity_world = sb->second.head<3>();
+  s.bias.gyro = sb->second.segment<3>(3);
+  s.bias.accel = sb->second.tail<3>();
+  return s;
 }
 
 const Landmark* SlidingWindow::FindLandmark(uint64_t id) const {
@@ -115,6 +159,14 @@ WindowStats SlidingWindow::Optimize() {
   WindowStats stats;
   stats.keyframes = static_cast<int>(poses_.size());
   if (poses_.empty()) return stats;
+  for (auto& [from, factor] : imu_factors_) {
+    const auto sb = speed_bias_.find(from);
+    if (sb == speed_bias_.end()) continue;
+    ImuBias bias;
+    bias.gyro = sb->second.segment<3>(3);
+    bias.accel = sb->second.tail<3>();
+    factor.preintegration.UpdateBias(bias);
+  }
   Graph graph;
   AddParameterBlocks(&graph);
   stats.residuals = AddFactors(&graph);
@@ -136,6 +188,8 @@ void SlidingWindow::AddParameterBlocks(Graph* graph) const {
   for (const auto& [id, pose] : poses_) graph->poses[id] = ToArray(pose);
   for (const auto& [lid, l] : landmarks_)
     if (Eligible(l, options_.use_depth_residuals)) graph->points[lid] = l.p_world;
+  for (const auto& [id, sb] : speed_bias_)
+    if (poses_.count(id) > 0) graph->speed_bias[id] = sb;
   if (options_.huber_sigmas > 0) graph->loss = std::make_unique<ceres::HuberLoss>(options_.huber_sigmas);
 }
 
@@ -163,11 +217,26 @@ int SlidingWindow::AddFactors(Graph* graph) const {
       }
     }
   }
+  for (const auto& [from, factor] : imu_factors_) {
+    const auto pi = graph->poses.find(from), pj = graph->poses.find(factor.to);
+    const auto si = graph->speed_bias.find(from), sj = graph->speed_bias.find(factor.to);
+    if (pi == graph->poses.end() || pj == graph->poses.end() || si == graph->speed_bias.end() ||
+        sj == graph->speed_bias.end())
+      continue;
+    add(new internal::ImuCost(factor.preintegration, gravity_, imu_from_cam_), nullptr,
+        {pi->second.data(), si->second.data(), pj->second.data(), sj->second.data()});
+    ++measurements;
+  }
   if (prior_ != nullptr) {
     std::vector<double*> blocks;
     for (uint64_t id : prior_->ids) {
       const auto it = graph->poses.find(id);
       if (it == graph->poses.end()) return measurements;  // incomplete prior: not used
+      blocks.push_back(it->second.data());
+    }
+    for (uint64_t id : prior_->speed_bias_ids) {
+      const auto it = graph->speed_bias.find(id);
+      if (it == graph->speed_bias.end()) return measurements;
       blocks.push_back(it->second.data());
     }
     if (!blocks.empty()) {
@@ -207,10 +276,12 @@ void SlidingWindow::Solve(Graph* graph, WindowStats* stats) {
   if (summary.IsSolutionUsable()) {
     for (const auto& [id, block] : graph->poses) poses_[id] = FromArray(block.data());
     for (const auto& [lid, p] : graph->points) landmarks_[lid].p_world = p;
+    for (const auto& [id, sb] : graph->speed_bias) speed_bias_[id] = sb;
   } else {
     // The graph keeps describing the window (it is linearized again for marginalization).
     for (auto& [id, block] : graph->poses) block = ToArray(poses_.at(id));
     for (auto& [lid, p] : graph->points) p = landmarks_.at(lid).p_world;
+    for (auto& [id, sb] : graph->speed_bias) sb = speed_bias_.at(id);
   }
 }
 
@@ -266,6 +337,8 @@ void SlidingWindow::DropOldest() {
   retired_.emplace_back(id, oldest->second);
   poses_.erase(oldest);
   RemoveObservationsOf(id);
+  speed_bias_.erase(id);
+  imu_factors_.erase(id);
   if (gauge_fixed_ && id == gauge_keyframe_) {
     // Hold the gauge with the next keyframe.
     gauge_keyframe_ = poses_.begin()->first;
@@ -278,7 +351,7 @@ void SlidingWindow::MarginalizeOldest(Graph* graph) {
   const uint64_t oldest = poses_.begin()->first;
   AddFactors(graph);  // the outliers are gone: list the factors again
   internal::MarginalizationProblem problem;
-  std::unordered_map<const double*, uint64_t> pose_id;
+  std::unordered_map<const double*, uint64_t> pose_id, speed_bias_id;
   for (auto& [id, block] : graph->poses) {
     const bool constant = gauge_fixed_ && id == gauge_keyframe_;
     problem.blocks[block.data()] = {7, 6, constant};
@@ -286,6 +359,16 @@ void SlidingWindow::MarginalizeOldest(Graph* graph) {
     if (id == oldest) {
       problem.dense.push_back(block.data());
     } else if (!constant) {
+      problem.kept.push_back(block.data());
+    }
+  }
+  // Speed-bias blocks after the poses (the prior's column order: poses, then speed-bias).
+  for (auto& [id, block] : graph->speed_bias) {
+    problem.blocks[block.data()] = {9, 9, false};
+    speed_bias_id[block.data()] = id;
+    if (id == oldest) {
+      problem.dense.push_back(block.data());
+    } else {
       problem.kept.push_back(block.data());
     }
   }
@@ -301,6 +384,11 @@ void SlidingWindow::MarginalizeOldest(Graph* graph) {
 
   auto new_prior = std::make_unique<Prior>();
   for (double* block : marginal.blocks) {
+    if (const auto sb = speed_bias_id.find(block); sb != speed_bias_id.end()) {
+      new_prior->speed_bias_ids.push_back(sb->second);
+      new_prior->linear.lin_vectors.emplace_back(speed_bias_.at(sb->second));
+      continue;
+    }
     const uint64_t id = pose_id.at(block);
     new_prior->ids.push_back(id);
     new_prior->linear.lin.push_back(poses_.at(id));
@@ -310,8 +398,10 @@ void SlidingWindow::MarginalizeOldest(Graph* graph) {
   retired_.emplace_back(oldest, poses_.at(oldest));
   poses_.erase(oldest);
   RemoveObservationsOf(oldest);
+  speed_bias_.erase(oldest);
+  imu_factors_.erase(oldest);
   gauge_fixed_ = false;
-  prior_ = new_prior->ids.empty() ? nullptr : std::move(new_prior);
+  prior_ = new_prior->ids.empty() && new_prior->speed_bias_ids.empty() ? nullptr : std::move(new_prior);
   if (prior_ == nullptr && !poses_.empty()) {
     // Nothing linked the marginalized keyframe to the rest: hold the gauge with the next one.
     gauge_keyframe_ = poses_.begin()->first;

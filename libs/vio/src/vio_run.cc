@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -37,6 +38,8 @@ Status VioRunOptions::Check() const {
     return InvalidArgument("depth_noise_source must be auto or config, got '" + depth_noise_source + "'");
   if (!(noise_free_sigma0_m > 0) || !(noise_free_k_per_m >= 0))
     return InvalidArgument("noise_free_sigma0_m must be > 0 and noise_free_k_per_m >= 0");
+  if (imu != "auto" && imu != "on" && imu != "off")
+    return InvalidArgument("--imu must be auto, on or off, got '" + imu + "'");
   if (pose_frame != "auto" && pose_frame != "color" && pose_frame != "depth")
     return InvalidArgument("pose_frame must be auto, color or depth, got '" + pose_frame + "'");
   return odometry.Check();
@@ -144,7 +147,9 @@ Status Summarize(const std::vector<FrameResult>& results, const TimingStats& tim
     feat += r.num_features;
     inl += r.num_inliers;
     if (r.is_keyframe) ++summary->keyframes;
-    const bool ok = r.state == TrackingState::kTracking || r.state == TrackingState::kReinitialized;
+    const bool ok = r.state == TrackingState::kTracking || r.state == TrackingState::kReinitialized ||
+                    r.state == TrackingState::kInertial;
+    if (r.state == TrackingState::kInertial) ++summary->inertial_frames;
     if (r.state == TrackingState::kReinitialized) ++summary->reinitializations;
     if (ok) {
       ++summary->tracked_frames;
@@ -176,14 +181,18 @@ Status WriteOutputs(const std::vector<FrameResult>& results, std::vector<Rigid3d
                     const VioRunOptions& options, const VioSummary& summary) {
   if (depth_frame)
     for (Rigid3d& p : poses) p = p * options.color_from_depth;
-  Trajectory trajectory, keyframes;
+  Trajectory trajectory, keyframes, causal;
   for (size_t i = 0; i < results.size(); ++i) {
     SEMSLAM_RETURN_IF_ERROR(trajectory.Append(results[i].t_ns, poses[i]));
+    const Rigid3d at_tracking =
+        depth_frame ? results[i].world_from_cam * options.color_from_depth : results[i].world_from_cam;
+    SEMSLAM_RETURN_IF_ERROR(causal.Append(results[i].t_ns, at_tracking));
     if (results[i].is_keyframe) SEMSLAM_RETURN_IF_ERROR(keyframes.Append(results[i].t_ns, poses[i]));
   }
   io::TrajectoryWriteOptions wo;
   SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(options.out_dir / "trajectory.txt", trajectory, wo));
   SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(options.out_dir / "keyframes.txt", keyframes, wo));
+  SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(options.out_dir / "odometry.txt", causal, wo));
   SEMSLAM_RETURN_IF_ERROR(AtomicWrite(options.out_dir / "timings.csv", [&](std::ostream& os) {
     os << "index,t,frontend_ms,tracking_ms,backend_ms,total_ms\n";
     for (const FrameResult& r : results)
@@ -211,6 +220,21 @@ Status WriteOutputs(const std::vector<FrameResult>& results, std::vector<Rigid3d
   });
 }
 
+// The IMU stream (in camera time), noise and extrinsic from the dataset when options.imu asks.
+Status SetupImu(const datasets::FrameSource& source, const VioRunOptions& options, RgbdOdometry* odometry,
+                VioSummary* summary) {
+  const bool available = source.has_imu() && source.imu_has_gyro();
+  if (options.imu == "on" && !available)
+    return FailedPrecondition(options.dataset.string() + ": --imu on, but the dataset has no IMU samples with gyroscope");
+  if (options.imu == "off" || !available) return Status::Ok();
+  ImuSamples samples = source.imu();
+  const auto offset_ns = static_cast<int64_t>(std::llround(source.imu_time_offset_s() * 1e9));
+  for (ImuSample& s : samples) s.t_ns -= offset_ns;  // t_cam = t_imu - offset
+  odometry->SetImu(std::move(samples), source.imu_from_cam().value_or(Rigid3d::Identity()));
+  summary->imu_used = true;
+  return Status::Ok();
+}
+
 }  // namespace
 
 Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
@@ -229,6 +253,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
 
   VioSummary summary;
   DepthSetup depth_setup = ResolveDepth(*source, &options, &summary);
+  if (const auto noise = source->imu_noise()) options.odometry.imu.preintegration.noise = *noise;
   DynamicMasks dynamic;
   dynamic.classes = options.dynamic_classes;
   if (dynamic.classes.empty() && !options.labels_dir.empty()) dynamic.classes.push_back(indoor::kPerson);
@@ -237,13 +262,14 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   }
 
   RgbdOdometry odometry(options.odometry, depth_setup.camera);
+  SEMSLAM_RETURN_IF_ERROR(SetupImu(*source, options, &odometry, &summary));
   std::vector<FrameResult> results;
   results.reserve(n);
   datasets::ReadOptions read;
   read.color = true;
   read.gray = true;
   read.depth = source->has_depth();
-  read.imu = false;
+  read.imu = false;  // the whole stream is read once (SetupImu)
   Progress progress("vio", n, options.progress ? options.progress : SilentProgress());
   TimingStats timings;
   for (size_t i : frames) {
@@ -258,6 +284,9 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
     if (!progress.Step()) return Status(StatusCode::kCancelled, "vio: cancelled");
   }
   SEMSLAM_RETURN_IF_ERROR(Summarize(results, timings, options, &summary));
+  summary.imu_initialization = odometry.imu_initialization();
+  if (summary.imu_initialization.initialized)
+    summary.imu_initialization_time_s = 1e-9 * static_cast<double>(summary.imu_initialization.t_ns - results.front().t_ns);
   SEMSLAM_RETURN_IF_ERROR(WriteOutputs(results, odometry.FinalPoses(), depth_setup.depth_frame, options, summary));
   return summary;
 }

@@ -159,9 +159,16 @@ bool ImuCost::Evaluate(double const* const* params, double* residuals, double** 
 
 void LinearPrior::Linearize(const std::vector<Rigid3d>& poses, Eigen::VectorXd* r,
                             std::vector<Eigen::MatrixXd>* jac) const {
+  SEMSLAM_CHECK(lin_vectors.empty());
+  Linearize(poses, {}, r, jac);
+}
+
+void LinearPrior::Linearize(const std::vector<Rigid3d>& poses, const std::vector<Eigen::VectorXd>& vectors,
+                            Eigen::VectorXd* r, std::vector<Eigen::MatrixXd>* jac) const {
   SEMSLAM_CHECK_EQ(poses.size(), lin.size());
-  Eigen::VectorXd dx(6 * lin.size());
-  if (jac != nullptr) jac->resize(lin.size());
+  SEMSLAM_CHECK_EQ(vectors.size(), lin_vectors.size());
+  Eigen::VectorXd dx(J.cols());
+  if (jac != nullptr) jac->resize(lin.size() + lin_vectors.size());
   for (size_t i = 0; i < lin.size(); ++i) {
     const Vector6d d = BoxMinus(poses[i], lin[i]);
     dx.segment<6>(6 * i) = d;
@@ -171,28 +178,48 @@ void LinearPrior::Linearize(const std::vector<Rigid3d>& poses, Eigen::VectorXd* 
       (*jac)[i] = Ji;
     }
   }
+  Eigen::Index col = static_cast<Eigen::Index>(6 * lin.size());
+  for (size_t k = 0; k < lin_vectors.size(); ++k) {
+    const Eigen::Index n = lin_vectors[k].size();
+    SEMSLAM_CHECK_EQ(vectors[k].size(), n);
+    dx.segment(col, n) = vectors[k] - lin_vectors[k];
+    if (jac != nullptr) (*jac)[lin.size() + k] = J.middleCols(col, n);
+    col += n;
+  }
+  SEMSLAM_CHECK_EQ(col, J.cols());
   *r = r0 + J * dx;
 }
 
 PriorCost::PriorCost(const LinearPrior& prior) : prior_(prior) {
   for (size_t i = 0; i < prior.lin.size(); ++i) mutable_parameter_block_sizes()->push_back(7);
+  for (const Eigen::VectorXd& v : prior.lin_vectors) mutable_parameter_block_sizes()->push_back(static_cast<int>(v.size()));
   set_num_residuals(static_cast<int>(prior.r0.size()));
 }
 
 bool PriorCost::Evaluate(double const* const* params, double* residuals, double** jacobians) const {
-  std::vector<Rigid3d> poses(prior_.lin.size());
-  for (size_t i = 0; i < poses.size(); ++i) poses[i] = FromArray(params[i]);
+  const size_t np = prior_.lin.size();
+  std::vector<Rigid3d> poses(np);
+  for (size_t i = 0; i < np; ++i) poses[i] = FromArray(params[i]);
+  std::vector<Eigen::VectorXd> vectors(prior_.lin_vectors.size());
+  for (size_t k = 0; k < vectors.size(); ++k)
+    vectors[k] = Eigen::Map<const Eigen::VectorXd>(params[np + k], prior_.lin_vectors[k].size());
   Eigen::VectorXd r;
   std::vector<Eigen::MatrixXd> jac;
-  prior_.Linearize(poses, &r, jacobians != nullptr ? &jac : nullptr);
+  prior_.Linearize(poses, vectors, &r, jacobians != nullptr ? &jac : nullptr);
   const int m = static_cast<int>(r.size());
   Eigen::Map<Eigen::VectorXd>(residuals, m) = r;
   if (jacobians != nullptr) {
-    for (size_t i = 0; i < poses.size(); ++i) {
+    for (size_t i = 0; i < np; ++i) {
       if (jacobians[i] == nullptr) continue;
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>> J(jacobians[i], m, 7);
       J.leftCols<6>() = jac[i];
       J.col(6).setZero();
+    }
+    for (size_t k = 0; k < vectors.size(); ++k) {
+      if (jacobians[np + k] == nullptr) continue;
+      const Eigen::Index n = prior_.lin_vectors[k].size();
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jacobians[np + k], m, n) =
+          jac[np + k];
     }
   }
   return true;

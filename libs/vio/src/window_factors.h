@@ -75,18 +75,24 @@ class ImuCost : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
   Matrix15d sqrt_info_;
 };
 
-// Linear prior 1/2 |r0 + J dx|^2 on keyframe poses, dx_i = BoxMinus(x_i, lin_i), left by
-// marginalization.
+// Linear prior 1/2 |r0 + J dx|^2 left by marginalization on keyframe poses (dx_i = BoxMinus(x_i,
+// lin_i), 6 columns each) followed by Euclidean blocks (the speed-bias blocks of the IMU factor:
+// dx = x - lin, lin_vectors[k].size() columns each), in that column order.
 struct LinearPrior {
-  std::vector<Rigid3d> lin;  // linearization points, one per pose block
+  std::vector<Rigid3d> lin;                  // linearization points, one per pose block
+  std::vector<Eigen::VectorXd> lin_vectors;  // linearization points of the Euclidean blocks
   Eigen::MatrixXd J;
   Eigen::VectorXd r0;
 
-  // Residual and per-pose Jacobians (m x 6) at the given poses.
+  // Residual and per-pose Jacobians (m x 6) at the given poses (a prior without Euclidean blocks).
   void Linearize(const std::vector<Rigid3d>& poses, Eigen::VectorXd* r, std::vector<Eigen::MatrixXd>* jac) const;
+  // Residual and per-block tangent Jacobians (poses first, then the Euclidean blocks).
+  void Linearize(const std::vector<Rigid3d>& poses, const std::vector<Eigen::VectorXd>& vectors, Eigen::VectorXd* r,
+                 std::vector<Eigen::MatrixXd>* jac) const;
 };
 
-// The prior as a cost on its pose blocks (Pose7 each), in the order of prior.lin.
+// The prior as a cost on its blocks: Pose7 for each entry of prior.lin, then one block of
+// lin_vectors[k].size() values per Euclidean block.
 class PriorCost : public ceres::CostFunction {
  public:
   explicit PriorCost(const LinearPrior& prior);

@@ -1,7 +1,15 @@
-// RGB-D odometry (visual only; IMU factors are a later stage): front-end (FeatureTracker) + feature
-// depth + metric initialization from depth + keyframe selection (VINS criteria) + sliding-window
-// back-end + PnP tracking of every frame, with tracking-loss detection and re-initialization from
-// depth.
+// RGB-D (visual-inertial when SetImu is given samples) odometry: front-end (FeatureTracker) +
+// feature depth + metric initialization from depth + keyframe selection (VINS criteria) +
+// sliding-window back-end + PnP tracking of every frame, with tracking-loss detection and
+// re-initialization from depth.
+//
+// With an IMU: visual odometry runs until the depth-aided initialization (imu_initialization.h)
+// over the window's keyframes passes its checks; then the window switches to VIO in place (the
+// same world frame and poses; gravity estimated in it): per-keyframe speed-bias states and IMU
+// factors between consecutive keyframes. Every frame's PnP starts from the IMU prediction from the
+// last keyframe; when vision fails (PnP rejected) the frame is posed by the IMU alone (INERTIAL)
+// for at most imu.max_inertial_s, and a frame with enough depth features becomes a keyframe linked
+// to the window by its IMU factor alone, so tracking continues in the same frame.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +23,8 @@
 #include "semslam/core/status.h"
 #include "semslam/vio/feature_depth.h"
 #include "semslam/vio/feature_tracker.h"
+#include "semslam/vio/imu_initialization.h"
+#include "semslam/vio/imu_preintegration.h"
 #include "semslam/vio/pose_estimator.h"
 #include "semslam/vio/sliding_window.h"
 
@@ -36,18 +46,28 @@ struct KeyframeOptions {
   Status Check() const;
 };
 
+struct OdometryImuOptions {
+  ImuPreintegrationOptions preintegration;  // noise densities (RunVio: the dataset's when it has them)
+  ImuInitializationOptions initialization;
+  int init_min_keyframes = 8;               // window keyframes before an initialization attempt
+  double max_inertial_s = 2.0;              // vision failure longer than this: tracking is lost
+  Status Check() const;
+};
+
 struct OdometryOptions {
   FeatureTrackerOptions tracker;
   FeatureDepthOptions depth;
   PoseEstimatorOptions pose;
   SlidingWindowOptions window;
   KeyframeOptions keyframe;
+  OdometryImuOptions imu;      // used after SetImu only
   int min_init_features = 30;  // features with valid depth needed to (re-)initialize
   uint64_t seed = 1;           // RANSAC seed (frame index is mixed in)
   Status Check() const;
 };
 
-enum class TrackingState { kNotInitialized, kTracking, kLost, kReinitialized };
+// kInertial: posed by IMU propagation alone (vision failed; VIO only).
+enum class TrackingState { kNotInitialized, kTracking, kLost, kReinitialized, kInertial };
 const char* TrackingStateName(TrackingState state);
 
 struct FrameResult {
@@ -67,6 +87,17 @@ struct FrameResult {
   double backend_ms = 0;   // window optimization + marginalization (keyframes only)
 };
 
+// The visual-inertial initialization as it happened (RunVio's run.json).
+struct ImuInitializationInfo {
+  bool enabled = false;      // SetImu was called
+  bool initialized = false;  // the window switched to VIO
+  int attempts = 0;
+  size_t frame_index = 0;    // frame of the keyframe at which it passed
+  int64_t t_ns = 0;
+  std::string last_failure;  // reason of the last failed attempt
+  ImuInitializationResult result;  // of the successful attempt (or the last one)
+};
+
 class RgbdOdometry {
  public:
   RgbdOdometry(const OdometryOptions& options, const Camera& camera);
@@ -78,6 +109,11 @@ class RgbdOdometry {
   // (optional, non-zero = usable) excludes pixels such as dynamic objects.
   FrameResult Process(size_t index, int64_t t_ns, const GrayImage& gray, const DepthImage& depth,
                       const GrayImage* mask = nullptr);
+
+  // Visual-inertial mode: IMU samples sorted by stamp in camera time (t_imu - time offset), the
+  // camera-IMU extrinsic (maps camera points into the IMU frame). Before the first Process.
+  void SetImu(ImuSamples samples, const Rigid3d& imu_from_cam);
+  const ImuInitializationInfo& imu_initialization() const;
 
   // Poses of every processed frame with the latest keyframe estimates: a non-keyframe is
   // expressed relative to the keyframe it was tracked from, so back-end corrections carry over.

@@ -3,11 +3,19 @@
 // depth noise model), and the prior left by marginalizing older keyframes. The oldest keyframe
 // is marginalized by Schur complement (with the landmarks it observes, VINS-Mono style), not
 // dropped. Landmarks are world points created from depth.
+//
+// Visual-inertial mode (EnableImu): every keyframe with a speed-bias state (SetSpeedBias) has a
+// parameter block [v_world (3), b_g (3), b_a (3)] of the IMU, and the IMU factor (AddImuFactor:
+// the preintegration between consecutive keyframes) joins the same Ceres problem as the
+// reprojection and depth residuals. Marginalization linearizes the IMU factor of the oldest
+// keyframe through the same cost function, so the prior keeps its information on the next
+// keyframe's pose and speed-bias block.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,6 +23,7 @@
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 #include "semslam/vio/feature_depth.h"
+#include "semslam/vio/imu_preintegration.h"
 
 namespace semslam::vio {
 
@@ -70,7 +79,27 @@ class SlidingWindow {
   // Optimizes the window; then marginalizes (or drops) the oldest keyframe when over size.
   WindowStats Optimize();
 
+  // Clears keyframes, landmarks, the prior and the IMU states and factors (not EnableImu).
   void Reset();
+
+  // Visual-inertial mode from now on: gravity in the window's world frame and the camera-IMU
+  // extrinsic (maps camera points into the IMU frame).
+  void EnableImu(const Eigen::Vector3d& gravity_world, const Rigid3d& imu_from_cam);
+  // Back to visual only (the IMU states and factors are dropped; the prior is kept only when it has
+  // no speed-bias block, else it is dropped too).
+  void DisableImu();
+  bool imu_enabled() const { return imu_enabled_; }
+  const Eigen::Vector3d& gravity_world() const { return gravity_; }
+  const Rigid3d& imu_from_cam() const { return imu_from_cam_; }
+  // The speed-bias state of a window keyframe (SEMSLAM_CHECK: in the window, IMU enabled).
+  void SetSpeedBias(uint64_t keyframe_id, const Eigen::Vector3d& velocity_world, const ImuBias& bias);
+  // The IMU factor between window keyframes from_id < to_id (at most one per from_id; both need a
+  // speed-bias state before Optimize uses it). Re-integrated when the bias estimate of from_id
+  // moves beyond the preintegration's thresholds (ImuPreintegration::UpdateBias).
+  void AddImuFactor(uint64_t from_id, uint64_t to_id, ImuPreintegration preintegration);
+  // The inertial state of a window keyframe with a speed-bias state (nullopt otherwise).
+  std::optional<ImuState> KeyframeImuState(uint64_t keyframe_id) const;
+  int num_imu_factors() const { return static_cast<int>(imu_factors_.size()); }
 
   bool HasKeyframe(uint64_t id) const { return poses_.count(id) > 0; }
   const std::map<uint64_t, Rigid3d>& keyframe_poses() const { return poses_; }
@@ -106,6 +135,15 @@ class SlidingWindow {
   bool gauge_fixed_ = false;
   std::unique_ptr<Prior> prior_;
   std::vector<std::pair<uint64_t, Rigid3d>> retired_;
+  bool imu_enabled_ = false;
+  Eigen::Vector3d gravity_ = Eigen::Vector3d::Zero();
+  Rigid3d imu_from_cam_;
+  std::map<uint64_t, Eigen::Matrix<double, 9, 1>> speed_bias_;  // keyframe id -> [v, b_g, b_a]
+  struct ImuFactor {
+    uint64_t to = 0;
+    ImuPreintegration preintegration;
+  };
+  std::map<uint64_t, ImuFactor> imu_factors_;  // from keyframe id -> factor
 };
 
 }  // namespace semslam::vio

@@ -1,4 +1,4 @@
-// RunVio: RGB-D odometry (no IMU yet) over a dataset folder (any layout the datasets library reads), writing
+// RunVio: RGB-D or visual-inertial odometry (imu: auto = when the dataset has IMU samples) over a dataset folder (any layout the datasets library reads), writing
 // the per-frame trajectory and logs. Everything `vio_run` does is callable from here.
 #pragma once
 
@@ -61,6 +61,11 @@ struct VioRunOptions {
   //   "config": always the configured model.
   std::string depth_noise_source = "auto";
   double noise_free_sigma0_m = 0.0003, noise_free_k_per_m = 0.0002;
+  // IMU: "auto" = visual-inertial when the dataset has IMU samples (with gyroscope), "on" = required
+  // (an error without), "off" = visual only. The noise densities are the dataset's when it gives
+  // them (calibration.yaml / sensor.yaml), else odometry.imu.preintegration.noise; the extrinsic and
+  // time offset are the dataset's (identity and 0 where it gives none).
+  std::string imu = "auto";
   OdometryOptions odometry;
   ProgressCallback progress;         // null = silent
   Status Check() const;
@@ -84,9 +89,14 @@ struct VioSummary {
   TimingSummary frontend, tracking, backend, total;
   double mean_features = 0, mean_inliers = 0;
   size_t frames_with_mask = 0;
+  size_t inertial_frames = 0;        // posed by the IMU alone (vision failed)
+  bool imu_used = false;             // visual-inertial mode requested and IMU samples present
+  ImuInitializationInfo imu_initialization;
+  double imu_initialization_time_s = 0;  // from the first frame to the initialization (when it passed)
 };
 
-// Writes out_dir/trajectory.txt (TUM, one pose per input frame, world_from_cam), keyframes.txt,
+// Writes out_dir/trajectory.txt (TUM, one pose per input frame, world_from_cam; the final estimate),
+// odometry.txt (the causal estimate: each frame's pose when it was tracked), keyframes.txt,
 // timings.csv, features.csv, tracking.txt. Fails (kAlgorithmFailed) when no frame could be tracked.
 Expected<VioSummary> RunVio(const VioRunOptions& options);
 
