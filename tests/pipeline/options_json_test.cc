@@ -677,7 +677,11 @@ TEST(SummaryJson, VioKeysAreRunJsonResults) {
                                               "reinitializations", "gaps", "depth_registered", "depth_handling",
                                               "pose_frame", "depth_noise_model", "layout", "frontend_ms",
                                               "tracking_ms", "backend_ms", "total_ms", "mean_features",
-                                              "mean_inliers", "frames_with_mask"}));
+                                              "mean_inliers", "frames_with_mask", "inertial_frames",
+                                              "imu_used", "imu_initialization"}));
+  EXPECT_EQ(KeysOf(j.at("imu_initialization")),
+            (std::set<std::string>{"initialized", "attempts", "frame_index", "time_s", "last_failure", "gravity_world",
+                                   "gyro_bias", "rotation_deg", "accel_std_m_s2", "unconstrained_gravity_m_s2"}));
   EXPECT_EQ(KeysOf(j.at("frontend_ms")),
             (std::set<std::string>{"count", "mean_ms", "median_ms", "p95_ms", "max_ms", "total_ms"}));
 }
