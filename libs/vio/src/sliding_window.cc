@@ -247,6 +247,47 @@ int SlidingWindow::AddFactors(Graph* graph) const {
   return measurements;
 }
 
+namespace {
+
+// Visual-inertial solves: a copy of the window's blocks in one array (poses, speed-bias, points in
+// id order), so that an explicit elimination ordering (landmarks first) is deterministic: Ceres
+// orders a group's blocks by address, which here is the array order. Without it Ceres' own
+// independent-set ordering also eliminates speed-bias blocks (no landmark touches them) and runs
+// its dynamic-size Schur eliminator instead of <2, 3, 6>.
+class WindowSolveStorage {
+ public:
+  // A copy of the block of `size` values at `block` (the next one in the array).
+  void Add(double* block, int size) {
+    offsets_.push_back(values_.size());
+    sizes_.push_back(size);
+    original_.push_back(block);
+    values_.insert(values_.end(), block, block + size);
+  }
+  void Finish() {
+    for (size_t i = 0; i < original_.size(); ++i) remap_[original_[i]] = values_.data() + offsets_[i];
+  }
+  double* At(double* original) const { return remap_.at(original); }
+  std::vector<double*> At(const std::vector<double*>& blocks) const {
+    std::vector<double*> out;
+    out.reserve(blocks.size());
+    for (double* b : blocks) out.push_back(At(b));
+    return out;
+  }
+  void CopyBack() const {
+    for (size_t i = 0; i < original_.size(); ++i)
+      std::copy_n(values_.data() + offsets_[i], sizes_[i], original_[i]);
+  }
+
+ private:
+  std::vector<double> values_;
+  std::vector<size_t> offsets_;
+  std::vector<int> sizes_;
+  std::vector<double*> original_;
+  std::unordered_map<const double*, double*> remap_;
+};
+
+}  // namespace
+
 void SlidingWindow::Solve(Graph* graph, WindowStats* stats) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -254,16 +295,37 @@ void SlidingWindow::Solve(Graph* graph, WindowStats* stats) {
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   internal::PoseManifold manifold;
-  for (auto& [id, block] : graph->poses) {
-    problem.AddParameterBlock(block.data(), 7, &manifold);
-    if (gauge_fixed_ && id == gauge_keyframe_) problem.SetParameterBlockConstant(block.data());
+  // Visual-only windows keep Ceres' own (stable) ordering on the graph's blocks, as before.
+  const bool inertial = !graph->speed_bias.empty();
+  WindowSolveStorage storage;
+  if (inertial) {
+    for (auto& [id, block] : graph->poses) storage.Add(block.data(), 7);
+    for (auto& [id, block] : graph->speed_bias) storage.Add(block.data(), 9);
+    for (auto& [lid, p] : graph->points) storage.Add(p.data(), 3);
+    storage.Finish();
   }
-  for (const ResidualBlock& r : graph->residuals) problem.AddResidualBlock(r.cost.get(), r.loss, r.parameters);
+  auto at = [&](double* block) { return inertial ? storage.At(block) : block; };
+  for (auto& [id, block] : graph->poses) {
+    problem.AddParameterBlock(at(block.data()), 7, &manifold);
+    if (gauge_fixed_ && id == gauge_keyframe_) problem.SetParameterBlockConstant(at(block.data()));
+  }
+  for (const ResidualBlock& r : graph->residuals)
+    problem.AddResidualBlock(r.cost.get(), r.loss, inertial ? storage.At(r.parameters) : r.parameters);
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
-  // No explicit ParameterBlockOrdering: its groups are sets ordered by pointer value, which
-  // makes the pose order (and the rounding) depend on heap addresses, i.e. not deterministic.
+  // Visual only: no explicit ParameterBlockOrdering (its groups are sets ordered by pointer value,
+  // which on the graph's map nodes makes the pose order, and the rounding, depend on heap
+  // addresses). Visual-inertial: landmarks first on the contiguous copy (WindowSolveStorage).
+  if (inertial) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (auto& [lid, p] : graph->points)
+      if (problem.HasParameterBlock(at(p.data()))) ordering->AddElementToGroup(at(p.data()), 0);
+    for (auto& [id, block] : graph->poses) ordering->AddElementToGroup(at(block.data()), 1);
+    for (auto& [id, block] : graph->speed_bias)
+      if (problem.HasParameterBlock(at(block.data()))) ordering->AddElementToGroup(at(block.data()), 1);
+    so.linear_solver_ordering = ordering;
+  }
   so.max_num_iterations = options_.max_iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
@@ -273,6 +335,7 @@ void SlidingWindow::Solve(Graph* graph, WindowStats* stats) {
   stats->ceres_iterations = static_cast<int>(summary.iterations.size());
   stats->initial_cost = summary.initial_cost;
   stats->final_cost = summary.final_cost;
+  if (inertial) storage.CopyBack();
   if (summary.IsSolutionUsable()) {
     for (const auto& [id, block] : graph->poses) poses_[id] = FromArray(block.data());
     for (const auto& [lid, p] : graph->points) landmarks_[lid].p_world = p;
