@@ -107,6 +107,15 @@ TEST(VioInertial, NoWorseThanVisualAndCarriesADarkStretch) {
   EXPECT_EQ(vio.summary.lost_frames, 0u);
   EXPECT_LE(vio.ate_m, vo.ate_m);
 
+  // A bad --imu value is an error naming the option.
+  VioRunOptions bad;
+  bad.dataset = so.out_dir;
+  bad.out_dir = dir / "bad";
+  bad.imu = "yes";
+  const auto rejected = RunVio(bad);
+  ASSERT_FALSE(rejected.ok());
+  EXPECT_NE(rejected.status().message().find("--imu"), std::string::npos) << rejected.status().message();
+
   Darken(so.out_dir, kDarkFirst, kDarkLast);
   const InertialRun vo_dark = RunOdometry(so.out_dir, dir / "vo_dark", "off");
   const InertialRun vio_dark = RunOdometry(so.out_dir, dir / "vio_dark", "on");
