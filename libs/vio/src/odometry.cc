@@ -309,7 +309,11 @@ void RgbdOdometry::Impl::LinkNewKeyframe(uint64_t id) {
   const auto t0 = kf_t.find(last_kf);
   if (!state || t0 == kf_t.end() || !window.HasKeyframe(last_kf) || last_kf >= id) return;
   auto pre = PreintegrateBetween(imu, t0->second, cur_t, options.imu.preintegration, state->bias);
-  if (!pre.ok()) return;
+  if (!pre.ok()) {
+    // The IMU stream does not cover the interval: visual only until the next initialization.
+    window.DisableImu();
+    return;
+  }
   const ImuState predicted = PredictImuState(*pre, *state, window.gravity_world());
   window.SetSpeedBias(id, predicted.velocity_world, state->bias);
   window.AddImuFactor(last_kf, id, std::move(*pre));

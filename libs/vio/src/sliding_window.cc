@@ -69,7 +69,14 @@ void SlidingWindow::DisableImu() {
   imu_enabled_ = false;
   speed_bias_.clear();
   imu_factors_.clear();
-  if (prior_ != nullptr && !prior_->speed_bias_ids.empty()) prior_.reset();
+  if (prior_ != nullptr && !prior_->speed_bias_ids.empty()) {
+    prior_.reset();
+    if (!poses_.empty()) {
+      // Without the prior nothing holds the gauge: the oldest keyframe does.
+      gauge_keyframe_ = poses_.begin()->first;
+      gauge_fixed_ = true;
+    }
+  }
 }
 
 void SlidingWindow::SetSpeedBias(uint64_t keyframe_id, const Eigen::Vector3d& velocity_world, const ImuBias& bias) {

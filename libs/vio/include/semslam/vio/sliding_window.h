@@ -86,7 +86,7 @@ class SlidingWindow {
   // extrinsic (maps camera points into the IMU frame).
   void EnableImu(const Eigen::Vector3d& gravity_world, const Rigid3d& imu_from_cam);
   // Back to visual only (the IMU states and factors are dropped; the prior is kept only when it has
-  // no speed-bias block, else it is dropped too).
+  // no speed-bias block, else it is dropped too and the oldest keyframe holds the gauge).
   void DisableImu();
   bool imu_enabled() const { return imu_enabled_; }
   const Eigen::Vector3d& gravity_world() const { return gravity_; }
