@@ -29,7 +29,7 @@ check() {  # check NAME EXPECTED_COUNT LOG: the job count snakemake lists for a 
 }
 smk --configfile "$src/workflow/config/ci.yaml" --config "bin=$bin" "out=$scratch/ci" >"$scratch/ci.log" 2>&1 ||
   { cat "$scratch/ci.log"; exit 1; }
-check generate 2 "$scratch/ci.log"; check run_tool 2 "$scratch/ci.log"; check evaluate 2 "$scratch/ci.log"
+check generate 2 "$scratch/ci.log"; check run_tool 4 "$scratch/ci.log"; check evaluate 4 "$scratch/ci.log"
 check compare 1 "$scratch/ci.log"; check gate 1 "$scratch/ci.log"
 smk --configfile "$scratch/study.yaml" >"$scratch/study.log" 2>&1 || { cat "$scratch/study.log"; exit 1; }
 # 1 generated sequence; vo: 2 sequences x 2 seeds; other: 2 imports; 4 evaluations.

@@ -1,4 +1,4 @@
-// RunVio: RGB-D or visual-inertial odometry (imu: auto = when the dataset has IMU samples) over a dataset folder (any layout the datasets library reads), writing
+// RunVio: RGB-D or visual-inertial odometry (imu: on, or auto = when the dataset has IMU samples) over a dataset folder (any layout the datasets library reads), writing
 // the per-frame trajectory and logs. Everything `vio_run` does is callable from here.
 #pragma once
 
@@ -65,7 +65,7 @@ struct VioRunOptions {
   // (an error without), "off" = visual only. The noise densities are the dataset's when it gives
   // them (calibration.yaml / sensor.yaml), else odometry.imu.preintegration.noise; the extrinsic and
   // time offset are the dataset's (identity and 0 where it gives none).
-  std::string imu = "auto";
+  std::string imu = "off";  // off (default until VIO is no worse than VO everywhere), auto, on
   OdometryOptions odometry;
   ProgressCallback progress;         // null = silent
   Status Check() const;
