@@ -20,3 +20,9 @@ if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)
     DEPS semslam::mapping_pipeline
     LABELS realdata)
 endif()
+
+if(TARGET semslam::eval_reconstruction)
+  semslam_add_test(decimate_test
+    SOURCES decimate_test.cc
+    DEPS semslam::mapping semslam::eval_reconstruction)
+endif()
