@@ -150,6 +150,44 @@ TEST(FuseTsdfCli, LabelsTrajectoryMapAndPointCloud) {
   EXPECT_EQ(cloud->num_vertices(), mesh->num_vertices());
 }
 
+TEST(FuseTsdfCli, SimplifyToDecimatesTheMeshAndKeepsLabels) {
+  const fs::path dir = testing::ScratchDir();
+  const Scene scene;
+  const auto frames = WriteDataset(dir / "data", scene);
+  WriteLabels(dir / "seg", frames);
+  std::string out;
+  const int rc = testing::RunCommand(Tool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                         (dir / "seg").string() +
+                                         " --voxel_size_m 0.04 --max_depth_m 6 --simplify_to 3000 --point_cloud"
+                                         " --quiet --out " + (dir / "out").string(),
+                                     &out);
+  ASSERT_EQ(rc, 0) << out;
+  auto mesh = io::ReadPly(dir / "out" / "mesh.ply");
+  ASSERT_TRUE(mesh.ok());
+  ASSERT_TRUE(mesh->has_labels());
+  ASSERT_TRUE(mesh->has_confidences());
+  ASSERT_TRUE(mesh->has_colors());
+  EXPECT_LE(mesh->num_faces(), 3000u);
+  const auto j = nlohmann::json::parse(*ReadFileToString(dir / "out" / "run.json"));
+  EXPECT_GT(j["results"]["mesh_faces_extracted"].get<size_t>(), 30000u);  // about 10 % kept
+  EXPECT_EQ(j["results"]["mesh_faces"].get<size_t>(), mesh->num_faces());
+  EXPECT_TRUE(j["timings"].contains("simplify"));
+  // Decimation only removes vertices: the surface stays on the analytic scene, labels stay floor/wall/box.
+  std::vector<double> err;
+  for (size_t i = 0; i < mesh->num_vertices(); ++i) {
+    err.push_back(scene.SurfaceDistance(mesh->vertices[i].cast<double>()) / 0.04);
+    const auto& v = mesh->vertices[i];
+    if (std::abs(v.z()) < 0.01 && v.x() < 2.0 && v.x() > -0.2 && std::abs(v.y()) > 0.5) {
+      EXPECT_EQ(mesh->labels[i], indoor::kFloor);
+    }
+  }
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 0.05);
+  auto cloud = io::ReadPly(dir / "out" / "points.ply");
+  ASSERT_TRUE(cloud.ok());
+  EXPECT_GT(cloud->num_vertices(), mesh->num_vertices());  // the point cloud keeps every vertex
+}
+
 TEST(FuseTsdfCli, TrajectoryThatDoesNotCoverTheFramesIsAnError) {
   const fs::path dir = testing::ScratchDir();
   WriteDataset(dir / "data", Scene());

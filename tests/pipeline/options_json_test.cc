@@ -635,7 +635,7 @@ TEST(SummaryJson, FuseTsdf) {
   const json j = s;
   EXPECT_EQ(KeysOf(j), (std::set<std::string>{"frames_selected", "frames_fused", "frames_unposed", "valid_pixels",
                                                "skipped_pixels", "semantic", "label_source", "topk", "num_classes",
-                                               "blocks", "observed_voxels", "map_mb", "mesh_vertices", "mesh_faces",
+                                               "blocks", "observed_voxels", "map_mb", "mesh_vertices", "mesh_faces", "mesh_faces_extracted",
                                                "mesh_min", "mesh_max", "truncation_m", "outputs", "warnings",
                                                "frames_without_labels", "instances"}));
   EXPECT_EQ(j.at("map_mb"), 3.0);

@@ -92,6 +92,10 @@ int Main(int argc, char** argv) {
   app.add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--point_cloud", o.write_point_cloud, "also write points.ply (mesh vertices with attributes)");
   app.add_flag("--save_map", o.save_map, "also write the raw map map.tsdf");
+  app.add_option("--simplify_to", o.simplify_to,
+                 "label-preserving decimation of mesh.ply to at most N faces (0: the full mesh; points.ply keeps "
+                 "every vertex)")
+      ->capture_default_str();
   app.add_flag("--ascii", o.ascii_ply, "ASCII PLY instead of binary");
   if (const int code = tool.Parse(app); code >= 0) return code;
 

@@ -21,6 +21,7 @@
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/io/transform_io.h"
+#include "semslam/mapping/decimate.h"
 #include "semslam/mapping/map_io.h"
 #include "semslam/mapping/tsdf_map.h"
 
@@ -604,6 +605,20 @@ Status MeshAndWrite(const FuseTsdfOptions& options, const LabelSet& label_set, T
     mesh.confidences.clear();
     mesh.instances.clear();
   }
+  summary->mesh_faces_extracted = mesh.num_faces();
+  PointCloud cloud;
+  if (options.write_point_cloud) cloud = mesh;
+  if (options.simplify_to > 0 && mesh.num_faces() > options.simplify_to) {
+    Stopwatch simplify_watch;
+    DecimateOptions decimate;
+    decimate.target_faces = options.simplify_to;
+    SEMSLAM_ASSIGN_OR_RETURN(mesh, DecimateMesh(mesh, decimate));
+    timings->Add("simplify", simplify_watch.ElapsedMs());
+    if (mesh.num_faces() > options.simplify_to)
+      summary->warnings.push_back(fmt::format(
+          "--simplify_to {}: {} faces remain (vertices on label boundaries and mesh borders are never removed)",
+          options.simplify_to, mesh.num_faces()));
+  }
   summary->blocks = map->num_blocks();
   summary->observed_voxels = map->num_observed_voxels();
   summary->map_bytes = map->MemoryBytes();
@@ -622,7 +637,6 @@ Status MeshAndWrite(const FuseTsdfOptions& options, const LabelSet& label_set, T
   SEMSLAM_RETURN_IF_ERROR(label_set.WriteCsv(options.out_dir / "labels.csv"));
   summary->outputs.push_back(options.out_dir / "labels.csv");
   if (options.write_point_cloud) {
-    PointCloud cloud = mesh;
     cloud.faces.clear();
     cloud.face_labels.clear();
     SEMSLAM_RETURN_IF_ERROR(io::WritePly(options.out_dir / "points.ply", cloud, ply));

@@ -16,7 +16,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(FuseTsdfOptions, dataset, from_map, layout, trajector
                            labels_dir, label_source, skip_classes, out_dir, voxel_size_m, integrator, semantic, mesher,
                            depth_units_per_metre, use_color, first_frame, stride, max_frames,
                            keyframe_min_translation_m, keyframe_min_rotation_deg, prefetch_frames, write_point_cloud,
-                           save_map, ascii_ply, frames_without_labels)
+                           save_map, ascii_ply, frames_without_labels, simplify_to)
 
 // run.json "results" of fuse_tsdf, map_bytes as map_mb (MiB). Elsewhere in run.json: layout,
 // dataset_frames, depth_registered_to_color (inputs), truncation_m (options, resolved), timings
@@ -38,6 +38,7 @@ void to_json(nlohmann::json& j, const FuseTsdfSummary& s) {
        {"map_mb", static_cast<double>(s.map_bytes) / (1024.0 * 1024.0)},
        {"mesh_vertices", s.mesh_vertices},
        {"mesh_faces", s.mesh_faces},
+       {"mesh_faces_extracted", s.mesh_faces_extracted},
        {"mesh_min", s.mesh_min},
        {"mesh_max", s.mesh_max},
        {"truncation_m", s.truncation_m},

@@ -95,6 +95,9 @@ struct FuseTsdfOptions {
   bool write_point_cloud = false;
   bool save_map = false;
   bool ascii_ply = false;
+  // Label-preserving decimation (mapping/decimate.h) of the written mesh to at most this many
+  // faces (0 = the full mesh); the point cloud (write_point_cloud) keeps every vertex.
+  size_t simplify_to = 0;
   ProgressCallback progress;  // null = LogProgress()
 
   Status Check() const;
@@ -119,11 +122,12 @@ struct FuseTsdfSummary {
   size_t observed_voxels = 0;
   size_t map_bytes = 0;
   size_t mesh_vertices = 0;
-  size_t mesh_faces = 0;
+  size_t mesh_faces = 0;             // as written (after simplify_to)
+  size_t mesh_faces_extracted = 0;   // before simplify_to
   Eigen::Vector3f mesh_min = Eigen::Vector3f::Zero(), mesh_max = Eigen::Vector3f::Zero();
   double truncation_m = 0.0;
   // Per-stage timings in ms: "read" (decode per frame, in the prefetch thread), "wait" (time the
-  // integration waited for a decoded frame), "integrate" (per frame), "mesh" and "write" (once).
+  // integration waited for a decoded frame), "integrate" (per frame), "mesh", "simplify" (with simplify_to) and "write" (once).
   std::vector<std::pair<std::string, TimingSummary>> timings;
   TimingSummary Timing(const std::string& stage) const {
     for (const auto& t : timings)

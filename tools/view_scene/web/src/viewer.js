@@ -1,0 +1,252 @@
+// semslam view_scene page: reads window.SEMSLAM_SCENE (scene.js, written by the view_scene tool)
+// and renders the mesh, points and trajectories with three.js. Classic script (IIFE bundle), so
+// the page opens from file:// with no server.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+function decode(b64, Type) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+  return new Type(bytes.buffer);
+}
+
+function decodeCloud(c) {
+  const out = { n: c.n, positions: decode(c.positions, Float32Array) };
+  if (c.colors) out.colors = decode(c.colors, Uint8Array);
+  if (c.labels) out.labels = decode(c.labels, Uint16Array);
+  if (c.confidences) out.confidences = decode(c.confidences, Uint8Array);
+  if (c.instances) out.instances = decode(c.instances, Uint32Array);
+  if (c.errors) out.errors = decode(c.errors, Float32Array);
+  if (c.indices) out.indices = decode(c.indices, Uint32Array);
+  return out;
+}
+
+function hashColor(id) {
+  let h = (id * 2654435761) >>> 0;
+  return [((h >>> 16) & 255) / 255, ((h >>> 8) & 255) / 255, (h & 255) / 255];
+}
+
+function heat(t) {  // t in [0,1]: blue -> cyan -> yellow -> red
+  t = Math.min(1, Math.max(0, t));
+  const r = Math.min(1, Math.max(0, 2 * t - 0.5)), g = Math.min(1, Math.max(0, t < 0.75 ? 2 * t : 4 - 4 * t));
+  return [r, g, Math.min(1, Math.max(0, 1 - 2 * t))];
+}
+
+function main() {
+  const scene0 = window.SEMSLAM_SCENE;
+  if (!scene0) throw new Error('scene.js did not define SEMSLAM_SCENE');
+  const errorMax = scene0.error_max_m || 0.05;
+  const classes = new Map();  // id -> {name, rgb}
+  for (const c of scene0.classes || []) classes.set(c.id, c);
+  const mesh = scene0.mesh ? decodeCloud(scene0.mesh) : null;
+  const points = scene0.points ? decodeCloud(scene0.points) : null;
+
+  const container = document.getElementById('view');
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  renderer.setSize(container.clientWidth, container.clientHeight);
+  renderer.setClearColor(0x202020);
+  container.appendChild(renderer.domElement);
+  const scene = new THREE.Scene();
+  scene.add(new THREE.AmbientLight(0xffffff, 0.55));
+  const sun = new THREE.DirectionalLight(0xffffff, 0.9);
+  sun.position.set(1, 2, 3);
+  scene.add(sun);
+  const camera = new THREE.PerspectiveCamera(50, container.clientWidth / container.clientHeight, 0.01, 1000);
+  const up = new THREE.Vector3(...(scene0.up || [0, 0, 1])).normalize();
+  camera.up.copy(up);  // before the controls: they orbit about the camera's up at construction
+  const controls = new OrbitControls(camera, renderer.domElement);
+
+  function colorOf(c, i, mode) {
+    if (mode === 'class' && c.labels) {
+      const k = classes.get(c.labels[i]);
+      return k ? k.rgb.map((v) => v / 255) : hashColor(c.labels[i]);
+    }
+    if (mode === 'error' && c.errors) return heat(c.errors[i] / errorMax);
+    if (mode === 'confidence' && c.confidences) return heat(c.confidences[i] / 255);
+    if (mode === 'instance' && c.instances) return c.instances[i] === 0 ? [0.5, 0.5, 0.5] : hashColor(c.instances[i] + 7);
+    if (c.colors) return [c.colors[3 * i] / 255, c.colors[3 * i + 1] / 255, c.colors[3 * i + 2] / 255];
+    return [0.7, 0.7, 0.7];
+  }
+  function fillColors(c, attr, mode) {
+    for (let i = 0; i < c.n; ++i) attr.setXYZ(i, ...colorOf(c, i, mode));
+    attr.needsUpdate = true;
+  }
+
+  const hidden = new Set();
+  let meshObject = null, pointsObject = null;
+  if (mesh) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(mesh.positions, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * mesh.n), 3));
+    g.setIndex(new THREE.BufferAttribute(mesh.indices.slice(), 1));
+    g.computeVertexNormals();
+    meshObject = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+    scene.add(meshObject);
+  }
+  if (points) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(points.positions, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * points.n), 3));
+    pointsObject = new THREE.Points(g, new THREE.PointsMaterial({ size: 3, sizeAttenuation: false, vertexColors: true }));
+    scene.add(pointsObject);
+  }
+  function applyVisibility() {  // faces (and points) of hidden classes are left out
+    if (meshObject && mesh.labels) {
+      const src = mesh.indices, keep = [];
+      for (let f = 0; f < src.length; f += 3)
+        if (!hidden.has(mesh.labels[src[f]])) keep.push(src[f], src[f + 1], src[f + 2]);
+      meshObject.geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(keep), 1));
+    }
+    if (pointsObject && points.labels) {
+      const keep = [];
+      for (let i = 0; i < points.n; ++i) if (!hidden.has(points.labels[i])) keep.push(i);
+      pointsObject.geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(keep), 1));
+    }
+    render();
+  }
+  function setMode(mode) {
+    const summary = document.getElementById('summary');
+    summary.textContent = mode === 'error' ? (mesh && mesh.errors
+      ? `error to GT: blue 0 -> red ${(errorMax * 1000).toFixed(0)} mm (eval_completeness)` : 'no --eval given') : '';
+    if (meshObject) fillColors(mesh, meshObject.geometry.getAttribute('color'), mode);
+    if (pointsObject) fillColors(points, pointsObject.geometry.getAttribute('color'), mode);
+    render();
+  }
+
+  for (const t of scene0.trajectories || []) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(t.positions), 3));
+    scene.add(new THREE.Line(g, new THREE.LineBasicMaterial({ color: t.color })));
+  }
+
+  // Bounds and camera presets.
+  const box = new THREE.Box3();
+  for (const o of [meshObject, pointsObject]) if (o) box.expandByObject(o);
+  if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
+  const center = box.getCenter(new THREE.Vector3()), size = box.getSize(new THREE.Vector3());
+  const radius = Math.max(size.length() / 2, 1e-3);
+  camera.near = radius / 100;
+  camera.far = radius * 100;
+  function preset(name) {
+    const dist = radius / Math.tan((camera.fov * Math.PI) / 360) * 1.1;
+    let dir;
+    if (name === 'top') {
+      dir = up.clone();
+      const north = new THREE.Vector3(0, 1, 0).projectOnPlane(up);  // image up when looking down
+      camera.up.copy(north.lengthSq() > 1e-6 ? north.normalize() : new THREE.Vector3(1, 0, 0));
+    } else {
+      camera.up.copy(up);
+      const front = Math.abs(up.z) > 0.5 ? new THREE.Vector3(0, -1, 0) : new THREE.Vector3(0, 0, 1);
+      dir = name === 'front' ? front : front.clone().add(up.clone().multiplyScalar(0.6)).normalize();
+    }
+    camera.position.copy(center).addScaledVector(dir, dist);
+    controls.target.copy(center);
+    camera.updateProjectionMatrix();
+    controls.update();
+    render();
+  }
+
+  // Legend: colour, name, count and a visibility toggle per class.
+  const legend = document.getElementById('legend');
+  const counts = new Map();
+  const labelled = mesh && mesh.labels ? mesh : points && points.labels ? points : null;
+  if (labelled) for (let i = 0; i < labelled.n; ++i) counts.set(labelled.labels[i], (counts.get(labelled.labels[i]) || 0) + 1);
+  for (const id of [...counts.keys()].sort((a, b) => a - b)) {
+    const k = classes.get(id);
+    const rgb = k ? k.rgb : hashColor(id).map((v) => Math.round(v * 255));
+    const row = document.createElement('label');
+    row.className = 'row';
+    const box2 = document.createElement('input');
+    box2.type = 'checkbox';
+    box2.checked = true;
+    box2.dataset.classId = String(id);
+    box2.addEventListener('change', () => { if (box2.checked) hidden.delete(id); else hidden.add(id); applyVisibility(); });
+    const sw = document.createElement('span');
+    sw.className = 'swatch';
+    sw.style.background = `rgb(${rgb[0]},${rgb[1]},${rgb[2]})`;
+    row.append(box2, sw, document.createTextNode(` ${k ? k.name : 'class ' + id} (${id}): ${counts.get(id)}`));
+    legend.appendChild(row);
+  }
+  if (!labelled) legend.textContent = 'no class labels';
+
+  // Picking: the nearest vertex of the clicked face (or the clicked point).
+  const raycaster = new THREE.Raycaster();
+  raycaster.params.Points.threshold = radius / 200;
+  const info = document.getElementById('info');
+  renderer.domElement.addEventListener('click', (ev) => {
+    const r = renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((ev.clientX - r.left) / r.width) * 2 - 1, -((ev.clientY - r.top) / r.height) * 2 + 1);
+    raycaster.setFromCamera(ndc, camera);
+    const hits = raycaster.intersectObjects([meshObject, pointsObject].filter((o) => o));
+    if (hits.length === 0) { info.textContent = 'nothing under the cursor'; return; }
+    const h = hits[0];
+    let c, v;
+    if (h.object === meshObject) {
+      c = mesh;
+      v = h.face.a;
+      let best = Infinity;
+      for (const k of [h.face.a, h.face.b, h.face.c]) {
+        const d = new THREE.Vector3().fromBufferAttribute(meshObject.geometry.getAttribute('position'), k).distanceTo(h.point);
+        if (d < best) { best = d; v = k; }
+      }
+    } else { c = points; v = h.index; }
+    const p = h.point;
+    const parts = [`x ${p.x.toFixed(3)} y ${p.y.toFixed(3)} z ${p.z.toFixed(3)} m`];
+    if (c.labels) { const k = classes.get(c.labels[v]); parts.push(`class ${k ? k.name : ''} (${c.labels[v]})`); }
+    if (c.confidences) parts.push(`confidence ${(c.confidences[v] / 255).toFixed(2)}`);
+    if (c.instances) parts.push(`instance ${c.instances[v]}`);
+    if (c.errors) parts.push(`error ${(c.errors[v] * 1000).toFixed(1)} mm`);
+    info.textContent = parts.join(' | ');
+  });
+
+  function render() { renderer.render(scene, camera); }
+  controls.addEventListener('change', render);
+  window.addEventListener('resize', () => {
+    camera.aspect = container.clientWidth / container.clientHeight;
+    camera.updateProjectionMatrix();
+    renderer.setSize(container.clientWidth, container.clientHeight);
+    render();
+  });
+  const modeSelect = document.getElementById('mode');
+  modeSelect.addEventListener('change', () => setMode(modeSelect.value));
+  for (const name of ['top', 'front', 'oblique'])
+    document.getElementById('preset-' + name).addEventListener('click', () => preset(name));
+  document.getElementById('screenshot').addEventListener('click', () => {
+    render();
+    const a = document.createElement('a');
+    a.href = renderer.domElement.toDataURL('image/png');
+    a.download = 'view_scene.png';
+    a.click();
+  });
+  window.addEventListener('keydown', (ev) => {
+    if (ev.key === 't') preset('top');
+    else if (ev.key === 'f') preset('front');
+    else if (ev.key === 'r') preset('oblique');
+  });
+
+  // URL hash parameters (links, tests): #mode=class&preset=top&hide=1,2
+  const params = new URLSearchParams(window.location.hash.slice(1));
+  const mode = params.get('mode') || (labelled ? 'class' : 'rgb');
+  for (const id of (params.get('hide') || '').split(',').filter((x) => x !== '')) {
+    hidden.add(Number(id));
+    const box3 = legend.querySelector(`input[data-class-id="${Number(id)}"]`);
+    if (box3) box3.checked = false;
+  }
+  if (hidden.size > 0) applyVisibility();
+  setMode(mode);
+  modeSelect.value = mode;
+  preset(params.get('preset') || 'oblique');
+  window.SEMSLAM_VIEW = { setMode, preset, hidden, applyVisibility, render };
+  document.title = 'view_scene: ready';
+}
+
+try {
+  main();
+} catch (e) {
+  document.title = 'view_scene: error';
+  const info = document.getElementById('info');
+  if (info) info.textContent = 'error: ' + e.message;
+  console.error(e);
+}
