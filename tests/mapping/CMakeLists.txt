@@ -31,3 +31,9 @@ if(TARGET semslam::occupancy AND TARGET fuse_octree)
     DEPS semslam::occupancy semslam::io semslam::io_image octomap octomath nlohmann_json::nlohmann_json)
   add_dependencies(fuse_octree_cli_test fuse_octree)
 endif()
+
+if(TARGET semslam::eval_reconstruction)
+  semslam_add_test(decimate_test
+    SOURCES decimate_test.cc
+    DEPS semslam::mapping semslam::eval_reconstruction)
+endif()
