@@ -96,6 +96,24 @@ struct Reference {
   Eigen::VectorXd g;
 };
 
+// The dense Schur complement of the normal equations (H, g) onto the kept columns: H_kk - H_km
+// H_mm^-1 H_mk and g_k - H_km H_mm^-1 g_m, the reference every marginalization test holds the prior to.
+Reference DenseSchur(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const std::vector<int>& mcols,
+                     const std::vector<int>& kcols) {
+  auto sub = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
+    Eigen::MatrixXd out(rows.size(), cols.size());
+    for (size_t a = 0; a < rows.size(); ++a)
+      for (size_t b = 0; b < cols.size(); ++b) out(a, b) = H(rows[a], cols[b]);
+    return out;
+  };
+  Eigen::VectorXd gm(mcols.size()), gk(kcols.size());
+  for (size_t a = 0; a < mcols.size(); ++a) gm[a] = g[mcols[a]];
+  for (size_t a = 0; a < kcols.size(); ++a) gk[a] = g[kcols[a]];
+  const Eigen::MatrixXd Hmm_inv = sub(mcols, mcols).inverse();
+  const Eigen::MatrixXd Hkm = sub(kcols, mcols);
+  return {sub(kcols, kcols) - Hkm * Hmm_inv * Hkm.transpose(), gk - Hkm * Hmm_inv * gm};
+}
+
 Reference DenseReference(const Scene& s, const std::vector<int>& marg_poses, const std::vector<int>& marg_points,
                          const std::vector<int>& kept_poses, const std::vector<int>& constant_poses,
                          double huber = kHuber) {
@@ -154,18 +172,7 @@ Reference DenseReference(const Scene& s, const std::vector<int>& marg_poses, con
     for (int c = 0; c < 3; ++c) mcols.push_back(point_col(j) + c);
   for (int i : kept_poses)
     for (int c = 0; c < 6; ++c) kcols.push_back(pose_col(i) + c);
-  auto sub = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
-    Eigen::MatrixXd out(rows.size(), cols.size());
-    for (size_t a = 0; a < rows.size(); ++a)
-      for (size_t b = 0; b < cols.size(); ++b) out(a, b) = H(rows[a], cols[b]);
-    return out;
-  };
-  Eigen::VectorXd gm(mcols.size()), gk(kcols.size());
-  for (size_t a = 0; a < mcols.size(); ++a) gm[a] = g[mcols[a]];
-  for (size_t a = 0; a < kcols.size(); ++a) gk[a] = g[kcols[a]];
-  const Eigen::MatrixXd Hmm_inv = sub(mcols, mcols).inverse();
-  const Eigen::MatrixXd Hkm = sub(kcols, mcols);
-  return {sub(kcols, kcols) - Hkm * Hmm_inv * Hkm.transpose(), gk - Hkm * Hmm_inv * gm};
+  return DenseSchur(H, g, mcols, kcols);
 }
 
 internal::MarginalizationProblem MakeProblem(Scene* s, const std::vector<int>& marg_points,
@@ -360,18 +367,7 @@ Reference DenseImuReference(const ImuScene& c) {
   range(&mcols, point_col(0), 9);
   range(&kcols, pose_col(1), 18);
   range(&kcols, sb_col(1), 27);
-  auto sub = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
-    Eigen::MatrixXd out(rows.size(), cols.size());
-    for (size_t a = 0; a < rows.size(); ++a)
-      for (size_t b = 0; b < cols.size(); ++b) out(a, b) = H(rows[a], cols[b]);
-    return out;
-  };
-  Eigen::VectorXd gm(mcols.size()), gk(kcols.size());
-  for (size_t a = 0; a < mcols.size(); ++a) gm[a] = g[mcols[a]];
-  for (size_t a = 0; a < kcols.size(); ++a) gk[a] = g[kcols[a]];
-  const Eigen::MatrixXd Hmm_inv = sub(mcols, mcols).inverse();
-  const Eigen::MatrixXd Hkm = sub(kcols, mcols);
-  return {sub(kcols, kcols) - Hkm * Hmm_inv * Hkm.transpose(), gk - Hkm * Hmm_inv * gm};
+  return DenseSchur(H, g, mcols, kcols);
 }
 
 TEST(Marginalization, WithImuFactorsEqualsDenseSchurComplement) {
