@@ -37,6 +37,20 @@ void AddDeprecatedSpellings(CLI::App& app, semslam::eval::EvalAteOptions& o, std
   semslam::tools::AddDeprecatedAlias(app, "--tables", "--table_formats", tables);
 }
 
+// Exit code of a failed regression gate (docs/reliability.md): the comparison itself is complete.
+constexpr int kRegressionExitCode = 4;
+
+// --compare (with --baseline: the regression gate), one line per finding on stderr.
+int RunCompareMode(const semslam::tools::ToolMain& tool, const semslam::eval::CompareOptions& c) {
+  auto summary = semslam::pipeline::RunCompareTool(c, tool.context());
+  if (!summary.ok() || !summary->gate || summary->gate->passed) return tool.Exit(summary);
+  for (const auto& line : summary->gate->failures) std::cerr << "eval_ate: regression: " << line << "\n";
+  std::cerr << "eval_ate: error: the regression gate failed (" << summary->gate->failures.size()
+            << " finding(s) against " << c.baseline.string() << "); the comparison is in " << c.out_dir.string()
+            << "\n";
+  return kRegressionExitCode;
+}
+
 int Main(int argc, char** argv) {
   namespace eval = semslam::eval;
   semslam::tools::ToolMain tool("eval_ate", argc, argv);
@@ -140,18 +154,13 @@ int Main(int argc, char** argv) {
   if (compare.empty() && !baseline.empty())
     return tool.Fail(semslam::InvalidArgument("--baseline needs --compare (it gates a comparison of results.json files)"));
   if (!compare.empty()) {
-    eval::CompareOptions c;
-    for (const auto& p : compare) c.result_paths.emplace_back(p);
+    semslam::eval::CompareOptions c;
+    c.result_paths.assign(compare.begin(), compare.end());
     c.out_dir = out;
     c.table_formats = formats;
     c.baseline = baseline;
     c.max_regression_pct = max_regression;
-    auto summary = semslam::pipeline::RunCompareTool(c, tool.context());
-    if (!summary.ok() || !summary->gate || summary->gate->passed) return tool.Exit(summary);
-    for (const auto& line : summary->gate->failures) std::cerr << "eval_ate: regression: " << line << "\n";
-    std::cerr << "eval_ate: error: the regression gate failed (" << summary->gate->failures.size()
-              << " finding(s) against " << baseline << "); the comparison is in " << out << "\n";
-    return 4;
+    return RunCompareMode(tool, c);
   }
 
   auto method = eval::ParseAlignmentMethod(align);
