@@ -10,6 +10,7 @@ semslam_add_library(io
     src/colmap_model.cc
     src/imu_io.cc
     src/label_map.cc
+    src/object_map_io.cc
     src/ply.cc
     src/table.cc
     src/table_regression.cc

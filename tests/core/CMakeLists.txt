@@ -7,4 +7,5 @@ semslam_add_test(core_test
     trajectory_test.cc
     image_labels_files_test.cc
     number_parsing_test.cc
+    box3_test.cc
   DEPS semslam::core)

@@ -9,6 +9,7 @@ semslam_add_test(io_test
     label_map_test.cc
     bounded_parsing_test.cc
     table_regression_test.cc
+    object_map_io_test.cc
   DEPS semslam::io semslam::io_image opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 semslam_add_test(io_realdata_test
