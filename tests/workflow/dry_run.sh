@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Snakemake workflow's job lists without running a job (snakemake -n): the CI study's config,
 # a study of every rule (generated and folder sequences, a tool method and an imported one, two
-# seeds), and the same through the Slurm profile. Exit 77 (skip) without snakemake.
+# seeds), the same through the Slurm profile, and the paper studies' full matrices (scripts/reproduce.sh).
+# Exit 77 (skip) without snakemake.
 # Usage: dry_run.sh SOURCE_DIR BIN_DIR SCRATCH_DIR
 set -euo pipefail
 src="$1" bin="$2" scratch="$3"
@@ -38,4 +39,19 @@ check import_trajectory 2 "$scratch/study.log"; check evaluate 4 "$scratch/study
 smk --configfile "$scratch/study.yaml" --profile "$src/workflow/profiles/slurm" >"$scratch/slurm.log" 2>&1 ||
   { cat "$scratch/slurm.log"; exit 1; }
 check run_tool 4 "$scratch/slurm.log"
-echo "workflow dry runs: ci, study, slurm profile: ok"
+# The paper studies' full matrices (scripts/reproduce.sh), with a models folder that has the
+# segmentation model (its rules are in) and without (left out), and through the Slurm profile.
+mkdir -p "$scratch/models/espnetv2_voc"
+smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds" \
+  "models_root=$scratch/models" >"$scratch/cds.log" 2>&1 || { cat "$scratch/cds.log"; exit 1; }
+# 5 styles x 10 sequences; VO and VIO on each; one segment + fusion; one table.
+check generate 50 "$scratch/cds.log"; check run_tool 100 "$scratch/cds.log"; check evaluate 100 "$scratch/cds.log"
+check segment 1 "$scratch/cds.log"; check fuse_semantic 1 "$scratch/cds.log"; check paper_table 1 "$scratch/cds.log"
+smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds2" \
+  "models_root=$scratch/no_models" >"$scratch/cds2.log" 2>&1 || { cat "$scratch/cds2.log"; exit 1; }
+if grep -q "^segment" "$scratch/cds2.log"; then echo "FAIL: segment listed without its model"; exit 1; fi
+smk --configfile "$src/workflow/config/terrain_mvs.yaml" --config "bin=$bin" "out=$scratch/mvs" \
+  --profile "$src/workflow/profiles/slurm" >"$scratch/mvs.log" 2>&1 || { cat "$scratch/mvs.log"; exit 1; }
+# 2 trajectories x (3 heights + 2 more reliefs); the dynamic domain and the global range on each.
+check generate 10 "$scratch/mvs.log"; check mvs_depth 20 "$scratch/mvs.log"; check paper_table 1 "$scratch/mvs.log"
+echo "workflow dry runs: ci, study, slurm profile, cdsfusion and terrain_mvs matrices: ok"

@@ -87,6 +87,8 @@ Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int
       ->capture_default_str();
   cmd->add_option("--speed_scale", o.speed_scale, "multiplies the trajectory style's speed")->capture_default_str();
   cmd->add_option("--altitude_m", o.altitude_m, "survey altitude above z = 0 (m, terrain)")->capture_default_str();
+  cmd->add_option("--terrain_relief_m", o.terrain.hill_height_m, "terrain: peak-to-valley scale of the hills (m)")
+      ->capture_default_str();
   cmd->add_option("--oblique_deg", o.oblique_deg, "survey_oblique camera tilt from nadir (deg)")->capture_default_str();
   cmd->add_flag("--geo", o.geo_reference, "terrain: geo-reference the ENU frame (writes geo.json, ECEF and WGS84 poses)");
   cmd->add_option("--lat_deg", o.origin_lat_deg, "WGS84 latitude of the origin (deg)")->capture_default_str();

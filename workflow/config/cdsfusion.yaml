@@ -1,0 +1,27 @@
+# CDSFusion Tables 1-7 analogue (scripts/reproduce.sh cdsfusion; workflow/paper/cdsfusion.yaml):
+# the generator's handheld, wheeled (slow, normal, fast) and UAV styles, 10 generated sequences
+# (scene + trajectory + noise seeds) each, 640x480 with the depth and colour noise models and the
+# IMU's noise and biases; VO (vio_run --imu off) and VIO (--imu on). Tables 6-7: segment (ESPNetv2,
+# 320x256) on every 5th frame, then fuse_tsdf with its labels, on the handheld sequence of seed 1.
+bin: build/bin
+out: out/reproduce/cdsfusion
+align: se3
+paper: cdsfusion
+sequence_matrix:
+  - name: "{trajectory}_s{seed}"
+    axes:
+      trajectory: [handheld, wheeled_slow, wheeled_normal, wheeled_fast, uav]
+      seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
+    generate: "--frames 300 --width 640 --height 480 --depth_noise --color_noise"
+methods:
+  VO:
+    tool: vio_run
+    args: "--imu off"
+  VIO:
+    tool: vio_run
+    args: "--imu on"
+seeds: [1]
+semantic_map:
+  sequences: [handheld_s1]
+  segment: "--indoor --stride 5"
+  fuse: "--stride 5"

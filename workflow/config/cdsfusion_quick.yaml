@@ -1,0 +1,27 @@
+# --quick: 3 sequences per style, 150 frames at 320x240. CDSFusion Tables 1-7 analogue (scripts/reproduce.sh cdsfusion; workflow/paper/cdsfusion.yaml):
+# the generator's handheld, wheeled (slow, normal, fast) and UAV styles, 10 generated sequences
+# (scene + trajectory + noise seeds) each, 640x480 with the depth and colour noise models and the
+# IMU's noise and biases; VO (vio_run --imu off) and VIO (--imu on). Tables 6-7: segment (ESPNetv2,
+# 320x256) on every 5th frame, then fuse_tsdf with its labels, on the handheld sequence of seed 1.
+bin: build/bin
+out: out/reproduce/cdsfusion_quick
+align: se3
+paper: cdsfusion
+sequence_matrix:
+  - name: "{trajectory}_s{seed}"
+    axes:
+      trajectory: [handheld, wheeled_slow, wheeled_normal, wheeled_fast, uav]
+      seed: [1, 2, 3]
+    generate: "--frames 150 --width 320 --height 240 --depth_noise --color_noise"
+methods:
+  VO:
+    tool: vio_run
+    args: "--imu off"
+  VIO:
+    tool: vio_run
+    args: "--imu on"
+seeds: [1]
+semantic_map:
+  sequences: [handheld_s1]
+  segment: "--indoor --stride 5"
+  fuse: "--stride 5"
