@@ -47,6 +47,7 @@ smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=
 # 5 styles x 10 sequences; VO and VIO on each; one segment + fusion; one table.
 check generate 50 "$scratch/cds.log"; check run_tool 100 "$scratch/cds.log"; check evaluate 100 "$scratch/cds.log"
 check segment 1 "$scratch/cds.log"; check fuse_semantic 1 "$scratch/cds.log"; check paper_table 1 "$scratch/cds.log"
+check semantic_pictures 1 "$scratch/cds.log"; check semantic_viewer 1 "$scratch/cds.log"
 smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds2" \
   "models_root=$scratch/no_models" >"$scratch/cds2.log" 2>&1 || { cat "$scratch/cds2.log"; exit 1; }
 if grep -q "^segment" "$scratch/cds2.log"; then echo "FAIL: segment listed without its model"; exit 1; fi

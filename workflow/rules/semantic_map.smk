@@ -7,7 +7,10 @@
 def semantic_results():
     if not SEMANTIC_ENABLED:
         return []
-    return [f"{OUT}/semantic/{s}/fuse/run.json" for s in SEMANTIC.get("sequences", [])]
+    seqs = SEMANTIC.get("sequences", [])
+    return ([f"{OUT}/semantic/{s}/fuse/run.json" for s in seqs] +
+            [f"{OUT}/pictures/{s}_semantic_mesh.png" for s in seqs] +
+            [f"{OUT}/viewer/{s}/index.html" for s in seqs])
 
 
 rule segment:
@@ -40,3 +43,35 @@ rule fuse_semantic:
     shell:
         "rm -rf {params.out} && {BIN}/fuse_tsdf --dataset {input.data} --labels {params.seg} --out {params.out} "
         "{params.args} > {log} 2>&1"
+
+
+# The report's pictures of the semantic mesh (class colours, RGB) and its 3D viewer page.
+rule semantic_pictures:
+    input:
+        f"{OUT}/semantic/{{seq}}/fuse/run.json",
+    output:
+        semantic=f"{OUT}/pictures/{{seq}}_semantic_mesh.png",
+        rgb=f"{OUT}/pictures/{{seq}}_rgb_mesh.png",
+    params:
+        fuse=lambda wc, input: os.path.dirname(input[0]),
+    log:
+        f"{OUT}/logs/pictures_{{seq}}.log",
+    shell:
+        "{BIN}/render_mesh_png {params.fuse}/mesh.ply {output.semantic} 960 720 35 40 --color_by label "
+        "--label_set {params.fuse}/labels.csv > {log} 2>&1 && "
+        "{BIN}/render_mesh_png {params.fuse}/mesh.ply {output.rgb} 960 720 35 40 --color_by vertex >> {log} 2>&1"
+
+
+rule semantic_viewer:
+    input:
+        f"{OUT}/semantic/{{seq}}/fuse/run.json",
+    output:
+        f"{OUT}/viewer/{{seq}}/index.html",
+    params:
+        fuse=lambda wc, input: os.path.dirname(input[0]),
+        out=lambda wc, output: os.path.dirname(output[0]),
+        gt=lambda wc: f"--gt_trajectory {OUT}/data/{wc.seq}/groundtruth.txt" if "generate" in SEQUENCES[wc.seq] else "",
+    log:
+        f"{OUT}/logs/viewer_{{seq}}.log",
+    shell:
+        "rm -rf {params.out} && {BIN}/view_scene --mesh {params.fuse}/mesh.ply {params.gt} --out {params.out} > {log} 2>&1"
