@@ -3,6 +3,8 @@
 // (insertPointCloud, the same points, resolution and max range) and into SemanticOctree
 // (compatible mode; fast mode on 1 and 2 threads), one after the other in this run. Prints per-frame
 // medians, the ratio to insertPointCloud, tree memory and the fast mode's cell difference.
+// `--table FILE` (anywhere in the arguments) also writes those rows as a result table (io/table.h;
+// .json, .csv, .md or .tex by the extension), which scripts/reproduce.sh's 002 study reads.
 #include <algorithm>
 #include <ctime>
 #include <cstdio>
@@ -15,6 +17,7 @@
 
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/io/table.h"
 #include "semslam/mapping/semantic_octree.h"
 
 namespace {
@@ -52,9 +55,24 @@ std::unordered_map<uint64_t, bool> BenchCells(const octomap::OcTree& tree) {
   return cells;
 }
 
-int BenchMain(int argc, char** argv) {
+int BenchMain(int argc_in, char** argv_in) {
+  std::vector<char*> args;
+  std::string table_path;
+  for (int i = 0; i < argc_in; ++i) {
+    if (std::string(argv_in[i]) == "--table" && i + 1 < argc_in) {
+      table_path = argv_in[++i];
+      continue;
+    }
+    args.push_back(argv_in[i]);
+  }
+  const int argc = static_cast<int>(args.size());
+  char** argv = args.data();
+  semslam::io::ResultTable table({"resolution_m", "method", "frames", "points_per_frame", "ms_per_frame_median",
+                                  "cpu_ms_per_frame_median", "memory_mb", "speedup_vs_octomap", "cells_differing",
+                                  "cells_octomap"});
+  table.title = "bench_octree: whole-scan insertion against liboctomap insertPointCloud (same run)";
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_octree DATASET [frames=5] [stride=20] [max_range_m=4] [resolutions=0.05 0.02]\n");
+    std::fprintf(stderr, "usage: bench_octree DATASET [frames=5] [stride=20] [max_range_m=4] [resolutions=0.05 0.02] [--table FILE]\n");
     return 2;
   }
   const size_t frames = argc > 2 ? std::stoul(argv[2]) : 5, stride = argc > 3 ? std::stoul(argv[3]) : 20;
@@ -103,6 +121,10 @@ int BenchMain(int argc, char** argv) {
       ref_ms.push_back(w.ElapsedMs());
     }
     const double ref_med = BenchMedian(ref_ms);
+    const int64_t points_per_frame = static_cast<int64_t>(points / std::max<size_t>(1, scans.size()));
+    (void)table.AddRow({res, std::string("octomap insertPointCloud"), static_cast<int64_t>(scans.size()), points_per_frame,
+                        ref_med, BenchMedian(ref_cpu), ref.memoryUsage() / 1e6, 1.0, int64_t{0},
+                        static_cast<int64_t>(BenchCells(ref).size())});
     fmt::print("  {:28s} {:9.1f} ms/frame (CPU {:8.1f} ms)  memory {:6.1f} MB\n", "octomap insertPointCloud", ref_med,
                BenchMedian(ref_cpu), ref.memoryUsage() / 1e6);
     struct Variant {
@@ -141,6 +163,16 @@ int BenchMain(int argc, char** argv) {
                  "({:.2f} %)\n",
                  v.name, med, BenchMedian(cpu), map.MemoryBytes() / 1e6, ref_med / std::max(med, 1e-9), differ, ref_cells.size(),
                  100.0 * differ / std::max<size_t>(1, ref_cells.size()));
+      (void)table.AddRow({res, std::string(v.name), static_cast<int64_t>(scans.size()), points_per_frame, med,
+                          BenchMedian(cpu), map.MemoryBytes() / 1e6, ref_med / std::max(med, 1e-9),
+                          static_cast<int64_t>(differ), static_cast<int64_t>(ref_cells.size())});
+    }
+  }
+  if (!table_path.empty()) {
+    const semslam::Status st = table.Write(table_path);
+    if (!st.ok()) {
+      std::fprintf(stderr, "bench_octree: %s\n", st.ToString().c_str());
+      return 3;
     }
   }
   return 0;

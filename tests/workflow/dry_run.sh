@@ -55,4 +55,19 @@ smk --configfile "$src/workflow/config/terrain_mvs.yaml" --config "bin=$bin" "ou
   --profile "$src/workflow/profiles/slurm" >"$scratch/mvs.log" 2>&1 || { cat "$scratch/mvs.log"; exit 1; }
 # 2 trajectories x (3 heights + 2 more reliefs); the dynamic domain and the global range on each.
 check generate 10 "$scratch/mvs.log"; check mvs_depth 20 "$scratch/mvs.log"; check paper_table 1 "$scratch/mvs.log"
-echo "workflow dry runs: ci, study, slurm profile, cdsfusion and terrain_mvs matrices: ok"
+# Its imported estimates come from the shared data folder ("{shared}"): a stand-in with the two
+# files, then none (the imports are left out, not an error).
+mkdir -p "$scratch/shared/data/trajectories/evo_test_data"
+for f in freiburg1_xyz-groundtruth.txt freiburg1_xyz-rgbdslam.txt fr2_desk_groundtruth.txt fr2_desk_ORB.txt; do
+  echo "0 0 0 0 0 0 0 1" >"$scratch/shared/data/trajectories/evo_test_data/$f"
+done
+smk --configfile "$src/workflow/config/semantic_octomap.yaml" --config "bin=$bin" "out=$scratch/oct" \
+  "shared_root=$scratch/shared" >"$scratch/oct.log" 2>&1 || { cat "$scratch/oct.log"; exit 1; }
+# 10 generated sequences x 2 vio_run methods; 2 imported estimates on their GT files; one octree benchmark.
+check generate 10 "$scratch/oct.log"; check run_tool 20 "$scratch/oct.log"; check import_trajectory 2 "$scratch/oct.log"
+check evaluate 22 "$scratch/oct.log"; check octree_bench 1 "$scratch/oct.log"
+smk --configfile "$src/workflow/config/semantic_octomap.yaml" --config "bin=$bin" "out=$scratch/oct2" \
+  "shared_root=$scratch/no_shared" >"$scratch/oct2.log" 2>&1 || { cat "$scratch/oct2.log"; exit 1; }
+check run_tool 20 "$scratch/oct2.log"; check evaluate 20 "$scratch/oct2.log"
+if grep -q "^import_trajectory" "$scratch/oct2.log"; then echo "FAIL: imports listed without their files"; exit 1; fi
+echo "workflow dry runs: ci, study, slurm profile, cdsfusion, semantic_octomap and terrain_mvs matrices: ok"

@@ -201,6 +201,45 @@ def mvs_metric_keys(rows, wanted):
     return keys
 
 
+def semantic_octomap_tables(args, ref):
+    groups, _ = cdsfusion_rows(args.out_root)
+    methods = sorted({m for m, _ in groups}, key=lambda m: (len(m), m))
+    styles = sorted({s for _, s in groups})
+    t2 = Table("semantic_octomap_table2_ate", "002 Table 2 analogue: ATE RMSE (cm), median over the sequences of each group",
+               ["sequences", "runs", *[f"{m}" for m in methods]])
+    for style in styles:
+        count = max(len(groups.get((m, style), {"ate": []})["ate"]) for m in methods)
+        cells = []
+        for m in methods:
+            med = median(groups.get((m, style), {"ate": []})["ate"])
+            cells.append(100 * med if med is not None else None)
+        t2.add([style, count, *cells])
+    paper = Table("semantic_octomap_paper_table2", "002 Table 2 as printed (TUM RGB-D, ATE RMSE in cm)",
+                  ["sequence", "002", "ORB-SLAM2", "RGBD-SLAMv2"])
+    for row in ref["table2_ate_cm"]:
+        paper.add([row["sequence"], row["ours_002"], row["ORB-SLAM2"], row["RGBD-SLAMv2"]])
+    octree = Table("semantic_octomap_octree_timing", "002 Figs. 16-18 analogue: whole-scan insertion per frame against liboctomap insertPointCloud (same scans, same run)",
+                   ["sequence", "resolution (m)", "method", "frames", "ms per frame (median)", "CPU ms (median)",
+                    "memory (MB)", "speedup vs OctoMap", "cells differing (%)"])
+    octree_root = os.path.join(args.out_root, "octree")
+    for seq in sorted(os.listdir(octree_root)) if os.path.isdir(octree_root) else []:
+        bench = os.path.join(octree_root, seq, "bench.json")
+        if not os.path.exists(bench):
+            continue
+        for r in read_result_table(bench):
+            differ = 100.0 * r["cells_differing"] / r["cells_octomap"] if r["cells_octomap"] else None
+            octree.add([seq, r["resolution_m"], r["method"], r["frames"], r["ms_per_frame_median"],
+                        r["cpu_ms_per_frame_median"], r["memory_mb"], r["speedup_vs_octomap"], differ])
+    notes = [f"002's timing figures: {ref['octomap_figures']}"]
+    if args.study_config and os.path.exists(args.study_config):
+        with open(args.study_config) as f:
+            cfg = yaml.safe_load(f)
+        for name, spec in cfg.get("methods", {}).items():
+            if spec["tool"] == "import" and name not in methods:
+                notes.append(f"{name}: its estimates were not found (the shared data folder is absent), so its rows are missing")
+    return [t2, paper, octree], notes
+
+
 def study_description(path):
     if not path or not os.path.exists(path):
         return []
@@ -213,13 +252,19 @@ def study_description(path):
     for name, spec in cfg.get("sequences", {}).items():
         lines.append(f"- data: {name}: " + (f"`dataset synth {spec['generate']}`" if "generate" in spec else spec["path"]))
     for name, spec in cfg.get("methods", {}).items():
-        lines.append(f"- method {name}: `{spec['tool']} {spec.get('args', '')}`".rstrip() + ", tool seeds " + str(cfg.get("seeds", [1])))
+        if spec["tool"] == "import":
+            files = ", ".join(f"{seq}: {path}" for seq, path in spec["trajectories"].items())
+            lines.append(f"- method {name}: imported estimates ({files})")
+        else:
+            lines.append(f"- method {name}: `{spec['tool']} {spec.get('args', '')}`".rstrip() + ", tool seeds " +
+                         str(cfg.get("seeds", [1])))
     for name, flags in (cfg.get("mvs", {}) or {}).get("methods", {}).items():
         lines.append(f"- method {name}: `mvs_depth {flags}`")
     return lines
 
 
-PAPERS = {"cdsfusion": [cdsfusion_tables, semantic_tables], "terrain_mvs": [terrain_mvs_tables]}
+PAPERS = {"cdsfusion": [cdsfusion_tables, semantic_tables], "terrain_mvs": [terrain_mvs_tables],
+          "semantic_octomap": [semantic_octomap_tables]}
 
 
 def main():
@@ -258,6 +303,9 @@ def main():
         lines += [t.markdown(), f"([csv]({t.name}.csv), [tex]({t.name}.tex), [json]({t.name}.json))", ""]
     with open(os.path.join(folder, f"{args.paper}.md"), "w") as f:
         f.write("\n".join(lines))
+    # What report.py looks for: which of the folder's .md files is the paper's page.
+    with open(os.path.join(folder, "paper.json"), "w") as f:
+        json.dump({"paper": args.paper, "page": f"{args.paper}.md", "tables": [t.name for t in tables]}, f, indent=1)
     print(f"paper_tables: {args.paper}: {len(tables)} tables in {folder}")
     return 0
 

@@ -3,13 +3,14 @@
 
     report.py --root out/reproduce --out out/reproduce/report [--pending "study ..."]
 
-Collects ROOT/<study>/tables/<paper>.md (written by paper_tables.py), the pictures the studies
+Collects ROOT/<study>/tables/<paper>.md (written by paper_tables.py, named by its paper.json), the pictures the studies
 rendered (ROOT/<study>/pictures/*.png), their 3D viewer pages (ROOT/<study>/viewer/*/index.html)
 and every run.json under ROOT/<study>/, and writes OUT/index.html (self-contained apart from
 the linked files; relative links, opens from file:// with no server) and OUT/report.md.
 """
 import argparse
 import html
+import json
 import os
 import re
 import sys
@@ -61,15 +62,14 @@ def md_to_html(markdown, link_prefix):
 
 
 def find_studies(root):
-    """(study folder name, its paper md path) for every ROOT/<study>/tables/<paper>.md."""
+    """(study folder name, its paper page) for every ROOT/<study>/tables/paper.json."""
     studies = []
     for name in sorted(os.listdir(root)) if os.path.isdir(root) else []:
-        tables = os.path.join(root, name, "tables")
-        if not os.path.isdir(tables):
-            continue
-        papers = [f for f in sorted(os.listdir(tables)) if f.endswith(".md") and not re.search(r"_table|_paper", f)]
-        for p in papers:
-            studies.append((name, os.path.join(tables, p)))
+        index = os.path.join(root, name, "tables", "paper.json")
+        if os.path.exists(index):
+            with open(index) as f:
+                page = json.load(f)["page"]
+            studies.append((name, os.path.join(root, name, "tables", page)))
     return studies
 
 
