@@ -3,7 +3,7 @@
 # builds the CDSFusion tables from a two-row compare table and its run.json files, report.py
 # writes the page, and headless Chromium (Debian's) loads it from file://: the tables are in the
 # DOM and every picture decoded (data-images-loaded="n/n"); with one picture deleted the page
-# says so (1/2). Exit 77 (skip) without python3's yaml or chromium.
+# says so (1/2). Exit 77 (skip) without python3's yaml, chromium or render_mesh_png.
 # Usage: report_page.sh SOURCE_DIR BIN_DIR SCRATCH_DIR
 set -euo pipefail
 src="$1" bin="$2" scratch="$3"
@@ -11,6 +11,7 @@ python3 -c 'import yaml' 2>/dev/null || { echo "SKIP: python3-yaml is not instal
 chromium=""
 for c in /usr/bin/chromium /usr/bin/chromium-browser; do [[ -x "$c" ]] && chromium="$c" && break; done
 [[ -n "$chromium" ]] || { echo "SKIP: chromium is not installed (Debian package chromium)"; exit 77; }
+[[ -x "$bin/render_mesh_png" ]] || { echo "SKIP: $bin/render_mesh_png not built (benchmarks/fuse_tsdf, SEMSLAM_BUILD_BENCHMARKS=OFF)"; exit 77; }
 rm -rf "$scratch" && mkdir -p "$scratch/root/study/compare" "$scratch/root/study/pictures"
 study="$scratch/root/study"
 cat >"$study/compare/compare_table.json" <<'JSON'
