@@ -17,7 +17,7 @@ pose_frame: color             # color | depth | auto
 depth_noise_source: auto      # auto (noise_free_* model on datasets declaring noise-free depth) | config
 noise_free_sigma0_m: 0.0003
 noise_free_k_per_m: 0.0002
-imu: off                      # off | auto (visual-inertial when the dataset has IMU) | on; docs/tools/vio_run.md
+imu: auto                     # auto (visual-inertial when the dataset has IMU) | on | off; docs/tools/vio_run.md
 tracker:
   detector: fast              # fast | shi_tomasi | orb
   max_features: 300

@@ -441,7 +441,8 @@ struct InitCase {
 // Keyframes every 0.2 s over [0.2, 2.2] s of `spline`; the generator's noisy IMU (EuRoC densities,
 // random-walking biases, seed 3) plus a constant gyroscope bias; the keyframe poses as an
 // odometry would give them: metric, in a world frame rotated and shifted from the true one.
-InitCase MakeInitCase(const synth::PoseSpline& spline, const Eigen::Vector3d& gyro_bias) {
+InitCase MakeInitCase(const synth::PoseSpline& spline, const Eigen::Vector3d& gyro_bias,
+                      int64_t spacing_ns = 200000000LL, int intervals = 10) {
   InitCase c;
   c.imu_from_cam = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d(1, 0.2, -0.3).normalized())),
                            Eigen::Vector3d(0.03, 0.01, -0.02));
@@ -455,7 +456,7 @@ InitCase MakeInitCase(const synth::PoseSpline& spline, const Eigen::Vector3d& gy
   c.gravity_vo = vo_from_world.rotation * kGravity;
   c.gyro_bias = gyro_bias;
   std::vector<int64_t> kf;
-  for (int k = 0; k <= 10; ++k) kf.push_back(200000000LL * (k + 1));
+  for (int k = 0; k <= intervals; ++k) kf.push_back(200000000LL + spacing_ns * k);
   for (size_t k = 0; k < kf.size(); ++k) {
     const synth::PoseState st = spline.Evaluate(kf[k]);
     c.world_from_cam.push_back(vo_from_world * st.world_from_body * c.imu_from_cam);
@@ -486,6 +487,36 @@ TEST(ImuInitialization, RecoversGravityGyroBiasAndVelocities) {
   EXPECT_EQ(c.pre.front().linearization_bias().gyro, r.gyro_bias);
   EXPECT_GT(r.rotation_deg, 10.0);
   EXPECT_GT(r.accel_std_m_s2, 0.1);
+}
+
+// Gyroscope bias error of the initialization over `intervals` keyframes 33 ms apart (every frame a
+// keyframe, as a fast-moving window makes them) whose rotations carry 0.1 deg of visual noise.
+double ShortWindowGyroBiasError(int intervals, double prior_sigma_rad_s) {
+  const Eigen::Vector3d bg(0.002, -0.001, 0.0015);
+  InitCase c = MakeInitCase(TestSpline(), bg, 33333333LL, intervals);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1 * 3.14159265358979323846 / 180.0 / std::sqrt(3.0));
+  for (auto& T : c.world_from_cam) {
+    const Eigen::Vector3d w(noise(rng), noise(rng), noise(rng));
+    T.rotation = (T.rotation * ExpSO3(w)).normalized();
+  }
+  ImuInitializationOptions o;
+  o.min_rotation_deg = 0;  // about the bias, not the excitation checks
+  o.min_accel_std_m_s2 = 0;
+  o.max_gravity_norm_error = 10;
+  o.gyro_bias_prior_sigma_rad_s = prior_sigma_rad_s;
+  return (InitializeVisualInertial(c.world_from_cam, &c.pre, c.imu_from_cam, o).gyro_bias - bg).norm();
+}
+
+// Over 0.27 s without a prior the rotations' noise is fitted as bias; the prior makes the error
+// smaller, and 1 s of keyframes with the prior (what odometry waits for:
+// OdometryImuOptions::init_min_duration_s) less than half the unregularized short window's.
+TEST(ImuInitialization, GyroBiasPriorAndALongerWindowTameRotationNoise) {
+  const double loose_short = ShortWindowGyroBiasError(8, 1e6);
+  const double prior_short = ShortWindowGyroBiasError(8, 0.02);
+  const double prior_long = ShortWindowGyroBiasError(30, 0.02);
+  EXPECT_LT(prior_short, loose_short);
+  EXPECT_LT(prior_long, 0.5 * loose_short) << loose_short << " " << prior_short << " " << prior_long;
 }
 
 TEST(ImuInitialization, FailsWithoutRotationOrAccelerationExcitation) {

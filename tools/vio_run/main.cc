@@ -27,7 +27,7 @@ int Main(int argc, char** argv) {
   app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
   app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
   app.add_option("--max_frames", o.max_frames, "at most this many frames (0: all)")->capture_default_str();
-  app.add_option("--imu", o.imu, "off (visual only, the default), auto (visual-inertial when the dataset has IMU samples) or on")
+  app.add_option("--imu", o.imu, "auto (visual-inertial when the dataset has IMU samples with a gyroscope, the default), on (required) or off (visual only)")
       ->capture_default_str();
   app.add_option("--layout", o.layout, "dataset layout or auto")->capture_default_str();
   app.add_option("--detector", detector, "fast, shi_tomasi or orb")->capture_default_str();

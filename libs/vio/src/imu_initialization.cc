@@ -20,22 +20,28 @@ bool InitCheckPositive(double v, const char* name, std::string* error) {
   return false;
 }
 
-// Gauss-Newton on sum_k |Log(dR_k(b_g)^T R_k^T R_k+1)|^2 with dR_k(b + d) ~ dR_k(b) Exp(J_k d):
-// each step solves sum J^T J d = sum J^T r and re-integrates every interval at the new bias.
+// Gauss-Newton on sum_k |Log(dR_k(b_g)^T R_k^T R_k+1)|^2_W_k + |b_g|^2 / sigma_b^2 with
+// dR_k(b + d) ~ dR_k(b) Exp(J_k d), W_k = (Sigma_rot,k + sigma_v^2 I)^-1: each step solves
+// (sum J^T W J + I / sigma_b^2) d = sum J^T W r - b / sigma_b^2 and re-integrates every interval.
 Eigen::Vector3d InitSolveGyroBias(const std::vector<Rigid3d>& world_from_imu, std::vector<ImuPreintegration>* pre,
-                                  int iterations) {
+                                  const ImuInitializationOptions& o) {
+  const double sigma_v = o.rotation_sigma_deg * kInitPi / 180.0;
+  const double prior_info = 1.0 / (o.gyro_bias_prior_sigma_rad_s * o.gyro_bias_prior_sigma_rad_s);
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   for (auto& p : *pre) p.Reintegrate(ImuBias{bg, Eigen::Vector3d::Zero()});
-  for (int it = 0; it < iterations; ++it) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (int it = 0; it < o.gyro_bias_iterations; ++it) {
+    Eigen::Matrix3d A = prior_info * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d b = -prior_info * bg;
     for (size_t k = 0; k < pre->size(); ++k) {
       const Eigen::Quaterniond rel = world_from_imu[k].rotation.conjugate() * world_from_imu[k + 1].rotation;
       const ImuPreintegration& p = (*pre)[k];
       const Eigen::Vector3d r = LogSO3(p.deltas().rotation.conjugate() * rel);
       const Eigen::Matrix3d J = p.jacobian().block<3, 3>(kImuRot, kImuBg);
-      A += J.transpose() * J;
-      b += J.transpose() * r;
+      const Eigen::Matrix3d cov =
+          p.covariance().block<3, 3>(kImuRot, kImuRot) + sigma_v * sigma_v * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d W = cov.inverse();
+      A += J.transpose() * W * J;
+      b += J.transpose() * W * r;
     }
     bg += A.ldlt().solve(b);
     for (auto& p : *pre) p.Reintegrate(ImuBias{bg, Eigen::Vector3d::Zero()});
@@ -117,6 +123,9 @@ bool ImuInitializationOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = "min_rotation_deg and min_accel_std_m_s2 must be >= 0";
     return false;
   }
+  if (!InitCheckPositive(rotation_sigma_deg, "rotation_sigma_deg", error) ||
+      !InitCheckPositive(gyro_bias_prior_sigma_rad_s, "gyro_bias_prior_sigma_rad_s", error))
+    return false;
   if (gyro_bias_iterations < 1 || gravity_refine_iterations < 1) {
     if (error != nullptr) *error = "gyro_bias_iterations and gravity_refine_iterations must be >= 1";
     return false;
@@ -145,7 +154,7 @@ ImuInitializationResult InitializeVisualInertial(const std::vector<Rigid3d>& wor
     out.reason = "not enough rotation: " + InitNum(out.rotation_deg) + " deg, needs " + InitNum(o.min_rotation_deg);
     return out;
   }
-  out.gyro_bias = InitSolveGyroBias(world_from_imu, pre, o.gyro_bias_iterations);
+  out.gyro_bias = InitSolveGyroBias(world_from_imu, pre, o);
   InitMeasureExcitation(world_from_imu, *pre, &out);  // with the bias-corrected deltas
   if (out.accel_std_m_s2 < o.min_accel_std_m_s2) {
     out.reason = "not enough acceleration: " + InitNum(out.accel_std_m_s2) + " m/s^2 (std), needs " +

@@ -27,6 +27,8 @@ Status OdometryImuOptions::Check() const {
   if (!initialization.IsValid(&error)) return InvalidArgument("imu.initialization: " + error);
   if (init_min_keyframes < 3) return InvalidArgument("imu.init_min_keyframes must be >= 3");
   if (!(max_inertial_s >= 0)) return InvalidArgument("imu.max_inertial_s must be >= 0");
+  if (!(init_min_duration_s >= 0) || !(init_max_duration_s >= init_min_duration_s) || !(init_min_interval_s >= 0))
+    return InvalidArgument("imu.init_*_duration_s / init_min_interval_s must satisfy 0 <= min <= max, interval >= 0");
   return Status::Ok();
 }
 
@@ -85,6 +87,8 @@ struct RgbdOdometry::Impl {
   Rigid3d imu_from_cam;
   ImuInitializationInfo imu_info;
   std::map<uint64_t, int64_t> kf_t;  // keyframe id -> stamp
+  // Until VIO initializes: every keyframe's last optimized pose (marginalized ones keep theirs).
+  std::map<uint64_t, Rigid3d> kf_pose_history;
   int64_t cur_t = 0;                 // stamp of the frame being processed
   std::optional<int64_t> inertial_since;  // first frame of the current vision failure
 
@@ -102,6 +106,7 @@ struct RgbdOdometry::Impl {
     if (with_depth < options.min_init_features) return false;
     window.Reset();
     window.DisableImu();  // VIO resumes after the next successful initialization
+    kf_pose_history.clear();
     window.AddKeyframe(index, pose, {});
     kf_t[index] = cur_t;
     for (size_t i = 0; i < features.size(); ++i) {
@@ -138,6 +143,7 @@ struct RgbdOdometry::Impl {
   bool VioActive() const { return window.imu_enabled() && window.KeyframeImuState(last_kf).has_value(); }
   void LinkNewKeyframe(uint64_t id);
   void TryInitializeImu(size_t index);
+  std::vector<uint64_t> ImuInitKeyframes() const;
   bool TrackInertial(size_t index, Rigid3d* pose, FrameResult* res);
 
   // The current frame (valid during Process).
@@ -319,24 +325,46 @@ void RgbdOdometry::Impl::LinkNewKeyframe(uint64_t id) {
   window.AddImuFactor(last_kf, id, std::move(*pre));
 }
 
-// Depth-aided initialization over the window's keyframes; on success the window becomes
-// visual-inertial in place (poses unchanged, gravity in their world frame).
+// The initialization's keyframes, oldest first (OdometryImuOptions::init_*): history keyframes
+// before the window, then all window keyframes. Empty when they span less than init_min_duration_s.
+std::vector<uint64_t> RgbdOdometry::Impl::ImuInitKeyframes() const {
+  const auto& poses = window.keyframe_poses();
+  const uint64_t first_window = poses.begin()->first;
+  const int64_t t_last = kf_t.at(poses.rbegin()->first);
+  const auto seconds = [](int64_t ns) { return static_cast<double>(ns) * 1e-9; };
+  std::vector<uint64_t> ids;
+  for (const auto& [id, pose] : kf_pose_history) {
+    if (id >= first_window) break;
+    const int64_t t = kf_t.at(id);
+    if (seconds(t_last - t) > options.imu.init_max_duration_s) continue;
+    if (!ids.empty() && seconds(t - kf_t.at(ids.back())) < options.imu.init_min_interval_s) continue;
+    ids.push_back(id);
+  }
+  for (const auto& entry : poses) ids.push_back(entry.first);
+  if (seconds(t_last - kf_t.at(ids.front())) < options.imu.init_min_duration_s) return {};
+  return ids;
+}
+
+// Depth-aided initialization over ImuInitKeyframes(); on success the window becomes visual-inertial
+// in place (poses unchanged, gravity in their world frame).
 void RgbdOdometry::Impl::TryInitializeImu(size_t index) {
   const auto& poses = window.keyframe_poses();
+  for (const auto& [id, pose] : poses) kf_pose_history[id] = pose;
   if (static_cast<int>(poses.size()) < options.imu.init_min_keyframes) return;
-  std::vector<uint64_t> ids;
+  const std::vector<uint64_t> ids = ImuInitKeyframes();
+  if (ids.empty()) {
+    imu_info.last_failure = "keyframes span less than " + std::to_string(options.imu.init_min_duration_s) + " s";
+    return;
+  }
   std::vector<Rigid3d> world_from_cam;
   std::vector<ImuPreintegration> pres;
-  for (const auto& [id, pose] : poses) {
-    const auto t = kf_t.find(id);
-    if (t == kf_t.end()) return;
-    if (!ids.empty()) {
-      auto pre = PreintegrateBetween(imu, kf_t.at(ids.back()), t->second, options.imu.preintegration, ImuBias());
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if (k > 0) {
+      auto pre = PreintegrateBetween(imu, kf_t.at(ids[k - 1]), kf_t.at(ids[k]), options.imu.preintegration, ImuBias());
       if (!pre.ok()) return;
       pres.push_back(std::move(*pre));
     }
-    ids.push_back(id);
-    world_from_cam.push_back(pose);
+    world_from_cam.push_back(kf_pose_history.at(ids[k]));
   }
   ++imu_info.attempts;
   imu_info.result = InitializeVisualInertial(world_from_cam, &pres, imu_from_cam, options.imu.initialization);
@@ -345,11 +373,27 @@ void RgbdOdometry::Impl::TryInitializeImu(size_t index) {
     imu_info.last_failure = r.reason;
     return;
   }
-  window.EnableImu(r.gravity_world, imu_from_cam);
   ImuBias bias;
   bias.gyro = r.gyro_bias;
-  for (size_t k = 0; k < ids.size(); ++k) window.SetSpeedBias(ids[k], r.velocities_world[k], bias);
-  for (size_t k = 0; k + 1 < ids.size(); ++k) window.AddImuFactor(ids[k], ids[k + 1], std::move(pres[k]));
+  struct WindowImuFactor {
+    uint64_t from, to;
+    ImuPreintegration pre;
+  };
+  std::vector<WindowImuFactor> factors;  // between consecutive window keyframes, at the estimated bias
+  std::optional<uint64_t> prev;
+  for (const auto& entry : poses) {
+    if (prev) {
+      auto pre = PreintegrateBetween(imu, kf_t.at(*prev), kf_t.at(entry.first), options.imu.preintegration, bias);
+      if (!pre.ok()) return;
+      factors.push_back({*prev, entry.first, std::move(*pre)});
+    }
+    prev = entry.first;
+  }
+  window.EnableImu(r.gravity_world, imu_from_cam);
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (window.HasKeyframe(ids[k])) window.SetSpeedBias(ids[k], r.velocities_world[k], bias);
+  for (auto& f : factors) window.AddImuFactor(f.from, f.to, std::move(f.pre));
+  kf_pose_history.clear();
   imu_info.initialized = true;
   imu_info.frame_index = index;
   imu_info.t_ns = cur_t;

@@ -26,6 +26,14 @@ struct ImuInitializationOptions {
   double min_accel_std_m_s2 = 0.1;
   // The unconstrained least-squares gravity's norm must be within this fraction of gravity_m_s2.
   double max_gravity_norm_error = 0.1;
+  // Gyroscope bias: a MAP estimate. Each interval's rotation residual is weighted by its
+  // preintegrated rotation covariance plus the visual relative rotation's noise
+  // (rotation_sigma_deg per keyframe pair); the prior is zero-mean with gyro_bias_prior_sigma_rad_s
+  // per axis (about 1 deg/s: a consumer MEMS gyroscope's turn-on bias). Over a short window the
+  // rotations cannot separate a small bias from their own noise (0.1 deg over 0.2 s is 0.009 rad/s);
+  // the prior keeps such a window's estimate near zero instead of fitting the noise.
+  double rotation_sigma_deg = 0.1;
+  double gyro_bias_prior_sigma_rad_s = 0.02;
   int gyro_bias_iterations = 3;     // Gauss-Newton steps, each followed by re-integration
   int gravity_refine_iterations = 4;
   bool IsValid(std::string* error) const;

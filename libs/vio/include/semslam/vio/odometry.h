@@ -50,6 +50,13 @@ struct OdometryImuOptions {
   ImuPreintegrationOptions preintegration;  // noise densities (RunVio: the dataset's when it has them)
   ImuInitializationOptions initialization;
   int init_min_keyframes = 8;               // window keyframes before an initialization attempt
+  // The initialization's keyframes: the window's, plus the keyframes marginalized before it (their
+  // last optimized poses) back to init_max_duration_s before the newest, at least
+  // init_min_interval_s apart; an attempt needs init_min_duration_s of them (a fast-moving window
+  // spans a fraction of a second, too short to tell a gyroscope bias or gravity from noise).
+  double init_min_duration_s = 1.0;
+  double init_max_duration_s = 2.0;
+  double init_min_interval_s = 0.1;
   double max_inertial_s = 2.0;              // vision failure longer than this: tracking is lost
   Status Check() const;
 };

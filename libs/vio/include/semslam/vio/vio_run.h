@@ -65,7 +65,7 @@ struct VioRunOptions {
   // (an error without), "off" = visual only. The noise densities are the dataset's when it gives
   // them (calibration.yaml / sensor.yaml), else odometry.imu.preintegration.noise; the extrinsic and
   // time offset are the dataset's (identity and 0 where it gives none).
-  std::string imu = "off";  // off (default until VIO is no worse than VO everywhere), auto, on
+  std::string imu = "auto";  // auto (default), on, off
   OdometryOptions odometry;
   ProgressCallback progress;         // null = silent
   Status Check() const;
