@@ -1,6 +1,6 @@
 # The CI study (scripts/ci_study.sh; configs/ci_study/README.md): two generated indoor sequences,
-# vio_run with its defaults (visual odometry) and with --imu on, one seed, gated against the
-# committed baseline.
+# vio_run with its defaults (visual-inertial: the sequences have an IMU) and with --imu off (visual
+# odometry), one seed, gated against the committed baseline.
 bin: build/bin
 out: out/ci_study
 align: se3
@@ -12,9 +12,9 @@ sequences:
 methods:
   vio_run:
     tool: vio_run
-  vio_run_imu:
+  vio_run_vo:
     tool: vio_run
-    args: "--imu on"
+    args: "--imu off"
 seeds: [1]
 baseline: configs/ci_study/baseline/compare_table.json
 max_regression: 10
