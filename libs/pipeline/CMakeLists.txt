@@ -49,7 +49,7 @@ semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec
 # fuse_octree's controller: its own target so that only fuse_octree links OctoMap
 # (semslam::occupancy_pipeline, built when liboctomap-dev is installed).
 if(TARGET semslam::occupancy_pipeline)
-  add_library(semslam_pipeline_octree src/fuse_octree_tool.cc)
+  add_library(semslam_pipeline_octree src/fuse_octree_tool.cc src/options_codec_octree.cc)
   add_library(semslam::pipeline_octree ALIAS semslam_pipeline_octree)
   target_link_libraries(semslam_pipeline_octree PUBLIC semslam::pipeline semslam::occupancy_pipeline
     PRIVATE nlohmann_json::nlohmann_json)

@@ -9,6 +9,9 @@ endforeach()
 if(have_contract_tools)
   semslam_add_test(tool_contract_test SOURCES tool_contract_test.cc DEPS nlohmann_json::nlohmann_json)
   add_dependencies(tool_contract_test ${contract_tools})
+  if(TARGET fuse_octree)  # liboctomap-dev installed; the test skips its fuse_octree cases otherwise
+    add_dependencies(tool_contract_test fuse_octree)
+  endif()
 endif()
 
 # Tests of the repository's scripts (python3 standard library only).

@@ -61,7 +61,7 @@ TEST_F(ToolContractTest, EveryToolRejectsAnUnknownConfigKeyNamingFileAndKey) {
   WriteText(config, "# a typo must not be ignored\nno_such_option: 1\n");
   const std::string c = " --config " + config.string();
   const fs::path o = Dir() / "unused";
-  const std::vector<std::string> commands = {
+  std::vector<std::string> commands = {
       Bin("dataset") + " synth --out " + o.string() + c,
       Bin("dataset") + " convert " + Synth().string() + " " + o.string() + c,
       Bin("dataset") + " info " + Synth().string() + c,
@@ -73,6 +73,8 @@ TEST_F(ToolContractTest, EveryToolRejectsAnUnknownConfigKeyNamingFileAndKey) {
       Bin("eval_completeness") + " --rec " + (Synth() / "scene_mesh.ply").string() + " --gt " +
           (Synth() / "scene_mesh.ply").string() + " --out " + o.string() + c,
   };
+  if (fs::exists(Bin("fuse_octree")))  // built with liboctomap-dev
+    commands.push_back(Bin("fuse_octree") + " --dataset " + Synth().string() + " --out " + o.string() + c);
   for (const auto& cmd : commands) {
     std::string out;
     EXPECT_EQ(RunCommand(cmd, &out), 2) << cmd << "\n" << out;
@@ -111,6 +113,30 @@ TEST_F(ToolContractTest, RunJsonHasTheSameTopLevelFieldsForEveryTool) {
     EXPECT_EQ(run["completed"], true);
     EXPECT_TRUE(run["options"].is_object() && !run["options"].empty()) << dir;
   }
+}
+
+// fuse_octree's run.json "options" (its own codec, in semslam::pipeline_octree) as a --config: the
+// same options and the same map.
+TEST_F(ToolContractTest, FuseOctreeRunJsonOptionsReproduceTheRun) {
+  if (!fs::exists(Bin("fuse_octree"))) GTEST_SKIP() << "fuse_octree not built (liboctomap-dev absent)";
+  const fs::path first = Dir() / "octree_first", second = Dir() / "octree_second";
+  std::string out;
+  ASSERT_EQ(RunCommand(Bin("fuse_octree") + " --dataset " + Synth().string() + " --resolution_m 0.1 --max_frames 4 " +
+                           "--mode compatible --slice_z_m 0.2 0.6 --out " + first.string() + " --quiet",
+                       &out),
+            0)
+      << out;
+  nlohmann::json options = ReadJson(first / "run.json")["options"];
+  options["out"] = second.string();
+  const fs::path config = Dir() / "octree_from_run.json";
+  WriteText(config, options.dump(2));
+  ASSERT_EQ(RunCommand(Bin("fuse_octree") + " --config " + config.string() + " --quiet", &out), 0) << out;
+  nlohmann::json a = ReadJson(first / "run.json"), b = ReadJson(second / "run.json");
+  EXPECT_EQ(b["options"], options);
+  EXPECT_EQ(a["results"]["occupied_voxels"], b["results"]["occupied_voxels"]);
+  EXPECT_EQ(a["results"]["nodes"], b["results"]["nodes"]);
+  EXPECT_TRUE(fs::exists(second / "slice.pgm"));  // the slice band came from the config
+  EXPECT_EQ(options["mode"], "compatible");
 }
 
 TEST_F(ToolContractTest, RunJsonOptionsReproduceTheRunAsAConfig) {

@@ -14,13 +14,16 @@ int Main(int argc, char** argv) {
   using namespace semslam::mapping;
   tools::ToolMain tool("fuse_octree", argc, argv);
   FuseOctreeOptions o;
+  if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
   CLI::App app{"Fuse depth frames (and semantic labels) into a semantic occupancy octree (OctoMap) written into --out: "
                "map.ot, map_color.ot (octovis), occupied.ply, labels.csv, run.json."};
   tool.AddStandardFlags(app);
-  std::string dataset, trajectory, transform, labels, out, mode = OctreeInsertModeName(o.octree.mode);
-  std::string label_source = LabelSourceName(o.input.label_source), color_by = "semantic";
-  bool no_color = false;
-  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")->required();
+  std::string dataset = o.input.dataset.string(), trajectory = o.input.trajectory.string();
+  std::string transform = o.input.transform.string(), labels = o.input.labels_dir.string();
+  std::string out = o.input.out_dir.string(), mode = OctreeInsertModeName(o.octree.mode);
+  std::string label_source = LabelSourceName(o.input.label_source), color_by = o.semantic_colors ? "semantic" : "rgb";
+  bool no_color = !o.input.use_color;
+  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads); required (flag or --config)");
   app.add_option("--layout", o.input.layout, "dataset layout, or auto")->capture_default_str();
   app.add_option("--trajectory", trajectory,
                  "world_from_cam trajectory (TUM or another io format) matched by stamp; default: the dataset's "
@@ -40,7 +43,7 @@ int Main(int argc, char** argv) {
   app.add_option("--frames_without_labels", o.input.frames_without_labels,
                  "with --labels, a frame without labels/<frame>.png: geometry, skip or error")
       ->capture_default_str();
-  app.add_option("--out", out, "output folder (written atomically)")->required();
+  app.add_option("--out", out, "output folder (written atomically); required (flag or --config)");
   app.add_option("--resolution_m", o.octree.resolution_m, "leaf edge length in metres")->capture_default_str();
   app.add_option("--min_depth_m", o.octree.min_depth_m, "ignore depth below")->capture_default_str();
   app.add_option("--max_depth_m", o.octree.max_depth_m, "ignore depth above")->capture_default_str();
@@ -71,13 +74,14 @@ int Main(int argc, char** argv) {
   app.add_option("--threads", o.octree.num_threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--ascii", o.ascii_ply, "ASCII PLY instead of binary");
   std::vector<double> slice_z;
+  if (o.write_slice) slice_z = {o.slice_z_min_m, o.slice_z_max_m};
   app.add_option("--slice_z_m", slice_z,
                  "ZMIN ZMAX: also write slice.pgm + slice.yaml, the 2D occupancy grid of this height band (ROS "
                  "map_server)")
       ->expected(2);
-  if (!tool.context().config.empty())
-    return tool.Fail(InvalidArgument("fuse_octree: --config is not supported; pass the options as flags"));
   if (const int code = tool.Parse(app); code >= 0) return code;
+  if (dataset.empty()) return tool.Fail(InvalidArgument("--dataset is required (as a flag or in --config)"));
+  if (out.empty()) return tool.Fail(InvalidArgument("--out is required (as a flag or in --config)"));
 
   auto parsed_mode = ParseOctreeInsertMode(mode);
   if (!parsed_mode.ok()) return tool.Fail(parsed_mode.status().WithContext("--mode"));
@@ -94,8 +98,8 @@ int Main(int argc, char** argv) {
   o.input.out_dir = out;
   o.input.use_color = !no_color;
   o.semantic_colors = color_by == "semantic";
-  if (slice_z.size() == 2) {
-    o.write_slice = true;
+  o.write_slice = slice_z.size() == 2;
+  if (o.write_slice) {
     o.slice_z_min_m = slice_z[0];
     o.slice_z_max_m = slice_z[1];
   }

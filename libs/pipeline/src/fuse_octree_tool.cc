@@ -10,36 +10,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json OctreeOptionsJson(const mapping::FuseOctreeOptions& o) {
-  const mapping::OctreeOptions& t = o.octree;
-  return {{"dataset", o.input.dataset.string()},
-          {"layout", o.input.layout},
-          {"trajectory", o.input.trajectory.string()},
-          {"transform", o.input.transform.string()},
-          {"labels", o.input.labels_dir.string()},
-          {"label_source", mapping::LabelSourceName(o.input.label_source)},
-          {"skip_classes", o.input.skip_classes},
-          {"frames_without_labels", o.input.frames_without_labels},
-          {"first_frame", o.input.first_frame},
-          {"stride", o.input.stride},
-          {"max_frames", o.input.max_frames},
-          {"depth_units_per_metre", o.input.depth_units_per_metre},
-          {"out", o.input.out_dir.string()},
-          {"resolution_m", t.resolution_m},
-          {"min_depth_m", t.min_depth_m},
-          {"max_depth_m", t.max_depth_m},
-          {"max_range_m", t.max_range_m},
-          {"prob_hit", t.prob_hit},
-          {"prob_miss", t.prob_miss},
-          {"clamping_min", t.clamping_min},
-          {"clamping_max", t.clamping_max},
-          {"occupancy_threshold", t.occupancy_threshold},
-          {"mode", mapping::OctreeInsertModeName(t.mode)},
-          {"threads", t.num_threads},
-          {"semantic_colors", o.semantic_colors},
-          {"slice_z_m", o.write_slice ? nlohmann::json::array({o.slice_z_min_m, o.slice_z_max_m}) : nlohmann::json()}};
-}
-
 Expected<mapping::FuseOctreeSummary> FuseOctreeAndRecord(const mapping::FuseOctreeOptions& o, const fs::path& dir,
                                                          const ToolContext& context) {
   mapping::FuseOctreeOptions staged = o;
@@ -47,7 +17,7 @@ Expected<mapping::FuseOctreeSummary> FuseOctreeAndRecord(const mapping::FuseOctr
   SEMSLAM_ASSIGN_OR_RETURN(mapping::FuseOctreeSummary s, mapping::RunFuseOctree(staged));
   for (auto& p : s.outputs) p = Unstaged(p, dir, o.input.out_dir);
   RunRecord record;
-  record.options = OctreeOptionsJson(o);
+  record.options = nlohmann::json::parse(OptionsToJson(o));
   record.inputs = {{"dataset", o.input.dataset.string()},
                    {"layout", s.input.layout},
                    {"trajectory", o.input.trajectory.empty() ? "ground truth" : o.input.trajectory.string()},
