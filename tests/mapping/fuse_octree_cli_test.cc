@@ -3,6 +3,7 @@
 #include <cmath>
 #include <memory>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <octomap/ColorOcTree.h>
@@ -119,6 +120,67 @@ TEST(FuseOctreeCli, BadInputsFailWithOneLineAndLeaveOutUntouched) {
   EXPECT_FALSE(fs::exists(dir / "o"));
   EXPECT_EQ(testing::RunCommand(OctreeTool() + " --help", &out), 0);
   EXPECT_NE(out.find("--max_range_m"), std::string::npos);
+}
+
+// --map queries on the analytic scene's map (labels fused): a point on the table top is occupied
+// and a table, a ray from the first camera to the table hits it where the analytic intersection
+// says (within a cell diagonal), the point half way is free, the table's solid inside is unknown
+// (no ray crosses a solid), and malformed queries fail naming themselves.
+TEST(FuseOctreeCli, QueriesAnswerFromAWrittenMap) {
+  const fs::path dir = testing::ScratchDir();
+  const Scene scene;
+  const auto frames = WriteDataset(dir / "data", scene);
+  WriteLabels(dir / "seg", frames);
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(OctreeTool() + " --dataset " + (dir / "data").string() + " --labels " +
+                                    (dir / "seg").string() + " --resolution_m 0.05 --quiet --out " + (dir / "m").string(),
+                                &out),
+            0)
+      << out;
+  const Eigen::Vector3d eye = ViewPoses()[0].translation, target(0.6, 0.0, 0.5);
+  const Eigen::Vector3d dir_ray = target - eye;
+  double t = 0;
+  uint16_t label = 0;
+  ASSERT_TRUE(scene.Intersect(eye, dir_ray, &t, &label));
+  const Eigen::Vector3d mid = eye + 0.5 * t * dir_ray;
+  const std::string q = OctreeTool() + " --map " + (dir / "m").string() + " --query_out " + (dir / "a.json").string() +
+                        " --query 'point 0.6 0.0 0.49'" +
+                        fmt::format(" --query 'ray {} {} {} {} {} {}'", eye.x(), eye.y(), eye.z(), dir_ray.x(),
+                                    dir_ray.y(), dir_ray.z()) +
+                        fmt::format(" --query 'point {} {} {}'", mid.x(), mid.y(), mid.z()) +
+                        " --query 'box 0.45 -0.15 0.15 0.75 0.15 0.35'";
+  ASSERT_EQ(testing::RunCommand(q, &out), 0) << out;
+  auto text = ReadFileToString(dir / "a.json");
+  ASSERT_TRUE(text.ok());
+  const auto a = nlohmann::json::parse(*text);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0]["state"], "occupied");
+  EXPECT_EQ(a[0]["class"], "table");
+  ASSERT_TRUE(a[1]["hit"].get<bool>()) << a[1].dump();
+  // The hit is a cell centre (half a diagonal from any point of it); the table top z = 0.5 lies on a
+  // cell boundary, so the cells above it (z in [0.5, 0.55)) hold its points too, and the ray, at a
+  // grazing angle g to the top, enters that layer 0.05 / sin(g) before the surface.
+  const double sin_g = std::abs(dir_ray.z()) / dir_ray.norm();
+  const double hit_m = a[1]["distance_m"].get<double>(), surface_m = t * dir_ray.norm();
+  EXPECT_LE(hit_m, surface_m + 0.5 * std::sqrt(3.0) * 0.05);
+  EXPECT_GE(hit_m, surface_m - 0.05 / sin_g - 0.5 * std::sqrt(3.0) * 0.05);
+  EXPECT_EQ(a[1]["class"], "table");
+  EXPECT_EQ(a[2]["state"], "free");
+  EXPECT_EQ(a[3]["free"], 0);
+  EXPECT_EQ(a[3]["occupied"], 0);
+  EXPECT_GT(a[3]["unknown"].get<int>(), 0);
+  EXPECT_NE(out.find("\"query\":\"point 0.6 0.0 0.49\""), std::string::npos) << out;  // one JSON line each on stdout
+
+  EXPECT_EQ(testing::RunCommand(OctreeTool() + " --map " + (dir / "m").string() + " --query 'point 1 2'", &out), 2);
+  EXPECT_NE(out.find("--query 1"), std::string::npos) << out;
+  ASSERT_TRUE(AtomicWriteString(dir / "q.txt", "# queries\npoint 0 0 0\nray 0 0 1 0 0 0\n").ok());
+  EXPECT_EQ(testing::RunCommand(OctreeTool() + " --map " + (dir / "m").string() + " --query_file " +
+                                    (dir / "q.txt").string(),
+                                &out),
+            2);
+  EXPECT_NE(out.find("q.txt:3"), std::string::npos) << out;  // the zero direction, named by file and line
+  EXPECT_EQ(testing::RunCommand(OctreeTool() + " --query 'point 0 0 0'", &out), 2);
+  EXPECT_NE(out.find("--map"), std::string::npos) << out;
 }
 
 }  // namespace

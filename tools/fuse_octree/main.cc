@@ -73,6 +73,16 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", o.octree.num_threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--ascii", o.ascii_ply, "ASCII PLY instead of binary");
+  pipeline::OctreeQueryOptions query;
+  std::string query_map, query_file, query_out;
+  app.add_option("--map", query_map,
+                 "query mode: a written map (map.ot or its folder); answers --query / --query_file, one JSON line "
+                 "each (no --dataset / --out)");
+  app.add_option("--query", query.queries,
+                 "with --map: 'point X Y Z', 'ray OX OY OZ DX DY DZ [MAX_RANGE_M]' or 'box X0 Y0 Z0 X1 Y1 Z1' "
+                 "(repeatable)");
+  app.add_option("--query_file", query_file, "with --map: a file of queries, one per line ('#' comments)");
+  app.add_option("--query_out", query_out, "with --map: also write the answers as one JSON array to this file");
   std::vector<double> slice_z;
   if (o.write_slice) slice_z = {o.slice_z_min_m, o.slice_z_max_m};
   app.add_option("--slice_z_m", slice_z,
@@ -80,6 +90,14 @@ int Main(int argc, char** argv) {
                  "map_server)")
       ->expected(2);
   if (const int code = tool.Parse(app); code >= 0) return code;
+  if (!query_map.empty()) {
+    query.map = query_map;
+    query.query_file = query_file;
+    query.out_file = query_out;
+    return tool.Exit(pipeline::RunOctreeQueries(query));
+  }
+  if (!query.queries.empty() || !query_file.empty() || !query_out.empty())
+    return tool.Fail(InvalidArgument("--query, --query_file and --query_out need --map (a written map.ot)"));
   if (dataset.empty()) return tool.Fail(InvalidArgument("--dataset is required (as a flag or in --config)"));
   if (out.empty()) return tool.Fail(InvalidArgument("--out is required (as a flag or in --config)"));
 
