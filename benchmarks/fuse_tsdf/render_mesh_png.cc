@@ -3,7 +3,7 @@
 // docs/ (docs/tools/fuse_tsdf.md, "Pictures of meshes").
 //   render_mesh_png MESH.ply OUT.png [width height] [azimuth_deg elevation_deg] [zoom]
 //                   [--up auto|x|y|z|-x|-y|-z] [--color_by vertex|label] [--label_set labels.csv]
-//                   [--point_size_px N]
+//                   [--point_size_px N] [--voxel_m EDGE]
 // The camera looks at the centre of the mesh's bounds from the given direction (azimuth about the
 // up axis, elevation above the horizontal plane), with a 45 degree vertical field of view that
 // fits the bounding sphere (zoom > 1 moves closer). --up auto (the default) takes the up axis from
@@ -13,7 +13,8 @@
 // closed room), else -y (the camera convention of RGB-D datasets).
 // --color_by label colours vertices by class (--label_set CSV id,name,r,g,b, default the
 // labels.csv beside the PLY, else the indoor set; unknown in neutral grey) and draws a legend of the classes present. A PLY without faces
-// (eval_completeness's coloured point clouds) is drawn as splats of --point_size_px pixels.
+// (eval_completeness's coloured point clouds) is drawn as splats of --point_size_px pixels, or with
+// --voxel_m as cubes of that edge centred on each point (occupied octree voxels, octovis-style).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,6 +44,7 @@ struct RenderArgs {
   std::string color_by = "vertex";
   std::string label_set;
   int point_size_px = 3;
+  double voxel_m = 0;  // > 0: a point cloud is drawn as cubes of this edge (octovis-style voxels)
 };
 
 bool ParseArgs(int argc, char** argv, RenderArgs* a, std::string* error) {
@@ -58,12 +60,14 @@ bool ParseArgs(int argc, char** argv, RenderArgs* a, std::string* error) {
     else if (s == "--color_by") a->color_by = v;
     else if (s == "--label_set") a->label_set = v;
     else if (s == "--point_size_px") a->point_size_px = std::atoi(v.c_str());
+    else if (s == "--voxel_m") a->voxel_m = std::atof(v.c_str());
     else return *error = "unknown option " + s, false;
   }
   if (a->positional.size() < 2) return *error = "MESH.ply and OUT.png are required", false;
   if (a->color_by != "vertex" && a->color_by != "label")
     return *error = "--color_by must be vertex or label, got '" + a->color_by + "'", false;
   if (a->point_size_px < 1) return *error = "--point_size_px must be >= 1", false;
+  if (!(a->voxel_m >= 0)) return *error = "--voxel_m must be >= 0", false;
   return true;
 }
 
@@ -237,6 +241,29 @@ int Fail(const std::string& message) {
   return 2;
 }
 
+// Every vertex of a point cloud as an axis-aligned cube of edge `edge` centred on it (8 corners,
+// 12 triangles, the vertex's colour), so occupied octree voxels render as octovis shows them.
+semslam::Mesh VoxelCubes(const semslam::Mesh& cloud, double edge) {
+  semslam::Mesh cubes;
+  const float h = static_cast<float>(0.5 * edge);
+  static const int kFaces[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                    {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  for (size_t i = 0; i < cloud.vertices.size(); ++i) {
+    const uint32_t base = static_cast<uint32_t>(cubes.vertices.size());
+    const Eigen::Vector3f& c = cloud.vertices[i];
+    for (int k = 0; k < 8; ++k) {
+      const float dx = (k == 1 || k == 2 || k == 5 || k == 6) ? h : -h;
+      const float dy = (k == 2 || k == 3 || k == 6 || k == 7) ? h : -h;
+      cubes.vertices.push_back(c + Eigen::Vector3f(dx, dy, k < 4 ? -h : h));
+      cubes.colors.push_back(cloud.colors.empty() ? std::array<uint8_t, 3>{200, 200, 200} : cloud.colors[i]);
+    }
+    for (const auto& f : kFaces)
+      cubes.faces.push_back({base + static_cast<uint32_t>(f[0]), base + static_cast<uint32_t>(f[1]),
+                             base + static_cast<uint32_t>(f[2])});
+  }
+  return cubes;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -245,7 +272,8 @@ int main(int argc, char** argv) {
   if (!ParseArgs(argc, argv, &args, &error)) {
     std::fprintf(stderr,
                  "usage: render_mesh_png MESH.ply OUT.png [width height] [azimuth_deg elevation_deg] [zoom] "
-                 "[--up auto|x|y|z|-x|-y|-z] [--color_by vertex|label] [--label_set labels.csv] [--point_size_px N]\n");
+                 "[--up auto|x|y|z|-x|-y|-z] [--color_by vertex|label] [--label_set labels.csv] [--point_size_px N] "
+                 "[--voxel_m EDGE]\n");
     return Fail(error);
   }
   const auto& pos = args.positional;
@@ -292,6 +320,7 @@ int main(int argc, char** argv) {
   const auto camera = semslam::Camera::Pinhole(width, height, f, f, 0.5 * width - 0.5, 0.5 * height - 0.5);
   const semslam::Rigid3d world_from_cam = LookAt(center + dir * dist, center, up);
   semslam::ColorImage image;
+  if (mesh->faces.empty() && args.voxel_m > 0) *mesh = VoxelCubes(*mesh, args.voxel_m);
   if (mesh->faces.empty()) {
     image = RenderSplats(*mesh, camera, world_from_cam, args.point_size_px);
   } else {

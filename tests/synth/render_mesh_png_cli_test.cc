@@ -167,5 +167,26 @@ TEST_F(RenderMeshPng, PointCloudsAreDrawnAsSplats) {
   EXPECT_GT(red.lower, red.upper);
 }
 
+// --voxel_m draws each point as a cube of that edge: a sparse cloud (every 4th point) covers more
+// of the image as voxels than as 1-pixel splats, and in the points' own colour.
+TEST_F(RenderMeshPng, VoxelCubesCoverMoreThanSplatsInThePointsColour) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  const Mesh room = Room();
+  Mesh cloud;
+  for (size_t i = 0; i < room.vertices.size(); i += 4) {
+    cloud.vertices.push_back(room.vertices[i]);
+    cloud.colors.push_back({230, 20, 20});
+  }
+  ASSERT_TRUE(io::WritePly(dir / "sparse.ply", cloud).ok());
+  const auto red = [](int r, int g, int b) { return r > 100 && g < 60 && b < 60; };
+  const Render splats = RunRenderer(dir / "sparse.ply", "200 150 --up z --point_size_px 1");
+  const Render cubes = RunRenderer(dir / "sparse.ply", "200 150 --up z --voxel_m 0.2");
+  ASSERT_EQ(splats.rc, 0) << splats.out;
+  ASSERT_EQ(cubes.rc, 0) << cubes.out;
+  const HalfCounts s = CountPixels(splats.image, red), c = CountPixels(cubes.image, red);
+  EXPECT_GT(c.lower + c.upper, 2 * (s.lower + s.upper));
+  EXPECT_EQ(RunRenderer(dir / "sparse.ply", "200 150 --voxel_m -1").rc, 2);
+}
+
 }  // namespace
 }  // namespace semslam
