@@ -23,6 +23,10 @@ endif()
 
 if(TARGET semslam::occupancy)
   semslam_add_test(octree_test SOURCES octree_test.cc DEPS semslam::occupancy octomap octomath)
+  if(TARGET semslam::datasets)
+    semslam_add_test(octree_realdata_test SOURCES octree_realdata_test.cc
+      DEPS semslam::occupancy semslam::datasets octomap octomath LABELS realdata)
+  endif()
 endif()
 
 if(TARGET semslam::occupancy AND TARGET fuse_octree)
