@@ -174,5 +174,58 @@ TEST(ViewScene, HeadlessChromiumColoursByEvalError) {
   EXPECT_GT(s.blue, 0.1) << log;  // the 0 cm half
 }
 
+// Share of the 3D view's pixels (the page's left 400 x 300) that are green (an object box's edges).
+double GreenShare(const fs::path& png) {
+  const auto img = io::ReadColorImage(png);
+  EXPECT_TRUE(img.ok());
+  if (!img.ok()) return 0;
+  size_t green = 0, total = 0;
+  for (int y = 0; y < std::min(300, img->height()); ++y)
+    for (int x = 0; x < std::min(400, img->width()); ++x, ++total) {
+      const uint8_t* p = img->row(y) + 3 * x;
+      if (p[1] > 150 && p[0] < 80 && p[2] < 80) ++green;
+    }
+  return static_cast<double>(green) / static_cast<double>(total);
+}
+
+// --objects: a chair box (the class coloured green in labels.csv) above the plane is drawn in its
+// class colour and listed; a trajectory carries camera frustums; a malformed objects.json is an
+// error naming it.
+TEST(ViewScene, HeadlessChromiumDrawsObjectBoxesInTheirClassColour) {
+  SEMSLAM_REQUIRE_BUNDLE();
+  if (Chromium().empty()) GTEST_SKIP() << "chromium is not installed (Debian package chromium)";
+  const fs::path dir = testing::ScratchDir();
+  const fs::path mesh = WriteScene(dir);
+  ASSERT_TRUE(AtomicWriteString(dir / "rec" / "labels.csv",
+                                "id,name,r,g,b\n1,floor,220,0,0\n2,wall,0,0,220\n5,chair,0,230,0\n").ok());
+  ASSERT_TRUE(AtomicWriteString(dir / "objects.json",
+                                R"({"objects": [{"id": 3, "class": "chair", "score": 0.9, "center": [0.1, 0.1, 0.2],
+                                    "size": [0.4, 0.3, 0.4], "yaw": 0.4}]})").ok());
+  ASSERT_TRUE(AtomicWriteString(dir / "traj.txt", "0 0 0 1 0 0 0 1\n1 0.2 0 1 0 0 0 1\n").ok());
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --quiet --mesh " + mesh.string() + " --objects " + (dir / "objects.json").string() +
+                                    " --trajectory " + (dir / "traj.txt").string() + " --out " + (dir / "view").string(),
+                                &out),
+            0)
+      << out;
+  const auto scene = ReadFileToString(dir / "view" / "scene.js");
+  ASSERT_TRUE(scene.ok());
+  EXPECT_NE(scene->find("\"frustums\":[[0.0,0.0,1.0,1.0,0.0,0.0,0.0]"), std::string::npos) << scene->substr(0, 300);
+  EXPECT_EQ(nlohmann::json::parse(*ReadFileToString(dir / "view" / "run.json"))["results"]["shown_objects"], 1);
+  std::string log;
+  const std::string hash = "#mode=class&preset=top";
+  Screenshot("file://" + fs::absolute(dir / "view" / "index.html").string() + hash, dir / "objects.png", &log);
+  EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;
+  // The box's 12 edges, a few hundred pixels; nothing else on the page is green (the plane's classes
+  // are red and blue, the background grey).
+  EXPECT_GT(GreenShare(dir / "objects.png"), 0.002);
+  ASSERT_TRUE(AtomicWriteString(dir / "bad.json", R"({"objects": [{"class": "chair"}]})").ok());
+  EXPECT_EQ(testing::RunCommand(Tool() + " --quiet --mesh " + mesh.string() + " --objects " + (dir / "bad.json").string() +
+                                    " --out " + (dir / "bad").string(),
+                                &out),
+            2);
+  EXPECT_NE(out.find("bad.json"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace semslam

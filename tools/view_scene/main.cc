@@ -15,6 +15,7 @@
 #include "semslam/core/logging.h"
 #include "semslam/eval/reconstruction_distance.h"
 #include "semslam/io/ply.h"
+#include "semslam/io/object_map_io.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/mapping/decimate.h"
 #include "semslam/pipeline/staged_output.h"
@@ -27,7 +28,7 @@ namespace fs = std::filesystem;
 using namespace semslam;
 
 struct ViewSceneOptions {
-  fs::path mesh, points, trajectory, gt_trajectory, labels, bundle, eval, out;
+  fs::path mesh, points, trajectory, gt_trajectory, labels, bundle, eval, objects, out;
   double error_max_m = 0.05;  // red at this error
   size_t max_faces = 300000;  // decimation budget of the page's mesh
   size_t max_points = 300000;
@@ -83,12 +84,42 @@ nlohmann::json ViewGeometry(const Mesh& m) {
   return j;
 }
 
+// A trajectory's positions, and up to kViewFrustums of its poses (evenly spaced) as
+// [x, y, z, qw, qx, qy, qz] for the page's camera frustums.
+constexpr size_t kViewFrustums = 40;
 Expected<nlohmann::json> ViewTrajectory(const fs::path& path, const std::string& name, const std::string& color) {
   SEMSLAM_ASSIGN_OR_RETURN(Trajectory t, io::ReadTrajectory(path));
   std::vector<float> xyz;
   for (const auto& pose : t.poses())
     for (int k = 0; k < 3; ++k) xyz.push_back(static_cast<float>(pose.translation[k]));
-  return nlohmann::json{{"name", name}, {"file", path.string()}, {"color", color}, {"positions", xyz}};
+  nlohmann::json frustums = nlohmann::json::array();
+  const size_t step = std::max<size_t>(1, (t.size() + kViewFrustums - 1) / kViewFrustums);
+  for (size_t i = 0; i < t.size(); i += step) {
+    const Rigid3d& pose = t.poses()[i];
+    const Eigen::Quaterniond& q = pose.rotation;
+    frustums.push_back({pose.translation.x(), pose.translation.y(), pose.translation.z(), q.w(), q.x(), q.y(), q.z()});
+  }
+  return nlohmann::json{
+      {"name", name}, {"file", path.string()}, {"color", color}, {"positions", xyz}, {"frustums", frustums}};
+}
+
+// objects.json (io/object_map_io.h): each object's box, class and score; the colour is its class's
+// in the page's label set (by name), else the page picks one.
+Expected<nlohmann::json> ViewObjects(const fs::path& path, const LabelSet& labels) {
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ObjectMapFile map, io::ReadObjectMapJson(path));
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : map.objects) {
+    nlohmann::json j = {{"id", o.id},
+                        {"class", o.class_name},
+                        {"score", o.score},
+                        {"center", {o.box.center.x(), o.box.center.y(), o.box.center.z()}},
+                        {"size", {o.box.size.x(), o.box.size.y(), o.box.size.z()}},
+                        {"yaw", o.box.yaw},
+                        {"dynamic", o.dynamic}};
+    if (const LabelInfo* info = labels.FindByName(o.class_name)) j["rgb"] = info->rgb;
+    objects.push_back(std::move(j));
+  }
+  return objects;
 }
 
 // Error of each mesh vertex: the distance (metres) of the nearest sample of eval_completeness's
@@ -147,8 +178,8 @@ button,select{margin:2px}
 <option value="error">error</option></select></div>
 <div><button id="preset-top" title="t">top</button><button id="preset-front" title="f">front</button>
 <button id="preset-oblique" title="r">oblique</button><button id="screenshot">screenshot</button></div>
-<div id="summary"></div><h4>classes</h4><div id="legend"></div></div>
-<div id="info">click a surface point for its class, confidence and instance; drag to orbit, right-drag to pan, wheel to zoom</div>
+<div id="summary"></div><h4>classes</h4><div id="legend"></div><h4>objects</h4><div id="objects"></div></div>
+<div id="info">click a surface point for its class, confidence and instance; shift-click two points for their distance; drag to orbit, right-drag to pan, wheel to zoom</div>
 <script src="scene.js"></script>
 <script src="viewer.js"></script>
 </body></html>
@@ -198,6 +229,10 @@ Expected<nlohmann::json> ViewWrite(const ViewSceneOptions& o, const fs::path& di
     scene["points"] = ViewGeometry(sub);
     results["shown_points"] = sub.num_vertices();
   }
+  if (!o.objects.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(scene["objects"], ViewObjects(o.objects, labels));
+    results["shown_objects"] = scene["objects"].size();
+  }
   if (!o.trajectory.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(auto t, ViewTrajectory(o.trajectory, "estimate", "#ff8800"));
     scene["trajectories"].push_back(t);
@@ -214,6 +249,7 @@ Expected<nlohmann::json> ViewWrite(const ViewSceneOptions& o, const fs::path& di
       {"tool", ctx.tool}, {"version", pipeline::Version()}, {"command_line", ctx.command_line},
       {"inputs", {{"mesh", o.mesh.string()}, {"points", o.points.string()}, {"trajectory", o.trajectory.string()},
                   {"gt_trajectory", o.gt_trajectory.string()}, {"labels", o.labels.string()}, {"eval", o.eval.string()},
+                  {"objects", o.objects.string()},
                   {"bundle", bundle.string()}}},
       {"options", {{"max_faces", o.max_faces}, {"max_points", o.max_points}, {"min_component_faces", o.min_component_faces},
                    {"error_max_m", o.error_max_m}}},
@@ -240,11 +276,13 @@ int Main(int argc, char** argv) {
   CLI::App app{"Write an offline browser viewer (index.html, opens from file:// with no server) of a mesh, "
                "point cloud and trajectories into --out."};
   tool.AddStandardFlags(app);
-  std::string mesh, points, trajectory, gt, labels, bundle, eval, out;
+  std::string mesh, points, trajectory, gt, labels, bundle, eval, objects, out;
   app.add_option("--mesh", mesh, "mesh PLY (fuse_tsdf's mesh.ply: colour, label, confidence, instance)")->required();
   app.add_option("--points", points, "point cloud PLY drawn as points (e.g. mvs_depth's cloud)");
   app.add_option("--trajectory", trajectory, "estimated trajectory (TUM or another io format), drawn orange");
   app.add_option("--gt_trajectory", gt, "ground-truth trajectory, drawn green (as given: pass an aligned estimate)");
+  app.add_option("--objects", objects, "object map (objects.json: map_objects' output or ground-truth boxes): boxes "
+                 "drawn in their class colour, listed with class and score");
   app.add_option("--labels", labels, "labels.csv naming the classes (default: the one beside --mesh, else indoor)");
   app.add_option("--max_faces", o.max_faces, "label-preserving decimation of the mesh to this many faces")
       ->capture_default_str();
@@ -263,6 +301,7 @@ int Main(int argc, char** argv) {
   o.labels = labels;
   o.bundle = bundle;
   o.eval = eval;
+  o.objects = objects;
   o.out = out;
   return tool.Exit(RunViewScene(o, tool.context()));
 }

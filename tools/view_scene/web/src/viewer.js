@@ -127,6 +127,43 @@ function main() {
   if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
   const center = box.getCenter(new THREE.Vector3()), size = box.getSize(new THREE.Vector3());
   const radius = Math.max(size.length() / 2, 1e-3);
+
+  // Camera frustums along each trajectory (the poses scene.js samples): a pyramid from the camera
+  // centre to a 4:3 rectangle 1/25 of the scene's radius ahead (camera z forward, y down).
+  for (const t of scene0.trajectories || []) {
+    const d = radius / 25, w = 0.66 * d, h = 0.5 * d, v = [];
+    for (const f of t.frustums || []) {
+      const c = new THREE.Vector3(f[0], f[1], f[2]);
+      const q = new THREE.Quaternion(f[4], f[5], f[6], f[3]);
+      const k = [[-w, -h, d], [w, -h, d], [w, h, d], [-w, h, d]].map((p) => new THREE.Vector3(...p).applyQuaternion(q).add(c));
+      for (let i = 0; i < 4; ++i) v.push(c, k[i], k[i], k[(i + 1) % 4]);
+    }
+    if (v.length === 0) continue;
+    const g = new THREE.BufferGeometry().setFromPoints(v);
+    scene.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: t.color })));
+  }
+
+  // Object boxes (objects.json): edges in the class colour, listed beside the classes.
+  const objectList = document.getElementById('objects');
+  for (const o of scene0.objects || []) {
+    const rgb = o.rgb ? o.rgb.map((x) => x / 255) : hashColor(o.id + 11);
+    const cy = Math.cos(o.yaw), sy = Math.sin(o.yaw), corners = [];
+    for (const [a, b, z] of [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]]) {
+      const x = 0.5 * a * o.size[0], y = 0.5 * b * o.size[1];
+      corners.push(new THREE.Vector3(o.center[0] + cy * x - sy * y, o.center[1] + sy * x + cy * y, o.center[2] + 0.5 * z * o.size[2]));
+    }
+    const edges = [[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
+    const g = new THREE.BufferGeometry().setFromPoints(edges.flatMap(([i, j]) => [corners[i], corners[j]]));
+    scene.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: new THREE.Color(...rgb) })));
+    const row = document.createElement('div');
+    row.className = 'row';
+    const sw = document.createElement('span');
+    sw.className = 'swatch';
+    sw.style.background = `rgb(${rgb.map((x) => Math.round(255 * x)).join(',')})`;
+    row.append(sw, document.createTextNode(` ${o.id}: ${o.class} ${o.score.toFixed(2)}${o.dynamic ? ' (dynamic)' : ''}`));
+    objectList.appendChild(row);
+  }
+  if (!(scene0.objects || []).length) objectList.textContent = 'no --objects';
   camera.near = radius / 100;
   camera.far = radius * 100;
   function preset(name) {
@@ -175,6 +212,17 @@ function main() {
   const raycaster = new THREE.Raycaster();
   raycaster.params.Points.threshold = radius / 200;
   const info = document.getElementById('info');
+  let measureFrom = null, measureLine = null;
+  function measure(p) {  // shift-click: the first point, then the distance to the second
+    if (!measureFrom) { measureFrom = p.clone(); info.textContent = 'distance: shift-click the second point'; return; }
+    if (measureLine) scene.remove(measureLine);
+    measureLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([measureFrom, p]),
+      new THREE.LineBasicMaterial({ color: 0xffffff, depthTest: false }));
+    scene.add(measureLine);
+    info.textContent = `distance ${measureFrom.distanceTo(p).toFixed(3)} m`;
+    measureFrom = null;
+    render();
+  }
   renderer.domElement.addEventListener('click', (ev) => {
     const r = renderer.domElement.getBoundingClientRect();
     const ndc = new THREE.Vector2(((ev.clientX - r.left) / r.width) * 2 - 1, -((ev.clientY - r.top) / r.height) * 2 + 1);
@@ -182,6 +230,7 @@ function main() {
     const hits = raycaster.intersectObjects([meshObject, pointsObject].filter((o) => o));
     if (hits.length === 0) { info.textContent = 'nothing under the cursor'; return; }
     const h = hits[0];
+    if (ev.shiftKey) { measure(h.point); return; }
     let c, v;
     if (h.object === meshObject) {
       c = mesh;
@@ -238,7 +287,7 @@ function main() {
   setMode(mode);
   modeSelect.value = mode;
   preset(params.get('preset') || 'oblique');
-  window.SEMSLAM_VIEW = { setMode, preset, hidden, applyVisibility, render };
+  window.SEMSLAM_VIEW = { setMode, preset, hidden, applyVisibility, render, measure };
   document.title = 'view_scene: ready';
 }
 
