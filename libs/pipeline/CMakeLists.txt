@@ -28,6 +28,7 @@ semslam_add_library(pipeline
     src/mvs_depth_tool.cc
     src/segment_tool.cc
     src/vio_tool.cc
+    src/view_scene_tool.cc
   PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping_pipeline semslam::mvs_pipeline semslam::segmentation
               semslam::vio semslam::eval_trajectory semslam::eval_reconstruction semslam::io_image
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
@@ -45,6 +46,8 @@ semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping
 semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)
 semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec_vio)
+# view_scene's writer (view_scene, eval_completeness --viewer): alone, so eval_ate links none of it.
+semslam_unity_group(semslam_pipeline view view_scene_tool)
 
 # fuse_octree's controller: its own target so that only fuse_octree links OctoMap
 # (semslam::occupancy_pipeline, built when liboctomap-dev is installed).

@@ -7,6 +7,9 @@ semslam_add_test(eval_reconstruction_test SOURCES reconstruction_eval_test.cc DE
 semslam_add_test(eval_completeness_cli_test SOURCES eval_completeness_cli_test.cc
   DEPS semslam::io nlohmann_json::nlohmann_json)
 add_dependencies(eval_completeness_cli_test eval_completeness)
+if(TARGET view_scene_bundle)
+  add_dependencies(eval_completeness_cli_test view_scene_bundle)
+endif()
 if(TARGET dataset AND TARGET fuse_tsdf)
   semslam_add_test(eval_labels_cli_test SOURCES eval_labels_cli_test.cc
     DEPS semslam::io nlohmann_json::nlohmann_json)

@@ -55,6 +55,27 @@ TEST(EvalCompletenessCli, WritesMetricsJsonWithAccuracyAndCompleteness) {
   EXPECT_EQ(vis->colors.size(), vis->vertices.size());
 }
 
+// --viewer: view_scene's page beside the metrics, the mesh coloured by its error (every vertex of a
+// plane 2 cm above the GT plane gets 2 cm). Skipped where the page bundle was not built (Node).
+TEST(EvalCompletenessCli, ViewerPageBesideTheMetrics) {
+  if (!fs::exists(BinDir() / "view_scene_web" / "viewer.js")) GTEST_SKIP() << "the view_scene bundle was not built";
+  const fs::path dir = ScratchDir();
+  ASSERT_TRUE(io::WritePly(dir / "gt.ply", MakePlane(5, 1.0, 0.0)).ok());
+  ASSERT_TRUE(io::WritePly(dir / "rec.ply", MakePlane(3, 1.0, 0.02)).ok());
+  std::string out;
+  ASSERT_EQ(RunCommand(Tool() + " --rec " + (dir / "rec.ply").string() + " --gt " + (dir / "gt.ply").string() +
+                           " --viewer --out " + (dir / "out").string() + " --quiet",
+                       &out),
+            0)
+      << out;
+  for (const char* f : {"index.html", "viewer.js", "scene.js", "run.json"})
+    EXPECT_TRUE(fs::exists(dir / "out" / "viewer" / f)) << f;
+  std::ifstream in(dir / "out" / "viewer" / "scene.js");
+  const std::string scene((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(scene.find("\"errors\""), std::string::npos);
+  EXPECT_EQ(ReadJson(dir / "out" / "run.json")["options"]["write_viewer"], true);
+}
+
 TEST(EvalCompletenessCli, SemanticRunWithTransformAndMapping) {
   const fs::path dir = ScratchDir();
   Mesh gt = MakePlane(4, 1.0, 0.0);

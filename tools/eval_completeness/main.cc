@@ -114,6 +114,8 @@ int Main(int argc, char** argv) {
       ->delimiter(',');
   bool no_colored = false;
   app.add_flag("--no_colored", no_colored, "do not write the colourised PLYs");
+  app.add_flag("--viewer", o.write_viewer,
+               "also write viewer/index.html: view_scene's offline page of --rec coloured by its error (no server)");
   app.add_option("--color_max_dist_m", o.color_max_dist_m, "distance at the red end of the colour ramp (m)")
       ->capture_default_str();
   AddDeprecatedSpellings(app, &o, &icp_max_dist, &frames);

@@ -8,6 +8,8 @@
 #include "semslam/core/progress.h"
 #include "semslam/core/timer.h"
 #include "semslam/datasets/frame_source.h"
+#include "semslam/io/ply.h"
+#include "semslam/pipeline/view_scene_tool.h"
 
 namespace semslam::pipeline {
 namespace {
@@ -53,6 +55,24 @@ void PrintSummary(const eval::ReconstructionEvalResult& r, const std::filesystem
   std::cout << "wrote " << (out_dir / "metrics.json").string() << std::endl;
 }
 
+// dir/viewer/: view_scene's page of the reconstruction (a mesh, or a point cloud as points),
+// coloured by error from dir/rec_accuracy.ply when the rec is scored in its own frame (no
+// transform) and the coloured samples were written.
+Status WriteEvalViewer(const eval::EvalCompletenessOptions& o, const std::filesystem::path& dir,
+                       const ToolContext& context) {
+  SEMSLAM_ASSIGN_OR_RETURN(const PointCloud rec, io::ReadPly(o.rec_path));
+  ViewSceneOptions v;
+  (rec.num_faces() > 0 ? v.mesh : v.points) = o.rec_path;
+  const std::filesystem::path beside = o.rec_path.parent_path() / "labels.csv";
+  if (std::filesystem::exists(beside)) v.labels = beside;
+  if (o.transform_path.empty() && o.write_colored && rec.num_faces() > 0) v.eval = dir;
+  v.error_max_m = o.color_max_dist_m;
+  v.out = dir / "viewer";
+  ToolContext quiet = context;
+  quiet.quiet = true;
+  return RunViewScene(v, quiet).status().WithContext("eval_completeness --viewer");
+}
+
 // Evaluates into `dir` (the staging folder) and writes run.json there; run.json records `o` as given.
 Expected<eval::EvalCompletenessSummary> EvaluateAndRecord(const eval::EvalCompletenessOptions& o,
                                                           const ObservedDatasetOptions& observed,
@@ -61,6 +81,10 @@ Expected<eval::EvalCompletenessSummary> EvaluateAndRecord(const eval::EvalComple
   eval::EvalCompletenessOptions staged = o;
   staged.out_dir = dir;
   SEMSLAM_ASSIGN_OR_RETURN(eval::EvalCompletenessSummary summary, eval::RunEvalCompleteness(staged));
+  if (o.write_viewer) {
+    SEMSLAM_RETURN_IF_ERROR(WriteEvalViewer(o, dir, context));
+    summary.written.push_back(dir / "viewer" / "index.html");
+  }
   for (auto& p : summary.written) p = Unstaged(p, dir, o.out_dir);
 
   RunRecord record;

@@ -121,7 +121,8 @@ void from_json(const nlohmann::json& j, ReconstructionEvalOptions& o) {
 
 SEMSLAM_JSON_DEFINE_FIELDS(EvalCompletenessOptions, rec_path, gt_path, out_dir, transform_path, observed_voxels_path,
                            observed_voxel_size_m, observed_dilation, rec_label_map_path, gt_label_map_path,
-                           label_set_path, table_formats, write_colored, color_max_dist_m, eval, skip_classes)
+                           label_set_path, table_formats, write_colored, color_max_dist_m, write_viewer, eval,
+                           skip_classes)
 
 // run.json "results" of eval_completeness: the metrics.json object (metrics_json, written by
 // eval::MetricsToJson with the run's label set), {} when empty. Elsewhere in run.json:

@@ -161,6 +161,9 @@ struct EvalCompletenessOptions {
   std::vector<std::string> table_formats = {"md", "csv"};       // of md, csv, json, tex
   bool write_colored = true;
   double color_max_dist_m = 0.10;  // distance mapped to the end of the colour ramp
+  // The tool (pipeline::RunEvalCompletenessTool) also writes out_dir/viewer/, view_scene's page of
+  // the reconstruction coloured by its error (RunEvalCompleteness itself ignores it).
+  bool write_viewer = false;
   ReconstructionEvalOptions eval;
 
   Status Check() const;
