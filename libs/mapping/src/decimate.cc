@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -151,7 +152,16 @@ Expected<Mesh> DecimateMesh(const Mesh& input, const DecimateOptions& options, D
   om.add_property(vorig);
   om.add_property(forig);
   std::vector<uint32_t> skipped;  // non-manifold faces: kept as they are
-  DecimateBuild(mesh, &om, vorig, forig, &skipped);
+  {
+    // OpenMesh prints "PolyMeshT::add_face: complex edge" for every face it rejects; those faces
+    // are handled here (kept unchanged, counted in the summary), so its lines are silenced while
+    // the mesh is built and its stream restored after.
+    const bool was_enabled = ::omerr().is_enabled();
+    ::omerr().disable();
+    DecimateBuild(mesh, &om, vorig, forig, &skipped);
+    if (was_enabled) ::omerr().enable();
+  }
+  s.non_manifold_faces = skipped.size();
   om.request_vertex_status();
   om.request_edge_status();
   om.request_face_status();

@@ -37,6 +37,7 @@ struct DecimateSummary {
   size_t removed_components = 0, removed_component_faces = 0;
   size_t output_faces = 0, output_vertices = 0;
   size_t locked_vertices = 0;  // on a label/instance boundary or the mesh border: never removed
+  size_t non_manifold_faces = 0;  // faces OpenMesh could not add (a complex edge): copied unchanged
 };
 
 // Fails on an invalid mesh (Mesh::Validate) or options. Unreferenced vertices are dropped.
