@@ -31,6 +31,8 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--eval", eval, "eval_completeness output folder: colour by error (its rec_accuracy.ply distances)");
   app.add_option("--error_max_m", o.error_max_m, "error colour scale: red at this distance")->capture_default_str();
+  app.add_option("--up", o.up, "the world's up axis: z (synthetic, ENU), -y (7-Scenes, TUM camera-convention worlds), ...")
+      ->capture_default_str();
   app.add_option("--bundle", bundle, "viewer.js bundle (default: view_scene_web/viewer.js beside the executable)");
   app.add_option("--out", out, "output folder (index.html, viewer.js, scene.js, run.json)")->required();
   if (const int code = tool.Parse(app); code >= 0) return code;

@@ -222,6 +222,16 @@ Status ViewAddPoints(const ViewSceneOptions& o, nlohmann::json* scene, ViewScene
   return Status::Ok();
 }
 
+Expected<nlohmann::json> ViewUpAxis(const std::string& name) {
+  const bool negative = !name.empty() && name[0] == '-';
+  const std::string axis = negative ? name.substr(1) : name;
+  const double sign = negative ? -1.0 : 1.0;
+  if (axis == "x") return nlohmann::json::array({sign, 0.0, 0.0});
+  if (axis == "y") return nlohmann::json::array({0.0, sign, 0.0});
+  if (axis == "z") return nlohmann::json::array({0.0, 0.0, sign});
+  return InvalidArgument("view_scene: --up must be x, y, z, -x, -y or -z, got '" + name + "'");
+}
+
 nlohmann::json ViewSummaryJson(const ViewSceneSummary& s) {
   return {{"mesh_faces", s.mesh_faces},     {"shown_faces", s.shown_faces},     {"shown_vertices", s.shown_vertices},
           {"shown_points", s.shown_points}, {"shown_objects", s.shown_objects}};
@@ -232,7 +242,8 @@ Expected<ViewSceneSummary> ViewWrite(const ViewSceneOptions& o, const fs::path& 
   SEMSLAM_ASSIGN_OR_RETURN(const fs::path bundle, ViewBundle(o));
   SEMSLAM_ASSIGN_OR_RETURN(const LabelSet labels, ViewLabels(o));
   ViewSceneSummary summary;
-  nlohmann::json scene = {{"up", {0, 0, 1}}, {"trajectories", nlohmann::json::array()}};
+  SEMSLAM_ASSIGN_OR_RETURN(const nlohmann::json up, ViewUpAxis(o.up));
+  nlohmann::json scene = {{"up", up}, {"trajectories", nlohmann::json::array()}};
   if (!o.mesh.empty()) SEMSLAM_RETURN_IF_ERROR(ViewAddMesh(o, &scene, &summary));
   if (!o.points.empty()) SEMSLAM_RETURN_IF_ERROR(ViewAddPoints(o, &scene, &summary));
   nlohmann::json classes = nlohmann::json::array();
@@ -260,7 +271,7 @@ Expected<ViewSceneSummary> ViewWrite(const ViewSceneOptions& o, const fs::path& 
                   {"gt_trajectory", o.gt_trajectory.string()}, {"labels", o.labels.string()}, {"eval", o.eval.string()},
                   {"objects", o.objects.string()}, {"bundle", bundle.string()}}},
       {"options", {{"max_faces", o.max_faces}, {"max_points", o.max_points}, {"min_component_faces", o.min_component_faces},
-                   {"error_max_m", o.error_max_m}}},
+                   {"error_max_m", o.error_max_m}, {"up", o.up}}},
       {"results", ViewSummaryJson(summary)}};
   SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "run.json", run.dump(2) + "\n"));
   return summary;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 
 #include "semslam/core/status.h"
 #include "semslam/pipeline/tool_context.h"
@@ -16,6 +17,7 @@ struct ViewSceneOptions {
   // mesh (with faces) and/or points: at least one.
   std::filesystem::path mesh, points, trajectory, gt_trajectory, labels, bundle, eval, objects, out;
   double error_max_m = 0.05;  // red at this error
+  std::string up = "z";       // the world's up axis for the page's camera: x, y, z, -x, -y or -z
   size_t max_faces = 300000;  // decimation budget of the page's mesh
   size_t max_points = 300000;
   size_t min_component_faces = 0;
