@@ -289,6 +289,22 @@ function main() {
   preset(params.get('preset') || 'oblique');
   window.SEMSLAM_VIEW = { setMode, preset, hidden, applyVisibility, render, measure };
   document.title = 'view_scene: ready';
+  // #bench=N: N frames orbiting the view, each waited for (a 1-pixel readPixels, which blocks until
+  // the frame is drawn; gl.finish does not in every implementation), timed with performance.now();
+  // the frame rate goes into the title and the info bar (docs/tools/view_scene.md, "Frame rate").
+  const benchFrames = Number(params.get('bench') || 0);
+  if (benchFrames > 0) {
+    const gl = renderer.getContext(), pixel = new Uint8Array(4), t0 = performance.now();
+    for (let i = 0; i < benchFrames; ++i) {
+      camera.position.sub(center).applyAxisAngle(up, (2 * Math.PI) / benchFrames).add(center);
+      camera.lookAt(center);
+      renderer.render(scene, camera);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    }
+    const fps = (1000 * benchFrames) / (performance.now() - t0);
+    document.title = `view_scene: fps ${fps.toFixed(1)}`;
+    info.textContent = `${benchFrames} frames: ${fps.toFixed(1)} frames per second`;
+  }
 }
 
 try {
