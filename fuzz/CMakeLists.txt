@@ -63,6 +63,7 @@ semslam_add_fuzz_target(calibration_yaml SOURCE targets/calibration_yaml.cc DEPS
 semslam_add_fuzz_target(imu_csv SOURCE targets/imu_csv.cc DEPS semslam::io)
 semslam_add_fuzz_target(label_csv SOURCE targets/label_csv.cc DEPS semslam::core)
 semslam_add_fuzz_target(result_table SOURCE targets/result_table.cc DEPS semslam::io)
+semslam_add_fuzz_target(object_map SOURCE targets/object_map.cc DEPS semslam::io)
 semslam_add_fuzz_target(dataset_tum SOURCE targets/dataset_tum.cc DEPS semslam::datasets)
 semslam_add_fuzz_target(dataset_euroc SOURCE targets/dataset_euroc.cc DEPS semslam::datasets)
 semslam_add_fuzz_target(dataset_7scenes SOURCE targets/dataset_7scenes.cc DEPS semslam::datasets)
