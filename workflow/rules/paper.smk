@@ -4,7 +4,7 @@
 
 
 def paper_inputs():
-    inputs = mvs_results() + semantic_results() + octree_results()
+    inputs = mvs_results() + semantic_results() + octree_results() + objects_results()
     if METHODS:
         inputs.append(f"{OUT}/compare/compare_table.json")
     return inputs

@@ -240,6 +240,50 @@ def semantic_octomap_tables(args, ref):
     return [t2, paper, octree], notes
 
 
+def metric_value_table(path):
+    """A (metric, value) result table (eval_objects' objects_metrics.json) as a dict."""
+    return {r["metric"]: r["value"] for r in read_result_table(path)}
+
+
+def object_mot_tables(args, ref):
+    root = os.path.join(args.out_root, "objects_eval")
+    keys = [("mAP@0.25", "mAP@0.25"), ("mAR@0.25", "mAR@0.25"), ("mAP@0.5", "mAP@0.5"), ("mAR@0.5", "mAR@0.5"),
+            ("mean_center_error_m@0.25", "centre error (m)"), ("mean_yaw_error_deg@0.25", "yaw error (deg)"),
+            ("mean_yaw_error_elongated_deg@0.25", "yaw error, elongated (deg)"), ("mota", "MOTA"),
+            ("idf1", "IDF1"), ("id_switches", "ID switches"), ("jitter_center_m", "jitter (m)")]
+    t1 = Table("object_mot_table1_3", "003 Tables 1-3 analogue: 3D boxes (AP/AR at 3D IoU 0.25 / 0.5, VoteNet protocol), "
+               "centre and yaw error of matches, tracks (CLEAR-MOT, IDF1) and static-box jitter; median over sequences",
+               ["method", "sequences", *[label for _, label in keys]])
+    per_seq = Table("object_mot_sequences", "Per sequence", ["method", "sequence", *[label for _, label in keys]])
+    classes = {}
+    for method in sorted(os.listdir(root)) if os.path.isdir(root) else []:
+        rows = []
+        for seq in sorted(os.listdir(os.path.join(root, method))):
+            folder = os.path.join(root, method, seq)
+            m = metric_value_table(os.path.join(folder, "objects_metrics.json"))
+            rows.append(m)
+            per_seq.add([method, seq, *[m.get(k) for k, _ in keys]])
+            cpath = os.path.join(folder, "objects_classes.json")
+            for r in read_result_table(cpath) if os.path.exists(cpath) else []:
+                if r["class"] != "mean":
+                    classes.setdefault((method, r["class"]), []).append(r)
+        t1.add([method, len(rows), *[median([r.get(k) for r in rows]) for k, _ in keys]])
+    tc = Table("object_mot_classes", "Per class (mean over sequences where the class has GT boxes)",
+               ["method", "class", "sequences", "AP@0.25", "AR@0.25", "AP@0.5", "AR@0.5", "003 Table 1 AP@0.25"])
+    for (method, name), rs in sorted(classes.items()):
+        paper_row = ref.get("table1_classes", {}).get(name, {})
+        tc.add([method, name, len(rs), mean([r.get("AP@0.25") for r in rs]), mean([r.get("AR@0.25") for r in rs]),
+                mean([r.get("AP@0.5") for r in rs]), mean([r.get("AR@0.5") for r in rs]),
+                paper_row.get("AP_0.25") / 100 if paper_row else None])
+    paper = Table("object_mot_paper", "003 Tables 1-3 as printed (SUN RGB-D; AP/AR in %, ATE in m, AOE in rad)",
+                  ["table", "mAP@0.25", "mAR@0.25", "mAP@0.5", "mAR@0.5", "mATE (m)", "mAOE (rad)"])
+    for name in ("table1_means", "table2_means"):
+        r = ref[name]
+        paper.add([name.split("_")[0], r["mAP_0.25"], r["mAR_0.25"], r["mAP_0.50"], r["mAR_0.50"], None, None])
+    paper.add(["table3", None, None, None, None, ref["table3"]["mATE_m"], ref["table3"]["mAOE_rad"]])
+    return [t1, tc, per_seq, paper]
+
+
 def study_description(path):
     if not path or not os.path.exists(path):
         return []
@@ -260,11 +304,13 @@ def study_description(path):
                          str(cfg.get("seeds", [1])))
     for name, flags in (cfg.get("mvs", {}) or {}).get("methods", {}).items():
         lines.append(f"- method {name}: `mvs_depth {flags}`")
+    for name, flags in (cfg.get("objects", {}) or {}).get("methods", {}).items():
+        lines.append(f"- method {name}: `map_objects --segmentation <the sequence> {flags}`, then `eval_objects --dataset <the sequence>`")
     return lines
 
 
 PAPERS = {"cdsfusion": [cdsfusion_tables, semantic_tables], "terrain_mvs": [terrain_mvs_tables],
-          "semantic_octomap": [semantic_octomap_tables]}
+          "semantic_octomap": [semantic_octomap_tables], "object_mot": [object_mot_tables]}
 
 
 def main():
