@@ -2,12 +2,12 @@
 # consistency filtering), and the mvs_depth pipeline (datasets + io + eval depth metrics), built
 # when those layers exist.
 semslam_add_library(mvs
-  SOURCES src/view_selection.cc src/search_domain.cc src/patch_match.cc src/consistency.cc
+  SOURCES src/view_selection.cc src/search_domain.cc src/patch_match.cc src/consistency.cc src/fusion.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS TBB::tbb)
 
 if(TARGET semslam::io AND TARGET semslam::datasets AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/mvs_depth.cc)
-  add_library(semslam_mvs_pipeline src/mvs_depth.cc)
+  add_library(semslam_mvs_pipeline src/mvs_depth.cc src/colmap_workspace.cc)
   add_library(semslam::mvs_pipeline ALIAS semslam_mvs_pipeline)
   target_include_directories(semslam_mvs_pipeline PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -1,11 +1,17 @@
 // End-to-end tests of the mvs_depth tool on a small synthetic terrain survey written here by the
 // generator (synth layout, 160x120), including the bad-input errors.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <map>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
+#include "semslam/io/ply.h"
 #include "semslam/synth/synth.h"
 #include "test_paths.h"
 
@@ -85,6 +91,171 @@ TEST(MvsDepthCli, WritesDepthNormalsRunJsonAndMetricsForASyntheticSurvey) {
   // The options block is a valid --config for the same tool.
   EXPECT_EQ(run["options"]["min_depth_m"].get<double>(), 20.0);
   EXPECT_TRUE(run["options"]["dynamic_domain"].get<bool>());
+  // fused.ply: binary PLY with normals and colour, as many points as run.json says; they lie on the
+  // generator's terrain mesh (eval_completeness, exact point-to-triangle distances): a fused point is
+  // the mean of >= 3 depth estimates, each within 1 % of the true depth for >= 85 % of pixels, so at
+  // 60 m the median distance stays under 1 % of the depth (0.6 m) and most points within it.
+  auto cloud = io::ReadPly(out / "fused.ply");
+  ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
+  EXPECT_EQ(cloud->num_vertices(), run["results"]["fused_points"].get<size_t>());
+  EXPECT_GT(cloud->num_vertices(), 1000u);
+  EXPECT_TRUE(cloud->has_normals());
+  EXPECT_TRUE(cloud->has_colors());
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (out / "fused.ply").string() +
+                                    " --gt " + (data / "scene_mesh.ply").string() + " --out " +
+                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json acc = ReadJson(dir / "eval" / "metrics.json")["accuracy"];
+  EXPECT_LT(acc["median"].get<double>(), 0.6) << acc.dump();
+  // COLMAP's dense layout beside it.
+  for (const auto& k : keys) {
+    const std::string name = k["frame"];
+    const fs::path depth = out / "stereo" / "depth_maps" / (name + ".png.geometric.bin");
+    auto g = io::ReadColmapDenseArray(depth);
+    ASSERT_TRUE(g.ok()) << g.status().ToString();
+    auto pfm = io::ReadFloatPfm(out / "depth" / (name + ".pfm"));
+    ASSERT_TRUE(pfm.ok());
+    EXPECT_TRUE(std::equal(g->data(), g->data() + g->num_pixels(), pfm->data()));
+    EXPECT_TRUE(fs::exists(out / "stereo" / "normal_maps" / (name + ".png.geometric.bin")));
+    EXPECT_TRUE(fs::exists(out / "images" / (name + ".png")));
+  }
+  EXPECT_TRUE(fs::exists(out / "stereo" / "fusion.cfg"));
+  auto model = io::ReadColmapModel(out / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_EQ(model->images.size(), keys.size());
+  EXPECT_GT(model->points3d.size(), 100u);
+}
+
+// dataset convert --to colmap, then mvs_depth --workspace on it (text model, then the same model
+// in binary): the same images, camera and poses, so the same keyframes and depth maps as --dataset.
+// The poses pass through cam_from_world in text (17 digits) and back, so they differ in the last
+// bits, and PatchMatch's propagation and random search, seeded alike, diverge on a few pixels: the
+// maps agree within 1 % on at least 98 % of the pixels (measured 98.6-99.4 %).
+TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = TerrainDataset(dir / "data");
+  const fs::path ws = dir / "ws";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + data.string() + " " + ws.string() +
+                                    " --to colmap --max_frames 5 --quiet",
+                                &log),
+            0)
+      << log;
+  auto model = io::ReadColmapModel(ws / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_EQ(model->images.size(), 5u);
+  EXPECT_TRUE(model->points3d.empty());
+  EXPECT_EQ(model->cameras.at(1).model, "PINHOLE");
+  const std::string flags = std::string(kFastFlags) + " --no_eval --max_frames 5";
+  ASSERT_EQ(testing::RunCommand(Tool() + " --dataset " + data.string() + " --out " + (dir / "a").string() + flags,
+                                &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "b").string() + flags,
+                                &log),
+            0)
+      << log;
+  const nlohmann::json a = ReadJson(dir / "a" / "run.json"), b = ReadJson(dir / "b" / "run.json");
+  ASSERT_EQ(a["results"]["keyframes"].size(), b["results"]["keyframes"].size());
+  for (size_t k = 0; k < a["results"]["keyframes"].size(); ++k) {
+    const std::string name = a["results"]["keyframes"][k]["frame"];
+    EXPECT_EQ(b["results"]["keyframes"][k]["frame"], name);  // the image name's stem
+    auto da = io::ReadFloatPfm(dir / "a" / "depth" / (name + ".pfm"));
+    auto db = io::ReadFloatPfm(dir / "b" / "depth" / (name + ".pfm"));
+    ASSERT_TRUE(da.ok() && db.ok()) << name;
+    size_t same = 0, valid = 0;
+    for (size_t i = 0; i < da->num_pixels(); ++i) {
+      valid += da->data()[i] > 0;
+      same += da->data()[i] > 0 && std::abs(da->data()[i] - db->data()[i]) <= 0.01f * da->data()[i];
+    }
+    EXPECT_GE(same, valid * 98 / 100) << name;
+  }
+  const double fused_a = a["results"]["fused_points"], fused_b = b["results"]["fused_points"];
+  EXPECT_NEAR(fused_b, fused_a, 0.05 * fused_a);
+  // The same model in binary.
+  fs::remove(ws / "sparse" / "cameras.txt");
+  fs::remove(ws / "sparse" / "images.txt");
+  fs::remove(ws / "sparse" / "points3D.txt");
+  ASSERT_TRUE(io::WriteColmapModel(ws / "sparse", *model, /*binary=*/true).ok());
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "c").string() + flags +
+                                    " --no_colmap_layout",
+                                &log),
+            0)
+      << log;
+  EXPECT_EQ(ReadJson(dir / "c" / "run.json")["results"]["fused_points"], b["results"]["fused_points"]);
+  EXPECT_FALSE(fs::exists(dir / "c" / "stereo"));
+  // A distorted camera is refused with the fix in the message.
+  model->cameras.at(1).model = "OPENCV";
+  model->cameras.at(1).params.resize(8, 0.0);
+  ASSERT_TRUE(io::WriteColmapModel(ws / "sparse", *model, /*binary=*/true).ok());
+  EXPECT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "d").string() + flags,
+                                &log),
+            2);
+  EXPECT_NE(log.find("image_undistorter"), std::string::npos) << log;
+  EXPECT_NE(log.find("cameras.bin"), std::string::npos) << log;
+  // Both inputs or none.
+  EXPECT_EQ(testing::RunCommand(Tool() + " --out " + (dir / "e").string() + " --quiet", &log), 2);
+  EXPECT_NE(log.find("--workspace"), std::string::npos) << log;
+}
+
+// Share of the points of `a` with a point of `b` within `radius` (a grid of radius-sized cells).
+double MvsCliShareWithin(const Mesh& a, const Mesh& b, double radius) {
+  std::map<std::tuple<int, int, int>, std::vector<size_t>> grid;
+  const auto cell = [&](const Eigen::Vector3f& p) {
+    return std::make_tuple(static_cast<int>(std::floor(p.x() / radius)), static_cast<int>(std::floor(p.y() / radius)),
+                           static_cast<int>(std::floor(p.z() / radius)));
+  };
+  for (size_t i = 0; i < b.num_vertices(); ++i) grid[cell(b.vertices[i])].push_back(i);
+  size_t near = 0;
+  for (const Eigen::Vector3f& p : a.vertices) {
+    const auto [cx, cy, cz] = cell(p);
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) {
+          const auto it = grid.find({cx + dx, cy + dy, cz + dz});
+          if (it == grid.end()) continue;
+          for (size_t j : it->second) found = found || (b.vertices[j] - p).norm() <= radius;
+        }
+    near += found;
+  }
+  return a.num_vertices() == 0 ? 0.0 : static_cast<double>(near) / a.num_vertices();
+}
+
+// Where the colmap binary is installed: `colmap stereo_fusion` runs unchanged on mvs_depth's dense
+// layout (its sparse/ points3D give the overlapping images) and its cloud agrees with fused.ply
+// (same limits: min_num_pixels 3; COLMAP takes medians where fused.ply takes means).
+TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
+  if (testing::RunCommand("colmap help > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "the colmap binary is not installed (Debian package colmap)";
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = TerrainDataset(dir / "data");
+  const fs::path out = dir / "out";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --dataset " + data.string() + " --out " + out.string() + kFastFlags +
+                                    " --no_eval --max_frames 5",
+                                &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCommand("colmap stereo_fusion --workspace_path " + out.string() +
+                                    " --workspace_format COLMAP --input_type geometric --output_path " +
+                                    (out / "colmap_fused.ply").string() +
+                                    " --StereoFusion.min_num_pixels 3 --StereoFusion.num_threads 2",
+                                &log),
+            0)
+      << log;
+  auto ours = io::ReadPly(out / "fused.ply");
+  auto theirs = io::ReadPly(out / "colmap_fused.ply");
+  ASSERT_TRUE(ours.ok() && theirs.ok()) << log;
+  ASSERT_GT(theirs->num_vertices(), 0u) << log;
+  const double ratio = static_cast<double>(theirs->num_vertices()) / ours->num_vertices();
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.25);
+  // Within 0.3 m (0.5 % of the 60 m depth, half the fusion depth limit).
+  EXPECT_GT(MvsCliShareWithin(*theirs, *ours, 0.3), 0.95);
+  EXPECT_GT(MvsCliShareWithin(*ours, *theirs, 0.3), 0.95);
 }
 
 TEST(MvsDepthCli, BadInputExitsWithCode2AndOneLine) {

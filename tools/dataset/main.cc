@@ -1,6 +1,6 @@
 // dataset: inspect, convert and list datasets.
 //   dataset info PATH [--json] [--layout L]
-//   dataset convert PATH --to tum OUT [--first_frame F] [--stride N] [--max_frames M]
+//   dataset convert PATH --to tum|colmap OUT [--first_frame F] [--stride N] [--max_frames M]
 //   dataset list [--json]
 //   dataset synth ...            (when libs/synth is built)
 #include <cstdlib>
@@ -129,7 +129,7 @@ int Main(int argc, char** argv) {
   if (tool.context().tool == "dataset convert") preload = tool.PreloadConfig(&conv);
   if (!preload.ok()) return tool.Fail(preload);
 
-  CLI::App app{"dataset: inspect (info), convert (convert --to tum) and list (list) RGB-D / visual-inertial datasets"};
+  CLI::App app{"dataset: inspect (info), convert (convert --to tum / colmap) and list (list) RGB-D / visual-inertial datasets"};
   app.require_subcommand(1);
   app.fallthrough();  // --config / --log_level / --quiet also after the subcommand
   tool.AddStandardFlags(app);
@@ -146,12 +146,16 @@ int Main(int argc, char** argv) {
 
   // convert
   auto* convert =
-      app.add_subcommand("convert", "write a TUM-layout copy (depth at 5000 units/m) of any supported dataset");
+      app.add_subcommand("convert", "write a TUM-layout copy (depth at 5000 units/m) of any supported dataset, or "
+                                    "(--to colmap) a COLMAP workspace with its ground-truth poses");
   std::string conv_in = conv.input.string(), conv_out = conv.output.string();
   convert->add_option("path", conv_in, "input dataset folder")->required(conv.input.empty());
   convert->add_option("out", conv_out, "output folder (created; must be empty unless --overwrite)")
       ->required(conv.output.empty());
-  convert->add_option("--to", conv.to, "output layout (tum)")->capture_default_str();
+  convert->add_option("--to", conv.to,
+                      "output layout: tum, or colmap (images/, sparse/{cameras,images,points3D}.txt with the GT "
+                      "poses, empty points3D)")
+      ->capture_default_str();
   convert->add_flag("--overwrite", conv.overwrite, "replace a non-empty output folder");
   convert->add_option("--first_frame", conv.first_frame, "first frame index")->capture_default_str();
   convert->add_option("--stride", conv.stride, "use every n-th frame")->capture_default_str();

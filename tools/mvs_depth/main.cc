@@ -14,13 +14,17 @@ int Main(int argc, char** argv) {
   tools::ToolMain tool("mvs_depth", argc, argv);
   MvsDepthOptions o;
   if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
-  CLI::App app{"Estimate depth/<frame>.pfm and normal/<frame>.pfm for the keyframes of a posed image sequence by "
-               "PatchMatch multi-view stereo, into --out."};
+  CLI::App app{"Estimate depth/<frame>.pfm and normal/<frame>.pfm for the keyframes of a posed image sequence (a "
+               "semslam dataset or a COLMAP workspace) by PatchMatch multi-view stereo, fuse them into fused.ply and "
+               "write COLMAP's dense layout (images/, sparse/, stereo/), into --out."};
   tool.AddStandardFlags(app);
-  std::string dataset = o.dataset.string(), trajectory = o.trajectory.string(), out = o.out_dir.string();
-  bool global_domain = false, no_eval = false;
-  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")
-      ->required(o.dataset.empty());
+  std::string dataset = o.dataset.string(), workspace = o.workspace.string(), trajectory = o.trajectory.string(),
+              out = o.out_dir.string();
+  bool global_domain = false, no_eval = false, no_fuse = false, no_colmap = false;
+  app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)");
+  app.add_option("--workspace", workspace,
+                 "COLMAP workspace instead of --dataset: sparse/ (or sparse/0/) with cameras, images, points3D "
+                 "(.txt or .bin; PINHOLE / SIMPLE_PINHOLE, as image_undistorter writes) and images/");
   app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
   app.add_option("--trajectory", trajectory,
                  "world_from_cam trajectory (TUM or another io format) matched by stamp; default: the dataset's "
@@ -57,15 +61,35 @@ int Main(int argc, char** argv) {
   app.add_option("--min_consistent_views", o.filter.min_consistent_views,
                  "neighbouring keyframes that must agree with a pixel (forward-backward reprojection)")
       ->capture_default_str();
+  app.add_option("--fusion_min_num_pixels", o.fusion.min_num_pixels,
+                 "fusion: pixels (over all keyframes) a fused point needs")
+      ->capture_default_str();
+  app.add_option("--fusion_max_reprojection_px", o.fusion.max_reprojection_px,
+                 "fusion: largest reprojection error of a pixel joining a point")
+      ->capture_default_str();
+  app.add_option("--fusion_max_depth_error", o.fusion.max_relative_depth_error,
+                 "fusion: largest relative depth difference of a pixel joining a point")
+      ->capture_default_str();
+  app.add_option("--fusion_max_normal_deg", o.fusion.max_normal_angle_deg,
+                 "fusion: largest normal angle of a pixel joining a point")
+      ->capture_default_str();
+  app.add_option("--fusion_neighbour_keyframes", o.fusion.neighbour_keyframes,
+                 "fusion: keyframes either side a keyframe's points are projected into")
+      ->capture_default_str();
+  app.add_flag("--no_fuse", no_fuse, "do not write fused.ply");
+  app.add_flag("--no_colmap_layout", no_colmap, "do not write COLMAP's dense layout (images/, sparse/, stereo/)");
   app.add_flag("--no_eval", no_eval, "do not score the depth maps against the dataset's depth");
   app.add_option("--threads", o.patch_match.num_threads, "worker threads (0: all cores)")->capture_default_str();
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   o.dataset = dataset;
+  o.workspace = workspace;
   o.trajectory = trajectory;
   o.out_dir = out;
   if (global_domain) o.dynamic_domain = false;
   if (no_eval) o.evaluate = false;
+  if (no_fuse) o.fuse = false;
+  if (no_colmap) o.colmap_layout = false;
   return tool.Exit(pipeline::RunMvsDepthTool(o, tool.context()));
 }
 

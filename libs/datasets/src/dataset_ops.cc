@@ -11,6 +11,7 @@
 #include "semslam/core/file_util.h"
 #include "semslam/datasets/frame_selection.h"
 #include "semslam/io/calibration_io.h"
+#include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/imu_io.h"
 #include "semslam/io/trajectory_io.h"
@@ -215,7 +216,8 @@ std::string SummaryToText(const DatasetSummary& s) {
 }
 
 Status ConvertOptions::Check() const {
-  if (to != "tum") return InvalidArgument("--to: only 'tum' is supported, got '" + to + "'");
+  if (to != "tum" && to != "colmap")
+    return InvalidArgument("--to: expected 'tum' or 'colmap', got '" + to + "'");
   if (input.empty()) return InvalidArgument("no input dataset folder given");
   if (output.empty()) return InvalidArgument("no output folder given");
   std::error_code ec;
@@ -414,6 +416,52 @@ Expected<SelectedStreams> SelectStreams(const FrameSource& src, const std::vecto
   return out;
 }
 
+// A COLMAP workspace with known poses: images/<name>.png, sparse/{cameras,images,points3D}.txt (one
+// PINHOLE camera, world-to-camera qvec / tvec, no points) of the selected frames that have a
+// ground-truth pose (interpolated across gaps up to open.max_gt_gap_s, else the nearest pose within
+// open.max_time_diff_s).
+Status WriteColmapConversion(const FrameSource& src, const std::vector<size_t>& frames, const ConvertNaming& naming,
+                             const std::optional<Trajectory>& gt, const ConvertOptions& options, const fs::path& dir,
+                             ConvertSummary* sum) {
+  if (!gt || gt->empty())
+    return InvalidArgument(options.input.string() + ": --to colmap needs poses and the dataset has no ground truth");
+  if (src.camera().HasDistortion())
+    return InvalidArgument(options.input.string() + ": --to colmap writes PINHOLE cameras and the camera has " +
+                           CameraModelName(src.camera().model) + " distortion");
+  io::ColmapModel model;
+  model.cameras[1] = io::ColmapCameraFromPinhole(src.camera(), 1);
+  const auto gap = static_cast<int64_t>(options.open.max_gt_gap_s * 1e9);
+  const auto nearest = static_cast<int64_t>(options.open.max_time_diff_s * 1e9);
+  Progress progress("convert", frames.size(), options.progress);
+  for (size_t i : frames) {
+    const auto pose = gt->PoseAt(src.stamp(i), PoseLookup::Interpolated(gap, nearest));
+    if (pose) {
+      ReadOptions ro;
+      ro.imu = false;
+      ro.depth = false;
+      SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, src.Read(i, ro));
+      io::ColmapImage im;
+      im.image_id = static_cast<uint32_t>(model.images.size() + 1);
+      im.camera_id = 1;
+      im.name = (naming.use_frame_names ? f.name : FormatNsAsSeconds(f.t_ns, naming.decimals)) + ".png";
+      im.cam_from_world = pose->Inverse();
+      if (!f.color.empty()) {
+        SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(dir / "images" / im.name, f.color));
+      } else {
+        SEMSLAM_RETURN_IF_ERROR(io::WriteGrayImage(dir / "images" / im.name, f.gray));
+      }
+      model.images[im.image_id] = std::move(im);
+    }
+    if (!progress.Step()) return Status(StatusCode::kCancelled, "convert: cancelled");
+  }
+  if (model.images.empty())
+    return InvalidArgument(options.input.string() + ": no selected frame has a ground-truth pose (--max_gt_gap_s " +
+                           std::to_string(options.open.max_gt_gap_s) + ")");
+  sum->frames = model.images.size();
+  sum->gt_poses = model.images.size();
+  return io::WriteColmapModel(dir / "sparse", model, /*binary=*/false);
+}
+
 }  // namespace
 
 Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
@@ -436,19 +484,24 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
   tmp.dir =
       out_abs.parent_path() / (out_abs.filename().string() + ".tmp-" + std::to_string(static_cast<long>(getpid())));
   fs::remove_all(tmp.dir, ec);
-  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "rgb"));
-  if (src->has_depth()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "depth"));
-
   const ConvertNaming naming = ChooseNaming(*src, frames);
-  SEMSLAM_RETURN_IF_ERROR(WriteConvertedFrames(*src, frames, naming, options, tmp.dir, &sum));
-  if (const auto& gt = streams.gt) {
+  if (options.to == "colmap") {
+    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "images"));
+    SEMSLAM_RETURN_IF_ERROR(WriteColmapConversion(*src, frames, naming, streams.gt, options, tmp.dir, &sum));
+  } else {
+    SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "rgb"));
+    if (src->has_depth()) SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(tmp.dir / "depth"));
+    SEMSLAM_RETURN_IF_ERROR(WriteConvertedFrames(*src, frames, naming, options, tmp.dir, &sum));
+  }
+  if (const auto& gt = streams.gt; gt && options.to == "tum") {
     io::TrajectoryWriteOptions wo;
     wo.format = io::TrajectoryFormat::kTum;
     wo.stamp_decimals = naming.decimals;
     SEMSLAM_RETURN_IF_ERROR(io::WriteTrajectory(tmp.dir / "groundtruth.txt", *gt, wo));
     sum.gt_poses = gt->size();
   }
-  SEMSLAM_RETURN_IF_ERROR(WriteConvertedCalibration(*src, frames, streams.imu, tmp.dir, &sum));
+  if (options.to == "tum")
+    SEMSLAM_RETURN_IF_ERROR(WriteConvertedCalibration(*src, frames, streams.imu, tmp.dir, &sum));
 
   // Commit: replace the output folder by the finished temporary one.
   if (fs::exists(out_abs, ec)) {

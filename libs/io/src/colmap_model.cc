@@ -512,6 +512,33 @@ Status WriteColmapModel(const fs::path& dir, const ColmapModel& model, bool bina
   return AtomicWriteString(dir / ("points3D" + ext), pts);
 }
 
+Expected<Camera> PinholeFromColmapCamera(const ColmapCamera& c, const std::string& where) {
+  const std::string what = where + ": camera " + std::to_string(c.camera_id) + " (" + c.model + ")";
+  const auto w = static_cast<int>(c.width), h = static_cast<int>(c.height);
+  if (c.width > 1000000 || c.height > 1000000) return InvalidArgument(what + ": image size out of range");
+  Camera cam;
+  if (c.model == "PINHOLE" && c.params.size() == 4) {
+    cam = Camera::Pinhole(w, h, c.params[0], c.params[1], c.params[2] - 0.5, c.params[3] - 0.5);
+  } else if (c.model == "SIMPLE_PINHOLE" && c.params.size() == 3) {
+    cam = Camera::Pinhole(w, h, c.params[0], c.params[0], c.params[1] - 0.5, c.params[2] - 0.5);
+  } else {
+    return InvalidArgument(what + ": only PINHOLE and SIMPLE_PINHOLE cameras are read; run `colmap "
+                           "image_undistorter --output_type COLMAP` on the model first");
+  }
+  if (Status s = cam.Check(); !s.ok()) return InvalidArgument(what + ": " + s.message());
+  return cam;
+}
+
+ColmapCamera ColmapCameraFromPinhole(const Camera& camera, uint32_t camera_id) {
+  ColmapCamera c;
+  c.camera_id = camera_id;
+  c.model = "PINHOLE";
+  c.width = static_cast<uint64_t>(camera.width);
+  c.height = static_cast<uint64_t>(camera.height);
+  c.params = {camera.fx, camera.fy, camera.cx + 0.5, camera.cy + 0.5};
+  return c;
+}
+
 Expected<Image<float>> ReadColmapDenseArray(const std::filesystem::path& path) {
   SEMSLAM_ASSIGN_OR_RETURN(const std::string data, ReadFileToString(path));
   int64_t dims[3] = {0, 0, 0};

@@ -14,6 +14,8 @@
 #include "semslam/datasets/frame_source.h"
 #include "semslam/eval/depth_metrics.h"
 #include "semslam/io/image_io.h"
+#include "semslam/io/ply.h"
+#include "semslam/mvs/colmap_workspace.h"
 #include "semslam/io/trajectory_io.h"
 
 namespace semslam::mvs {
@@ -25,20 +27,31 @@ struct MvsPosedFrame {
   size_t index = 0;
   std::string name;
   Rigid3d pose;
+  std::string image_name;  // COLMAP workspace: the model's image name
+  fs::path image;          // COLMAP workspace: the image file
 };
 
 struct MvsKeyResult {
   size_t posed = 0;  // into the posed-frame list
   DepthImage depth;  // after the cost limit, then after consistency
+  DepthImage photometric;  // after the cost limit
   Image<float> normal;
+  ColorImage color;
+};
+
+struct MvsCachedImage {
+  MvsImage image;
+  ColorImage color;  // RGB
 };
 
 struct MvsRun {
   const MvsDepthOptions& o;
-  std::unique_ptr<datasets::FrameSource> source;
+  std::unique_ptr<datasets::FrameSource> source;  // null for a COLMAP workspace
+  Camera camera;
+  std::vector<Eigen::Vector3d> sparse;            // COLMAP points3D
   std::vector<MvsPosedFrame> frames;
   std::vector<Rigid3d> poses;
-  std::map<size_t, MvsImage> cache;  // by posed-frame position
+  std::map<size_t, MvsCachedImage> cache;  // by posed-frame position
   TimingStats timing;
   MvsDepthSummary summary;
 };
@@ -59,14 +72,40 @@ Expected<Trajectory> MvsLoadPoses(const MvsDepthOptions& o, const datasets::Fram
   return traj;
 }
 
+// Frames of a COLMAP workspace: its images sorted by name, then first_frame / stride / max_frames.
+Status MvsOpenWorkspace(MvsRun* run) {
+  const MvsDepthOptions& o = run->o;
+  SEMSLAM_ASSIGN_OR_RETURN(const ColmapWorkspace ws, ReadColmapWorkspace(o.workspace));
+  run->summary.layout = "colmap workspace (" + ws.model_dir.string() + ")";
+  run->summary.dataset_frames = ws.images.size();
+  run->summary.sparse_points = ws.points.size();
+  run->camera = ws.camera;
+  run->sparse = ws.points;
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> indices,
+                           datasets::SelectFrameIndices({o.first_frame, o.stride, o.max_frames}, ws.images.size(),
+                                                        o.workspace.string()));
+  for (size_t i : indices) {
+    const ColmapWorkspaceImage& im = ws.images[i];
+    run->frames.push_back({i, ColmapFrameName(im.name), im.world_from_cam, im.name, im.path});
+    run->poses.push_back(im.world_from_cam);
+  }
+  run->summary.frames_posed = run->frames.size();
+  if (run->frames.size() < 2)
+    return InvalidArgument(fmt::format("{}: {} images selected; mvs_depth needs at least 2", ws.model_dir.string(),
+                                       run->frames.size()));
+  return Status::Ok();
+}
+
 Status MvsOpen(MvsRun* run) {
   const MvsDepthOptions& o = run->o;
+  if (!o.workspace.empty()) return MvsOpenWorkspace(run);
   datasets::OpenOptions open;
   open.layout = o.layout;
   SEMSLAM_ASSIGN_OR_RETURN(run->source, datasets::OpenDataset(o.dataset, open));
   const datasets::FrameSource& src = *run->source;
   run->summary.layout = src.layout();
   run->summary.dataset_frames = src.size();
+  run->camera = src.camera();
   if (src.size() == 0) return InvalidArgument(fmt::format("{}: the dataset has no frames", o.dataset.string()));
   if (src.camera().HasDistortion())
     return InvalidArgument(fmt::format("{}: the camera has {} distortion; mvs_depth needs undistorted (pinhole) images",
@@ -93,18 +132,49 @@ Status MvsOpen(MvsRun* run) {
   return Status::Ok();
 }
 
-Expected<const MvsImage*> MvsImageAt(MvsRun* run, size_t posed) {
+// RGB of a 1- or 3-channel 8-bit image.
+ColorImage MvsRgb(const ColorImage& image) {
+  if (image.channels() == 3) return image;
+  ColorImage rgb(image.width(), image.height(), 3);
+  for (size_t i = 0; i < image.num_pixels(); ++i)
+    for (int c = 0; c < 3; ++c) rgb.data()[i * 3 + c] = image.data()[i * image.channels()];
+  return rgb;
+}
+
+Expected<const MvsCachedImage*> MvsImageAt(MvsRun* run, size_t posed) {
   if (auto it = run->cache.find(posed); it != run->cache.end()) return &it->second;
   ScopedTimer t(&run->timing, "read");
-  datasets::ReadOptions ro;
-  ro.depth = false;
-  ro.imu = false;
-  SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, run->source->Read(run->frames[posed].index, ro));
-  MvsImage im;
-  im.gray = f.color.empty() ? GrayFloat(f.gray) : GrayFloat(f.color);
-  im.camera = f.camera;
-  im.world_from_cam = run->frames[posed].pose;
+  MvsCachedImage im;
+  if (run->source) {
+    datasets::ReadOptions ro;
+    ro.depth = false;
+    ro.imu = false;
+    SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, run->source->Read(run->frames[posed].index, ro));
+    im.color = MvsRgb(f.color.empty() ? f.gray : f.color);
+  } else {
+    SEMSLAM_ASSIGN_OR_RETURN(ColorImage c, io::ReadColorImage(run->frames[posed].image));
+    if (c.width() != run->camera.width || c.height() != run->camera.height)
+      return InvalidArgument(fmt::format("{}: the image is {}x{}, its camera {}x{}", run->frames[posed].image.string(),
+                                         c.width(), c.height(), run->camera.width, run->camera.height));
+    im.color = MvsRgb(c);
+  }
+  im.image.gray = GrayFloat(im.color);
+  im.image.camera = run->camera;
+  im.image.world_from_cam = run->frames[posed].pose;
   return &run->cache.emplace(posed, std::move(im)).first->second;
+}
+
+// The sparse points in front of the camera at `pose` and inside its image.
+std::vector<Eigen::Vector3d> MvsVisibleSparse(const MvsRun& run, const Rigid3d& pose) {
+  std::vector<Eigen::Vector3d> seen;
+  const Rigid3d cam_from_world = pose.Inverse();
+  for (const Eigen::Vector3d& p : run.sparse) {
+    const auto uv = run.camera.Project(cam_from_world * p);
+    if (uv && uv->x() >= -0.5 && uv->y() >= -0.5 && uv->x() < run.camera.width - 0.5 &&
+        uv->y() < run.camera.height - 0.5)
+      seen.push_back(p);
+  }
+  return seen;
 }
 
 double MvsMedianDepth(const DepthImage& d) {
@@ -117,13 +187,17 @@ double MvsMedianDepth(const DepthImage& d) {
 }
 
 // The search domain for a keyframe: a plane through the previous keyframe's points, else global.
+// The plane comes from the sparse points seen by the keyframe when there is no previous keyframe.
 DepthDomain MvsDomain(const MvsRun& run, const Camera& camera, const Rigid3d& pose,
-                      const std::vector<Eigen::Vector3d>& prev_points, std::string* kind) {
+                      const std::vector<Eigen::Vector3d>& prev_points, const std::vector<Eigen::Vector3d>& seen_sparse,
+                      std::string* kind) {
   const MvsDepthOptions& o = run.o;
   *kind = "global";
-  if (o.dynamic_domain && prev_points.size() >= 3) {
-    if (auto plane = FitPlaneRansac(prev_points, o.plane); plane.ok()) {
-      *kind = "plane";
+  const bool from_sparse = prev_points.empty();
+  const std::vector<Eigen::Vector3d>& points = from_sparse ? seen_sparse : prev_points;
+  if (o.dynamic_domain && points.size() >= 3) {
+    if (auto plane = FitPlaneRansac(points, o.plane); plane.ok()) {
+      *kind = from_sparse ? "sparse_plane" : "plane";
       return DomainFromPlane(camera, pose, *plane, o.min_depth_m, o.max_depth_m, o.domain);
     }
   }
@@ -134,9 +208,10 @@ DepthDomain MvsDomain(const MvsRun& run, const Camera& camera, const Rigid3d& po
 Expected<MvsKeyResult> MvsKeyframe(MvsRun* run, size_t posed, const std::vector<Eigen::Vector3d>& prev_points,
                                    double scene_depth, MvsKeyframeSummary* ks) {
   const MvsDepthOptions& o = run->o;
-  const Camera& camera = run->source->camera();
-  const std::vector<Eigen::Vector3d> scene =
-      ReferenceScenePoints(camera, run->poses[posed], prev_points, scene_depth);
+  const Camera& camera = run->camera;
+  const std::vector<Eigen::Vector3d> seen_sparse = MvsVisibleSparse(*run, run->poses[posed]);
+  const std::vector<Eigen::Vector3d> scene = ReferenceScenePoints(
+      camera, run->poses[posed], seen_sparse.size() >= 5 ? seen_sparse : prev_points, scene_depth);
   const std::vector<ViewCandidate> views = SelectSourceViews(posed, run->poses, camera, scene, o.views);
   ks->frame = run->frames[posed].name;
   ks->index = run->frames[posed].index;
@@ -148,22 +223,27 @@ Expected<MvsKeyResult> MvsKeyframe(MvsRun* run, size_t posed, const std::vector<
                                                 ks->frame));
     r.depth = DepthImage(camera.width, camera.height, 1, 0.0f);
     r.normal = Image<float>(camera.width, camera.height, 3, 0.0f);
+    r.photometric = r.depth;
+    SEMSLAM_ASSIGN_OR_RETURN(const MvsCachedImage* ref, MvsImageAt(run, posed));
+    r.color = ref->color;
     return r;
   }
-  SEMSLAM_ASSIGN_OR_RETURN(const MvsImage* ref, MvsImageAt(run, posed));
+  SEMSLAM_ASSIGN_OR_RETURN(const MvsCachedImage* ref, MvsImageAt(run, posed));
+  r.color = ref->color;
   std::vector<MvsImage> sources;
   for (const ViewCandidate& v : views) {
-    SEMSLAM_ASSIGN_OR_RETURN(const MvsImage* s, MvsImageAt(run, v.index));
-    sources.push_back(*s);
+    SEMSLAM_ASSIGN_OR_RETURN(const MvsCachedImage* s, MvsImageAt(run, v.index));
+    sources.push_back(s->image);
     ks->sources.push_back(run->frames[v.index].name);
     ks->source_baseline_ratios.push_back(v.baseline_ratio);
   }
-  const DepthDomain domain = MvsDomain(*run, camera, run->poses[posed], prev_points, &ks->domain);
+  const DepthDomain domain = MvsDomain(*run, camera, run->poses[posed], prev_points, seen_sparse, &ks->domain);
   Stopwatch watch;
-  SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatch(*ref, sources, domain, o.patch_match));
+  SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatch(ref->image, sources, domain, o.patch_match));
   ks->patch_match_ms = watch.ElapsedMs();
   run->timing.Add("patch_match", ks->patch_match_ms);
   r.depth = ApplyCostLimit(pm.depth, pm.cost, o.filter.max_cost);
+  r.photometric = r.depth;
   r.normal = std::move(pm.normal);
   ks->estimated_pixels = ComputeDepthStats(r.depth).valid;
   // Frames before the earliest source of this keyframe are not needed again.
@@ -178,6 +258,15 @@ Expected<std::vector<MvsKeyResult>> MvsAllKeyframes(MvsRun* run) {
   const MvsDepthOptions& o = run->o;
   std::vector<MvsKeyResult> keys;
   double scene_depth = std::sqrt(o.min_depth_m * o.max_depth_m);
+  if (!run->sparse.empty()) {  // the first keyframe's scene depth: the median depth of the sparse points it sees
+    std::vector<double> z;
+    const Rigid3d cam_from_world = run->poses[0].Inverse();
+    for (const Eigen::Vector3d& p : MvsVisibleSparse(*run, run->poses[0])) z.push_back((cam_from_world * p).z());
+    if (z.size() >= 5) {
+      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+      scene_depth = std::clamp(z[z.size() / 2], o.min_depth_m, o.max_depth_m);
+    }
+  }
   std::vector<Eigen::Vector3d> prev_points;
   Progress progress("mvs_depth", run->frames.size(), o.progress ? o.progress : SilentProgress());
   size_t last = 0;
@@ -189,7 +278,7 @@ Expected<std::vector<MvsKeyResult>> MvsAllKeyframes(MvsRun* run) {
     SEMSLAM_ASSIGN_OR_RETURN(MvsKeyResult r, MvsKeyframe(run, i, prev_points, scene_depth, &ks));
     if (const double med = MvsMedianDepth(r.depth); med > 0) {
       scene_depth = med;
-      prev_points = PointsFromDepth(r.depth, run->source->camera(), run->poses[i], 8);
+      prev_points = PointsFromDepth(r.depth, run->camera, run->poses[i], 8);
     }
     run->summary.keyframes.push_back(std::move(ks));
     keys.push_back(std::move(r));
@@ -202,7 +291,7 @@ Expected<std::vector<MvsKeyResult>> MvsAllKeyframes(MvsRun* run) {
 // Geometric consistency of every keyframe against up to neighbour_keyframes keyframes either side.
 void MvsFilterAll(MvsRun* run, std::vector<MvsKeyResult>* keys) {
   const MvsDepthOptions& o = run->o;
-  const Camera& camera = run->source->camera();
+  const Camera& camera = run->camera;
   std::vector<DepthImage> filtered(keys->size());
   for (size_t k = 0; k < keys->size(); ++k) {
     ScopedTimer t(&run->timing, "filter");
@@ -248,7 +337,7 @@ Status MvsWriteMaps(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
 }
 
 Status MvsEvaluate(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
-  if (!run->o.evaluate || !run->source->has_depth()) return Status::Ok();
+  if (!run->o.evaluate || !run->source || !run->source->has_depth()) return Status::Ok();
   std::vector<eval::DepthMetrics> per;
   std::vector<std::string> names;
   datasets::ReadOptions ro;
@@ -273,10 +362,54 @@ Status MvsEvaluate(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
   return Status::Ok();
 }
 
+// fused.ply: the filtered maps fused (mvs::FuseDepthMaps), a binary PLY with normals and colour.
+Expected<PointCloud> MvsFuse(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
+  if (!run->o.fuse) return PointCloud{};
+  ScopedTimer t(&run->timing, "fuse");
+  std::vector<FusionView> views;
+  for (const MvsKeyResult& k : keys)
+    views.push_back({k.depth, k.normal, k.color, run->camera, run->poses[k.posed], {}});
+  SetSequenceNeighbours(&views, run->o.fusion.neighbour_keyframes);
+  SEMSLAM_ASSIGN_OR_RETURN(PointCloud cloud, FuseDepthMaps(views, run->o.fusion));
+  run->summary.fused_points = cloud.num_vertices();
+  const fs::path path = run->o.out_dir / "fused.ply";
+  io::PlyWriteOptions ply;
+  ply.comment = "semslam mvs_depth fused cloud";
+  SEMSLAM_RETURN_IF_ERROR(io::WritePly(path, cloud, ply));
+  run->summary.outputs.push_back(path);
+  if (cloud.num_vertices() == 0)
+    run->summary.warnings.push_back("fused.ply is empty: no pixel is consistent across fusion.min_num_pixels pixels");
+  return cloud;
+}
+
+// COLMAP's dense layout under out_dir (images/, sparse/, stereo/).
+Status MvsWriteColmapLayout(MvsRun* run, const std::vector<MvsKeyResult>& keys, const PointCloud& cloud) {
+  if (!run->o.colmap_layout || keys.empty()) return Status::Ok();
+  ScopedTimer t(&run->timing, "write");
+  std::vector<ColmapDenseView> views;
+  for (const MvsKeyResult& k : keys) {
+    const MvsPosedFrame& f = run->frames[k.posed];
+    ColmapDenseView v;
+    v.image_name = run->source ? f.name + ".png" : f.image_name;
+    v.photometric = k.photometric;
+    v.geometric = k.depth;
+    v.normal = k.normal;
+    v.camera = run->camera;
+    v.world_from_cam = f.pose;
+    if (run->source) v.color = k.color; else v.source_image = f.image;
+    views.push_back(std::move(v));
+  }
+  SEMSLAM_RETURN_IF_ERROR(WriteColmapDenseWorkspace(run->o.out_dir, views, cloud, run->o.colmap_max_points));
+  for (const char* d : {"images", "sparse", "stereo"}) run->summary.outputs.push_back(run->o.out_dir / d);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status MvsDepthOptions::Check() const {
-  if (dataset.empty()) return InvalidArgument("--dataset is required (the dataset folder)");
+  if (dataset.empty() == workspace.empty())
+    return InvalidArgument("give one input: --dataset (a semslam dataset folder) or --workspace (a COLMAP "
+                           "workspace)");
   if (out_dir.empty()) return InvalidArgument("--out is required (the output folder)");
   if (!(min_depth_m > 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
     return InvalidArgument(fmt::format("--min_depth_m {} / --max_depth_m {}: expected 0 < min < max", min_depth_m,
@@ -286,18 +419,21 @@ Status MvsDepthOptions::Check() const {
   if (neighbour_keyframes < 1) return InvalidArgument("--neighbour_keyframes must be at least 1");
   SEMSLAM_RETURN_IF_ERROR(views.Check());
   SEMSLAM_RETURN_IF_ERROR(patch_match.Check());
+  SEMSLAM_RETURN_IF_ERROR(fusion.Check());
   return filter.Check();
 }
 
 Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   Stopwatch total;
-  MvsRun run{options, nullptr, {}, {}, {}, {}, {}};
+  MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}};
   SEMSLAM_RETURN_IF_ERROR(MvsOpen(&run));
   SEMSLAM_ASSIGN_OR_RETURN(std::vector<MvsKeyResult> keys, MvsAllKeyframes(&run));
   run.cache.clear();
   MvsFilterAll(&run, &keys);
   SEMSLAM_RETURN_IF_ERROR(MvsWriteMaps(&run, keys));
+  SEMSLAM_ASSIGN_OR_RETURN(const PointCloud cloud, MvsFuse(&run, keys));
+  SEMSLAM_RETURN_IF_ERROR(MvsWriteColmapLayout(&run, keys, cloud));
   SEMSLAM_RETURN_IF_ERROR(MvsEvaluate(&run, keys));
   for (const std::string& stage : run.timing.Stages())
     run.summary.timings.emplace_back(stage, run.timing.Summary(stage));

@@ -19,9 +19,12 @@ Expected<mvs::MvsDepthSummary> MvsDepthAndRecord(const mvs::MvsDepthOptions& o, 
   for (auto& p : s.outputs) p = Unstaged(p, dir, o.out_dir);
   RunRecord record;
   record.options = o;
-  record.inputs = {{"dataset", o.dataset.string()},
+  record.inputs = {{o.workspace.empty() ? "dataset" : "workspace",
+                    o.workspace.empty() ? o.dataset.string() : o.workspace.string()},
                    {"layout", s.layout},
-                   {"trajectory", o.trajectory.empty() ? "ground truth" : o.trajectory.string()},
+                   {"trajectory", !o.workspace.empty() ? "the workspace's images"
+                                  : o.trajectory.empty()   ? "ground truth"
+                                                           : o.trajectory.string()},
                    {"dataset_frames", s.dataset_frames},
                    {"frames_posed", s.frames_posed}};
   record.results = s;
@@ -48,12 +51,12 @@ Expected<mvs::MvsDepthSummary> RunMvsDepthTool(const mvs::MvsDepthOptions& optio
       if (t.first == "patch_match") return t.second;
     return TimingSummary{};
   }();
-  SEMSLAM_LOG_INFO("mvs_depth: {} keyframes, PatchMatch {:.0f} ms median per keyframe{} -> {}", s.keyframes.size(),
-                   pm.median_ms,
+  SEMSLAM_LOG_INFO("mvs_depth: {} keyframes, PatchMatch {:.0f} ms median per keyframe, {} fused points{} -> {}",
+                   s.keyframes.size(), pm.median_ms, s.fused_points,
                    s.metrics.evaluated ? fmt::format(", {:.1f} % within 1 %, density {:.1f} %",
                                                      100.0 * s.metrics.within_1pct, 100.0 * s.metrics.density)
                                        : std::string(),
-                   (options.out_dir / "depth").string());
+                   options.out_dir.string());
   return s;
 }
 

@@ -116,6 +116,7 @@ SEMSLAM_JSON_DECLARE(PatchMatchOptions);
 SEMSLAM_JSON_DECLARE(ConsistencyOptions);
 SEMSLAM_JSON_DECLARE(PlaneRansacOptions);
 SEMSLAM_JSON_DECLARE(SearchDomainOptions);
+SEMSLAM_JSON_DECLARE(FusionOptions);
 SEMSLAM_JSON_DECLARE(MvsDepthOptions);
 void to_json(nlohmann::json& j, const MvsDepthSummary& s);
 

@@ -12,10 +12,13 @@ SEMSLAM_JSON_DEFINE_FIELDS(ConsistencyOptions, max_cost, max_reprojection_px, ma
                            min_consistent_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PlaneRansacOptions, inlier_threshold_m, iterations, quantile, seed)
 SEMSLAM_JSON_DEFINE_FIELDS(SearchDomainOptions, margin_ratio, min_band_m)
+SEMSLAM_JSON_DEFINE_FIELDS(FusionOptions, min_num_pixels, max_reprojection_px, max_relative_depth_error,
+                           max_normal_angle_deg, max_traversal_depth, neighbour_keyframes)
 // Skipped: progress (callback).
-SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, layout, trajectory, max_time_diff_s, out_dir, first_frame, stride,
+SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, trajectory, max_time_diff_s, out_dir, first_frame, stride,
                            max_frames, min_depth_m, max_depth_m, dynamic_domain, keyframe_baseline_ratio,
-                           neighbour_keyframes, views, patch_match, filter, plane, domain, evaluate)
+                           neighbour_keyframes, views, patch_match, filter, plane, domain, fusion, fuse,
+                           colmap_layout, colmap_max_points, evaluate)
 
 // run.json "results" of mvs_depth. Elsewhere in run.json: layout, dataset_frames, frames_posed
 // (inputs), timings and total_s (timings, with patch_match_ms_per_keyframe).
@@ -37,7 +40,8 @@ void to_json(nlohmann::json& j, const MvsDepthSummary& s) {
                {"rmse_m", s.metrics.rmse_m},           {"mean_abs_m", s.metrics.mean_abs_m},
                {"density", s.metrics.density},         {"abs_rel", s.metrics.abs_rel},
                {"delta_1_25", s.metrics.delta_1_25},   {"evaluated_pixels", s.metrics.evaluated_pixels}};
-  j = {{"keyframes", keys}, {"depth_metrics", metrics}, {"outputs", s.outputs}, {"warnings", s.warnings}};
+  j = {{"keyframes", keys}, {"sparse_points", s.sparse_points}, {"fused_points", s.fused_points},
+       {"depth_metrics", metrics}, {"outputs", s.outputs}, {"warnings", s.warnings}};
 }
 
 }  // namespace semslam::mvs

@@ -61,7 +61,7 @@ std::string SummaryToText(const DatasetSummary& summary);
 struct ConvertOptions {
   std::filesystem::path input;
   std::filesystem::path output;
-  std::string to = "tum";  // only "tum" for now
+  std::string to = "tum";  // "tum" or "colmap" (a COLMAP workspace with known poses)
   OpenOptions open;        // how the input is read (layout, association tolerance)
   bool overwrite = false;  // replace an existing non-empty output folder
   // Frame selection (SelectFrameIndices, as fuse_tsdf and vio_run): frames first_frame,
@@ -89,6 +89,9 @@ struct ConvertSummary {
 // at 5000 units per metre, frame names kept ("rgb/<name>.png"), stamps exact (6 decimals when
 // every stamp is a whole microsecond, else 9), GT as world_from_cam. The folder is built under
 // a temporary name and renamed at the end, so OUT is complete or absent.
+// With to == "colmap": OUT/images/<name>.png and OUT/sparse/{cameras,images,points3D}.txt instead
+// (WriteColmapConversion in dataset_ops.cc: one PINHOLE camera, the frames with a GT pose as
+// world-to-camera qvec / tvec, empty points3D), the workspace `mvs_depth --workspace` reads.
 Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options);
 // The output rule ConvertDataset applies: `output` absent, an empty folder, or (with overwrite)
 // any folder. Callers that stage the output elsewhere check the real folder with it first.

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "semslam/core/camera.h"
 #include "semslam/core/image.h"
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
@@ -55,6 +56,14 @@ struct ColmapModel {
 // Reads a model folder holding cameras/images/points3D as .bin or .txt (binary preferred).
 Expected<ColmapModel> ReadColmapModel(const std::filesystem::path& dir);
 Status WriteColmapModel(const std::filesystem::path& dir, const ColmapModel& model, bool binary);
+
+// COLMAP's pixel coordinates put the centre of the top-left pixel at (0.5, 0.5), semslam's at
+// (0, 0): the principal point differs by 0.5. PINHOLE (fx fy cx cy) and SIMPLE_PINHOLE (f cx cy)
+// convert; any other model is an error that says to run `colmap image_undistorter` first (`where`
+// names the file in the message).
+Expected<Camera> PinholeFromColmapCamera(const ColmapCamera& camera, const std::string& where);
+// A PINHOLE camera of a pinhole `camera` (its distortion must be zero).
+ColmapCamera ColmapCameraFromPinhole(const Camera& camera, uint32_t camera_id);
 
 // COLMAP's dense arrays (stereo/depth_maps/<image>.{photometric,geometric}.bin, normal_maps/...):
 // the text header "width&height&channels&", then width * height * channels little-endian float32,

@@ -2,7 +2,12 @@
 // (any semslam dataset; its ground-truth poses unless a trajectory file is given), written as
 // depth/<frame>.pfm (z-depth in metres, 0 = no estimate) and normal/<frame>.pfm (3 channels, unit
 // normal in the camera frame, 0 where there is no estimate), plus depth_metrics.{md,csv,json}
-// when the dataset has depth. docs/tools/mvs_depth.md.
+// when the dataset has depth, fused.ply (mvs::FuseDepthMaps of the filtered maps: x y z nx ny nz
+// red green blue) and, with colmap_layout, COLMAP's dense workspace (images/, sparse/, stereo/;
+// mvs::WriteColmapDenseWorkspace). The input is a semslam dataset (`dataset`) or a COLMAP workspace
+// (`workspace`, mvs::ReadColmapWorkspace; frames are its images sorted by name, frame names their
+// names without extension, and its points3D are the sparse points of view selection and of the
+// first keyframe's search domain). docs/tools/mvs_depth.md.
 //
 // Keyframes (dynamic baseline): the first posed frame, then the next frame whose baseline / depth
 // ratio to the last keyframe reaches keyframe_baseline_ratio, the scene depth being the median
@@ -11,7 +16,8 @@
 // keyframe's back-projected depth or the scene depth's ray grid). The search domain is the global
 // [min_depth_m, max_depth_m], or with dynamic_domain a RANSAC plane through the previous keyframe's
 // points (mvs::DomainFromPlane). After all keyframes: the photometric cost limit, then geometric
-// consistency against the neighbouring keyframes (up to 2 either side).
+// consistency against the neighbouring keyframes (up to 2 either side), then fusion (each keyframe
+// against fusion.neighbour_keyframes keyframes either side).
 #pragma once
 
 #include <cstddef>
@@ -24,6 +30,7 @@
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/mvs/consistency.h"
+#include "semslam/mvs/fusion.h"
 #include "semslam/mvs/patch_match.h"
 #include "semslam/mvs/search_domain.h"
 #include "semslam/mvs/view_selection.h"
@@ -31,7 +38,8 @@
 namespace semslam::mvs {
 
 struct MvsDepthOptions {
-  std::filesystem::path dataset;     // required
+  std::filesystem::path dataset;     // this or workspace
+  std::filesystem::path workspace;   // a COLMAP workspace (sparse/ + images/)
   std::string layout = "auto";
   std::filesystem::path trajectory;  // world_from_cam; empty: the dataset's ground truth
   double max_time_diff_s = 0.05;     // pose lookup tolerance (interpolation gap / nearest pose)
@@ -49,6 +57,10 @@ struct MvsDepthOptions {
   ConsistencyOptions filter;
   PlaneRansacOptions plane;
   SearchDomainOptions domain;
+  FusionOptions fusion;
+  bool fuse = true;                  // fused.ply
+  bool colmap_layout = true;         // images/, sparse/, stereo/ for colmap stereo_fusion
+  size_t colmap_max_points = 20000;  // fused points written as sparse/points3D.txt (overlap for stereo_fusion)
   bool evaluate = true;              // depth metrics when the dataset has depth
   ProgressCallback progress;         // optional
   Status Check() const;
@@ -76,9 +88,11 @@ struct MvsDepthSummary {
   std::string layout;
   size_t dataset_frames = 0;
   size_t frames_posed = 0;
+  size_t sparse_points = 0;        // COLMAP points3D read
   std::vector<MvsKeyframeSummary> keyframes;
+  size_t fused_points = 0;
   MvsDepthMetricsSummary metrics;  // pooled over the keyframes
-  std::vector<std::pair<std::string, TimingSummary>> timings;  // "read", "patch_match", "filter", "write"
+  std::vector<std::pair<std::string, TimingSummary>> timings;  // "read", "patch_match", "filter", "fuse", "write"
   double total_s = 0;
   std::vector<std::filesystem::path> outputs;
   std::vector<std::string> warnings;

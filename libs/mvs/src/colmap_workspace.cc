@@ -1,0 +1,178 @@
+#include "semslam/mvs/colmap_workspace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "semslam/io/colmap_model.h"
+#include "semslam/io/image_io.h"
+
+namespace semslam::mvs {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path WorkspaceModelDir(const fs::path& dir) {
+  std::error_code ec;
+  for (const fs::path& d : {dir / "sparse", dir / "sparse" / "0", dir})
+    for (const char* ext : {".bin", ".txt"})
+      if (fs::exists(d / (std::string("images") + ext), ec)) return d;
+  return {};
+}
+
+bool WorkspaceSameCamera(const Camera& a, const Camera& b) {
+  return a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 1e-9 * a.fx &&
+         std::abs(a.fy - b.fy) <= 1e-9 * a.fy && std::abs(a.cx - b.cx) <= 1e-9 * a.fx &&
+         std::abs(a.cy - b.cy) <= 1e-9 * a.fy;
+}
+
+Status WorkspaceWriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) return Status(StatusCode::kIoError, fmt::format("cannot write {}", path.string()));
+  return Status::Ok();
+}
+
+// images/<name>: a link to the source image (a copy where links fail), or the colour written as PNG.
+Status WorkspacePlaceImage(const fs::path& out, const ColmapDenseView& v) {
+  const fs::path target = out / "images" / v.image_name;
+  std::error_code ec;
+  fs::create_directories(target.parent_path(), ec);
+  fs::remove(target, ec);
+  if (v.source_image.empty()) return io::WriteColorImage(target, v.color);
+  ec.clear();
+  fs::create_symlink(fs::absolute(v.source_image), target, ec);
+  if (!ec) return Status::Ok();
+  fs::copy_file(v.source_image, target, fs::copy_options::overwrite_existing, ec);
+  if (ec)
+    return Status(StatusCode::kIoError, fmt::format("cannot link or copy {} to {}: {}", v.source_image.string(),
+                                                    target.string(), ec.message()));
+  return Status::Ok();
+}
+
+// The sparse model of the dense workspace: one PINHOLE camera, the views, sampled cloud points with tracks.
+io::ColmapModel WorkspaceSparseModel(const std::vector<ColmapDenseView>& views, const PointCloud& cloud,
+                                     size_t max_points) {
+  io::ColmapModel model;
+  // COLMAP's dense stage (patch_match_stereo, stereo_fusion) back-projects depth-map pixel (col, row)
+  // through K with the pixel centre at (col, row), not (col + 0.5, row + 0.5) as its sparse stage
+  // does: the principal point is written as is, so stereo_fusion's rays are exactly ours.
+  model.cameras[1] = io::ColmapCameraFromPinhole(views.front().camera, 1);
+  model.cameras[1].params[2] = views.front().camera.cx;
+  model.cameras[1].params[3] = views.front().camera.cy;
+  std::vector<Rigid3d> cam_from_world;
+  for (size_t k = 0; k < views.size(); ++k) {
+    io::ColmapImage im;
+    im.image_id = static_cast<uint32_t>(k + 1);
+    im.camera_id = 1;
+    im.name = views[k].image_name;
+    im.cam_from_world = views[k].world_from_cam.Inverse();
+    cam_from_world.push_back(im.cam_from_world);
+    model.images[im.image_id] = im;
+  }
+  const size_t step = max_points == 0 ? 0 : std::max<size_t>(1, (cloud.num_vertices() + max_points - 1) / max_points);
+  for (size_t i = 0; step > 0 && i < cloud.num_vertices(); i += step) {
+    io::ColmapPoint3D pt;
+    pt.point3d_id = i + 1;
+    pt.xyz = cloud.vertices[i].cast<double>();
+    if (cloud.has_colors()) pt.rgb = cloud.colors[i];
+    for (size_t k = 0; k < views.size(); ++k) {
+      const Eigen::Vector3d pc = cam_from_world[k] * pt.xyz;
+      const auto uv = views[k].camera.Project(pc);
+      if (!uv) continue;
+      const int u = static_cast<int>(std::lround(uv->x())), r = static_cast<int>(std::lround(uv->y()));
+      const DepthImage& g = views[k].geometric;
+      if (u < 0 || r < 0 || u >= g.width() || r >= g.height()) continue;
+      const float d = g.row(r)[u];
+      if (!(d > 0) || std::abs(pc.z() - d) > 0.01 * d) continue;
+      io::ColmapImage& im = model.images[static_cast<uint32_t>(k + 1)];
+      pt.track.push_back({im.image_id, static_cast<uint32_t>(im.points2d.size())});
+      im.points2d.push_back(*uv);  // in the convention of the camera above
+      im.point3d_ids.push_back(static_cast<int64_t>(pt.point3d_id));
+    }
+    if (pt.track.size() >= 2) {
+      model.points3d[pt.point3d_id] = std::move(pt);
+    } else {
+      for (const auto& e : pt.track) {  // not a point: leave its observations unassigned
+        model.images[e.image_id].point3d_ids[e.point2d_idx] = -1;
+      }
+    }
+  }
+  return model;
+}
+
+}  // namespace
+
+std::string ColmapFrameName(const std::string& image_name) {
+  std::string n = fs::path(image_name).replace_extension().generic_string();
+  std::replace(n.begin(), n.end(), '/', '_');
+  std::replace(n.begin(), n.end(), '\\', '_');
+  return n;
+}
+
+Expected<ColmapWorkspace> ReadColmapWorkspace(const fs::path& dir) {
+  ColmapWorkspace ws;
+  ws.dir = dir;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    return NotFound(fmt::format("{}: the COLMAP workspace folder does not exist", dir.string()));
+  ws.model_dir = WorkspaceModelDir(dir);
+  if (ws.model_dir.empty())
+    return NotFound(fmt::format("{}: no COLMAP model (expected sparse/, sparse/0/ or the folder itself to hold "
+                                "cameras, images and points3D as .bin or .txt)", dir.string()));
+  if (!fs::is_directory(dir / "images", ec))
+    return NotFound(fmt::format("{}: the workspace has no images/ folder", (dir / "images").string()));
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ColmapModel model, io::ReadColmapModel(ws.model_dir));
+  if (model.images.empty()) return InvalidArgument(fmt::format("{}: the model has no images", ws.model_dir.string()));
+  // The file ReadColmapModel read the cameras from (binary when all three .bin files are there).
+  const bool bin = fs::exists(ws.model_dir / "cameras.bin", ec) && fs::exists(ws.model_dir / "images.bin", ec) &&
+                   fs::exists(ws.model_dir / "points3D.bin", ec);
+  const std::string cameras_file = (ws.model_dir / (bin ? "cameras.bin" : "cameras.txt")).string();
+  bool first = true;
+  for (const auto& [id, c] : model.cameras) {
+    SEMSLAM_ASSIGN_OR_RETURN(const Camera cam, io::PinholeFromColmapCamera(c, cameras_file));
+    if (!first && !WorkspaceSameCamera(cam, ws.camera))
+      return InvalidArgument(fmt::format("{}: camera {} differs from camera {}; mvs_depth needs every image to share "
+                                         "one camera", cameras_file, c.camera_id,
+                                         model.cameras.begin()->first));
+    ws.camera = cam;
+    first = false;
+  }
+  for (const auto& [id, im] : model.images)
+    ws.images.push_back({im.name, dir / "images" / im.name, im.cam_from_world.Inverse()});
+  std::sort(ws.images.begin(), ws.images.end(),
+            [](const ColmapWorkspaceImage& a, const ColmapWorkspaceImage& b) { return a.name < b.name; });
+  for (const auto& [id, p] : model.points3d) ws.points.push_back(p.xyz);
+  return ws;
+}
+
+Status WriteColmapDenseWorkspace(const fs::path& out, const std::vector<ColmapDenseView>& views,
+                                 const PointCloud& cloud, size_t max_points) {
+  if (views.empty()) return InvalidArgument(fmt::format("{}: no views for the COLMAP dense workspace", out.string()));
+  std::error_code ec;
+  for (const char* d : {"images", "sparse", "stereo/depth_maps", "stereo/normal_maps", "stereo/consistency_graphs"})
+    fs::create_directories(out / d, ec);
+  if (ec) return Status(StatusCode::kIoError, fmt::format("cannot create {}: {}", out.string(), ec.message()));
+  std::string fusion_cfg, patch_match_cfg;
+  for (const ColmapDenseView& v : views) {
+    SEMSLAM_RETURN_IF_ERROR(WorkspacePlaceImage(out, v));
+    for (const char* sub : {"stereo/depth_maps", "stereo/normal_maps"}) fs::create_directories(
+        (out / sub / v.image_name).parent_path(), ec);
+    const fs::path depth = out / "stereo" / "depth_maps" / v.image_name;
+    const fs::path normal = out / "stereo" / "normal_maps" / v.image_name;
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColmapDenseArray(depth.string() + ".photometric.bin", v.photometric));
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColmapDenseArray(depth.string() + ".geometric.bin", v.geometric));
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColmapDenseArray(normal.string() + ".photometric.bin", v.normal));
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColmapDenseArray(normal.string() + ".geometric.bin", v.normal));
+    fusion_cfg += v.image_name + "\n";
+    patch_match_cfg += v.image_name + "\n__auto__, 20\n";
+  }
+  SEMSLAM_RETURN_IF_ERROR(WorkspaceWriteText(out / "stereo" / "fusion.cfg", fusion_cfg));
+  SEMSLAM_RETURN_IF_ERROR(WorkspaceWriteText(out / "stereo" / "patch-match.cfg", patch_match_cfg));
+  return io::WriteColmapModel(out / "sparse", WorkspaceSparseModel(views, cloud, max_points), /*binary=*/false);
+}
+
+}  // namespace semslam::mvs
