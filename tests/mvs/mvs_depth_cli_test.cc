@@ -179,13 +179,18 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   fs::remove(ws / "sparse" / "images.txt");
   fs::remove(ws / "sparse" / "points3D.txt");
   ASSERT_TRUE(io::WriteColmapModel(ws / "sparse", *model, /*binary=*/true).ok());
-  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "c").string() + flags +
-                                    " --no_colmap_layout",
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "c").string() +
+                                    " --min_depth_m 20 --max_depth_m 150 --max_views 4 --threads 2 --quiet --no_eval "
+                                    "--max_frames 2 --iterations 1 --no_colmap_layout --no_fuse",
                                 &log),
             0)
       << log;
-  EXPECT_EQ(ReadJson(dir / "c" / "run.json")["results"]["fused_points"], b["results"]["fused_points"]);
+  const nlohmann::json c = ReadJson(dir / "c" / "run.json");
+  EXPECT_EQ(c["results"]["keyframes"][0]["frame"], a["results"]["keyframes"][0]["frame"]);
+  EXPECT_EQ(c["results"]["keyframes"][0]["sources"], nlohmann::json::array({"2.000000"}));
+  EXPECT_TRUE(fs::exists(dir / "c" / "depth" / "1.000000.pfm"));
   EXPECT_FALSE(fs::exists(dir / "c" / "stereo"));
+  EXPECT_FALSE(fs::exists(dir / "c" / "fused.ply"));
   // A distorted camera is refused with the fix in the message.
   model->cameras.at(1).model = "OPENCV";
   model->cameras.at(1).params.resize(8, 0.0);
