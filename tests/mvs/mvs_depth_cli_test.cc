@@ -231,7 +231,8 @@ double MvsCliShareWithin(const Mesh& a, const Mesh& b, double radius) {
 
 // Where the colmap binary is installed: `colmap stereo_fusion` runs unchanged on mvs_depth's dense
 // layout (its sparse/ points3D give the overlapping images) and its cloud agrees with fused.ply
-// (same limits: min_num_pixels 3; COLMAP takes medians where fused.ply takes means).
+// (the same limits: min_num_pixels 3, normals within 30 deg; COLMAP takes medians where fused.ply
+// takes means).
 TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
   if (testing::RunCommand("colmap help > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "the colmap binary is not installed (Debian package colmap)";
@@ -247,7 +248,8 @@ TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
   ASSERT_EQ(testing::RunCommand("colmap stereo_fusion --workspace_path " + out.string() +
                                     " --workspace_format COLMAP --input_type geometric --output_path " +
                                     (out / "colmap_fused.ply").string() +
-                                    " --StereoFusion.min_num_pixels 3 --StereoFusion.num_threads 2",
+                                    " --StereoFusion.min_num_pixels 3 --StereoFusion.max_normal_error 30 "
+                                    "--StereoFusion.num_threads 2",
                                 &log),
             0)
       << log;

@@ -25,7 +25,7 @@ struct FusionOptions {
   int min_num_pixels = 3;
   double max_reprojection_px = 2.0;
   double max_relative_depth_error = 0.01;
-  double max_normal_angle_deg = 10.0;
+  double max_normal_angle_deg = 30.0;  // COLMAP: 10; PatchMatch normals here are noisier (docs/tools/mvs_depth.md)
   int max_traversal_depth = 100;
   int neighbour_keyframes = 3;  // views a view's points are projected into: this many keyframes either side
   Status Check() const;
