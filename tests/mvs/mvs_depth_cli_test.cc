@@ -305,6 +305,14 @@ TEST(MvsDepthCli, BadInputExitsWithCode2AndOneLine) {
             2)
       << log;
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  // dataset convert --to colmap needs the poses too.
+  EXPECT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + unposed.string() + " " +
+                                    (dir / "o5").string() + " --to colmap --quiet",
+                                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("ground truth"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "o5"));
 }
 
 }  // namespace
