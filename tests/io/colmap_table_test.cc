@@ -210,6 +210,38 @@ std::vector<std::vector<std::string>> ParseCsv(const std::string& s) {
 }
 
 // COLMAP's dense array layout: "w&h&c&" then float32 little-endian, channel-planar, row-major.
+// COLMAP's pixel centres are at 0.5, semslam's at 0: the principal point moves by 0.5 each way.
+TEST(ColmapModel, PinholeCamerasConvertAndOtherModelsSayToUndistort) {
+  io::ColmapCamera c;
+  c.camera_id = 3;
+  c.model = "SIMPLE_PINHOLE";
+  c.width = 640;
+  c.height = 480;
+  c.params = {500.0, 320.0, 240.0};
+  auto cam = io::PinholeFromColmapCamera(c, "cameras.txt");
+  ASSERT_TRUE(cam.ok()) << cam.status().ToString();
+  EXPECT_EQ(cam->fx, 500.0);
+  EXPECT_EQ(cam->fy, 500.0);
+  EXPECT_EQ(cam->cx, 319.5);
+  EXPECT_EQ(cam->cy, 239.5);
+  const io::ColmapCamera back = io::ColmapCameraFromPinhole(*cam, 3);
+  EXPECT_EQ(back.model, "PINHOLE");
+  EXPECT_EQ(back.params, (std::vector<double>{500.0, 500.0, 320.0, 240.0}));
+  c.model = "PINHOLE";
+  c.params = {500.0, 510.0, 320.0, 240.0};
+  ASSERT_TRUE(io::PinholeFromColmapCamera(c, "cameras.txt").ok());
+  EXPECT_EQ(io::PinholeFromColmapCamera(c, "cameras.txt")->fy, 510.0);
+  c.model = "OPENCV";
+  c.params.assign(8, 0.0);
+  auto bad = io::PinholeFromColmapCamera(c, "sparse/cameras.bin");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("sparse/cameras.bin"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("image_undistorter"), std::string::npos) << bad.status().message();
+  c.model = "PINHOLE";
+  c.params = {-1.0, 500.0, 320.0, 240.0};
+  EXPECT_FALSE(io::PinholeFromColmapCamera(c, "cameras.txt").ok());
+}
+
 TEST(ColmapDenseArray, LayoutMatchesColmapAndRoundTripsExactly) {
   const auto dir = ScratchDir();
   Image<float> normal(3, 2, 3, 0.0f);
