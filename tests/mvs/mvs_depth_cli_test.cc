@@ -174,7 +174,16 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   }
   const double fused_a = a["results"]["fused_points"], fused_b = b["results"]["fused_points"];
   EXPECT_NEAR(fused_b, fused_a, 0.05 * fused_a);
-  // The same model in binary.
+  // The same model in binary, with points3D (every 10th point of fused.ply): the sparse points
+  // bound the first keyframe's search domain (a plane fitted to those it sees).
+  auto fused = io::ReadPly(dir / "a" / "fused.ply");
+  ASSERT_TRUE(fused.ok());
+  for (size_t i = 0; i < fused->num_vertices(); i += 10) {
+    io::ColmapPoint3D pt;
+    pt.point3d_id = i + 1;
+    pt.xyz = fused->vertices[i].cast<double>();
+    model->points3d[pt.point3d_id] = pt;
+  }
   fs::remove(ws / "sparse" / "cameras.txt");
   fs::remove(ws / "sparse" / "images.txt");
   fs::remove(ws / "sparse" / "points3D.txt");
@@ -189,6 +198,8 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   EXPECT_EQ(c["results"]["keyframes"][0]["frame"], a["results"]["keyframes"][0]["frame"]);
   EXPECT_EQ(c["results"]["keyframes"][0]["sources"], nlohmann::json::array({"2.000000"}));
   EXPECT_TRUE(fs::exists(dir / "c" / "depth" / "1.000000.pfm"));
+  EXPECT_EQ(c["results"]["sparse_points"].get<size_t>(), model->points3d.size());
+  EXPECT_EQ(c["results"]["keyframes"][0]["domain"], "sparse_plane");
   EXPECT_FALSE(fs::exists(dir / "c" / "stereo"));
   EXPECT_FALSE(fs::exists(dir / "c" / "fused.ply"));
   // A distorted camera is refused with the fix in the message.
