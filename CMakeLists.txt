@@ -33,7 +33,7 @@ include(SemslamSanitizers)
 include(${CMAKE_CURRENT_SOURCE_DIR}/datasets.cmake OPTIONAL)
 
 # Layers, bottom to top (see docs/architecture.md). A layer is built when its folder exists.
-set(SEMSLAM_LAYERS core io datasets synth mapping mvs segmentation vio eval pipeline)
+set(SEMSLAM_LAYERS core io datasets synth mapping mvs segmentation objects vio eval pipeline)
 foreach(layer IN LISTS SEMSLAM_LAYERS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/libs/${layer}/CMakeLists.txt)
     add_subdirectory(libs/${layer})

@@ -68,6 +68,29 @@ TEST(Ply, RoundTripBinaryAndAsciiIsExact) {
   }
 }
 
+TEST(Ply, LineSetWritesEdgesAndReadsBackItsVertices) {
+  const fs::path dir = ScratchDir();
+  const Mesh mesh = RandomMesh(8, 0, true, 3);
+  const std::vector<std::array<uint32_t, 2>> edges = {{0, 1}, {1, 2}, {7, 0}};
+  for (auto enc : {PlyEncoding::kBinaryLittleEndian, PlyEncoding::kAscii}) {
+    PlyWriteOptions o;
+    o.encoding = enc;
+    ASSERT_TRUE(WritePlyLineSet(dir / "l.ply", mesh, edges, o).ok());
+    auto text = ReadFileToString(dir / "l.ply");
+    ASSERT_TRUE(text.ok());
+    EXPECT_NE(text->find("element edge 3\nproperty int vertex1\nproperty int vertex2\nend_header\n"),
+              std::string::npos);
+    if (enc == PlyEncoding::kAscii) EXPECT_NE(text->find("\n0 1\n1 2\n7 0\n"), std::string::npos);
+    auto back = ReadPly(dir / "l.ply");
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    ExpectSame(mesh, *back);
+  }
+  const Status bad = WritePlyLineSet(dir / "bad.ply", mesh, {{0, 8}});
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("edge 0"), std::string::npos) << bad.message();
+  EXPECT_FALSE(fs::exists(dir / "bad.ply"));
+}
+
 TEST(Ply, HeaderIsStandard) {
   const fs::path dir = ScratchDir();
   ASSERT_TRUE(WritePly(dir / "m.ply", RandomMesh(3, 1, true, 1)).ok());

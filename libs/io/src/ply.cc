@@ -839,7 +839,16 @@ std::string FormatFloat(float v) {
 }  // namespace
 
 Status WritePly(const fs::path& path, const Mesh& mesh, const PlyWriteOptions& options) {
+  return WritePlyLineSet(path, mesh, {}, options);
+}
+
+Status WritePlyLineSet(const fs::path& path, const Mesh& mesh, const std::vector<std::array<uint32_t, 2>>& edges,
+                       const PlyWriteOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(mesh.Validate().WithContext("cannot write " + path.string()));
+  for (size_t e = 0; e < edges.size(); ++e)
+    if (edges[e][0] >= mesh.vertices.size() || edges[e][1] >= mesh.vertices.size())
+      return InvalidArgument("cannot write " + path.string() + ": edge " + std::to_string(e) +
+                             " names a vertex beyond the " + std::to_string(mesh.vertices.size()) + " vertices");
   for (size_t i = 0; i < mesh.vertices.size(); ++i)
     if (!mesh.vertices[i].allFinite())
       return InvalidArgument("cannot write " + path.string() + ": vertex " + std::to_string(i) + " is not finite");
@@ -862,6 +871,8 @@ Status WritePly(const fs::path& path, const Mesh& mesh, const PlyWriteOptions& o
     out += "property list uchar int vertex_indices\n";
     if (mesh.has_face_labels()) out += "property ushort label\n";
   }
+  if (!edges.empty())
+    out += "element edge " + std::to_string(edges.size()) + "\nproperty int vertex1\nproperty int vertex2\n";
   out += "end_header\n";
   const size_t n = mesh.vertices.size();
   if (ascii) {
@@ -885,6 +896,7 @@ Status WritePly(const fs::path& path, const Mesh& mesh, const PlyWriteOptions& o
       if (mesh.has_face_labels()) out += " " + std::to_string(mesh.face_labels[f]);
       out += "\n";
     }
+    for (const auto& e : edges) out += std::to_string(e[0]) + " " + std::to_string(e[1]) + "\n";
   } else {
     size_t stride = 12 + (mesh.has_normals() ? 12 : 0) + (mesh.has_colors() ? 3 : 0) + (mesh.has_labels() ? 2 : 0) +
                     (mesh.has_instances() ? 4 : 0) + (mesh.has_confidences() ? 4 : 0);
@@ -904,6 +916,8 @@ Status WritePly(const fs::path& path, const Mesh& mesh, const PlyWriteOptions& o
       for (int c = 0; c < 3; ++c) PutLE<int32_t>(&out, static_cast<int32_t>(mesh.faces[f][c]));
       if (mesh.has_face_labels()) PutLE<uint16_t>(&out, mesh.face_labels[f]);
     }
+    for (const auto& e : edges)
+      for (int c = 0; c < 2; ++c) PutLE<int32_t>(&out, static_cast<int32_t>(e[c]));
   }
   return AtomicWriteString(path, out);
 }

@@ -5,7 +5,10 @@
 // extra unknown properties (skipped) and binary big-endian.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "semslam/core/mesh.h"
 #include "semslam/core/status.h"
@@ -28,5 +31,10 @@ struct PlyWriteOptions {
 // lengths above 10^6, and in ASCII files any data after the declared records.
 Expected<Mesh> ReadPly(const std::filesystem::path& path);
 Status WritePly(const std::filesystem::path& path, const Mesh& mesh, const PlyWriteOptions& options = {});
+// A line set: the mesh's vertices (and faces, if any) followed by "element edge" with int
+// properties vertex1 and vertex2 per edge (map_objects' boxes.ply; MeshLab, CloudCompare and
+// Open3D's read_line_set show the edges). Edge indices must name vertices.
+Status WritePlyLineSet(const std::filesystem::path& path, const Mesh& mesh,
+                       const std::vector<std::array<uint32_t, 2>>& edges, const PlyWriteOptions& options = {});
 
 }  // namespace semslam::io

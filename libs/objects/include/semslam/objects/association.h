@@ -1,0 +1,38 @@
+// Object association (issue 19 item 2, after 002): the score S = M / N of an observation against a
+// map object, N the observation's points and M those with a map-object point within a radius
+// (kd-tree, nanoflann), and the optimal assignment of a cost matrix (Hungarian method).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace semslam::objects {
+
+// A kd-tree over a fixed cloud (the cloud is copied).
+class PointIndex {
+ public:
+  explicit PointIndex(std::vector<Eigen::Vector3f> points);
+  ~PointIndex();
+  PointIndex(PointIndex&&) noexcept;
+  PointIndex& operator=(PointIndex&&) noexcept;
+
+  size_t size() const;
+  // Whether a point of the cloud lies within `radius` of p (closed ball).
+  bool HasNeighbor(const Eigen::Vector3f& p, double radius) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// S = M / N: the share of `points` with a point of `index` within radius; 0 for no points.
+double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius);
+
+// Minimum-cost assignment of rows to columns of a (rows x cols, any shape) cost matrix, Hungarian
+// method (Kuhn-Munkres with potentials, O(n^3)). Returns, per row, its column or -1 (more rows
+// than columns). Pairs whose cost is >= forbidden_cost are never assigned (-1 instead).
+std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double forbidden_cost = 1e18);
+
+}  // namespace semslam::objects

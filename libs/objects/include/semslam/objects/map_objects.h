@@ -1,0 +1,80 @@
+// RunMapObjects: the map_objects pipeline as a library call (docs/tools/map_objects.md). Reads the
+// dataset's frames with mapping::FeedFusionFrames (any layout, ground truth or --trajectory poses,
+// fuse_tsdf's depth filter and frame selection), each frame's labels/, instances/ and optional
+// confidence/ or detections.json scores from a segmentation folder (io::SegmentationFolderReader),
+// builds the object map (object_map.h) and tracks the per-frame boxes (tracker.h). Writes into
+// out_dir: objects.json and tracks.txt (io/object_map_io.h), objects.ply (the objects' points,
+// coloured by object, with label and instance = object id) and boxes.ply (box edges as a line set).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "semslam/core/progress.h"
+#include "semslam/core/status.h"
+#include "semslam/core/timer.h"
+#include "semslam/objects/object_map.h"
+#include "semslam/objects/observation.h"
+#include "semslam/objects/tracker.h"
+
+namespace semslam::objects {
+
+struct MapObjectsOptions {
+  std::filesystem::path dataset;       // required
+  std::string layout = "auto";
+  std::filesystem::path trajectory;    // world_from_cam; empty = the dataset's ground truth
+  std::filesystem::path transform;     // as fuse_tsdf --transform
+  double max_pose_time_diff_s = 0.05;
+  bool skip_unposed_frames = false;
+  std::filesystem::path segmentation_dir;  // required: labels/, instances/, labels.csv
+  std::filesystem::path out_dir;           // required
+  size_t first_frame = 0;
+  size_t stride = 1;
+  size_t max_frames = 0;
+  double min_depth_m = 0.1;
+  double max_depth_m = 5.0;
+  double depth_units_per_metre = 0.0;
+  // Object classes: names of the label set; empty = every class but excluded_classes.
+  std::vector<std::string> classes;
+  std::vector<std::string> excluded_classes = {"unknown", "floor", "wall", "ceiling"};
+  ObservationOptions observation;
+  ObjectMapOptions map;
+  TrackerOptions tracker;
+  // An object is dynamic when its track's filtered centre moved more than this from where the
+  // track was confirmed.
+  double dynamic_displacement_m = 0.3;
+  // objects.json and the PLYs list objects observed at least this often.
+  int min_observations = 2;
+  int prefetch_frames = 2;
+  bool ascii_ply = false;
+  ProgressCallback progress;  // null = LogProgress()
+
+  Status Check() const;
+};
+
+struct MapObjectsSummary {
+  std::string layout;
+  size_t dataset_frames = 0;
+  size_t frames_selected = 0;
+  size_t frames_used = 0;
+  size_t frames_unposed = 0;
+  size_t frames_without_labels = 0;
+  size_t observations = 0;
+  size_t objects = 0;          // written
+  size_t objects_removed = 0;  // by existence decay
+  size_t tracks = 0;           // confirmed tracks over the run
+  size_t dynamic_objects = 0;
+  std::vector<std::string> classes;  // the object classes used
+  // Per frame: "read", "observe" (points, filters), "associate" (association + map update),
+  // "track" (Kalman filter step); once: "write".
+  std::vector<std::pair<std::string, TimingSummary>> timings;
+  double total_s = 0;
+  std::vector<std::filesystem::path> outputs;
+  std::vector<std::string> warnings;
+};
+
+Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& options);
+
+}  // namespace semslam::objects

@@ -1,0 +1,94 @@
+// The object map (issue 19 items 2 and 3): map objects with accumulated world-frame clouds, a class
+// distribution updated by recursive Bayes and an existence probability. Each frame's observations
+// are associated with the objects seen in the last covisibility_frames frames whose inflated box
+// overlaps the observation's box, scored by S = M / N (association.h), assigned by the Hungarian
+// method; matched observations merge (points appended, re-voxelized), unmatched ones create
+// objects, and objects in view but not re-observed lose existence and are removed below a threshold.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "semslam/core/box3.h"
+#include "semslam/core/status.h"
+#include "semslam/objects/association.h"
+#include "semslam/objects/box_fit.h"
+#include "semslam/objects/observation.h"
+
+namespace semslam::objects {
+
+struct ObjectMapOptions {
+  double match_radius_m = 0.02;      // radius of S = M / N
+  double min_overlap_score = 0.2;    // S below this is no match
+  double box_inflation_m = 0.10;     // candidates: boxes overlapping after growing each side by this
+  int covisibility_frames = 30;      // candidates: objects observed in the last this many frames
+  bool require_same_class = false;   // candidates must share the observation's most probable class
+  double voxel_size_m = 0.005;       // re-voxelization of a merged cloud
+  // Class likelihood of an observation of class c with score s: min(s, max_measurement_probability)
+  // for c, the rest spread evenly over the other classes.
+  double max_measurement_probability = 0.95;
+  // Existence, in log-odds: an object starts at logit(existence_hit); each observation adds
+  // logit(existence_hit), each frame in view without observation adds logit(existence_miss);
+  // clamped to +-existence_clamp; removed when the probability falls below removal_probability.
+  double existence_hit = 0.7;
+  double existence_miss = 0.4;
+  double existence_clamp = 4.0;
+  double removal_probability = 0.1;
+  BoxFitOptions box;
+  Status Check() const;
+};
+
+struct MapObject {
+  int64_t id = 0;
+  std::vector<Eigen::Vector3f> points;  // world frame, voxelized
+  std::vector<double> log_probs;        // per class id, normalized (log-sum-exp 0)
+  OrientedBox3 box;
+  int observations = 0;
+  int first_frame = 0, last_frame = 0;  // frame indices (in the order fed)
+  double existence_log_odds = 0;
+  int64_t track_id = 0;  // the tracker's track that followed it last (0: none)
+
+  int MostProbableClass() const;
+  double Probability(int c) const;
+  double Existence() const;
+};
+
+// Which map objects are in view of the current frame (visible and not occluded): the caller's
+// test (map_objects projects the box centre into the depth image).
+using InViewTest = std::function<bool(const MapObject&)>;
+
+struct FrameAssociation {
+  // Per observation of the frame: the map object id it updated or created.
+  std::vector<int64_t> object_ids;
+  size_t merged = 0, created = 0, removed = 0, candidates = 0;
+};
+
+class ObjectMap {
+ public:
+  ObjectMap(ObjectMapOptions options, int num_classes);
+
+  // Associates and integrates one frame's observations (frame = increasing frame index).
+  FrameAssociation Update(int frame, const std::vector<ObjectObservation>& observations, const InViewTest& in_view);
+
+  const std::vector<MapObject>& objects() const { return objects_; }
+  std::vector<MapObject>& mutable_objects() { return objects_; }
+  int num_classes() const { return num_classes_; }
+
+  // The Bayes update of a distribution (log domain, normalized) by one observation.
+  static void BayesUpdate(std::vector<double>* log_probs, int label, double score, double max_probability);
+
+ private:
+  Eigen::MatrixXd ScoreCandidates(int frame, const std::vector<ObjectObservation>& observations, size_t* candidates);
+  void Merge(MapObject* object, const ObjectObservation& observation, int frame);
+  MapObject Create(const ObjectObservation& observation, int frame);
+
+  ObjectMapOptions options_;
+  int num_classes_;
+  int64_t next_id_ = 1;
+  std::vector<MapObject> objects_;
+  std::vector<PointIndex> indices_;  // kd-tree per object, rebuilt when its cloud changes
+};
+
+}  // namespace semslam::objects

@@ -1,0 +1,96 @@
+#include "semslam/objects/box_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace semslam::objects {
+namespace {
+
+double BoxFitCross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+double BoxFitQuantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+double WrapHalfTurn(double angle) {
+  double a = std::fmod(angle, M_PI);
+  if (a <= -M_PI / 2) a += M_PI;
+  if (a > M_PI / 2) a -= M_PI;
+  return a;
+}
+
+std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && BoxFitCross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && BoxFitCross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
+    hull[k++] = p[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+OrientedBox3 FitGravityAlignedBox(const std::vector<Eigen::Vector3f>& points, const BoxFitOptions& options) {
+  OrientedBox3 box;
+  if (points.empty()) return box;
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> z;
+  xy.reserve(points.size());
+  z.reserve(points.size());
+  for (const auto& p : points) {
+    xy.emplace_back(p.x(), p.y());
+    z.push_back(p.z());
+  }
+  const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(xy));
+  // Rotating calipers: the minimum-area rectangle has a side on a hull edge.
+  double best_area = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d best_center = hull.front();
+  double best_yaw = 0, best_l = 0, best_w = 0;
+  const size_t n = hull.size();
+  for (size_t i = 0; i < std::max<size_t>(n, 1); ++i) {
+    Eigen::Vector2d e = n >= 2 ? Eigen::Vector2d(hull[(i + 1) % n] - hull[i]) : Eigen::Vector2d(1, 0);
+    if (e.norm() == 0) continue;
+    e.normalize();
+    const Eigen::Vector2d f(-e.y(), e.x());
+    double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
+    for (const auto& q : hull) {
+      const double u = q.dot(e), v = q.dot(f);
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    const double area = (u1 - u0) * (v1 - v0);
+    if (area < best_area - 1e-12) {
+      best_area = area;
+      best_center = e * (u0 + u1) / 2 + f * (v0 + v1) / 2;
+      best_l = u1 - u0, best_w = v1 - v0;
+      best_yaw = std::atan2(e.y(), e.x());
+    }
+  }
+  if (best_w > best_l) {
+    std::swap(best_l, best_w);
+    best_yaw += M_PI / 2;
+  }
+  const double z0 = BoxFitQuantile(z, options.z_low_quantile), z1 = BoxFitQuantile(z, options.z_high_quantile);
+  box.center = Eigen::Vector3d(best_center.x(), best_center.y(), (z0 + z1) / 2);
+  box.size = Eigen::Vector3d(best_l, best_w, z1 - z0);
+  box.yaw = WrapHalfTurn(best_yaw);
+  return box;
+}
+
+}  // namespace semslam::objects

@@ -1,0 +1,161 @@
+#include "semslam/objects/object_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace semslam::objects {
+namespace {
+
+constexpr double kObjectMapForbidden = 1e9;
+
+double ObjectMapLogit(double p) { return std::log(p / (1 - p)); }
+
+// `box` grown by `margin` on every side.
+OrientedBox3 ObjectMapInflated(const OrientedBox3& box, double margin) {
+  OrientedBox3 b = box;
+  b.size += Eigen::Vector3d::Constant(2 * margin);
+  return b;
+}
+
+}  // namespace
+
+Status ObjectMapOptions::Check() const {
+  if (!(match_radius_m > 0)) return InvalidArgument(fmt::format("map match_radius_m must be > 0, got {}", match_radius_m));
+  if (!(min_overlap_score > 0 && min_overlap_score <= 1))
+    return InvalidArgument(fmt::format("map min_overlap_score must be in (0, 1], got {}", min_overlap_score));
+  if (!(box_inflation_m >= 0)) return InvalidArgument("map box_inflation_m must be >= 0");
+  if (covisibility_frames < 1) return InvalidArgument("map covisibility_frames must be >= 1");
+  if (!(voxel_size_m >= 0)) return InvalidArgument("map voxel_size_m must be >= 0");
+  if (!(max_measurement_probability > 0 && max_measurement_probability < 1))
+    return InvalidArgument("map max_measurement_probability must be in (0, 1)");
+  if (!(existence_hit > 0.5 && existence_hit < 1)) return InvalidArgument("map existence_hit must be in (0.5, 1)");
+  if (!(existence_miss > 0 && existence_miss < 0.5)) return InvalidArgument("map existence_miss must be in (0, 0.5)");
+  if (!(existence_clamp > 0)) return InvalidArgument("map existence_clamp must be > 0");
+  if (!(removal_probability >= 0 && removal_probability < 1))
+    return InvalidArgument("map removal_probability must be in [0, 1)");
+  if (!box.IsValid()) return InvalidArgument("map box quantiles must satisfy 0 <= z_low_quantile < z_high_quantile <= 1");
+  return Status::Ok();
+}
+
+int MapObject::MostProbableClass() const {
+  if (log_probs.empty()) return -1;
+  return static_cast<int>(std::max_element(log_probs.begin(), log_probs.end()) - log_probs.begin());
+}
+
+double MapObject::Probability(int c) const {
+  if (c < 0 || c >= static_cast<int>(log_probs.size())) return 0;
+  return std::exp(log_probs[c]);
+}
+
+double MapObject::Existence() const { return 1 / (1 + std::exp(-existence_log_odds)); }
+
+ObjectMap::ObjectMap(ObjectMapOptions options, int num_classes)
+    : options_(std::move(options)), num_classes_(std::max(num_classes, 1)) {}
+
+void ObjectMap::BayesUpdate(std::vector<double>* log_probs, int label, double score, double max_probability) {
+  const int c = static_cast<int>(log_probs->size());
+  if (c <= 1 || label < 0 || label >= c) return;
+  const double s = std::clamp(score, 1e-6, max_probability);
+  const double other = std::log((1 - s) / (c - 1)), own = std::log(s);
+  double mx = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < c; ++k) {
+    (*log_probs)[k] += k == label ? own : other;
+    mx = std::max(mx, (*log_probs)[k]);
+  }
+  double sum = 0;
+  for (double v : *log_probs) sum += std::exp(v - mx);
+  const double norm = mx + std::log(sum);
+  for (double& v : *log_probs) v -= norm;
+}
+
+Eigen::MatrixXd ObjectMap::ScoreCandidates(int frame, const std::vector<ObjectObservation>& observations,
+                                           size_t* candidates) {
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(observations.size()),
+                                                   static_cast<Eigen::Index>(objects_.size()), kObjectMapForbidden);
+  for (size_t j = 0; j < objects_.size(); ++j) {
+    const MapObject& obj = objects_[j];
+    if (frame - obj.last_frame > options_.covisibility_frames) continue;
+    const OrientedBox3 grown = ObjectMapInflated(obj.box, options_.box_inflation_m);
+    for (size_t i = 0; i < observations.size(); ++i) {
+      const ObjectObservation& o = observations[i];
+      if (options_.require_same_class && o.label != obj.MostProbableClass()) continue;
+      if (IntersectionVolume(grown, ObjectMapInflated(o.box, options_.box_inflation_m)) <= 0) continue;
+      ++*candidates;
+      const double s = OverlapScore(indices_[j], o.points, options_.match_radius_m);
+      if (s >= options_.min_overlap_score) cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = 1 - s;
+    }
+  }
+  return cost;
+}
+
+void ObjectMap::Merge(MapObject* object, const ObjectObservation& o, int frame) {
+  object->points.insert(object->points.end(), o.points.begin(), o.points.end());
+  object->points = VoxelDownsample(object->points, options_.voxel_size_m);
+  object->box = FitGravityAlignedBox(object->points, options_.box);
+  BayesUpdate(&object->log_probs, o.label, o.score, options_.max_measurement_probability);
+  ++object->observations;
+  object->last_frame = frame;
+  object->existence_log_odds =
+      std::min(options_.existence_clamp, object->existence_log_odds + ObjectMapLogit(options_.existence_hit));
+}
+
+MapObject ObjectMap::Create(const ObjectObservation& o, int frame) {
+  MapObject obj;
+  obj.id = next_id_++;
+  obj.points = o.points;
+  obj.box = FitGravityAlignedBox(obj.points, options_.box);
+  obj.log_probs.assign(num_classes_, -std::log(static_cast<double>(num_classes_)));
+  BayesUpdate(&obj.log_probs, o.label, o.score, options_.max_measurement_probability);
+  obj.observations = 1;
+  obj.first_frame = obj.last_frame = frame;
+  obj.existence_log_odds = ObjectMapLogit(options_.existence_hit);
+  return obj;
+}
+
+FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservation>& observations,
+                                   const InViewTest& in_view) {
+  FrameAssociation result;
+  result.object_ids.assign(observations.size(), 0);
+  const Eigen::MatrixXd cost = ScoreCandidates(frame, observations, &result.candidates);
+  const std::vector<int> match = SolveAssignment(cost, kObjectMapForbidden);
+  std::vector<char> updated(objects_.size(), 0);
+  const size_t existing = objects_.size();
+  for (size_t i = 0; i < observations.size(); ++i) {
+    if (match[i] >= 0) {
+      MapObject& obj = objects_[match[i]];
+      Merge(&obj, observations[i], frame);
+      indices_[match[i]] = PointIndex(obj.points);
+      updated[match[i]] = 1;
+      result.object_ids[i] = obj.id;
+      ++result.merged;
+    } else {
+      objects_.push_back(Create(observations[i], frame));
+      indices_.emplace_back(objects_.back().points);
+      result.object_ids[i] = objects_.back().id;
+      ++result.created;
+    }
+  }
+  // Existence decay of the objects in view that no observation updated; removal.
+  std::vector<MapObject> kept;
+  std::vector<PointIndex> kept_indices;
+  for (size_t j = 0; j < objects_.size(); ++j) {
+    MapObject& obj = objects_[j];
+    if (j < existing && !updated[j] && in_view && in_view(obj))
+      obj.existence_log_odds =
+          std::max(-options_.existence_clamp, obj.existence_log_odds + ObjectMapLogit(options_.existence_miss));
+    if (obj.Existence() < options_.removal_probability) {
+      ++result.removed;
+      continue;
+    }
+    kept.push_back(std::move(obj));
+    kept_indices.push_back(std::move(indices_[j]));
+  }
+  objects_ = std::move(kept);
+  indices_ = std::move(kept_indices);
+  return result;
+}
+
+}  // namespace semslam::objects

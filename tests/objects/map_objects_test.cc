@@ -1,0 +1,173 @@
+// map_objects on a tiny generated sequence (160x120, 20 frames 1 s apart) with the generator's own
+// instances/ as the observations: every furniture object that the sequence sees well is found once,
+// with its class, its centre within 5 cm and its box overlapping the exact box of its scene
+// geometry; and the tool's acceptance interface (`map_objects --dataset SYN --segmentation SYN
+// --out OUT`) with a bad-input case.
+#include <map>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "semslam/core/file_util.h"
+#include "semslam/core/label_set.h"
+#include "semslam/core/progress.h"
+#include "semslam/io/object_map_io.h"
+#include "semslam/io/ply.h"
+#include "semslam/io/segmentation_folder.h"
+#include "semslam/objects/box_fit.h"
+#include "semslam/objects/map_objects.h"
+#include "semslam/synth/synth.h"
+#include "test_paths.h"
+
+namespace semslam {
+namespace {
+namespace fs = std::filesystem;
+
+// A scene object of the sequence: the exact box of its geometry and how well the frames see it.
+struct MapObjectsTruth {
+  std::string name;
+  OrientedBox3 box;
+  size_t frames_seen = 0;  // frames with at least 200 of its pixels
+};
+
+// The generated sequence, shared by the tests of this file (generated once per process).
+struct MapObjectsSequence {
+  fs::path dir;
+  std::map<uint32_t, MapObjectsTruth> furniture;  // by instance id
+};
+
+const MapObjectsSequence& SyntheticSequence() {
+  static const MapObjectsSequence seq = [] {
+    MapObjectsSequence s;
+    s.dir = testing::ScratchRoot() / "map_objects_sequence";
+    fs::remove_all(s.dir);
+    synth::SynthOptions o;
+    o.out_dir = s.dir;
+    o.frames = 20;
+    o.camera_rate_hz = 1.0;
+    o.width = 160;
+    o.height = 120;
+    o.seed = 3;
+    o.progress = SilentProgress();
+    auto setup = synth::PrepareSynth(o);
+    EXPECT_TRUE(setup.ok()) << setup.status().ToString();
+    auto run = synth::RunSynth(o);
+    EXPECT_TRUE(run.ok()) << run.status().ToString();
+    if (!setup.ok() || !run.ok()) return s;
+    const synth::Scene& scene = setup->scene;
+    const std::set<uint16_t> furniture = {indoor::kTable, indoor::kChair, indoor::kSofa,
+                                          indoor::kBed,   indoor::kCabinet, indoor::kShelf};
+    std::map<uint32_t, std::vector<Eigen::Vector3f>> vertices;
+    for (size_t f = 0; f < scene.num_faces(); ++f) {
+      const uint32_t inst = scene.face_instances[f];
+      if (inst == 0 || !furniture.count(scene.objects[inst - 1].label)) continue;
+      for (uint32_t v : scene.faces[f]) vertices[inst].push_back(scene.vertices[v].cast<float>());
+    }
+    for (const auto& [inst, pts] : vertices)
+      s.furniture[inst] = {scene.objects[inst - 1].name, objects::FitGravityAlignedBox(pts), 0};
+    auto folder = io::SegmentationFolderReader::Open(s.dir);
+    EXPECT_TRUE(folder.ok()) << folder.status().ToString();
+    for (const auto& e : fs::directory_iterator(s.dir / "instances")) {
+      auto img = folder->ReadInstances(e.path().stem().string());
+      EXPECT_TRUE(img.ok()) << img.status().ToString();
+      std::map<uint32_t, size_t> pixels;
+      for (uint16_t v : img->buffer()) ++pixels[v];
+      for (auto& [inst, t] : s.furniture) t.frames_seen += pixels[inst] >= 200;
+    }
+    return s;
+  }();
+  return seq;
+}
+
+TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox) {
+  const MapObjectsSequence& seq = SyntheticSequence();
+  ASSERT_FALSE(seq.furniture.empty());
+  objects::MapObjectsOptions o;
+  o.dataset = seq.dir;
+  o.segmentation_dir = seq.dir;
+  o.out_dir = testing::ScratchDir() / "out";
+  o.progress = SilentProgress();
+  auto summary = objects::RunMapObjects(o);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->frames_used, 20u);
+  auto map = io::ReadObjectMapJson(o.out_dir / "objects.json");
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  size_t checked = 0;
+  for (const auto& [inst, truth] : seq.furniture) {
+    // Map objects of any class whose box centre lies inside the truth's box.
+    std::vector<const io::MapObjectRecord*> hits;
+    for (const auto& r : map->objects) {
+      const Eigen::Vector3d d = r.box.center - truth.box.center;
+      const Eigen::Vector2d local = Eigen::Rotation2Dd(-truth.box.yaw) * d.head<2>();
+      if (std::abs(local.x()) < truth.box.size.x() / 2 && std::abs(local.y()) < truth.box.size.y() / 2 &&
+          std::abs(d.z()) < truth.box.size.z() / 2)
+        hits.push_back(&r);
+    }
+    std::cout << truth.name << " (instance " << inst << "): seen in " << truth.frames_seen << " frames, "
+              << hits.size() << " map object(s)";
+    for (const auto* h : hits)
+      std::cout << " [" << h->class_name << " centre error " << (h->box.center - truth.box.center).norm()
+                << " m, IoU " << BoxIoU(h->box, truth.box) << "]";
+    std::cout << "\n";
+    if (truth.frames_seen < 8) continue;  // well seen: at least 200 pixels in 8 of the 20 frames
+    ++checked;
+    ASSERT_EQ(hits.size(), 1u) << truth.name << " " << inst;
+    EXPECT_EQ(hits[0]->class_name, truth.name);
+    EXPECT_LT((hits[0]->box.center - truth.box.center).norm(), 0.05) << truth.name << " " << inst;
+    EXPECT_GT(BoxIoU(hits[0]->box, truth.box), 0.5) << truth.name << " " << inst;
+  }
+  EXPECT_GE(checked, 3u);
+}
+
+TEST(MapObjectsTool, AcceptanceInterfaceOnTheGeneratorsFolder) {
+  const MapObjectsSequence& seq = SyntheticSequence();
+  const fs::path out = testing::ScratchDir() / "out";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("map_objects") + " --dataset " + testing::ShellQuoted(seq.dir) +
+                                    " --segmentation " + testing::ShellQuoted(seq.dir) + " --out " +
+                                    testing::ShellQuoted(out) + " --quiet",
+                                &log),
+            0)
+      << log;
+  auto text = ReadFileToString(out / "objects.json");
+  ASSERT_TRUE(text.ok());
+  const auto j = nlohmann::json::parse(*text);
+  ASSERT_FALSE(j["objects"].empty());
+  for (const auto& obj : j["objects"]) {
+    EXPECT_TRUE(obj["class"].is_string());
+    EXPECT_EQ(obj["center"].size(), 3u);
+    EXPECT_EQ(obj["size"].size(), 3u);
+    EXPECT_TRUE(obj["yaw"].is_number());
+  }
+  auto tracks = io::ReadTracksTxt(out / "tracks.txt");
+  ASSERT_TRUE(tracks.ok()) << tracks.status().ToString();
+  EXPECT_FALSE(tracks->empty());
+  auto boxes = io::ReadPly(out / "boxes.ply");
+  ASSERT_TRUE(boxes.ok()) << boxes.status().ToString();
+  EXPECT_EQ(boxes->num_vertices(), 8 * j["objects"].size());
+  auto points = io::ReadPly(out / "objects.ply");
+  ASSERT_TRUE(points.ok()) << points.status().ToString();
+  EXPECT_TRUE(points->has_instances() && points->has_labels());
+  auto run = ReadFileToString(out / "run.json");
+  ASSERT_TRUE(run.ok());
+  const auto r = nlohmann::json::parse(*run);
+  EXPECT_EQ(r["results"]["objects"], j["objects"].size());
+  EXPECT_EQ(r["options"]["segmentation_dir"], seq.dir.string());
+}
+
+TEST(MapObjectsTool, MissingSegmentationFolderIsExitTwoNamingIt) {
+  const MapObjectsSequence& seq = SyntheticSequence();
+  const fs::path dir = testing::ScratchDir();
+  std::string log;
+  EXPECT_EQ(testing::RunCommand(testing::ToolPath("map_objects") + " --dataset " + testing::ShellQuoted(seq.dir) +
+                                    " --segmentation " + testing::ShellQuoted(dir / "nosuch") + " --out " +
+                                    testing::ShellQuoted(dir / "out"),
+                                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find((dir / "nosuch").string()), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace semslam

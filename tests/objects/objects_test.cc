@@ -1,0 +1,214 @@
+// libs/objects' pieces against exact, constructed truth: box fitting, the association score
+// S = M / N, the Hungarian assignment, the Bayes class update, the object map's merge / create /
+// removal, and the Kalman box tracker's smoothing of a simulated noisy static box.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "semslam/objects/association.h"
+#include "semslam/objects/box_fit.h"
+#include "semslam/objects/map_objects.h"
+#include "semslam/objects/object_map.h"
+#include "semslam/objects/tracker.h"
+
+namespace semslam::objects {
+namespace {
+
+// Points on the surface grid of an oriented box (spacing `step`), every face.
+std::vector<Eigen::Vector3f> BoxSurface(const OrientedBox3& b, double step) {
+  std::vector<Eigen::Vector3f> pts;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d h = b.size / 2;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign : {-1, 1}) {
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      const int n1 = static_cast<int>(std::round(b.size[a1] / step)), n2 = static_cast<int>(std::round(b.size[a2] / step));
+      for (int i = 0; i <= n1; ++i)
+        for (int j = 0; j <= n2; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = sign * h[axis];
+          p[a1] = -h[a1] + b.size[a1] * i / n1;
+          p[a2] = -h[a2] + b.size[a2] * j / n2;
+          pts.push_back((b.center + R * p).cast<float>());
+        }
+    }
+  return pts;
+}
+
+TEST(BoxFit, RecoversAnOrientedBoxFromItsSurface) {
+  OrientedBox3 truth;
+  truth.center = Eigen::Vector3d(1.0, -2.0, 0.4);
+  truth.size = Eigen::Vector3d(1.2, 0.6, 0.8);
+  truth.yaw = 0.5;
+  const OrientedBox3 fit = FitGravityAlignedBox(BoxSurface(truth, 0.05));
+  EXPECT_NEAR((fit.center - truth.center).norm(), 0, 1e-5);
+  EXPECT_NEAR((fit.size - truth.size).norm(), 0, 1e-5);
+  EXPECT_NEAR(BoxYawError(fit.yaw, truth.yaw), 0, 1e-6);
+  EXPECT_GT(BoxIoU(fit, truth), 0.9999);
+  // The longer side is the box's x axis whatever the points' order: a quarter turn gives the same box.
+  truth.size = Eigen::Vector3d(0.6, 1.2, 0.8);
+  const OrientedBox3 turned = FitGravityAlignedBox(BoxSurface(truth, 0.05));
+  EXPECT_NEAR(turned.size.x(), 1.2, 1e-5);
+  EXPECT_NEAR(BoxYawError(turned.yaw, 0.5 + M_PI / 2), 0, 1e-6);
+  EXPECT_EQ(FitGravityAlignedBox({}).Volume(), 0);
+}
+
+TEST(BoxFit, HullAndHalfTurnWrap) {
+  const auto hull = ConvexHull2d({{0, 0}, {2, 0}, {1, 1}, {2, 2}, {0, 2}, {1, 0}, {0.5, 0.5}});
+  ASSERT_EQ(hull.size(), 4u);  // collinear (1, 0) and interior points dropped
+  EXPECT_EQ(hull[0], Eigen::Vector2d(0, 0));
+  EXPECT_EQ(hull[1], Eigen::Vector2d(2, 0));
+  EXPECT_NEAR(WrapHalfTurn(M_PI), 0, 1e-12);
+  EXPECT_NEAR(WrapHalfTurn(3 * M_PI / 4), -M_PI / 4, 1e-12);
+  EXPECT_NEAR(WrapHalfTurn(-M_PI / 2), M_PI / 2, 1e-12);
+}
+
+TEST(Association, OverlapScoreIsTheShareOfPointsWithANeighbourInTheRadius) {
+  // Map cloud: a 10 x 10 grid at 1 cm in z = 0. Observation: 40 points, 30 of them 1.5 cm above
+  // grid points (within 2 cm) and 10 of them 3 cm above (beyond): S = 30 / 40 exactly.
+  std::vector<Eigen::Vector3f> map;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) map.emplace_back(0.01f * i, 0.01f * j, 0.0f);
+  std::vector<Eigen::Vector3f> obs;
+  for (int k = 0; k < 40; ++k) obs.emplace_back(0.01f * (k % 10), 0.01f * (k / 10), k < 30 ? 0.015f : 0.03f);
+  const PointIndex index(map);
+  EXPECT_EQ(index.size(), 100u);
+  EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.02), 0.75);
+  EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.031), 1.0);
+  EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.01), 0.0);
+  EXPECT_DOUBLE_EQ(OverlapScore(index, {}, 0.02), 0.0);
+  EXPECT_DOUBLE_EQ(OverlapScore(PointIndex({}), obs, 0.02), 0.0);
+}
+
+TEST(Association, HungarianFindsTheOptimalAssignment) {
+  // Classic 4 x 4 example: optimum 140 (rows -> 1, 0, 2, 3), greedy row-wise minima would give 150+.
+  Eigen::MatrixXd c(4, 4);
+  c << 82, 83, 69, 92, 77, 37, 49, 92, 11, 69, 5, 86, 8, 9, 98, 23;
+  const std::vector<int> a = SolveAssignment(c);
+  ASSERT_EQ(a.size(), 4u);
+  double total = 0;
+  for (int i = 0; i < 4; ++i) total += c(i, a[i]);
+  EXPECT_EQ(total, 140);
+  EXPECT_EQ(a, (std::vector<int>{2, 1, 0, 3}));
+  // Rectangular, more rows than columns, and forbidden pairs.
+  Eigen::MatrixXd r(3, 2);
+  r << 1, 5, 2, 1e9, 0.5, 1e9;
+  EXPECT_EQ(SolveAssignment(r, 1e9), (std::vector<int>{1, -1, 0}));
+  Eigen::MatrixXd f(2, 2);
+  f << 1e9, 1e9, 1e9, 3;
+  EXPECT_EQ(SolveAssignment(f, 1e9), (std::vector<int>{-1, 1}));
+}
+
+TEST(ObjectMapLabels, RecursiveBayesMatchesTheClosedForm) {
+  // 4 classes, uniform prior; observations of class 2 with score 0.8, then class 1 with 0.6.
+  std::vector<double> lp(4, std::log(0.25));
+  ObjectMap::BayesUpdate(&lp, 2, 0.8, 0.95);
+  ObjectMap::BayesUpdate(&lp, 1, 0.6, 0.95);
+  const double o8 = 0.2 / 3, o6 = 0.4 / 3;
+  const double p[4] = {o8 * o6, o8 * 0.6, 0.8 * o6, o8 * o6};
+  const double z = p[0] + p[1] + p[2] + p[3];
+  for (int c = 0; c < 4; ++c) EXPECT_NEAR(std::exp(lp[c]), p[c] / z, 1e-12) << c;
+  // Scores are capped: a score of 1 leaves the other classes possible.
+  ObjectMap::BayesUpdate(&lp, 0, 1.0, 0.95);
+  EXPECT_GT(std::exp(lp[2]), 0);
+}
+
+ObjectObservation MakeObservation(const OrientedBox3& b, uint16_t label, double score = 0.9) {
+  ObjectObservation o;
+  o.label = label;
+  o.score = score;
+  o.points = BoxSurface(b, 0.02);
+  o.box = FitGravityAlignedBox(o.points);
+  return o;
+}
+
+TEST(ObjectMapUpdate, MergesRecreatesAndRemoves) {
+  ObjectMapOptions options;
+  options.voxel_size_m = 0.01;
+  ObjectMap map(options, 6);
+  OrientedBox3 a, b;
+  a.center = Eigen::Vector3d(0, 0, 0.4), a.size = Eigen::Vector3d(0.5, 0.5, 0.8);
+  b.center = Eigen::Vector3d(2, 0, 0.4), b.size = Eigen::Vector3d(1.0, 0.6, 0.8);
+  bool b_in_view = true;
+  const InViewTest in_view = [&](const MapObject& m) { return m.box.center.x() < 1 || b_in_view; };
+  FrameAssociation f0 = map.Update(0, {MakeObservation(a, 5), MakeObservation(b, 4)}, in_view);
+  EXPECT_EQ(f0.created, 2u);
+  ASSERT_EQ(map.objects().size(), 2u);
+  // Frame 1: both observed again, in the other order, b shifted by 1 cm: both merge by S = M / N.
+  OrientedBox3 b1 = b;
+  b1.center.x() += 0.01;
+  FrameAssociation f1 = map.Update(1, {MakeObservation(b1, 4), MakeObservation(a, 5)}, in_view);
+  EXPECT_EQ(f1.merged, 2u);
+  EXPECT_EQ(f1.created, 0u);
+  EXPECT_EQ(f1.object_ids, (std::vector<int64_t>{f0.object_ids[1], f0.object_ids[0]}));
+  EXPECT_EQ(map.objects()[0].observations, 2);
+  EXPECT_EQ(map.objects()[0].MostProbableClass(), 5);
+  EXPECT_EQ(map.objects()[1].MostProbableClass(), 4);
+  // b in view but not observed: its existence decays until it is removed; a keeps being observed.
+  size_t frames_to_removal = 0;
+  for (int frame = 2; frame < 40 && map.objects().size() == 2; ++frame, ++frames_to_removal)
+    map.Update(frame, {MakeObservation(a, 5)}, in_view);
+  ASSERT_EQ(map.objects().size(), 1u);
+  EXPECT_EQ(map.objects()[0].id, f0.object_ids[0]);
+  // From logit(0.7) + logit(0.7) = 1.69 by logit(0.4) = -0.405 per frame below logit(0.1) = -2.20: 10 frames.
+  EXPECT_EQ(frames_to_removal, 10u);
+  // An object out of view keeps its existence.
+  b_in_view = false;
+  map.Update(50, {MakeObservation(b, 4)}, in_view);
+  for (int frame = 51; frame < 80; ++frame) map.Update(frame, {MakeObservation(a, 5)}, in_view);
+  EXPECT_EQ(map.objects().size(), 2u);
+}
+
+TEST(BoxTracker, KalmanFilterHalvesTheJitterOfANoisyStaticBox) {
+  OrientedBox3 truth;
+  truth.center = Eigen::Vector3d(1, 2, 0.5), truth.size = Eigen::Vector3d(1.0, 0.5, 1.0), truth.yaw = 0.3;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  BoxTracker tracker(TrackerOptions{});
+  double raw_sq = 0, filtered_sq = 0;
+  int n = 0;
+  const TrackInViewTest always = [](const OrientedBox3&) { return true; };
+  for (int k = 0; k < 200; ++k) {
+    TrackDetection d;
+    d.box = truth;
+    d.box.center += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    d.box.size += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    d.box.yaw += noise(rng);
+    d.label = 5;
+    const std::vector<int64_t> ids = tracker.Step(1.0 / 30, {d}, always);
+    ASSERT_EQ(ids.size(), 1u);
+    EXPECT_EQ(ids[0], 1) << "one track for the whole sequence, frame " << k;
+    if (k < 20) continue;  // converged
+    ASSERT_EQ(tracker.tracks().size(), 1u);
+    raw_sq += (d.box.center - truth.center).squaredNorm();
+    filtered_sq += (tracker.tracks()[0].Box().center - truth.center).squaredNorm();
+    ++n;
+  }
+  const double raw = std::sqrt(raw_sq / n), filtered = std::sqrt(filtered_sq / n);
+  EXPECT_LT(filtered, raw / 2) << "raw " << raw << " m, filtered " << filtered << " m";
+  EXPECT_TRUE(tracker.tracks()[0].confirmed);
+  // Not dynamic at map_objects' default threshold (5 cm noise per axis).
+  EXPECT_LT(tracker.tracks()[0].max_displacement_m, MapObjectsOptions().dynamic_displacement_m);
+}
+
+TEST(BoxTracker, MovingBoxKeepsItsTrackAndDiesAfterMisses) {
+  BoxTracker tracker(TrackerOptions{});
+  OrientedBox3 b;
+  b.size = Eigen::Vector3d(0.5, 0.5, 1.7);
+  const TrackInViewTest always = [](const OrientedBox3&) { return true; };
+  for (int k = 0; k < 60; ++k) {
+    b.center = Eigen::Vector3d(0.02 * k, 0, 0.85);  // 0.6 m/s at 30 Hz
+    EXPECT_EQ(tracker.Step(1.0 / 30, {{b, 14, 7}}, always), (std::vector<int64_t>{1}));
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_NEAR(tracker.tracks()[0].x(7), 0.6, 0.05);  // the filtered velocity
+  EXPECT_GT(tracker.tracks()[0].max_displacement_m, 1.0);
+  for (int k = 0; k < 5; ++k) tracker.Step(1.0 / 30, {}, always);
+  EXPECT_TRUE(tracker.tracks().empty());
+  ASSERT_EQ(tracker.finished().size(), 1u);
+  EXPECT_EQ(tracker.finished()[0].object_id, 7);
+}
+
+}  // namespace
+}  // namespace semslam::objects
