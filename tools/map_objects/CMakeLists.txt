@@ -1,1 +1,1 @@
-semslam_add_tool(map_objects SOURCES main.cc DEPS semslam::pipeline)
+semslam_add_tool(map_objects SOURCES main.cc DEPS semslam::pipeline_objects)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "semslam/pipeline/map_objects_tool.h"
+#include "semslam/pipeline/options_codec_objects.h"
 #include "semslam/tools/tool_common.h"
 
 namespace {
@@ -60,7 +61,9 @@ int Main(int argc, char** argv) {
   using namespace semslam;
   tools::ToolMain tool("map_objects", argc, argv);
   MapObjectsOptions o;
-  if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
+  // --config (ToolMain::PreloadConfig's step, with map_objects' own codec header).
+  if (!tool.context().config.empty())
+    if (Status s = pipeline::LoadConfig(tool.context().config, &o); !s.ok()) return tool.Fail(s);
   CLI::App app{"Build an object map (classes, gravity-aligned 3D boxes, points) from RGB-D frames and instance "
                "masks, track the boxes with a Kalman filter, and write objects.json, objects.ply, boxes.ply and "
                "tracks.txt into --out."};

@@ -18,9 +18,11 @@ struct AssociationCloudAdaptor {
     return false;
   }
 };
+// Dynamic (a forest of static trees of sizes 2^k, nanoflann's addPoints): a merge adds only the
+// new points, amortized O(log n) rebuild work per point.
 using AssociationKdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, AssociationCloudAdaptor>,
-                                        AssociationCloudAdaptor, 3, uint32_t>;
+    nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<float, AssociationCloudAdaptor>,
+                                               AssociationCloudAdaptor, 3, uint32_t>;
 
 }  // namespace internal
 namespace {
@@ -76,10 +78,8 @@ struct PointIndex::Impl {
 PointIndex::PointIndex(std::vector<Eigen::Vector3f> points) : impl_(std::make_unique<Impl>()) {
   impl_->points = std::move(points);
   impl_->adaptor.points = &impl_->points;
-  if (!impl_->points.empty()) {
-    impl_->tree =
-        std::make_unique<internal::AssociationKdTree>(3, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  }
+  impl_->tree = std::make_unique<internal::AssociationKdTree>(3, impl_->adaptor,
+                                                              nanoflann::KDTreeSingleIndexAdaptorParams(10));
 }
 PointIndex::~PointIndex() = default;
 PointIndex::PointIndex(PointIndex&&) noexcept = default;
@@ -87,12 +87,21 @@ PointIndex& PointIndex::operator=(PointIndex&&) noexcept = default;
 
 size_t PointIndex::size() const { return impl_->points.size(); }
 
+void PointIndex::Add(const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty()) return;
+  const uint32_t first = static_cast<uint32_t>(impl_->points.size());
+  impl_->points.insert(impl_->points.end(), points.begin(), points.end());
+  impl_->tree->addPoints(first, static_cast<uint32_t>(impl_->points.size() - 1));
+}
+
 bool PointIndex::HasNeighbor(const Eigen::Vector3f& p, double radius) const {
-  if (!impl_->tree) return false;
+  if (impl_->points.empty()) return false;
   uint32_t idx = 0;
   float d2 = 0;
-  if (impl_->tree->knnSearch(p.data(), 1, &idx, &d2) == 0) return false;
-  return static_cast<double>(d2) <= radius * radius;
+  nanoflann::KNNResultSet<float, uint32_t> result(1);
+  result.init(&idx, &d2);
+  impl_->tree->findNeighbors(result, p.data(), nanoflann::SearchParams());
+  return result.size() > 0 && static_cast<double>(d2) <= radius * radius;
 }
 
 double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius) {

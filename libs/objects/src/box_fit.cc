@@ -47,18 +47,11 @@ std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
   return hull;
 }
 
-OrientedBox3 FitGravityAlignedBox(const std::vector<Eigen::Vector3f>& points, const BoxFitOptions& options) {
+OrientedBox3 BoxFromFootprintHull(const std::vector<Eigen::Vector2d>& hull, double z0, double z1) {
   OrientedBox3 box;
-  if (points.empty()) return box;
-  std::vector<Eigen::Vector2d> xy;
-  std::vector<double> z;
-  xy.reserve(points.size());
-  z.reserve(points.size());
-  for (const auto& p : points) {
-    xy.emplace_back(p.x(), p.y());
-    z.push_back(p.z());
-  }
-  const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(xy));
+  box.center.z() = (z0 + z1) / 2;
+  box.size.z() = z1 - z0;
+  if (hull.empty()) return box;
   // Rotating calipers: the minimum-area rectangle has a side on a hull edge.
   double best_area = std::numeric_limits<double>::infinity();
   Eigen::Vector2d best_center = hull.front();
@@ -86,11 +79,24 @@ OrientedBox3 FitGravityAlignedBox(const std::vector<Eigen::Vector3f>& points, co
     std::swap(best_l, best_w);
     best_yaw += M_PI / 2;
   }
-  const double z0 = BoxFitQuantile(z, options.z_low_quantile), z1 = BoxFitQuantile(z, options.z_high_quantile);
-  box.center = Eigen::Vector3d(best_center.x(), best_center.y(), (z0 + z1) / 2);
-  box.size = Eigen::Vector3d(best_l, best_w, z1 - z0);
+  box.center.head<2>() = best_center;
+  box.size.head<2>() = Eigen::Vector2d(best_l, best_w);
   box.yaw = WrapHalfTurn(best_yaw);
   return box;
+}
+
+OrientedBox3 FitGravityAlignedBox(const std::vector<Eigen::Vector3f>& points, const BoxFitOptions& options) {
+  if (points.empty()) return OrientedBox3();
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> z;
+  xy.reserve(points.size());
+  z.reserve(points.size());
+  for (const auto& p : points) {
+    xy.emplace_back(p.x(), p.y());
+    z.push_back(p.z());
+  }
+  return BoxFromFootprintHull(ConvexHull2d(std::move(xy)), BoxFitQuantile(z, options.z_low_quantile),
+                              BoxFitQuantile(z, options.z_high_quantile));
 }
 
 }  // namespace semslam::objects

@@ -91,22 +91,52 @@ Eigen::MatrixXd ObjectMap::ScoreCandidates(int frame, const std::vector<ObjectOb
   return cost;
 }
 
-void ObjectMap::Merge(MapObject* object, const ObjectObservation& o, int frame) {
-  object->points.insert(object->points.end(), o.points.begin(), o.points.end());
-  object->points = VoxelDownsample(object->points, options_.voxel_size_m);
-  object->box = FitGravityAlignedBox(object->points, options_.box);
-  BayesUpdate(&object->log_probs, o.label, o.score, options_.max_measurement_probability);
-  ++object->observations;
-  object->last_frame = frame;
-  object->existence_log_odds =
-      std::min(options_.existence_clamp, object->existence_log_odds + ObjectMapLogit(options_.existence_hit));
+void ObjectMap::AddPoints(size_t j, const std::vector<Eigen::Vector3f>& points) {
+  MapObject& obj = objects_[j];
+  const bool first = obj.points.empty();
+  std::vector<Eigen::Vector3f> fresh;
+  fresh.reserve(points.size());
+  const double leaf = options_.voxel_size_m;
+  for (const auto& p : points) {
+    if (leaf > 0) {
+      // 21 bits per axis around 0: +-5 km at 5 mm.
+      const int64_t kx = static_cast<int64_t>(std::floor(p.x() / leaf)) + (1 << 20);
+      const int64_t ky = static_cast<int64_t>(std::floor(p.y() / leaf)) + (1 << 20);
+      const int64_t kz = static_cast<int64_t>(std::floor(p.z() / leaf)) + (1 << 20);
+      if (!obj.voxels.insert((kx << 42) | (ky << 21) | kz).second) continue;
+    }
+    fresh.push_back(p);
+  }
+  if (fresh.empty()) return;
+  obj.points.insert(obj.points.end(), fresh.begin(), fresh.end());
+  indices_[j].Add(fresh);
+  std::vector<Eigen::Vector2d> xy = obj.hull;
+  if (first) obj.z_min = obj.z_max = fresh.front().z();
+  for (const auto& p : fresh) {
+    xy.emplace_back(p.x(), p.y());
+    obj.z_min = std::min<double>(obj.z_min, p.z());
+    obj.z_max = std::max<double>(obj.z_max, p.z());
+  }
+  obj.hull = ConvexHull2d(std::move(xy));
+  if (options_.box.z_low_quantile == 0 && options_.box.z_high_quantile == 1)
+    obj.box = BoxFromFootprintHull(obj.hull, obj.z_min, obj.z_max);
+  else
+    obj.box = FitGravityAlignedBox(obj.points, options_.box);
+}
+
+void ObjectMap::Merge(size_t j, const ObjectObservation& o, int frame) {
+  AddPoints(j, o.points);
+  MapObject& object = objects_[j];
+  BayesUpdate(&object.log_probs, o.label, o.score, options_.max_measurement_probability);
+  ++object.observations;
+  object.last_frame = frame;
+  object.existence_log_odds =
+      std::min(options_.existence_clamp, object.existence_log_odds + ObjectMapLogit(options_.existence_hit));
 }
 
 MapObject ObjectMap::Create(const ObjectObservation& o, int frame) {
   MapObject obj;
   obj.id = next_id_++;
-  obj.points = o.points;
-  obj.box = FitGravityAlignedBox(obj.points, options_.box);
   obj.log_probs.assign(num_classes_, -std::log(static_cast<double>(num_classes_)));
   BayesUpdate(&obj.log_probs, o.label, o.score, options_.max_measurement_probability);
   obj.observations = 1;
@@ -125,15 +155,14 @@ FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservatio
   const size_t existing = objects_.size();
   for (size_t i = 0; i < observations.size(); ++i) {
     if (match[i] >= 0) {
-      MapObject& obj = objects_[match[i]];
-      Merge(&obj, observations[i], frame);
-      indices_[match[i]] = PointIndex(obj.points);
+      Merge(match[i], observations[i], frame);
       updated[match[i]] = 1;
-      result.object_ids[i] = obj.id;
+      result.object_ids[i] = objects_[match[i]].id;
       ++result.merged;
     } else {
       objects_.push_back(Create(observations[i], frame));
-      indices_.emplace_back(objects_.back().points);
+      indices_.emplace_back(std::vector<Eigen::Vector3f>{});
+      AddPoints(objects_.size() - 1, observations[i].points);
       result.object_ids[i] = objects_.back().id;
       ++result.created;
     }

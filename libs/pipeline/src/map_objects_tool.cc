@@ -1,6 +1,6 @@
 #include "semslam/pipeline/map_objects_tool.h"
 
-#include "options_json.h"
+#include "options_json_objects.h"
 #include "run_record.h"
 #include "staging.h"
 #include "semslam/core/logging.h"

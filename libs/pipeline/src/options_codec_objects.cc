@@ -1,4 +1,6 @@
+#include "options_json_objects.h"
 #include "options_codec_impl.h"
+#include "semslam/pipeline/options_codec_objects.h"
 
 namespace semslam::pipeline {
 

@@ -40,7 +40,6 @@
 #include "semslam/mapping/mesher.h"
 #include "semslam/mapping/semantic.h"
 #include "semslam/mvs/mvs_depth.h"
-#include "semslam/objects/map_objects.h"
 #include "semslam/segmentation/indoor_merge.h"
 #include "semslam/segmentation/model.h"
 #include "semslam/segmentation/refinement.h"
@@ -109,17 +108,6 @@ SEMSLAM_JSON_DECLARE(FuseTsdfOptions);
 void to_json(nlohmann::json& j, const FuseTsdfSummary& s);
 
 }  // namespace semslam::mapping
-
-namespace semslam::objects {
-
-SEMSLAM_JSON_DECLARE(ObservationOptions);
-SEMSLAM_JSON_DECLARE(BoxFitOptions);
-SEMSLAM_JSON_DECLARE(ObjectMapOptions);
-SEMSLAM_JSON_DECLARE(TrackerOptions);
-SEMSLAM_JSON_DECLARE(MapObjectsOptions);
-void to_json(nlohmann::json& j, const MapObjectsSummary& s);
-
-}  // namespace semslam::objects
 
 namespace semslam::mvs {
 

@@ -1,5 +1,5 @@
 // to/from JSON of libs/objects' options (map_objects) and its summary.
-#include "options_json.h"
+#include "options_json_objects.h"
 
 namespace semslam::objects {
 

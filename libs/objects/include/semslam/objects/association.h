@@ -10,7 +10,7 @@
 
 namespace semslam::objects {
 
-// A kd-tree over a fixed cloud (the cloud is copied).
+// A kd-tree over a growing cloud (the points are copied; Add appends).
 class PointIndex {
  public:
   explicit PointIndex(std::vector<Eigen::Vector3f> points);
@@ -19,6 +19,7 @@ class PointIndex {
   PointIndex& operator=(PointIndex&&) noexcept;
 
   size_t size() const;
+  void Add(const std::vector<Eigen::Vector3f>& points);
   // Whether a point of the cloud lies within `radius` of p (closed ball).
   bool HasNeighbor(const Eigen::Vector3f& p, double radius) const;
 

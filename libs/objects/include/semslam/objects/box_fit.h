@@ -23,6 +23,10 @@ struct BoxFitOptions {
 // An empty cloud gives a zero box.
 OrientedBox3 FitGravityAlignedBox(const std::vector<Eigen::Vector3f>& points, const BoxFitOptions& options = {});
 
+// The box of a footprint hull (counter-clockwise, e.g. ConvexHull2d's) and a z extent [z0, z1]:
+// FitGravityAlignedBox's footprint step. An empty hull gives a zero footprint.
+OrientedBox3 BoxFromFootprintHull(const std::vector<Eigen::Vector2d>& hull, double z0, double z1);
+
 // Convex hull of 2D points, counter-clockwise, no collinear points (Andrew's monotone chain).
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points);
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "semslam/core/box3.h"
@@ -25,7 +26,9 @@ struct ObjectMapOptions {
   double box_inflation_m = 0.10;     // candidates: boxes overlapping after growing each side by this
   int covisibility_frames = 30;      // candidates: objects observed in the last this many frames
   bool require_same_class = false;   // candidates must share the observation's most probable class
-  double voxel_size_m = 0.005;       // re-voxelization of a merged cloud
+  // Re-voxelization of a merged cloud: a merged point is kept when its voxel holds no point yet
+  // (0: every point is kept).
+  double voxel_size_m = 0.005;
   // Class likelihood of an observation of class c with score s: min(s, max_measurement_probability)
   // for c, the rest spread evenly over the other classes.
   double max_measurement_probability = 0.95;
@@ -42,7 +45,10 @@ struct ObjectMapOptions {
 
 struct MapObject {
   int64_t id = 0;
-  std::vector<Eigen::Vector3f> points;  // world frame, voxelized
+  std::vector<Eigen::Vector3f> points;  // world frame, at most one per voxel of voxel_size_m
+  std::unordered_set<int64_t> voxels;   // the occupied voxels' keys
+  std::vector<Eigen::Vector2d> hull;    // xy convex hull of the points
+  double z_min = 0, z_max = 0;
   std::vector<double> log_probs;        // per class id, normalized (log-sum-exp 0)
   OrientedBox3 box;
   int observations = 0;
@@ -81,7 +87,9 @@ class ObjectMap {
 
  private:
   Eigen::MatrixXd ScoreCandidates(int frame, const std::vector<ObjectObservation>& observations, size_t* candidates);
-  void Merge(MapObject* object, const ObjectObservation& observation, int frame);
+  void Merge(size_t j, const ObjectObservation& observation, int frame);
+  // Adds the points of new voxels to object j's cloud, index, hull and box.
+  void AddPoints(size_t j, const std::vector<Eigen::Vector3f>& points);
   MapObject Create(const ObjectObservation& observation, int frame);
 
   ObjectMapOptions options_;

@@ -15,7 +15,6 @@
 #include "semslam/eval/trajectory_report.h"
 #include "semslam/mapping/fuse_tsdf.h"
 #include "semslam/mvs/mvs_depth.h"
-#include "semslam/objects/map_objects.h"
 #include "semslam/segmentation/segment_run.h"
 #include "semslam/synth/synth.h"
 #include "semslam/vio/vio_run.h"
@@ -38,7 +37,6 @@ SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::OpenOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::SummaryOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::ConvertOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(synth::SynthOptions)
-SEMSLAM_PIPELINE_OPTIONS_CODEC(objects::MapObjectsOptions)
 
 #undef SEMSLAM_PIPELINE_OPTIONS_CODEC
 
