@@ -1,7 +1,8 @@
 // map_objects on a tiny generated sequence (160x120, 20 frames 1 s apart) with the generator's own
-// instances/ as the observations: every furniture object that the sequence sees well is found once,
-// with its class, its centre within 5 cm and its box overlapping the exact box of its scene
-// geometry; and the tool's acceptance interface (`map_objects --dataset SYN --segmentation SYN
+// instances/ as the observations: every furniture object the sequence sees is found once with its
+// class, and those it sees whole (the box of their visible exact-depth points covers their
+// geometry's box: IoU >= 0.8) have their centre within 5 cm and IoU >= 0.5 against the exact box
+// of their scene geometry; and the tool's acceptance interface (`map_objects --dataset SYN --segmentation SYN
 // --out OUT`) with a bad-input case.
 #include <map>
 
@@ -11,6 +12,7 @@
 #include "semslam/core/file_util.h"
 #include "semslam/core/label_set.h"
 #include "semslam/core/progress.h"
+#include "semslam/datasets/frame_source.h"
 #include "semslam/io/object_map_io.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/segmentation_folder.h"
@@ -26,8 +28,9 @@ namespace fs = std::filesystem;
 // A scene object of the sequence: the exact box of its geometry and how well the frames see it.
 struct MapObjectsTruth {
   std::string name;
-  OrientedBox3 box;
-  size_t frames_seen = 0;  // frames with at least 200 of its pixels
+  OrientedBox3 box;         // of its scene geometry (all its mesh vertices)
+  size_t frames_seen = 0;   // frames with at least 100 of its pixels
+  double completeness = 0;  // IoU of the box of its visible points (exact depth) and `box`
 };
 
 // The generated sequence, shared by the tests of this file (generated once per process).
@@ -66,14 +69,30 @@ const MapObjectsSequence& SyntheticSequence() {
     for (const auto& [inst, pts] : vertices)
       s.furniture[inst] = {scene.objects[inst - 1].name, objects::FitGravityAlignedBox(pts), 0};
     auto folder = io::SegmentationFolderReader::Open(s.dir);
-    EXPECT_TRUE(folder.ok()) << folder.status().ToString();
-    for (const auto& e : fs::directory_iterator(s.dir / "instances")) {
-      auto img = folder->ReadInstances(e.path().stem().string());
+    auto source = datasets::OpenDataset(s.dir);
+    EXPECT_TRUE(folder.ok() && source.ok());
+    if (!folder.ok() || !source.ok()) return s;
+    std::map<uint32_t, std::vector<Eigen::Vector3f>> visible;
+    for (size_t i = 0; i < (*source)->size(); ++i) {
+      auto frame = (*source)->Read(i);
+      EXPECT_TRUE(frame.ok()) << frame.status().ToString();
+      auto img = folder->ReadInstances(frame->name);
       EXPECT_TRUE(img.ok()) << img.status().ToString();
+      if (!frame.ok() || !img.ok() || !frame->gt_world_from_cam) continue;
       std::map<uint32_t, size_t> pixels;
-      for (uint16_t v : img->buffer()) ++pixels[v];
-      for (auto& [inst, t] : s.furniture) t.frames_seen += pixels[inst] >= 200;
+      for (int y = 0; y < img->height(); ++y)
+        for (int x = 0; x < img->width(); ++x) {
+          const uint16_t inst = img->at(x, y);
+          const float d = frame->depth.at(x, y);
+          if (!s.furniture.count(inst) || !(d > 0)) continue;
+          ++pixels[inst];
+          auto p = frame->camera.Backproject(Eigen::Vector2d(x, y), d);
+          if (p) visible[inst].push_back((*frame->gt_world_from_cam * *p).cast<float>());
+        }
+      for (auto& [inst, t] : s.furniture) t.frames_seen += pixels[inst] >= 100;
     }
+    for (auto& [inst, t] : s.furniture)
+      t.completeness = BoxIoU(objects::FitGravityAlignedBox(visible[inst]), t.box);
     return s;
   }();
   return seq;
@@ -92,31 +111,33 @@ TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox
   EXPECT_EQ(summary->frames_used, 20u);
   auto map = io::ReadObjectMapJson(o.out_dir / "objects.json");
   ASSERT_TRUE(map.ok()) << map.status().ToString();
-  size_t checked = 0;
+  size_t found = 0, whole = 0;
   for (const auto& [inst, truth] : seq.furniture) {
-    // Map objects of any class whose box centre lies inside the truth's box.
+    // Map objects of the truth's class whose box centre lies inside the truth's box.
     std::vector<const io::MapObjectRecord*> hits;
     for (const auto& r : map->objects) {
       const Eigen::Vector3d d = r.box.center - truth.box.center;
       const Eigen::Vector2d local = Eigen::Rotation2Dd(-truth.box.yaw) * d.head<2>();
-      if (std::abs(local.x()) < truth.box.size.x() / 2 && std::abs(local.y()) < truth.box.size.y() / 2 &&
-          std::abs(d.z()) < truth.box.size.z() / 2)
+      if (r.class_name == truth.name && std::abs(local.x()) < truth.box.size.x() / 2 &&
+          std::abs(local.y()) < truth.box.size.y() / 2 && std::abs(d.z()) < truth.box.size.z() / 2)
         hits.push_back(&r);
     }
-    std::cout << truth.name << " (instance " << inst << "): seen in " << truth.frames_seen << " frames, "
-              << hits.size() << " map object(s)";
+    std::cout << truth.name << " (instance " << inst << "): seen in " << truth.frames_seen
+              << " frames, completeness " << truth.completeness << ", " << hits.size() << " map object(s)";
     for (const auto* h : hits)
-      std::cout << " [" << h->class_name << " centre error " << (h->box.center - truth.box.center).norm()
-                << " m, IoU " << BoxIoU(h->box, truth.box) << "]";
+      std::cout << " [centre error " << (h->box.center - truth.box.center).norm() << " m, IoU "
+                << BoxIoU(h->box, truth.box) << ", yaw error " << BoxYawError(h->box.yaw, truth.box.yaw) << "]";
     std::cout << "\n";
-    if (truth.frames_seen < 8) continue;  // well seen: at least 200 pixels in 8 of the 20 frames
-    ++checked;
-    ASSERT_EQ(hits.size(), 1u) << truth.name << " " << inst;
-    EXPECT_EQ(hits[0]->class_name, truth.name);
+    if (truth.frames_seen < 2) continue;  // objects are written after 2 observations
+    ++found;
+    EXPECT_EQ(hits.size(), 1u) << truth.name << " " << inst;
+    if (hits.size() != 1 || truth.completeness < 0.8) continue;
+    ++whole;
     EXPECT_LT((hits[0]->box.center - truth.box.center).norm(), 0.05) << truth.name << " " << inst;
     EXPECT_GT(BoxIoU(hits[0]->box, truth.box), 0.5) << truth.name << " " << inst;
   }
-  EXPECT_GE(checked, 3u);
+  EXPECT_GE(found, 5u);
+  EXPECT_GE(whole, 3u);
 }
 
 TEST(MapObjectsTool, AcceptanceInterfaceOnTheGeneratorsFolder) {

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <limits>
 
+// GCC 12 reports nanoflann's dynamic index (root_bbox of a tree not built yet) as maybe
+// uninitialized where it inlines it into this file; nanoflann sets it before any search.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <nanoflann.hpp>
 
 namespace semslam::objects {
@@ -135,3 +139,5 @@ std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double forbidden_c
 }
 
 }  // namespace semslam::objects
+
+#pragma GCC diagnostic pop

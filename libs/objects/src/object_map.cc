@@ -27,6 +27,8 @@ Status ObjectMapOptions::Check() const {
   if (!(min_overlap_score > 0 && min_overlap_score <= 1))
     return InvalidArgument(fmt::format("map min_overlap_score must be in (0, 1], got {}", min_overlap_score));
   if (!(box_inflation_m >= 0)) return InvalidArgument("map box_inflation_m must be >= 0");
+  if (!(duplicate_overlap >= 0 && duplicate_overlap <= 1))
+    return InvalidArgument(fmt::format("map duplicate_overlap must be in [0, 1], got {}", duplicate_overlap));
   if (covisibility_frames < 1) return InvalidArgument("map covisibility_frames must be >= 1");
   if (!(voxel_size_m >= 0)) return InvalidArgument("map voxel_size_m must be >= 0");
   if (!(max_measurement_probability > 0 && max_measurement_probability < 1))
@@ -57,12 +59,12 @@ ObjectMap::ObjectMap(ObjectMapOptions options, int num_classes)
 
 void ObjectMap::BayesUpdate(std::vector<double>* log_probs, int label, double score, double max_probability) {
   const int c = static_cast<int>(log_probs->size());
-  if (c <= 1 || label < 0 || label >= c) return;
+  if (c <= 1 || label >= c) return;
   const double s = std::clamp(score, 1e-6, max_probability);
   const double other = std::log((1 - s) / (c - 1)), own = std::log(s);
   double mx = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < c; ++k) {
-    (*log_probs)[k] += k == label ? own : other;
+    if (label >= 0) (*log_probs)[k] += k == label ? own : other;  // label < 0: normalize only
     mx = std::max(mx, (*log_probs)[k]);
   }
   double sum = 0;
@@ -145,6 +147,38 @@ MapObject ObjectMap::Create(const ObjectObservation& o, int frame) {
   return obj;
 }
 
+void ObjectMap::FuseDuplicates(const std::vector<char>& touched, std::vector<char>* absorbed,
+                               FrameAssociation* result) {
+  if (options_.duplicate_overlap <= 0) return;
+  for (size_t j = 0; j < objects_.size(); ++j) {
+    if (!touched[j] || (*absorbed)[j]) continue;
+    for (size_t k = 0; k < objects_.size(); ++k) {
+      if (k == j || (*absorbed)[k] || (*absorbed)[j]) continue;
+      if (objects_[k].MostProbableClass() != objects_[j].MostProbableClass()) continue;
+      const double smaller = std::min(objects_[j].box.Volume(), objects_[k].box.Volume());
+      if (!(smaller > 0) ||
+          IntersectionVolume(objects_[j].box, objects_[k].box) < options_.duplicate_overlap * smaller)
+        continue;
+      // The object with more points absorbs the other: points, evidence (the product of the two
+      // posteriors under the uniform prior), counts and frames.
+      const size_t dst = objects_[j].points.size() >= objects_[k].points.size() ? j : k, src = dst == j ? k : j;
+      MapObject& d = objects_[dst];
+      const MapObject& o = objects_[src];
+      AddPoints(dst, o.points);
+      for (size_t c = 0; c < d.log_probs.size(); ++c) d.log_probs[c] += o.log_probs[c];
+      BayesUpdate(&d.log_probs, -1, 1, options_.max_measurement_probability);  // normalizes only
+      d.observations += o.observations;
+      d.first_frame = std::min(d.first_frame, o.first_frame);
+      d.last_frame = std::max(d.last_frame, o.last_frame);
+      d.existence_log_odds = std::max(d.existence_log_odds, o.existence_log_odds);
+      for (int64_t& id : result->object_ids)
+        if (id == o.id) id = d.id;
+      (*absorbed)[src] = 1;
+      ++result->duplicates;
+    }
+  }
+}
+
 FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservation>& observations,
                                    const InViewTest& in_view) {
   FrameAssociation result;
@@ -167,11 +201,15 @@ FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservatio
       ++result.created;
     }
   }
+  std::vector<char> touched(objects_.size(), 0), absorbed(objects_.size(), 0);
+  for (size_t j = 0; j < objects_.size(); ++j) touched[j] = j >= existing || updated[j];
+  FuseDuplicates(touched, &absorbed, &result);
   // Existence decay of the objects in view that no observation updated; removal.
   std::vector<MapObject> kept;
   std::vector<PointIndex> kept_indices;
   for (size_t j = 0; j < objects_.size(); ++j) {
     MapObject& obj = objects_[j];
+    if (absorbed[j]) continue;
     if (j < existing && !updated[j] && in_view && in_view(obj))
       obj.existence_log_odds =
           std::max(-options_.existence_clamp, obj.existence_log_odds + ObjectMapLogit(options_.existence_miss));

@@ -26,6 +26,10 @@ struct ObjectMapOptions {
   double box_inflation_m = 0.10;     // candidates: boxes overlapping after growing each side by this
   int covisibility_frames = 30;      // candidates: objects observed in the last this many frames
   bool require_same_class = false;   // candidates must share the observation's most probable class
+  // Duplicates: after a frame's merges, an object it updated or created absorbs every object of
+  // the same most probable class whose box intersects its box by at least this share of the
+  // smaller box's volume (partial views of one object whose clouds do not overlap; 0: off).
+  double duplicate_overlap = 0.5;
   // Re-voxelization of a merged cloud: a merged point is kept when its voxel holds no point yet
   // (0: every point is kept).
   double voxel_size_m = 0.005;
@@ -69,6 +73,7 @@ struct FrameAssociation {
   // Per observation of the frame: the map object id it updated or created.
   std::vector<int64_t> object_ids;
   size_t merged = 0, created = 0, removed = 0, candidates = 0;
+  size_t duplicates = 0;  // objects absorbed by another (FuseDuplicates)
 };
 
 class ObjectMap {
@@ -82,7 +87,8 @@ class ObjectMap {
   std::vector<MapObject>& mutable_objects() { return objects_; }
   int num_classes() const { return num_classes_; }
 
-  // The Bayes update of a distribution (log domain, normalized) by one observation.
+  // The Bayes update of a distribution (log domain, normalized) by one observation; label < 0
+  // only normalizes.
   static void BayesUpdate(std::vector<double>* log_probs, int label, double score, double max_probability);
 
  private:
@@ -91,6 +97,9 @@ class ObjectMap {
   // Adds the points of new voxels to object j's cloud, index, hull and box.
   void AddPoints(size_t j, const std::vector<Eigen::Vector3f>& points);
   MapObject Create(const ObjectObservation& observation, int frame);
+  // Absorbs duplicates of the objects flagged in `touched` (FrameAssociation::duplicates);
+  // absorbed objects are flagged in `absorbed` and their ids remapped in result->object_ids.
+  void FuseDuplicates(const std::vector<char>& touched, std::vector<char>* absorbed, FrameAssociation* result);
 
   ObjectMapOptions options_;
   int num_classes_;
