@@ -79,6 +79,13 @@ TEST(Association, OverlapScoreIsTheShareOfPointsWithANeighbourInTheRadius) {
   EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.01), 0.0);
   EXPECT_DOUBLE_EQ(OverlapScore(index, {}, 0.02), 0.0);
   EXPECT_DOUBLE_EQ(OverlapScore(PointIndex({}), obs, 0.02), 0.0);
+  // Subsampled: at most 20 of the 40 points, every 2nd: 15 of 20 within 2 cm.
+  EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.02, 20), 0.75);
+  EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.02, 8), 6.0 / 8);  // every 5th: 0, 5, ..., 25 within, 30, 35 not
+  // An index grown by Add answers for the added points too.
+  PointIndex grown(std::vector<Eigen::Vector3f>{});
+  grown.Add(map);
+  EXPECT_DOUBLE_EQ(OverlapScore(grown, obs, 0.02), 0.75);
 }
 
 TEST(Association, HungarianFindsTheOptimalAssignment) {

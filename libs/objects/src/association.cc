@@ -108,11 +108,13 @@ bool PointIndex::HasNeighbor(const Eigen::Vector3f& p, double radius) const {
   return result.size() > 0 && static_cast<double>(d2) <= radius * radius;
 }
 
-double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius) {
+double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius,
+                    size_t max_points) {
   if (points.empty()) return 0;
-  size_t m = 0;
-  for (const auto& p : points) m += index.HasNeighbor(p, radius);
-  return static_cast<double>(m) / static_cast<double>(points.size());
+  const size_t step = max_points > 0 ? (points.size() + max_points - 1) / max_points : 1;
+  size_t m = 0, n = 0;
+  for (size_t i = 0; i < points.size(); i += step, ++n) m += index.HasNeighbor(points[i], radius);
+  return static_cast<double>(m) / static_cast<double>(n);
 }
 
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double forbidden_cost) {

@@ -86,7 +86,7 @@ Eigen::MatrixXd ObjectMap::ScoreCandidates(int frame, const std::vector<ObjectOb
       if (options_.require_same_class && o.label != obj.MostProbableClass()) continue;
       if (IntersectionVolume(grown, ObjectMapInflated(o.box, options_.box_inflation_m)) <= 0) continue;
       ++*candidates;
-      const double s = OverlapScore(indices_[j], o.points, options_.match_radius_m);
+      const double s = OverlapScore(indices_[j], o.points, options_.match_radius_m, options_.max_score_points);
       if (s >= options_.min_overlap_score) cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = 1 - s;
     }
   }

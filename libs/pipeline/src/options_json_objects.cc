@@ -5,7 +5,7 @@ namespace semslam::objects {
 
 SEMSLAM_JSON_DEFINE_FIELDS(ObservationOptions, voxel_size_m, outlier_neighbors, outlier_stddev, min_points, min_pixels)
 SEMSLAM_JSON_DEFINE_FIELDS(BoxFitOptions, z_low_quantile, z_high_quantile)
-SEMSLAM_JSON_DEFINE_FIELDS(ObjectMapOptions, match_radius_m, min_overlap_score, box_inflation_m, covisibility_frames,
+SEMSLAM_JSON_DEFINE_FIELDS(ObjectMapOptions, match_radius_m, max_score_points, min_overlap_score, duplicate_overlap, box_inflation_m, covisibility_frames,
                            require_same_class, voxel_size_m, max_measurement_probability, existence_hit,
                            existence_miss, existence_clamp, removal_probability, box)
 SEMSLAM_JSON_DEFINE_FIELDS(TrackerOptions, min_iou, max_center_distance_m, birth_hits, death_misses, accel_sigma,

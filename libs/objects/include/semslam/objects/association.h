@@ -28,8 +28,10 @@ class PointIndex {
   std::unique_ptr<Impl> impl_;
 };
 
-// S = M / N: the share of `points` with a point of `index` within radius; 0 for no points.
-double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius);
+// S = M / N: the share of `points` with a point of `index` within radius; 0 for no points. With
+// max_points > 0 and more points than that, on every k-th point only (k = ceil(N / max_points)).
+double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius,
+                    size_t max_points = 0);
 
 // Minimum-cost assignment of rows to columns of a (rows x cols, any shape) cost matrix, Hungarian
 // method (Kuhn-Munkres with potentials, O(n^3)). Returns, per row, its column or -1 (more rows

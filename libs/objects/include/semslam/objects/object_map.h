@@ -22,6 +22,9 @@ namespace semslam::objects {
 
 struct ObjectMapOptions {
   double match_radius_m = 0.02;      // radius of S = M / N
+  // S is estimated on at most this many of the observation's points (every k-th; 0: all): with
+  // 1000 points its standard error is below 1.6 %.
+  size_t max_score_points = 1000;
   double min_overlap_score = 0.2;    // S below this is no match
   double box_inflation_m = 0.10;     // candidates: boxes overlapping after growing each side by this
   int covisibility_frames = 30;      // candidates: objects observed in the last this many frames
