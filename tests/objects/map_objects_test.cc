@@ -109,6 +109,7 @@ TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox
   auto summary = objects::RunMapObjects(o);
   ASSERT_TRUE(summary.ok()) << summary.status().ToString();
   EXPECT_EQ(summary->frames_used, 20u);
+  EXPECT_EQ(summary->dynamic_objects, 0u);  // the generator's scene is static
   auto map = io::ReadObjectMapJson(o.out_dir / "objects.json");
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   size_t found = 0, whole = 0;

@@ -27,7 +27,12 @@ void AddMapObjectsAlgorithmFlags(CLI::App& app, MapObjectsOptions& o) {
       ->capture_default_str();
   app.add_option("--match_radius_m", o.map.match_radius_m, "radius of the association score S = M/N")
       ->capture_default_str();
+  app.add_option("--max_score_points", o.map.max_score_points,
+                 "S is estimated on at most this many of the observation's points (0: all)")->capture_default_str();
   app.add_option("--min_overlap_score", o.map.min_overlap_score, "S below this is no match")->capture_default_str();
+  app.add_option("--duplicate_overlap", o.map.duplicate_overlap,
+                 "same-class objects whose boxes intersect by this share of the smaller box merge (0: off)")
+      ->capture_default_str();
   app.add_option("--box_inflation_m", o.map.box_inflation_m, "candidate boxes must overlap after growing by this")
       ->capture_default_str();
   app.add_option("--covisibility_frames", o.map.covisibility_frames,
@@ -52,7 +57,7 @@ void AddMapObjectsAlgorithmFlags(CLI::App& app, MapObjectsOptions& o) {
   app.add_option("--death_misses", o.tracker.death_misses, "tracker: in-view frames without a box before a track ends")
       ->capture_default_str();
   app.add_option("--dynamic_displacement_m", o.dynamic_displacement_m,
-                 "an object is dynamic when its tracked centre moved more than this")->capture_default_str();
+                 "an object is dynamic when its tracked centre was more than this outside its accumulated box")->capture_default_str();
   app.add_option("--min_observations", o.min_observations, "objects observed fewer times are not written")
       ->capture_default_str();
 }

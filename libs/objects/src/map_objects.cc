@@ -31,6 +31,8 @@ struct MapObjectsState {
   std::vector<io::TrackedBox> tracked;
   std::optional<double> last_stamp;
   std::vector<float> depth;
+  // Per map object: the farthest its tracks' filtered centres were outside its box (metres).
+  std::map<int64_t, double> outside_m;
   size_t observations = 0, removed = 0, frames_without_instances = 0;
 };
 
@@ -185,8 +187,16 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
     if (!t.confirmed || !t.updated) continue;
     const LabelInfo* l = st->label_set.FindById(static_cast<uint16_t>(t.label));
     st->tracked.push_back({stamp, t.id, l ? l->name : std::to_string(t.label), t.Box()});
-    for (MapObject& m : map->mutable_objects())
-      if (m.id == t.object_id) m.track_id = t.id;
+    for (MapObject& m : map->mutable_objects()) {
+      if (m.id != t.object_id) continue;
+      m.track_id = t.id;
+      const Eigen::Vector3d d = t.Box().center - m.box.center;
+      const Eigen::Vector2d local = Eigen::Rotation2Dd(-m.box.yaw) * d.head<2>();
+      const Eigen::Vector3d beyond = (Eigen::Vector3d(local.x(), local.y(), d.z()).cwiseAbs() - m.box.size / 2)
+                                         .cwiseMax(0.0);
+      double& out = st->outside_m[m.id];
+      out = std::max(out, beyond.norm());
+    }
   }
   timings->Add("track", track_watch.ElapsedMs());
   return Status::Ok();
@@ -209,14 +219,8 @@ std::array<uint8_t, 3> MapObjectsColor(int64_t id) {
 }
 
 // objects.json records of the objects kept (observed at least min_observations times).
-io::ObjectMapFile MapObjectsRecords(const MapObjectsOptions& o, const ObjectMap& map, const BoxTracker& tracker,
+io::ObjectMapFile MapObjectsRecords(const MapObjectsOptions& o, const ObjectMap& map,
                                     const MapObjectsState& st, std::vector<const MapObject*>* kept) {
-  std::map<int64_t, double> displacement;  // object id -> largest track displacement
-  auto note = [&](const Track& t) {
-    if (t.object_id != 0) displacement[t.object_id] = std::max(displacement[t.object_id], t.max_displacement_m);
-  };
-  for (const Track& t : tracker.tracks()) note(t);
-  for (const Track& t : tracker.finished()) note(t);
   io::ObjectMapFile file;
   for (const MapObject& m : map.objects()) {
     if (m.observations < o.min_observations) continue;
@@ -239,8 +243,8 @@ io::ObjectMapFile MapObjectsRecords(const MapObjectsOptions& o, const ObjectMap&
     r.first_frame = st.frame_names[m.first_frame];
     r.last_frame = st.frame_names[m.last_frame];
     r.observations = m.observations;
-    const auto d = displacement.find(m.id);
-    r.dynamic = d != displacement.end() && d->second > o.dynamic_displacement_m;
+    const auto d = st.outside_m.find(m.id);
+    r.dynamic = d != st.outside_m.end() && d->second > o.dynamic_displacement_m;
     file.objects.push_back(std::move(r));
   }
   return file;
@@ -329,7 +333,7 @@ Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& o) {
   summary.objects_removed = st.removed;
   Stopwatch write_watch;
   std::vector<const MapObject*> kept;
-  io::ObjectMapFile file = MapObjectsRecords(o, map, tracker, st, &kept);
+  io::ObjectMapFile file = MapObjectsRecords(o, map, st, &kept);
   summary.objects = file.objects.size();
   for (const auto& r : file.objects) summary.dynamic_objects += r.dynamic;
   summary.tracks = tracker.finished().size();

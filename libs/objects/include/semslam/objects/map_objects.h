@@ -42,8 +42,9 @@ struct MapObjectsOptions {
   ObservationOptions observation;
   ObjectMapOptions map;
   TrackerOptions tracker;
-  // An object is dynamic when its track's filtered centre moved more than this from where the
-  // track was confirmed.
+  // An object is dynamic when a track that followed it had its filtered centre more than this
+  // outside the object's (accumulated) box: a static object's per-frame boxes are parts of its
+  // cloud and stay inside, however partial the views.
   double dynamic_displacement_m = 0.3;
   // objects.json and the PLYs list objects observed at least this often.
   int min_observations = 2;
