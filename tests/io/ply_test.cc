@@ -80,7 +80,9 @@ TEST(Ply, LineSetWritesEdgesAndReadsBackItsVertices) {
     ASSERT_TRUE(text.ok());
     EXPECT_NE(text->find("element edge 3\nproperty int vertex1\nproperty int vertex2\nend_header\n"),
               std::string::npos);
-    if (enc == PlyEncoding::kAscii) EXPECT_NE(text->find("\n0 1\n1 2\n7 0\n"), std::string::npos);
+    if (enc == PlyEncoding::kAscii) {
+      EXPECT_NE(text->find("\n0 1\n1 2\n7 0\n"), std::string::npos);
+    }
     auto back = ReadPly(dir / "l.ply");
     ASSERT_TRUE(back.ok()) << back.status().ToString();
     ExpectSame(mesh, *back);
