@@ -3,8 +3,12 @@
 # method, recursive Bayes class distributions, gravity-aligned boxes, an AB3DMOT-style Kalman box
 # tracker, and RunMapObjects (the map_objects tool's library call). PCL and nanoflann stay in the
 # .cc files (PRIVATE).
-find_package(PCL REQUIRED COMPONENTS common filters kdtree search)
-find_package(nanoflann REQUIRED)
+find_package(PCL QUIET COMPONENTS common filters kdtree search)
+find_package(nanoflann QUIET)
+if(NOT PCL_FOUND OR NOT nanoflann_FOUND)
+  message(STATUS "objects: PCL (libpcl-dev) or nanoflann (libnanoflann-dev) not found; libs/objects and map_objects skipped")
+  return()
+endif()
 semslam_add_library(objects
   SOURCES src/observation.cc src/box_fit.cc src/association.cc src/object_map.cc src/tracker.cc
           src/map_objects.cc
