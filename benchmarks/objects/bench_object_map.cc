@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <unordered_set>
 
 #include <Eigen/Geometry>
 
 #include "semslam/objects/association.h"
+#include "semslam/objects/box_fit.h"
 #include "semslam/objects/object_map.h"
 
 namespace {
@@ -115,5 +117,42 @@ int main(int argc, char** argv) {
   std::printf("peer (static kd-tree rebuilt per matched object, scoring only):   %.2f ms per keyframe\n",
               peer_ms / keyframes);
   std::printf("ratio peer / ours: %.2f\n", peer_ms / ours_ms);
+  // Where a merge's time goes, on one object (88k points) and one observation, 10 times.
+  {
+    const MapObject& m = map.objects()[0];
+    ObjectObservation o;
+    OrientedBox3 b = boxes[0];
+    b.center += Eigen::Vector3d(0.002, 0.001, 0);
+    o.points = BenchFaces(b, 0.005, 2);
+    double hash_ms = 0, add_ms = 0, hull_ms = 0, score_ms = 0;
+    for (int r = 0; r < 10; ++r) {
+      std::unordered_set<int64_t> voxels = m.voxels;
+      PointIndex index(m.points);
+      auto t0 = std::chrono::steady_clock::now();
+      std::vector<Eigen::Vector3f> fresh;
+      for (const auto& p : o.points) {
+        const int64_t kx = static_cast<int64_t>(std::floor(p.x() / 0.005)) + (1 << 20);
+        const int64_t ky = static_cast<int64_t>(std::floor(p.y() / 0.005)) + (1 << 20);
+        const int64_t kz = static_cast<int64_t>(std::floor(p.z() / 0.005)) + (1 << 20);
+        if (voxels.insert((kx << 42) | (ky << 21) | kz).second) fresh.push_back(p);
+      }
+      hash_ms += BenchMs(t0);
+      t0 = std::chrono::steady_clock::now();
+      index.Add(fresh);
+      add_ms += BenchMs(t0);
+      t0 = std::chrono::steady_clock::now();
+      std::vector<Eigen::Vector2d> xy = m.hull;
+      for (const auto& p : fresh) xy.emplace_back(p.x(), p.y());
+      const auto hull = ConvexHull2d(std::move(xy));
+      hull_ms += BenchMs(t0);
+      t0 = std::chrono::steady_clock::now();
+      const double s = OverlapScore(index, o.points, 0.02, 1000);
+      score_ms += BenchMs(t0);
+      if (hull.empty() || s < 0) return 1;
+      if (r == 0) std::printf("merge of %zu points, %zu in new voxels:\n", o.points.size(), fresh.size());
+    }
+    std::printf("  voxel-hash inserts %.2f ms, kd-tree Add %.2f ms, hull %.2f ms, S (1000 points) %.2f ms\n",
+                hash_ms / 10, add_ms / 10, hull_ms / 10, score_ms / 10);
+  }
   return 0;
 }
