@@ -58,3 +58,14 @@ if(TARGET semslam::occupancy_pipeline)
     PRIVATE nlohmann_json::nlohmann_json)
   semslam_set_warnings(semslam_pipeline_octree)
 endif()
+
+# map_objects' controller: its own target (as fuse_octree's) so that only map_objects links
+# semslam::objects and through it PCL; the other tools' batches do not see libs/objects.
+if(TARGET semslam::objects)
+  add_library(semslam_pipeline_objects src/map_objects_tool.cc src/options_json_objects.cc src/options_codec_objects.cc)
+  add_library(semslam::pipeline_objects ALIAS semslam_pipeline_objects)
+  target_link_libraries(semslam_pipeline_objects PUBLIC semslam::pipeline semslam::objects
+    PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+  semslam_set_warnings(semslam_pipeline_objects)
+  semslam_set_unity(semslam_pipeline_objects)
+endif()
