@@ -77,6 +77,13 @@ class IndoorBuilder {
   }
 
  private:
+  // The yaw of object `id`'s own frame (its box, SceneObject::yaw) from the pose it was built in.
+  void SetYaw(uint32_t id, const Rigid3d& pose) {
+    const Eigen::Matrix3d r = pose.rotation.toRotationMatrix();
+    scene_.objects[id - 1].yaw = std::atan2(r(1, 0), r(0, 0));
+  }
+  void SetYaw(uint32_t id, double yaw) { SetYaw(id, Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ())), Vector3d::Zero())); }
+
   FaceTag Tag(uint16_t label, uint32_t instance, const Material& m) {
     Material mm = m;
     mm.seed = static_cast<uint32_t>(rng_.Next());
@@ -147,6 +154,7 @@ class IndoorBuilder {
   // Wall plane split on a grid of the openings' edges; cells inside openings are left out.
   void BuildWall(int w) {
     const uint32_t id = AddObject(&scene_, L::kWall, "wall");
+    SetYaw(id, walls_[w].yaw);
     if (wall_mat_.pattern != Pattern::kPlaster || wall_color_set_ == false) {
       wall_mat_ = Mat(Pattern::kPlaster, Jitter(rng_, Pick(rng_, {{0.8f, 0.76f, 0.66f}, {0.62f, 0.7f, 0.75f}, {0.72f, 0.78f, 0.65f}, {0.82f, 0.7f, 0.62f}}), 0.04),
                       {0.4f, 0.4f, 0.4f}, ts_, 0.42);
@@ -194,6 +202,7 @@ class IndoorBuilder {
       const Rigid3d wall_frame(Eigen::Quaterniond(Eigen::AngleAxisd(wl.yaw, Vector3d::UnitZ())), Vector3d::Zero());
       if (op.door) {
         const uint32_t id = AddObject(&scene_, L::kDoor, "door");
+        SetYaw(id, wl.yaw);
         const FaceTag dt = Tag(L::kDoor, id, Mat(Pattern::kWood, Jitter(rng_, Pick(rng_, {{0.6f, 0.45f, 0.3f}, {0.85f, 0.85f, 0.82f}, {0.4f, 0.3f, 0.22f}}), 0.05), {0.3f, 0.22f, 0.15f}, ts_, 0.4));
         // Threshold (floor class) and the door panel at the back of the reveal.
         AddQuad(&scene_, WallPoint(w, op.u0, 0), WallPoint(w, op.u1, 0), WallPoint(w, op.u1, 0, r), WallPoint(w, op.u0, 0, r), FaceTag{wt.material, L::kFloor, 1});
@@ -205,6 +214,7 @@ class IndoorBuilder {
                                (WallPoint(w, op.u0 - 0.2, 0)).head<2>().cwiseMax((WallPoint(w, op.u1 + 0.2, 0) + 1.0 * wl.inward).head<2>())};
       } else {
         const uint32_t id = AddObject(&scene_, L::kWindow, "window");
+        SetYaw(id, wl.yaw);
         const FaceTag pane = Tag(L::kWindow, id, Mat(Pattern::kOutdoor, Jitter(rng_, {0.5f, 0.5f, 0.55f}, 0.05), {0.95f, 0.85f, 0.5f}, 0.06, 0.4));
         const FaceTag frame = Tag(L::kWindow, id, Mat(Pattern::kMetal, Jitter(rng_, {0.9f, 0.9f, 0.9f}, 0.04), {0.5f, 0.5f, 0.5f}, ts_, 0.2));
         AddQuad(&scene_, WallPoint(w, op.u0, op.z0, r), WallPoint(w, op.u1, op.z0, r), WallPoint(w, op.u1, op.z1, r), WallPoint(w, op.u0, op.z1, r), pane);
@@ -307,6 +317,7 @@ class IndoorBuilder {
     if (s == 0) return;
     const double ws = w * s, ds = d * s;
     const uint32_t id = AddObject(&scene_, L::kBed, "bed");
+    SetYaw(id, p.world_from_local);
     const FaceTag frame = Tag(L::kBed, id, Wood()), sheet = Tag(L::kBed, id, Fabric()), pillow = Tag(L::kBed, id, Fabric());
     LocalBox(p.world_from_local, Vector3d(0, 0, 0.15), Vector3d(ws / 2, ds / 2, 0.15), frame);
     LocalBox(p.world_from_local, Vector3d(0.03, 0, 0.3 + (h - 0.3) / 2), Vector3d(ws / 2 - 0.05, ds / 2 - 0.03, (h - 0.3) / 2), sheet);
@@ -321,6 +332,7 @@ class IndoorBuilder {
     if (s == 0) return;
     const double ws = w * s, ds = d * s;
     const uint32_t id = AddObject(&scene_, L::kSofa, "sofa");
+    SetYaw(id, p.world_from_local);
     const FaceTag body = Tag(L::kSofa, id, Fabric());
     Material cm = scene_.materials[body.material];
     cm.base = Jitter(rng_, cm.base, 0.04);
@@ -350,6 +362,7 @@ class IndoorBuilder {
     if (s == 0) return;
     const double ws = w * s;
     const uint32_t id = AddObject(&scene_, L::kShelf, "shelf");
+    SetYaw(id, p.world_from_local);
     const FaceTag t = Tag(L::kShelf, id, Wood());
     const double th = 0.02;
     LocalBox(p.world_from_local, Vector3d(-ws / 2 + th, 0, h / 2), Vector3d(th, d / 2, h / 2), t);
@@ -370,6 +383,7 @@ class IndoorBuilder {
           x += 0.11;
         } else {
           const uint32_t bid = AddObject(&scene_, L::kOtherObject, "books");
+          SetYaw(bid, p.world_from_local);
           const FaceTag bt = Tag(L::kOtherObject, bid, Mat(Pattern::kFabric, Jitter(rng_, Pick(rng_, kFabrics), 0.15), {0.9f, 0.9f, 0.85f}, ts_ * 0.5, 0.5));
           const int n = rng_.UniformInt(3, 7);
           for (int i = 0; i < n && x < ws / 2 - 0.06; ++i) {
@@ -385,6 +399,7 @@ class IndoorBuilder {
 
   void Monitor(const Rigid3d& pose_on_surface, double width, uint16_t label) {
     const uint32_t id = AddObject(&scene_, label, "tv_monitor");
+    SetYaw(id, pose_on_surface);
     const FaceTag body = Tag(label, id, Mat(Pattern::kMetal, Jitter(rng_, {0.12f, 0.12f, 0.13f}, 0.03), {0.3f, 0.3f, 0.3f}, ts_, 0.3));
     const FaceTag screen = Tag(label, id, Mat(Pattern::kScreen, Jitter(rng_, {0.05f, 0.05f, 0.08f}, 0.03), {0.5f, 0.5f, 0.5f}, ts_ * 0.75, 0.5));
     const double h = width * 0.58;
@@ -406,6 +421,7 @@ class IndoorBuilder {
     if (s == 0) return;
     const double ws = w * s;
     const uint32_t id = AddObject(&scene_, L::kCabinet, "cabinet");
+    SetYaw(id, p.world_from_local);
     const FaceTag t = Tag(L::kCabinet, id, Wood());
     const FaceTag handle = Tag(L::kCabinet, id, Mat(Pattern::kMetal, {0.75f, 0.75f, 0.78f}, {0.4f, 0.4f, 0.4f}, ts_, 0.2));
     LocalBox(p.world_from_local, Vector3d(0, 0, h / 2), Vector3d(ws / 2, d / 2, h / 2), t);
@@ -434,6 +450,7 @@ class IndoorBuilder {
     const double tws = tw * s, tds = td * s;
     const Rigid3d table_pose = p.world_from_local * Rigid3d(Eigen::Quaterniond::Identity(), Vector3d(0, -gd * s / 2 + tds / 2, 0));
     const uint32_t id = AddObject(&scene_, L::kTable, "table");
+    SetYaw(id, table_pose);
     const FaceTag t = Tag(L::kTable, id, Wood());
     LocalBox(table_pose, Vector3d(0, 0, th - 0.02), Vector3d(tws / 2, tds / 2, 0.02), t);
     for (int i = 0; i < 4; ++i)
@@ -452,6 +469,7 @@ class IndoorBuilder {
       const FaceTag ct = Tag(L::kChair, cid, chair_m), st = Tag(L::kChair, cid, seat_m);
       const Rigid3d cp = table_pose * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(chair_offsets[i][2] + rng_.Uniform(-0.2, 0.2), Vector3d::UnitZ())),
                                               Vector3d(chair_offsets[i][0], chair_offsets[i][1], 0));
+      SetYaw(cid, cp);
       Chair(cp, ct, st);
     }
   }
@@ -463,6 +481,7 @@ class IndoorBuilder {
     const double s = PlaceScaled(size, size, h, 0.05, rng_.Bernoulli(0.7), &p);
     if (s == 0) return;
     const uint32_t id = AddObject(&scene_, L::kPlant, "plant");
+    SetYaw(id, p.world_from_local);
     const FaceTag pot = Tag(L::kPlant, id, Mat(Pattern::kPlaster, Jitter(rng_, {0.6f, 0.35f, 0.25f}, 0.06), {0.3f, 0.2f, 0.1f}, ts_, 0.35));
     const FaceTag leaves = Tag(L::kPlant, id, Mat(Pattern::kFoliage, Jitter(rng_, {0.2f, 0.5f, 0.2f}, 0.06), {0.1f, 0.3f, 0.08f}, ts_ * 0.75, 0.5));
     const Vector3d base = p.world_from_local.translation;
@@ -483,6 +502,7 @@ class IndoorBuilder {
     const double s = PlaceScaled(0.55, 0.35, height, 0.3, rng_.Bernoulli(0.5), &p);
     if (s == 0) return;
     const uint32_t id = AddObject(&scene_, L::kPerson, "person");
+    SetYaw(id, p.world_from_local);
     const FaceTag legs = Tag(L::kPerson, id, Mat(Pattern::kFabric, Jitter(rng_, Pick(rng_, {{0.15f, 0.2f, 0.4f}, {0.2f, 0.2f, 0.2f}, {0.5f, 0.45f, 0.35f}}), 0.05), {0.1f, 0.1f, 0.1f}, ts_ * 0.5, 0.45));
     const FaceTag shirt = Tag(L::kPerson, id, Fabric());
     const FaceTag skin = Tag(L::kPerson, id, Mat(Pattern::kFabric, Jitter(rng_, Pick(rng_, {{0.85f, 0.68f, 0.55f}, {0.6f, 0.42f, 0.3f}, {0.4f, 0.28f, 0.2f}}), 0.03), {0.3f, 0.2f, 0.15f}, ts_ * 0.5, 0.25));
@@ -515,6 +535,7 @@ class IndoorBuilder {
       if (!ok) continue;
       pictures_.push_back({w, u});
       const uint32_t id = AddObject(&scene_, L::kPicture, "picture");
+      SetYaw(id, walls_[w].yaw);
       const FaceTag frame = Tag(L::kPicture, id, Wood());
       const FaceTag art = Tag(L::kPicture, id, Mat(Pattern::kScreen, Jitter(rng_, {0.3f, 0.25f, 0.2f}, 0.1), {0.5f, 0.5f, 0.5f}, ts_ * 1.5, 0.6));
       const Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(walls_[w].yaw, Vector3d::UnitZ())), WallPoint(w, u, z) + 0.015 * walls_[w].inward);
@@ -531,6 +552,7 @@ class IndoorBuilder {
     const double w = rng_.Uniform(0.3, 0.6), d = rng_.Uniform(0.3, 0.5), h = rng_.Uniform(0.25, 0.5);
     if (PlaceScaled(w, d, h, 0.05, false, &p) == 0) return;
     const uint32_t id = AddObject(&scene_, L::kOtherObject, "box");
+    SetYaw(id, p.world_from_local);
     const FaceTag t = Tag(L::kOtherObject, id, Mat(Pattern::kFabric, Jitter(rng_, {0.65f, 0.5f, 0.35f}, 0.08), {0.3f, 0.25f, 0.15f}, ts_, 0.45));
     LocalBox(p.world_from_local, Vector3d(0, 0, h / 2), Vector3d(w / 2, d / 2, h / 2), t);
   }

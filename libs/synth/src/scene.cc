@@ -116,13 +116,30 @@ void AddEllipsoid(Scene* scene, const Eigen::Vector3d& centre, const Eigen::Vect
 
 void UpdateBounds(Scene* scene) {
   scene->bounds.setEmpty();
-  for (auto& o : scene->objects) o.bounds.setEmpty();
+  // Per object: its vertices in its own yaw frame (local = Rz(-yaw) * world).
+  std::vector<Eigen::AlignedBox3d> local(scene->objects.size());
+  std::vector<Eigen::Matrix3d> local_from_world(scene->objects.size());
+  for (size_t k = 0; k < scene->objects.size(); ++k) {
+    scene->objects[k].bounds.setEmpty();
+    local[k].setEmpty();
+    local_from_world[k] = Eigen::AngleAxisd(-scene->objects[k].yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  }
   for (size_t f = 0; f < scene->faces.size(); ++f) {
     const uint32_t inst = scene->face_instances[f];
     for (uint32_t v : scene->faces[f]) {
       scene->bounds.extend(scene->vertices[v]);
-      if (inst >= 1 && inst <= scene->objects.size()) scene->objects[inst - 1].bounds.extend(scene->vertices[v]);
+      if (inst < 1 || inst > scene->objects.size()) continue;
+      scene->objects[inst - 1].bounds.extend(scene->vertices[v]);
+      local[inst - 1].extend(local_from_world[inst - 1] * scene->vertices[v]);
     }
+  }
+  for (size_t k = 0; k < scene->objects.size(); ++k) {
+    SceneObject& o = scene->objects[k];
+    o.box = OrientedBox3{};
+    o.box.yaw = o.yaw;
+    if (local[k].isEmpty()) continue;
+    o.box.center = local_from_world[k].transpose() * local[k].center();
+    o.box.size = local[k].sizes();
   }
 }
 

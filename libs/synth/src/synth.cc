@@ -28,6 +28,7 @@
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/synth/renderer.h"
+#include "synth_objects.h"
 
 namespace semslam::synth {
 namespace fs = std::filesystem;
@@ -378,6 +379,7 @@ struct FrameContext {
   const Renderer& renderer;
   const RenderCamera& rcam;
   RenderOptions ropt;
+  std::vector<std::vector<uint32_t>>* instance_pixels;  // per frame (the object ground truth)
 };
 
 // Frame i: rendered (motion blur, colour and depth noise as configured) into *f and written as
@@ -411,17 +413,20 @@ Status SynthesizeFrame(const FrameContext& c, size_t i, RenderedFrame* frame, do
   SEMSLAM_RETURN_IF_ERROR(io::WriteDepthPng(dir / "depth" / name, depth, c.s.depth_units_per_metre));
   SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(dir / "labels" / name, f.labels));
   SEMSLAM_RETURN_IF_ERROR(io::WriteLabelPng(dir / "instances" / name, f.instances));
+  (*c.instance_pixels)[i] = internal::CountInstancePixels(f.instances, c.s.scene.objects.size());
   if (o.scene == SceneKind::kTerrain)
     SEMSLAM_RETURN_IF_ERROR(io::WriteFloatPfm(dir / "depth_exact" / (StampName(t) + ".pfm"), depth));
   return Status::Ok();
 }
 
 // Every frame, in parallel; stops at the first error or when the progress callback cancels.
-// Returns the render time of each frame.
-Expected<std::vector<double>> SynthesizeFrames(const SynthOptions& o, const SynthSetup& s) {
+// Returns the render time of each frame; *instance_pixels gets each frame's pixels per instance.
+Expected<std::vector<double>> SynthesizeFrames(const SynthOptions& o, const SynthSetup& s,
+                                               std::vector<std::vector<uint32_t>>* instance_pixels) {
   const Renderer renderer(s.scene);
   const RenderCamera rcam(s.camera);
-  FrameContext context{o, s, renderer, rcam, RenderOptions()};
+  instance_pixels->assign(s.frame_stamps_ns.size(), {});
+  FrameContext context{o, s, renderer, rcam, RenderOptions(), instance_pixels};
   context.ropt.incidence = o.depth_noise.enabled;
   Progress progress("synth frames", s.frame_stamps_ns.size(), o.progress ? o.progress : SilentProgress());
   std::atomic<bool> stop{false};
@@ -474,14 +479,16 @@ json MetadataJson(const SynthOptions& o, const SynthSetup& s, const SynthSummary
   j["options"] = OptionsJson(o);
   json objs = json::array();
   for (const auto& ob : s.scene.objects)
-    objs.push_back({{"instance", ob.instance}, {"label", ob.label}, {"name", ob.name}, {"bounds", BoxJson(ob.bounds)}});
+    objs.push_back({{"instance", ob.instance}, {"label", ob.label}, {"name", ob.name}, {"bounds", BoxJson(ob.bounds)},
+                    {"yaw", ob.yaw}});
   j["scene_summary"] = {{"triangles", sum.triangles}, {"objects", objs}, {"classes", sum.classes},
                         {"bounds", BoxJson(s.scene.bounds)}, {"free_space", BoxJson(s.scene.free_space)},
                         {"path_length_m", sum.path_length_m}, {"duration_s", sum.duration_s}};
   json files = {{"rgb", "rgb.txt"}, {"depth", "depth.txt"}, {"groundtruth", "groundtruth.txt"},
                 {"labels", "labels/"}, {"instances", "instances/"}, {"imu", "imu.csv"},
                 {"imu_groundtruth", "imu_groundtruth.csv"}, {"mesh", "scene_mesh.ply"}, {"label_set", "labels.csv"},
-                {"calibration", "calibration.yaml"}};
+                {"calibration", "calibration.yaml"}, {"gt_objects", "gt_objects.json"},
+                {"gt_tracks", "gt_tracks.txt"}};
   if (terrain) files["depth_exact"] = "depth_exact/";
   if (terrain && o.geo_reference) files["geo"] = "geo.json";
   j["files"] = files;
@@ -502,7 +509,10 @@ Expected<SynthSummary> RunSynth(const SynthOptions& o) {
   Trajectory gt;
   SynthesizedImu imu;
   SEMSLAM_RETURN_IF_ERROR(WriteStaticFiles(o, s, labels, &gt, &imu));
-  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<double> render_ms, SynthesizeFrames(o, s));
+  std::vector<std::vector<uint32_t>> instance_pixels;
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<double> render_ms, SynthesizeFrames(o, s, &instance_pixels));
+  SEMSLAM_RETURN_IF_ERROR(internal::WriteObjectGroundTruth(dir, s.scene, labels, s.frame_stamps_ns, instance_pixels,
+                                                           internal::GroundTruthMinPixels(s.camera)));
 
   // Summary and the layout marker, last.
   SynthSummary sum;

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "semslam/core/box3.h"
 #include "semslam/core/mesh.h"
 #include "semslam/core/rigid3.h"
 
@@ -45,6 +46,11 @@ struct SceneObject {
   uint16_t label = 0;     // semslam::indoor class id
   std::string name;       // e.g. "chair"
   Eigen::AlignedBox3d bounds;
+  // Yaw (radians about +z) of the object's own frame, as its builder placed it (0 for objects
+  // built axis-aligned). UpdateBounds sets `box`: the gravity-aligned box of all its faces'
+  // vertices in that frame (every part of a table or chair), centre and extents in the world.
+  double yaw = 0;
+  OrientedBox3 box;
 };
 
 struct Scene {
@@ -94,7 +100,7 @@ void AddCylinder(Scene* scene, const Eigen::Vector3d& base_centre, double radius
 void AddEllipsoid(Scene* scene, const Eigen::Vector3d& centre, const Eigen::Vector3d& radii, int rings,
                   int segments, const FaceTag& tag);
 
-// Recomputes Scene::bounds and every object's bounds from the faces.
+// Recomputes Scene::bounds and every object's bounds and oriented box from the faces.
 void UpdateBounds(Scene* scene);
 
 // Scene as a semslam Mesh (float vertices). Primitives never share vertices, so every vertex has
