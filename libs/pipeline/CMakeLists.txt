@@ -28,8 +28,12 @@ semslam_add_library(pipeline
     src/mvs_depth_tool.cc
     src/segment_tool.cc
     src/vio_tool.cc
+    src/eval_objects_tool.cc
+    src/options_json_objects.cc
+    src/options_codec_objects.cc
   PUBLIC_DEPS semslam::core semslam::io semslam::datasets semslam::synth semslam::mapping_pipeline semslam::mvs_pipeline semslam::segmentation
-              semslam::vio semslam::eval_trajectory semslam::eval_reconstruction semslam::io_image
+              semslam::vio semslam::eval_trajectory semslam::eval_reconstruction semslam::eval_objects
+              semslam::io_image
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(semslam_pipeline PRIVATE SEMSLAM_VERSION="${PROJECT_VERSION}")
 # Unity batches by tool (SEMSLAM_UNITY): an archive member is one batch, so each batch holds what
@@ -45,6 +49,7 @@ semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping
 semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)
 semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec_vio)
+semslam_unity_group(semslam_pipeline eval_objects eval_objects_tool options_json_objects options_codec_objects)
 
 # fuse_octree's controller: its own target so that only fuse_octree links OctoMap
 # (semslam::occupancy_pipeline, built when liboctomap-dev is installed).

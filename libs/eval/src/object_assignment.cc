@@ -59,8 +59,9 @@ std::vector<int> MinCostAssignment(const std::vector<std::vector<double>>& cost,
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c)
       if (allowed[r][c]) max_allowed = std::max(max_allowed, std::abs(cost[r][c]));
-  // Above the sum of any assignment's allowed costs, so one more allowed pair always wins.
-  const double forbidden = (max_allowed + 1.0) * (std::min(rows, cols) + 1);
+  // An assignment with one more allowed pair is cheaper whatever its allowed costs: with k + 1 <=
+  // min(rows, cols) allowed pairs against k, the difference is at least forbidden - (2k + 1) M.
+  const double forbidden = (max_allowed + 1.0) * (2.0 * std::min(rows, cols) + 1.0);
   const bool transpose = rows > cols;
   const int n = transpose ? cols : rows, m = transpose ? rows : cols;
   std::vector<std::vector<double>> a(n, std::vector<double>(m));

@@ -29,6 +29,7 @@
 #include "semslam/datasets/frame_source.h"
 #include "semslam/eval/alignment.h"
 #include "semslam/eval/association.h"
+#include "semslam/eval/object_eval.h"
 #include "semslam/eval/reconstruction_align.h"
 #include "semslam/eval/reconstruction_eval.h"
 #include "semslam/eval/reconstruction_metrics.h"
@@ -177,6 +178,12 @@ SEMSLAM_JSON_DECLARE(LabelMapping);
 SEMSLAM_JSON_DECLARE(ReconstructionEvalOptions);
 SEMSLAM_JSON_DECLARE(EvalCompletenessOptions);
 void to_json(nlohmann::json& j, const EvalCompletenessSummary& s);
+
+// eval_objects (options_json_objects.cc).
+SEMSLAM_JSON_DECLARE(ObjectDetectionOptions);
+SEMSLAM_JSON_DECLARE(TrackingOptions);
+SEMSLAM_JSON_DECLARE(EvalObjectsOptions);
+void to_json(nlohmann::json& j, const EvalObjectsSummary& s);
 
 }  // namespace semslam::eval
 

@@ -11,6 +11,7 @@
 
 #include "semslam/core/status.h"
 #include "semslam/datasets/dataset_ops.h"
+#include "semslam/eval/object_eval.h"
 #include "semslam/eval/reconstruction_eval.h"
 #include "semslam/eval/trajectory_report.h"
 #include "semslam/mapping/fuse_tsdf.h"
@@ -33,6 +34,7 @@ SEMSLAM_PIPELINE_OPTIONS_CODEC(vio::VioRunOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(eval::EvalAteOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(eval::CompareOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(eval::EvalCompletenessOptions)
+SEMSLAM_PIPELINE_OPTIONS_CODEC(eval::EvalObjectsOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::OpenOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::SummaryOptions)
 SEMSLAM_PIPELINE_OPTIONS_CODEC(datasets::ConvertOptions)
