@@ -2,6 +2,7 @@
 // oriented box is the tight box of all its parts in its own yaw frame, gt_objects.json and
 // gt_tracks.txt hold those boxes, and a frame's tracks are the objects with enough pixels in
 // instances/.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -109,6 +110,71 @@ TEST(SynthObjects, GroundTruthFilesFollowTheInstances) {
     EXPECT_EQ(b.class_name, by_id[b.track_id].class_name);
   }
   EXPECT_EQ(written, expected);
+}
+
+TEST(SynthObjects, MovingObjectsMoveAndTheirTracksFollow) {
+  const fs::path dir = testing::ScratchDir() / "seq";
+  SynthOptions o = ObjectsTestOptions(dir);
+  o.frames = 10;
+  o.seed = 8;  // the walking box is in view in 6 of the 10 frames (the pushed chair in none)
+  o.dynamic_objects = 2;
+  ASSERT_TRUE(RunSynth(o).ok());
+  auto setup = PrepareSynth(o);
+  ASSERT_TRUE(setup.ok());
+  ASSERT_EQ(setup->moving.size(), 2u);
+  auto tracks = io::ReadTracksTxt(dir / "gt_tracks.txt");
+  ASSERT_TRUE(tracks.ok()) << tracks.status().ToString();
+  std::map<uint32_t, const MovingObject*> movers;
+  for (const MovingObject& m : setup->moving) movers[m.instance] = &m;
+  const Camera& cam = setup->camera;
+  std::map<uint32_t, std::vector<Eigen::Vector3d>> seen_centres;  // box centres of frames with pixels
+  for (const int64_t t : setup->frame_stamps_ns) {
+    const std::string name = StampName(t) + ".png";
+    auto inst = io::ReadLabelPng(dir / "instances" / name);
+    auto depth = io::ReadRawDepthPng(dir / "depth" / name);
+    ASSERT_TRUE(inst.ok() && depth.ok());
+    const Rigid3d world_from_cam = setup->WorldFromCam(t);
+    const double u = setup->SequenceFraction(t);
+    for (const auto& [id, m] : movers) {
+      const OrientedBox3 box = m->BoxAt(u);
+      const Eigen::Matrix3d box_from_world = Eigen::AngleAxisd(-box.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      int pixels = 0;
+      for (int y = 0; y < inst->height(); ++y)
+        for (int x = 0; x < inst->width(); ++x) {
+          if (inst->at(x, y) != id) continue;
+          const double z = depth->at(x, y) / 5000.0;
+          ASSERT_GT(z, 0);
+          const Eigen::Vector3d p = world_from_cam * Eigen::Vector3d((x - cam.cx) / cam.fx * z, (y - cam.cy) / cam.fy * z, z);
+          const Eigen::Vector3d local = box_from_world * (p - box.center);
+          // On the object at its pose of this frame (depth quantized to 0.2 mm).
+          EXPECT_LE((local.cwiseAbs() - 0.5 * box.size).maxCoeff(), 2e-3) << m->local.faces.size();
+          ++pixels;
+        }
+      if (pixels > 0) seen_centres[id].push_back(box.center);
+    }
+  }
+  ASSERT_GE(seen_centres[setup->moving[0].instance].size(), 2u) << "the walking box is in view in two frames";
+  for (const auto& [id, centres] : seen_centres)
+    if (centres.size() > 1) {
+      // The walking box returns to its start at the last frame: the farthest pair of its poses.
+      double moved = 0;
+      for (const Eigen::Vector3d& a : centres)
+        for (const Eigen::Vector3d& c : centres) moved = std::max(moved, (a - c).norm());
+      EXPECT_GT(moved, 0.05) << "instance " << id;
+    }
+  // gt_tracks.txt follows the moving boxes frame by frame.
+  int moving_lines = 0;
+  for (const io::TrackedBox& b : *tracks) {
+    const auto it = movers.find(static_cast<uint32_t>(b.track_id));
+    if (it == movers.end()) continue;
+    const int64_t t_ns = std::llround(b.stamp_s * 1e6) * 1000;
+    EXPECT_LT((b.box.center - it->second->BoxAt(setup->SequenceFraction(t_ns)).center).norm(), 1e-4);
+    ++moving_lines;
+  }
+  EXPECT_GT(moving_lines, 0);
+  auto gt = io::ReadObjectMapJson(dir / "gt_objects.json");
+  ASSERT_TRUE(gt.ok());
+  for (const io::MapObjectRecord& r : gt->objects) EXPECT_EQ(r.dynamic, movers.count(static_cast<uint32_t>(r.id)) > 0);
 }
 
 }  // namespace

@@ -82,6 +82,9 @@ Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int
   cmd->add_flag("--color_noise", o.color_noise.enabled, "Gaussian colour noise");
   cmd->add_option("--color_noise_sigma", o.color_noise.sigma, "colour noise sigma (8-bit units)")->capture_default_str();
   cmd->add_flag("--motion_blur", o.motion_blur, "average renders over the exposure time (colour only)");
+  cmd->add_option("--dynamic_objects", o.dynamic_objects,
+                  "indoor moving objects: 1 = a walking person-sized box, 2 = also a pushed chair (gt_tracks.txt)")
+      ->capture_default_str();
   cmd->add_option("--exposure_s", o.exposure_s, "exposure time for motion blur (s)")->capture_default_str();
   cmd->add_option("--depth_units_per_metre", o.depth_units_per_metre, "depth PNG units per metre (0: 5000 indoor, 200 terrain)")
       ->capture_default_str();

@@ -65,6 +65,7 @@ void to_json(nlohmann::json& j, const SynthOptions& o) {
        {"depth_noise", o.depth_noise},
        {"color_noise", o.color_noise},
        {"motion_blur", {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}}},
+       {"dynamic_objects", o.dynamic_objects},
        {"indoor", o.indoor},
        {"terrain", o.terrain},
        {"geo_reference", o.geo_reference},
@@ -97,6 +98,7 @@ void from_json(const nlohmann::json& j, SynthOptions& o) {
   blur.at("enabled").get_to(o.motion_blur);
   blur.at("exposure_s").get_to(o.exposure_s);
   blur.at("samples").get_to(o.blur_samples);
+  j.at("dynamic_objects").get_to(o.dynamic_objects);
   j.at("indoor").get_to(o.indoor);
   j.at("terrain").get_to(o.terrain);
   j.at("geo_reference").get_to(o.geo_reference);

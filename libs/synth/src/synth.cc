@@ -86,6 +86,7 @@ json OptionsJson(const SynthOptions& o) {
                       {"min_range_m", d.min_range_m},     {"max_range_m", d.max_range_m}};
   j["color_noise"] = {{"enabled", o.color_noise.enabled}, {"sigma", o.color_noise.sigma}};
   j["motion_blur"] = {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}};
+  j["dynamic_objects"] = o.dynamic_objects;
   j["indoor"] = {{"min_room_size_m", o.indoor.min_room_size_m}, {"max_room_size_m", o.indoor.max_room_size_m},
                  {"min_height_m", o.indoor.min_height_m},       {"max_height_m", o.indoor.max_height_m},
                  {"furniture_ring_m", o.indoor.furniture_ring_m}, {"windows", o.indoor.windows},
@@ -267,6 +268,9 @@ Status SynthOptions::Check() const {
   if (depth_units_per_metre < 0) return InvalidArgument("depth_units_per_metre must be >= 0 (0 = automatic)");
   if (!(speed_scale > 0 && speed_scale <= 10)) return InvalidArgument("speed_scale must be in (0, 10]");
   if (blur_samples < 1 || blur_samples > 64) return InvalidArgument("blur_samples must be in [1, 64]");
+  if (dynamic_objects < 0 || dynamic_objects > 2) return InvalidArgument("--dynamic_objects must be 0, 1 or 2");
+  if (dynamic_objects > 0 && scene != SceneKind::kIndoor)
+    return InvalidArgument("--dynamic_objects moves indoor objects; the terrain scene has none");
   if (!(exposure_s > 0 && exposure_s < 1)) return InvalidArgument("exposure_s must be in (0, 1)");
   if (!(origin_lat_deg >= -90 && origin_lat_deg <= 90 && origin_lon_deg >= -180 && origin_lon_deg <= 360))
     return InvalidArgument("geo origin latitude must be in [-90, 90] and longitude in [-180, 360]");
@@ -288,6 +292,78 @@ Status SynthOptions::Check() const {
 }
 
 Rigid3d SynthSetup::WorldFromCam(int64_t t_ns) const { return spline.Evaluate(t_ns).world_from_body * imu_from_cam; }
+
+double SynthSetup::SequenceFraction(int64_t t_ns) const {
+  const int64_t span = frame_stamps_ns.back() - frame_stamps_ns.front();
+  return span > 0 ? static_cast<double>(t_ns - frame_stamps_ns.front()) / static_cast<double>(span) : 0.0;
+}
+
+Rigid3d MovingObject::WorldFromObject(double u) const {
+  const double s = back_and_forth ? 1.0 - std::abs(2.0 * u - 1.0) : u;
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), from + s * (to - from));
+}
+
+OrientedBox3 MovingObject::BoxAt(double u) const {
+  OrientedBox3 b;
+  b.center = WorldFromObject(u) * local.bounds.center();
+  b.size = local.bounds.sizes();
+  b.yaw = yaw;
+  return b;
+}
+
+namespace {
+
+// The moving objects of SynthOptions::dynamic_objects, added to the scene as objects without
+// faces (their faces are rendered per frame, moved).
+void AddMovingObjects(int count, SynthSetup* s) {
+  namespace L = semslam::indoor;
+  const Eigen::AlignedBox3d& free = s->scene.free_space;
+  const auto add = [&](uint16_t label, const std::string& name, const Material& m) -> MovingObject& {
+    MovingObject mo;
+    mo.instance = AddObject(&s->scene, label, name);
+    mo.local.light_dir_world = s->scene.light_dir_world;
+    mo.local.ambient = s->scene.ambient;
+    mo.local.materials.push_back(m);
+    s->moving.push_back(std::move(mo));
+    return s->moving.back();
+  };
+  Material fabric;
+  fabric.pattern = Pattern::kFabric;
+  fabric.base = {0.25f, 0.3f, 0.55f};
+  fabric.scale_m = 0.015f;
+  fabric.seed = 91;
+  MovingObject& person = add(L::kPerson, "person", fabric);
+  const FaceTag pt{0, L::kPerson, person.instance};
+  AddBox(&person.local, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.875)),
+         Eigen::Vector3d(0.25, 0.15, 0.875), pt);
+  person.from = Eigen::Vector3d(free.min().x() + 0.3, free.min().y() + 0.2, 0);
+  person.to = Eigen::Vector3d(free.max().x() - 0.3, free.min().y() + 0.2, 0);
+  person.back_and_forth = true;
+  if (count < 2) return;
+  Material wood;
+  wood.pattern = Pattern::kWood;
+  wood.base = {0.55f, 0.38f, 0.22f};
+  wood.accent = {0.25f, 0.17f, 0.1f};
+  wood.scale_m = 0.02f;
+  wood.seed = 92;
+  MovingObject& chair = add(L::kChair, "chair", wood);
+  const FaceTag ct{0, L::kChair, chair.instance};
+  const double sw = 0.44, sh = 0.45;
+  for (int i = 0; i < 4; ++i)
+    AddBox(&chair.local,
+           Rigid3d(Eigen::Quaterniond::Identity(),
+                   Eigen::Vector3d((i & 1 ? 1 : -1) * (sw / 2 - 0.03), (i & 2 ? 1 : -1) * (sw / 2 - 0.03), sh / 2)),
+           Eigen::Vector3d(0.02, 0.02, sh / 2), ct);
+  AddBox(&chair.local, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, sh + 0.025)),
+         Eigen::Vector3d(sw / 2, sw / 2, 0.025), ct);
+  AddBox(&chair.local, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, -sw / 2 + 0.02, sh + 0.45)),
+         Eigen::Vector3d(sw / 2, 0.02, 0.2), ct);
+  chair.from = Eigen::Vector3d(free.min().x() + 0.5, free.max().y() - 0.4, 0);
+  chair.to = chair.from + Eigen::Vector3d(1.0, 0, 0);
+  chair.yaw = 0.3;
+}
+
+}  // namespace
 
 Expected<SynthSetup> PrepareSynth(const SynthOptions& o) {
   SEMSLAM_RETURN_IF_ERROR(o.Check());
@@ -319,6 +395,17 @@ Expected<SynthSetup> PrepareSynth(const SynthOptions& o) {
   SEMSLAM_ASSIGN_OR_RETURN(s.spline, MakeTrajectory(s.scene, t));
   s.imu_from_cam = CameraMount(s.style, o.oblique_deg);
   s.imu_stamps_ns = ImuStamps(kFirstStampNs, s.frame_stamps_ns.front() - 100000000, s.frame_stamps_ns.back() + 100000000, o.imu.rate_hz);
+  if (o.dynamic_objects > 0) {
+    AddMovingObjects(o.dynamic_objects, &s);
+    for (MovingObject& m : s.moving) {
+      UpdateBounds(&m.local);
+      SceneObject& so = s.scene.objects[m.instance - 1];
+      so.yaw = m.yaw;
+      so.box = m.BoxAt(0);
+      for (const double u : {0.0, 0.5, 1.0})
+        for (const Eigen::Vector3d& v : m.local.vertices) so.bounds.extend(m.WorldFromObject(u) * v);
+    }
+  }
   return s;
 }
 
@@ -382,6 +469,39 @@ struct FrameContext {
   std::vector<std::vector<uint32_t>>* instance_pixels;  // per frame (the object ground truth)
 };
 
+// The moving objects at stamp t rendered on their own and drawn over `f` where they are nearer.
+void CompositeMovingObjects(const FrameContext& c, int64_t t, RenderedFrame* f) {
+  Scene moved;
+  moved.light_dir_world = c.s.scene.light_dir_world;
+  moved.ambient = c.s.scene.ambient;
+  const double u = c.s.SequenceFraction(t);
+  for (const MovingObject& m : c.s.moving) {
+    const Rigid3d pose = m.WorldFromObject(u);
+    const uint32_t v0 = static_cast<uint32_t>(moved.vertices.size());
+    const uint32_t m0 = static_cast<uint32_t>(moved.materials.size());
+    for (const Eigen::Vector3d& v : m.local.vertices) moved.vertices.push_back(pose * v);
+    for (const auto& face : m.local.faces) moved.faces.push_back({face[0] + v0, face[1] + v0, face[2] + v0});
+    moved.face_labels.insert(moved.face_labels.end(), m.local.face_labels.begin(), m.local.face_labels.end());
+    moved.face_instances.insert(moved.face_instances.end(), m.local.face_instances.begin(), m.local.face_instances.end());
+    for (const uint32_t fm : m.local.face_materials) moved.face_materials.push_back(fm + m0);
+    moved.materials.insert(moved.materials.end(), m.local.materials.begin(), m.local.materials.end());
+  }
+  UpdateBounds(&moved);
+  const Renderer renderer(moved);
+  const RenderedFrame g = renderer.Render(c.rcam, c.s.WorldFromCam(t), c.ropt);
+  for (int y = 0; y < f->depth.height(); ++y)
+    for (int x = 0; x < f->depth.width(); ++x) {
+      const float d = g.depth.at(x, y);
+      if (!(d > 0) || (f->depth.at(x, y) > 0 && f->depth.at(x, y) <= d)) continue;
+      f->depth.at(x, y) = d;
+      for (int k = 0; k < 3; ++k) f->color.at(x, y, k) = g.color.at(x, y, k);
+      f->labels.at(x, y) = g.labels.at(x, y);
+      f->instances.at(x, y) = g.instances.at(x, y);
+      f->faces.at(x, y) = kNoFace;
+      if (!g.cos_incidence.empty()) f->cos_incidence.at(x, y) = g.cos_incidence.at(x, y);
+    }
+}
+
 // Frame i: rendered (motion blur, colour and depth noise as configured) into *f and written as
 // rgb/, depth/, labels/, instances/ (and depth_exact/ for terrain); *render_ms gets the time before
 // the writes.
@@ -391,6 +511,7 @@ Status SynthesizeFrame(const FrameContext& c, size_t i, RenderedFrame* frame, do
   Stopwatch watch;
   RenderedFrame& f = *frame;
   c.renderer.RenderInto(c.rcam, c.s.WorldFromCam(t), c.ropt, &f);
+  if (!c.s.moving.empty()) CompositeMovingObjects(c, t, &f);
   if (o.motion_blur && o.blur_samples > 1) {
     std::vector<uint32_t> acc(f.color.buffer().size(), 0);
     RenderOptions copt;
@@ -511,8 +632,11 @@ Expected<SynthSummary> RunSynth(const SynthOptions& o) {
   SEMSLAM_RETURN_IF_ERROR(WriteStaticFiles(o, s, labels, &gt, &imu));
   std::vector<std::vector<uint32_t>> instance_pixels;
   SEMSLAM_ASSIGN_OR_RETURN(const std::vector<double> render_ms, SynthesizeFrames(o, s, &instance_pixels));
+  std::map<uint32_t, std::vector<OrientedBox3>> moving_boxes;
+  for (const MovingObject& m : s.moving)
+    for (const int64_t t : s.frame_stamps_ns) moving_boxes[m.instance].push_back(m.BoxAt(s.SequenceFraction(t)));
   SEMSLAM_RETURN_IF_ERROR(internal::WriteObjectGroundTruth(dir, s.scene, labels, s.frame_stamps_ns, instance_pixels,
-                                                           internal::GroundTruthMinPixels(s.camera)));
+                                                           internal::GroundTruthMinPixels(s.camera), moving_boxes));
 
   // Summary and the layout marker, last.
   SynthSummary sum;

@@ -39,7 +39,8 @@ std::vector<uint32_t> CountInstancePixels(const LabelImage& instances, size_t nu
 
 Status WriteObjectGroundTruth(const std::filesystem::path& dir, const Scene& scene, const LabelSet& labels,
                               const std::vector<int64_t>& stamps_ns,
-                              const std::vector<std::vector<uint32_t>>& pixels, int64_t min_pixels) {
+                              const std::vector<std::vector<uint32_t>>& pixels, int64_t min_pixels,
+                              const std::map<uint32_t, std::vector<OrientedBox3>>& moving) {
   io::ObjectMapFile map;
   std::vector<io::TrackedBox> tracks;
   std::vector<io::MapObjectRecord> records(scene.objects.size());
@@ -53,6 +54,7 @@ Status WriteObjectGroundTruth(const std::filesystem::path& dir, const Scene& sce
     r.score = 1.0;
     r.distribution = {{r.class_name, 1.0}};
     r.box = o.box;
+    r.dynamic = moving.count(o.instance) > 0;
   }
   for (size_t i = 0; i < stamps_ns.size(); ++i) {
     for (size_t k = 0; k < scene.objects.size(); ++k) {
@@ -61,11 +63,13 @@ Status WriteObjectGroundTruth(const std::filesystem::path& dir, const Scene& sce
       const int64_t n = pixels[i][o.instance];
       if (n < min_pixels) continue;
       io::MapObjectRecord& r = records[k];
-      if (r.observations == 0) r.first_frame = StampName(stamps_ns[i]);
+      const auto it = moving.find(o.instance);
+      const OrientedBox3& box = it != moving.end() ? it->second[i] : o.box;
+      if (r.observations == 0) r.first_frame = StampName(stamps_ns[i]), r.box = box;
       r.last_frame = StampName(stamps_ns[i]);
       ++r.observations;
       r.points += n;  // pixels over the frames it is visible in
-      tracks.push_back({static_cast<double>(stamps_ns[i]) * 1e-9, o.instance, r.class_name, o.box});
+      tracks.push_back({static_cast<double>(stamps_ns[i]) * 1e-9, o.instance, r.class_name, box});
     }
   }
   for (const io::MapObjectRecord& r : records)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include "semslam/core/camera.h"
@@ -28,9 +29,11 @@ std::vector<uint32_t> CountInstancePixels(const LabelImage& instances, size_t nu
 
 // gt_objects.json (objects visible in at least one frame) and gt_tracks.txt (per frame, one line
 // per visible object with its box), through io's object-map codec. pixels[i] = CountInstancePixels
-// of frame i.
+// of frame i; moving[instance][i] = a moving object's box at frame i (gt_objects.json: its box at
+// the first frame it is visible in, "dynamic": true).
 Status WriteObjectGroundTruth(const std::filesystem::path& dir, const Scene& scene, const LabelSet& labels,
                               const std::vector<int64_t>& stamps_ns,
-                              const std::vector<std::vector<uint32_t>>& pixels, int64_t min_pixels);
+                              const std::vector<std::vector<uint32_t>>& pixels, int64_t min_pixels,
+                              const std::map<uint32_t, std::vector<OrientedBox3>>& moving);
 
 }  // namespace semslam::synth::internal

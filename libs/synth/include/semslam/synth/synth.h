@@ -56,6 +56,10 @@ struct SynthOptions {
   bool motion_blur = false;        // average of blur_samples renders over the exposure (colour only)
   double exposure_s = 0.01;
   int blur_samples = 5;
+  // Indoor: moving objects rendered per frame (docs/synth.md "Moving objects"): 1 = a person-sized
+  // box walking along the free space's near edge and back, 2 = also a chair pushed 1 m along its
+  // far edge. Their per-frame boxes are in gt_tracks.txt.
+  int dynamic_objects = 0;
   IndoorSceneOptions indoor;
   TerrainSceneOptions terrain;
   bool geo_reference = false;      // terrain: WGS84 origin of the local ENU frame
@@ -68,8 +72,22 @@ struct SynthOptions {
 };
 
 // Everything the generator derives from the options before rendering (tests use it directly).
+// A moving object (SynthOptions::dynamic_objects): its faces in its own frame (origin on the
+// floor under its centre, x along `yaw`), moved along a straight floor path over the sequence.
+struct MovingObject {
+  uint32_t instance = 0;  // its SceneObject in SynthSetup::scene (which holds none of its faces)
+  Scene local;            // faces, labels, instances and materials in the object's frame
+  Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
+  double yaw = 0;
+  bool back_and_forth = false;  // from -> to -> from (walking), else from -> to (pushed)
+  // u in [0, 1]: the sequence's first to last frame.
+  Rigid3d WorldFromObject(double u) const;
+  OrientedBox3 BoxAt(double u) const;
+};
+
 struct SynthSetup {
   Scene scene;
+  std::vector<MovingObject> moving;
   PoseSpline spline;            // world_from_imu
   TrajectoryStyle style = TrajectoryStyle::kHandheld;
   Rigid3d imu_from_cam;
@@ -78,6 +96,7 @@ struct SynthSetup {
   std::vector<int64_t> frame_stamps_ns;  // 1 s + round(i * 1e6 / rate) us
   std::vector<int64_t> imu_stamps_ns;    // 200 Hz grid from 1 s, covering the frames +- 0.1 s
   Rigid3d WorldFromCam(int64_t t_ns) const;
+  double SequenceFraction(int64_t t_ns) const;  // 0 at the first frame, 1 at the last
 };
 Expected<SynthSetup> PrepareSynth(const SynthOptions& options);
 
