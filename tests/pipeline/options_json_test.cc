@@ -446,6 +446,20 @@ TEST(OptionsJson, EvalCompletenessRoundTrips) {
   ExpectEveryLeafRoundTrips(changed, {"/eval/rec_label_map/table"});
 }
 
+TEST(OptionsJson, EvalObjectsRoundTrips) {
+  eval::EvalObjectsOptions o;
+  ExpectRoundTrip(o);
+  o.est_path = "map/objects.json";
+  o.dataset = "seq";
+  o.detection.iou_thresholds = {0.3};
+  o.detection.classes = {"chair", "table"};
+  o.tracking.class_aware = false;
+  o.table_formats = {"md"};
+  ExpectRoundTrip(o);
+  ExpectEveryLeafRoundTrips(eval::EvalObjectsOptions{});
+  ExpectEveryLeafRoundTrips(o);
+}
+
 TEST(OptionsJson, DatasetRoundTrips) {
   ExpectRoundTrip(datasets::SummaryOptions{});
   ExpectRoundTrip(datasets::OpenOptions{});
