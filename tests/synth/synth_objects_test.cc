@@ -115,8 +115,11 @@ TEST(SynthObjects, GroundTruthFilesFollowTheInstances) {
 TEST(SynthObjects, MovingObjectsMoveAndTheirTracksFollow) {
   const fs::path dir = testing::ScratchDir() / "seq";
   SynthOptions o = ObjectsTestOptions(dir);
-  o.frames = 10;
-  o.seed = 8;  // the walking box is in view in 6 of the 10 frames (the pushed chair in none)
+  // Seed 1, 300 frames at 40 x 30: the walking box is in view in 34 frames, the pushed chair in 16.
+  o.frames = 300;
+  o.width = 40;
+  o.height = 30;
+  o.seed = 1;
   o.dynamic_objects = 2;
   ASSERT_TRUE(RunSynth(o).ok());
   auto setup = PrepareSynth(o);
@@ -154,6 +157,7 @@ TEST(SynthObjects, MovingObjectsMoveAndTheirTracksFollow) {
     }
   }
   ASSERT_GE(seen_centres[setup->moving[0].instance].size(), 2u) << "the walking box is in view in two frames";
+  ASSERT_GE(seen_centres[setup->moving[1].instance].size(), 2u) << "the pushed chair is in view in two frames";
   for (const auto& [id, centres] : seen_centres)
     if (centres.size() > 1) {
       // The walking box returns to its start at the last frame: the farthest pair of its poses.

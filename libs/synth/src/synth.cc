@@ -313,11 +313,45 @@ OrientedBox3 MovingObject::BoxAt(double u) const {
 
 namespace {
 
+// A straight floor path along one of the free space's four edges, `inset` inside it (negative:
+// outside), `margin` short of the edge's ends (length > 0: that long, centred on the edge).
+void MovingPathOnEdge(const Eigen::AlignedBox3d& free, int edge, double inset, double margin, double length,
+                      Eigen::Vector3d* from, Eigen::Vector3d* to) {
+  const Eigen::Vector3d lo = free.min(), hi = free.max();
+  const bool along_x = edge < 2;
+  const double fixed = edge == 0 ? lo.y() + inset : edge == 1 ? hi.y() - inset : edge == 2 ? lo.x() + inset : hi.x() - inset;
+  double a = (along_x ? lo.x() : lo.y()) + margin, b = (along_x ? hi.x() : hi.y()) - margin;
+  if (length > 0) {
+    const double mid = 0.5 * (a + b);
+    a = mid - 0.5 * length, b = mid + 0.5 * length;
+  }
+  *from = along_x ? Eigen::Vector3d(a, fixed, 0) : Eigen::Vector3d(fixed, a, 0);
+  *to = along_x ? Eigen::Vector3d(b, fixed, 0) : Eigen::Vector3d(fixed, b, 0);
+}
+
+// Puts `m` on the edge path (of `edges`) whose closest approach to the camera, frame by frame
+// at the same time, is largest (so the camera does not walk into it); returns the edge.
+int PlaceMovingPath(const SynthSetup& s, const std::vector<int>& edges, double inset, double margin, double length,
+                    MovingObject* m) {
+  int best_edge = edges.front();
+  double best = -1;
+  for (const int e : edges) {
+    MovingPathOnEdge(s.scene.free_space, e, inset, margin, length, &m->from, &m->to);
+    double closest = 1e9;
+    for (const int64_t t : s.frame_stamps_ns) {
+      const Eigen::Vector3d c = s.WorldFromCam(t).translation, p = m->WorldFromObject(s.SequenceFraction(t)).translation;
+      closest = std::min(closest, (c - p).head<2>().norm());
+    }
+    if (closest > best) best = closest, best_edge = e;
+  }
+  MovingPathOnEdge(s.scene.free_space, best_edge, inset, margin, length, &m->from, &m->to);
+  return best_edge;
+}
+
 // The moving objects of SynthOptions::dynamic_objects, added to the scene as objects without
 // faces (their faces are rendered per frame, moved).
 void AddMovingObjects(int count, SynthSetup* s) {
   namespace L = semslam::indoor;
-  const Eigen::AlignedBox3d& free = s->scene.free_space;
   const auto add = [&](uint16_t label, const std::string& name, const Material& m) -> MovingObject& {
     MovingObject mo;
     mo.instance = AddObject(&s->scene, label, name);
@@ -336,9 +370,8 @@ void AddMovingObjects(int count, SynthSetup* s) {
   const FaceTag pt{0, L::kPerson, person.instance};
   AddBox(&person.local, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.875)),
          Eigen::Vector3d(0.25, 0.15, 0.875), pt);
-  person.from = Eigen::Vector3d(free.min().x() + 0.3, free.min().y() + 0.2, 0);
-  person.to = Eigen::Vector3d(free.max().x() - 0.3, free.min().y() + 0.2, 0);
   person.back_and_forth = true;
+  const int person_edge = PlaceMovingPath(*s, {0, 1, 2, 3}, 0.2, 0.3, 0, &person);
   if (count < 2) return;
   Material wood;
   wood.pattern = Pattern::kWood;
@@ -358,9 +391,11 @@ void AddMovingObjects(int count, SynthSetup* s) {
          Eigen::Vector3d(sw / 2, sw / 2, 0.025), ct);
   AddBox(&chair.local, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, -sw / 2 + 0.02, sh + 0.45)),
          Eigen::Vector3d(sw / 2, 0.02, 0.2), ct);
-  chair.from = Eigen::Vector3d(free.min().x() + 0.5, free.max().y() - 0.4, 0);
-  chair.to = chair.from + Eigen::Vector3d(1.0, 0, 0);
   chair.yaw = 0.3;
+  std::vector<int> other_edges;
+  for (int e = 0; e < 4; ++e)
+    if (e != person_edge) other_edges.push_back(e);
+  PlaceMovingPath(*s, other_edges, 0.4, 0, 1.0, &chair);
 }
 
 }  // namespace
