@@ -4,6 +4,7 @@
 #include <functional>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "semslam/core/file_util.h"
@@ -42,6 +43,10 @@ Status VioRunOptions::Check() const {
     return InvalidArgument("--imu must be auto, on or off, got '" + imu + "'");
   if (pose_frame != "auto" && pose_frame != "color" && pose_frame != "depth")
     return InvalidArgument("pose_frame must be auto, color or depth, got '" + pose_frame + "'");
+  if (loop_closure != "on" && loop_closure != "off")
+    return InvalidArgument("--loop_closure must be on or off, got '" + loop_closure + "'");
+  SEMSLAM_RETURN_IF_ERROR(loop.Check());
+  SEMSLAM_RETURN_IF_ERROR(pose_graph.Check());
   return odometry.Check();
 }
 
@@ -235,7 +240,97 @@ Status SetupImu(const datasets::FrameSource& source, const VioRunOptions& option
   return Status::Ok();
 }
 
+// Loop closure over the run: the detector fed with tracked keyframes, then the pose graph.
+struct VioLoopClosure {
+  Vocabulary vocabulary;
+  std::unique_ptr<LoopDetector> detector;
+  std::vector<size_t> result_index;  // detector keyframe id -> index into the results
+  std::vector<LoopConstraint> loops;
+};
+
+Expected<std::unique_ptr<VioLoopClosure>> SetupLoopClosure(const VioRunOptions& options, const Camera& camera,
+                                                            VioSummary* summary) {
+  if (options.loop_closure != "on") return std::unique_ptr<VioLoopClosure>();
+  const std::filesystem::path file = options.vocabulary.empty() ? DefaultVocabularyPath() : options.vocabulary;
+  if (!std::filesystem::exists(file))
+    return NotFound(file.string() + ": vocabulary not found (--vocabulary FILE, or --loop_closure off; "
+                    "docs/tools/vio_run.md trains one)");
+  Stopwatch watch;
+  auto loop = std::make_unique<VioLoopClosure>();
+  SEMSLAM_ASSIGN_OR_RETURN(loop->vocabulary, Vocabulary::Load(file));
+  summary->vocabulary_load_ms = watch.ElapsedSeconds() * 1e3;
+  summary->vocabulary = file.string();
+  summary->vocabulary_words = loop->vocabulary.num_words();
+  summary->loop_closure = true;
+  loop->detector = std::make_unique<LoopDetector>(&loop->vocabulary, options.loop, camera);
+  return loop;
+}
+
+bool VioTracked(TrackingState s) {
+  return s == TrackingState::kTracking || s == TrackingState::kReinitialized || s == TrackingState::kInertial;
+}
+
+// One tracked keyframe into the detector (its ORB features from the frame's grey image and depth).
+void FeedLoopClosure(const FrameResult& r, size_t result_index, const FrameInputs& in, const Camera& camera,
+                     const VioRunOptions& options, VioLoopClosure* loop, VioSummary* summary) {
+  if (loop == nullptr || !r.is_keyframe || !VioTracked(r.state)) return;
+  Stopwatch watch;
+  LoopFeatures features =
+      ExtractLoopFeatures(in.gray, in.depth, camera, options.loop.orb, in.mask.empty() ? nullptr : &in.mask);
+  summary->loop_features_ms += watch.ElapsedSeconds() * 1e3;
+  loop->result_index.push_back(result_index);
+  if (auto accepted = loop->detector->AddKeyframe(r.t_ns, std::move(features))) loop->loops.push_back(*accepted);
+}
+
+// Pose graph over the detector's keyframes; every frame takes the correction of the last graph
+// keyframe at or before it. Returns each accepted loop's query-keyframe correction.
+Expected<std::vector<Rigid3d>> CloseLoops(VioLoopClosure* loop, const VioRunOptions& options,
+                                          std::vector<Rigid3d>* poses, VioSummary* summary) {
+  summary->loop_stats = loop->detector->stats();
+  std::vector<Rigid3d> corrections(loop->loops.size(), Rigid3d::Identity());
+  if (loop->loops.empty()) return corrections;
+  std::vector<Rigid3d> keyframes;
+  for (size_t i : loop->result_index) keyframes.push_back((*poses)[i]);
+  std::optional<Eigen::Vector3d> gravity;
+  if (summary->imu_initialization.initialized) gravity = summary->imu_initialization.result.gravity_world;
+  Stopwatch watch;
+  SEMSLAM_ASSIGN_OR_RETURN(PoseGraphResult graph, OptimizePoseGraph(keyframes, loop->loops, gravity, options.pose_graph));
+  summary->pose_graph_ms = watch.ElapsedSeconds() * 1e3;
+  summary->pose_graph_iterations = graph.iterations;
+  summary->pose_graph_4dof = gravity.has_value();
+  std::vector<Rigid3d> kf_correction(keyframes.size());
+  for (size_t k = 0; k < keyframes.size(); ++k)
+    kf_correction[k] = graph.world_from_keyframe[k] * keyframes[k].Inverse();
+  size_t k = 0;
+  for (size_t f = 0; f < poses->size(); ++f) {
+    while (k < loop->result_index.size() && loop->result_index[k] <= f) ++k;
+    if (k > 0) (*poses)[f] = kf_correction[k - 1] * (*poses)[f];
+  }
+  for (size_t l = 0; l < loop->loops.size(); ++l) corrections[l] = kf_correction[loop->loops[l].query];
+  return corrections;
+}
+
+// loops.txt: one accepted loop a line (docs/tools/vio_run.md).
+Status WriteLoops(const std::filesystem::path& file, const VioLoopClosure* loop,
+                  const std::vector<FrameResult>& results, const std::vector<Rigid3d>& corrections) {
+  return AtomicWrite(file, [&](std::ostream& os) {
+    os << "# query_t match_t query_index match_index inliers score correction_m correction_deg\n";
+    if (loop == nullptr) return Status::Ok();
+    for (size_t l = 0; l < loop->loops.size(); ++l) {
+      const LoopConstraint& c = loop->loops[l];
+      const FrameResult& q = results[loop->result_index[c.query]];
+      const FrameResult& m = results[loop->result_index[c.match]];
+      const double deg = Eigen::AngleAxisd(corrections[l].rotation).angle() * 180.0 / M_PI;
+      os << FormatNsAsSeconds(q.t_ns, 6) << ' ' << FormatNsAsSeconds(m.t_ns, 6) << ' ' << q.index << ' ' << m.index
+         << ' ' << c.inliers << ' ' << c.score << ' ' << corrections[l].translation.norm() << ' ' << deg << '\n';
+    }
+    return Status::Ok();
+  });
+}
+
 }  // namespace
+
+std::filesystem::path DefaultVocabularyPath() { return SEMSLAM_VIO_DEFAULT_VOCABULARY; }
 
 Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   VioRunOptions options = input_options;
@@ -263,6 +358,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
 
   RgbdOdometry odometry(options.odometry, depth_setup.camera);
   SEMSLAM_RETURN_IF_ERROR(SetupImu(*source, options, &odometry, &summary));
+  SEMSLAM_ASSIGN_OR_RETURN(std::unique_ptr<VioLoopClosure> loop, SetupLoopClosure(options, depth_setup.camera, &summary));
   std::vector<FrameResult> results;
   results.reserve(n);
   datasets::ReadOptions read;
@@ -281,13 +377,20 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
     if (r.is_keyframe) timings.Add("backend", r.backend_ms);
     timings.Add("total", r.frontend_ms + r.tracking_ms + r.backend_ms);
     results.push_back(r);
+    FeedLoopClosure(r, results.size() - 1, in, depth_setup.camera, options, loop.get(), &summary);
     if (!progress.Step()) return Status(StatusCode::kCancelled, "vio: cancelled");
   }
   SEMSLAM_RETURN_IF_ERROR(Summarize(results, timings, options, &summary));
   summary.imu_initialization = odometry.imu_initialization();
   if (summary.imu_initialization.initialized)
     summary.imu_initialization_time_s = 1e-9 * static_cast<double>(summary.imu_initialization.t_ns - results.front().t_ns);
-  SEMSLAM_RETURN_IF_ERROR(WriteOutputs(results, odometry.FinalPoses(), depth_setup.depth_frame, options, summary));
+  std::vector<Rigid3d> poses = odometry.FinalPoses();
+  std::vector<Rigid3d> corrections;
+  if (loop) {
+    SEMSLAM_ASSIGN_OR_RETURN(corrections, CloseLoops(loop.get(), options, &poses, &summary));
+  }
+  SEMSLAM_RETURN_IF_ERROR(WriteLoops(options.out_dir / "loops.txt", loop.get(), results, corrections));
+  SEMSLAM_RETURN_IF_ERROR(WriteOutputs(results, std::move(poses), depth_setup.depth_frame, options, summary));
   return summary;
 }
 

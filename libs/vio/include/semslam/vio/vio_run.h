@@ -11,6 +11,7 @@
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
+#include "semslam/vio/loop_closure.h"
 #include "semslam/vio/odometry.h"
 
 namespace semslam::vio {
@@ -66,6 +67,14 @@ struct VioRunOptions {
   // them (calibration.yaml / sensor.yaml), else odometry.imu.preintegration.noise; the extrinsic and
   // time offset are the dataset's (identity and 0 where it gives none).
   std::string imu = "off";  // off (default until VIO is no worse than VO everywhere), auto, on
+  // Loop closure (loop_closure.h): "on" (default) or "off". On: every tracked keyframe's ORB
+  // features query the keyframe database; accepted loops and the odometry's keyframe chain form a
+  // pose graph optimized after the run (4-DoF when the IMU initialization gave gravity, else
+  // 6-DoF); trajectory.txt is then the loop-closed estimate, odometry.txt stays the causal one.
+  std::string loop_closure = "on";
+  std::filesystem::path vocabulary;  // empty: the shipped configs/vio/vocabulary.bin
+  LoopDetectorOptions loop;          // config sections "loop" and "loop_orb" (loop.orb)
+  PoseGraphOptions pose_graph;
   OdometryOptions odometry;
   ProgressCallback progress;         // null = silent
   Status Check() const;
@@ -93,7 +102,36 @@ struct VioSummary {
   bool imu_used = false;             // visual-inertial mode requested and IMU samples present
   ImuInitializationInfo imu_initialization;
   double imu_initialization_time_s = 0;  // from the first frame to the initialization (when it passed)
+  // Loop closure (run.json "results.loop_closure").
+  bool loop_closure = false;
+  std::string vocabulary;            // the file loaded
+  size_t vocabulary_words = 0;
+  double vocabulary_load_ms = 0;
+  LoopQueryStats loop_stats;         // queries, candidates, verified, accepted, rejected, ms totals
+  double loop_features_ms = 0;       // ORB extraction, all keyframes
+  double pose_graph_ms = 0;
+  int pose_graph_iterations = 0;
+  bool pose_graph_4dof = false;
 };
+
+// The vocabulary file RunVio loads when VioRunOptions::vocabulary is empty.
+std::filesystem::path DefaultVocabularyPath();
+
+// `vio_run --train_vocabulary OUT`: ORB descriptors of every `stride`-th frame of each dataset
+// (the project's own synthetic scenes, docs/tools/vio_run.md) -> Vocabulary::Train -> OUT.
+struct VocabularyTrainingOptions {
+  std::vector<std::filesystem::path> datasets;
+  std::filesystem::path out;
+  size_t stride = 5;
+  OrbExtractionOptions orb;
+  VocabularyOptions vocabulary;
+  Status Check() const;
+};
+struct VocabularyTrainingSummary {
+  size_t images = 0, descriptors = 0, words = 0, nodes = 0, bytes = 0;
+  double seconds = 0;
+};
+Expected<VocabularyTrainingSummary> TrainVocabularyFromDatasets(const VocabularyTrainingOptions& options);
 
 // Writes out_dir/trajectory.txt (TUM, one pose per input frame, world_from_cam; the final estimate),
 // odometry.txt (the causal estimate: each frame's pose when it was tracked), keyframes.txt,
