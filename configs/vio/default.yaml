@@ -18,6 +18,8 @@ depth_noise_source: auto      # auto (noise_free_* model on datasets declaring n
 noise_free_sigma0_m: 0.0003
 noise_free_k_per_m: 0.0002
 imu: off                      # off | auto (visual-inertial when the dataset has IMU) | on; docs/tools/vio_run.md
+loop_closure: on              # on | off: keyframe loop detection + pose graph after the run (trajectory.txt loop-closed)
+vocabulary: ""                # empty: configs/vio/vocabulary.bin (vio_run --train_vocabulary makes one)
 tracker:
   detector: fast              # fast | shi_tomasi | orb
   max_features: 300
@@ -60,3 +62,32 @@ keyframe:
   max_interval_frames: 10
   min_parallax_interval_frames: 1  # parallax rule only N+ frames after the last keyframe (1: VINS as is; 2: faster, less accurate)
   compensate_rotation: false  # parallax after removing the tracked rotation (fewer keyframes, faster, less accurate here)
+loop:                         # loop detection (DBoW2-style; picked on synthetic sequences, docs/tools/vio_run.md)
+  min_keyframe_gap: 30        # candidates at least this many keyframes ...
+  min_time_gap_s: 10.0        # ... and seconds older than the query
+  min_normalized_score: 0.3   # BoW score / score against the previous keyframe
+  min_prior_score: 0.005
+  max_candidates: 5
+  consistency_queries: 2      # consecutive queries with candidates within consistency_window keyframes
+  consistency_window: 4
+  match_ratio: 0.8
+  max_match_distance: 64
+  ransac_reprojection_px: 3.0
+  ransac_iterations: 200
+  min_inliers: 30             # PnP RANSAC inliers to accept a loop
+  min_inlier_ratio: 0.3
+  depth_agreement_m: 0.02     # 3D check with the query's depth: within 2 cm + 2 % of depth ...
+  depth_agreement_rel: 0.02
+  min_depth_agreement: 0.7    # ... at 70 % of the inliers with depth
+loop_orb:                     # ORB features of keyframes (loop detection and vocabulary training)
+  max_features: 500
+  pyramid_levels: 8
+  scale_factor: 1.2
+  fast_threshold: 20
+pose_graph:                   # sigmas per edge (odometry between consecutive keyframes, loops)
+  odometry_sigma_m: 0.01
+  odometry_sigma_rad: 0.005
+  loop_sigma_m: 0.01
+  loop_sigma_rad: 0.005
+  loop_huber: 1.0
+  max_iterations: 50

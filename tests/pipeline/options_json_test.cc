@@ -679,7 +679,12 @@ TEST(SummaryJson, VioKeysAreRunJsonResults) {
                                               "pose_frame", "depth_noise_model", "layout", "frontend_ms",
                                               "tracking_ms", "backend_ms", "total_ms", "mean_features",
                                               "mean_inliers", "frames_with_mask", "inertial_frames",
-                                              "imu_used", "imu_initialization"}));
+                                              "imu_used", "imu_initialization", "loop_closure"}));
+  EXPECT_EQ(KeysOf(j.at("loop_closure")),
+            (std::set<std::string>{"enabled", "vocabulary", "vocabulary_words", "vocabulary_load_ms", "queries",
+                                   "candidates", "verified", "accepted", "rejected", "features_ms_per_keyframe",
+                                   "query_ms_per_keyframe", "verify_ms_total", "pose_graph_ms",
+                                   "pose_graph_iterations", "pose_graph_dof"}));
   EXPECT_EQ(KeysOf(j.at("imu_initialization")),
             (std::set<std::string>{"initialized", "attempts", "frame_index", "time_s", "last_failure", "gravity_world",
                                    "gyro_bias", "rotation_deg", "accel_std_m_s2", "unconstrained_gravity_m_s2"}));

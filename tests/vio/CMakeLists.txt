@@ -27,3 +27,6 @@ endif()
 if(TARGET semslam_eval_trajectory AND TARGET semslam_synth)
   semslam_add_test(vio_inertial_test SOURCES inertial_sequence_test.cc DEPS semslam::vio semslam::synth semslam::eval_trajectory semslam::io semslam::io_image)
 endif()
+# Loop closure: vocabulary I/O, database retrieval and loop detection on rendered views (the
+# shipped configs/vio/vocabulary.bin), the pose graph on a drifting chain.
+semslam_add_test(vio_loop_closure_test SOURCES loop_closure_test.cc DEPS semslam::vio)

@@ -145,6 +145,8 @@ SEMSLAM_JSON_DECLARE(PoseEstimatorOptions);
 SEMSLAM_JSON_DECLARE(SlidingWindowOptions);
 SEMSLAM_JSON_DECLARE(KeyframeOptions);
 SEMSLAM_JSON_DECLARE(OdometryOptions);
+SEMSLAM_JSON_DECLARE(OrbExtractionOptions);
+SEMSLAM_JSON_DECLARE(PoseGraphOptions);
 SEMSLAM_JSON_DECLARE(VioRunOptions);  // the configs/vio/default.yaml layout (see the definition)
 void to_json(nlohmann::json& j, const VioSummary& s);
 

@@ -1,6 +1,7 @@
 // to/from JSON of libs/vio's options (vio_run) and its summary.
 #include "options_json.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace semslam::vio {
@@ -19,9 +20,51 @@ SEMSLAM_JSON_DEFINE_FIELDS(SlidingWindowOptions, window_size, reprojection_sigma
                            depth_noise, max_iterations, marginalize, outlier_threshold_px)
 SEMSLAM_JSON_DEFINE_FIELDS(KeyframeOptions, min_parallax_px, parallax_focal_px, min_tracked_landmarks,
                            max_interval_frames, min_parallax_interval_frames, compensate_rotation)
+SEMSLAM_JSON_DEFINE_FIELDS(OrbExtractionOptions, max_features, pyramid_levels, scale_factor, fast_threshold)
+SEMSLAM_JSON_DEFINE_FIELDS(PoseGraphOptions, odometry_sigma_m, odometry_sigma_rad, loop_sigma_m, loop_sigma_rad,
+                           loop_huber, max_iterations)
 SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, min_init_features, seed)
 
 namespace {
+
+// LoopDetectorOptions without its orb member (the config's "loop" section; orb is "loop_orb").
+nlohmann::json LoopDetectorJson(const LoopDetectorOptions& o) {
+  return {{"min_keyframe_gap", o.min_keyframe_gap},
+          {"min_time_gap_s", o.min_time_gap_s},
+          {"min_normalized_score", o.min_normalized_score},
+          {"min_prior_score", o.min_prior_score},
+          {"max_candidates", o.max_candidates},
+          {"consistency_queries", o.consistency_queries},
+          {"consistency_window", o.consistency_window},
+          {"match_ratio", o.match_ratio},
+          {"max_match_distance", o.max_match_distance},
+          {"ransac_reprojection_px", o.ransac_reprojection_px},
+          {"ransac_iterations", o.ransac_iterations},
+          {"min_inliers", o.min_inliers},
+          {"min_inlier_ratio", o.min_inlier_ratio},
+          {"depth_agreement_m", o.depth_agreement_m},
+          {"depth_agreement_rel", o.depth_agreement_rel},
+          {"min_depth_agreement", o.min_depth_agreement}};
+}
+
+void LoopDetectorFromJson(const nlohmann::json& j, LoopDetectorOptions* o) {
+  j.at("min_keyframe_gap").get_to(o->min_keyframe_gap);
+  j.at("min_time_gap_s").get_to(o->min_time_gap_s);
+  j.at("min_normalized_score").get_to(o->min_normalized_score);
+  j.at("min_prior_score").get_to(o->min_prior_score);
+  j.at("max_candidates").get_to(o->max_candidates);
+  j.at("consistency_queries").get_to(o->consistency_queries);
+  j.at("consistency_window").get_to(o->consistency_window);
+  j.at("match_ratio").get_to(o->match_ratio);
+  j.at("max_match_distance").get_to(o->max_match_distance);
+  j.at("ransac_reprojection_px").get_to(o->ransac_reprojection_px);
+  j.at("ransac_iterations").get_to(o->ransac_iterations);
+  j.at("min_inliers").get_to(o->min_inliers);
+  j.at("min_inlier_ratio").get_to(o->min_inlier_ratio);
+  j.at("depth_agreement_m").get_to(o->depth_agreement_m);
+  j.at("depth_agreement_rel").get_to(o->depth_agreement_rel);
+  j.at("min_depth_agreement").get_to(o->min_depth_agreement);
+}
 
 // The odometry sections of the config layout, each OdometryOptions' member of the same name.
 constexpr const char* kOdometrySections[] = {"tracker", "depth", "pose", "window", "keyframe"};
@@ -92,7 +135,12 @@ void to_json(nlohmann::json& j, const VioRunOptions& o) {
        {"depth_noise_source", o.depth_noise_source},
        {"noise_free_sigma0_m", o.noise_free_sigma0_m},
        {"noise_free_k_per_m", o.noise_free_k_per_m},
-       {"imu", o.imu}};
+       {"imu", o.imu},
+       {"loop_closure", o.loop_closure},
+       {"vocabulary", o.vocabulary},
+       {"loop", LoopDetectorJson(o.loop)},
+       {"loop_orb", o.loop.orb},
+       {"pose_graph", o.pose_graph}};
   const nlohmann::json odometry = o.odometry;
   for (const char* section : kOdometrySections) j[section] = odometry.at(section);
   j["pose"].erase("depth_noise");
@@ -127,6 +175,11 @@ void from_json(const nlohmann::json& j, VioRunOptions& o) {
   j.at("noise_free_sigma0_m").get_to(o.noise_free_sigma0_m);
   j.at("noise_free_k_per_m").get_to(o.noise_free_k_per_m);
   j.at("imu").get_to(o.imu);
+  j.at("loop_closure").get_to(o.loop_closure);
+  j.at("vocabulary").get_to(o.vocabulary);
+  LoopDetectorFromJson(j.at("loop"), &o.loop);
+  j.at("loop_orb").get_to(o.loop.orb);
+  j.at("pose_graph").get_to(o.pose_graph);
   const nlohmann::json odometry = {{"tracker", j.at("tracker")},
                                    {"depth", j.at("depth")},
                                    {"pose", WithSharedDepthNoise(j, "pose")},
@@ -165,6 +218,27 @@ nlohmann::json VioImuInitializationJson(const VioSummary& s) {
           {"unconstrained_gravity_m_s2", r.unconstrained_gravity_m_s2}};
 }
 
+// run.json "results.loop_closure": vocabulary, detector counts and times, pose graph.
+nlohmann::json VioLoopClosureJson(const VioSummary& s) {
+  const LoopQueryStats& l = s.loop_stats;
+  const double keyframes = static_cast<double>(std::max<size_t>(1, l.queries + 1));
+  return {{"enabled", s.loop_closure},
+          {"vocabulary", s.vocabulary},
+          {"vocabulary_words", s.vocabulary_words},
+          {"vocabulary_load_ms", s.vocabulary_load_ms},
+          {"queries", l.queries},
+          {"candidates", l.candidates},
+          {"verified", l.verified},
+          {"accepted", l.accepted},
+          {"rejected", l.rejected},
+          {"features_ms_per_keyframe", s.loop_features_ms / keyframes},
+          {"query_ms_per_keyframe", l.query_ms_total / keyframes},
+          {"verify_ms_total", l.verify_ms_total},
+          {"pose_graph_ms", s.pose_graph_ms},
+          {"pose_graph_iterations", s.pose_graph_iterations},
+          {"pose_graph_dof", s.pose_graph_4dof ? 4 : 6}};
+}
+
 }  // namespace
 
 // The keys of VioSummary::ToJson (run.json "results" of vio_run); its timing objects
@@ -193,7 +267,8 @@ void to_json(nlohmann::json& j, const VioSummary& s) {
        {"frames_with_mask", s.frames_with_mask},
        {"inertial_frames", s.inertial_frames},
        {"imu_used", s.imu_used},
-       {"imu_initialization", VioImuInitializationJson(s)}};
+       {"imu_initialization", VioImuInitializationJson(s)},
+       {"loop_closure", VioLoopClosureJson(s)}};
 }
 
 }  // namespace semslam::vio

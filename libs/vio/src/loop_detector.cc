@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -38,6 +39,10 @@ Status LoopDetectorOptions::Check() const {
   if (min_inliers < 6) return InvalidArgument("loop_closure min_inliers must be >= 6");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1))
     return InvalidArgument("loop_closure min_inlier_ratio must be in [0, 1]");
+  if (!(depth_agreement_m >= 0 && depth_agreement_rel >= 0))
+    return InvalidArgument("loop_closure depth_agreement_m / depth_agreement_rel must be >= 0");
+  if (!(min_depth_agreement >= 0 && min_depth_agreement <= 1))
+    return InvalidArgument("loop_closure min_depth_agreement must be in [0, 1]");
   return Status::Ok();
 }
 
@@ -101,6 +106,41 @@ std::vector<KeyframeDatabase::Result> KeyframeDatabase::Query(const BowVector& b
                     [](const Result& a, const Result& b) { return a.score > b.score || (a.score == b.score && a.id < b.id); });
   results.resize(keep);
   return results;
+}
+
+namespace {
+
+bool LoopPointsAgree(const Rigid3d& query_from_match, const Eigen::Vector3d& match_point,
+                     const Eigen::Vector3d& query_point, const LoopDetectorOptions& o) {
+  return (query_from_match * match_point - query_point).norm() <= o.depth_agreement_m + o.depth_agreement_rel * query_point.z();
+}
+
+}  // namespace
+
+Rigid3d RefineLoopPoseWithDepth(const LoopFeatures& q, const LoopFeatures& m, const std::vector<size_t>& query_of,
+                                const std::vector<size_t>& match_of, const std::vector<int>& inliers,
+                                const Rigid3d& pnp, const Camera& camera, const LoopDetectorOptions& o) {
+  std::vector<int> pairs;
+  for (int idx : inliers) {
+    const Eigen::Vector3d& qp = q.points[query_of[idx]];
+    if (std::isfinite(qp.z()) && LoopPointsAgree(pnp, m.points[match_of[idx]], qp, o)) pairs.push_back(idx);
+  }
+  if (pairs.size() < 6) return pnp;
+  Eigen::Matrix3Xd src(3, pairs.size()), dst(3, pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    src.col(k) = m.points[match_of[pairs[k]]];
+    dst.col(k) = q.points[query_of[pairs[k]]];
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(src, dst, false);
+  const Rigid3d aligned = Rigid3d::FromMatrix(t);
+  int within = 0;
+  for (int idx : inliers) {
+    const Eigen::Vector3d p = aligned * m.points[match_of[idx]];
+    if (!(p.z() > 0)) continue;
+    const Eigen::Vector2d uv(camera.fx * p.x() / p.z() + camera.cx, camera.fy * p.y() / p.z() + camera.cy);
+    if ((uv - q.pixels[query_of[idx]].cast<double>()).norm() <= o.ransac_reprojection_px) ++within;
+  }
+  return within >= o.min_inliers ? aligned : pnp;
 }
 
 LoopDetector::LoopDetector(const Vocabulary* vocabulary, const LoopDetectorOptions& options, const Camera& camera)
@@ -197,6 +237,11 @@ std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) c
   if (!ok || static_cast<int>(inliers.size()) < options_.min_inliers ||
       inliers.size() < options_.min_inlier_ratio * object.size())
     return std::nullopt;
+  // Least-squares refinement on the inliers (EPnP's estimate from the inlier set is linear).
+  std::vector<cv::Point3f> inlier_object;
+  std::vector<cv::Point2f> inlier_image;
+  for (int idx : inliers) inlier_object.push_back(object[idx]), inlier_image.push_back(image[idx]);
+  cv::solvePnPRefineLM(inlier_object, inlier_image, k, cv::noArray(), rvec, tvec);
   cv::Matx33d r;
   cv::Rodrigues(rvec, r);
   Eigen::Matrix3d rot;
@@ -204,22 +249,27 @@ std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) c
     for (int b = 0; b < 3; ++b) rot(a, b) = r(a, b);
   const Rigid3d query_from_match(Eigen::Quaterniond(rot).normalized(),
                                  Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
-  // The query's own depth must agree with the matched points where it has depth.
+  // The query's own depth must agree: the matched point moved into the query camera lies within
+  // depth_agreement_m + depth_agreement_rel z of the query's back-projected point, at
+  // min_depth_agreement of the inliers that have depth on both sides.
   int with_depth = 0, agree = 0;
   for (int idx : inliers) {
     const Eigen::Vector3d& qp = q.points[query_of[idx]];
     if (!std::isfinite(qp.z())) continue;
     ++with_depth;
-    const double z = (query_from_match * m.points[match_of[idx]]).z();
-    if (std::abs(z - qp.z()) <= 0.05 * qp.z() + 0.03) ++agree;
+    const Eigen::Vector3d predicted = query_from_match * m.points[match_of[idx]];
+    if ((predicted - qp).norm() <= options_.depth_agreement_m + options_.depth_agreement_rel * qp.z()) ++agree;
   }
-  if (2 * agree < with_depth) return std::nullopt;
+  if (agree < options_.min_depth_agreement * with_depth) return std::nullopt;
+  // With depth on both sides the 3D-3D alignment of the agreeing inliers (Umeyama, no scale) is
+  // better conditioned than PnP on a small view overlap; it replaces the PnP pose when it keeps
+  // min_inliers of the inliers within the reprojection threshold.
+  const Rigid3d refined = RefineLoopPoseWithDepth(q, m, query_of, match_of, inliers, query_from_match, camera_, options_);
   LoopConstraint c;
   c.query = query;
   c.match = match;
-  c.match_from_query = query_from_match.Inverse();
+  c.match_from_query = refined.Inverse();
   c.inliers = static_cast<int>(inliers.size());
   return c;
 }
-
 }  // namespace semslam::vio

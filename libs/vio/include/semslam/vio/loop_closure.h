@@ -133,8 +133,21 @@ struct LoopDetectorOptions {
   int ransac_iterations = 200;
   int min_inliers = 30;              // PnP inliers to accept a loop
   double min_inlier_ratio = 0.3;     // inliers / 3D-2D matches
+  // 3D check with the query's depth: an inlier agrees when its matched point, moved by the PnP
+  // pose, lies within depth_agreement_m + depth_agreement_rel x depth of the query's point.
+  double depth_agreement_m = 0.02, depth_agreement_rel = 0.02;
+  double min_depth_agreement = 0.7;  // fraction of the inliers with depth on both sides
   Status Check() const;
 };
+
+// The loop pose refined by the 3D-3D alignment (Umeyama) of the PnP inliers whose depths agree
+// (LoopDetector's verification; exposed for tests): `pnp` when fewer than 6 pairs agree or the
+// alignment keeps fewer than min_inliers of the inliers within ransac_reprojection_px.
+struct LoopFeatures;
+Rigid3d RefineLoopPoseWithDepth(const LoopFeatures& query, const LoopFeatures& match,
+                                const std::vector<size_t>& query_of, const std::vector<size_t>& match_of,
+                                const std::vector<int>& inliers, const Rigid3d& pnp, const Camera& camera,
+                                const LoopDetectorOptions& options);
 
 // An accepted loop: the query keyframe's camera in the match keyframe's camera frame.
 struct LoopConstraint {
