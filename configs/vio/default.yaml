@@ -85,9 +85,9 @@ loop_orb:                     # ORB features of keyframes (loop detection and vo
   scale_factor: 1.2
   fast_threshold: 20
 pose_graph:                   # sigmas per edge (odometry between consecutive keyframes, loops)
-  odometry_sigma_m: 0.01
-  odometry_sigma_rad: 0.005
-  loop_sigma_m: 0.01
-  loop_sigma_rad: 0.005
+  odometry_sigma_m: 0.002
+  odometry_sigma_rad: 0.001
+  loop_sigma_m: 0.02
+  loop_sigma_rad: 0.01
   loop_huber: 1.0
   max_iterations: 50

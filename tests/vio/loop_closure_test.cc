@@ -229,7 +229,10 @@ void ExpectPoseGraphCloses(const std::optional<Eigen::Vector3d>& gravity) {
   loop.query = n;
   loop.match = 0;
   loop.match_from_query = c.truth[0].Inverse() * c.truth[n];  // the same pose: identity
-  auto r = OptimizePoseGraph(c.odometry, {loop}, gravity, PoseGraphOptions{});
+  PoseGraphOptions o;  // one loop edge as certain as an odometry edge
+  o.odometry_sigma_m = o.loop_sigma_m = 0.01;
+  o.odometry_sigma_rad = o.loop_sigma_rad = 0.005;
+  auto r = OptimizePoseGraph(c.odometry, {loop}, gravity, o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   const double before = LoopTestMeanError(c.odometry, c.truth);
   const double after = LoopTestMeanError(r->world_from_keyframe, c.truth);

@@ -188,8 +188,11 @@ class LoopDetector {
 };
 
 struct PoseGraphOptions {
-  double odometry_sigma_m = 0.01, odometry_sigma_rad = 0.005;  // per edge
-  double loop_sigma_m = 0.01, loop_sigma_rad = 0.005;
+  // Per edge. Odometry between consecutive keyframes is locally much better than a loop's PnP pose;
+  // picked on a synthetic two-lap sequence (docs/tools/vio_run.md): equal sigmas (1 cm / 0.005 rad
+  // both) gave 1.36 cm ATE and twice the frame-to-frame error, these 0.50 cm and none added.
+  double odometry_sigma_m = 0.002, odometry_sigma_rad = 0.001;
+  double loop_sigma_m = 0.02, loop_sigma_rad = 0.01;
   double loop_huber = 1.0;  // robust loss on loop edges (in sigmas)
   int max_iterations = 50;
   Status Check() const;
