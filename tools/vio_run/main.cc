@@ -76,6 +76,7 @@ int Main(int argc, char** argv) {
   o.out_dir = out;
   o.labels_dir = labels;
   o.vocabulary = vocabulary;
+  if (Status s = o.Check(); !s.ok()) return tool.Fail(s);  // --dataset / --out given (not required with --train_vocabulary)
   return tool.Exit(pipeline::RunVioTool(o, tool.context()));
 }
 
