@@ -56,7 +56,8 @@ double RunAndScore(bool depth_noise) {
 // Noise-free depth: vio_run's depth_noise_source "auto" uses the noise-free depth model on this
 // dataset (its semslam_synth.json declares depth_noise disabled); measured 0.71 cm (seed 1) and
 // 0.74 cm (seed 2) at 320x240, against 1.11 / 1.06 cm with the sensor-like model. With depth
-// noise: 1.48 cm (seed 1).
+// noise: 1.48 cm (seed 1). These figures are odometry alone; the run uses the default loop closure
+// (the 600 frames are about two laps of the room): with depth noise 0.81 cm (seed 1, 2026-12-25).
 TEST(VioSynth, NoiseFreeBelowOneCentimetre) { EXPECT_LT(RunAndScore(false), 0.01); }
 
 TEST(VioSynth, DepthNoiseBelowTwoCentimetres) { EXPECT_LT(RunAndScore(true), 0.02); }
