@@ -83,6 +83,17 @@ TEST(Box3, YawErrorIsModuloAHalfTurn) {
   EXPECT_LE(BoxYawError(0.0, M_PI / 2), M_PI / 2 + 1e-12);
 }
 
+TEST(Box3, OrientationErrorComparesTheLongAxes) {
+  // The same box written two ways: (2, 1) at yaw 0 and (1, 2) at a quarter turn.
+  const auto a = MakeBox({0, 0, 0}, {2, 1, 1}, 0.0);
+  const auto b = MakeBox({0, 0, 0}, {1, 2, 1}, M_PI / 2);
+  EXPECT_NEAR(BoxIoU(a, b), 1.0, 1e-12);
+  EXPECT_NEAR(BoxYawError(a.yaw, b.yaw), M_PI / 2, 1e-12);  // the yaws alone disagree
+  EXPECT_NEAR(BoxOrientationError(a, b), 0.0, 1e-12);
+  EXPECT_NEAR(BoxOrientationError(a, MakeBox({0, 0, 0}, {1, 2, 1}, M_PI / 2 + 0.2)), 0.2, 1e-12);
+  EXPECT_NEAR(LongAxisYaw(MakeBox({0, 0, 0}, {1, 3, 1}, 0.1)), 0.1 + M_PI / 2, 1e-12);
+}
+
 TEST(Box3, ValidityRejectsNegativeAndNonFinite) {
   EXPECT_TRUE(MakeBox({0, 0, 0}, {1, 1, 1}, 0).IsValid());
   EXPECT_FALSE(MakeBox({0, 0, 0}, {-1, 1, 1}, 0).IsValid());

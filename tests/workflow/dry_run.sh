@@ -70,4 +70,7 @@ smk --configfile "$src/workflow/config/semantic_octomap.yaml" --config "bin=$bin
   "shared_root=$scratch/no_shared" >"$scratch/oct2.log" 2>&1 || { cat "$scratch/oct2.log"; exit 1; }
 check run_tool 20 "$scratch/oct2.log"; check evaluate 20 "$scratch/oct2.log"
 if grep -q "^import_trajectory" "$scratch/oct2.log"; then echo "FAIL: imports listed without their files"; exit 1; fi
-echo "workflow dry runs: ci, study, slurm profile, cdsfusion, semantic_octomap and terrain_mvs matrices: ok"
+smk --configfile "$src/workflow/config/object_mot.yaml" --config "bin=$bin" "out=$scratch/obj" >"$scratch/obj.log" 2>&1 ||
+  { cat "$scratch/obj.log"; exit 1; }
+check generate 10 "$scratch/obj.log"; check map_objects 10 "$scratch/obj.log"; check eval_objects 10 "$scratch/obj.log"
+echo "workflow dry runs: ci, study, slurm profile, cdsfusion, semantic_octomap, object_mot and terrain_mvs matrices: ok"

@@ -89,4 +89,10 @@ double BoxYawError(double yaw_a, double yaw_b) {
   return std::min(d, M_PI - d);
 }
 
+double LongAxisYaw(const OrientedBox3& box) { return box.size.x() >= box.size.y() ? box.yaw : box.yaw + 0.5 * M_PI; }
+
+double BoxOrientationError(const OrientedBox3& a, const OrientedBox3& b) {
+  return BoxYawError(LongAxisYaw(a), LongAxisYaw(b));
+}
+
 }  // namespace semslam

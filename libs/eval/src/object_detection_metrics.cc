@@ -62,7 +62,7 @@ void AddDetectionErrors(const ObjectDetectionOptions& o, const std::vector<const
     if (g < 0) continue;
     const OrientedBox3& e = dets[k]->box;
     const OrientedBox3& t = gts[g]->box;
-    const double yaw_deg = BoxYawError(e.yaw, t.yaw) * kDetectionRadToDeg;
+    const double yaw_deg = BoxOrientationError(e, t) * kDetectionRadToDeg;
     ++r->matched;
     *sum_center += (e.center - t.center).norm();
     *sum_yaw += yaw_deg;

@@ -33,5 +33,10 @@ double BoxIoU(const OrientedBox3& a, const OrientedBox3& b);
 // Orientation error of two yaws for boxes, which are symmetric under a half turn: the absolute
 // difference modulo pi, in [0, pi/2].
 double BoxYawError(double yaw_a, double yaw_b);
+// The yaw of the box's longer horizontal axis: a box of size (a, b) at yaw t is the box (b, a) at
+// t + pi/2, so a yaw alone is ambiguous by a quarter turn; the long axis is not.
+double LongAxisYaw(const OrientedBox3& box);
+// Orientation error of two boxes: BoxYawError of their long-axis yaws, in [0, pi/2].
+double BoxOrientationError(const OrientedBox3& a, const OrientedBox3& b);
 
 }  // namespace semslam
