@@ -1,7 +1,8 @@
 # CDSFusion Tables 1-7 analogue (scripts/reproduce.sh cdsfusion; workflow/paper/cdsfusion.yaml):
 # the generator's handheld, wheeled (slow, normal, fast) and UAV styles, 10 generated sequences
 # (scene + trajectory + noise seeds) each, 640x480 with the depth and colour noise models and the
-# IMU's noise and biases; VO (vio_run --imu off) and VIO (--imu on). Tables 6-7: segment (ESPNetv2,
+# IMU's noise and biases; VO (vio_run --imu off), VIO (--imu on) and VIO + loop closure,
+# each named by its flags. Tables 6-7: segment (ESPNetv2,
 # 320x256) on every 5th frame, then fuse_tsdf with its labels, on the handheld sequence of seed 1.
 bin: build/bin
 out: out/reproduce/cdsfusion
@@ -16,10 +17,13 @@ sequence_matrix:
 methods:
   VO:
     tool: vio_run
-    args: "--imu off"
+    args: "--imu off --loop_closure off"
   VIO:
     tool: vio_run
-    args: "--imu on"
+    args: "--imu on --loop_closure off"
+  VIO+loop:
+    tool: vio_run
+    args: "--imu on --loop_closure on"
 seeds: [1]
 semantic_map:
   sequences: [handheld_s1]
