@@ -9,9 +9,11 @@ endforeach()
 if(have_contract_tools)
   semslam_add_test(tool_contract_test SOURCES tool_contract_test.cc DEPS nlohmann_json::nlohmann_json)
   add_dependencies(tool_contract_test ${contract_tools})
-  if(TARGET fuse_octree)  # liboctomap-dev installed; the test skips its fuse_octree cases otherwise
-    add_dependencies(tool_contract_test fuse_octree)
-  endif()
+  foreach(optional_tool fuse_octree map_objects eval_objects)  # built when their libraries are installed
+    if(TARGET ${optional_tool})
+      add_dependencies(tool_contract_test ${optional_tool})
+    endif()
+  endforeach()
 endif()
 
 # Tests of the repository's scripts (python3 standard library only).

@@ -75,6 +75,12 @@ TEST_F(ToolContractTest, EveryToolRejectsAnUnknownConfigKeyNamingFileAndKey) {
   };
   if (fs::exists(Bin("fuse_octree")))  // built with liboctomap-dev
     commands.push_back(Bin("fuse_octree") + " --dataset " + Synth().string() + " --out " + o.string() + c);
+  if (fs::exists(Bin("map_objects")))  // built with PCL and nanoflann
+    commands.push_back(Bin("map_objects") + " --dataset " + Synth().string() + " --segmentation " + Synth().string() +
+                       " --out " + o.string() + c);
+  if (fs::exists(Bin("eval_objects")))
+    commands.push_back(Bin("eval_objects") + " --est " + (Synth() / "gt_objects.json").string() + " --gt " +
+                       (Synth() / "gt_objects.json").string() + " --out " + o.string() + c);
   for (const auto& cmd : commands) {
     std::string out;
     EXPECT_EQ(RunCommand(cmd, &out), 2) << cmd << "\n" << out;
