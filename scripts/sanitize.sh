@@ -49,7 +49,8 @@ sanitize_targets=(
   core_test io_test io_map_bounds_test datasets_test dataset_tool_test pipeline_test
   eval_association_test eval_alignment_test eval_trajectory_metrics_test eval_ate_cli_test eval_ate_tum_equality_test
   eval_reconstruction_parts_test eval_reconstruction_test eval_completeness_cli_test
-  mapping_test octree_test fuse_tsdf_cli_test vio_factors_test vio_marginalization_test vio_imu_test mvs_test
+  mapping_test octree_test fuse_tsdf_cli_test vio_factors_test vio_marginalization_test vio_imu_test vio_loop_closure_test mvs_test
+  eval_object_metrics_test eval_objects_cli_test eval_objects
   dataset eval_ate eval_completeness fuse_tsdf mvs_depth
 )
 while read -r t; do
