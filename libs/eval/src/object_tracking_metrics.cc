@@ -4,7 +4,7 @@
 #include <map>
 #include <set>
 
-#include "object_assignment.h"
+#include "semslam/core/assignment.h"
 #include "semslam/eval/object_metrics.h"
 
 namespace semslam::eval {
@@ -114,7 +114,7 @@ void TrackingMatchFrame(const std::vector<io::TrackedBox>& est, const std::vecto
       allowed[i][j] = TrackingPairAllowed(gt[gi[rows[i]]], est[ei[cols[j]]], o, &ious[i][j]);
       cost[i][j] = 1.0 - ious[i][j];
     }
-  const std::vector<int> assigned = internal::MinCostAssignment(cost, allowed);
+  const std::vector<int> assigned = MinCostAssignment(cost, allowed);
   for (size_t i = 0; i < rows.size(); ++i)
     if (assigned[i] >= 0) match[rows[i]] = static_cast<int>(cols[assigned[i]]), match_iou[rows[i]] = ious[i][assigned[i]];
   previous->clear();
@@ -165,7 +165,7 @@ void TrackingIdentityScores(const std::vector<io::TrackedBox>& est, const std::v
   for (auto& row : cost)
     for (double& c : row) c = -c;
   const std::vector<std::vector<bool>> all(cost.size(), std::vector<bool>(est_index.size(), true));
-  const std::vector<int> assigned = internal::MinCostAssignment(cost, all);
+  const std::vector<int> assigned = MinCostAssignment(cost, all);
   double tp = 0;
   for (size_t g = 0; g < assigned.size(); ++g)
     if (assigned[g] >= 0) tp += idtp[g][assigned[g]];

@@ -1,5 +1,7 @@
 #include "semslam/objects/association.h"
 
+#include "semslam/core/assignment.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -29,50 +31,6 @@ using AssociationKdTree =
                                                AssociationCloudAdaptor, 3, uint32_t>;
 
 }  // namespace internal
-namespace {
-
-// Hungarian method for rows <= cols (e-maxx formulation with potentials): assignment[row] = col.
-std::vector<int> AssociationHungarian(const Eigen::MatrixXd& a) {
-  const int n = static_cast<int>(a.rows()), m = static_cast<int>(a.cols());
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0), v(m + 1, 0);
-  std::vector<int> p(m + 1, 0), way(m + 1, 0);
-  for (int i = 1; i <= n; ++i) {
-    p[0] = i;
-    int j0 = 0;
-    std::vector<double> minv(m + 1, inf);
-    std::vector<char> used(m + 1, 0);
-    do {
-      used[j0] = 1;
-      const int i0 = p[j0];
-      double delta = inf;
-      int j1 = 0;
-      for (int j = 1; j <= m; ++j) {
-        if (used[j]) continue;
-        const double cur = a(i0 - 1, j - 1) - u[i0] - v[j];
-        if (cur < minv[j]) minv[j] = cur, way[j] = j0;
-        if (minv[j] < delta) delta = minv[j], j1 = j;
-      }
-      for (int j = 0; j <= m; ++j) {
-        if (used[j]) u[p[j]] += delta, v[j] -= delta;
-        else minv[j] -= delta;
-      }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const int j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
-  std::vector<int> assignment(n, -1);
-  for (int j = 1; j <= m; ++j)
-    if (p[j] != 0) assignment[p[j] - 1] = j - 1;
-  return assignment;
-}
-
-}  // namespace
-
 struct PointIndex::Impl {
   std::vector<Eigen::Vector3f> points;
   internal::AssociationCloudAdaptor adaptor;
@@ -119,25 +77,14 @@ double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>&
 
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double forbidden_cost) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
-  std::vector<int> out(rows, -1);
-  if (rows == 0 || cols == 0) return out;
-  // Forbidden pairs cost more than any full assignment of allowed pairs.
-  double max_allowed = 0;
+  std::vector<std::vector<double>> c(rows, std::vector<double>(cols));
+  std::vector<std::vector<bool>> allowed(rows, std::vector<bool>(cols));
   for (int i = 0; i < rows; ++i)
-    for (int j = 0; j < cols; ++j)
-      if (cost(i, j) < forbidden_cost) max_allowed = std::max(max_allowed, std::abs(cost(i, j)));
-  const double big = (max_allowed + 1) * (std::max(rows, cols) + 1);
-  Eigen::MatrixXd c = cost.unaryExpr([&](double x) { return x < forbidden_cost ? x : big; });
-  if (rows <= cols) {
-    out = AssociationHungarian(c);
-  } else {
-    const std::vector<int> by_col = AssociationHungarian(c.transpose());
-    for (int j = 0; j < cols; ++j)
-      if (by_col[j] >= 0) out[by_col[j]] = j;
-  }
-  for (int i = 0; i < rows; ++i)
-    if (out[i] >= 0 && !(cost(i, out[i]) < forbidden_cost)) out[i] = -1;
-  return out;
+    for (int j = 0; j < cols; ++j) {
+      c[i][j] = cost(i, j);
+      allowed[i][j] = cost(i, j) < forbidden_cost;
+    }
+  return MinCostAssignment(c, allowed);
 }
 
 }  // namespace semslam::objects

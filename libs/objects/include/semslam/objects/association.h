@@ -33,9 +33,10 @@ class PointIndex {
 double OverlapScore(const PointIndex& index, const std::vector<Eigen::Vector3f>& points, double radius,
                     size_t max_points = 0);
 
-// Minimum-cost assignment of rows to columns of a (rows x cols, any shape) cost matrix, Hungarian
-// method (Kuhn-Munkres with potentials, O(n^3)). Returns, per row, its column or -1 (more rows
-// than columns). Pairs whose cost is >= forbidden_cost are never assigned (-1 instead).
+// Minimum-cost assignment of rows to columns of a (rows x cols, any shape) cost matrix: core's
+// MinCostAssignment (Hungarian, semslam/core/assignment.h) with the pairs whose cost is >=
+// forbidden_cost disallowed. Returns, per row, its column or -1 (more rows than columns, or only
+// disallowed pairs left); among the assignments with the most allowed pairs, one of minimal cost.
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double forbidden_cost = 1e18);
 
 }  // namespace semslam::objects

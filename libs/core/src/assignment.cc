@@ -1,10 +1,10 @@
-#include "object_assignment.h"
+#include "semslam/core/assignment.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace semslam::eval::internal {
+namespace semslam {
 namespace {
 
 // e-maxx formulation for n <= m, 1-based potentials; a[i][j] for i in [1, n], j in [1, m].
@@ -79,4 +79,4 @@ std::vector<int> MinCostAssignment(const std::vector<std::vector<double>>& cost,
   return result;
 }
 
-}  // namespace semslam::eval::internal
+}  // namespace semslam

@@ -1,10 +1,11 @@
-// Minimum-cost assignment (Hungarian / Kuhn-Munkres, O(n^2 m)) for the object metrics: CLEAR-MOT's
-// per-frame matching and IDF1's global matching. Private to libs/eval.
+// Minimum-cost assignment (Hungarian / Kuhn-Munkres, O(n^2 m)), the one definition the object map
+// (libs/objects: observation-object and box-track matching) and the object metrics (libs/eval:
+// CLEAR-MOT's per-frame matching, IDF1's global matching) use.
 #pragma once
 
 #include <vector>
 
-namespace semslam::eval::internal {
+namespace semslam {
 
 // cost[r][c] for r < rows, c < cols (every row the same length); allowed[r][c] false: never
 // assigned. Returns, per row, its column or -1: among the assignments with the most allowed pairs,
@@ -13,4 +14,4 @@ namespace semslam::eval::internal {
 std::vector<int> MinCostAssignment(const std::vector<std::vector<double>>& cost,
                                    const std::vector<std::vector<bool>>& allowed);
 
-}  // namespace semslam::eval::internal
+}  // namespace semslam
