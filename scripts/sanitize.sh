@@ -25,6 +25,12 @@ EXCLUDED=(
   # Not a sanitizer report: clang-14 -O1 rounds Sim3d::Exp 2.3e-12 away where the test allows
   # 2.0e-12 (1e-12 relative); the Release build (GCC) runs and passes it in scripts/test.sh.
   'Sim3d\.ExpLogAndGroupAxioms'
+  # Not a sanitizer report: the test compares PatchMatch depth from a dataset and from its COLMAP
+  # round trip (poses through text, last bits differ), whose search diverges chaotically on a few
+  # pixels; the 98 % agreement is the Release (GCC -O3) build's, clang-14 -O1 gives 97.9 % (the
+  # 2026-12-25 CI run). The Release build runs and passes it in scripts/test.sh; the COLMAP model
+  # readers it goes through are fuzzed under this build (fuzz targets colmap_text, colmap_binary).
+  'MvsDepthCli\.ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth'
 )
 
 "$root/scripts/install_deps.sh"
