@@ -31,6 +31,13 @@ EXCLUDED=(
   # 2026-12-25 CI run). The Release build runs and passes it in scripts/test.sh; the COLMAP model
   # readers it goes through are fuzzed under this build (fuzz targets colmap_text, colmap_binary).
   'MvsDepthCli\.ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth'
+  # Sequence-level like the vio tests left out above (rendered frames, ORB on every keyframe, a
+  # vocabulary query per keyframe): 160-254 s each under ASan against 1-3 s in Release, where
+  # scripts/test.sh runs them. vio_loop_closure_test's vocabulary reader (bounded parsing) and
+  # pose-graph tests stay here.
+  'LoopDetector\.AcceptsTheRevisitWithItsTruePose'
+  'LoopDetector\.NoLoopWithoutRevisits'
+  'LoopDatabase\.RetrievesTheKeyframeOfTheSameView'
 )
 
 "$root/scripts/install_deps.sh"
