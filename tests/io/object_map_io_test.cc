@@ -71,6 +71,19 @@ TEST(ObjectMapIo, MinimalHandWrittenGroundTruthReads) {
   EXPECT_TRUE(map->up.isApprox(Eigen::Vector3d::UnitZ()));
 }
 
+// A non-unit "up" is normalized once; the written map reads back to the same text (the fuzz target
+// object_map found a re-normalization moving the last bit).
+TEST(ObjectMapIo, UpIsNormalizedOnceAndRoundTripsExactly) {
+  auto map = ParseObjectMapJson(R"({"up": [1, 0, 1], "objects": []})", "up.json");
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  EXPECT_NEAR(map->up.norm(), 1.0, 1e-15);
+  const std::string written = ObjectMapToJson(*map);
+  auto again = ParseObjectMapJson(written, "up2.json");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(ObjectMapToJson(*again), written);
+  EXPECT_FALSE(ParseObjectMapJson(R"({"up": [0, 0, 0], "objects": []})", "zero.json").ok());
+}
+
 TEST(ObjectMapIo, MalformedObjectsAreErrorsNamingTheField) {
   const char* bad[] = {
       R"({"objects": [{"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}]})",                          // no class

@@ -126,7 +126,9 @@ Expected<ObjectMapFile> ParseObjectMapJson(const std::string& text, const std::s
   if (j.contains("up")) {
     SEMSLAM_ASSIGN_OR_RETURN(map.up, ObjectsVec3(j["up"], source + ": up"));
     if (!(map.up.norm() > 1e-9)) return InvalidArgument(source + ": \"up\" must be a non-zero vector");
-    map.up.normalize();
+    // Normalized once: a vector already of unit length (to rounding) is kept bit for bit, so that a
+    // written map reads back to the same numbers (normalizing again may move the last bit).
+    if (std::abs(map.up.norm() - 1.0) > 1e-12) map.up.normalize();
   }
   int64_t index = 0;
   for (const json& o : j["objects"]) {
