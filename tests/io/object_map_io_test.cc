@@ -82,6 +82,13 @@ TEST(ObjectMapIo, UpIsNormalizedOnceAndRoundTripsExactly) {
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(ObjectMapToJson(*again), written);
   EXPECT_FALSE(ParseObjectMapJson(R"({"up": [0, 0, 0], "objects": []})", "zero.json").ok());
+  // Huge components: the norm must not overflow to a zero vector (the fuzzer's second finding).
+  auto huge = ParseObjectMapJson(R"({"up": [1, 1, 3.3e271], "objects": []})", "huge.json");
+  ASSERT_TRUE(huge.ok()) << huge.status().ToString();
+  EXPECT_NEAR(huge->up.z(), 1.0, 1e-12);
+  auto huge_again = ParseObjectMapJson(ObjectMapToJson(*huge), "huge2.json");
+  ASSERT_TRUE(huge_again.ok());
+  EXPECT_EQ(ObjectMapToJson(*huge_again), ObjectMapToJson(*huge));
 }
 
 TEST(ObjectMapIo, MalformedObjectsAreErrorsNamingTheField) {

@@ -125,10 +125,11 @@ Expected<ObjectMapFile> ParseObjectMapJson(const std::string& text, const std::s
   }
   if (j.contains("up")) {
     SEMSLAM_ASSIGN_OR_RETURN(map.up, ObjectsVec3(j["up"], source + ": up"));
-    if (!(map.up.norm() > 1e-9)) return InvalidArgument(source + ": \"up\" must be a non-zero vector");
+    // stableNorm: components near the double range (1e271) would overflow the plain norm.
+    if (!(map.up.stableNorm() > 1e-9)) return InvalidArgument(source + ": \"up\" must be a non-zero vector");
     // Normalized once: a vector already of unit length (to rounding) is kept bit for bit, so that a
     // written map reads back to the same numbers (normalizing again may move the last bit).
-    if (std::abs(map.up.norm() - 1.0) > 1e-12) map.up.normalize();
+    if (std::abs(map.up.stableNorm() - 1.0) > 1e-12) map.up.stableNormalize();
   }
   int64_t index = 0;
   for (const json& o : j["objects"]) {
