@@ -51,6 +51,43 @@ int RunCompareMode(const semslam::tools::ToolMain& tool, const semslam::eval::Co
   return kRegressionExitCode;
 }
 
+// The association, alignment, RPE and relative-error flags (TrajectoryEvaluationOptions), bound to
+// `ev` and to the names parsed after the command line.
+void AddEvaluationFlags(CLI::App& app, semslam::eval::TrajectoryEvaluationOptions* ev_ptr, std::string* arithmetic_ptr,
+                        std::string* align_ptr, std::string* delta_unit_ptr, bool* no_rpe_ptr) {
+  auto& ev = *ev_ptr;
+  auto& arithmetic = *arithmetic_ptr;
+  auto& align = *align_ptr;
+  auto& delta_unit = *delta_unit_ptr;
+  auto& no_rpe = *no_rpe_ptr;
+  app.add_option("--max_time_diff_s", ev.association.max_diff_s, "association: max |t_gt - (t_est + offset)| in s")
+      ->capture_default_str();
+  app.add_option("--time_offset_s", ev.association.offset_s, "association: seconds added to the estimate's stamps")
+      ->capture_default_str();
+  app.add_option("--stamp_arithmetic", arithmetic,
+                 "tum: stamps as Python floats like associate.py (bit-exact pairs); exact: int64 ns")
+      ->capture_default_str();
+  app.add_flag("--interpolate_gt", ev.association.interpolate_gt,
+               "interpolate the GT at the estimate's stamps instead of matching stamps");
+  app.add_option("--max_interpolation_gap_s", ev.association.max_interpolation_gap_s,
+                 "interpolation: max gap between bracketing GT poses in s (0 = no limit)")
+      ->capture_default_str();
+  app.add_option("--t_start_s", ev.association.t_start_s, "evaluate estimates from this many seconds after the GT start");
+  app.add_option("--t_end_s", ev.association.t_end_s, "evaluate estimates up to this many seconds after the GT start");
+  app.add_option("--align", align, "none, se3, sim3, scale, posyaw (4-DoF, yaw about z), origin")
+      ->capture_default_str();
+  app.add_option("--n_to_align", ev.alignment.n_to_align, "estimate the alignment on the first N pairs (0 = all)")
+      ->capture_default_str();
+  app.add_option("--align_t_start_s", ev.alignment.align_t_start_s, "estimate the alignment on pairs from this time (s after start)");
+  app.add_option("--align_t_end_s", ev.alignment.align_t_end_s, "estimate the alignment on pairs up to this time (s after start)");
+  app.add_option("--delta", ev.rpe.delta, "RPE delta")->capture_default_str();
+  app.add_option("--delta_unit", delta_unit, "RPE delta unit: f (frames), m, s, rad")->capture_default_str();
+  app.add_flag("--all_pairs", ev.rpe.all_pairs, "RPE over all pairs (default: consecutive segments)");
+  app.add_flag("--no_rpe", no_rpe, "skip RPE");
+  app.add_option("--rel_percentages", ev.relative.percentages, "rpg relative error: sub-trajectory lengths in % of the path")
+      ->capture_default_str();
+}
+
 int Main(int argc, char** argv) {
   namespace eval = semslam::eval;
   semslam::tools::ToolMain tool("eval_ate", argc, argv);
@@ -102,32 +139,7 @@ int Main(int argc, char** argv) {
   app.add_option("--sequence", o.sequence,
                  "sequence label in tables (default: the GT's dataset folder, from --gt or an estimate's run.json, "
                  "else the GT file stem)");
-  app.add_option("--max_time_diff_s", ev.association.max_diff_s, "association: max |t_gt - (t_est + offset)| in s")
-      ->capture_default_str();
-  app.add_option("--time_offset_s", ev.association.offset_s, "association: seconds added to the estimate's stamps")
-      ->capture_default_str();
-  app.add_option("--stamp_arithmetic", arithmetic,
-                 "tum: stamps as Python floats like associate.py (bit-exact pairs); exact: int64 ns")
-      ->capture_default_str();
-  app.add_flag("--interpolate_gt", ev.association.interpolate_gt,
-               "interpolate the GT at the estimate's stamps instead of matching stamps");
-  app.add_option("--max_interpolation_gap_s", ev.association.max_interpolation_gap_s,
-                 "interpolation: max gap between bracketing GT poses in s (0 = no limit)")
-      ->capture_default_str();
-  app.add_option("--t_start_s", ev.association.t_start_s, "evaluate estimates from this many seconds after the GT start");
-  app.add_option("--t_end_s", ev.association.t_end_s, "evaluate estimates up to this many seconds after the GT start");
-  app.add_option("--align", align, "none, se3, sim3, scale, posyaw (4-DoF, yaw about z), origin")
-      ->capture_default_str();
-  app.add_option("--n_to_align", ev.alignment.n_to_align, "estimate the alignment on the first N pairs (0 = all)")
-      ->capture_default_str();
-  app.add_option("--align_t_start_s", ev.alignment.align_t_start_s, "estimate the alignment on pairs from this time (s after start)");
-  app.add_option("--align_t_end_s", ev.alignment.align_t_end_s, "estimate the alignment on pairs up to this time (s after start)");
-  app.add_option("--delta", ev.rpe.delta, "RPE delta")->capture_default_str();
-  app.add_option("--delta_unit", delta_unit, "RPE delta unit: f (frames), m, s, rad")->capture_default_str();
-  app.add_flag("--all_pairs", ev.rpe.all_pairs, "RPE over all pairs (default: consecutive segments)");
-  app.add_flag("--no_rpe", no_rpe, "skip RPE");
-  app.add_option("--rel_percentages", ev.relative.percentages, "rpg relative error: sub-trajectory lengths in % of the path")
-      ->capture_default_str();
+  AddEvaluationFlags(app, &ev, &arithmetic, &align, &delta_unit, &no_rpe);
   app.add_option("--completion_max_gap_s", ev.completion_max_gap_s,
                  "completion: pairs further apart than this (s) are a gap (0 = auto)")
       ->capture_default_str();
