@@ -66,9 +66,8 @@ int Main(int argc, char** argv) {
   using namespace semslam;
   tools::ToolMain tool("map_objects", argc, argv);
   MapObjectsOptions o;
-  // --config (ToolMain::PreloadConfig's step, with map_objects' own codec header).
-  if (!tool.context().config.empty())
-    if (Status s = pipeline::LoadConfig(tool.context().config, &o); !s.ok()) return tool.Fail(s);
+  // The codec header is included before tool_common.h, so PreloadConfig finds its LoadConfig.
+  if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
   CLI::App app{"Build an object map (classes, gravity-aligned 3D boxes, points) from RGB-D frames and instance "
                "masks, track the boxes with a Kalman filter, and write objects.json, objects.ply, boxes.ply and "
                "tracks.txt into --out."};
