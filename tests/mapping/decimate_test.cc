@@ -155,6 +155,81 @@ TEST(Decimate, SplitBoundaryGivesNoMixedFaceAndKeepsAttributes) {
   EXPECT_EQ(ring_vertices, 4u * kNv);
 }
 
+// A checkerboard of labels (class by the parity of iu + iv) locks every vertex, so the
+// label rule leaves the mesh as it is; without the rule (view_scene's moving-camera stand-in) the
+// budget is reached, and every surviving vertex still has its own input attributes.
+TEST(Decimate, WithoutTheLabelRuleACheckerboardReachesTheBudget) {
+  Mesh input = TwoClassTorus(/*split=*/false);
+  std::map<PointKey, uint16_t> checker;
+  for (int iu = 0; iu < kNu; ++iu)
+    for (int iv = 0; iv < kNv; ++iv) checker[Key(TorusPoint(iu, iv))] = static_cast<uint16_t>(1 + (iu + iv) % 2);
+  for (uint32_t v = 0; v < input.num_vertices(); ++v) input.labels[v] = checker.at(Key(input.vertices[v]));
+  DecimateOptions options;
+  options.target_faces = input.num_faces() / 10;
+  DecimateSummary kept_summary;
+  auto kept = DecimateMesh(input, options, &kept_summary);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->num_faces(), input.num_faces());
+  EXPECT_EQ(kept_summary.locked_vertices, input.num_vertices());
+  options.keep_label_boundaries = false;
+  DecimateSummary free_summary;
+  auto coarse = DecimateMesh(input, options, &free_summary);
+  ASSERT_TRUE(coarse.ok()) << coarse.status().ToString();
+  ASSERT_TRUE(coarse->Validate().ok());
+  EXPECT_LE(coarse->num_faces(), options.target_faces);
+  EXPECT_GT(coarse->num_faces(), options.target_faces * 9 / 10);
+  EXPECT_EQ(free_summary.locked_vertices, 0u);  // a closed torus: no border either
+  std::map<PointKey, uint32_t> by_position;
+  for (uint32_t v = 0; v < input.num_vertices(); ++v) by_position[Key(input.vertices[v])] = v;
+  for (uint32_t v = 0; v < coarse->num_vertices(); ++v) {
+    const auto it = by_position.find(Key(coarse->vertices[v]));
+    ASSERT_NE(it, by_position.end());
+    EXPECT_EQ(coarse->labels[v], input.labels[it->second]);
+    EXPECT_EQ(coarse->colors[v], input.colors[it->second]);
+  }
+}
+
+// keep_mesh_border off: border vertices collapse only along straight stretches of the border, so
+// a flat square keeps its four corners and its area exactly while its border thins out.
+TEST(Decimate, AFreeBorderThinsOutAlongStraightEdgesAndKeepsCorners) {
+  constexpr int n = 40;
+  Mesh square;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      square.vertices.emplace_back(static_cast<float>(i) / n, static_cast<float>(j) / n, 0.0f);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      square.faces.push_back({a, b, c});
+      square.faces.push_back({a, c, d});
+    }
+  const auto area = [](const Mesh& m) {
+    double sum = 0.0;
+    for (const auto& t : m.faces)
+      sum += 0.5 * (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
+    return sum;
+  };
+  DecimateOptions options;
+  options.target_faces = 100;
+  auto locked = DecimateMesh(square, options);
+  ASSERT_TRUE(locked.ok());
+  EXPECT_GT(locked->num_faces(), 4u * n);  // 160 border vertices kept: more than 100 faces remain
+  options.keep_mesh_border = false;
+  DecimateSummary summary;
+  auto out = DecimateMesh(square, options, &summary);
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  EXPECT_EQ(summary.locked_vertices, 0u);
+  EXPECT_LE(out->num_faces(), 100u);
+  EXPECT_NEAR(area(*out), 1.0, 1e-5);
+  std::set<PointKey> kept;
+  for (const auto& p : out->vertices) kept.insert(Key(p));
+  for (const auto& corner : {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0, 1, 0),
+                             Eigen::Vector3f(1, 1, 0)})
+    EXPECT_TRUE(kept.count(Key(corner))) << corner.transpose();
+  options.max_border_turn_deg = -1.0;
+  EXPECT_FALSE(DecimateMesh(square, options).ok());
+}
+
 TEST(Decimate, SmallComponentsAreRemoved) {
   Mesh input = TwoClassTorus(false);
   const uint32_t base = static_cast<uint32_t>(input.num_vertices());

@@ -8,6 +8,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <fmt/format.h>
@@ -16,6 +17,38 @@ namespace semslam::mapping {
 namespace {
 
 using DecimateOmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+// With keep_mesh_border off: a vertex on the mesh border may only collapse along a border edge
+// into its border neighbour, and only where the border turns by at most max_turn_deg there (the
+// border point moves onto the chord of its two border neighbours), so straight scan edges thin
+// out while corners and curved holes keep their shape. Binary: legal or illegal, no priority.
+template <typename MeshT>
+class DecimateModBorderT : public OpenMesh::Decimater::ModBaseT<MeshT> {
+ public:
+  DECIMATING_MODULE(DecimateModBorderT, MeshT, Border);
+  explicit DecimateModBorderT(MeshT& mesh) : Base(mesh, true) {}
+  void set_max_turn_deg(double deg) { min_cos_ = std::cos(deg * 3.14159265358979323846 / 180.0); }
+
+  float collapse_priority(const CollapseInfo& ci) override {
+    const Mesh& m = Base::mesh();
+    if (!m.is_boundary(ci.v0)) return float(Base::LEGAL_COLLAPSE);
+    if (!m.is_boundary(m.edge_handle(ci.v0v1))) return float(Base::ILLEGAL_COLLAPSE);
+    // The border neighbour of v0 other than v1 (a vertex on two border loops is left alone).
+    typename Mesh::VertexHandle other;
+    int border_neighbours = 0;
+    for (auto it = m.cvoh_iter(ci.v0); it.is_valid(); ++it) {
+      if (!m.is_boundary(m.edge_handle(*it))) continue;
+      ++border_neighbours;
+      if (m.to_vertex_handle(*it) != ci.v1) other = m.to_vertex_handle(*it);
+    }
+    if (border_neighbours != 2 || !other.is_valid()) return float(Base::ILLEGAL_COLLAPSE);
+    const auto in = (ci.p0 - m.point(other)).normalized(), out = (ci.p1 - ci.p0).normalized();
+    return float(OpenMesh::dot(in, out) >= min_cos_ ? Base::LEGAL_COLLAPSE : Base::ILLEGAL_COLLAPSE);
+  }
+
+ private:
+  double min_cos_ = std::cos(15.0 * 3.14159265358979323846 / 180.0);
+};
 
 uint32_t DecimateFindRoot(std::vector<uint32_t>& parent, uint32_t v) {
   while (parent[v] != v) {
@@ -75,17 +108,17 @@ void DecimateBuild(const Mesh& mesh, DecimateOmMesh* om, OpenMesh::VPropHandleT<
   }
 }
 
-// Locks every vertex whose removal could move a label/instance/face-label boundary (or the mesh
-// border with keep_border); returns how many.
-size_t DecimateLockBoundaries(const Mesh& mesh, bool keep_border, DecimateOmMesh* om,
+// Locks every vertex whose removal could move a label/instance/face-label boundary (with
+// keep_labels) or the mesh border (with keep_border); returns how many.
+size_t DecimateLockBoundaries(const Mesh& mesh, bool keep_border, bool keep_labels, DecimateOmMesh* om,
                               OpenMesh::VPropHandleT<uint32_t> vorig, OpenMesh::FPropHandleT<uint32_t> forig) {
   size_t locked = 0;
   for (const auto vh : om->vertices()) {
     const uint32_t v = om->property(vorig, vh);
     bool lock = keep_border && om->is_boundary(vh);
-    for (auto it = om->cvv_iter(vh); !lock && it.is_valid(); ++it)
+    for (auto it = om->cvv_iter(vh); keep_labels && !lock && it.is_valid(); ++it)
       lock = !DecimateSameRegion(mesh, v, om->property(vorig, *it));
-    if (!lock && mesh.has_face_labels()) {
+    if (keep_labels && !lock && mesh.has_face_labels()) {
       int first = -1;
       for (auto it = om->cvf_iter(vh); !lock && it.is_valid(); ++it) {
         const int label = mesh.face_labels[om->property(forig, *it)];
@@ -109,6 +142,10 @@ Status DecimateOptions::Check() const {
   if (!(max_normal_deviation_deg > 0.0 && max_normal_deviation_deg <= 180.0))
     return InvalidArgument(
         fmt::format("decimate: max_normal_deviation_deg must be in (0, 180], got {}", max_normal_deviation_deg));
+  if (!(max_aspect_ratio == 0.0 || max_aspect_ratio >= 1.0) || !std::isfinite(max_aspect_ratio))
+    return InvalidArgument(fmt::format("decimate: max_aspect_ratio must be 0 (no limit) or >= 1, got {}", max_aspect_ratio));
+  if (!(max_border_turn_deg >= 0.0 && max_border_turn_deg <= 180.0))
+    return InvalidArgument(fmt::format("decimate: max_border_turn_deg must be in [0, 180], got {}", max_border_turn_deg));
   return Status::Ok();
 }
 
@@ -167,7 +204,7 @@ Expected<Mesh> DecimateMesh(const Mesh& input, const DecimateOptions& options, D
   om.request_face_status();
   om.request_face_normals();
   om.update_face_normals();
-  s.locked_vertices = DecimateLockBoundaries(mesh, options.keep_mesh_border, &om, vorig, forig);
+  s.locked_vertices = DecimateLockBoundaries(mesh, options.keep_mesh_border, options.keep_label_boundaries, &om, vorig, forig);
   // Vertices of faces OpenMesh could not add stay too (their faces are copied unchanged).
   for (const uint32_t f : skipped)
     for (const uint32_t v : mesh.faces[f]) om.status(om.vertex_handle(v)).set_locked(true);
@@ -176,8 +213,19 @@ Expected<Mesh> DecimateMesh(const Mesh& input, const DecimateOptions& options, D
     OpenMesh::Decimater::DecimaterT<DecimateOmMesh> decimater(om);
     OpenMesh::Decimater::ModQuadricT<DecimateOmMesh>::Handle quadric;
     OpenMesh::Decimater::ModNormalFlippingT<DecimateOmMesh>::Handle flipping;
+    DecimateModBorderT<DecimateOmMesh>::Handle border;
+    OpenMesh::Decimater::ModAspectRatioT<DecimateOmMesh>::Handle aspect;
     decimater.add(quadric);
     decimater.add(flipping);
+    if (options.max_aspect_ratio > 0.0) {
+      decimater.add(aspect);
+      decimater.module(aspect).set_binary(true);
+      decimater.module(aspect).set_aspect_ratio(static_cast<float>(options.max_aspect_ratio));
+    }
+    if (!options.keep_mesh_border) {
+      decimater.add(border);
+      decimater.module(border).set_max_turn_deg(options.max_border_turn_deg);
+    }
     if (options.max_error_m > 0.0) decimater.module(quadric).set_max_err(options.max_error_m * options.max_error_m);
     else decimater.module(quadric).unset_max_err();
     decimater.module(flipping).set_max_normal_deviation(options.max_normal_deviation_deg);

@@ -23,9 +23,20 @@ struct DecimateOptions {
   double max_error_m = 0.0;
   // Largest change of a face normal by a collapse, degrees (stops fold-overs), in (0, 180].
   double max_normal_deviation_deg = 60.0;
+  // A collapse may not leave a face more elongated than this (OpenMesh's aspect ratio: longest
+  // edge over the height on it: 1.15 for an equilateral triangle) unless it makes the faces rounder than they were;
+  // 0 = no limit. Stops the slivers and fans of a deep reduction.
+  double max_aspect_ratio = 0.0;
   // Vertices on an open border of the mesh (holes, the edge of a scan) are kept, so borders do
-  // not erode (quadrics do not see them).
+  // not erode (quadrics do not see them). Off: a border vertex may collapse along the border into
+  // its border neighbour where the border turns by at most max_border_turn_deg there (straight
+  // edges thin out, corners and curved holes stay).
   bool keep_mesh_border = true;
+  double max_border_turn_deg = 15.0;
+  // The label rule above (no collapse across a label, instance or face-label boundary). Off for a
+  // coarse stand-in such as view_scene's moving-camera mesh, where faces may then mix labels (each
+  // surviving vertex still keeps its own attributes); on for every mesh that is kept.
+  bool keep_label_boundaries = true;
   // Components with fewer faces than this are dropped (0 or 1 = keep all).
   size_t min_component_faces = 0;
 
