@@ -1,6 +1,7 @@
 // view_scene end to end: the page's files and errors, and (with Debian's chromium installed) the
 // page rendered headless from file://: it loads with no console error, the canvas shows the mesh,
 // and hiding a class removes exactly that class's colour from the image.
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 
@@ -75,6 +76,25 @@ TEST(ViewScene, WritesAnOfflinePageWithTheDecimatedMesh) {
       << out;
   const auto run2 = nlohmann::json::parse(*ReadFileToString(dir / "view" / "run.json"));
   EXPECT_EQ(run2["results"]["shown_faces"].get<size_t>(), 3200u);
+  EXPECT_EQ(run2["results"]["moving_faces"].get<size_t>(), 0u);  // 3200 faces: under the default 40000
+  EXPECT_EQ(ReadFileToString(dir / "view" / "scene.js")->find("moving_mesh"), std::string::npos);
+}
+
+// --moving_faces: a coarser stand-in for a moving camera, to its budget although (unlike the
+// shown mesh) it crosses the label boundary; 0 leaves it out.
+TEST(ViewScene, WritesTheMovingCameraMeshToItsBudget) {
+  SEMSLAM_REQUIRE_BUNDLE();
+  const fs::path dir = testing::ScratchDir();
+  const fs::path mesh = WriteScene(dir);
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --quiet --moving_faces 300 --mesh " + mesh.string() + " --out " +
+                                    (dir / "view").string(), &out), 0) << out;
+  const auto run = nlohmann::json::parse(*ReadFileToString(dir / "view" / "run.json"));
+  EXPECT_EQ(run["results"]["shown_faces"].get<size_t>(), 3200u);
+  EXPECT_LE(run["results"]["moving_faces"].get<size_t>(), 300u);
+  EXPECT_GT(run["results"]["moving_faces"].get<size_t>(), 270u);
+  EXPECT_EQ(run["options"]["moving_faces"].get<size_t>(), 300u);
+  EXPECT_NE(ReadFileToString(dir / "view" / "scene.js")->find("\"moving_mesh\""), std::string::npos);
 }
 
 TEST(ViewScene, BadInputsAreErrorsNamingTheFile) {
@@ -149,6 +169,30 @@ TEST(ViewScene, HeadlessChromiumRendersTheMeshAndHidesAClass) {
   const Shares hidden = Screenshot(url + "#mode=class&preset=top&hide=1", dir / "hidden.png", &log);
   EXPECT_LT(hidden.red, 0.001) << log;             // class 1 is gone
   EXPECT_GT(hidden.blue, 0.8 * all.blue) << log;   // class 2 stays
+}
+
+// While the camera moves the page draws the stand-in: with #moving it shows the class colours and
+// hides a class as the full mesh does (its label-mixing faces go with their first vertex's class).
+TEST(ViewScene, HeadlessChromiumDrawsTheMovingCameraMeshWithItsClasses) {
+  SEMSLAM_REQUIRE_BUNDLE();
+  if (Chromium().empty()) GTEST_SKIP() << "chromium is not installed (Debian package chromium)";
+  const fs::path dir = testing::ScratchDir();
+  const fs::path mesh = WriteScene(dir);
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --quiet --moving_faces 400 --mesh " + mesh.string() + " --out " +
+                                    (dir / "view").string(), &out), 0) << out;
+  const std::string url = "file://" + fs::absolute(dir / "view" / "index.html").string();
+  std::string log;
+  const Shares all = Screenshot(url + "#mode=class&preset=top&moving", dir / "all.png", &log);
+  EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;
+  EXPECT_GT(all.foreground, 0.25) << log;
+  EXPECT_GT(all.red, 0.1);
+  EXPECT_GT(all.blue, 0.1);
+  const Shares hidden = Screenshot(url + "#mode=class&preset=top&moving&hide=1", dir / "hidden.png", &log);
+  std::printf("moving mesh: red %.4f -> %.4f with class 1 hidden, blue %.4f -> %.4f\n", all.red, hidden.red,
+              all.blue, hidden.blue);
+  EXPECT_LT(hidden.red, 0.05 * all.red) << log;
+  EXPECT_GT(hidden.blue, 0.8 * all.blue) << log;
 }
 
 // Error colouring from an eval_completeness folder: samples on the class-1 half at 0 m from GT,

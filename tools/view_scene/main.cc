@@ -26,6 +26,9 @@ int Main(int argc, char** argv) {
   app.add_option("--labels", labels, "labels.csv naming the classes (default: the one beside --mesh, else indoor)");
   app.add_option("--max_faces", o.max_faces, "label-preserving decimation of the mesh to this many faces")
       ->capture_default_str();
+  app.add_option("--moving_faces", o.moving_faces, "faces drawn while the camera moves (a coarser decimation, "
+                 "which may cross label boundaries; the full mesh once the view is still); 0 = always the full mesh")
+      ->capture_default_str();
   app.add_option("--max_points", o.max_points, "points shown at most (every n-th)")->capture_default_str();
   app.add_option("--min_component_faces", o.min_component_faces, "drop mesh components with fewer faces")
       ->capture_default_str();

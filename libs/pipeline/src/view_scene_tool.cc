@@ -176,7 +176,36 @@ button,select{margin:2px}
 </body></html>
 )";
 
-// The mesh (decimated to max_faces) and its error colours into scene["mesh"].
+// The moving-camera stand-in of `shown` into scene["moving_mesh"], with its error colours;
+// nothing when `shown` is small enough already. Decimated to moving_faces with the mesh border
+// free to move along itself (scan edges and holes would otherwise hold the budget up), first with
+// the label rule and border turns up to 15 deg, then, where that still holds the budget up,
+// without the label rule and with turns up to 45 deg.
+Status ViewAddMovingMesh(const ViewSceneOptions& o, const Mesh& shown, nlohmann::json* scene,
+                         ViewSceneSummary* summary) {
+  if (o.moving_faces == 0 || shown.num_faces() <= o.moving_faces) return Status::Ok();
+  mapping::DecimateOptions dec;
+  dec.target_faces = o.moving_faces;
+  dec.keep_mesh_border = false;
+  dec.max_aspect_ratio = 6.0;
+  SEMSLAM_ASSIGN_OR_RETURN(Mesh moving, mapping::DecimateMesh(shown, dec));
+  if (moving.num_faces() > o.moving_faces) {
+    dec.keep_label_boundaries = false;
+    dec.max_border_turn_deg = 90.0;
+    dec.max_aspect_ratio = 10.0;
+    SEMSLAM_ASSIGN_OR_RETURN(moving, mapping::DecimateMesh(moving, dec));
+  }
+  (*scene)["moving_mesh"] = ViewGeometry(moving);
+  if (!o.eval.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(const std::vector<float> errors, ViewErrors(o.eval, moving));
+    (*scene)["moving_mesh"]["errors"] = ViewArray(errors);
+  }
+  summary->moving_faces = moving.num_faces();
+  return Status::Ok();
+}
+
+// The mesh (decimated to max_faces) and its error colours into scene["mesh"], and its
+// moving-camera stand-in.
 Status ViewAddMesh(const ViewSceneOptions& o, nlohmann::json* scene, ViewSceneSummary* summary) {
   SEMSLAM_ASSIGN_OR_RETURN(Mesh mesh, io::ReadPly(o.mesh));
   if (mesh.num_faces() == 0)
@@ -196,7 +225,7 @@ Status ViewAddMesh(const ViewSceneOptions& o, nlohmann::json* scene, ViewSceneSu
   summary->mesh_faces = mesh.num_faces();
   summary->shown_faces = shown.num_faces();
   summary->shown_vertices = shown.num_vertices();
-  return Status::Ok();
+  return ViewAddMovingMesh(o, shown, scene, summary);
 }
 
 // The point cloud (every n-th point above max_points) into scene["points"].
@@ -234,7 +263,7 @@ Expected<nlohmann::json> ViewUpAxis(const std::string& name) {
 
 nlohmann::json ViewSummaryJson(const ViewSceneSummary& s) {
   return {{"mesh_faces", s.mesh_faces},     {"shown_faces", s.shown_faces},     {"shown_vertices", s.shown_vertices},
-          {"shown_points", s.shown_points}, {"shown_objects", s.shown_objects}};
+          {"shown_points", s.shown_points}, {"shown_objects", s.shown_objects}, {"moving_faces", s.moving_faces}};
 }
 
 // Writes index.html, viewer.js, scene.js and run.json into `dir`.
@@ -270,7 +299,8 @@ Expected<ViewSceneSummary> ViewWrite(const ViewSceneOptions& o, const fs::path& 
       {"inputs", {{"mesh", o.mesh.string()}, {"points", o.points.string()}, {"trajectory", o.trajectory.string()},
                   {"gt_trajectory", o.gt_trajectory.string()}, {"labels", o.labels.string()}, {"eval", o.eval.string()},
                   {"objects", o.objects.string()}, {"bundle", bundle.string()}}},
-      {"options", {{"max_faces", o.max_faces}, {"max_points", o.max_points}, {"min_component_faces", o.min_component_faces},
+      {"options", {{"max_faces", o.max_faces}, {"moving_faces", o.moving_faces}, {"max_points", o.max_points},
+                   {"min_component_faces", o.min_component_faces},
                    {"error_max_m", o.error_max_m}, {"up", o.up}}},
       {"results", ViewSummaryJson(summary)}};
   SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(dir / "run.json", run.dump(2) + "\n"));

@@ -40,19 +40,25 @@ function main() {
   const classes = new Map();  // id -> {name, rgb}
   for (const c of scene0.classes || []) classes.set(c.id, c);
   const mesh = scene0.mesh ? decodeCloud(scene0.mesh) : null;
+  // The moving-camera stand-in (view_scene --moving_faces): drawn while the camera moves, the
+  // full mesh once the view has been still for kStillMs.
+  const moving = scene0.moving_mesh ? decodeCloud(scene0.moving_mesh) : null;
+  const kStillMs = 150;
   const points = scene0.points ? decodeCloud(scene0.points) : null;
 
   const container = document.getElementById('view');
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  // No multisampling (3x the frame time in software WebGL, docs/tools/view_scene.md "Frame rate");
+  // the screenshot renders and reads the canvas in one task, so the buffer need not be preserved.
+  const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: false });
+  renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
   renderer.setSize(container.clientWidth, container.clientHeight);
   renderer.setClearColor(0x202020);
   container.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
-  scene.add(new THREE.AmbientLight(0xffffff, 0.55));
-  const sun = new THREE.DirectionalLight(0xffffff, 0.9);
-  sun.position.set(1, 2, 3);
-  scene.add(sun);
+  // Lighting is baked into the vertex colours (one fixed sun, two-sided), so the meshes draw with an
+  // unlit material: per-pixel lighting costs a fifth of the frame time in software WebGL.
+  const sun = new THREE.Vector3(1, 2, 3).normalize();
+  const kAmbient = 0.45, kDiffuse = 0.55;
   const camera = new THREE.PerspectiveCamera(50, container.clientWidth / container.clientHeight, 0.01, 1000);
   const up = new THREE.Vector3(...(scene0.up || [0, 0, 1])).normalize();
   camera.up.copy(up);  // before the controls: they orbit about the camera's up at construction
@@ -69,21 +75,36 @@ function main() {
     if (c.colors) return [c.colors[3 * i] / 255, c.colors[3 * i + 1] / 255, c.colors[3 * i + 2] / 255];
     return [0.7, 0.7, 0.7];
   }
-  function fillColors(c, attr, mode) {
-    for (let i = 0; i < c.n; ++i) attr.setXYZ(i, ...colorOf(c, i, mode));
+  function fillColors(c, attr, mode, normals) {
+    for (let i = 0; i < c.n; ++i) {
+      const rgb = colorOf(c, i, mode);
+      const shade = normals
+        ? kAmbient + kDiffuse * Math.abs(normals.getX(i) * sun.x + normals.getY(i) * sun.y + normals.getZ(i) * sun.z) : 1;
+      attr.setXYZ(i, shade * rgb[0], shade * rgb[1], shade * rgb[2]);
+    }
     attr.needsUpdate = true;
+  }
+  function fillMeshColors(object, c, mode) {
+    const g = object.geometry;
+    fillColors(c, g.getAttribute('color'), mode, g.getAttribute('normal'));
   }
 
   const hidden = new Set();
-  let meshObject = null, pointsObject = null;
-  if (mesh) {
+  let meshObject = null, movingObject = null, pointsObject = null;
+  function addMesh(c) {
     const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(mesh.positions, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * mesh.n), 3));
-    g.setIndex(new THREE.BufferAttribute(mesh.indices.slice(), 1));
+    g.setAttribute('position', new THREE.BufferAttribute(c.positions, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * c.n), 3));
+    g.setIndex(new THREE.BufferAttribute(c.indices.slice(), 1));
     g.computeVertexNormals();
-    meshObject = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide }));
-    scene.add(meshObject);
+    const object = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+    scene.add(object);
+    return object;
+  }
+  if (mesh) meshObject = addMesh(mesh);
+  if (mesh && moving) {
+    movingObject = addMesh(moving);
+    movingObject.visible = false;
   }
   if (points) {
     const g = new THREE.BufferGeometry();
@@ -92,13 +113,16 @@ function main() {
     pointsObject = new THREE.Points(g, new THREE.PointsMaterial({ size: 3, sizeAttenuation: false, vertexColors: true }));
     scene.add(pointsObject);
   }
+  function hideFaces(object, c) {  // a face goes with its first vertex's class
+    if (!object || !c.labels) return;
+    const src = c.indices, keep = [];
+    for (let f = 0; f < src.length; f += 3)
+      if (!hidden.has(c.labels[src[f]])) keep.push(src[f], src[f + 1], src[f + 2]);
+    object.geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(keep), 1));
+  }
   function applyVisibility() {  // faces (and points) of hidden classes are left out
-    if (meshObject && mesh.labels) {
-      const src = mesh.indices, keep = [];
-      for (let f = 0; f < src.length; f += 3)
-        if (!hidden.has(mesh.labels[src[f]])) keep.push(src[f], src[f + 1], src[f + 2]);
-      meshObject.geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(keep), 1));
-    }
+    hideFaces(meshObject, mesh);
+    hideFaces(movingObject, moving);
     if (pointsObject && points.labels) {
       const keep = [];
       for (let i = 0; i < points.n; ++i) if (!hidden.has(points.labels[i])) keep.push(i);
@@ -110,7 +134,8 @@ function main() {
     const summary = document.getElementById('summary');
     summary.textContent = mode === 'error' ? (mesh && mesh.errors
       ? `error to GT: blue 0 -> red ${(errorMax * 1000).toFixed(0)} mm (eval_completeness)` : 'no --eval given') : '';
-    if (meshObject) fillColors(mesh, meshObject.geometry.getAttribute('color'), mode);
+    if (meshObject) fillMeshColors(meshObject, mesh, mode);
+    if (movingObject) fillMeshColors(movingObject, moving, mode);
     if (pointsObject) fillColors(points, pointsObject.geometry.getAttribute('color'), mode);
     render();
   }
@@ -250,8 +275,21 @@ function main() {
     info.textContent = parts.join(' | ');
   });
 
-  function render() { renderer.render(scene, camera); }
+  // While the camera moves (the controls' start .. end, and kStillMs after) the stand-in is drawn.
+  let cameraMoving = false, stillTimer = null;
+  function render() {
+    if (movingObject) {
+      movingObject.visible = cameraMoving;
+      meshObject.visible = !cameraMoving;
+    }
+    renderer.render(scene, camera);
+  }
+  controls.addEventListener('start', () => { clearTimeout(stillTimer); cameraMoving = true; });
   controls.addEventListener('change', render);
+  controls.addEventListener('end', () => {
+    clearTimeout(stillTimer);
+    stillTimer = setTimeout(() => { cameraMoving = false; render(); }, kStillMs);
+  });
   window.addEventListener('resize', () => {
     camera.aspect = container.clientWidth / container.clientHeight;
     camera.updateProjectionMatrix();
@@ -275,7 +313,7 @@ function main() {
     else if (ev.key === 'r') preset('oblique');
   });
 
-  // URL hash parameters (links, tests): #mode=class&preset=top&hide=1,2
+  // URL hash parameters (links, tests): #mode=class&preset=top&hide=1,2&moving
   const params = new URLSearchParams(window.location.hash.slice(1));
   const mode = params.get('mode') || (labelled ? 'class' : 'rgb');
   for (const id of (params.get('hide') || '').split(',').filter((x) => x !== '')) {
@@ -286,24 +324,40 @@ function main() {
   if (hidden.size > 0) applyVisibility();
   setMode(mode);
   modeSelect.value = mode;
+  cameraMoving = params.has('moving');  // #moving: the view as drawn during a drag (tests, comparisons)
   preset(params.get('preset') || 'oblique');
   window.SEMSLAM_VIEW = { setMode, preset, hidden, applyVisibility, render, measure };
   document.title = 'view_scene: ready';
-  // #bench=N: N frames orbiting the view, each waited for (a 1-pixel readPixels, which blocks until
-  // the frame is drawn; gl.finish does not in every implementation), timed with performance.now();
-  // the frame rate goes into the title and the info bar (docs/tools/view_scene.md, "Frame rate").
+  // #bench=N: N frames orbiting the view as a drag does (the moving-camera mesh), then N of the still
+  // view (the full mesh), each waited for (a 1-pixel readPixels, which blocks until the frame is
+  // drawn; gl.finish does not in every implementation), timed with performance.now(); the frame
+  // rates go into the title and the info bar (docs/tools/view_scene.md, "Frame rate").
   const benchFrames = Number(params.get('bench') || 0);
   if (benchFrames > 0) {
-    const gl = renderer.getContext(), pixel = new Uint8Array(4), t0 = performance.now();
-    for (let i = 0; i < benchFrames; ++i) {
-      camera.position.sub(center).applyAxisAngle(up, (2 * Math.PI) / benchFrames).add(center);
-      camera.lookAt(center);
-      renderer.render(scene, camera);
-      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-    }
-    const fps = (1000 * benchFrames) / (performance.now() - t0);
-    document.title = `view_scene: fps ${fps.toFixed(1)}`;
-    info.textContent = `${benchFrames} frames: ${fps.toFixed(1)} frames per second`;
+    const gl = renderer.getContext(), pixel = new Uint8Array(4);
+    const framesPerSecond = (isMoving) => {
+      cameraMoving = isMoving;
+      for (let i = 0; i < 3; ++i) {  // untimed: the first frames compile shaders and upload buffers
+        render();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      }
+      const t0 = performance.now();
+      for (let i = 0; i < benchFrames; ++i) {
+        camera.position.sub(center).applyAxisAngle(up, (2 * Math.PI) / benchFrames).add(center);
+        camera.lookAt(center);
+        render();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      }
+      return (1000 * benchFrames) / (performance.now() - t0);
+    };
+    const faces = (object) => (object ? object.geometry.index.count / 3 : 0);
+    const movingFps = framesPerSecond(true), stillFps = framesPerSecond(false);
+    const movingFaces = faces(movingObject || meshObject), stillFaces = faces(meshObject);
+    document.title = `view_scene: fps moving ${movingFps.toFixed(1)} (${movingFaces} faces), still ` +
+      `${stillFps.toFixed(1)} (${stillFaces} faces)`;
+    info.textContent = `${benchFrames} frames each: ${movingFps.toFixed(1)} frames per second moving ` +
+      `(${movingFaces} faces), ${stillFps.toFixed(1)} still (${stillFaces} faces)`;
+    render();
   }
 }
 

@@ -19,12 +19,17 @@ struct ViewSceneOptions {
   double error_max_m = 0.05;  // red at this error
   std::string up = "z";       // the world's up axis for the page's camera: x, y, z, -x, -y or -z
   size_t max_faces = 300000;  // decimation budget of the page's mesh
+  // Faces drawn while the camera moves: a coarser decimation of the shown mesh (it may cross label
+  // boundaries), swapped for the full mesh once the view is still; 0 = always the full mesh.
+  // The default holds 30 frames per second in headless software rendering (docs/tools/view_scene.md).
+  size_t moving_faces = 40000;
   size_t max_points = 300000;
   size_t min_component_faces = 0;
 };
 
 struct ViewSceneSummary {
   size_t mesh_faces = 0, shown_faces = 0, shown_vertices = 0, shown_points = 0, shown_objects = 0;
+  size_t moving_faces = 0;  // faces of the moving-camera mesh (0: the full mesh is drawn while moving too)
 };
 
 // Writes the page into o.out (staged: a failed run leaves o.out as it was). Errors name the file.
