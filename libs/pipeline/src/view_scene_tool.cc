@@ -180,7 +180,7 @@ button,select{margin:2px}
 // nothing when `shown` is small enough already. Decimated to moving_faces with the mesh border
 // free to move along itself (scan edges and holes would otherwise hold the budget up), first with
 // the label rule and border turns up to 15 deg, then, where that still holds the budget up,
-// without the label rule and with turns up to 45 deg.
+// without the label rule and with any collapse along the border.
 Status ViewAddMovingMesh(const ViewSceneOptions& o, const Mesh& shown, nlohmann::json* scene,
                          ViewSceneSummary* summary) {
   if (o.moving_faces == 0 || shown.num_faces() <= o.moving_faces) return Status::Ok();
@@ -191,7 +191,7 @@ Status ViewAddMovingMesh(const ViewSceneOptions& o, const Mesh& shown, nlohmann:
   SEMSLAM_ASSIGN_OR_RETURN(Mesh moving, mapping::DecimateMesh(shown, dec));
   if (moving.num_faces() > o.moving_faces) {
     dec.keep_label_boundaries = false;
-    dec.max_border_turn_deg = 90.0;
+    dec.max_border_turn_deg = 180.0;
     dec.max_aspect_ratio = 10.0;
     SEMSLAM_ASSIGN_OR_RETURN(moving, mapping::DecimateMesh(moving, dec));
   }
