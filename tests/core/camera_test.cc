@@ -16,7 +16,10 @@ std::vector<Camera> Cameras() {
   Camera equi = Camera::Pinhole(512, 512, 190.97, 190.97, 254.93, 256.89);
   equi.model = CameraModel::kEquidistant;
   equi.distortion = {0.0034823894, 0.0007150348, -0.0020532361, 0.0002029367};  // TUM-VI cam0
-  return {pin, rad, equi};
+  Camera rad5 = Camera::Pinhole(640, 480, 517.3, 516.5, 318.6, 255.3);
+  rad5.model = CameraModel::kRadTan;
+  rad5.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};  // TUM freiburg1, with k3
+  return {pin, rad, equi, rad5};
 }
 
 TEST(Camera, ProjectJacobianMatchesNumeric) {
@@ -99,6 +102,21 @@ TEST(Camera, PinholeAnalyticAndEdgeCases) {
   const Eigen::Matrix3d K = cam.K();
   EXPECT_EQ(K(0, 2), 320);
   EXPECT_EQ(K(2, 2), 1);
+}
+
+// radtan's fifth coefficient is OpenCV's k3 (r^6), and only radtan has one.
+TEST(Camera, RadTanK3IsTheSixthPowerTerm) {
+  Camera c = Camera::Pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+  c.model = CameraModel::kRadTan;
+  c.distortion = {0, 0, 0, 0, 2.0};
+  EXPECT_TRUE(c.HasDistortion());
+  const Eigen::Vector2d xy(0.3, -0.4);  // r^2 = 0.25
+  const Eigen::Vector2d d = c.Distort(xy);
+  EXPECT_NEAR(d.x(), 0.3 * (1.0 + 2.0 * 0.25 * 0.25 * 0.25), 1e-15);
+  EXPECT_NEAR(d.y(), -0.4 * (1.0 + 2.0 * 0.25 * 0.25 * 0.25), 1e-15);
+  EXPECT_TRUE(c.Check().ok());
+  c.model = CameraModel::kEquidistant;
+  EXPECT_FALSE(c.Check().ok());
 }
 
 TEST(Camera, ModelNames) {

@@ -1,4 +1,5 @@
 // TUM-layout reader and load diagnostics on tiny generated datasets (no real data needed).
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -76,7 +77,21 @@ TEST(TumLayout, FreiburgIntrinsicsFromTheFolderName) {
   EXPECT_DOUBLE_EQ((*src)->camera().fy, 521.0);
   EXPECT_DOUBLE_EQ((*src)->camera().cx, 325.1);
   EXPECT_DOUBLE_EQ((*src)->camera().cy, 249.7);
+  // TUM's published d0..d4 = k1 k2 p1 p2 k3 of the freiburg2 Kinect.
+  EXPECT_EQ((*src)->camera().model, CameraModel::kRadTan);
+  EXPECT_EQ((*src)->camera().distortion, (std::array<double, 5>{0.231222, -0.784899, -0.003257, -0.000105, 0.917205}));
   EXPECT_TRUE(HasDiagnostic(**src, "camera_from_name", Severity::kInfo));
+}
+
+TEST(TumLayout, Freiburg3IntrinsicsArePinhole) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "rgbd_dataset_freiburg3_long_office_household";
+  fx.Write();
+  auto src = OpenDataset(fx.dir);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_DOUBLE_EQ((*src)->camera().fx, 535.4);
+  EXPECT_EQ((*src)->camera().model, CameraModel::kPinhole);
+  EXPECT_FALSE((*src)->camera().HasDistortion());
 }
 
 TEST(TumLayout, UnpackedArchiveWrapperFolderIsEntered) {

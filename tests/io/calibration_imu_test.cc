@@ -19,6 +19,32 @@ using semslam::testing::ScratchDir;
 using semslam::testing::SharedDataDir;
 using semslam::testing::WriteText;
 
+// radtan takes a fifth coefficient (k3, TUM's d4) and keeps it through a round trip; a sixth, or a
+// fifth for equidistant, is an error naming the file.
+TEST(CalibrationIo, RadTanK3RoundTripsAndExtraCoefficientsAreErrors) {
+  const fs::path dir = ScratchDir();
+  Calibration c;
+  c.camera = Camera::Pinhole(640, 480, 517.3, 516.5, 318.6, 255.3);
+  c.camera.model = CameraModel::kRadTan;
+  c.camera.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+  c.depth_units_per_metre = 5000;
+  const fs::path p = dir / "calibration.yaml";
+  ASSERT_TRUE(WriteCalibrationYaml(p, c).ok());
+  auto b = ReadCalibrationYaml(p);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->camera.distortion, c.camera.distortion);
+  for (const char* bad : {"  model: radtan\n  distortion: [0.1, 0.2, 0, 0, 0.3, 0.4]\n",
+                          "  model: equidistant\n  distortion: [0.1, 0.2, 0.3, 0.4, 0.5]\n"}) {
+    const fs::path q = dir / "bad.yaml";
+    WriteText(q, std::string("camera:\n") + bad +
+                     "  width: 640\n  height: 480\n  fx: 500\n  fy: 500\n  cx: 320\n  cy: 240\n"
+                     "depth_units_per_metre: 5000\n");
+    auto r = ReadCalibrationYaml(q);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("bad.yaml"), std::string::npos) << r.status().message();
+  }
+}
+
 TEST(CalibrationIo, SemslamYamlRoundTripIsExact) {
   const fs::path dir = ScratchDir();
   for (auto model : {CameraModel::kPinhole, CameraModel::kRadTan, CameraModel::kEquidistant}) {

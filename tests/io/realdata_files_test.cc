@@ -74,7 +74,7 @@ TEST(EurocRealData, Cam0AndImu0SensorYaml) {
   EXPECT_EQ(cam->camera.fy, 457.296);
   EXPECT_EQ(cam->camera.cx, 367.215);
   EXPECT_EQ(cam->camera.cy, 248.375);
-  EXPECT_EQ(cam->camera.distortion, (std::array<double, 4>{-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}));
+  EXPECT_EQ(cam->camera.distortion, (std::array<double, 5>{-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05, 0.0}));
   EXPECT_EQ(cam->rate_hz, 20);
   EXPECT_NEAR(cam->body_from_cam.translation.x(), -0.0216401454975, 1e-15);
   EXPECT_NEAR(cam->body_from_cam.translation.y(), -0.064676986768, 1e-15);

@@ -45,6 +45,8 @@ Status Camera::Check() const {
   if (!std::isfinite(cx) || !std::isfinite(cy)) return InvalidArgument("camera principal point is not finite");
   for (double d : distortion)
     if (!std::isfinite(d)) return InvalidArgument("camera distortion coefficient is not finite");
+  if (model == CameraModel::kEquidistant && distortion[4] != 0.0)
+    return InvalidArgument("the equidistant camera model has 4 distortion coefficients (k1..k4), a fifth was given");
   return Status::Ok();
 }
 
@@ -62,13 +64,13 @@ Eigen::Vector2d Camera::Distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* jaco
     return xy;
   }
   if (model == CameraModel::kRadTan) {
-    const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2], p2 = distortion[3];
+    const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2], p2 = distortion[3], k3 = distortion[4];
     const double r2 = x * x + y * y;
-    const double radial = 1.0 + k1 * r2 + k2 * r2 * r2;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
     const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
     const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
     if (jacobian) {
-      const double dradial_dr2 = k1 + 2.0 * k2 * r2;
+      const double dradial_dr2 = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
       (*jacobian)(0, 0) = radial + x * dradial_dr2 * 2.0 * x + 2.0 * p1 * y + p2 * 6.0 * x;
       (*jacobian)(0, 1) = x * dradial_dr2 * 2.0 * y + 2.0 * p1 * x + p2 * 2.0 * y;
       (*jacobian)(1, 0) = y * dradial_dr2 * 2.0 * x + p1 * 2.0 * x + 2.0 * p2 * y;

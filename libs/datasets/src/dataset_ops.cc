@@ -185,8 +185,8 @@ std::string SummaryToText(const DatasetSummary& s) {
                 s.camera.cy);
   o << buf;
   if (s.camera.HasDistortion()) {
-    std::snprintf(buf, sizeof(buf), " distortion [%g %g %g %g]", s.camera.distortion[0], s.camera.distortion[1],
-                  s.camera.distortion[2], s.camera.distortion[3]);
+    std::snprintf(buf, sizeof(buf), " distortion [%g %g %g %g %g]", s.camera.distortion[0], s.camera.distortion[1],
+                  s.camera.distortion[2], s.camera.distortion[3], s.camera.distortion[4]);
     o << buf;
   }
   o << "\n";
@@ -369,7 +369,7 @@ Status WriteConvertedCalibration(const FrameSource& src, const std::vector<size_
     << "); full calibration in calibration.yaml\n# fx fy cx cy d0 d1 d2 d3 d4\n";
   c << k.fx << " " << k.fy << " " << k.cx << " " << k.cy;
   if (k.model == CameraModel::kRadTan)
-    c << " " << k.distortion[0] << " " << k.distortion[1] << " " << k.distortion[2] << " " << k.distortion[3] << " 0";
+    for (const double d : k.distortion) c << " " << d;
   else
     c << " 0 0 0 0 0";
   c << "\n";

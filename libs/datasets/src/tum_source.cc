@@ -61,9 +61,11 @@ std::vector<std::pair<size_t, size_t>> Associate(const std::vector<ListItem>& rg
 
 std::string Stem(const std::string& rel) { return fs::path(rel).stem().string(); }
 
-// Intrinsics of the three TUM Kinects (vision.in.tum.de/data/datasets/rgbd-dataset/file_formats).
-// Delivered as pinhole: the 5-coefficient distortion (k3) does not fit the radtan model and the
-// pre-registered depth is not undistorted either, as most RGB-D systems use these sequences.
+// Intrinsics of the three TUM Kinects (vision.in.tum.de/data/datasets/rgbd-dataset/file_formats),
+// with the published distortion d0..d4 = k1 k2 p1 p2 k3 (the digits of ORB-SLAM2's TUM1/TUM2.yaml):
+// freiburg1 and 2 radtan, freiburg3 (images undistorted by TUM) pinhole. The depth is registered to
+// the distorted colour image, so a pixel's depth back-projects through the same model (features
+// are undistorted through it, the images never).
 std::optional<Camera> TumCameraFromName(const fs::path& root, int* which) {
   // The sequence folder's name, e.g. rgbd_dataset_freiburg1_xyz.
   fs::path norm = fs::absolute(root).lexically_normal();
@@ -76,10 +78,18 @@ std::optional<Camera> TumCameraFromName(const fs::path& root, int* which) {
   if (found == 0) return std::nullopt;
   *which = found;
   switch (found) {
-    case 1:
-      return Camera::Pinhole(640, 480, 517.3, 516.5, 318.6, 255.3);
-    case 2:
-      return Camera::Pinhole(640, 480, 520.9, 521.0, 325.1, 249.7);
+    case 1: {
+      Camera c = Camera::Pinhole(640, 480, 517.3, 516.5, 318.6, 255.3);
+      c.model = CameraModel::kRadTan;
+      c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+      return c;
+    }
+    case 2: {
+      Camera c = Camera::Pinhole(640, 480, 520.9, 521.0, 325.1, 249.7);
+      c.model = CameraModel::kRadTan;
+      c.distortion = {0.231222, -0.784899, -0.003257, -0.000105, 0.917205};
+      return c;
+    }
     default:
       return Camera::Pinhole(640, 480, 535.4, 539.2, 320.1, 247.6);
   }
@@ -91,7 +101,7 @@ Status LoadCameraTxt(const fs::path& p, SourceSpec* spec) {
     return ParseError(p.string(), 0, "expected fx fy cx cy [d0..d4], found " + std::to_string(v.size()) + " numbers");
   spec->camera = Camera::Pinhole(0, 0, v[0], v[1], v[2], v[3]);
   bool dist = false;
-  for (size_t k = 4; k < v.size() && k < 8; ++k) {
+  for (size_t k = 4; k < v.size() && k < 9; ++k) {
     spec->camera.distortion[k - 4] = v[k];
     dist = dist || v[k] != 0.0;
   }
@@ -252,7 +262,8 @@ Status LoadTum(const fs::path& root, const OpenOptions& options, const std::stri
     spec->camera = *cam;
     spec->Add(Severity::kInfo, "camera_from_name",
               "intrinsics of the TUM freiburg" + std::to_string(kinect) +
-                  " Kinect (from the folder name), pinhole without the k1..k3 distortion");
+                  " Kinect (from the folder name)" + (kinect == 3 ? std::string(", pinhole")
+                                                              : std::string(", radtan k1 k2 p1 p2 k3 as published")));
   } else {
     spec->camera = Camera::Pinhole(640, 480, 525.0, 525.0, 319.5, 239.5);
     spec->Add(Severity::kWarning, "camera_defaulted",

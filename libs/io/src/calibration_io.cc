@@ -213,8 +213,11 @@ Expected<Calibration> ReadCalibrationYaml(const fs::path& path) {
   SEMSLAM_ASSIGN_OR_RETURN(c.cy, GetDouble(d, cam, "cy"));
   if (cam["distortion"]) {
     SEMSLAM_ASSIGN_OR_RETURN(std::vector<double> dist, GetVector(d, cam, "distortion", 0));
-    if (dist.size() > 4)
-      return ParseError(d.file, LineOf(cam["distortion"]), "expected at most 4 distortion coefficients");
+    const size_t most = c.model == CameraModel::kRadTan ? 5 : 4;  // radtan: k1 k2 p1 p2 [k3]
+    if (dist.size() > most)
+      return ParseError(d.file, LineOf(cam["distortion"]),
+                        "expected at most " + std::to_string(most) + " distortion coefficients for the " +
+                            CameraModelName(c.model) + " model");
     for (size_t i = 0; i < dist.size(); ++i) c.distortion[i] = dist[i];
   } else if (c.model != CameraModel::kPinhole) {
     return MissingKey(d, cam, "distortion");
@@ -272,8 +275,11 @@ Status WriteCalibrationYaml(const fs::path& path, const Calibration& calibration
   o << "  width: " << c.width << "\n  height: " << c.height << "\n";
   o << "  fx: " << FormatDouble(c.fx) << "\n  fy: " << FormatDouble(c.fy) << "\n";
   o << "  cx: " << FormatDouble(c.cx) << "\n  cy: " << FormatDouble(c.cy) << "\n";
+  // Four coefficients unless radtan's k3 is set (then k1 k2 p1 p2 k3).
   o << "  distortion: [" << FormatDouble(c.distortion[0]) << ", " << FormatDouble(c.distortion[1]) << ", "
-    << FormatDouble(c.distortion[2]) << ", " << FormatDouble(c.distortion[3]) << "]\n";
+    << FormatDouble(c.distortion[2]) << ", " << FormatDouble(c.distortion[3]);
+  if (c.distortion[4] != 0.0) o << ", " << FormatDouble(c.distortion[4]);
+  o << "]\n";
   o << "depth_units_per_metre: " << FormatDouble(calibration.depth_units_per_metre) << "\n";
   if (calibration.imu_from_cam) {
     const Rigid3d& r = *calibration.imu_from_cam;

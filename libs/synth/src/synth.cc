@@ -116,7 +116,8 @@ Expected<Camera> MakeCamera(const SynthOptions& o) {
   Camera cam = Camera::Pinhole(o.width, o.height, o.fx > 0 ? o.fx : f, o.fy > 0 ? o.fy : f,
                                o.cx >= 0 ? o.cx : (o.width - 1) / 2.0, o.cy >= 0 ? o.cy : (o.height - 1) / 2.0);
   cam.model = model;
-  cam.distortion = model == CameraModel::kPinhole ? std::array<double, 4>{0, 0, 0, 0} : o.distortion;
+  cam.distortion = {};
+  if (model != CameraModel::kPinhole) std::copy(o.distortion.begin(), o.distortion.end(), cam.distortion.begin());
   SEMSLAM_RETURN_IF_ERROR(cam.Check());
   return cam;
 }

@@ -1,4 +1,5 @@
-// Camera models: pinhole, radial-tangential (OpenCV / Kalibr "radtan", k1 k2 p1 p2) and
+// Camera models: pinhole, radial-tangential (OpenCV / Kalibr "radtan", k1 k2 p1 p2 [k3]: OpenCV's
+// five-coefficient plumb_bob, as TUM RGB-D publishes its Kinects) and
 // equidistant (Kannala-Brandt / Kalibr "equidistant", k1..k4). Camera axes: x right, y down,
 // z forward (docs/conventions.md). Pixel (0,0) is the centre of the top-left pixel.
 #pragma once
@@ -23,8 +24,9 @@ struct Camera {
   int width = 0;
   int height = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  // radtan: k1 k2 p1 p2; equidistant: k1 k2 k3 k4; pinhole: unused (zeros).
-  std::array<double, 4> distortion{0, 0, 0, 0};
+  // radtan: k1 k2 p1 p2 k3 (OpenCV's order); equidistant: k1 k2 k3 k4 (the fifth is 0);
+  // pinhole: unused (zeros).
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};
 
   static Camera Pinhole(int width, int height, double fx, double fy, double cx, double cy);
 
