@@ -177,6 +177,34 @@ TEST(MapObjectsTool, AcceptanceInterfaceOnTheGeneratorsFolder) {
   EXPECT_EQ(r["options"]["segmentation_dir"], seq.dir.string());
 }
 
+// --cooccurrence with the shipped table: the CRF runs over the map (run.json counts its edges)
+// and, the generator's instance labels being right, changes no class; a malformed table is exit 2
+// naming it, with no output.
+TEST(MapObjectsTool, CooccurrenceCrfKeepsCorrectClassesAndRejectsABadTable) {
+  const MapObjectsSequence& seq = SyntheticSequence();
+  const fs::path dir = testing::ScratchDir();
+  const fs::path table = testing::SourceDir() / "configs" / "objects" / "cooccurrence_synth.csv";
+  const std::string base = testing::ToolPath("map_objects") + " --quiet --dataset " + testing::ShellQuoted(seq.dir) +
+                           " --segmentation " + testing::ShellQuoted(seq.dir);
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(base + " --out " + testing::ShellQuoted(dir / "plain"), &log), 0) << log;
+  ASSERT_EQ(testing::RunCommand(base + " --cooccurrence " + testing::ShellQuoted(table) + " --out " +
+                                    testing::ShellQuoted(dir / "crf"), &log), 0) << log;
+  const auto plain = nlohmann::json::parse(*ReadFileToString(dir / "plain" / "objects.json"));
+  const auto crf = nlohmann::json::parse(*ReadFileToString(dir / "crf" / "objects.json"));
+  ASSERT_EQ(plain["objects"].size(), crf["objects"].size());
+  for (size_t i = 0; i < plain["objects"].size(); ++i) EXPECT_EQ(plain["objects"][i]["class"], crf["objects"][i]["class"]);
+  const auto run = nlohmann::json::parse(*ReadFileToString(dir / "crf" / "run.json"));
+  EXPECT_GT(run["results"]["crf_edges"].get<size_t>(), 0u);
+  EXPECT_EQ(run["results"]["crf_relabelled"].get<size_t>(), 0u);
+  EXPECT_EQ(run["options"]["cooccurrence"], table.string());
+  ASSERT_TRUE(AtomicWriteString(dir / "bad.csv", "class_a,class_b,count\nchair,table\n").ok());
+  EXPECT_EQ(testing::RunCommand(base + " --cooccurrence " + testing::ShellQuoted(dir / "bad.csv") + " --out " +
+                                    testing::ShellQuoted(dir / "bad"), &log), 2) << log;
+  EXPECT_NE(log.find("bad.csv:2"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 TEST(MapObjectsTool, MissingSegmentationFolderIsExitTwoNamingIt) {
   const MapObjectsSequence& seq = SyntheticSequence();
   const fs::path dir = testing::ScratchDir();

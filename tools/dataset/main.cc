@@ -22,6 +22,9 @@
 #ifdef SEMSLAM_HAVE_SYNTH
 #include "synth_command.h"
 #endif
+#ifdef SEMSLAM_HAVE_OBJECTS
+#include "cooccurrence_command.h"
+#endif
 
 namespace {
 
@@ -115,7 +118,7 @@ int RunList(bool json) {
 
 // "dataset <subcommand>" for messages and run.json ("dataset" when argv names none).
 std::string ToolName(int argc, char** argv) {
-  for (const char* sub : {"info", "convert", "list", "synth"})
+  for (const char* sub : {"info", "convert", "list", "synth", "cooccurrence"})
     if (argc > 1 && std::string(argv[1]) == sub) return std::string("dataset ") + sub;
   return "dataset";
 }
@@ -129,7 +132,8 @@ int Main(int argc, char** argv) {
   if (tool.context().tool == "dataset convert") preload = tool.PreloadConfig(&conv);
   if (!preload.ok()) return tool.Fail(preload);
 
-  CLI::App app{"dataset: inspect (info), convert (convert --to tum / colmap) and list (list) RGB-D / visual-inertial datasets"};
+  CLI::App app{"dataset: inspect (info), convert (convert --to tum / colmap) and list (list) RGB-D / visual-inertial datasets; "
+               "generate (synth) and learn object co-occurrence (cooccurrence)"};
   app.require_subcommand(1);
   app.fallthrough();  // --config / --log_level / --quiet also after the subcommand
   tool.AddStandardFlags(app);
@@ -172,6 +176,11 @@ int Main(int argc, char** argv) {
   if (semslam::Status s = semslam::tools::AddSynthSubcommand(app, tool, &run_synth); !s.ok()) return tool.Fail(s);
 #endif
 
+  std::function<int()> run_cooccurrence;
+#ifdef SEMSLAM_HAVE_OBJECTS
+  semslam::tools::AddCooccurrenceSubcommand(app, tool, &run_cooccurrence);
+#endif
+
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   if (info->parsed()) {
@@ -185,6 +194,7 @@ int Main(int argc, char** argv) {
   }
   if (list->parsed()) return RunList(list_json);
   if (run_synth && app.got_subcommand("synth")) return run_synth();
+  if (run_cooccurrence && app.got_subcommand("cooccurrence")) return run_cooccurrence();
   return 0;
 }
 

@@ -60,6 +60,11 @@ void AddMapObjectsAlgorithmFlags(CLI::App& app, MapObjectsOptions& o) {
                  "an object is dynamic when its tracked centre was more than this outside its accumulated box")->capture_default_str();
   app.add_option("--min_observations", o.min_observations, "objects observed fewer times are not written")
       ->capture_default_str();
+  app.add_option("--crf_weight", o.crf.pairwise_weight, "co-occurrence CRF: weight of the pairwise (PMI) term")
+      ->capture_default_str();
+  app.add_option("--crf_radius_m", o.crf.neighbour_radius_m, "co-occurrence CRF: objects this close are neighbours")
+      ->capture_default_str();
+  app.add_option("--crf_iterations", o.crf.iterations, "co-occurrence CRF: mean-field rounds")->capture_default_str();
 }
 
 int Main(int argc, char** argv) {
@@ -74,6 +79,9 @@ int Main(int argc, char** argv) {
   tool.AddStandardFlags(app);
   std::string dataset = o.dataset.string(), trajectory = o.trajectory.string(), transform = o.transform.string();
   std::string segmentation = o.segmentation_dir.string(), out = o.out_dir.string();
+  std::string cooccurrence = o.cooccurrence.string();
+  app.add_option("--cooccurrence", cooccurrence, "class-pair count table (CSV, e.g. configs/objects/"
+                 "cooccurrence_synth.csv): correct the objects' classes with the co-occurrence CRF (off without)");
   app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)")
       ->required(o.dataset.empty());
   app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
@@ -105,6 +113,7 @@ int Main(int argc, char** argv) {
   o.transform = transform;
   o.segmentation_dir = segmentation;
   o.out_dir = out;
+  o.cooccurrence = cooccurrence;
   return tool.Exit(pipeline::RunMapObjectsTool(o, tool.context()));
 }
 

@@ -218,6 +218,29 @@ std::array<uint8_t, 3> MapObjectsColor(int64_t id) {
   }
 }
 
+// The co-occurrence CRF over the objects kept (observed at least min_observations times): their
+// distributions become the CRF marginals.
+Status MapObjectsRefineLabels(const MapObjectsOptions& o, const MapObjectsState& st, ObjectMap* map,
+                              MapObjectsSummary* summary) {
+  if (o.cooccurrence.empty()) return Status::Ok();
+  SEMSLAM_ASSIGN_OR_RETURN(const CooccurrenceTable table, ReadCooccurrenceCsv(o.cooccurrence));
+  std::vector<std::string> names(static_cast<size_t>(map->num_classes()));
+  for (const auto& l : st.label_set.labels())
+    if (l.id < names.size()) names[l.id] = l.name;
+  std::vector<MapObject*> kept;
+  std::vector<ClassifiedObject> nodes;
+  for (MapObject& m : map->mutable_objects()) {
+    if (m.observations < o.min_observations) continue;
+    kept.push_back(&m);
+    nodes.push_back({names[static_cast<size_t>(m.MostProbableClass())], m.box.center, m.log_probs});
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const CooccurrenceCrfSummary crf, RefineWithCooccurrence(table, names, o.crf, &nodes));
+  for (size_t i = 0; i < kept.size(); ++i) kept[i]->log_probs = nodes[i].log_probs;
+  summary->crf_edges = crf.edges;
+  summary->crf_relabelled = crf.relabelled;
+  return Status::Ok();
+}
+
 // objects.json records of the objects kept (observed at least min_observations times).
 io::ObjectMapFile MapObjectsRecords(const MapObjectsOptions& o, const ObjectMap& map,
                                     const MapObjectsState& st, std::vector<const MapObject*>* kept) {
@@ -300,6 +323,7 @@ Status MapObjectsOptions::Check() const {
   if (prefetch_frames < 0) return InvalidArgument("map_objects: --prefetch_frames must be >= 0");
   SEMSLAM_RETURN_IF_ERROR(observation.Check());
   SEMSLAM_RETURN_IF_ERROR(map.Check());
+  if (!cooccurrence.empty()) SEMSLAM_RETURN_IF_ERROR(crf.Check());
   return tracker.Check();
 }
 
@@ -332,6 +356,7 @@ Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& o) {
   summary.observations = st.observations;
   summary.objects_removed = st.removed;
   Stopwatch write_watch;
+  SEMSLAM_RETURN_IF_ERROR(MapObjectsRefineLabels(o, st, &map, &summary));
   std::vector<const MapObject*> kept;
   io::ObjectMapFile file = MapObjectsRecords(o, map, st, &kept);
   summary.objects = file.objects.size();

@@ -11,11 +11,12 @@ SEMSLAM_JSON_DEFINE_FIELDS(ObjectMapOptions, match_radius_m, max_score_points, m
 SEMSLAM_JSON_DEFINE_FIELDS(TrackerOptions, min_iou, max_center_distance_m, birth_hits, death_misses, accel_sigma,
                            size_sigma, yaw_sigma, measurement_center_sigma, measurement_size_sigma,
                            measurement_yaw_sigma)
+SEMSLAM_JSON_DEFINE_FIELDS(CooccurrenceCrfOptions, neighbour_radius_m, pairwise_weight, iterations, smoothing)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MapObjectsOptions, dataset, layout, trajectory, transform, max_pose_time_diff_s,
                            skip_unposed_frames, segmentation_dir, out_dir, first_frame, stride, max_frames,
                            min_depth_m, max_depth_m, depth_units_per_metre, classes, excluded_classes, observation,
-                           map, tracker, dynamic_displacement_m, min_observations, prefetch_frames, ascii_ply)
+                           map, tracker, cooccurrence, crf, dynamic_displacement_m, min_observations, prefetch_frames, ascii_ply)
 
 // run.json "results" of map_objects. Elsewhere in run.json: layout, dataset_frames (inputs),
 // timings and total_s (timings).
@@ -29,6 +30,8 @@ void to_json(nlohmann::json& j, const MapObjectsSummary& s) {
        {"objects_removed", s.objects_removed},
        {"tracks", s.tracks},
        {"dynamic_objects", s.dynamic_objects},
+       {"crf_edges", s.crf_edges},
+       {"crf_relabelled", s.crf_relabelled},
        {"classes", s.classes},
        {"outputs", s.outputs},
        {"warnings", s.warnings}};

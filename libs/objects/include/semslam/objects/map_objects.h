@@ -15,6 +15,7 @@
 #include "semslam/core/progress.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
+#include "semslam/objects/cooccurrence_crf.h"
 #include "semslam/objects/object_map.h"
 #include "semslam/objects/observation.h"
 #include "semslam/objects/tracker.h"
@@ -42,6 +43,10 @@ struct MapObjectsOptions {
   ObservationOptions observation;
   ObjectMapOptions map;
   TrackerOptions tracker;
+  // The co-occurrence CRF over the final map (cooccurrence_crf.h): a class-pair count table
+  // (CSV; configs/objects/cooccurrence_synth.csv is learned from generated scenes); empty = off.
+  std::filesystem::path cooccurrence;
+  CooccurrenceCrfOptions crf;
   // An object is dynamic when a track that followed it had its filtered centre more than this
   // outside the object's (accumulated) box: a static object's per-frame boxes are parts of its
   // cloud and stay inside, however partial the views.
@@ -67,6 +72,7 @@ struct MapObjectsSummary {
   size_t objects_removed = 0;  // by existence decay
   size_t tracks = 0;           // confirmed tracks over the run
   size_t dynamic_objects = 0;
+  size_t crf_edges = 0, crf_relabelled = 0;  // with cooccurrence: neighbour pairs, objects whose class changed
   std::vector<std::string> classes;  // the object classes used
   // Per frame: "read", "observe" (points, filters), "associate" (association + map update),
   // "track" (Kalman filter step); once: "write".
