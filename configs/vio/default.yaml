@@ -91,3 +91,5 @@ pose_graph:                   # sigmas per edge (odometry between consecutive ke
   loop_sigma_rad: 0.01
   loop_huber: 1.0
   max_iterations: 50
+  segment_sigma_m: 1.0        # the edge into a keyframe that began a tracking segment after a loss (relocalization)
+  segment_sigma_rad: 1.0

@@ -689,7 +689,7 @@ TEST(SummaryJson, VioKeysAreRunJsonResults) {
   s.mean_features = 250.5;
   const json j = s;
   EXPECT_EQ(KeysOf(j), (std::set<std::string>{"frames", "keyframes", "tracked_frames", "lost_frames",
-                                              "reinitializations", "gaps", "depth_registered", "depth_handling",
+                                              "reinitializations", "relocalizations", "gaps", "depth_registered", "depth_handling",
                                               "pose_frame", "depth_noise_model", "layout", "frontend_ms",
                                               "tracking_ms", "backend_ms", "total_ms", "mean_features",
                                               "mean_inliers", "frames_with_mask", "inertial_frames",

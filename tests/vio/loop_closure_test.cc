@@ -194,6 +194,33 @@ TEST(LoopDetector, NoLoopWithoutRevisits) {
   EXPECT_EQ(detector.stats().accepted, 0u);
 }
 
+// Relocalization: after a loss the new segment (keyframes 6..) looks where keyframe 4 looked,
+// too recent for a loop query (min_keyframe_gap 5) but found through the same database.
+TEST(LoopDetector, RelocalizesANewSegmentAgainstRecentKeyframes) {
+  LoopTestFrames frames;
+  LoopDetector detector(&ShippedVocabulary(), LoopTestDetectorOptions(), frames.camera);
+  std::vector<Rigid3d> truth;
+  for (int i = 0; i < 6; ++i) {
+    truth.push_back(LoopTestPose(i * M_PI / 6, 0.0));
+    EXPECT_FALSE(detector.AddKeyframe(static_cast<int64_t>(i) * 1000000000, frames.Render(truth.back())));
+  }
+  truth.push_back(LoopTestPose(4 * M_PI / 6 + 0.05, 0.06));
+  const auto reloc = detector.AddRelocalizationKeyframe(6000000000, frames.Render(truth.back()), 6);
+  ASSERT_TRUE(reloc.has_value());
+  EXPECT_EQ(reloc->query, 6u);
+  EXPECT_EQ(reloc->match, 4u);
+  const Rigid3d truth_rel = truth[4].Inverse() * truth[6];
+  EXPECT_LT((reloc->match_from_query.translation - truth_rel.translation).norm(), 0.02);
+  EXPECT_LT(reloc->match_from_query.rotation.angularDistance(truth_rel.rotation), 0.01);
+  // The same view as a loop query: no eligible candidate that recent.
+  LoopDetector loops(&ShippedVocabulary(), LoopTestDetectorOptions(), frames.camera);
+  for (int i = 0; i < 6; ++i) loops.AddKeyframe(static_cast<int64_t>(i) * 1000000000, frames.Render(truth[i]));
+  EXPECT_FALSE(loops.AddKeyframe(6000000000, frames.Render(truth[6])).has_value());
+  // A segment that begins at keyframe 0 has nothing to relocalize against.
+  LoopDetector empty(&ShippedVocabulary(), LoopTestDetectorOptions(), frames.camera);
+  EXPECT_FALSE(empty.AddRelocalizationKeyframe(0, frames.Render(truth[0]), 0).has_value());
+}
+
 // Keyframes on a circle (truth) and a drifting odometry chain of it.
 struct LoopTestChain {
   std::vector<Rigid3d> truth, odometry;
@@ -247,6 +274,34 @@ void ExpectPoseGraphCloses(const std::optional<Eigen::Vector3d>& gravity) {
 TEST(LoopPoseGraph, DriftingChainWithOneLoopEdge6Dof) { ExpectPoseGraphCloses(std::nullopt); }
 
 TEST(LoopPoseGraph, DriftingChainWithOneLoopEdge4Dof) { ExpectPoseGraphCloses(Eigen::Vector3d(0, 0, -9.81)); }
+
+// A tracking loss at keyframe 20: odometry carried the last pose over the gap, so the second
+// segment is off by the motion during the loss (0.5 m, 20 deg). One relocalization edge (keyframe
+// 20 against keyframe 17, true relative pose) with the segment's weak incoming edge puts the
+// segment back; with that edge as stiff as odometry the error is shared along the whole chain.
+TEST(LoopPoseGraph, RelocalizationPlacesTheSegmentAfterALoss) {
+  const int n = 40, start = 20;
+  LoopTestChain c = MakeLoopTestChain(n, 0.0, 0.0);
+  const Rigid3d jump(Eigen::Quaterniond(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0.5, -0.2, 0));
+  for (int k = start; k <= n; ++k) c.odometry[k] = c.odometry[start - 1] * jump.Inverse() * (c.truth[start - 1].Inverse() * c.truth[k]);
+  LoopConstraint reloc;
+  reloc.query = start;
+  reloc.match = start - 3;
+  reloc.match_from_query = c.truth[start - 3].Inverse() * c.truth[start];
+  PoseGraphOptions o;
+  auto placed = OptimizePoseGraph(c.odometry, {reloc}, std::nullopt, o, {static_cast<size_t>(start)});
+  ASSERT_TRUE(placed.ok()) << placed.status().ToString();
+  auto stiff = OptimizePoseGraph(c.odometry, {reloc}, std::nullopt, o);
+  ASSERT_TRUE(stiff.ok()) << stiff.status().ToString();
+  double placed_max = 0, stiff_max = 0;
+  for (int k = 0; k <= n; ++k) {
+    placed_max = std::max(placed_max, (placed->world_from_keyframe[k].translation - c.truth[k].translation).norm());
+    stiff_max = std::max(stiff_max, (stiff->world_from_keyframe[k].translation - c.truth[k].translation).norm());
+  }
+  EXPECT_GT(LoopTestMeanError(c.odometry, c.truth), 0.3);
+  EXPECT_LT(placed_max, 0.01) << "stiff " << stiff_max;
+  EXPECT_GT(stiff_max, 0.1);
+}
 
 TEST(LoopPoseGraph, ConsistentEdgesLeaveTheChainUnchanged) {
   const LoopTestChain c = MakeLoopTestChain(20, 0.0, 0.0);

@@ -21,7 +21,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(SlidingWindowOptions, window_size, reprojection_sigma
 SEMSLAM_JSON_DEFINE_FIELDS(KeyframeOptions, min_parallax_px, parallax_focal_px, min_tracked_landmarks,
                            max_interval_frames, min_parallax_interval_frames, compensate_rotation)
 SEMSLAM_JSON_DEFINE_FIELDS(OrbExtractionOptions, max_features, pyramid_levels, scale_factor, fast_threshold)
-SEMSLAM_JSON_DEFINE_FIELDS(PoseGraphOptions, odometry_sigma_m, odometry_sigma_rad, loop_sigma_m, loop_sigma_rad,
+SEMSLAM_JSON_DEFINE_FIELDS(PoseGraphOptions, segment_sigma_m, segment_sigma_rad, odometry_sigma_m, odometry_sigma_rad, loop_sigma_m, loop_sigma_rad,
                            loop_huber, max_iterations)
 SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, min_init_features, seed)
 
@@ -252,6 +252,7 @@ void to_json(nlohmann::json& j, const VioSummary& s) {
        {"tracked_frames", s.tracked_frames},
        {"lost_frames", s.lost_frames},
        {"reinitializations", s.reinitializations},
+       {"relocalizations", s.relocalizations},
        {"gaps", gaps},
        {"depth_registered", s.depth_registered},
        {"depth_handling", s.depth_handling},

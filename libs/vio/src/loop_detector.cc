@@ -181,11 +181,35 @@ std::optional<LoopConstraint> LoopDetector::AddKeyframe(int64_t t_ns, LoopFeatur
   database_.Add(bow);
   stats_.candidates += candidates.size();
   if (!consistent) return std::nullopt;
+  return VerifyCandidates(id, candidates);
+}
+
+std::optional<LoopConstraint> LoopDetector::AddRelocalizationKeyframe(int64_t t_ns, LoopFeatures features,
+                                                                      size_t segment_begin) {
+  const auto start = std::chrono::steady_clock::now();
+  const size_t id = keyframes_.size();
+  BowVector bow = vocabulary_->Transform(features.descriptors);
+  std::vector<KeyframeDatabase::Result> candidates;
+  if (segment_begin > 0) {
+    ++stats_.queries;
+    candidates = database_.Query(bow, std::min(segment_begin, id), options_.max_candidates);
+  }
+  stats_.query_ms_total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  consistent_.push_back(std::nullopt);  // the loop queries' consistency does not reach across a loss
+  keyframes_.push_back({t_ns, std::move(features), bow});
+  database_.Add(bow);
+  stats_.candidates += candidates.size();
+  if (candidates.empty()) return std::nullopt;
+  return VerifyCandidates(id, candidates);
+}
+
+std::optional<LoopConstraint> LoopDetector::VerifyCandidates(size_t query,
+                                                             const std::vector<KeyframeDatabase::Result>& candidates) {
   const auto verify_start = std::chrono::steady_clock::now();
   std::optional<LoopConstraint> loop;
   for (const auto& c : candidates) {
     ++stats_.verified;
-    loop = Verify(id, c.id);
+    loop = Verify(query, c.id);
     if (loop) {
       loop->score = c.score;
       break;

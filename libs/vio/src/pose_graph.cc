@@ -11,7 +11,8 @@
 namespace semslam::vio {
 
 Status PoseGraphOptions::Check() const {
-  if (!(odometry_sigma_m > 0 && odometry_sigma_rad > 0 && loop_sigma_m > 0 && loop_sigma_rad > 0))
+  if (!(odometry_sigma_m > 0 && odometry_sigma_rad > 0 && loop_sigma_m > 0 && loop_sigma_rad > 0 &&
+        segment_sigma_m > 0 && segment_sigma_rad > 0))
     return InvalidArgument("pose graph sigmas must be > 0");
   if (!(loop_huber > 0)) return InvalidArgument("pose graph loop_huber must be > 0");
   if (max_iterations < 1) return InvalidArgument("pose graph max_iterations must be >= 1");
@@ -74,7 +75,8 @@ struct PoseGraphEdge4 {
 Expected<PoseGraphResult> OptimizePoseGraph(const std::vector<Rigid3d>& world_from_keyframe,
                                             const std::vector<LoopConstraint>& loops,
                                             const std::optional<Eigen::Vector3d>& gravity_world,
-                                            const PoseGraphOptions& options) {
+                                            const PoseGraphOptions& options,
+                                            const std::vector<size_t>& segment_starts) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   const size_t n = world_from_keyframe.size();
   for (const LoopConstraint& l : loops)
@@ -103,9 +105,15 @@ Expected<PoseGraphResult> OptimizePoseGraph(const std::vector<Rigid3d>& world_fr
       problem.AddResidualBlock(cost, loss, q[i].data(), t[i].data(), q[j].data(), t[j].data());
     }
   };
-  for (size_t k = 0; k + 1 < n; ++k)
-    add_edge(k, k + 1, world_from_keyframe[k].Inverse() * world_from_keyframe[k + 1], options.odometry_sigma_m,
-             options.odometry_sigma_rad, nullptr);
+  std::vector<char> starts(n, 0);
+  for (const size_t k : segment_starts)
+    if (k < n) starts[k] = 1;
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const bool gap = starts[k + 1] != 0;
+    add_edge(k, k + 1, world_from_keyframe[k].Inverse() * world_from_keyframe[k + 1],
+             gap ? options.segment_sigma_m : options.odometry_sigma_m,
+             gap ? options.segment_sigma_rad : options.odometry_sigma_rad, nullptr);
+  }
   for (const LoopConstraint& l : loops)
     add_edge(l.match, l.query, l.match_from_query, options.loop_sigma_m, options.loop_sigma_rad,
              new ceres::HuberLoss(options.loop_huber));

@@ -246,7 +246,15 @@ struct VioLoopClosure {
   std::unique_ptr<LoopDetector> detector;
   std::vector<size_t> result_index;  // detector keyframe id -> index into the results
   std::vector<LoopConstraint> loops;
+  // Relocalization: the keyframes that began a tracking segment after a loss; while the current
+  // segment is not tied to the map, its first kRelocalizationKeyframes keyframes query for it.
+  std::vector<size_t> segment_starts;
+  bool relocalizing = false;
+  int relocalization_tries = 0;
 };
+
+// Keyframes of a new tracking segment that try to relocalize (then loop detection resumes).
+constexpr int kRelocalizationKeyframes = 20;
 
 Expected<std::unique_ptr<VioLoopClosure>> SetupLoopClosure(const VioRunOptions& options, const Camera& camera,
                                                             VioSummary* summary) {
@@ -278,8 +286,25 @@ void FeedLoopClosure(const FrameResult& r, size_t result_index, const FrameInput
   LoopFeatures features =
       ExtractLoopFeatures(in.gray, in.depth, camera, options.loop.orb, in.mask.empty() ? nullptr : &in.mask);
   summary->loop_features_ms += watch.ElapsedSeconds() * 1e3;
+  const size_t id = loop->result_index.size();
   loop->result_index.push_back(result_index);
-  if (auto accepted = loop->detector->AddKeyframe(r.t_ns, std::move(features))) loop->loops.push_back(*accepted);
+  if (r.state == TrackingState::kReinitialized && id > 0) {
+    loop->segment_starts.push_back(id);
+    loop->relocalizing = true;
+    loop->relocalization_tries = 0;
+  }
+  std::optional<LoopConstraint> accepted;
+  if (loop->relocalizing && loop->relocalization_tries < kRelocalizationKeyframes) {
+    ++loop->relocalization_tries;
+    accepted = loop->detector->AddRelocalizationKeyframe(r.t_ns, std::move(features), loop->segment_starts.back());
+    if (accepted) {
+      loop->relocalizing = false;
+      ++summary->relocalizations;
+    }
+  } else {
+    accepted = loop->detector->AddKeyframe(r.t_ns, std::move(features));
+  }
+  if (accepted) loop->loops.push_back(*accepted);
 }
 
 // Pose graph over the detector's keyframes; every frame takes the correction of the last graph
@@ -294,7 +319,8 @@ Expected<std::vector<Rigid3d>> CloseLoops(VioLoopClosure* loop, const VioRunOpti
   std::optional<Eigen::Vector3d> gravity;
   if (summary->imu_initialization.initialized) gravity = summary->imu_initialization.result.gravity_world;
   Stopwatch watch;
-  SEMSLAM_ASSIGN_OR_RETURN(PoseGraphResult graph, OptimizePoseGraph(keyframes, loop->loops, gravity, options.pose_graph));
+  SEMSLAM_ASSIGN_OR_RETURN(PoseGraphResult graph,
+                           OptimizePoseGraph(keyframes, loop->loops, gravity, options.pose_graph, loop->segment_starts));
   summary->pose_graph_ms = watch.ElapsedSeconds() * 1e3;
   summary->pose_graph_iterations = graph.iterations;
   summary->pose_graph_4dof = gravity.has_value();

@@ -168,6 +168,12 @@ class LoopDetector {
   LoopDetector(const Vocabulary* vocabulary, const LoopDetectorOptions& options, const Camera& camera);
   // Returns the accepted loop of this keyframe, if any. t_ns: the keyframe's stamp.
   std::optional<LoopConstraint> AddKeyframe(int64_t t_ns, LoopFeatures features);
+  // Relocalization (ORB-SLAM's, through the same database): a keyframe of a tracking segment that
+  // began after a loss, at keyframe id segment_begin. Candidates are the keyframes before the
+  // segment by BoW score, with no time gap, score normalization or temporal consistency (the lost
+  // frames break all three); each is verified as a loop is (PnP, inliers, depth agreement). Adds
+  // the keyframe like AddKeyframe; the constraint ties the segment to the map before it.
+  std::optional<LoopConstraint> AddRelocalizationKeyframe(int64_t t_ns, LoopFeatures features, size_t segment_begin);
   const LoopQueryStats& stats() const { return stats_; }
   size_t size() const { return keyframes_.size(); }
 
@@ -178,6 +184,8 @@ class LoopDetector {
     BowVector bow;
   };
   std::optional<LoopConstraint> Verify(size_t query, size_t match) const;
+  // The first candidate (in order) that verifies, counted in stats_.
+  std::optional<LoopConstraint> VerifyCandidates(size_t query, const std::vector<KeyframeDatabase::Result>& candidates);
   const Vocabulary* vocabulary_;
   LoopDetectorOptions options_;
   Camera camera_;
@@ -188,6 +196,10 @@ class LoopDetector {
 };
 
 struct PoseGraphOptions {
+  // The edge into a keyframe that began a tracking segment after a loss (a relocalization's
+  // segment_starts): the odometry across the gap is only the last pose carried over, so the
+  // relocalization loop, not this edge, places the segment.
+  double segment_sigma_m = 1.0, segment_sigma_rad = 1.0;
   // Per edge. Odometry between consecutive keyframes is locally much better than a loop's PnP pose;
   // picked on a synthetic two-lap sequence (docs/tools/vio_run.md): equal sigmas (1 cm / 0.005 rad
   // both) gave 1.36 cm ATE and twice the frame-to-frame error, these 0.50 cm and none added.
@@ -206,10 +218,12 @@ struct PoseGraphResult {
 
 // Keyframe poses from odometry (consecutive edges: their relative poses) + loop edges; the first
 // keyframe is fixed. gravity_world non-empty: 4-DoF (each keyframe's rotation changes by a yaw
-// about gravity only), else 6-DoF.
+// about gravity only), else 6-DoF. segment_starts: keyframes that began a tracking segment after
+// a loss (their incoming odometry edge gets the segment sigmas).
 Expected<PoseGraphResult> OptimizePoseGraph(const std::vector<Rigid3d>& world_from_keyframe,
                                             const std::vector<LoopConstraint>& loops,
                                             const std::optional<Eigen::Vector3d>& gravity_world,
-                                            const PoseGraphOptions& options);
+                                            const PoseGraphOptions& options,
+                                            const std::vector<size_t>& segment_starts = {});
 
 }  // namespace semslam::vio

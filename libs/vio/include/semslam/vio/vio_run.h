@@ -89,6 +89,7 @@ struct VioSummary {
   size_t tracked_frames = 0;         // TRACKING or REINITIALIZED
   size_t lost_frames = 0;            // LOST or NOT_INITIALIZED after the first initialization
   size_t reinitializations = 0;
+  size_t relocalizations = 0;  // tracking segments after a loss tied back to the map (loop closure on)
   std::vector<std::pair<size_t, size_t>> gaps;  // [first, last] frame index of each tracking gap
   bool depth_registered = true;      // as the dataset reported it
   std::string depth_handling;        // "registered", "register", "as_is"
