@@ -142,6 +142,43 @@ TEST(SynthOutput, SameSeedGivesByteIdenticalFiles) {
   EXPECT_NE(c.at("imu.csv"), a.at("imu.csv"));
 }
 
+// A dark stretch: the frames inside it are at 2 % brightness, the others and every depth image as
+// without it; semslam_synth.json records it.
+TEST(SynthOutput, DarkStretchDimsOnlyItsColourFrames) {
+  const fs::path root = testing::ScratchDir();
+  SynthOptions o = SmallOptions(root / "lit");
+  o.frames = 6;
+  ASSERT_TRUE(RunSynth(o).ok());
+  o.out_dir = root / "dark";
+  o.dark_start_s = 1.5 / 30.0;  // frames 2 and 3 (stamps 1/15 s and 1/10 s after the first)
+  o.dark_duration_s = 2.0 / 30.0;
+  ASSERT_TRUE(RunSynth(o).ok());
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(root / "lit" / "rgb")) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  ASSERT_EQ(names.size(), 6u);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto lit = io::ReadColorImage(root / "lit" / "rgb" / names[i]);
+    const auto dark = io::ReadColorImage(root / "dark" / "rgb" / names[i]);
+    ASSERT_TRUE(lit.ok() && dark.ok());
+    double sum_lit = 0, sum_dark = 0;
+    for (size_t p = 0; p < lit->buffer().size(); ++p) {
+      sum_lit += lit->buffer()[p];
+      sum_dark += dark->buffer()[p];
+    }
+    if (i == 2 || i == 3) {
+      EXPECT_LT(sum_dark, 0.03 * sum_lit) << names[i];
+    } else {
+      EXPECT_EQ(sum_dark, sum_lit) << names[i];
+    }
+    EXPECT_EQ(*ReadFileToString(root / "lit" / "depth" / names[i]), *ReadFileToString(root / "dark" / "depth" / names[i]));
+  }
+  const auto meta = nlohmann::json::parse(*ReadFileToString(root / "dark" / "semslam_synth.json"));
+  EXPECT_DOUBLE_EQ(meta["options"]["dark"]["duration_s"].get<double>(), 2.0 / 30.0);
+  o.dark_duration_s = -1;
+  EXPECT_FALSE(RunSynth(o).ok());
+}
+
 TEST(SynthOutput, RefusesForeignNonEmptyFolderAndBadOptions) {
   const fs::path dir = testing::ScratchDir();
   std::ofstream(dir / "precious.txt") << "data";

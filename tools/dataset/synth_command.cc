@@ -82,6 +82,10 @@ Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int
   cmd->add_flag("--color_noise", o.color_noise.enabled, "Gaussian colour noise");
   cmd->add_option("--color_noise_sigma", o.color_noise.sigma, "colour noise sigma (8-bit units)")->capture_default_str();
   cmd->add_flag("--motion_blur", o.motion_blur, "average renders over the exposure time (colour only)");
+  cmd->add_option("--dark_start_s", o.dark_start_s, "a dark stretch (lights out: colour at --dark_brightness, "
+                  "depth and IMU unaffected) from this many seconds after the first frame")->capture_default_str();
+  cmd->add_option("--dark_duration_s", o.dark_duration_s, "length of the dark stretch (0: none)")->capture_default_str();
+  cmd->add_option("--dark_brightness", o.dark_brightness, "brightness factor of the dark frames")->capture_default_str();
   cmd->add_option("--dynamic_objects", o.dynamic_objects,
                   "indoor moving objects: 1 = a walking person-sized box, 2 = also a pushed chair (gt_tracks.txt)")
       ->capture_default_str();

@@ -39,7 +39,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(TerrainSceneOptions, size_m, cell_m, hill_height_m, b
 
 // Every key SynthOptionsJson writes (semslam_synth.json "options", run.json "options"), in its
 // layout: motion_blur / exposure_s / blur_samples as "motion_blur": {enabled, exposure_s,
-// samples}, origin_lat_deg / lon / alt as "origin": {lat_deg, lon_deg, alt_m}, imu flattened
+// samples}, dark_* as "dark": {start_s, duration_s, brightness} (optional when read), origin_lat_deg / lon / alt as "origin": {lat_deg, lon_deg, alt_m}, imu flattened
 // (ImuSynthOptions above). Beyond SynthOptionsJson: out_dir, and origin also without
 // geo_reference (SynthOptionsJson writes it only with). Skipped: progress (callback).
 void to_json(nlohmann::json& j, const SynthOptions& o) {
@@ -65,6 +65,7 @@ void to_json(nlohmann::json& j, const SynthOptions& o) {
        {"depth_noise", o.depth_noise},
        {"color_noise", o.color_noise},
        {"motion_blur", {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}}},
+       {"dark", {{"start_s", o.dark_start_s}, {"duration_s", o.dark_duration_s}, {"brightness", o.dark_brightness}}},
        {"dynamic_objects", o.dynamic_objects},
        {"indoor", o.indoor},
        {"terrain", o.terrain},
@@ -98,6 +99,12 @@ void from_json(const nlohmann::json& j, SynthOptions& o) {
   blur.at("enabled").get_to(o.motion_blur);
   blur.at("exposure_s").get_to(o.exposure_s);
   blur.at("samples").get_to(o.blur_samples);
+  if (j.contains("dark")) {  // optional: files written before the dark stretch existed lack it
+    const nlohmann::json& dark = j.at("dark");
+    dark.at("start_s").get_to(o.dark_start_s);
+    dark.at("duration_s").get_to(o.dark_duration_s);
+    dark.at("brightness").get_to(o.dark_brightness);
+  }
   j.at("dynamic_objects").get_to(o.dynamic_objects);
   j.at("indoor").get_to(o.indoor);
   j.at("terrain").get_to(o.terrain);

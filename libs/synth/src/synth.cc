@@ -86,6 +86,7 @@ json OptionsJson(const SynthOptions& o) {
                       {"min_range_m", d.min_range_m},     {"max_range_m", d.max_range_m}};
   j["color_noise"] = {{"enabled", o.color_noise.enabled}, {"sigma", o.color_noise.sigma}};
   j["motion_blur"] = {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}};
+  j["dark"] = {{"start_s", o.dark_start_s}, {"duration_s", o.dark_duration_s}, {"brightness", o.dark_brightness}};
   j["dynamic_objects"] = o.dynamic_objects;
   j["indoor"] = {{"min_room_size_m", o.indoor.min_room_size_m}, {"max_room_size_m", o.indoor.max_room_size_m},
                  {"min_height_m", o.indoor.min_height_m},       {"max_height_m", o.indoor.max_height_m},
@@ -273,6 +274,9 @@ Status SynthOptions::Check() const {
   if (dynamic_objects > 0 && scene != SceneKind::kIndoor)
     return InvalidArgument("--dynamic_objects moves indoor objects; the terrain scene has none");
   if (!(exposure_s > 0 && exposure_s < 1)) return InvalidArgument("exposure_s must be in (0, 1)");
+  if (!(dark_start_s >= 0 && dark_duration_s >= 0) || !std::isfinite(dark_start_s) || !std::isfinite(dark_duration_s))
+    return InvalidArgument("--dark_start_s and --dark_duration_s must be finite and >= 0");
+  if (!(dark_brightness >= 0 && dark_brightness <= 1)) return InvalidArgument("dark_brightness must be in [0, 1]");
   if (!(origin_lat_deg >= -90 && origin_lat_deg <= 90 && origin_lon_deg >= -180 && origin_lon_deg <= 360))
     return InvalidArgument("geo origin latitude must be in [-90, 90] and longitude in [-180, 360]");
   SEMSLAM_RETURN_IF_ERROR(ResolveStyle(*this).status());
@@ -559,6 +563,9 @@ Status SynthesizeFrame(const FrameContext& c, size_t i, RenderedFrame* frame, do
     for (size_t p = 0; p < acc.size(); ++p)
       f.color.buffer()[p] = static_cast<uint8_t>((acc[p] + o.blur_samples / 2) / o.blur_samples);
   }
+  const double since_first_s = static_cast<double>(t - c.s.frame_stamps_ns.front()) * 1e-9;
+  if (o.dark_duration_s > 0 && since_first_s >= o.dark_start_s && since_first_s < o.dark_start_s + o.dark_duration_s)
+    for (uint8_t& v : f.color.buffer()) v = static_cast<uint8_t>(std::lround(v * o.dark_brightness));
   if (o.color_noise.enabled) ApplyColorNoise(&f.color, o.color_noise, o.seed, i);
   DepthImage noisy;
   if (o.depth_noise.enabled) noisy = ApplyDepthNoise(f.depth, f.cos_incidence, c.s.camera, o.depth_noise, o.seed, i);

@@ -56,6 +56,12 @@ struct SynthOptions {
   bool motion_blur = false;        // average of blur_samples renders over the exposure (colour only)
   double exposure_s = 0.01;
   int blur_samples = 5;
+  // A dark stretch (the lights out; issue 16's vision-failure segments): colour frames whose stamp
+  // lies in [dark_start_s, dark_start_s + dark_duration_s) after the first frame are rendered at
+  // dark_brightness of their brightness (before colour noise); depth (an active sensor) and the
+  // IMU are unaffected. dark_duration_s 0 = none.
+  double dark_start_s = 0, dark_duration_s = 0;
+  double dark_brightness = 0.02;
   // Indoor: moving objects rendered per frame (docs/synth.md "Moving objects"): 1 = a person-sized
   // box walking along the free space's near edge and back, 2 = also a chair pushed 1 m along its
   // far edge. Their per-frame boxes are in gt_tracks.txt.
