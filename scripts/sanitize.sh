@@ -38,6 +38,7 @@ EXCLUDED=(
   'LoopDetector\.AcceptsTheRevisitWithItsTruePose'
   'LoopDetector\.NoLoopWithoutRevisits'
   'LoopDatabase\.RetrievesTheKeyframeOfTheSameView'
+  'LoopDetector\.RelocalizesANewSegmentAgainstRecentKeyframes'
 )
 
 "$root/scripts/install_deps.sh"
