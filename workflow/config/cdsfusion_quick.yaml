@@ -14,6 +14,12 @@ sequence_matrix:
       trajectory: [handheld, wheeled_slow, wheeled_normal, wheeled_fast, uav]
       seed: [1, 2, 3]
     generate: "--frames 150 --width 320 --height 240 --depth_noise --color_noise"
+  # Vision-failure segment (issue 16 item 7): the lights out for 1 s (docs/synth.md "A dark stretch").
+  - name: "{trajectory}_dark_s{seed}"
+    axes:
+      trajectory: [handheld, uav]
+      seed: [1, 2, 3]
+    generate: "--frames 150 --width 320 --height 240 --depth_noise --color_noise --dark_start_s 2 --dark_duration_s 1"
 methods:
   VO:
     tool: vio_run

@@ -9,6 +9,9 @@ style_to_dataset:
   wheeled_normal: Wheeled Normal
   wheeled_fast: Wheeled Fast
   uav: ""
+  handheld_dark: ""        # the generator's dark stretch (1 s without light): no paper counterpart
+  wheeled_normal_dark: ""
+  uav_dark: ""
 # Table 4: ATE RMSE (m); Table 2: success rate over 10 runs (FAST-VINS-Mono, the VIO CDSFusion builds on);
 # Table 5: VIO front-end ms per frame.
 table4_ate_m:
