@@ -167,6 +167,35 @@ TEST(ObjectMapUpdate, MergesRecreatesAndRemoves) {
   EXPECT_EQ(map.objects().size(), 2u);
 }
 
+// The dynamic test's free-space count: a 0.4 m square of points 2 m in front of the camera is
+// confirmed by a depth of 2 m, seen through by a depth of 3 m (the object left), and neither by a
+// depth of 1 m (hidden behind something nearer) or no depth.
+TEST(ObjectMapDynamic, SeenThroughCountsConfirmedSeenThroughAndHiddenPoints) {
+  const Camera camera = Camera::Pinhole(64, 48, 50, 50, 31.5, 23.5);
+  const Rigid3d world_from_cam(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0));
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) points.emplace_back(1.0f - 0.2f + 0.02f * i, -0.2f + 0.02f * j, 2.0f);
+  auto count = [&](float d) {
+    const std::vector<float> depth(64 * 48, d);
+    return CountSeenThrough(points, camera, world_from_cam, depth.data(), 64, 48);
+  };
+  const SeenThroughCount same = count(2.0f), farther = count(3.0f), nearer = count(1.0f), none = count(0.0f);
+  EXPECT_EQ(same.tested, 200u);  // 400 points, every 2nd
+  EXPECT_EQ(same.through, 0u);
+  EXPECT_EQ(farther.tested, 200u);
+  EXPECT_EQ(farther.through, 200u);
+  EXPECT_EQ(nearer.tested, 0u);
+  EXPECT_EQ(none.tested, 0u);
+  // Within the margin (5 cm + 2 % of 2 m = 9 cm) the depth confirms the point.
+  EXPECT_EQ(count(2.08f).through, 0u);
+  EXPECT_EQ(count(2.10f).through, 200u);
+  // Behind the camera: nothing.
+  const Rigid3d turned(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())), Eigen::Vector3d(1, 0, 0));
+  const std::vector<float> depth(64 * 48, 3.0f);
+  EXPECT_EQ(CountSeenThrough(points, camera, turned, depth.data(), 64, 48).tested, 0u);
+}
+
 TEST(BoxTracker, KalmanFilterHalvesTheJitterOfANoisyStaticBox) {
   OrientedBox3 truth;
   truth.center = Eigen::Vector3d(1, 2, 0.5), truth.size = Eigen::Vector3d(1.0, 0.5, 1.0), truth.yaw = 0.3;

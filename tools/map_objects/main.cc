@@ -60,6 +60,10 @@ void AddMapObjectsAlgorithmFlags(CLI::App& app, MapObjectsOptions& o) {
                  "an object is dynamic when its tracked centre was more than this outside its accumulated box")->capture_default_str();
   app.add_option("--min_observations", o.min_observations, "objects observed fewer times are not written")
       ->capture_default_str();
+  app.add_option("--dynamic_vacated_share", o.dynamic_vacated_share,
+                 "... or dynamic when the depth sees through this share of its seen points")->capture_default_str();
+  app.add_option("--dynamic_min_frames", o.dynamic_min_frames, "... in at least this many frames")
+      ->capture_default_str();
   app.add_option("--crf_weight", o.crf.pairwise_weight, "co-occurrence CRF: weight of the pairwise (PMI) term")
       ->capture_default_str();
   app.add_option("--crf_radius_m", o.crf.neighbour_radius_m, "co-occurrence CRF: objects this close are neighbours")

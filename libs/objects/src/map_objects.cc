@@ -33,6 +33,8 @@ struct MapObjectsState {
   std::vector<float> depth;
   // Per map object: the farthest its tracks' filtered centres were outside its box (metres).
   std::map<int64_t, double> outside_m;
+  // Per map object: the frames in which the depth saw through where its points are.
+  std::map<int64_t, int> vacated_frames;
   size_t observations = 0, removed = 0, frames_without_instances = 0;
 };
 
@@ -173,6 +175,13 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
     return MapObjectsPointInView(m.box.center, 0.5 * m.box.size.norm(), in, st->depth, o);
   });
   st->removed += a.removed;
+  for (const MapObject& m : map->objects()) {
+    if (m.last_frame == frame && m.observations == 1) continue;  // created now: nothing to see through yet
+    const SeenThroughCount c =
+        CountSeenThrough(m.points, in.camera, in.world_from_cam, st->depth.data(), in.depth->width(), in.depth->height());
+    if (c.tested >= 10 && static_cast<double>(c.through) >= o.dynamic_vacated_share * static_cast<double>(c.tested))
+      ++st->vacated_frames[m.id];
+  }
   timings->Add("associate", associate_watch.ElapsedMs());
   Stopwatch track_watch;
   const double stamp = MapObjectsStamp(name, frame);
@@ -267,7 +276,9 @@ io::ObjectMapFile MapObjectsRecords(const MapObjectsOptions& o, const ObjectMap&
     r.last_frame = st.frame_names[m.last_frame];
     r.observations = m.observations;
     const auto d = st.outside_m.find(m.id);
-    r.dynamic = d != st.outside_m.end() && d->second > o.dynamic_displacement_m;
+    const auto v = st.vacated_frames.find(m.id);
+    r.dynamic = (d != st.outside_m.end() && d->second > o.dynamic_displacement_m) ||
+                (v != st.vacated_frames.end() && v->second >= o.dynamic_min_frames);
     file.objects.push_back(std::move(r));
   }
   return file;
@@ -319,6 +330,9 @@ Status MapObjectsOptions::Check() const {
     return InvalidArgument(fmt::format("map_objects: need 0 <= --min_depth_m < --max_depth_m, got {} and {}",
                                        min_depth_m, max_depth_m));
   if (!(dynamic_displacement_m > 0)) return InvalidArgument("map_objects: --dynamic_displacement_m must be > 0");
+  if (!(dynamic_vacated_share > 0 && dynamic_vacated_share <= 1))
+    return InvalidArgument("map_objects: --dynamic_vacated_share must be in (0, 1]");
+  if (dynamic_min_frames < 1) return InvalidArgument("map_objects: --dynamic_min_frames must be >= 1");
   if (min_observations < 1) return InvalidArgument("map_objects: --min_observations must be >= 1");
   if (prefetch_frames < 0) return InvalidArgument("map_objects: --prefetch_frames must be >= 0");
   SEMSLAM_RETURN_IF_ERROR(observation.Check());

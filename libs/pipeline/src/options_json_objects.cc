@@ -16,7 +16,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(CooccurrenceCrfOptions, neighbour_radius_m, pairwise_
 SEMSLAM_JSON_DEFINE_FIELDS(MapObjectsOptions, dataset, layout, trajectory, transform, max_pose_time_diff_s,
                            skip_unposed_frames, segmentation_dir, out_dir, first_frame, stride, max_frames,
                            min_depth_m, max_depth_m, depth_units_per_metre, classes, excluded_classes, observation,
-                           map, tracker, cooccurrence, crf, dynamic_displacement_m, min_observations, prefetch_frames, ascii_ply)
+                           map, tracker, cooccurrence, crf, dynamic_displacement_m, dynamic_vacated_share, dynamic_min_frames, min_observations, prefetch_frames, ascii_ply)
 
 // run.json "results" of map_objects. Elsewhere in run.json: layout, dataset_frames (inputs),
 // timings and total_s (timings).

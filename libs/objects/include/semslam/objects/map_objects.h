@@ -51,6 +51,12 @@ struct MapObjectsOptions {
   // outside the object's (accumulated) box: a static object's per-frame boxes are parts of its
   // cloud and stay inside, however partial the views.
   double dynamic_displacement_m = 0.3;
+  // ... or when, in at least dynamic_min_frames frames, at least dynamic_vacated_share of its
+  // points that the frame's depth sees (at least 10) lie in front of the measured surface by more
+  // than 5 cm + 2 % of their depth: the ray passes through where the object was (free-space
+  // evidence; a static surface can only be seen or hidden, never seen through).
+  double dynamic_vacated_share = 0.3;
+  int dynamic_min_frames = 3;
   // objects.json and the PLYs list objects observed at least this often.
   int min_observations = 2;
   int prefetch_frames = 2;

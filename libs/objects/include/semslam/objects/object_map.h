@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "semslam/core/box3.h"
+#include "semslam/core/camera.h"
+#include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
 #include "semslam/objects/association.h"
 #include "semslam/objects/box_fit.h"
@@ -67,6 +69,17 @@ struct MapObject {
   double Probability(int c) const;
   double Existence() const;
 };
+
+// Free-space evidence of a moving object (map_objects' dynamic test): of up to 200 of the points
+// (every k-th) in front of the camera and inside the image where `depth` (metres, 0 = none,
+// width x height) has a value, how many the depth confirms (within 5 cm + 2 % of the point's
+// depth) and how many it sees through (the measured surface farther than that); points hidden
+// behind nearer surfaces count as neither. A static surface is seen or hidden, never seen through.
+struct SeenThroughCount {
+  size_t tested = 0, through = 0;
+};
+SeenThroughCount CountSeenThrough(const std::vector<Eigen::Vector3f>& points_world, const Camera& camera,
+                                  const Rigid3d& world_from_cam, const float* depth, int width, int height);
 
 // Which map objects are in view of the current frame (visible and not occluded): the caller's
 // test (map_objects projects the box centre into the depth image).
