@@ -6,6 +6,8 @@
 // --out OUT`) with a bad-input case.
 #include <map>
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -175,6 +177,20 @@ TEST(MapObjectsTool, AcceptanceInterfaceOnTheGeneratorsFolder) {
   const auto r = nlohmann::json::parse(*run);
   EXPECT_EQ(r["results"]["objects"], j["objects"].size());
   EXPECT_EQ(r["options"]["segmentation_dir"], seq.dir.string());
+  // dynamic/: a segmentation folder with a mask per frame; nothing moves here, so all are empty.
+  auto masks = io::SegmentationFolderReader::Open(out / "dynamic");
+  ASSERT_TRUE(masks.ok()) << masks.status().ToString();
+  const auto set = masks->ReadLabelSet();
+  ASSERT_TRUE(set.ok());
+  ASSERT_NE(set->FindByName("dynamic"), nullptr);
+  size_t frames = 0;
+  for (const auto& e : fs::directory_iterator(out / "dynamic" / "labels")) {
+    const auto mask = masks->ReadLabels(e.path().stem().string());
+    ASSERT_TRUE(mask.ok()) << mask.status().ToString();
+    EXPECT_EQ(*std::max_element(mask->data(), mask->data() + mask->num_pixels()), 0) << e.path();
+    ++frames;
+  }
+  EXPECT_EQ(frames, r["results"]["frames_used"].get<size_t>());
 }
 
 // --cooccurrence with the shipped table: the CRF runs over the map (run.json counts its edges)

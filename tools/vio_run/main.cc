@@ -52,7 +52,7 @@ int Main(int argc, char** argv) {
   app.add_option("--max_features", o.odometry.tracker.max_features, "target number of tracked features")
       ->capture_default_str();
   app.add_option("--labels", labels, "segment output folder: pixels of --dynamic_classes are ignored");
-  app.add_option("--dynamic_classes", o.dynamic_classes, "class ids to ignore (default with --labels: person)");
+  app.add_option("--dynamic_classes", o.dynamic_classes, "class ids to ignore (default with --labels: the class named dynamic in its labels.csv, e.g. map_objects OUT/dynamic, else person)");
   app.add_option("--unregistered_depth", o.unregistered_depth,
                  "depth not registered to colour: register (reproject with the depth camera) or as_is")
       ->capture_default_str();

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <map>
+#include <set>
 #include <optional>
 
 #include <fmt/format.h>
@@ -35,6 +36,8 @@ struct MapObjectsState {
   std::map<int64_t, double> outside_m;
   // Per map object: the frames in which the depth saw through where its points are.
   std::map<int64_t, int> vacated_frames;
+  // Per frame (index into frame_names): (instance id, map object id) of its observations.
+  std::vector<std::vector<std::pair<uint16_t, int64_t>>> frame_objects;
   size_t observations = 0, removed = 0, frames_without_instances = 0;
 };
 
@@ -149,6 +152,7 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
                        MapObjectsState* st, ObjectMap* map, BoxTracker* tracker, TimingStats* timings) {
   const int frame = static_cast<int>(st->frame_names.size());
   st->frame_names.push_back(name);
+  st->frame_objects.emplace_back();
   if (in.labels == nullptr) return Status::Ok();
   std::error_code ec;
   if (!fs::exists(st->folder->InstancesPath(name), ec)) {
@@ -188,7 +192,10 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
   const double dt = st->last_stamp ? stamp - *st->last_stamp : 1.0 / 30.0;
   st->last_stamp = stamp;
   std::vector<TrackDetection> dets(obs.size());
-  for (size_t i = 0; i < obs.size(); ++i) dets[i] = {obs[i].box, obs[i].label, a.object_ids[i]};
+  for (size_t i = 0; i < obs.size(); ++i) {
+    dets[i] = {obs[i].box, obs[i].label, a.object_ids[i]};
+    st->frame_objects.back().emplace_back(obs[i].instance, a.object_ids[i]);
+  }
   tracker->Step(dt, dets, [&](const OrientedBox3& b) {
     return MapObjectsPointInView(b.center, 0.5 * b.size.norm(), in, st->depth, o);
   });
@@ -208,6 +215,36 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
     }
   }
   timings->Add("track", track_watch.ElapsedMs());
+  return Status::Ok();
+}
+
+// dynamic/: a segmentation folder whose labels/<frame>.png mark the pixels of the instances
+// associated with dynamic objects (class 1 "dynamic", else 0 "static"), one image per frame used;
+// `vio_run --labels OUT/dynamic` ignores their features (its default class is "dynamic" there).
+Status MapObjectsWriteDynamicMasks(const MapObjectsOptions& o, const io::ObjectMapFile& file,
+                                   const MapObjectsState& st, std::vector<fs::path>* outputs) {
+  std::set<int64_t> dynamic;
+  for (const auto& r : file.objects)
+    if (r.dynamic) dynamic.insert(r.id);
+  io::SegmentationManifest manifest;
+  manifest.model = "map_objects dynamic objects";
+  SEMSLAM_ASSIGN_OR_RETURN(const LabelSet labels,
+                           LabelSet::ParseCsv("id,name,r,g,b\n0,static,0,0,0\n1,dynamic,255,0,0\n", "dynamic masks"));
+  const fs::path dir = o.out_dir / "dynamic";
+  SEMSLAM_ASSIGN_OR_RETURN(const io::SegmentationFolderWriter writer,
+                           io::SegmentationFolderWriter::Create(dir, manifest, labels));
+  for (size_t f = 0; f < st.frame_names.size(); ++f) {
+    std::set<uint16_t> instances;
+    for (const auto& [instance, object] : st.frame_objects[f])
+      if (dynamic.count(object)) instances.insert(instance);
+    std::error_code ec;
+    if (!fs::exists(st.folder->InstancesPath(st.frame_names[f]), ec)) continue;  // no instances: no mask
+    SEMSLAM_ASSIGN_OR_RETURN(const LabelImage inst, st.folder->ReadInstances(st.frame_names[f]));
+    LabelImage mask(inst.width(), inst.height(), 1, 0);
+    for (size_t p = 0; p < inst.num_pixels(); ++p) mask.data()[p] = instances.count(inst.data()[p]) ? 1 : 0;
+    SEMSLAM_RETURN_IF_ERROR(writer.WriteLabels(st.frame_names[f], mask));
+  }
+  outputs->push_back(dir);
   return Status::Ok();
 }
 
@@ -385,6 +422,7 @@ Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& o) {
   SEMSLAM_RETURN_IF_ERROR(io::WriteTracksTxt(o.out_dir / "tracks.txt", st.tracked));
   summary.outputs = {o.out_dir / "objects.json", o.out_dir / "tracks.txt"};
   SEMSLAM_RETURN_IF_ERROR(MapObjectsWritePlys(o, kept, &summary.outputs));
+  SEMSLAM_RETURN_IF_ERROR(MapObjectsWriteDynamicMasks(o, file, st, &summary.outputs));
   timings.Add("write", write_watch.ElapsedMs());
   for (const std::string& stage : timings.Stages()) summary.timings.emplace_back(stage, timings.Summary(stage));
   summary.total_s = total_watch.ElapsedSeconds();

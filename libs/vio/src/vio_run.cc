@@ -377,9 +377,15 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   if (const auto noise = source->imu_noise()) options.odometry.imu.preintegration.noise = *noise;
   DynamicMasks dynamic;
   dynamic.classes = options.dynamic_classes;
-  if (dynamic.classes.empty() && !options.labels_dir.empty()) dynamic.classes.push_back(indoor::kPerson);
   if (!options.labels_dir.empty()) {
     SEMSLAM_ASSIGN_OR_RETURN(dynamic.folder, io::SegmentationFolderReader::Open(options.labels_dir));
+    // Default classes: "dynamic" where the folder's label set has it (map_objects' dynamic/
+    // masks), else person.
+    if (dynamic.classes.empty()) {
+      const Expected<LabelSet> set = dynamic.folder->ReadLabelSet();
+      const LabelInfo* d = set.ok() ? set->FindByName("dynamic") : nullptr;
+      dynamic.classes.push_back(d != nullptr ? d->id : indoor::kPerson);
+    }
   }
 
   RgbdOdometry odometry(options.odometry, depth_setup.camera);
