@@ -104,7 +104,8 @@ class SemanticOcTree : public octomap::OccupancyOcTreeBase<SemanticOcTreeNode> {
   // calls (each subtree is touched by one task only; nodes are counted after the tasks).
   void UpdateLazyParallel(const std::vector<octomap::OcTreeKey>& keys, float log_odds) {
     if (keys.empty()) return;
-    std::array<std::vector<octomap::OcTreeKey>, 8> octants;
+    std::array<std::vector<octomap::OcTreeKey>, 8>& octants = octant_keys_;
+    for (auto& v : octants) v.clear();
     for (const octomap::OcTreeKey& k : keys) octants[octomap::computeChildIdx(k, static_cast<int>(tree_depth) - 1)].push_back(k);
     bool root_created = false;
     if (root == nullptr) {
@@ -130,14 +131,31 @@ class SemanticOcTree : public octomap::OccupancyOcTreeBase<SemanticOcTreeNode> {
  private:
   // The keys under one depth-1 node: descend (expanding pruned leaves, creating missing children)
   // and update the leaf's log-odds with clamping, skipping leaves already at the clamping bound as
-  // updateNode's early abort does. Returns the nodes created.
+  // updateNode's early abort does. Returns the nodes created. Consecutive keys share the path
+  // above their highest differing key bit: the descent resumes from the previous key's node there
+  // (nodes are only added during the update, so the shared part of the path is the same nodes).
   size_t UpdateOctant(SemanticOcTreeNode* top, bool top_created, const std::vector<octomap::OcTreeKey>& keys,
                       float log_odds) const {
     size_t created_nodes = 0;
+    std::array<SemanticOcTreeNode*, 17> path{};  // path[d]: the previous key's node at depth d
+    unsigned reached = 0;                        // the deepest depth the previous key's descent began at
+    octomap::OcTreeKey prev;
     for (const octomap::OcTreeKey& k : keys) {
       SemanticOcTreeNode* node = top;
       bool just_created = top_created;
-      for (unsigned depth = 1; depth < tree_depth; ++depth) {
+      unsigned depth = 1;
+      if (reached > 0) {
+        const unsigned diff = static_cast<unsigned>((k[0] ^ prev[0]) | (k[1] ^ prev[1]) | (k[2] ^ prev[2]));
+        const unsigned highest_bit = diff != 0 ? 31u - static_cast<unsigned>(__builtin_clz(diff)) : 0u;
+        const unsigned shared = tree_depth - 1 > highest_bit ? tree_depth - 1 - highest_bit : 1u;
+        depth = std::max(1u, std::min(shared, reached));
+        node = path[depth];
+        just_created = false;  // the path's nodes below the top were reached through existing children
+      }
+      prev = k;
+      for (; depth < tree_depth; ++depth) {
+        path[depth] = node;
+        reached = depth;
         if (!node->HasChildren() && !just_created &&
             ((log_odds >= 0 && node->getLogOdds() >= clamping_thres_max) ||
              (log_odds <= 0 && node->getLogOdds() <= clamping_thres_min))) {
@@ -168,6 +186,8 @@ class SemanticOcTree : public octomap::OccupancyOcTreeBase<SemanticOcTreeNode> {
     }
     return created_nodes;
   }
+
+  std::array<std::vector<octomap::OcTreeKey>, 8> octant_keys_;  // UpdateLazyParallel's, kept between scans
 };
 
 // A ColorOcTree whose leaves can be created at any depth (to copy pruned leaves as they are).
@@ -198,33 +218,62 @@ octomap::OcTreeKey OctreeUnpackKey(uint64_t p) {
                             static_cast<uint16_t>((p >> 32) & 0xFFFF));
 }
 
-// Deduplicated cell set of one scan: a bitmap over the scan's key box (thread-safe Insert), or a
-// sorted vector when the box is too large for a bitmap. Keys() come out in a fixed order.
+// A bitmap buffer kept between scans (no allocation and page faults per scan); `clean` when all
+// its words are zero (Keys(..., clear) zeroes the words it reads, so no memset per scan).
+struct OctreeBitmapBuffer {
+  std::vector<uint64_t> words;
+  bool clean = true;
+};
+
+// Deduplicated cell set of one scan: a bitmap over the scan's key box (thread-safe Insert) in a
+// caller's buffer, or, when the box is too large for a bitmap, not used (the caller sorts keys
+// instead). Keys() come out in a fixed order.
 class OctreeScanCellSet {
  public:
-  OctreeScanCellSet(const std::array<int, 3>& lo, const std::array<int, 3>& hi) : lo_(lo) {
+  OctreeScanCellSet(const std::array<int, 3>& lo, const std::array<int, 3>& hi, OctreeBitmapBuffer* buffer)
+      : lo_(lo), buffer_(buffer) {
     for (int i = 0; i < 3; ++i) n_[i] = static_cast<uint64_t>(hi[i] - lo[i] + 1);
     const uint64_t bits = n_[0] * n_[1] * n_[2];
     use_bitmap_ = bits <= (uint64_t{1} << 31);
-    if (use_bitmap_) words_ = std::vector<std::atomic<uint64_t>>((bits + 63) / 64);
+    if (!use_bitmap_) return;
+    num_words_ = static_cast<size_t>((bits + 63) / 64);
+    std::vector<uint64_t>& words = buffer->words;
+    if (!buffer->clean) std::fill(words.begin(), words.end(), uint64_t{0});
+    if (words.size() < num_words_) words.resize(num_words_, 0);
+    buffer->clean = false;
+    words_ = words.data();
   }
   bool use_bitmap() const { return use_bitmap_; }
   // Bitmap mode only: marks the cell; true when it was not marked yet.
-  bool Insert(const octomap::OcTreeKey& k) {
-    const uint64_t i = Index(k);
+  bool Insert(const octomap::OcTreeKey& k) { return InsertIndex(Index(k)); }
+  // The same by the cell's index (Index(k); a step along axis a moves it by Stride(a)). A marked
+  // cell is seen by a plain load, without the locked read-modify-write.
+  bool InsertIndex(uint64_t i) {
+    uint64_t* word = words_ + (i >> 6);
     const uint64_t bit = uint64_t{1} << (i & 63);
-    return (words_[i >> 6].fetch_or(bit, std::memory_order_relaxed) & bit) == 0;
+    if ((__atomic_load_n(word, __ATOMIC_RELAXED) & bit) != 0) return false;
+    return (__atomic_fetch_or(word, bit, __ATOMIC_RELAXED) & bit) == 0;
   }
-  bool Contains(const octomap::OcTreeKey& k) const {
-    const uint64_t i = Index(k);
-    return (words_[i >> 6].load(std::memory_order_relaxed) >> (i & 63)) & 1;
+  uint64_t Index(const octomap::OcTreeKey& k) const {
+    return (static_cast<uint64_t>(k[2] - lo_[2]) * n_[1] + static_cast<uint64_t>(k[1] - lo_[1])) * n_[0] +
+           static_cast<uint64_t>(k[0] - lo_[0]);
   }
-  // Marked cells in index order (z, then y, then x), skipping those `exclude` contains.
-  std::vector<octomap::OcTreeKey> Keys(const OctreeScanCellSet* exclude) const {
-    std::vector<octomap::OcTreeKey> out;
-    for (size_t w = 0; w < words_.size(); ++w) {
-      uint64_t bits = words_[w].load(std::memory_order_relaxed);
-      if (exclude != nullptr) bits &= ~exclude->words_[w].load(std::memory_order_relaxed);
+  int64_t Stride(int axis) const {
+    return axis == 0 ? 1 : static_cast<int64_t>(axis == 1 ? n_[0] : n_[0] * n_[1]);
+  }
+  // Marked cells in index order (z, then y, then x), skipping those `exclude` contains, into
+  // *keys. clear: zeroes this set's (and exclude's) words on the way (the set is empty after).
+  void Keys(OctreeScanCellSet* exclude, std::vector<octomap::OcTreeKey>* keys, bool clear) {
+    std::vector<octomap::OcTreeKey>& out = *keys;
+    out.clear();
+    for (size_t w = 0; w < num_words_; ++w) {
+      uint64_t bits = words_[w];
+      if (clear && bits != 0) words_[w] = 0;
+      if (exclude != nullptr) {
+        const uint64_t excluded = exclude->words_[w];
+        if (clear && excluded != 0) exclude->words_[w] = 0;
+        bits &= ~excluded;
+      }
       while (bits != 0) {
         const int b = __builtin_ctzll(bits);
         bits &= bits - 1;
@@ -233,35 +282,66 @@ class OctreeScanCellSet {
                          static_cast<uint16_t>(lo_[2] + i / (n_[0] * n_[1])));
       }
     }
-    return out;
+    if (clear) {
+      buffer_->clean = true;
+      if (exclude != nullptr) exclude->buffer_->clean = true;
+    }
   }
 
  private:
-  uint64_t Index(const octomap::OcTreeKey& k) const {
-    return (static_cast<uint64_t>(k[2] - lo_[2]) * n_[1] + static_cast<uint64_t>(k[1] - lo_[1])) * n_[0] +
-           static_cast<uint64_t>(k[0] - lo_[0]);
-  }
   std::array<int, 3> lo_;
+  OctreeBitmapBuffer* buffer_;
   std::array<uint64_t, 3> n_{};
   bool use_bitmap_ = false;
-  std::vector<std::atomic<uint64_t>> words_;
+  uint64_t* words_ = nullptr;
+  size_t num_words_ = 0;
 };
 
-// Appends the cells of the integer 3D DDA from `origin` to the centre of cell `target` (the origin's
-// cell included, the target's excluded) by calling emit(key).
-template <typename Emit>
+// DDA visitors: Start(key) for the first cell, Step(axis, +-1) for each following one.
+// Packed keys into a vector (the large-box case).
+struct OctreeKeyListVisitor {
+  std::vector<uint64_t>* sink;
+  octomap::OcTreeKey key;
+  void Start(const octomap::OcTreeKey& k) {
+    key = k;
+    sink->push_back(OctreePackKey(key));
+  }
+  void Step(int axis, int step) {
+    key[axis] = static_cast<uint16_t>(key[axis] + step);
+    sink->push_back(OctreePackKey(key));
+  }
+};
+// Marks the cells in a bitmap, moving the cell's index by the axis' stride.
+struct OctreeBitmapVisitor {
+  OctreeScanCellSet* set;
+  std::array<int64_t, 3> stride;
+  uint64_t index = 0;
+  void Start(const octomap::OcTreeKey& k) {
+    index = set->Index(k);
+    set->InsertIndex(index);
+  }
+  void Step(int axis, int step) {
+    index = static_cast<uint64_t>(static_cast<int64_t>(index) + step * stride[axis]);
+    set->InsertIndex(index);
+  }
+};
+
+// Visits the cells of the integer 3D DDA from `origin` to the centre of cell `target` (the origin's
+// cell included, the target's excluded): visitor.Start(start), then visitor.Step(axis, step).
+template <typename Visitor>
 void OctreeTraverseKeys(const SemanticOcTree& tree, const octomap::OcTreeKey& start, const Eigen::Vector3d& origin,
-                        const octomap::OcTreeKey& target, Emit&& emit) {
+                        const octomap::OcTreeKey& target, Visitor& visitor) {
   if (start == target) return;
   const double res = tree.getResolution();
   Eigen::Vector3d end(tree.keyToCoord(target[0]), tree.keyToCoord(target[1]), tree.keyToCoord(target[2]));
   const Eigen::Vector3d dir = end - origin;
-  int step[3];
+  int step[3], left[3];  // left: steps still to take along each axis
   double t_max[3], t_delta[3];
   int remaining = 0;
   for (int i = 0; i < 3; ++i) {
     const int diff = static_cast<int>(target[i]) - static_cast<int>(start[i]);
-    remaining += std::abs(diff);
+    left[i] = std::abs(diff);
+    remaining += left[i];
     step[i] = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
     if (step[i] == 0 || dir[i] == 0.0) {
       t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
@@ -271,18 +351,21 @@ void OctreeTraverseKeys(const SemanticOcTree& tree, const octomap::OcTreeKey& st
     t_max[i] = (border - origin[i]) / dir[i];
     t_delta[i] = res / std::abs(dir[i]);
   }
-  octomap::OcTreeKey k = start;
-  emit(k);
-  // Exactly |dx| + |dy| + |dz| steps reach the target: the last one is not emitted.
+  visitor.Start(start);
+  // Exactly |dx| + |dy| + |dz| steps reach the target: the last one is not visited.
   for (; remaining > 1; --remaining) {
-    int dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    if (k[dim] == target[dim]) {  // float ties: never step past the target on an axis
+    // The axis of the smallest t_max (x if t_x < t_y and t_x < t_z; else y if t_y < t_z; else z),
+    // selected without branches (the choice is data-dependent: a branch mispredicts often).
+    const int xy = static_cast<int>(!(t_max[0] < t_max[1]));
+    const int first_below_z = static_cast<int>(t_max[xy] < t_max[2]);
+    int dim = 2 - first_below_z * (2 - xy);
+    if (left[dim] == 0) {  // float ties: never step past the target on an axis
       for (int i = 0; i < 3; ++i)
-        if (k[i] != target[i]) dim = i;
+        if (left[i] != 0) dim = i;
     }
-    k[dim] = static_cast<uint16_t>(k[dim] + step[dim]);
+    --left[dim];
     t_max[dim] += t_delta[dim];
-    emit(k);
+    visitor.Step(dim, step[dim]);
   }
 }
 
@@ -317,6 +400,16 @@ Status OctreeOptions::Check() const {
   return Status::Ok();
 }
 
+namespace {
+
+// Ray ends: the point, or (beyond max range) the point at max range on its ray, with its key.
+struct OctreeRayEndKey {
+  octomap::OcTreeKey key;
+  bool occupied = false;
+};
+
+}  // namespace
+
 struct SemanticOctree::Impl {
   explicit Impl(const OctreeOptions& o) : tree(o.resolution_m) {
     tree.setProbHit(o.prob_hit);
@@ -335,31 +428,38 @@ struct SemanticOctree::Impl {
     size_t rays = 0;
   };
   // with_points: occupied lists every (cell, point) pair (for the attributes), else one entry per cell.
-  ScanUpdate Compute(const OctreeOptions& o, const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin,
+  const ScanUpdate& Compute(const OctreeOptions& o, const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& origin,
                      bool with_points);
   void Apply(const ScanUpdate& u);
+
+  // Kept between scans (no allocation and page faults per scan): the update Compute returns, the
+  // bitmaps (occupied, free and ray-end cells) and the per-point ray ends.
+  ScanUpdate update;
+  std::array<OctreeBitmapBuffer, 3> scratch;
+  std::vector<octomap::point3d> scratch_ends;
+  std::vector<OctreeRayEndKey> scratch_end_keys;
+  std::vector<char> scratch_end_ok;
+  std::vector<octomap::OcTreeKey> scratch_keys;
+  std::vector<uint64_t> scratch_targets;
 };
 
-namespace {
 
-// Ray ends: the point, or (beyond max range) the point at max range on its ray, with its key.
-struct OctreeRayEnd {
-  octomap::OcTreeKey key;
-  bool occupied = false;
-};
-
-}  // namespace
-
-SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptions& o,
+const SemanticOctree::Impl::ScanUpdate& SemanticOctree::Impl::Compute(const OctreeOptions& o,
                                                                const std::vector<Eigen::Vector3f>& points,
                                                                const Eigen::Vector3f& origin, bool with_points) {
-  ScanUpdate u;
+  ScanUpdate& u = update;
+  u.free.clear();
+  u.occupied.clear();
+  u.rays = 0;
   const octomap::point3d org(origin.x(), origin.y(), origin.z());
   octomap::OcTreeKey origin_key;
   if (!tree.coordToKeyChecked(org, origin_key)) return u;
-  std::vector<octomap::point3d> ends(points.size());
-  std::vector<OctreeRayEnd> end_keys(points.size());
-  std::vector<char> end_ok(points.size(), 0);
+  std::vector<octomap::point3d>& ends = scratch_ends;
+  std::vector<OctreeRayEndKey>& end_keys = scratch_end_keys;
+  std::vector<char>& end_ok = scratch_end_ok;
+  ends.resize(points.size());
+  end_keys.resize(points.size());
+  end_ok.assign(points.size(), 0);
   std::array<int, 3> lo{origin_key[0], origin_key[1], origin_key[2]}, hi = lo;
   for (size_t i = 0; i < points.size(); ++i) {
     const octomap::point3d p(points[i].x(), points[i].y(), points[i].z());
@@ -373,20 +473,19 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
       hi[a] = std::max<int>(hi[a], end_keys[i].key[a]);
     }
   }
-  OctreeScanCellSet occupied_set(lo, hi), free_set(lo, hi);
+  OctreeScanCellSet occupied_set(lo, hi, &scratch[0]), free_set(lo, hi, &scratch[1]);
   std::vector<uint64_t> free_sorted;  // when the box is too large for bitmaps
   const bool bitmap = free_set.use_bitmap();
   for (size_t i = 0; i < points.size(); ++i) {
     if (!end_ok[i] || !end_keys[i].occupied) continue;
-    const bool first = bitmap ? occupied_set.Insert(end_keys[i].key) : true;
-    if (first || with_points) u.occupied.emplace_back(OctreePackKey(end_keys[i].key), static_cast<uint32_t>(i));
+    if (bitmap) occupied_set.Insert(end_keys[i].key);
+    if (with_points || !bitmap) u.occupied.emplace_back(OctreePackKey(end_keys[i].key), static_cast<uint32_t>(i));
   }
   if (with_points || !bitmap) {
     std::sort(u.occupied.begin(), u.occupied.end());
-  } else {
-    std::vector<std::pair<uint64_t, uint32_t>> cells;  // bitmap order, no sort needed
-    for (const octomap::OcTreeKey& k : occupied_set.Keys(nullptr)) cells.emplace_back(OctreePackKey(k), 0u);
-    u.occupied.swap(cells);
+  } else {  // one entry per cell, in bitmap order (no sort needed)
+    occupied_set.Keys(nullptr, &scratch_keys, /*clear=*/false);  // cleared with the free set's below
+    for (const octomap::OcTreeKey& k : scratch_keys) u.occupied.emplace_back(OctreePackKey(k), 0u);
   }
   auto add_free = [&](const octomap::OcTreeKey& k, std::vector<uint64_t>* sink) {
     if (bitmap) {
@@ -404,12 +503,14 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
     }
   } else {
     // One ray per distinct end cell, to its centre.
-    std::vector<uint64_t> targets;
+    std::vector<uint64_t>& targets = scratch_targets;
+    targets.clear();
     if (bitmap) {
-      OctreeScanCellSet end_set(lo, hi);
+      OctreeScanCellSet end_set(lo, hi, &scratch[2]);
       for (size_t i = 0; i < points.size(); ++i)
         if (end_ok[i]) end_set.Insert(end_keys[i].key);
-      for (const octomap::OcTreeKey& k : end_set.Keys(nullptr)) targets.push_back(OctreePackKey(k));
+      end_set.Keys(nullptr, &scratch_keys, /*clear=*/true);
+      for (const octomap::OcTreeKey& k : scratch_keys) targets.push_back(OctreePackKey(k));
     } else {
       for (size_t i = 0; i < points.size(); ++i)
         if (end_ok[i]) targets.push_back(OctreePackKey(end_keys[i].key));
@@ -420,15 +521,20 @@ SemanticOctree::Impl::ScanUpdate SemanticOctree::Impl::Compute(const OctreeOptio
     const Eigen::Vector3d origin_d = origin.cast<double>();
     tbb::combinable<std::vector<uint64_t>> local;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-      std::vector<uint64_t>& sink = local.local();
-      for (size_t t = r.begin(); t != r.end(); ++t)
-        OctreeTraverseKeys(tree, origin_key, origin_d, OctreeUnpackKey(targets[t]),
-                           [&](const octomap::OcTreeKey& k) { add_free(k, &sink); });
+      if (bitmap) {
+        OctreeBitmapVisitor visitor{&free_set, {free_set.Stride(0), free_set.Stride(1), free_set.Stride(2)}};
+        for (size_t t = r.begin(); t != r.end(); ++t)
+          OctreeTraverseKeys(tree, origin_key, origin_d, OctreeUnpackKey(targets[t]), visitor);
+      } else {
+        OctreeKeyListVisitor visitor{&local.local(), {}};
+        for (size_t t = r.begin(); t != r.end(); ++t)
+          OctreeTraverseKeys(tree, origin_key, origin_d, OctreeUnpackKey(targets[t]), visitor);
+      }
     });
     local.combine_each([&](const std::vector<uint64_t>& v) { free_sorted.insert(free_sorted.end(), v.begin(), v.end()); });
   }
   if (bitmap) {
-    u.free = free_set.Keys(&occupied_set);
+    free_set.Keys(&occupied_set, &u.free, /*clear=*/true);
   } else {
     std::sort(free_sorted.begin(), free_sorted.end());
     free_sorted.erase(std::unique(free_sorted.begin(), free_sorted.end()), free_sorted.end());
@@ -495,7 +601,7 @@ OctreeInsertStats SemanticOctree::InsertPoints(const std::vector<Eigen::Vector3f
   if (options_.num_threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(options_.num_threads));
-  const Impl::ScanUpdate u = impl_->Compute(options_, points, origin, false);
+  const Impl::ScanUpdate& u = impl_->Compute(options_, points, origin, false);
   impl_->Apply(u);
   OctreeInsertStats stats;
   stats.points = points.size();
@@ -558,7 +664,7 @@ Expected<OctreeInsertStats> SemanticOctree::Insert(const FrameInput& in) {
   if (options_.num_threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(options_.num_threads));
-  const Impl::ScanUpdate u = impl_->Compute(options_, scan.points, scan.origin, true);
+  const Impl::ScanUpdate& u = impl_->Compute(options_, scan.points, scan.origin, true);
   impl_->tree.UpdateLazyParallel(u.free, impl_->tree.getProbMissLog());
   OctreeInsertStats stats;
   stats.points = scan.points.size();
