@@ -326,46 +326,104 @@ struct OctreeBitmapVisitor {
   }
 };
 
-// Visits the cells of the integer 3D DDA from `origin` to the centre of cell `target` (the origin's
-// cell included, the target's excluded): visitor.Start(start), then visitor.Step(axis, step).
+// One ray of the integer 3D DDA from `origin` to the centre of cell `target`: the origin's cell
+// first, then Advance() gives the axis of each next cell until the cell before the target. Its
+// state is scalars (kept in registers): the step choice is a chain of compares and selects.
+struct OctreeDdaRay {
+  double tx, ty, tz;  // the ray parameter at the next cell border along each axis
+  double dx, dy, dz;  // the parameter across one cell
+  int lx, ly, lz;     // steps still to take along each axis
+  int remaining;      // cells still to visit (the target excluded) + 1
+
+  OctreeDdaRay(const SemanticOcTree& tree, const octomap::OcTreeKey& start, const Eigen::Vector3d& origin,
+               const octomap::OcTreeKey& target, std::array<int, 3>* step) {
+    const double res = tree.getResolution();
+    const Eigen::Vector3d end(tree.keyToCoord(target[0]), tree.keyToCoord(target[1]), tree.keyToCoord(target[2]));
+    const Eigen::Vector3d dir = end - origin;
+    double t_max[3], t_delta[3];
+    int left[3];
+    remaining = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int diff = static_cast<int>(target[i]) - static_cast<int>(start[i]);
+      left[i] = std::abs(diff);
+      remaining += left[i];
+      (*step)[i] = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
+      if ((*step)[i] == 0 || dir[i] == 0.0) {
+        t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      const double border = tree.keyToCoord(start[i]) + (*step)[i] * 0.5 * res;
+      t_max[i] = (border - origin[i]) / dir[i];
+      t_delta[i] = res / std::abs(dir[i]);
+    }
+    tx = t_max[0], ty = t_max[1], tz = t_max[2];
+    dx = t_delta[0], dy = t_delta[1], dz = t_delta[2];
+    lx = left[0], ly = left[1], lz = left[2];
+  }
+  // Exactly |dx| + |dy| + |dz| steps reach the target: the last one is not visited.
+  bool More() const { return remaining > 1; }
+  // The axis of the next step: the smallest border parameter (x if t_x < t_y and t_x < t_z, else
+  // y if t_y < t_z, else z), never past the target on an axis (float ties: the last axis with
+  // steps left).
+  int Advance() {
+    const bool x_below_y = tx < ty;
+    const double t_xy = x_below_y ? tx : ty;
+    int dim = t_xy < tz ? (x_below_y ? 0 : 1) : 2;
+    if ((dim == 0 ? lx : (dim == 1 ? ly : lz)) == 0) dim = lz != 0 ? 2 : (ly != 0 ? 1 : 0);
+    tx += dim == 0 ? dx : 0.0;  // + 0.0 leaves a value as it is
+    ty += dim == 1 ? dy : 0.0;
+    tz += dim == 2 ? dz : 0.0;
+    lx -= dim == 0 ? 1 : 0;
+    ly -= dim == 1 ? 1 : 0;
+    lz -= dim == 2 ? 1 : 0;
+    --remaining;
+    return dim;
+  }
+};
+
+// Visits the cells of the DDA ray from `origin` to the centre of cell `target` (the origin's cell
+// included, the target's excluded): visitor.Start(start), then visitor.Step(axis, step).
 template <typename Visitor>
 void OctreeTraverseKeys(const SemanticOcTree& tree, const octomap::OcTreeKey& start, const Eigen::Vector3d& origin,
                         const octomap::OcTreeKey& target, Visitor& visitor) {
   if (start == target) return;
-  const double res = tree.getResolution();
-  Eigen::Vector3d end(tree.keyToCoord(target[0]), tree.keyToCoord(target[1]), tree.keyToCoord(target[2]));
-  const Eigen::Vector3d dir = end - origin;
-  int step[3], left[3];  // left: steps still to take along each axis
-  double t_max[3], t_delta[3];
-  int remaining = 0;
-  for (int i = 0; i < 3; ++i) {
-    const int diff = static_cast<int>(target[i]) - static_cast<int>(start[i]);
-    left[i] = std::abs(diff);
-    remaining += left[i];
-    step[i] = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
-    if (step[i] == 0 || dir[i] == 0.0) {
-      t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const double border = tree.keyToCoord(start[i]) + step[i] * 0.5 * res;
-    t_max[i] = (border - origin[i]) / dir[i];
-    t_delta[i] = res / std::abs(dir[i]);
-  }
+  std::array<int, 3> step{};
+  OctreeDdaRay ray(tree, start, origin, target, &step);
   visitor.Start(start);
-  // Exactly |dx| + |dy| + |dz| steps reach the target: the last one is not visited.
-  for (; remaining > 1; --remaining) {
-    // The axis of the smallest t_max (x if t_x < t_y and t_x < t_z; else y if t_y < t_z; else z),
-    // selected without branches (the choice is data-dependent: a branch mispredicts often).
-    const int xy = static_cast<int>(!(t_max[0] < t_max[1]));
-    const int first_below_z = static_cast<int>(t_max[xy] < t_max[2]);
-    int dim = 2 - first_below_z * (2 - xy);
-    if (left[dim] == 0) {  // float ties: never step past the target on an axis
-      for (int i = 0; i < 3; ++i)
-        if (left[i] != 0) dim = i;
-    }
-    --left[dim];
-    t_max[dim] += t_delta[dim];
+  while (ray.More()) {
+    const int dim = ray.Advance();
     visitor.Step(dim, step[dim]);
+  }
+}
+
+// The DDA rays to targets[begin, end) marked in `set`, two rays at a time (the step choice is a
+// dependency chain: two independent rays overlap in the core). The same cells as
+// OctreeTraverseKeys with an OctreeBitmapVisitor.
+void OctreeMarkRays(const SemanticOcTree& tree, const octomap::OcTreeKey& start, const Eigen::Vector3d& origin,
+                    const std::vector<uint64_t>& targets, size_t begin, size_t end, OctreeScanCellSet* set) {
+  const std::array<int64_t, 3> stride{set->Stride(0), set->Stride(1), set->Stride(2)};
+  const uint64_t start_index = set->Index(start);
+  size_t t = begin;
+  for (; t + 1 < end; t += 2) {
+    const octomap::OcTreeKey ka = OctreeUnpackKey(targets[t]), kb = OctreeUnpackKey(targets[t + 1]);
+    std::array<int, 3> step_a{}, step_b{};
+    OctreeDdaRay a(tree, start, origin, ka, &step_a), b(tree, start, origin, kb, &step_b);
+    const std::array<int64_t, 3> move_a{step_a[0] * stride[0], step_a[1] * stride[1], step_a[2] * stride[2]};
+    const std::array<int64_t, 3> move_b{step_b[0] * stride[0], step_b[1] * stride[1], step_b[2] * stride[2]};
+    int64_t ia = static_cast<int64_t>(start_index), ib = ia;
+    set->InsertIndex(start_index);  // the targets differ: one ray at least leaves the start cell
+    while (a.More() && b.More()) {
+      ia += move_a[a.Advance()];
+      ib += move_b[b.Advance()];
+      set->InsertIndex(static_cast<uint64_t>(ia));
+      set->InsertIndex(static_cast<uint64_t>(ib));
+    }
+    while (a.More()) set->InsertIndex(static_cast<uint64_t>(ia += move_a[a.Advance()]));
+    while (b.More()) set->InsertIndex(static_cast<uint64_t>(ib += move_b[b.Advance()]));
+  }
+  if (t < end) {
+    OctreeBitmapVisitor visitor{set, stride};
+    OctreeTraverseKeys(tree, start, origin, OctreeUnpackKey(targets[t]), visitor);
   }
 }
 
@@ -522,9 +580,7 @@ const SemanticOctree::Impl::ScanUpdate& SemanticOctree::Impl::Compute(const Octr
     tbb::combinable<std::vector<uint64_t>> local;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
       if (bitmap) {
-        OctreeBitmapVisitor visitor{&free_set, {free_set.Stride(0), free_set.Stride(1), free_set.Stride(2)}};
-        for (size_t t = r.begin(); t != r.end(); ++t)
-          OctreeTraverseKeys(tree, origin_key, origin_d, OctreeUnpackKey(targets[t]), visitor);
+        OctreeMarkRays(tree, origin_key, origin_d, targets, r.begin(), r.end(), &free_set);
       } else {
         OctreeKeyListVisitor visitor{&local.local(), {}};
         for (size_t t = r.begin(); t != r.end(); ++t)
