@@ -21,6 +21,7 @@ semslam_add_library(pipeline
     src/options_json_vio.cc
     src/run_record.cc
     src/staged_output.cc
+    src/compare_runs.cc
     src/dataset_tool.cc
     src/eval_ate_tool.cc
     src/eval_completeness_tool.cc
@@ -46,6 +47,8 @@ semslam_unity_group(semslam_pipeline common config_loader run_record staged_outp
 semslam_unity_group(semslam_pipeline dataset
   dataset_tool options_json_datasets options_codec_datasets options_json_synth options_codec_synth)
 semslam_unity_group(semslam_pipeline eval options_json_eval options_codec_eval)
+# --compare and its regression gate (eval_ate, eval_completeness, eval_objects, mvs_depth): io only.
+semslam_unity_group(semslam_pipeline compare compare_runs)
 semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping options_codec_mapping)
 semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)

@@ -16,6 +16,17 @@ if(have_contract_tools)
   endforeach()
 endif()
 
+# The --compare / --baseline / --max_regression gates of eval_completeness, eval_objects and
+# mvs_depth (pipeline/compare_runs.h; eval_ate's is in eval_ate_outputs_test).
+if(TARGET eval_completeness AND TARGET eval_objects AND TARGET semslam_eval_depth)
+  semslam_add_test(compare_gate_cli_test SOURCES compare_gate_cli_test.cc
+                   DEPS semslam::io semslam_eval_depth nlohmann_json::nlohmann_json)
+  add_dependencies(compare_gate_cli_test eval_completeness eval_objects)
+  if(TARGET mvs_depth)
+    add_dependencies(compare_gate_cli_test mvs_depth)
+  endif()
+endif()
+
 # Tests of the repository's scripts (python3 standard library only).
 find_package(Python3 COMPONENTS Interpreter)
 if(NOT Python3_Interpreter_FOUND)

@@ -37,20 +37,6 @@ void AddDeprecatedSpellings(CLI::App& app, semslam::eval::EvalAteOptions& o, std
   semslam::tools::AddDeprecatedAlias(app, "--tables", "--table_formats", tables);
 }
 
-// Exit code of a failed regression gate (docs/reliability.md): the comparison itself is complete.
-constexpr int kRegressionExitCode = 4;
-
-// --compare (with --baseline: the regression gate), one line per finding on stderr.
-int RunCompareMode(const semslam::tools::ToolMain& tool, const semslam::eval::CompareOptions& c) {
-  auto summary = semslam::pipeline::RunCompareTool(c, tool.context());
-  if (!summary.ok() || !summary->gate || summary->gate->passed) return tool.Exit(summary);
-  for (const auto& line : summary->gate->failures) std::cerr << "eval_ate: regression: " << line << "\n";
-  std::cerr << "eval_ate: error: the regression gate failed (" << summary->gate->failures.size()
-            << " finding(s) against " << c.baseline.string() << "); the comparison is in " << c.out_dir.string()
-            << "\n";
-  return kRegressionExitCode;
-}
-
 // The association, alignment, RPE and relative-error flags (TrajectoryEvaluationOptions), bound to
 // `ev` and to the names parsed after the command line.
 void AddEvaluationFlags(CLI::App& app, semslam::eval::TrajectoryEvaluationOptions* ev_ptr, std::string* arithmetic_ptr,
@@ -100,7 +86,7 @@ int Main(int argc, char** argv) {
 
   auto& ev = o.evaluation;
   std::string gt = o.gt_path.string(), out = o.out_dir.string();
-  std::vector<std::string> est, runs, compare;
+  std::vector<std::string> est, runs;
   for (const auto& p : o.est_paths) est.push_back(p.string());
   for (const auto& p : o.run_paths) runs.push_back(p.string());
   std::string align = eval::AlignmentMethodName(ev.alignment.method);
@@ -116,14 +102,8 @@ int Main(int argc, char** argv) {
   app.add_option("--names", o.est_names,
                  "labels for the --est files (default: the tool of a run.json beside the file, else the file stem)");
   app.add_option("--runs", runs, "several runs of one method on the sequence: success rate, median, spread");
-  app.add_option("--compare", compare, "merge these results.json files (or folders) into one table, then exit");
-  std::string baseline;
-  double max_regression = eval::CompareOptions{}.max_regression_pct;
-  app.add_option("--baseline", baseline,
-                 "with --compare: the compare_table.json of an earlier --compare; exit 4 naming each method, sequence and "
-                 "metric that got worse by more than --max_regression");
-  app.add_option("--max_regression", max_regression, "with --baseline: allowed worsening in percent of the baseline value")
-      ->capture_default_str();
+  semslam::tools::CompareFlags compare;
+  semslam::tools::AddCompareFlags(app, &compare, "merge these results.json files (or folders) into one table, then exit");
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--gt_frame", o.gt_frame,
                  "dataset folder --gt: camera (its colour camera's poses) or body (IMU/body frame, e.g. for VIO results)")
@@ -163,16 +143,15 @@ int Main(int argc, char** argv) {
   if (const int code = tool.Parse(app); code >= 0) return code;
 
   const std::vector<std::string> formats = SplitCommas(tables);
-  if (compare.empty() && !baseline.empty())
-    return tool.Fail(semslam::InvalidArgument("--baseline needs --compare (it gates a comparison of results.json files)"));
-  if (!compare.empty()) {
+  if (semslam::Status s = compare.Check(); !s.ok()) return tool.Fail(s);
+  if (!compare.compare.empty()) {
     semslam::eval::CompareOptions c;
-    c.result_paths.assign(compare.begin(), compare.end());
+    c.result_paths.assign(compare.compare.begin(), compare.compare.end());
     c.out_dir = out;
     c.table_formats = formats;
-    c.baseline = baseline;
-    c.max_regression_pct = max_regression;
-    return RunCompareMode(tool, c);
+    c.baseline = compare.baseline;
+    c.max_regression_pct = compare.max_regression_pct;
+    return semslam::tools::ExitComparison(tool, semslam::pipeline::RunCompareTool(c, tool.context()), c.baseline, c.out_dir);
   }
 
   auto method = eval::ParseAlignmentMethod(align);

@@ -2,6 +2,8 @@
 //   eval_completeness --rec rec.ply --gt gt_mesh.ply --out DIR
 // writes DIR/metrics.json (accuracy.mean, completeness.median, ... in metres), DIR/metrics.md /
 // .csv (tables), colourised PLYs and DIR/run.json. See docs/tools/eval_completeness.md.
+//   eval_completeness --compare RUN_DIR... [--baseline compare_table.json --max_regression PCT] --out DIR
+// merges earlier runs into one table and gates it (exit 4 naming method, sequence and metric).
 #include "semslam/pipeline/eval_completeness_tool.h"
 #include "semslam/tools/tool_common.h"
 
@@ -45,12 +47,16 @@ int Main(int argc, char** argv) {
       "Accuracy, completeness, F-scores (Tanks and Temples, ETH3D, DTU, ScanNet/Atlas) and semantic "
       "metrics of a reconstruction (mesh or cloud PLY) against a ground-truth mesh or cloud."};
   tool.AddStandardFlags(app);
-  app.add_option("--rec", rec_path, "reconstruction PLY (mesh or point cloud, optional per-vertex 'label')")
-      ->required(o.rec_path.empty());
-  app.add_option("--gt", gt_path, "ground-truth PLY (mesh or point cloud, optional vertex or face 'label')")
-      ->required(o.gt_path.empty());
+  app.add_option("--rec", rec_path,
+                 "reconstruction PLY (mesh or point cloud, optional per-vertex 'label'); required unless --compare");
+  app.add_option("--gt", gt_path,
+                 "ground-truth PLY (mesh or point cloud, optional vertex or face 'label'); required unless --compare");
   app.add_option("--out", out_dir, "output folder (metrics.json, tables, colourised PLYs, run.json)")
       ->required(o.out_dir.empty());
+  semslam::tools::CompareFlags compare;
+  semslam::tools::AddCompareFlags(app, &compare,
+                                  "merge the metrics_table.json of these eval_completeness --out folders (named "
+                                  ".../METHOD/SEQUENCE/) into one table, then exit");
   app.add_option("--rec_mode", rec_mode, "reconstruction as: auto (mesh when it has faces), mesh or cloud")
       ->capture_default_str();
   app.add_option("--gt_mode", gt_mode, "GT as: auto, mesh (point-to-triangle; needs faces) or cloud")
@@ -120,6 +126,13 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   AddDeprecatedSpellings(app, &o, &icp_max_dist, &frames);
   if (const int code = tool.Parse(app); code >= 0) return code;
+  if (Status s = compare.Check(); !s.ok()) return tool.Fail(s);
+  if (!compare.compare.empty())
+    return semslam::tools::RunCompareRunsMode(tool, semslam::pipeline::EvalCompletenessRunTable(), compare, out_dir,
+                                              o.table_formats);
+  if (rec_path.empty() || gt_path.empty())
+    return tool.Fail(semslam::InvalidArgument(std::string(rec_path.empty() ? "--rec" : "--gt") +
+                                              " is required (or --compare RUN_DIR... to merge earlier results)"));
 
   o.rec_path = rec_path;
   o.gt_path = gt_path;

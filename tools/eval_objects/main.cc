@@ -3,6 +3,8 @@
 //   eval_objects --est objects.json --dataset SYNTH_DIR [--tracks tracks.txt] --out DIR
 // writes DIR/objects_metrics.{md,csv,json} (mAP/mAR at 3D IoU 0.25 / 0.5, box errors, MOTA, MOTP,
 // IDF1, ID switches, jitter), DIR/objects_classes.* (per class) and DIR/run.json.
+//   eval_objects --compare RUN_DIR... [--baseline compare_table.json --max_regression PCT] --out DIR
+// merges earlier runs into one table and gates it (exit 4 naming method, sequence and metric).
 #include <string>
 
 #include "semslam/pipeline/eval_objects_tool.h"
@@ -21,7 +23,7 @@ int Main(int argc, char** argv) {
   CLI::App app{"3D detection AP/AR (SUN RGB-D / VoteNet protocol), box centre and orientation errors, CLEAR-MOT, "
                "IDF1 and static-object jitter of an object map (objects.json, tracks.txt) against ground truth."};
   tool.AddStandardFlags(app);
-  app.add_option("--est", est, "the object map's objects.json (map_objects)")->required(o.est_path.empty());
+  app.add_option("--est", est, "the object map's objects.json (map_objects); required unless --compare");
   app.add_option("--gt", gt, "ground-truth objects.json (default with --dataset: DATASET/gt_objects.json)");
   app.add_option("--tracks", tracks, "tracks.txt to score with CLEAR-MOT / IDF1 / jitter (optional)");
   app.add_option("--gt_tracks", gt_tracks, "ground-truth tracks.txt (default with --dataset: DATASET/gt_tracks.txt)");
@@ -50,7 +52,15 @@ int Main(int argc, char** argv) {
   app.add_option("--table_formats", o.table_formats, "table formats of md, csv, json, tex")
       ->delimiter(',')
       ->capture_default_str();
+  tools::CompareFlags compare;
+  tools::AddCompareFlags(app, &compare,
+                         "merge the objects_metrics.json of these eval_objects --out folders (named .../METHOD/SEQUENCE/) "
+                         "into one table, then exit");
   if (const int code = tool.Parse(app); code >= 0) return code;
+  if (Status s = compare.Check(); !s.ok()) return tool.Fail(s);
+  if (!compare.compare.empty())
+    return tools::RunCompareRunsMode(tool, pipeline::EvalObjectsRunTable(), compare, out, o.table_formats);
+  if (est.empty()) return tool.Fail(InvalidArgument("--est is required (or --compare RUN_DIR... to merge earlier results)"));
 
   o.est_path = est;
   o.gt_path = gt;

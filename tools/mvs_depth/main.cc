@@ -1,6 +1,9 @@
 // mvs_depth: depth and normal maps of a posed image sequence by CPU PatchMatch multi-view stereo
 // (dynamic-baseline view selection, dynamic search domain, consistency filtering).
 // docs/tools/mvs_depth.md.
+//   mvs_depth --compare RUN_DIR... [--baseline compare_table.json --max_regression PCT] --out DIR
+// merges the depth metrics of earlier runs into one table and gates it (exit 4 naming method,
+// sequence and metric).
 #include <string>
 
 #include "semslam/pipeline/mvs_depth_tool.h"
@@ -80,7 +83,14 @@ int Main(int argc, char** argv) {
   app.add_flag("--no_colmap_layout", no_colmap, "do not write COLMAP's dense layout (images/, sparse/, stereo/)");
   app.add_flag("--no_eval", no_eval, "do not score the depth maps against the dataset's depth");
   app.add_option("--threads", o.patch_match.num_threads, "worker threads (0: all cores)")->capture_default_str();
+  tools::CompareFlags compare;
+  tools::AddCompareFlags(app, &compare,
+                         "merge the depth_metrics.json (row 'all') of these mvs_depth --out folders (named "
+                         ".../METHOD/SEQUENCE/) into one table, then exit");
   if (const int code = tool.Parse(app); code >= 0) return code;
+  if (Status s = compare.Check(); !s.ok()) return tool.Fail(s);
+  if (!compare.compare.empty())
+    return tools::RunCompareRunsMode(tool, pipeline::MvsDepthRunTable(), compare, out, {"md", "csv", "json", "tex"});
 
   o.dataset = dataset;
   o.workspace = workspace;

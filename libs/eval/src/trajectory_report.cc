@@ -974,33 +974,20 @@ std::map<std::string, std::string> ComparePlots(const std::vector<CompareCell>& 
 
 namespace {
 
-// The new compare table against the baseline's (an earlier compare_table.json): every error metric is
-// lower-is-better; rows match by method, sequence and alignment.
-Expected<io::RegressionReport> CompareWithBaseline(const io::ResultTable& table, const CompareOptions& options) {
-  auto baseline = io::ReadResultTableJson(options.baseline);
-  if (!baseline.ok())
-    return Status(baseline.status().code(), "--baseline " + baseline.status().message() +
-                                                " (expected the compare_table.json of an earlier eval_ate --compare)");
-  io::RegressionGateOptions gate;
-  gate.key_columns = {"method", "sequence", "align"};
+// The gate of eval_ate --compare: rows match by method, sequence and alignment; every error metric
+// is lower-is-better.
+io::ComparisonOptions TrajectoryComparisonOptions(const CompareOptions& options) {
+  io::ComparisonOptions c;
+  c.out_dir = options.out_dir;
+  c.table_formats = options.table_formats;
+  c.baseline = options.baseline;
+  c.baseline_hint = "the compare_table.json of an earlier eval_ate --compare";
+  c.gate.key_columns = {"method", "sequence", "align"};
   for (const char* m : {"ate_rmse_m", "ate_rot_rmse_deg", "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "kitti_t_err_pct",
                         "kitti_r_err_deg_per_100m"})
-    gate.metrics.push_back({m, io::MetricDirection::kLowerIsBetter});
-  gate.max_regression_pct = options.max_regression_pct;
-  auto report = io::CompareToBaseline(table, *baseline, gate);
-  if (!report.ok())
-    return Status(report.status().code(), "--baseline " + options.baseline.string() + ": " + report.status().message());
-  return report;
-}
-
-CompareGate GateSummary(const io::RegressionReport& r, double max_regression_pct) {
-  CompareGate g;
-  g.passed = r.passed();
-  g.rows_compared = r.rows_compared;
-  g.values_compared = r.values_compared;
-  g.failures = r.FailureLines(max_regression_pct);
-  g.new_rows = r.new_rows;
-  return g;
+    c.gate.metrics.push_back({m, io::MetricDirection::kLowerIsBetter});
+  c.gate.max_regression_pct = options.max_regression_pct;
+  return c;
 }
 
 }  // namespace
@@ -1015,25 +1002,13 @@ Expected<CompareSummary> RunCompare(const CompareOptions& options) {
       if (std::find(labels.begin(), labels.end(), RpeLabel(e)) == labels.end()) labels.push_back(RpeLabel(e));
   io::ResultTable table(TableColumns(labels));
   table.title = "eval_ate --compare";
-  CompareSummary summary;
-  for (const auto& in : inputs) {
-    for (const auto& e : in.estimates) {
-      SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, in.sequence, labels)));
-      ++summary.rows;
-    }
-  }
+  for (const auto& in : inputs)
+    for (const auto& e : in.estimates) SEMSLAM_RETURN_IF_ERROR(table.AddRow(RowFromJson(e, in.sequence, labels)));
+  CompareSummary pivot_notes;
   std::vector<CompareCell> cells;
-  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &summary, &cells));
-  std::optional<io::RegressionReport> gate;
-  if (!options.baseline.empty()) {
-    SEMSLAM_ASSIGN_OR_RETURN(gate, CompareWithBaseline(table, options));
-    summary.gate = GateSummary(*gate, options.max_regression_pct);
-  }
-  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
-  SEMSLAM_RETURN_IF_ERROR(WriteTables(table, options.out_dir, "compare", options.table_formats, &summary.written));
-  if (gate)
-    SEMSLAM_RETURN_IF_ERROR(
-        WriteTables(gate->ToTable(), options.out_dir, "regression", options.table_formats, &summary.written));
+  SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable pivot, ComparePivot(inputs, &pivot_notes, &cells));
+  SEMSLAM_ASSIGN_OR_RETURN(CompareSummary summary, io::WriteComparison(table, TrajectoryComparisonOptions(options)));
+  summary.warnings = pivot_notes.warnings;
   SEMSLAM_RETURN_IF_ERROR(
       WriteTables(pivot, options.out_dir, "compare_ate_rmse", options.table_formats, &summary.written));
   const std::map<std::string, std::string> plots = ComparePlots(cells);

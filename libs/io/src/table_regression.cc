@@ -168,4 +168,62 @@ ResultTable RegressionReport::ToTable() const {
   return t;
 }
 
+namespace {
+
+// <stem>.md/.csv/.tex and <stem>_table.json (the file a later --baseline reads).
+Status ComparisonWriteTables(const ResultTable& table, const ComparisonOptions& o, const std::string& stem,
+                             std::vector<std::filesystem::path>* written) {
+  for (const auto& f : o.table_formats) {
+    const std::filesystem::path p = o.out_dir / (f == "json" ? stem + "_table.json" : stem + "." + f);
+    SEMSLAM_RETURN_IF_ERROR(table.Write(p));
+    written->push_back(p);
+  }
+  return Status::Ok();
+}
+
+Expected<RegressionReport> ComparisonAgainstBaseline(const ResultTable& table, const ComparisonOptions& o) {
+  auto baseline = ReadResultTableJson(o.baseline);
+  if (!baseline.ok())
+    return Status(baseline.status().code(), "--baseline " + baseline.status().message() +
+                                                (o.baseline_hint.empty() ? "" : " (expected " + o.baseline_hint + ")"));
+  auto report = CompareToBaseline(table, *baseline, o.gate);
+  if (!report.ok())
+    return Status(report.status().code(), "--baseline " + o.baseline.string() + ": " + report.status().message());
+  return report;
+}
+
+}  // namespace
+
+Status ComparisonOptions::Check() const {
+  if (out_dir.empty()) return InvalidArgument("--out is required");
+  for (const auto& f : table_formats)
+    if (f != "md" && f != "csv" && f != "json" && f != "tex")
+      return InvalidArgument("unknown table format '" + f + "' (expected md, csv, json, tex)");
+  if (!baseline.empty()) return gate.Check();
+  return Status::Ok();
+}
+
+Expected<ComparisonSummary> WriteComparison(const ResultTable& table, const ComparisonOptions& options) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  ComparisonSummary summary;
+  summary.rows = table.rows().size();
+  std::optional<RegressionReport> report;
+  if (!options.baseline.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(report, ComparisonAgainstBaseline(table, options));
+    ComparisonGate g;
+    g.passed = report->passed();
+    g.rows_compared = report->rows_compared;
+    g.values_compared = report->values_compared;
+    g.failures = report->FailureLines(options.gate.max_regression_pct);
+    g.new_rows = report->new_rows;
+    summary.gate = std::move(g);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir, ec);
+  if (ec) return IoError(options.out_dir.string() + ": cannot create the --out folder: " + ec.message());
+  SEMSLAM_RETURN_IF_ERROR(ComparisonWriteTables(table, options, "compare", &summary.written));
+  if (report) SEMSLAM_RETURN_IF_ERROR(ComparisonWriteTables(report->ToTable(), options, "regression", &summary.written));
+  return summary;
+}
+
 }  // namespace semslam::io

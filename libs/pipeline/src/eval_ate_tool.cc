@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "compare_record.h"
 #include "options_json.h"
 #include "run_record.h"
 #include "staging.h"
@@ -73,33 +74,6 @@ nlohmann::json PathStrings(const std::vector<fs::path>& paths) {
   return j;
 }
 
-// Merges into `dir` (the staging folder) and writes run.json there.
-Expected<eval::CompareSummary> CompareAndRecord(const eval::CompareOptions& options, const fs::path& dir,
-                                                const ToolContext& context, const Stopwatch& watch) {
-  eval::CompareOptions staged = options;
-  staged.out_dir = dir;
-  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, eval::RunCompare(staged));
-  for (auto& p : summary.written) p = Unstaged(p, dir, options.out_dir);
-  RunRecord record;
-  record.options = options;
-  record.inputs["compare"] = PathStrings(options.result_paths);
-  record.results["rows"] = summary.rows;
-  if (summary.gate) {
-    const eval::CompareGate& g = *summary.gate;
-    record.inputs["baseline"] = options.baseline.string();
-    record.results["gate"] = {{"passed", g.passed},
-                              {"max_regression_pct", options.max_regression_pct},
-                              {"rows_compared", g.rows_compared},
-                              {"values_compared", g.values_compared},
-                              {"failures", g.failures},
-                              {"new_rows", g.new_rows}};
-  }
-  record.warnings = summary.warnings;
-  record.timings["total_s"] = watch.ElapsedSeconds();
-  SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
-  return summary;
-}
-
 // Evaluates into `dir` (the staging folder) and writes run.json there.
 Expected<eval::EvalAteSummary> EvaluateAndRecord(const eval::EvalAteOptions& options, const fs::path& dir,
                                                  const ToolContext& context, const Stopwatch& watch) {
@@ -122,19 +96,18 @@ Expected<eval::EvalAteSummary> EvaluateAndRecord(const eval::EvalAteOptions& opt
 }  // namespace
 
 Expected<eval::CompareSummary> RunCompareTool(const eval::CompareOptions& options, const ToolContext& context) {
-  Stopwatch watch;
-  SEMSLAM_ASSIGN_OR_RETURN(eval::CompareSummary summary, RunStaged(options.out_dir, context, [&](const fs::path& dir) {
-                             return CompareAndRecord(options, dir, context, watch);
-                           }));
-  std::cout << "compared " << summary.rows << " rows into " << options.out_dir.string() << "\n";
-  if (summary.gate) {
-    const eval::CompareGate& g = *summary.gate;
-    std::cout << "regression gate (" << options.baseline.string() << ", max " << options.max_regression_pct
-              << " %): " << (g.passed ? "passed" : "FAILED") << ", " << g.values_compared << " values in "
-              << g.rows_compared << " rows\n";
-    for (const auto& r : g.new_rows) SEMSLAM_LOG_INFO("regression gate: {} is not in the baseline", r);
-  }
-  return summary;
+  StagedComparison c;
+  c.out_dir = options.out_dir;
+  c.options = options;
+  c.inputs = options.result_paths;
+  c.baseline = options.baseline;
+  c.max_regression_pct = options.max_regression_pct;
+  c.compare = [&](const fs::path& dir) {
+    eval::CompareOptions staged = options;
+    staged.out_dir = dir;
+    return eval::RunCompare(staged);
+  };
+  return RunStagedComparison(c, context);
 }
 
 Expected<eval::EvalAteSummary> RunEvalAteTool(eval::EvalAteOptions options, const ToolContext& context) {

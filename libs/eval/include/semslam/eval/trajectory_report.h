@@ -19,6 +19,7 @@
 #include "semslam/eval/alignment.h"
 #include "semslam/eval/association.h"
 #include "semslam/eval/trajectory_metrics.h"
+#include "semslam/io/table_regression.h"
 
 namespace semslam::eval {
 
@@ -211,18 +212,9 @@ struct CompareOptions {
   double max_regression_pct = 10.0;  // with baseline
   Status Check() const;
 };
-struct CompareGate {
-  bool passed = true;
-  size_t rows_compared = 0, values_compared = 0;
-  std::vector<std::string> failures;  // one line per regression or missing row
-  std::vector<std::string> new_rows;  // rows the baseline does not have (not a failure)
-};
-struct CompareSummary {
-  size_t rows = 0;
-  std::vector<std::string> warnings;  // one line each (logged; run.json "warnings")
-  std::vector<std::filesystem::path> written;
-  std::optional<CompareGate> gate;  // with CompareOptions::baseline
-};
+// The gate's verdict and the summary: the shape every eval tool's --compare returns (io/table_regression.h).
+using CompareGate = io::ComparisonGate;
+using CompareSummary = io::ComparisonSummary;
 Expected<CompareSummary> RunCompare(const CompareOptions& options);
 
 // DIR/alignment.txt: gt_from_est as 4 lines of 4 numbers (row-major, %.17g; the top-left 3x3 is

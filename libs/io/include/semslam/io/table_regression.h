@@ -6,6 +6,8 @@
 // rows only in the new table and improvements are reported, never a failure.
 #pragma once
 
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,5 +56,35 @@ struct RegressionReport {
 // Errors (bad input): a key or gated column missing from either table, two rows with one key in a table.
 Expected<RegressionReport> CompareToBaseline(const ResultTable& current, const ResultTable& baseline,
                                              const RegressionGateOptions& options);
+
+// The --compare of every eval tool (eval_ate, eval_completeness, eval_objects, mvs_depth): the
+// table of runs, optionally gated against a committed baseline table, written to out_dir as
+// compare.{md,csv,tex} + compare_table.json and, with a gate, regression.{md,csv,tex} +
+// regression_table.json. Each tool builds its table and names its key columns and gated metrics;
+// everything after that is this one code path.
+struct ComparisonGate {
+  bool passed = true;
+  size_t rows_compared = 0, values_compared = 0;
+  std::vector<std::string> failures;  // RegressionReport::FailureLines: one line per regression or missing row
+  std::vector<std::string> new_rows;  // rows the baseline does not have (not a failure)
+};
+struct ComparisonSummary {
+  size_t rows = 0;
+  std::vector<std::string> warnings;  // one line each (logged; run.json "warnings")
+  std::vector<std::filesystem::path> written;
+  std::optional<ComparisonGate> gate;  // with a baseline
+};
+struct ComparisonOptions {
+  std::filesystem::path out_dir;
+  std::vector<std::string> table_formats{"md", "csv", "json", "tex"};
+  std::filesystem::path baseline;  // empty: no gate
+  std::string baseline_hint;       // what the baseline should be, for its read error ("the compare_table.json of ...")
+  RegressionGateOptions gate;      // key columns, gated metrics, max_regression_pct (with a baseline)
+  Status Check() const;            // formats md/csv/json/tex; with a baseline, gate.Check()
+};
+// Gates `table` against options.baseline (when given; an unreadable baseline, a missing key or gated
+// column is an error naming --baseline and the column), then writes the tables into out_dir (created).
+// A failed gate is not an error: the summary says so (the tool exits 4).
+Expected<ComparisonSummary> WriteComparison(const ResultTable& table, const ComparisonOptions& options);
 
 }  // namespace semslam::io

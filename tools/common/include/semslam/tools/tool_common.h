@@ -5,10 +5,13 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "semslam/core/status.h"
+#include "semslam/io/table_regression.h"
+#include "semslam/pipeline/compare_runs.h"
 #include "semslam/pipeline/options_codec.h"
 #include "semslam/pipeline/staged_output.h"
 #include "semslam/pipeline/tool_context.h"
@@ -100,5 +103,28 @@ class ToolMain {
   std::string config_flag_;
   const char* previous_name_ = nullptr;  // the process's tool name before this ToolMain
 };
+
+// --compare / --baseline / --max_regression of the eval tools (eval_ate, eval_completeness,
+// eval_objects, mvs_depth): one set of flags, one exit path.
+struct CompareFlags {
+  std::vector<std::string> compare;
+  std::string baseline;
+  double max_regression_pct = 10.0;
+  // --baseline or a non-default --max_regression without --compare is bad usage.
+  Status Check() const;
+};
+// Adds the three flags; `compare_help` says what --compare takes.
+void AddCompareFlags(CLI::App& app, CompareFlags* flags, const std::string& compare_help);
+
+// Exit code of a regression gate that failed (docs/reliability.md): the comparison itself is complete.
+constexpr int kRegressionExitCode = 4;
+// The exit of a --compare: an error or a passed gate as ReportStatus; a failed gate prints
+// "<tool>: regression: <finding>" per finding (method, sequence, metric; io::RegressionReport::FailureLines)
+// and one error line on stderr, and returns kRegressionExitCode.
+int ExitComparison(const ToolMain& tool, const Expected<io::ComparisonSummary>& summary,
+                   const std::filesystem::path& baseline, const std::filesystem::path& out_dir);
+// pipeline::RunCompareRunsTool(spec) with the flags, --out and --table_formats, then ExitComparison.
+int RunCompareRunsMode(const ToolMain& tool, const pipeline::RunTableSpec& spec, const CompareFlags& flags,
+                       const std::filesystem::path& out_dir, const std::vector<std::string>& table_formats);
 
 }  // namespace semslam::tools
