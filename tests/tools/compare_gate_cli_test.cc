@@ -75,22 +75,25 @@ void ExpectGate(const std::string& tool, const std::vector<fs::path>& runs, cons
   EXPECT_TRUE(fs::exists(dir / "base" / "compare.md"));
   const std::string gate = " --baseline " + ShellQuoted(baseline) + " --out ";
 
-  ASSERT_EQ(RunCommand(bin + folders + gate + ShellQuoted(dir / "same"), &log), 0) << log;
-  const nlohmann::json same = nlohmann::json::parse(ReadAll(dir / "same" / "run.json"));
+  ASSERT_EQ(RunCommand(bin + folders + gate + ShellQuoted(dir / "gate_same"), &log), 0) << log;
+  const nlohmann::json same = nlohmann::json::parse(ReadAll(dir / "gate_same" / "run.json"));
   EXPECT_TRUE(same.at("results").at("gate").at("passed").get<bool>());
   EXPECT_EQ(same.at("results").at("gate").at("rows_compared"), runs.size());
   EXPECT_GT(same.at("results").at("gate").at("values_compared").get<int>(), 0);
 
-  EXPECT_EQ(RunCommand(bin + now + gate + ShellQuoted(dir / "now"), &log), 4) << log;
-  for (const auto& e : expected) EXPECT_NE(log.find(tool + ": regression: " + e), std::string::npos) << e << "\n" << log;
+  EXPECT_EQ(RunCommand(bin + now + gate + ShellQuoted(dir / "gate_now"), &log), 4) << log;
+  for (const auto& e : expected) {
+    const std::string needle = e.rfind("method=", 0) == 0 ? tool + ": regression: " + e : e;  // a line, or a part of one
+    EXPECT_NE(log.find(needle), std::string::npos) << needle << "\n" << log;
+  }
   EXPECT_EQ(log.find(absent), std::string::npos) << log;
   EXPECT_NE(log.find(tool + ": error: the regression gate failed"), std::string::npos) << log;
-  EXPECT_TRUE(fs::exists(dir / "now" / "compare_table.json"));
-  const nlohmann::json verdict = nlohmann::json::parse(ReadAll(dir / "now" / "regression_table.json"));
+  EXPECT_TRUE(fs::exists(dir / "gate_now" / "compare_table.json"));
+  const nlohmann::json verdict = nlohmann::json::parse(ReadAll(dir / "gate_now" / "regression_table.json"));
   ASSERT_FALSE(verdict.at("rows").empty());
   EXPECT_EQ(verdict.at("rows").at(0).at("verdict"), "regressed");
   // A looser bound lets the same change pass.
-  EXPECT_EQ(RunCommand(bin + now + " --max_regression 1000" + gate + ShellQuoted(dir / "loose"), &log), 0) << log;
+  EXPECT_EQ(RunCommand(bin + now + " --max_regression 1000" + gate + ShellQuoted(dir / "gate_loose"), &log), 0) << log;
 }
 
 // A flat square [0,1]^2 at height z, two triangles.
@@ -109,7 +112,7 @@ TEST(CompareGateCli, EvalCompletenessGatesAccuracyAndFscore) {
   ASSERT_TRUE(io::WritePly(dir / "poor.ply", CompareGateSquare(0.02)).ok());
   std::string log;
   for (const char* m : {"good", "poor"}) {
-    ASSERT_EQ(RunCommand(ToolPath("eval_completeness") + " --quiet --no_colored --density_per_m2 2000 --rec " +
+    ASSERT_EQ(RunCommand(ToolPath("eval_completeness") + " --quiet --no_colored --density_per_m2 2000 --table_formats md,csv,json --rec " +
                              ShellQuoted(dir / (std::string(m) + ".ply")) + " --gt " + ShellQuoted(dir / "gt.ply") +
                              " --out " + ShellQuoted(dir / "runs" / m / "seq_a"),
                          &log),

@@ -32,6 +32,11 @@ smk --configfile "$src/workflow/config/ci.yaml" --config "bin=$bin" "out=$scratc
   { cat "$scratch/ci.log"; exit 1; }
 check generate 2 "$scratch/ci.log"; check run_tool 4 "$scratch/ci.log"; check evaluate 4 "$scratch/ci.log"
 check compare 1 "$scratch/ci.log"; check gate 1 "$scratch/ci.log"
+# Its reconstruction and objects gates (one method on one sequence each), run before `gate`.
+check fuse_reconstruction 1 "$scratch/ci.log"; check eval_reconstruction 1 "$scratch/ci.log"
+check reconstruction_compare 1 "$scratch/ci.log"; check reconstruction_gate 1 "$scratch/ci.log"
+check map_objects 1 "$scratch/ci.log"; check eval_objects 1 "$scratch/ci.log"
+check objects_compare 1 "$scratch/ci.log"; check objects_gate 1 "$scratch/ci.log"
 smk --configfile "$scratch/study.yaml" >"$scratch/study.log" 2>&1 || { cat "$scratch/study.log"; exit 1; }
 # 1 generated sequence; vo: 2 sequences x 2 seeds; other: 2 imports; 4 evaluations.
 check generate 1 "$scratch/study.log"; check run_tool 4 "$scratch/study.log"

@@ -179,6 +179,10 @@ Expected<io::ResultTable> RunFoldersTable(const RunTableSpec& spec, const std::v
   for (const fs::path& arg : run_dirs) {
     const fs::path dir = CompareRunsFolder(spec, arg);
     const fs::path file = dir / spec.results_file;
+    std::error_code ec;
+    if (!fs::exists(file, ec))
+      return NotFound(file.string() + ": no such file (a " + spec.tool +
+                      " --out folder holds it when json is among its table formats)");
     SEMSLAM_ASSIGN_OR_RETURN(const io::ResultTable t, io::ReadResultTableJson(file));
     SEMSLAM_ASSIGN_OR_RETURN(const auto metrics, CompareRunsMetrics(spec, t, file));
     const std::pair<std::string, std::string> label{dir.parent_path().filename().string(), dir.filename().string()};

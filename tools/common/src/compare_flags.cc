@@ -1,5 +1,6 @@
 // --compare / --baseline / --max_regression of the eval tools (tool_common.h). Its own object
 // file, so a tool without --compare links none of the comparison code.
+#include <algorithm>
 #include <iostream>
 
 #include "semslam/tools/tool_common.h"
@@ -40,6 +41,9 @@ int RunCompareRunsMode(const ToolMain& tool, const pipeline::RunTableSpec& spec,
   c.run_dirs.assign(flags.compare.begin(), flags.compare.end());
   c.out_dir = out_dir;
   c.table_formats = table_formats;
+  // compare_table.json always: it is what a later --baseline reads.
+  if (std::find(c.table_formats.begin(), c.table_formats.end(), "json") == c.table_formats.end())
+    c.table_formats.push_back("json");
   c.baseline = flags.baseline;
   c.max_regression_pct = flags.max_regression_pct;
   return ExitComparison(tool, pipeline::RunCompareRunsTool(spec, c, tool.context()), c.baseline, c.out_dir);
