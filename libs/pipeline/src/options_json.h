@@ -173,7 +173,6 @@ SEMSLAM_JSON_DECLARE(RunsOptions);
 SEMSLAM_JSON_DECLARE(EvalAteOptions);
 SEMSLAM_JSON_DECLARE(CompareOptions);
 void to_json(nlohmann::json& j, const EvalAteSummary& s);
-void to_json(nlohmann::json& j, const CompareSummary& s);
 
 SEMSLAM_JSON_DECLARE(SurfaceSamplingOptions);
 SEMSLAM_JSON_DECLARE(IcpOptions);
@@ -213,3 +212,9 @@ SEMSLAM_JSON_DECLARE(SynthOptions);  // the SynthOptionsJson layout (see the def
 void to_json(nlohmann::json& j, const SynthSummary& s);
 
 }  // namespace semslam::synth
+
+namespace semslam::io {
+// run.json "results" of a --compare run (eval_ate, eval_completeness, eval_objects, mvs_depth):
+// its row count (written is not in run.json). In io, where ComparisonSummary is, for ADL.
+void to_json(nlohmann::json& j, const ComparisonSummary& s);
+}  // namespace semslam::io

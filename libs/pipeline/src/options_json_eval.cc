@@ -41,8 +41,6 @@ void to_json(nlohmann::json& j, const EvalAteSummary& s) {
     j[t.name] = {{"poses", t.poses}, {"duration_s", t.duration_s}, {"path_length_m", t.path_length_m}};
 }
 
-// run.json "results" of eval_ate --compare (written is not in run.json).
-void to_json(nlohmann::json& j, const CompareSummary& s) { j = {{"rows", s.rows}}; }
 
 // ---------------------------------------------------------------------------------------------
 // eval_completeness
@@ -132,3 +130,7 @@ void to_json(nlohmann::json& j, const EvalCompletenessSummary& s) {
 }
 
 }  // namespace semslam::eval
+
+namespace semslam::io {
+void to_json(nlohmann::json& j, const ComparisonSummary& s) { j = {{"rows", s.rows}}; }
+}  // namespace semslam::io
