@@ -4,6 +4,7 @@ seed: 1
 first_frame: 0                # frames first_frame, first_frame + stride, ... (at most max_frames)
 stride: 1
 max_frames: 0                 # 0 = all frames
+skip_bad_frames: false        # true: leave out frames whose image files are missing, corrupt or of the wrong type/size (warning each)
 unregistered_depth: register  # register | as_is (only used when the dataset's depth is not registered to colour)
 depth_fx: 585                 # depth camera (Kinect v1 / 7-Scenes)
 depth_fy: 585

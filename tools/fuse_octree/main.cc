@@ -34,6 +34,10 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--skip_unposed_frames", o.input.skip_unposed_frames,
                "skip frames the trajectory does not cover instead of failing");
+  app.add_flag(
+      "--skip_bad_frames", o.input.skip_bad_frames,
+      "leave out frames whose colour or depth image is missing, corrupt or of the wrong type or size (a warning "
+      "naming the file each; run.json results.skipped_frames lists them) instead of failing");
   app.add_option("--labels", labels,
                  "segment output folder: labels/<frame>.png, optional confidence/<frame>.png and labels.csv");
   app.add_option("--label_source", label_source, "with --labels: auto, argmax or topk (as fuse_tsdf)")

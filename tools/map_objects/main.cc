@@ -87,6 +87,10 @@ int Main(int argc, char** argv) {
   app.add_option("--max_time_diff_s", o.max_pose_time_diff_s, "largest pose gap a frame may take its pose from")
       ->capture_default_str();
   app.add_flag("--skip_unposed_frames", o.skip_unposed_frames, "skip frames the trajectory does not cover");
+  app.add_flag(
+      "--skip_bad_frames", o.skip_bad_frames,
+      "leave out frames whose colour or depth image is missing, corrupt or of the wrong type or size (a warning "
+      "naming the file each; run.json results.skipped_frames lists them) instead of failing");
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
   app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();

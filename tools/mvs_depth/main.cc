@@ -26,6 +26,9 @@ int Main(int argc, char** argv) {
                  "COLMAP workspace instead of --dataset: sparse/ (or sparse/0/) with cameras, images, points3D "
                  "(.txt or .bin; PINHOLE / SIMPLE_PINHOLE, as image_undistorter writes) and images/");
   app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
+  app.add_flag("--skip_bad_frames", o.skip_bad_frames,
+               "with --dataset: leave out frames whose colour or depth image is missing, corrupt or of the wrong type "
+               "or size (a warning naming the file each; run.json results.skipped_frames lists them)");
   app.add_option("--trajectory", trajectory,
                  "world_from_cam trajectory (TUM or another io format) matched by stamp; default: the dataset's "
                  "ground truth");

@@ -18,6 +18,9 @@ int Main(int argc, char** argv) {
   app.add_option("--images", images, "folder of images (outputs named by file stem)");
   app.add_option("--dataset", dataset, "dataset folder (any layout `dataset info` reads; names = colour file stems)");
   app.add_option("--layout", o.dataset_layout, "dataset layout (auto detects)")->capture_default_str();
+  app.add_flag("--skip_bad_frames", o.skip_bad_frames,
+               "with --dataset: leave out frames whose colour or depth image is missing, corrupt or of the wrong type "
+               "or size (a warning naming the file each; run.json results.skipped_frames lists them)");
   app.add_option("--model_config,--model", model_config, "model YAML (configs/models/*.yaml)")
       ->required(o.model_config.empty());
   app.add_option("--models_root", models_root,

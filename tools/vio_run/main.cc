@@ -48,6 +48,9 @@ int Main(int argc, char** argv) {
   app.add_option("--train_branching", train.vocabulary.branching, "--train_vocabulary: branching k")
       ->capture_default_str();
   app.add_option("--layout", o.layout, "dataset layout or auto")->capture_default_str();
+  app.add_flag("--skip_bad_frames", o.skip_bad_frames,
+               "leave out frames whose colour or depth image is missing, corrupt or of the wrong type or size (no pose "
+               "in trajectory.txt; a warning naming the file each; run.json results.skipped_frames lists them)");
   app.add_option("--detector", detector, "fast, shi_tomasi or orb")->capture_default_str();
   app.add_option("--max_features", o.odometry.tracker.max_features, "target number of tracked features")
       ->capture_default_str();

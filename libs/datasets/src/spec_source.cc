@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "semslam/core/file_util.h"
+#include "semslam/core/logging.h"
 #include "semslam/io/image_io.h"
 
 namespace semslam::datasets {
@@ -71,6 +72,7 @@ class SpecSource final : public FrameSource {
   SpecSource(SourceSpec spec, std::vector<std::optional<Rigid3d>> frame_gt, std::vector<size_t> imu_begin)
       : spec_(std::move(spec)), frame_gt_(std::move(frame_gt)), imu_begin_(std::move(imu_begin)) {
     for (const auto& d : spec_.diagnostics) AddDiagnostic(d.severity, d.code, d.message);
+    SetSkippedFrames(spec_.skipped);
   }
 
   std::string layout() const override { return spec_.layout; }
@@ -214,6 +216,114 @@ void SortFrames(SourceSpec* spec) {
   if (spec->frames.empty()) {
     spec->Add(Severity::kError, "no_frames", spec->root.string() + ": no frames found for layout " + spec->layout);
   }
+}
+
+// 1b. OpenOptions::skip_bad_frames: the first problem of each frame's files (missing, failing its
+// container check, of the wrong size or type), or "" when its files pass. The reference sizes are
+// the calibration's (else the size most colour headers share) and, for depth not registered to
+// colour, the size most depth headers share.
+std::pair<int, int> SkipCommonSize(const std::vector<std::pair<int, int>>& sizes) {
+  std::map<std::pair<int, int>, size_t> count;
+  std::pair<int, int> best{0, 0};
+  size_t best_n = 0;
+  for (const auto& s : sizes)
+    if (++count[s] > best_n) {
+      best_n = count[s];
+      best = s;
+    }
+  return best;
+}
+
+struct SkipProblem {
+  fs::path file;
+  std::string reason;
+};
+
+// Returns the colour (or grey) size the frames must have.
+std::pair<int, int> SkipCheckImages(const SourceSpec& spec, std::vector<SkipProblem>* problems) {
+  std::vector<std::pair<int, int>> image_size(spec.frames.size(), {0, 0}), sizes;
+  std::vector<fs::path> image_file(spec.frames.size());
+  for (size_t i = 0; i < spec.frames.size(); ++i) {
+    for (const fs::path* p : {&spec.frames[i].color, &spec.frames[i].gray}) {
+      std::error_code ec;
+      if (p->empty() || !(*problems)[i].reason.empty()) continue;
+      if (!fs::is_regular_file(*p, ec)) {
+        (*problems)[i] = {*p, p->string() + ": file does not exist"};
+        continue;
+      }
+      auto info = io::InspectImageFile(*p);
+      if (!info.ok()) {
+        (*problems)[i] = {*p, info.status().message()};
+      } else if (info->width > 0) {
+        image_size[i] = {info->width, info->height};
+        image_file[i] = *p;
+        sizes.push_back(image_size[i]);
+      }
+    }
+  }
+  const std::pair<int, int> want =
+      spec.camera.width > 0 ? std::pair<int, int>{spec.camera.width, spec.camera.height} : SkipCommonSize(sizes);
+  for (size_t i = 0; i < spec.frames.size(); ++i)
+    if ((*problems)[i].reason.empty() && image_size[i].first > 0 && image_size[i] != want)
+      (*problems)[i] = {
+          image_file[i],
+          SizeMismatch(image_file[i], image_size[i].first, image_size[i].second, want.first, want.second).message()};
+  return want;
+}
+
+void SkipCheckDepth(const SourceSpec& spec, std::pair<int, int> image_size, std::vector<SkipProblem>* problems) {
+  if (!spec.has_depth) return;
+  std::vector<std::optional<io::ImageFileInfo>> info(spec.frames.size());
+  std::vector<std::pair<int, int>> sizes;
+  for (size_t i = 0; i < spec.frames.size(); ++i) {
+    const fs::path& p = spec.frames[i].depth;
+    std::error_code ec;
+    if (p.empty() || !(*problems)[i].reason.empty()) continue;
+    if (!fs::is_regular_file(p, ec)) {
+      (*problems)[i] = {p, p.string() + ": file does not exist"};
+      continue;
+    }
+    auto header = io::InspectImageFile(p);
+    if (!header.ok()) {
+      (*problems)[i] = {p, header.status().message()};
+      continue;
+    }
+    info[i] = *header;
+    if (header->format == "png") sizes.push_back({header->width, header->height});
+  }
+  const std::pair<int, int> want = spec.depth_registered && image_size.first > 0 ? image_size : SkipCommonSize(sizes);
+  for (size_t i = 0; i < spec.frames.size(); ++i) {
+    if (!info[i]) continue;
+    if (Status st = io::CheckDepthFormat(spec.frames[i].depth, *info[i], want.first, want.second); !st.ok())
+      (*problems)[i] = {spec.frames[i].depth, st.message()};
+  }
+}
+
+// Leaves out the frames whose files fail (one warning each, naming the file), recording them.
+void SkipBadFrames(SourceSpec* spec) {
+  std::vector<SkipProblem> problems(spec->frames.size());
+  const std::pair<int, int> image_size = SkipCheckImages(*spec, &problems);
+  SkipCheckDepth(*spec, image_size, &problems);
+  const bool per_frame_gt = spec->frame_gt.size() == spec->frames.size();
+  std::vector<FrameRecord> kept;
+  std::vector<std::optional<Rigid3d>> kept_gt;
+  for (size_t i = 0; i < spec->frames.size(); ++i) {
+    if (problems[i].reason.empty()) {
+      kept.push_back(spec->frames[i]);
+      if (per_frame_gt) kept_gt.push_back(spec->frame_gt[i]);
+      continue;
+    }
+    spec->skipped.push_back({i, spec->frames[i].name, problems[i].file, problems[i].reason});
+    const std::string message =
+        "skipping frame " + std::to_string(i) + " ('" + spec->frames[i].name + "'): " + problems[i].reason;
+    SEMSLAM_LOG_WARN("{}", message);
+    spec->Add(Severity::kWarning, "frame_skipped", message);
+  }
+  if (kept.empty() && !spec->frames.empty())
+    spec->Add(Severity::kError, "no_frames",
+              spec->root.string() + ": every frame was skipped as bad (the first: " + problems[0].reason + ")");
+  spec->frames = std::move(kept);
+  if (per_frame_gt) spec->frame_gt = std::move(kept_gt);
 }
 
 // 2. Listed files that do not exist; returns per frame whether one of its files is missing.
@@ -464,6 +574,7 @@ Status ErrorDiagnostics(const SourceSpec& spec) {
 
 Expected<std::unique_ptr<FrameSource>> Finalize(SourceSpec spec, const OpenOptions& options) {
   SortFrames(&spec);
+  if (options.skip_bad_frames) SkipBadFrames(&spec);
   const std::vector<bool> frame_missing = CheckMissingFiles(&spec);
   CheckFrameRate(&spec);
   CheckResolution(&spec, frame_missing);

@@ -46,6 +46,7 @@ struct SourceSpec {
   double imu_time_offset_s = 0;
   std::optional<Eigen::Vector3d> gravity_world;  // reader's; else Finalize reads gravity-direction.txt
   std::vector<Diagnostic> diagnostics;
+  std::vector<SkippedFrame> skipped;  // OpenOptions::skip_bad_frames: the frames left out
 
   void Add(Severity s, std::string code, std::string message) {
     diagnostics.push_back({s, std::move(code), std::move(message)});

@@ -286,8 +286,10 @@ Expected<std::unique_ptr<datasets::FrameSource>> OpenSource(const FuseTsdfOption
                                                             FuseTsdfSummary* summary) {
   datasets::OpenOptions open_options;
   open_options.layout = options.layout;
+  open_options.skip_bad_frames = options.skip_bad_frames;
   SEMSLAM_ASSIGN_OR_RETURN(std::unique_ptr<datasets::FrameSource> source,
                            datasets::OpenDataset(options.dataset, open_options));
+  summary->skipped_frames = source->skipped_frames();
   summary->layout = source->layout();
   summary->dataset_frames = source->size();
   summary->depth_registered_to_color = source->depth_registered_to_color();

@@ -101,8 +101,10 @@ Status MvsOpen(MvsRun* run) {
   if (!o.workspace.empty()) return MvsOpenWorkspace(run);
   datasets::OpenOptions open;
   open.layout = o.layout;
+  open.skip_bad_frames = o.skip_bad_frames;
   SEMSLAM_ASSIGN_OR_RETURN(run->source, datasets::OpenDataset(o.dataset, open));
   const datasets::FrameSource& src = *run->source;
+  run->summary.skipped_frames = src.skipped_frames();
   run->summary.layout = src.layout();
   run->summary.dataset_frames = src.size();
   run->camera = src.camera();

@@ -125,6 +125,7 @@ mapping::FuseTsdfOptions MapObjectsFeedOptions(const MapObjectsOptions& o) {
   f.transform = o.transform;
   f.max_pose_time_diff_s = o.max_pose_time_diff_s;
   f.skip_unposed_frames = o.skip_unposed_frames;
+  f.skip_bad_frames = o.skip_bad_frames;
   f.labels_dir = o.segmentation_dir;
   f.label_source = mapping::LabelSource::kArgmax;
   f.skip_classes.clear();
@@ -329,6 +330,7 @@ Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& o) {
   summary.frames_unposed = input.frames_unposed;
   summary.frames_without_labels = input.frames_without_labels + st.frames_without_instances;
   summary.warnings = input.warnings;
+  summary.skipped_frames = input.skipped_frames;
   summary.observations = st.observations;
   summary.objects_removed = st.removed;
   Stopwatch write_watch;

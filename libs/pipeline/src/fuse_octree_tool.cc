@@ -50,6 +50,7 @@ Expected<mapping::FuseOctreeSummary> FuseOctreeAndRecord(const mapping::FuseOctr
   record.timings = StageTimingsToJson(s.timings);
   record.timings["total_s"] = s.total_s;
   record.warnings = s.input.warnings;
+  RecordSkippedFrames(o.input.skip_bad_frames, s.input.skipped_frames, &record);
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return s;
 }

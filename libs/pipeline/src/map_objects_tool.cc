@@ -29,6 +29,7 @@ Expected<objects::MapObjectsSummary> MapObjectsAndRecord(const objects::MapObjec
   record.timings = StageTimingsToJson(s.timings);
   record.timings["total_s"] = s.total_s;
   record.warnings = s.warnings;
+  RecordSkippedFrames(o.skip_bad_frames, s.skipped_frames, &record);
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return s;
 }

@@ -34,6 +34,7 @@ Expected<mvs::MvsDepthSummary> MvsDepthAndRecord(const mvs::MvsDepthOptions& o, 
   for (const mvs::MvsKeyframeSummary& k : s.keyframes) per_keyframe[k.frame] = k.patch_match_ms;
   record.timings["patch_match_ms_per_keyframe"] = per_keyframe;
   record.warnings = s.warnings;
+  RecordSkippedFrames(o.skip_bad_frames, s.skipped_frames, &record);
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return s;
 }

@@ -19,6 +19,7 @@ void to_json(nlohmann::json& j, const FuseOctreeOptions& o) {
        {"transform", in.transform},
        {"max_pose_time_diff_s", in.max_pose_time_diff_s},
        {"skip_unposed_frames", in.skip_unposed_frames},
+       {"skip_bad_frames", in.skip_bad_frames},
        {"labels", in.labels_dir},
        {"label_source", in.label_source},
        {"skip_classes", in.skip_classes},
@@ -44,7 +45,8 @@ void to_json(nlohmann::json& j, const FuseOctreeOptions& o) {
        {"semantic_colors", o.semantic_colors},
        {"ascii_ply", o.ascii_ply},
        // [] = no slice, else [z_min_m, z_max_m]
-       {"slice_z_m", o.write_slice ? nlohmann::json::array({o.slice_z_min_m, o.slice_z_max_m}) : nlohmann::json::array()}};
+       {"slice_z_m",
+        o.write_slice ? nlohmann::json::array({o.slice_z_min_m, o.slice_z_max_m}) : nlohmann::json::array()}};
 }
 
 void from_json(const nlohmann::json& j, FuseOctreeOptions& o) {
@@ -56,6 +58,7 @@ void from_json(const nlohmann::json& j, FuseOctreeOptions& o) {
   j.at("transform").get_to(in.transform);
   j.at("max_pose_time_diff_s").get_to(in.max_pose_time_diff_s);
   j.at("skip_unposed_frames").get_to(in.skip_unposed_frames);
+  j.at("skip_bad_frames").get_to(in.skip_bad_frames);
   j.at("labels").get_to(in.labels_dir);
   j.at("label_source").get_to(in.label_source);
   j.at("skip_classes").get_to(in.skip_classes);

@@ -7,7 +7,8 @@
 namespace semslam::datasets {
 
 SEMSLAM_JSON_DEFINE_FIELDS(SummaryOptions, depth_samples)
-SEMSLAM_JSON_DEFINE_FIELDS(OpenOptions, layout, max_time_diff_s, time_offset_s, fail_on_error_diagnostics, max_gt_gap_s)
+SEMSLAM_JSON_DEFINE_FIELDS(OpenOptions, layout, max_time_diff_s, time_offset_s, fail_on_error_diagnostics, max_gt_gap_s,
+                           skip_bad_frames)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(ConvertOptions, input, output, to, open, overwrite, first_frame, stride, max_frames)
 

@@ -12,11 +12,10 @@ SEMSLAM_JSON_DEFINE_FIELDS(MesherOptions, min_weight, min_color_weight, min_labe
                            compute_normals, num_threads)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(FuseTsdfOptions, dataset, from_map, layout, trajectory, transform, max_pose_time_diff_s,
-                           skip_unposed_frames,
-                           labels_dir, label_source, skip_classes, out_dir, voxel_size_m, integrator, semantic, mesher,
-                           depth_units_per_metre, use_color, first_frame, stride, max_frames,
-                           keyframe_min_translation_m, keyframe_min_rotation_deg, prefetch_frames, write_point_cloud,
-                           save_map, ascii_ply, frames_without_labels, simplify_to)
+                           skip_unposed_frames, skip_bad_frames, labels_dir, label_source, skip_classes, out_dir,
+                           voxel_size_m, integrator, semantic, mesher, depth_units_per_metre, use_color, first_frame,
+                           stride, max_frames, keyframe_min_translation_m, keyframe_min_rotation_deg, prefetch_frames,
+                           write_point_cloud, save_map, ascii_ply, frames_without_labels, simplify_to)
 
 // run.json "results" of fuse_tsdf, map_bytes as map_mb (MiB). Elsewhere in run.json: layout,
 // dataset_frames, depth_registered_to_color (inputs), truncation_m (options, resolved), timings

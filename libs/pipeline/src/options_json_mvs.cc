@@ -15,10 +15,10 @@ SEMSLAM_JSON_DEFINE_FIELDS(SearchDomainOptions, margin_ratio, min_band_m)
 SEMSLAM_JSON_DEFINE_FIELDS(FusionOptions, min_num_pixels, max_reprojection_px, max_relative_depth_error,
                            max_normal_angle_deg, max_traversal_depth, neighbour_keyframes)
 // Skipped: progress (callback).
-SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, trajectory, max_time_diff_s, out_dir, first_frame, stride,
-                           max_frames, min_depth_m, max_depth_m, dynamic_domain, keyframe_baseline_ratio,
-                           neighbour_keyframes, views, patch_match, filter, plane, domain, fusion, fuse,
-                           colmap_layout, colmap_max_points, evaluate)
+SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, skip_bad_frames, trajectory, max_time_diff_s,
+                           out_dir, first_frame, stride, max_frames, min_depth_m, max_depth_m, dynamic_domain,
+                           keyframe_baseline_ratio, neighbour_keyframes, views, patch_match, filter, plane, domain,
+                           fusion, fuse, colmap_layout, colmap_max_points, evaluate)
 
 // run.json "results" of mvs_depth. Elsewhere in run.json: layout, dataset_frames, frames_posed
 // (inputs), timings and total_s (timings, with patch_match_ms_per_keyframe).

@@ -13,9 +13,10 @@ SEMSLAM_JSON_DEFINE_FIELDS(TrackerOptions, min_iou, max_center_distance_m, birth
                            measurement_yaw_sigma)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MapObjectsOptions, dataset, layout, trajectory, transform, max_pose_time_diff_s,
-                           skip_unposed_frames, segmentation_dir, out_dir, first_frame, stride, max_frames,
-                           min_depth_m, max_depth_m, depth_units_per_metre, classes, excluded_classes, observation,
-                           map, tracker, dynamic_displacement_m, min_observations, prefetch_frames, ascii_ply)
+                           skip_unposed_frames, skip_bad_frames, segmentation_dir, out_dir, first_frame, stride,
+                           max_frames, min_depth_m, max_depth_m, depth_units_per_metre, classes, excluded_classes,
+                           observation, map, tracker, dynamic_displacement_m, min_observations, prefetch_frames,
+                           ascii_ply)
 
 // run.json "results" of map_objects. Elsewhere in run.json: layout, dataset_frames (inputs),
 // timings and total_s (timings).

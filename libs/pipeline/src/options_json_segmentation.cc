@@ -14,10 +14,10 @@ SEMSLAM_JSON_DEFINE_FIELDS(TemporalOptions, max_depth_difference, decay)
 SEMSLAM_JSON_DEFINE_FIELDS(ObjectCrfOptions, iterations, weight, alpha, epsilon)
 // Skipped: progress (callback). models_root is written as given (empty = DefaultModelsRoot());
 // segmentation::OptionsToJson wrote the resolved folder.
-SEMSLAM_JSON_DEFINE_FIELDS(SegmentRunOptions, images_dir, dataset, dataset_layout, model_config, models_root, out,
-                           stride, keyframes, max_frames, indoor, gravity, topk, overlay, confidence, instance_masks,
-                           temporal_refinement, object_crf, cooccurrence, backend, structure, merge, instances,
-                           temporal, crf)
+SEMSLAM_JSON_DEFINE_FIELDS(SegmentRunOptions, images_dir, dataset, dataset_layout, skip_bad_frames, model_config,
+                           models_root, out, stride, keyframes, max_frames, indoor, gravity, topk, overlay, confidence,
+                           instance_masks, temporal_refinement, object_crf, cooccurrence, backend, structure, merge,
+                           instances, temporal, crf)
 
 // The keys of segmentation::SummaryToJson (run.json "results" of segment): model, task, source,
 // frames, detections (detection models only), gravity_source (when set), warnings. Elsewhere in

@@ -119,6 +119,7 @@ void to_json(nlohmann::json& j, const VioRunOptions& o) {
        {"first_frame", o.first_frame},
        {"stride", o.stride},
        {"max_frames", o.max_frames},
+       {"skip_bad_frames", o.skip_bad_frames},
        {"labels_dir", o.labels_dir},
        {"dynamic_classes", o.dynamic_classes},
        {"unregistered_depth", o.unregistered_depth},
@@ -158,6 +159,7 @@ void from_json(const nlohmann::json& j, VioRunOptions& o) {
   j.at("first_frame").get_to(o.first_frame);
   j.at("stride").get_to(o.stride);
   j.at("max_frames").get_to(o.max_frames);
+  j.at("skip_bad_frames").get_to(o.skip_bad_frames);
   j.at("labels_dir").get_to(o.labels_dir);
   j.at("dynamic_classes").get_to(o.dynamic_classes);
   j.at("unregistered_depth").get_to(o.unregistered_depth);

@@ -23,6 +23,16 @@ void SplitResultsAndTimings(nlohmann::json summary, RunRecord* record) {
   record->results.update(summary);
 }
 
+void RecordSkippedFrames(bool asked, const std::vector<SkippedFrame>& skipped, RunRecord* record) {
+  if (!asked && skipped.empty()) return;
+  nlohmann::json frames = nlohmann::json::array();
+  for (const SkippedFrame& f : skipped) {
+    frames.push_back({{"index", f.index}, {"name", f.name}, {"file", f.file.string()}, {"reason", f.reason}});
+    record->warnings.push_back("skipped frame " + std::to_string(f.index) + " ('" + f.name + "'): " + f.reason);
+  }
+  record->results["skipped_frames"] = {{"count", skipped.size()}, {"frames", frames}};
+}
+
 nlohmann::json RunJson(const ToolContext& context, const RunRecord& record) {
   nlohmann::json j;
   j["tool"] = context.tool;

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/pipeline/tool_context.h"
 
@@ -28,6 +29,11 @@ struct RunRecord {
 // Puts a Summary's JSON into record->results, except its "timings" (and "total_s"), which go to
 // record->timings.
 void SplitResultsAndTimings(nlohmann::json summary, RunRecord* record);
+
+// run.json's results.skipped_frames of a run with --skip_bad_frames (`asked`) or that left frames
+// out: {"count": N, "frames": [{"index", "name", "file", "reason"}, ...]} (index: the frame's
+// position among all the dataset's frames), and one warning per frame. Nothing when neither.
+void RecordSkippedFrames(bool asked, const std::vector<SkippedFrame>& skipped, RunRecord* record);
 
 // The run.json document for `record` (finished now, peak memory of this process so far).
 nlohmann::json RunJson(const ToolContext& context, const RunRecord& record);

@@ -29,6 +29,7 @@ Expected<segmentation::SegmentRunSummary> SegmentAndRecord(const segmentation::S
   record.results = s;
   record.timings = StageTimingsToJson(s.stages, s.timings);
   record.warnings = s.warnings;
+  RecordSkippedFrames(o.skip_bad_frames, s.skipped_frames, &record);
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return s;
 }

@@ -26,6 +26,7 @@ Expected<vio::VioSummary> RunAndRecord(const vio::VioRunOptions& o, const std::f
                     {"tracking_median_ms", s.tracking.median_ms},
                     {"backend_median_ms", s.backend.median_ms},
                     {"total_median_ms", s.total.median_ms}};
+  RecordSkippedFrames(o.skip_bad_frames, s.skipped_frames, &record);
   SEMSLAM_RETURN_IF_ERROR(WriteRunJson(dir, context, record));
   return s;
 }

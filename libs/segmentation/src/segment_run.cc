@@ -135,8 +135,10 @@ Status ListFrames(const SegmentRunOptions& options, SegmentInputs* in, SegmentRu
   } else {
     datasets::OpenOptions open;
     open.layout = options.dataset_layout;
+    open.skip_bad_frames = options.skip_bad_frames;
     SEMSLAM_ASSIGN_OR_RETURN(in->source, datasets::OpenDataset(options.dataset, open));
     summary->source = in->source->layout();
+    summary->skipped_frames = in->source->skipped_frames();
     for (size_t i = 0; i < in->source->size(); ++i)
       in->frames.push_back(FrameRef{i, in->source->frame_name(i), in->source->stamp(i), true, {}});
     if (in->frames.empty()) return FailedPrecondition(options.dataset.string() + ": the dataset has no frames");

@@ -338,6 +338,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   datasets::OpenOptions open;
   open.layout = options.layout;
+  open.skip_bad_frames = options.skip_bad_frames;
   SEMSLAM_ASSIGN_OR_RETURN(auto source, datasets::OpenDataset(options.dataset, open));
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(options.out_dir));
   if (source->size() == 0) return FailedPrecondition(options.dataset.string() + ": dataset has no frames");
@@ -347,6 +348,7 @@ Expected<VioSummary> RunVio(const VioRunOptions& input_options) {
   const size_t n = frames.size();
 
   VioSummary summary;
+  summary.skipped_frames = source->skipped_frames();
   DepthSetup depth_setup = ResolveDepth(*source, &options, &summary);
   if (const auto noise = source->imu_noise()) options.odometry.imu.preintegration.noise = *noise;
   DynamicMasks dynamic;

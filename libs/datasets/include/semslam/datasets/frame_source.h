@@ -12,6 +12,7 @@
 #include "semslam/core/frame.h"
 #include "semslam/core/imu.h"
 #include "semslam/core/rigid3.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/trajectory.h"
 
@@ -36,9 +37,18 @@ struct OpenOptions {
   // Ground truth per frame: exact stamp, else interpolated between GT poses at most this far
   // apart, else the nearest GT pose within max_time_diff_s, else none.
   double max_gt_gap_s = 0.1;
+  // Leave out every frame whose colour, grey or depth file is missing, fails its container check
+  // (PNG chunks and CRCs, JPEG markers), or has the wrong size or type (depth: a 16-bit
+  // single-channel PNG of the dataset's depth size), each with one warning naming the file,
+  // instead of failing (the tools' --skip_bad_frames). The remaining frames are numbered
+  // 0..size()-1 without them; skipped_frames() lists them.
+  bool skip_bad_frames = false;
 
   Status Check() const;
 };
+
+// A frame OpenOptions::skip_bad_frames left out (core/skipped_frame.h).
+using SkippedFrame = semslam::SkippedFrame;
 
 struct ReadOptions {
   bool color = true;
@@ -97,14 +107,18 @@ class FrameSource {
   virtual std::optional<Eigen::Vector3d> gravity_world() const { return std::nullopt; }
 
   const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+  // The frames left out at open (OpenOptions::skip_bad_frames); empty without the option.
+  const std::vector<SkippedFrame>& skipped_frames() const { return skipped_frames_; }
 
  protected:
+  void SetSkippedFrames(std::vector<SkippedFrame> skipped) { skipped_frames_ = std::move(skipped); }
   void AddDiagnostic(Severity s, std::string code, std::string message) {
     diagnostics_.push_back({s, std::move(code), std::move(message)});
   }
 
  private:
   std::vector<Diagnostic> diagnostics_;
+  std::vector<SkippedFrame> skipped_frames_;
 };
 
 // Opens a dataset folder, detecting its layout unless options.layout names one. A folder that

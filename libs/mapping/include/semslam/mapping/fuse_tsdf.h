@@ -23,6 +23,7 @@
 
 #include "semslam/core/label_set.h"
 #include "semslam/core/progress.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/mapping/integrator.h"
@@ -59,6 +60,10 @@ struct FuseTsdfOptions {
   double max_pose_time_diff_s = 0.05;
   // Frames without a pose are an error unless this is set (then they are skipped and counted).
   bool skip_unposed_frames = false;
+  // Frames whose colour or depth file is missing, corrupt or of the wrong type or size are left
+  // out with a warning naming the file instead of failing (datasets::OpenOptions::skip_bad_frames;
+  // the summary's skipped_frames lists them).
+  bool skip_bad_frames = false;
   // Segmentation folder (io/segmentation_folder.h, written by `segment`): labels/<frame name>.png
   // (16-bit ids), optional confidence/<frame name>.png, labels.csv. Empty = no semantics.
   std::filesystem::path labels_dir;
@@ -140,6 +145,7 @@ struct FuseTsdfSummary {
   size_t peak_rss_bytes = 0;
   std::vector<std::filesystem::path> outputs;
   std::vector<std::string> warnings;
+  std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
 };
 
 Expected<FuseTsdfSummary> RunFuseTsdf(const FuseTsdfOptions& options);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "semslam/core/progress.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/mvs/consistency.h"
@@ -41,6 +42,7 @@ struct MvsDepthOptions {
   std::filesystem::path dataset;     // this or workspace
   std::filesystem::path workspace;   // a COLMAP workspace (sparse/ + images/)
   std::string layout = "auto";
+  bool skip_bad_frames = false;      // dataset: leave out frames whose files are bad (datasets::OpenOptions)
   std::filesystem::path trajectory;  // world_from_cam; empty: the dataset's ground truth
   double max_time_diff_s = 0.05;     // pose lookup tolerance (interpolation gap / nearest pose)
   std::filesystem::path out_dir;     // required
@@ -96,6 +98,7 @@ struct MvsDepthSummary {
   double total_s = 0;
   std::vector<std::filesystem::path> outputs;
   std::vector<std::string> warnings;
+  std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
 };
 
 Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options);

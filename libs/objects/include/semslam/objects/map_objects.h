@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "semslam/core/progress.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/objects/object_map.h"
@@ -28,6 +29,7 @@ struct MapObjectsOptions {
   std::filesystem::path transform;     // as fuse_tsdf --transform
   double max_pose_time_diff_s = 0.05;
   bool skip_unposed_frames = false;
+  bool skip_bad_frames = false;            // as fuse_tsdf --skip_bad_frames
   std::filesystem::path segmentation_dir;  // required: labels/, instances/, labels.csv
   std::filesystem::path out_dir;           // required
   size_t first_frame = 0;
@@ -74,6 +76,7 @@ struct MapObjectsSummary {
   double total_s = 0;
   std::vector<std::filesystem::path> outputs;
   std::vector<std::string> warnings;
+  std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
 };
 
 Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& options);

@@ -23,6 +23,7 @@
 
 
 #include "semslam/core/progress.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/segmentation/indoor_merge.h"
@@ -36,6 +37,7 @@ struct SegmentRunOptions {
   std::filesystem::path images_dir;    // either a folder of images ...
   std::filesystem::path dataset;       // ... or a dataset (datasets::OpenDataset, any layout)
   std::string dataset_layout = "auto";
+  bool skip_bad_frames = false;        // dataset: leave out frames whose files are bad (datasets::OpenOptions)
   std::filesystem::path model_config;  // configs/models/*.yaml
   std::filesystem::path models_root;   // empty = DefaultModelsRoot()
   std::filesystem::path out;
@@ -75,6 +77,7 @@ struct SegmentRunSummary {
   std::vector<TimingSummary> timings;  // per stage, ms per frame
   std::string gravity_source;          // what --indoor used (dataset, imu, planes, none)
   std::vector<std::string> warnings;
+  std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
 };
 
 Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options);

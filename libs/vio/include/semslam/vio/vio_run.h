@@ -9,6 +9,7 @@
 
 #include "semslam/core/progress.h"
 #include "semslam/core/rigid3.h"
+#include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
 #include "semslam/core/timer.h"
 #include "semslam/vio/loop_closure.h"
@@ -29,6 +30,11 @@ struct VioRunOptions {
   size_t first_frame = 0;
   size_t stride = 1;
   size_t max_frames = 0;
+  // Frames whose colour or depth file is missing, corrupt or of the wrong type or size are left
+  // out (no pose in trajectory.txt, listed in VioSummary::skipped_frames) with a warning naming
+  // the file, instead of failing (datasets::OpenOptions::skip_bad_frames). Frame indices
+  // (first_frame, gaps, tracking.txt) count the remaining frames.
+  bool skip_bad_frames = false;
   // Dynamic-object filter: a `segment` output folder (labels/<frame name>.png, 16-bit class ids)
   // and the class ids whose pixels are ignored by the front-end. Empty folder = no filter.
   std::filesystem::path labels_dir;
@@ -112,6 +118,7 @@ struct VioSummary {
   double pose_graph_ms = 0;
   int pose_graph_iterations = 0;
   bool pose_graph_4dof = false;
+  std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
 };
 
 // The vocabulary file RunVio loads when VioRunOptions::vocabulary is empty.
