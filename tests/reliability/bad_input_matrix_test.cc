@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -30,6 +31,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "semslam/core/image.h"
 #include "semslam/io/image_io.h"
@@ -736,6 +738,78 @@ void AddDatasetCases() {
     }
 }
 
+// ---- dataset folders with --skip_bad_frames ----------------------------------------------------------
+
+// What a run with --skip_bad_frames must leave for the 20-frame sequence with one bad frame
+// (kFrame, the 10th): the other 19 frames' outputs, the bad one left out and listed in run.json.
+void CheckSkippedFrameOutputs(const std::string& tool, const fs::path& out, Violations* v) {
+  const std::string frame = kFrame;
+  if (tool == "vio_run") {
+    const auto lines = Lines(ReadText(out / "trajectory.txt"));
+    const long poses = std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return l[0] != '#'; });
+    if (poses != 19) v->push_back("trajectory.txt holds " + std::to_string(poses) + " poses, expected 19");
+    for (const auto& l : lines)
+      if (l.rfind(frame, 0) == 0) v->push_back("trajectory.txt has a pose for the skipped frame: " + l);
+  } else if (tool == "fuse_tsdf") {
+    if (!fs::exists(out / "mesh.ply")) v->push_back("no mesh.ply");
+  } else if (tool == "segment") {
+    const std::set<std::string> labels = Listing(out / "labels");
+    if (labels.size() != 19) v->push_back("labels/ holds " + std::to_string(labels.size()) + " files, expected 19");
+    if (labels.count(frame + ".png")) v->push_back("labels/ has the skipped frame's image");
+  }
+}
+
+// Corrupts frame kFrame, runs `tool --skip_bad_frames`: exit 0, one warning naming the file,
+// run.json's results.skipped_frames lists that frame (index 9), the other frames' outputs whole.
+Violations RunSkipBadFrame(Env& env, const std::string& tool, const Corruption& c) {
+  const fs::path seq = env.CopySynth();
+  const fs::path model = tool == "segment" ? WriteTinyModel(env.dir / "model") : fs::path();
+  c.apply(seq);
+  if (::testing::Test::HasFatalFailure()) return {"setup: the corruption failed"};
+  const RunResult r = RunShell(DatasetCommand(tool, seq, env.out, model) + " --skip_bad_frames", env.dir, "run");
+  Violations v;
+  CheckExit(r, {0}, &v);
+  CheckStreams(r, {c.file, "skip"}, {}, false, &v);
+  if (r.code != 0) return v;
+  nlohmann::json run;
+  try {
+    run = nlohmann::json::parse(ReadText(env.out / "run.json"));
+  } catch (const std::exception& e) {
+    return {"run.json does not parse: " + std::string(e.what())};
+  }
+  nlohmann::json skipped = run["results"].value("skipped_frames", nlohmann::json());
+  if (!skipped.is_object() || skipped.value("count", -1) != 1 || !skipped["frames"].is_array() ||
+      skipped["frames"].size() != 1) {
+    v.push_back("run.json's results.skipped_frames does not list one frame: " + skipped.dump());
+  } else {
+    const nlohmann::json& f = skipped["frames"][0];
+    if (f.value("index", -1) != 9 || f.value("name", "") != kFrame) v.push_back("wrong frame listed: " + f.dump());
+    const std::string file = f.value("file", "");
+    if (file.size() < std::string(c.file).size() ||
+        file.compare(file.size() - std::strlen(c.file), std::string::npos, c.file) != 0)
+      v.push_back("run.json names " + file + ", expected " + c.file);
+  }
+  if (tool == "fuse_tsdf" && run["results"].value("frames_fused", 0) != 19)
+    v.push_back("fuse_tsdf fused " + run["results"].value("frames_fused", nlohmann::json()).dump() +
+                " frames, expected 19");
+  CheckSkippedFrameOutputs(tool, env.out, &v);
+  return v;
+}
+
+void AddSkipBadFrameCases() {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"vio_run", "color_png_cut_short"}, {"vio_run", "depth_png_wrong_size"},
+      {"vio_run", "depth_png_missing"},   {"fuse_tsdf", "depth_png_replaced_by_text"},
+      {"fuse_tsdf", "depth_png_8bit"},    {"segment", "color_jpeg_cut_short"},
+      {"segment", "depth_png_cut_short"},
+  };
+  for (const auto& [tool, corruption] : cases)
+    for (const Corruption& c : Corruptions())
+      if (c.name == corruption)
+        Add("skip_bad_frames_" + tool + "_" + corruption,
+            [tool = tool, c](Env& env) { return RunSkipBadFrame(env, tool, c); });
+}
+
 // ---- options --------------------------------------------------------------------------------------
 
 void AddOptionCases() {
@@ -839,6 +913,99 @@ void AddFileSizeLimitCases() {
            Q(env.out) + " --quiet";
   });
   AddFileSizeLimitCase("eval_completeness", Prior::kAbsent, 8, [](Env& env) {
+    WriteText(env.in / "square.ply", SquarePly(0));
+    return Bin("eval_completeness") + " --rec " + Q(env.in / "square.ply") + " --gt " + Q(env.in / "square.ply") +
+           " --density_per_m2 20000 --out " + Q(env.out) + " --quiet";
+  });
+}
+
+// ---- run level: full disk -------------------------------------------------------------------------
+
+// A full disk: the LD_PRELOAD module enospc_shim (enospc_shim.cc) makes writes to files under
+// --out's parent folder fail with ENOSPC once a byte budget is spent. Exit 3 with one line naming
+// --out and "No space left on device", nothing on stdout, --out as it was, no staging folder left.
+// Not under AddressSanitizer: ASan's own write interceptors and its library-order check make a
+// preloaded module there a different experiment, not verified.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kEnospcUnderAsan = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kEnospcUnderAsan = true;
+#else
+constexpr bool kEnospcUnderAsan = false;
+#endif
+#else
+constexpr bool kEnospcUnderAsan = false;
+#endif
+
+// When the disk fills: at once, halfway through the previous run's bytes, or in run.json (every
+// byte of the previous run's other files fits).
+enum class DiskFull { kAtOnce, kHalfway, kInRunJson };
+
+// The bytes of the files under `dir`, and those of dir/run.json.
+std::pair<uint64_t, uint64_t> EnospcOutputBytes(const fs::path& dir) {
+  uint64_t all = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    if (it->is_regular_file()) all += it->file_size();
+  return {all, fs::exists(dir / "run.json") ? fs::file_size(dir / "run.json") : 0};
+}
+
+Violations RunDiskFull(Env& env, DiskFull when, const std::string& cmd) {
+  if (kEnospcUnderAsan) return {"skip: the ENOSPC module is not used under AddressSanitizer"};
+  Violations v;
+  uint64_t budget = 0;
+  if (when != DiskFull::kAtOnce) {
+    const RunResult r = RunShell(cmd, env.dir, "previous");
+    if (r.code != 0) return {"setup: the previous good run failed (" + CodeText(r.code) + "): " + Head(r.err + r.out)};
+    const auto [all, run_json] = EnospcOutputBytes(env.out);
+    budget = when == DiskFull::kHalfway ? all / 2 : all - run_json + run_json / 2;
+  }
+  const Snapshot before = Take(env.out, env.in);
+  const RunResult r = RunShell("SEMSLAM_TEST_ENOSPC_PREFIX=" + Q(fs::canonical(env.out.parent_path())) +
+                                   " SEMSLAM_TEST_ENOSPC_AFTER_BYTES=" + std::to_string(budget) +
+                                   " LD_PRELOAD=" + Q(SEMSLAM_ENOSPC_SHIM) + " exec " + cmd,
+                               env.dir, "run");
+  CheckExit(r, {3}, &v);
+  CheckStreams(r, {env.out.filename().string(), "no space left on device"}, {}, false, &v);
+  if (!r.out.empty()) v.push_back("stdout is not empty: " + Head(r.out));
+  CheckUnchanged(before, &v);
+  return v;
+}
+
+void AddDiskFullCase(const std::string& name, DiskFull when, const std::function<std::string(Env&)>& command) {
+  Add("enospc_" + name, [=](Env& env) { return RunDiskFull(env, when, command(env)); });
+}
+
+void AddDiskFullCases() {
+  const auto synth = [](Env& env) {
+    return Bin("dataset") + " synth --frames 20 --width 160 --height 120 --no_progress --quiet --out " + Q(env.out);
+  };
+  AddDiskFullCase("dataset_synth", DiskFull::kAtOnce, synth);
+  AddDiskFullCase("dataset_synth_halfway_over_previous", DiskFull::kHalfway, synth);
+  AddDiskFullCase("dataset_synth_in_run_json_over_previous", DiskFull::kInRunJson, synth);
+  AddDiskFullCase("dataset_convert_halfway_over_previous", DiskFull::kHalfway,
+                  [](Env& env) { return DatasetCommand("convert", env.CopySynth(), env.out, {}); });
+  AddDiskFullCase("fuse_tsdf", DiskFull::kAtOnce,
+                  [](Env& env) { return DatasetCommand("fuse_tsdf", env.CopySynth(), env.out, {}); });
+  AddDiskFullCase("fuse_tsdf_in_run_json_over_previous", DiskFull::kInRunJson,
+                  [](Env& env) { return DatasetCommand("fuse_tsdf", env.CopySynth(), env.out, {}); });
+  AddDiskFullCase("vio_run_halfway_over_previous", DiskFull::kHalfway,
+                  [](Env& env) { return DatasetCommand("vio_run", env.CopySynth(), env.out, {}); });
+  AddDiskFullCase("vio_run_in_run_json_over_previous", DiskFull::kInRunJson,
+                  [](Env& env) { return DatasetCommand("vio_run", env.CopySynth(), env.out, {}); });
+  AddDiskFullCase("segment_halfway_over_previous", DiskFull::kHalfway, [](Env& env) {
+    return DatasetCommand("segment", env.CopySynth(), env.out, WriteTinyModel(env.dir / "model"));
+  });
+  const auto ate = [](Env& env) {
+    WriteText(env.in / "gt.txt", HelixTum(30));
+    return Bin("eval_ate") + " --gt " + Q(env.in / "gt.txt") + " --est " + Q(env.in / "gt.txt") + " --out " +
+           Q(env.out) + " --quiet";
+  };
+  AddDiskFullCase("eval_ate", DiskFull::kAtOnce, ate);
+  AddDiskFullCase("eval_ate_in_run_json_over_previous", DiskFull::kInRunJson, ate);
+  AddDiskFullCase("eval_completeness_halfway_over_previous", DiskFull::kHalfway, [](Env& env) {
     WriteText(env.in / "square.ply", SquarePly(0));
     return Bin("eval_completeness") + " --rec " + Q(env.in / "square.ply") + " --gt " + Q(env.in / "square.ply") +
            " --density_per_m2 20000 --out " + Q(env.out) + " --quiet";
@@ -1022,8 +1189,10 @@ const std::vector<Case>& Cases() {
     AddPlyCases();
     AddEvalAteCases();
     AddDatasetCases();
+    AddSkipBadFrameCases();
     AddOptionCases();
     AddFileSizeLimitCases();
+    AddDiskFullCases();
     AddSignalCases();
     AddRunLevelCases();
   }
@@ -1046,6 +1215,8 @@ TEST_P(BadInput, MeetsTheContract) {
   for (const auto& x : v) all += "\n  " + x;
   for (const auto& x : v)
     if (x.rfind("setup:", 0) == 0) FAIL() << c.name << ": " << x;
+  for (const auto& x : v)
+    if (x.rfind("skip: ", 0) == 0) GTEST_SKIP() << c.name << ": " << x.substr(6);
   const bool known = kKnownFailingOnBranch.count(c.name) && !Strict();
   if (known && !v.empty()) GTEST_SKIP() << "pending fix: " << c.name << ":" << all;
   if (known) std::cout << "[ NOTICE ] " << c.name << " passes: remove it from kKnownFailingOnBranch\n";
