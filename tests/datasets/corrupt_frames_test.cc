@@ -129,6 +129,44 @@ INSTANTIATE_TEST_SUITE_P(
                                  ".png: image is 16x12, expected 16-bit depth (CV_16U) of 32x24"}),
     DamageName);
 
+// OpenOptions::skip_bad_frames: the damaged frames (here the middle one, which a plain open samples
+// and fails on, and the last) are left out, the rest renumbered 0..n-1, and skipped_frames() lists
+// them by their position among all frames, with the file and why; every remaining frame reads.
+TEST(CorruptFrames, SkipBadFramesLeavesThemOutAndListsThem) {
+  TumFixture fx;
+  fx.n = 5;
+  fx.dir = testing::ScratchDir() / "seq";
+  fx.Write();
+  const std::string mid = testing::Sec(fx.depth_t[2]) + ".png", last = testing::Sec(fx.rgb_t[4]) + ".png";
+  Damage(fx.dir / "depth" / mid, DepthDamage::kEightBit);
+  Truncate(fx.dir / "rgb" / last, 40);
+  ASSERT_FALSE(OpenDataset(fx.dir).ok());
+  OpenOptions skip;
+  skip.skip_bad_frames = true;
+  auto src = OpenDataset(fx.dir, skip);
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  ASSERT_EQ((*src)->size(), 3u);
+  const auto& skipped = (*src)->skipped_frames();
+  ASSERT_EQ(skipped.size(), 2u);
+  EXPECT_EQ(skipped[0].index, 2u);
+  EXPECT_EQ(skipped[0].file, fx.dir / "depth" / mid);
+  EXPECT_TRUE(Contains(skipped[0].reason, "depth/" + mid + ": 8-bit image")) << skipped[0].reason;
+  EXPECT_EQ(skipped[1].index, 4u);
+  EXPECT_EQ(skipped[1].file, fx.dir / "rgb" / last);
+  EXPECT_TRUE(Contains(skipped[1].reason, "rgb/" + last)) << skipped[1].reason;
+  for (size_t i = 0; i < 3; ++i) {
+    auto f = (*src)->Read(i);
+    ASSERT_TRUE(f.ok()) << f.status().message();
+    EXPECT_EQ(f->index, i);
+  }
+  EXPECT_EQ((*src)->frame_name(2), testing::Sec(fx.rgb_t[3]));  // frame 3 of 5: the one after the middle
+  // Every frame bad: an error saying so.
+  for (double t : fx.depth_t) Damage(fx.dir / "depth" / (testing::Sec(t) + ".png"), DepthDamage::kText);
+  auto none = OpenDataset(fx.dir, skip);
+  ASSERT_FALSE(none.ok());
+  EXPECT_TRUE(Contains(none.status().message(), "every frame was skipped")) << none.status().message();
+}
+
 // The frame sampled at open (the middle one) damaged: opening fails naming it.
 TEST(CorruptFrames, SampledDepthOfTheWrongTypeFailsTheOpen) {
   TumFixture fx;
