@@ -49,8 +49,9 @@ check run_tool 4 "$scratch/slurm.log"
 mkdir -p "$scratch/models/espnetv2_voc"
 smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds" \
   "models_root=$scratch/models" >"$scratch/cds.log" 2>&1 || { cat "$scratch/cds.log"; exit 1; }
-# 5 styles x 10 sequences; VO, VIO and VIO + loop closure on each; one segment + fusion; one table.
-check generate 50 "$scratch/cds.log"; check run_tool 150 "$scratch/cds.log"; check evaluate 150 "$scratch/cds.log"
+# 5 styles x 10 sequences + 3 dark-stretch styles x 10; VO, VIO and VIO + loop closure on each;
+# one segment + fusion; one table.
+check generate 80 "$scratch/cds.log"; check run_tool 240 "$scratch/cds.log"; check evaluate 240 "$scratch/cds.log"
 check segment 1 "$scratch/cds.log"; check fuse_semantic 1 "$scratch/cds.log"; check paper_table 1 "$scratch/cds.log"
 check semantic_pictures 1 "$scratch/cds.log"; check semantic_viewer 1 "$scratch/cds.log"
 smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds2" \
