@@ -76,7 +76,7 @@ TEST(ViewScene, WritesAnOfflinePageWithTheDecimatedMesh) {
       << out;
   const auto run2 = nlohmann::json::parse(*ReadFileToString(dir / "view" / "run.json"));
   EXPECT_EQ(run2["results"]["shown_faces"].get<size_t>(), 3200u);
-  EXPECT_EQ(run2["results"]["moving_faces"].get<size_t>(), 0u);  // 3200 faces: under the default 30000
+  EXPECT_EQ(run2["results"]["moving_faces"].get<size_t>(), 0u);  // 3200 faces: under the default 20000
   EXPECT_EQ(ReadFileToString(dir / "view" / "scene.js")->find("moving_mesh"), std::string::npos);
 }
 

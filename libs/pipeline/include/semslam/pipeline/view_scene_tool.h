@@ -22,7 +22,7 @@ struct ViewSceneOptions {
   // Faces drawn while the camera moves: a coarser decimation of the shown mesh (it may cross label
   // boundaries), swapped for the full mesh once the view is still; 0 = always the full mesh.
   // The default holds 30 frames per second in headless software rendering (docs/tools/view_scene.md).
-  size_t moving_faces = 30000;
+  size_t moving_faces = 20000;
   size_t max_points = 300000;
   size_t min_component_faces = 0;
 };
