@@ -73,12 +73,14 @@ const char* FrameFileProblemCode(const Status& status) {
 }
 
 double MedianIntervalSeconds(const std::vector<int64_t>& stamps) {
-  std::vector<int64_t> d;
+  // Differences in unsigned arithmetic: two valid stamps may be more than INT64_MAX apart (a stamp
+  // of -2^63 ns and one of 13 s), and the signed difference would overflow (fuzz_dataset_tum).
+  std::vector<uint64_t> d;
   for (size_t i = 1; i < stamps.size(); ++i)
-    if (stamps[i] > stamps[i - 1]) d.push_back(stamps[i] - stamps[i - 1]);
+    if (stamps[i] > stamps[i - 1]) d.push_back(static_cast<uint64_t>(stamps[i]) - static_cast<uint64_t>(stamps[i - 1]));
   if (d.empty()) return 0.0;
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  return NsToSeconds(d[d.size() / 2]);
+  return static_cast<double>(d[d.size() / 2]) * 1e-9;
 }
 
 Expected<std::vector<StampedEntry>> ReadStampedList(const fs::path& path, size_t min_fields, SourceSpec* spec) {
