@@ -33,7 +33,17 @@ Expected<Trajectory> Trajectory::FromUnsorted(std::vector<StampedPose> poses) {
   return out;
 }
 
-double Trajectory::DurationSeconds() const { return empty() ? 0.0 : NsToSeconds(end_ns() - start_ns()); }
+namespace {
+// to - from for to >= from, in unsigned arithmetic: stamps may lie anywhere in int64, so the signed
+// difference of two of them can overflow (fuzz_dataset_tum: stamps of -2^63 ns and 1.3e18 ns).
+uint64_t TrajectoryStampSpan(int64_t from, int64_t to) {
+  return static_cast<uint64_t>(to) - static_cast<uint64_t>(from);
+}
+}  // namespace
+
+double Trajectory::DurationSeconds() const {
+  return empty() ? 0.0 : static_cast<double>(TrajectoryStampSpan(start_ns(), end_ns())) * 1e-9;
+}
 
 std::optional<size_t> Trajectory::FindExact(int64_t t_ns) const {
   auto it = std::lower_bound(stamps_.begin(), stamps_.end(), t_ns);
@@ -47,7 +57,7 @@ std::optional<size_t> Trajectory::FindNearest(int64_t t_ns) const {
   if (it == stamps_.begin()) return 0;
   if (it == stamps_.end()) return stamps_.size() - 1;
   const size_t i = static_cast<size_t>(it - stamps_.begin());
-  return (stamps_[i] - t_ns) < (t_ns - stamps_[i - 1]) ? i : i - 1;
+  return TrajectoryStampSpan(t_ns, stamps_[i]) < TrajectoryStampSpan(stamps_[i - 1], t_ns) ? i : i - 1;
 }
 
 std::optional<Rigid3d> Trajectory::Interpolate(int64_t t_ns, int64_t max_gap_ns) const {
@@ -55,9 +65,10 @@ std::optional<Rigid3d> Trajectory::Interpolate(int64_t t_ns, int64_t max_gap_ns)
   auto it = std::lower_bound(stamps_.begin(), stamps_.end(), t_ns);
   const size_t i = static_cast<size_t>(it - stamps_.begin());
   if (stamps_[i] == t_ns) return poses_[i];
-  const int64_t gap = stamps_[i] - stamps_[i - 1];
-  if (max_gap_ns > 0 && gap > max_gap_ns) return std::nullopt;
-  const double alpha = static_cast<double>(t_ns - stamps_[i - 1]) / static_cast<double>(gap);
+  const uint64_t gap = TrajectoryStampSpan(stamps_[i - 1], stamps_[i]);
+  if (max_gap_ns > 0 && gap > static_cast<uint64_t>(max_gap_ns)) return std::nullopt;
+  const double alpha =
+      static_cast<double>(TrajectoryStampSpan(stamps_[i - 1], t_ns)) / static_cast<double>(gap);
   return semslam::Interpolate(poses_[i - 1], poses_[i], alpha);
 }
 
@@ -69,7 +80,9 @@ std::optional<Rigid3d> Trajectory::PoseAt(int64_t t_ns, const PoseLookup& lookup
   }
   if (lookup.max_nearest_diff_ns > 0) {
     if (auto nearest = FindNearest(t_ns)) {
-      if (std::llabs(stamps_[*nearest] - t_ns) <= lookup.max_nearest_diff_ns) return poses_[*nearest];
+      const int64_t s = stamps_[*nearest];
+      const uint64_t diff = s >= t_ns ? TrajectoryStampSpan(t_ns, s) : TrajectoryStampSpan(s, t_ns);
+      if (diff <= static_cast<uint64_t>(lookup.max_nearest_diff_ns)) return poses_[*nearest];
     }
   }
   return std::nullopt;
