@@ -30,6 +30,30 @@ void AddDeprecatedSpellings(CLI::App& app, semslam::eval::EvalCompletenessOption
   semslam::tools::AddDeprecatedAlias(app, "--color_max_dist", "--color_max_dist_m", o->color_max_dist_m);
 }
 
+// The metric thresholds of every benchmark's convention and the semantic-metric flags.
+void AddMetricFlags(CLI::App& app, semslam::eval::ReconstructionEvalOptions* e, std::string* semantic) {
+  app.add_option("--thresholds_m", e->thresholds_m, "fractions within these distances (m)")
+      ->capture_default_str()
+      ->delimiter(',');
+  app.add_option("--tau_m", e->tnt_tau_m, "Tanks and Temples precision/recall/F threshold (m)")->capture_default_str();
+  app.add_option("--eth3d_tolerances_m", e->eth3d_tolerances_m, "ETH3D tolerances (m)")
+      ->capture_default_str()
+      ->delimiter(',');
+  app.add_option("--dtu_max_dist_m", e->dtu_max_dist_m, "DTU outlier cap for the mean distances (m)")
+      ->capture_default_str();
+  app.add_option("--atlas_voxel_m", e->atlas_voxel_m, "ScanNet/Atlas downsampling voxel (m)")->capture_default_str();
+  app.add_option("--atlas_threshold_m", e->atlas_threshold_m, "ScanNet/Atlas precision/recall threshold (m)")
+      ->capture_default_str();
+  app.add_option("--semantic", *semantic, "semantic metrics: auto (when both have labels), on (labels required), off")
+      ->capture_default_str();
+  app.add_option("--label_max_dist_m", e->label_max_dist_m, "label transfer distance rec -> GT samples (m)")
+      ->capture_default_str();
+  app.add_option("--ignore_label", e->ignore_label, "GT label skipped by semantic metrics (-1: none)")
+      ->capture_default_str();
+  app.add_flag("--unpredicted_as_errors", e->unpredicted_as_errors,
+               "GT samples without a transferred label count as errors in IoU/accuracy");
+}
+
 int Main(int argc, char** argv) {
   semslam::tools::ToolMain tool("eval_completeness", argc, argv);
   semslam::eval::EvalCompletenessOptions o;
@@ -86,26 +110,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--observed_dilation", o.observed_dilation, "voxels grown around each observed voxel")
       ->capture_default_str();
-  app.add_option("--thresholds_m", e.thresholds_m, "fractions within these distances (m)")
-      ->capture_default_str()
-      ->delimiter(',');
-  app.add_option("--tau_m", e.tnt_tau_m, "Tanks and Temples precision/recall/F threshold (m)")->capture_default_str();
-  app.add_option("--eth3d_tolerances_m", e.eth3d_tolerances_m, "ETH3D tolerances (m)")
-      ->capture_default_str()
-      ->delimiter(',');
-  app.add_option("--dtu_max_dist_m", e.dtu_max_dist_m, "DTU outlier cap for the mean distances (m)")
-      ->capture_default_str();
-  app.add_option("--atlas_voxel_m", e.atlas_voxel_m, "ScanNet/Atlas downsampling voxel (m)")->capture_default_str();
-  app.add_option("--atlas_threshold_m", e.atlas_threshold_m, "ScanNet/Atlas precision/recall threshold (m)")
-      ->capture_default_str();
-  app.add_option("--semantic", semantic, "semantic metrics: auto (when both have labels), on (labels required), off")
-      ->capture_default_str();
-  app.add_option("--label_max_dist_m", e.label_max_dist_m, "label transfer distance rec -> GT samples (m)")
-      ->capture_default_str();
-  app.add_option("--ignore_label", e.ignore_label, "GT label skipped by semantic metrics (-1: none)")
-      ->capture_default_str();
-  app.add_flag("--unpredicted_as_errors", e.unpredicted_as_errors,
-               "GT samples without a transferred label count as errors in IoU/accuracy");
+  AddMetricFlags(app, &e, &semantic);
   app.add_option("--rec_label_map", rec_map,
                  "label map YAML by class name (configs/label_maps/*.yaml; rec classes named by the labels.csv "
                  "beside --rec) into the --labels set; a CSV src_id,dst_id is deprecated");
