@@ -48,20 +48,41 @@ TEST(NumberParsing, ParseInt64RejectsOverflowExplicitly) {
   }
 }
 
-TEST(NumberParsing, ParseSecondsToNsRejectsStampsOutsideInt64) {
-  // 10e9 s = 1e19 ns > INT64_MAX: llround used to return INT64_MIN.
-  for (const char* bad : {"10e9", "11e9", "-10e9", "9.3e9", "9223372036.9", "1e300"}) {
+TEST(NumberParsing, ParseSecondsToNsRejectsStampsOutsideTheStampRange) {
+  // 10e9 s = 1e19 ns > INT64_MAX: llround used to return INT64_MIN. The stamp range is tighter,
+  // |t| <= 2^62 - 1 ns, so that the difference of two stamps fits int64.
+  for (const char* bad : {"10e9", "11e9", "-10e9", "9.3e9", "9223372036.9", "1e300", "9.2e9", "-9.2e9",
+                          "4611686018.427387904", "-4611686018.427387904", "4611686019", "4.7e9"}) {
     const auto t = ParseSecondsToNs(bad);
     EXPECT_FALSE(t.ok()) << bad;
     if (!t.ok()) {
       EXPECT_NE(t.status().message().find(bad), std::string::npos) << t.status().message();
+      EXPECT_NE(t.status().message().find("out of range"), std::string::npos) << t.status().message();
     }
   }
-  EXPECT_EQ(*ParseSecondsToNs("9.2e9"), 9200000000000000000LL);
-  EXPECT_EQ(*ParseSecondsToNs("-9.2e9"), -9200000000000000000LL);
-  EXPECT_EQ(*ParseSecondsToNs("9223372035.999999999"), 9223372035999999999LL);
+  EXPECT_EQ(*ParseSecondsToNs("4611686018.427387903"), kMaxAbsStampNs);
+  EXPECT_EQ(*ParseSecondsToNs("-4611686018.427387903"), -kMaxAbsStampNs);
+  EXPECT_EQ(*ParseSecondsToNs("4.6e9"), 4600000000000000000LL);
+  EXPECT_EQ(*ParseSecondsToNs("-4.6e9"), -4600000000000000000LL);
   EXPECT_EQ(*ParseSecondsToNs("1e-310"), 0);
   EXPECT_EQ(*ParseSecondsToNs("1305031102.175304"), 1305031102175304000LL);
+}
+
+TEST(NumberParsing, ParseNanosecondStampKeepsTheStampRange) {
+  EXPECT_EQ(*ParseNanosecondStamp("1403715273262142976"), 1403715273262142976LL);
+  EXPECT_EQ(*ParseNanosecondStamp("4611686018427387903"), kMaxAbsStampNs);
+  EXPECT_EQ(*ParseNanosecondStamp("-4611686018427387903"), -kMaxAbsStampNs);
+  for (const char* bad : {"4611686018427387904", "-9223372036854775808", "9223372036854775807"}) {
+    const auto t = ParseNanosecondStamp(bad);
+    ASSERT_FALSE(t.ok()) << bad;
+    EXPECT_NE(t.status().message().find(bad), std::string::npos) << t.status().message();
+    EXPECT_NE(t.status().message().find("out of range"), std::string::npos) << t.status().message();
+  }
+  for (const char* bad : {"", "1.5", "1e9", "12x", "99999999999999999999"}) {
+    EXPECT_FALSE(ParseNanosecondStamp(bad).ok()) << bad;
+  }
+  // The range is what keeps stamp arithmetic in int64: the widest difference fits.
+  EXPECT_EQ(kMaxAbsStampNs - (-kMaxAbsStampNs), std::numeric_limits<int64_t>::max() - 1);
 }
 
 }  // namespace

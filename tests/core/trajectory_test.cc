@@ -1,5 +1,7 @@
 #include "semslam/core/trajectory.h"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "semslam/core/so3.h"
@@ -130,6 +132,29 @@ TEST(Trajectory, PoseAtFollowsTheLookupRule) {
   EXPECT_DOUBLE_EQ(t.PoseAt(1020, PoseLookup::Interpolated(0, 30))->translation.x(), 2.0);
   EXPECT_FALSE(t.PoseAt(1020, PoseLookup::Interpolated(0)));
   EXPECT_FALSE(Trajectory().PoseAt(0, PoseLookup::Interpolated(0, 1000)));
+}
+
+TEST(Trajectory, StampsOutsideTheStampRangeAreRefusedAndFindNoPose) {
+  Trajectory t;
+  const int64_t lowest = std::numeric_limits<int64_t>::min();
+  const Status refused = t.Append(lowest, Rigid3d());
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("outside the stamp range"), std::string::npos) << refused.message();
+  EXPECT_FALSE(t.Append(kMaxAbsStampNs + 1, Rigid3d()).ok());
+  // The range's two ends: their distance and a lookup between them stay in int64.
+  ASSERT_TRUE(t.Append(-kMaxAbsStampNs, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0))).ok());
+  ASSERT_TRUE(t.Append(kMaxAbsStampNs, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(2, 0, 0))).ok());
+  EXPECT_DOUBLE_EQ(t.DurationSeconds(), 2.0 * static_cast<double>(kMaxAbsStampNs) * 1e-9);
+  EXPECT_NEAR(t.PoseAt(0, PoseLookup::Interpolated(0))->translation.x(), 1.0, 1e-9);
+  EXPECT_EQ(*t.FindNearest(-1), 0u);
+  EXPECT_EQ(*t.FindNearest(1), 1u);
+  // A query stamp outside the range (a fuzzer's -2^63 ns once overflowed the nearest-pose
+  // difference) finds nothing.
+  for (const int64_t q : {lowest, std::numeric_limits<int64_t>::max()}) {
+    EXPECT_FALSE(t.FindNearest(q));
+    EXPECT_FALSE(t.Interpolate(q));
+    EXPECT_FALSE(t.PoseAt(q, PoseLookup::Interpolated(0, std::numeric_limits<int64_t>::max())));
+  }
 }
 
 TEST(Trajectory, DerivedQuantities) {

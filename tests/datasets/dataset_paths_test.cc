@@ -190,6 +190,20 @@ void WritePosedRgbdFolder(const datasets::FrameSource& src, const fs::path& dir,
   for (size_t e = 0; e < extra_poses; ++e) poses << "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n";
 }
 
+TEST(DatasetPaths, PosedRgbdFrameNumberBeyondTheStampRangeIsNamed) {
+  auto src = OpenDataset(Synth());
+  ASSERT_TRUE(src.ok());
+  const fs::path dir = semslam::testing::ScratchDir() / "posed_big_number";
+  WritePosedRgbdFolder(**src, dir);
+  // Frame 10^15 would be 3.3e13 s at 30 fps: beyond the stamp range, once an int64 overflow.
+  for (const char* sub : {"images", "depth"}) fs::rename(dir / sub / "00090.png", dir / sub / "1000000000000000.png");
+  const auto posed = OpenDataset(dir);
+  ASSERT_FALSE(posed.ok());
+  const std::string m = posed.status().message();
+  EXPECT_NE(m.find("1000000000000000.png"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of range"), std::string::npos) << m;
+}
+
 TEST(DatasetPaths, PosedRgbdFolderIsReadByDatasetInfoAndFusedByFuseTsdf) {
   auto src = OpenDataset(Synth());
   ASSERT_TRUE(src.ok());

@@ -340,6 +340,49 @@ TEST(Diagnostics, NanosecondStampsInATumList) {
   EXPECT_FALSE(OpenDataset(fx.dir).ok());
 }
 
+TEST(Diagnostics, StampsOutsideTheStampRangeNameTheFileAndLine) {
+  // -2^63 ns written as nanoseconds (fuzz_dataset_tum's three overflows), and 9.2e9 s: both
+  // inside int64 but outside core's stamp range, so they are errors at the line, not stamps.
+  for (const std::string bad : {"-9223372036854775808", "9.2e9"}) {
+    SCOPED_TRACE(bad);
+    TumFixture fx;
+    fx.dir = testing::ScratchDir() / "seq";
+    fx.Write();
+    std::string rgb = "# color images\n";
+    for (int i = 0; i < fx.n; ++i) {
+      const std::string t = testing::Sec(fx.rgb_t[i]);
+      rgb += (i == 2 ? bad : t) + " rgb/" + t + ".png\n";
+    }
+    testing::WriteText(fx.dir / "rgb.txt", rgb);
+    const auto src = OpenDataset(fx.dir, testing::LenientOpenOptions());
+    ASSERT_FALSE(src.ok());
+    const std::string m = src.status().message();
+    EXPECT_NE(m.find("rgb.txt:4"), std::string::npos) << m;
+    EXPECT_NE(m.find("'" + bad + "' is out of range"), std::string::npos) << m;
+  }
+}
+
+TEST(Diagnostics, AssociationTolerancesAreBounded) {
+  TumFixture fx;
+  fx.dir = testing::ScratchDir() / "seq";
+  fx.Write();
+  for (const auto& [field, value] : std::vector<std::pair<std::string, double>>{
+           {"max_time_diff_s", 1e300}, {"time_offset_s", -2e6}, {"max_gt_gap_s", 1e7}}) {
+    SCOPED_TRACE(field);
+    OpenOptions o;
+    if (field == "max_time_diff_s") o.max_time_diff_s = value;
+    if (field == "time_offset_s") o.time_offset_s = value;
+    if (field == "max_gt_gap_s") o.max_gt_gap_s = value;
+    const auto src = OpenDataset(fx.dir, o);
+    ASSERT_FALSE(src.ok());
+    EXPECT_NE(src.status().message().find(field), std::string::npos) << src.status().message();
+  }
+  OpenOptions widest;
+  widest.max_time_diff_s = OpenOptions::kMaxTimeToleranceS;
+  widest.time_offset_s = -OpenOptions::kMaxTimeToleranceS;
+  EXPECT_TRUE(widest.Check().ok());
+}
+
 TEST(Diagnostics, SecondsInAnEurocCsv) {
   const fs::path dir = testing::ScratchDir() / "euroc";
   const fs::path cam = dir / "mav0" / "cam0";

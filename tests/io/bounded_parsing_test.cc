@@ -213,18 +213,27 @@ TEST(BoundedTrajectory, StampsOutOfInt64NanosecondsAreErrorsNotDuplicates) {
   EXPECT_ERROR_AT(ReadTrajectory(dir / "neg.txt").status(), "neg.txt", 1);
   WriteText(dir / "ninedigits.txt", "9223372036.9 0 0 0 0 0 0 1\n");
   EXPECT_ERROR_AT(ReadTrajectory(dir / "ninedigits.txt").status(), "ninedigits.txt", 1);
+  // Inside int64 but outside the stamp range (|t| <= 2^62 - 1 ns, 4.6e9 s).
+  WriteText(dir / "beyond.txt", "1.5e9 0 0 0 0 0 0 1\n9.2e9 0 0 0 0 0 0 1\n");
+  const Status sb = ReadTrajectory(dir / "beyond.txt").status();
+  EXPECT_ERROR_AT(sb, "beyond.txt", 2);
+  EXPECT_TRUE(Contains(sb, "'9.2e9' is out of range")) << sb.message();
   // In range, in scientific notation: still exact.
-  WriteText(dir / "sci.txt", "1.5e9 0 0 0 0 0 0 1\n9.2e9 0 0 0 0 0 0 1\n");
+  WriteText(dir / "sci.txt", "1.5e9 0 0 0 0 0 0 1\n4.6e9 0 0 0 0 0 0 1\n");
   auto sci = ReadTrajectory(dir / "sci.txt");
   ASSERT_TRUE(sci.ok()) << sci.status().ToString();
   EXPECT_EQ(sci->stamp(0), 1500000000000000000LL);
-  EXPECT_EQ(sci->stamp(1), 9200000000000000000LL);
+  EXPECT_EQ(sci->stamp(1), 4600000000000000000LL);
 
   // EuRoC integer stamps beyond int64; KITTI times beyond int64 ns.
   TrajectoryReadOptions euroc;
   euroc.format = TrajectoryFormat::kEuroc;
   WriteText(dir / "big.csv", "1,0,0,0,1,0,0,0\n99999999999999999999,0,0,0,1,0,0,0\n");
   EXPECT_ERROR_AT(ReadTrajectory(dir / "big.csv", euroc).status(), "big.csv", 2);
+  WriteText(dir / "min.csv", "1,0,0,0,1,0,0,0\n-9223372036854775808,0,0,0,1,0,0,0\n");
+  const Status sm = ReadTrajectory(dir / "min.csv", euroc).status();
+  EXPECT_ERROR_AT(sm, "min.csv", 2);
+  EXPECT_TRUE(Contains(sm, "out of range")) << sm.message();
   WriteText(dir / "k.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 0\n");
   WriteText(dir / "k_times.txt", "0\n1e10\n");
   const Status sk = ReadTrajectory(dir / "k.txt").status();

@@ -1,5 +1,7 @@
 #include "semslam/core/trajectory.h"
 
+#include "semslam/core/file_util.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +13,9 @@ bool IsFinitePose(const Rigid3d& p) { return p.rotation.coeffs().allFinite() && 
 }  // namespace
 
 Status Trajectory::Append(int64_t t_ns, const Rigid3d& world_from_body) {
+  if (!IsStampInRange(t_ns))
+    return InvalidArgument("stamp " + FormatNsAsSeconds(t_ns) + " s is outside the stamp range (|t| <= " +
+                           FormatNsAsSeconds(kMaxAbsStampNs) + " s)");
   if (!IsFinitePose(world_from_body))
     return InvalidArgument("pose at t=" + FormatNsAsSeconds(t_ns) + " s is not finite");
   if (!stamps_.empty() && t_ns <= stamps_.back()) {
@@ -33,16 +38,11 @@ Expected<Trajectory> Trajectory::FromUnsorted(std::vector<StampedPose> poses) {
   return out;
 }
 
-namespace {
-// to - from for to >= from, in unsigned arithmetic: stamps may lie anywhere in int64, so the signed
-// difference of two of them can overflow (fuzz_dataset_tum: stamps of -2^63 ns and 1.3e18 ns).
-uint64_t TrajectoryStampSpan(int64_t from, int64_t to) {
-  return static_cast<uint64_t>(to) - static_cast<uint64_t>(from);
-}
-}  // namespace
+// Stamp differences below are plain signed arithmetic: every stored stamp is in the stamp range
+// (Append), and a query stamp outside it finds no pose, so no difference overflows.
 
 double Trajectory::DurationSeconds() const {
-  return empty() ? 0.0 : static_cast<double>(TrajectoryStampSpan(start_ns(), end_ns())) * 1e-9;
+  return empty() ? 0.0 : static_cast<double>(end_ns() - start_ns()) * 1e-9;
 }
 
 std::optional<size_t> Trajectory::FindExact(int64_t t_ns) const {
@@ -52,12 +52,12 @@ std::optional<size_t> Trajectory::FindExact(int64_t t_ns) const {
 }
 
 std::optional<size_t> Trajectory::FindNearest(int64_t t_ns) const {
-  if (stamps_.empty()) return std::nullopt;
+  if (stamps_.empty() || !IsStampInRange(t_ns)) return std::nullopt;
   auto it = std::lower_bound(stamps_.begin(), stamps_.end(), t_ns);
   if (it == stamps_.begin()) return 0;
   if (it == stamps_.end()) return stamps_.size() - 1;
   const size_t i = static_cast<size_t>(it - stamps_.begin());
-  return TrajectoryStampSpan(t_ns, stamps_[i]) < TrajectoryStampSpan(stamps_[i - 1], t_ns) ? i : i - 1;
+  return stamps_[i] - t_ns < t_ns - stamps_[i - 1] ? i : i - 1;
 }
 
 std::optional<Rigid3d> Trajectory::Interpolate(int64_t t_ns, int64_t max_gap_ns) const {
@@ -65,10 +65,9 @@ std::optional<Rigid3d> Trajectory::Interpolate(int64_t t_ns, int64_t max_gap_ns)
   auto it = std::lower_bound(stamps_.begin(), stamps_.end(), t_ns);
   const size_t i = static_cast<size_t>(it - stamps_.begin());
   if (stamps_[i] == t_ns) return poses_[i];
-  const uint64_t gap = TrajectoryStampSpan(stamps_[i - 1], stamps_[i]);
-  if (max_gap_ns > 0 && gap > static_cast<uint64_t>(max_gap_ns)) return std::nullopt;
-  const double alpha =
-      static_cast<double>(TrajectoryStampSpan(stamps_[i - 1], t_ns)) / static_cast<double>(gap);
+  const int64_t gap = stamps_[i] - stamps_[i - 1];
+  if (max_gap_ns > 0 && gap > max_gap_ns) return std::nullopt;
+  const double alpha = static_cast<double>(t_ns - stamps_[i - 1]) / static_cast<double>(gap);
   return semslam::Interpolate(poses_[i - 1], poses_[i], alpha);
 }
 
@@ -80,9 +79,7 @@ std::optional<Rigid3d> Trajectory::PoseAt(int64_t t_ns, const PoseLookup& lookup
   }
   if (lookup.max_nearest_diff_ns > 0) {
     if (auto nearest = FindNearest(t_ns)) {
-      const int64_t s = stamps_[*nearest];
-      const uint64_t diff = s >= t_ns ? TrajectoryStampSpan(t_ns, s) : TrajectoryStampSpan(s, t_ns);
-      if (diff <= static_cast<uint64_t>(lookup.max_nearest_diff_ns)) return poses_[*nearest];
+      if (std::llabs(stamps_[*nearest] - t_ns) <= lookup.max_nearest_diff_ns) return poses_[*nearest];
     }
   }
   return std::nullopt;
@@ -106,6 +103,13 @@ Trajectory Trajectory::RightMultiplied(const Rigid3d& body_from_sensor) const {
   return out;
 }
 
+namespace {
+Status StampRangeError(std::string_view text) {
+  return InvalidArgument("timestamp '" + std::string(text) + "' is out of range (stamps lie within +-" +
+                         FormatNsAsSeconds(kMaxAbsStampNs) + " s of the epoch)");
+}
+}  // namespace
+
 Expected<int64_t> ParseSecondsToNs(std::string_view text) {
   size_t i = 0;
   bool negative = false;
@@ -115,10 +119,10 @@ Expected<int64_t> ParseSecondsToNs(std::string_view text) {
   }
   int64_t whole = 0;
   size_t digits = 0;
-  constexpr int64_t kMaxWhole = std::numeric_limits<int64_t>::max() / 1000000000LL - 1;
+  constexpr int64_t kMaxWhole = kMaxAbsStampNs / 1000000000LL;
   while (i < text.size() && text[i] >= '0' && text[i] <= '9') {
     whole = whole * 10 + (text[i] - '0');
-    if (whole > kMaxWhole) return InvalidArgument("timestamp '" + std::string(text) + "' is out of range");
+    if (whole > kMaxWhole) return StampRangeError(text);
     ++i;
     ++digits;
   }
@@ -149,8 +153,8 @@ Expected<int64_t> ParseSecondsToNs(std::string_view text) {
         return InvalidArgument("malformed timestamp '" + std::string(text) + "'");
       // llround of a value outside int64 is undefined (in practice INT64_MIN): reject it.
       const long double ns = v * 1e9L;
-      if (!(std::fabs(ns) < 9223372036854775807.0L))
-        return InvalidArgument("timestamp '" + std::string(text) + "' is out of range");
+      if (!(std::fabs(ns) <= static_cast<long double>(kMaxAbsStampNs)))
+        return StampRangeError(text);
       return static_cast<int64_t>(std::llround(ns));
     } catch (...) {
       return InvalidArgument("malformed timestamp '" + std::string(text) + "'");
@@ -163,7 +167,16 @@ Expected<int64_t> ParseSecondsToNs(std::string_view text) {
     ++frac_digits;
   }
   int64_t ns = whole * 1000000000LL + frac + (round_up ? 1 : 0);
+  if (ns > kMaxAbsStampNs) return StampRangeError(text);
   return negative ? -ns : ns;
+}
+
+Expected<int64_t> ParseNanosecondStamp(std::string_view text) {
+  int64_t ns = 0;
+  if (!ParseInt64(std::string(text), &ns))
+    return InvalidArgument("expected an integer nanosecond stamp, found '" + std::string(text) + "'");
+  if (!IsStampInRange(ns)) return StampRangeError(text);
+  return ns;
 }
 
 std::string FormatNsAsSeconds(int64_t t_ns, int decimals) {

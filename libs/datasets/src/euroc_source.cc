@@ -59,7 +59,10 @@ Status LoadEuroc(const fs::path& root, const OpenOptions& options, SourceSpec* s
     if (tok.size() < 2) return ParseError(list.string(), n, "expected '<timestamp [ns]>,<filename>'");
     const std::string st = Trim(tok[0]);
     int64_t stamp;
-    if (!ParseInt64(st, &stamp)) {
+    if (ParseInt64(st, &stamp)) {
+      auto in_range = ParseNanosecondStamp(st);
+      if (!in_range.ok()) return ParseError(list.string(), n, in_range.status().message());
+    } else {
       auto s = ParseSecondsToNs(st);
       if (!s.ok()) return ParseError(list.string(), n, "expected an integer nanosecond stamp, found '" + st + "'");
       stamp = *s;

@@ -127,7 +127,7 @@ Status LoadSevenScenes(const fs::path& root, const OpenOptions& options, const s
     std::smatch m;
     const std::string n = p.filename().string();
     if (std::regex_match(n, m, frame_re)) {
-      const int64_t num = std::stoll(m[1].str());
+      SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, ParseFrameNumber(m[1].str(), p));
       if (!colors.count(num) || p.extension() == ".png") colors[num] = p;
     }
   }
@@ -218,7 +218,8 @@ Status LoadReplica(const fs::path& root, const OpenOptions& options, SourceSpec*
     const std::string n = p.filename().string();
     if (!std::regex_match(n, m, frame_re)) continue;
     FrameRecord r;
-    r.t_ns = FrameNumberStamp(std::stoll(m[1].str()));
+    SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, ParseFrameNumber(m[1].str(), p));
+    r.t_ns = FrameNumberStamp(num);
     r.name = p.stem().string();
     r.color = p;
     r.depth = scene / "results" / ("depth" + m[1].str() + ".png");
@@ -261,6 +262,9 @@ Status ReadRedwoodLog(const fs::path& p, SourceSpec* spec) {
     int64_t id;
     if (head.size() != 3 || !ParseInt64(head[0], &id))
       return ParseError(p.string(), n, "expected a '<frame> <frame> <next>' header line, found '" + Trim(line) + "'");
+    if (id < 0 || id > kMaxFrameNumber)
+      return ParseError(p.string(), n, "frame number " + head[0] + " is out of range (0 to " +
+                                           std::to_string(kMaxFrameNumber) + ")");
     Eigen::Matrix4d m;
     for (int r = 0; r < 4; ++r) {
       if (!std::getline(in, line)) return ParseError(p.string(), n + 1, "truncated 4x4 matrix");
@@ -339,22 +343,24 @@ Status LoadRedwood(const fs::path& root, const OpenOptions& options, SourceSpec*
 
   std::map<int64_t, fs::path> depth_by_num;
   static const std::regex num_re("([0-9]+)");
-  auto number_of = [](const fs::path& p, int64_t* num) {
+  // The number in a file's name, -1 for a name without digits.
+  auto number_of = [](const fs::path& p) -> Expected<int64_t> {
     std::smatch m;
     const std::string s = p.stem().string();
-    if (!std::regex_search(s, m, num_re)) return false;
-    *num = std::stoll(m[1].str());
-    return true;
+    if (!std::regex_search(s, m, num_re)) return int64_t{-1};
+    return ParseFrameNumber(m[1].str(), p);
   };
   for (const auto& p : SortedEntries(dir / "depth")) {
-    int64_t num;
-    if (p.extension() == ".png" && number_of(p, &num)) depth_by_num[num] = p;
+    if (p.extension() != ".png") continue;
+    SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, number_of(p));
+    if (num >= 0) depth_by_num[num] = p;
   }
   size_t no_depth = 0;
   for (const auto& p : SortedEntries(cdir)) {
     const std::string ext = LowerCase(p.extension().string());
-    int64_t num;
-    if ((ext != ".jpg" && ext != ".png" && ext != ".jpeg") || !number_of(p, &num)) continue;
+    if (ext != ".jpg" && ext != ".png" && ext != ".jpeg") continue;
+    SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, number_of(p));
+    if (num < 0) continue;
     auto it = depth_by_num.find(num);
     if (it == depth_by_num.end()) {
       ++no_depth;
@@ -391,7 +397,7 @@ namespace {
 
 // The posed RGB-D folder's colour images in frame order: numbered names ("00090.png") by number,
 // others by name. *numbers holds each image's number (its index when the names are not all numbers).
-std::vector<fs::path> PosedRgbdImages(const fs::path& cdir, std::vector<int64_t>* numbers) {
+Expected<std::vector<fs::path>> PosedRgbdImages(const fs::path& cdir, std::vector<int64_t>* numbers) {
   std::vector<fs::path> images;
   for (const auto& p : SortedEntries(cdir)) {
     const std::string ext = LowerCase(p.extension().string());
@@ -400,13 +406,28 @@ std::vector<fs::path> PosedRgbdImages(const fs::path& cdir, std::vector<int64_t>
   static const std::regex digits("[0-9]{1,18}");
   bool numbered = true;
   for (const auto& p : images) numbered = numbered && std::regex_match(p.stem().string(), digits);
-  auto number = [](const fs::path& p) { return std::stoll(p.stem().string()); };
-  if (numbered)
-    std::stable_sort(images.begin(), images.end(),
-                     [&](const fs::path& a, const fs::path& b) { return number(a) < number(b); });
   numbers->clear();
-  for (size_t k = 0; k < images.size(); ++k)
-    numbers->push_back(numbered ? number(images[k]) : static_cast<int64_t>(k));
+  for (size_t k = 0; k < images.size(); ++k) {
+    if (!numbered) {
+      numbers->push_back(static_cast<int64_t>(k));
+      continue;
+    }
+    SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, ParseFrameNumber(images[k].stem().string(), images[k]));
+    numbers->push_back(num);
+  }
+  if (numbered) {
+    std::vector<size_t> order(images.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return (*numbers)[a] < (*numbers)[b]; });
+    std::vector<fs::path> sorted_images;
+    std::vector<int64_t> sorted_numbers;
+    for (size_t k : order) {
+      sorted_images.push_back(images[k]);
+      sorted_numbers.push_back((*numbers)[k]);
+    }
+    images = std::move(sorted_images);
+    *numbers = std::move(sorted_numbers);
+  }
   // Two images of one number (00090.png and 00090.jpg): keep the first.
   for (size_t k = images.size(); k-- > 1;)
     if ((*numbers)[k] == (*numbers)[k - 1]) {
@@ -475,7 +496,7 @@ Status LoadPosedRgbd(const fs::path& root, const OpenOptions& options, SourceSpe
   spec->invalid_raw = {0, 65535};
 
   std::vector<int64_t> numbers;
-  const std::vector<fs::path> images = PosedRgbdImages(cdir, &numbers);
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<fs::path> images, PosedRgbdImages(cdir, &numbers));
   for (size_t i = 0; i < images.size(); ++i) {
     const std::string stem = images[i].stem().string();
     spec->frames.push_back({FrameNumberStamp(numbers[i]), stem, images[i], {}, root / "depth" / (stem + ".png")});

@@ -27,11 +27,14 @@ const char* SeverityName(Severity s) {
 }
 
 Status OpenOptions::Check() const {
-  if (!(max_time_diff_s >= 0.0) || !std::isfinite(max_time_diff_s))
-    return InvalidArgument("max_time_diff_s must be a finite value >= 0, got " + std::to_string(max_time_diff_s));
-  if (!std::isfinite(time_offset_s)) return InvalidArgument("time_offset_s must be finite");
-  if (!(max_gt_gap_s >= 0.0) || !std::isfinite(max_gt_gap_s))
-    return InvalidArgument("max_gt_gap_s must be a finite value >= 0, got " + std::to_string(max_gt_gap_s));
+  // Tolerances and offsets are bounded so that a stamp (core's stamp range) plus or minus one of
+  // them stays within int64.
+  if (!(max_time_diff_s >= 0.0 && max_time_diff_s <= kMaxTimeToleranceS))
+    return InvalidArgument("max_time_diff_s must be in [0, 1e6] s, got " + std::to_string(max_time_diff_s));
+  if (!(std::fabs(time_offset_s) <= kMaxTimeToleranceS))
+    return InvalidArgument("time_offset_s must be in [-1e6, 1e6] s, got " + std::to_string(time_offset_s));
+  if (!(max_gt_gap_s >= 0.0 && max_gt_gap_s <= kMaxTimeToleranceS))
+    return InvalidArgument("max_gt_gap_s must be in [0, 1e6] s, got " + std::to_string(max_gt_gap_s));
   const auto layouts = SupportedLayouts();
   if (layout != "auto" && std::find(layouts.begin(), layouts.end(), layout) == layouts.end()) {
     std::string all;
@@ -45,6 +48,14 @@ namespace internal {
 namespace fs = std::filesystem;
 
 int64_t FrameNumberStamp(int64_t n) { return FrameIndexToNs(n, 30); }
+
+Expected<int64_t> ParseFrameNumber(const std::string& digits, const fs::path& file) {
+  int64_t n = 0;
+  if (!ParseInt64(digits, &n) || n < 0 || n > kMaxFrameNumber)
+    return InvalidArgument(file.string() + ": frame number " + digits + " is out of range (at most " +
+                           std::to_string(kMaxFrameNumber) + ", so that its stamp n / 30 s lies in the stamp range)");
+  return n;
+}
 
 std::string LowerCase(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -73,11 +84,11 @@ const char* FrameFileProblemCode(const Status& status) {
 }
 
 double MedianIntervalSeconds(const std::vector<int64_t>& stamps) {
-  // Differences in unsigned arithmetic: two valid stamps may be more than INT64_MAX apart (a stamp
-  // of -2^63 ns and one of 13 s), and the signed difference would overflow (fuzz_dataset_tum).
-  std::vector<uint64_t> d;
+  // Every reader keeps stamps in core's stamp range, so a difference of two fits int64 (a stamp of
+  // -2^63 ns once overflowed it here: fuzz_dataset_tum).
+  std::vector<int64_t> d;
   for (size_t i = 1; i < stamps.size(); ++i)
-    if (stamps[i] > stamps[i - 1]) d.push_back(static_cast<uint64_t>(stamps[i]) - static_cast<uint64_t>(stamps[i - 1]));
+    if (stamps[i] > stamps[i - 1]) d.push_back(stamps[i] - stamps[i - 1]);
   if (d.empty()) return 0.0;
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return static_cast<double>(d[d.size() / 2]) * 1e-9;
@@ -103,10 +114,16 @@ Expected<std::vector<StampedEntry>> ReadStampedList(const fs::path& path, size_t
     // where seconds belong: kept as nanoseconds, and reported.
     int64_t t_ns = 0;
     if (tok[0].find('.') == std::string::npos && tok[0].size() >= 12 && ParseInt64(tok[0], &t_ns)) {
+      auto ns = ParseNanosecondStamp(tok[0]);
+      if (!ns.ok()) return ParseError(path.string(), n, ns.status().message());
       ++ns_like;
     } else {
       auto stamp = ParseSecondsToNs(tok[0]);
-      if (!stamp.ok()) return ParseError(path.string(), n, "expected a stamp in seconds, found '" + tok[0] + "'");
+      if (!stamp.ok()) {
+        double v = 0;
+        if (ParseDouble(tok[0], &v)) return ParseError(path.string(), n, stamp.status().message());
+        return ParseError(path.string(), n, "expected a stamp in seconds, found '" + tok[0] + "'");
+      }
       t_ns = *stamp;
     }
     StampedEntry e;

@@ -75,6 +75,9 @@ Status LoadPosedRgbd(const std::filesystem::path& root, const OpenOptions& optio
 
 // Stamp of the frame numbered n in datasets without stamps: round(n * 1e9 / 30) ns (t = n/30 s).
 int64_t FrameNumberStamp(int64_t n);
+// The frame number written as `digits` in the name of `file` (frame-000123.color.png ->
+// 123); an error naming the file when it exceeds core's kMaxFrameNumber.
+Expected<int64_t> ParseFrameNumber(const std::string& digits, const std::filesystem::path& file);
 
 // One "<stamp> <path> ..." line of a TUM-style list.
 struct StampedEntry {

@@ -32,17 +32,10 @@ std::vector<ListItem> ToItems(const std::vector<StampedEntry>& e) {
   return v;
 }
 
-// a + b clamped to the int64 range (stamps may lie anywhere in it: -2^63 ns is a valid stamp).
-int64_t TumSaturatedAdd(int64_t a, int64_t b) {
-  int64_t r = 0;
-  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<int64_t>::max() : std::numeric_limits<int64_t>::min();
-  return r;
-}
-
 // Greedy association as TUM's associate.py: all (rgb, depth) pairs with |t_rgb - (t_depth +
 // offset)| <= max_diff, best first, each stamp used once. Returns pairs sorted by rgb stamp.
-// Sums are saturated (fuzz_dataset_tum: a stamp of -2^63 ns overflowed t - max_diff); a depth
-// stamp within the clamped window is within max_diff of the rgb stamp, so the difference fits.
+// No sum overflows: stamps are in core's stamp range and offset and max_diff within
+// OpenOptions::kMaxTimeToleranceS (fuzz_dataset_tum: a stamp of -2^63 ns once overflowed t - max_diff).
 std::vector<std::pair<size_t, size_t>> Associate(const std::vector<ListItem>& rgb, const std::vector<ListItem>& depth,
                                                  int64_t offset_ns, int64_t max_diff_ns) {
   struct Cand {
@@ -51,10 +44,10 @@ std::vector<std::pair<size_t, size_t>> Associate(const std::vector<ListItem>& rg
   };
   std::vector<Cand> cands;
   std::vector<int64_t> dt;
-  for (const auto& d : depth) dt.push_back(TumSaturatedAdd(d.t_ns, offset_ns));
+  for (const auto& d : depth) dt.push_back(d.t_ns + offset_ns);
   for (size_t i = 0; i < rgb.size(); ++i) {
-    auto lo = std::lower_bound(dt.begin(), dt.end(), TumSaturatedAdd(rgb[i].t_ns, -max_diff_ns));
-    const int64_t hi = TumSaturatedAdd(rgb[i].t_ns, max_diff_ns);
+    auto lo = std::lower_bound(dt.begin(), dt.end(), rgb[i].t_ns - max_diff_ns);
+    const int64_t hi = rgb[i].t_ns + max_diff_ns;
     for (auto it = lo; it != dt.end() && *it <= hi; ++it)
       cands.push_back({std::llabs(*it - rgb[i].t_ns), i, static_cast<size_t>(it - dt.begin())});
   }

@@ -35,8 +35,9 @@ Expected<ImuSamples> ReadImuCsv(const fs::path& path) {
                         "expected 7 comma-separated values (timestamp [ns], w_x, w_y, w_z, a_x, a_y, a_z), found " +
                             std::to_string(num_fields));
     ImuSample s;
-    if (!ParseInt64(f[0], &s.t_ns))
-      return ParseError(file, ln, "expected an integer timestamp in ns, found '" + f[0] + "'");
+    auto stamp = ParseNanosecondStamp(f[0]);
+    if (!stamp.ok()) return ParseError(file, ln, stamp.status().message());
+    s.t_ns = *stamp;
     double v[6];
     for (int k = 0; k < 6; ++k) {
       if (!ParseDouble(f[static_cast<size_t>(k + 1)], &v[k])) {

@@ -30,11 +30,11 @@ constexpr int64_t kDefaultFramePeriodNs = 33333333;  // "1/30 s": stamps follow 
 // Stamp of frame `index` (>= 0) for formats without stamps; an error naming `where` when the
 // stamp would not fit int64 nanoseconds (FrameIndexToNs multiplies the index by 1e9).
 Expected<int64_t> IndexStamp(int64_t index, const TrajectoryReadOptions& o, const std::string& where) {
-  const int64_t max_index = std::numeric_limits<int64_t>::max() /
-                            (o.frame_period_ns == kDefaultFramePeriodNs ? 1000000000LL : o.frame_period_ns);
+  const int64_t max_index = o.frame_period_ns == kDefaultFramePeriodNs ? kMaxFrameNumber
+                                                                      : kMaxAbsStampNs / o.frame_period_ns;
   if (index < 0 || index > max_index)
     return InvalidArgument(where + ": frame index " + std::to_string(index) +
-                           " is out of range (its stamp index * frame period must fit int64 nanoseconds)");
+                           " is out of range (its stamp index * frame period must lie in the stamp range)");
   if (o.frame_period_ns == kDefaultFramePeriodNs) return FrameIndexToNs(index, 30);
   return index * o.frame_period_ns;
 }
@@ -91,12 +91,13 @@ Status NumberError(const fs::path& path, long line, const std::string& token, co
   return ParseError(path.string(), line, what);
 }
 
-// A stamp field that ParseSecondsToNs rejected: not finite, out of int64 nanoseconds, or no number.
+// A stamp field that ParseSecondsToNs rejected: not finite, outside the stamp range, or no number.
 Status StampError(const fs::path& path, long line, const std::string& token, const std::string& expected) {
   double v;
-  if (ParseDouble(token, &v) && std::abs(v) >= 9223372036.0)
+  if (ParseDouble(token, &v) && std::abs(v) * 1e9 > static_cast<double>(kMaxAbsStampNs) * (1 - 1e-15))
     return ParseError(path.string(), line,
-                      "timestamp '" + token + "' is out of range (stamps are int64 nanoseconds: |t| < 9223372036 s)");
+                      "timestamp '" + token + "' is out of range (stamps lie within +-" +
+                          FormatNsAsSeconds(kMaxAbsStampNs) + " s of the epoch)");
   if (ParseDouble(token, &v, true) && !std::isfinite(v)) return NumberError(path, line, token, "timestamp");
   return ParseError(path.string(), line, "expected " + expected + ", found '" + token + "'");
 }
@@ -218,6 +219,8 @@ Expected<Trajectory> ReadEuroc(const fs::path& path, const std::string& text, co
                             std::to_string(d.num_fields));
     if (!stamp_ok)
       return ParseError(path.string(), d.line, "expected an integer timestamp in ns, found '" + d.tokens[0] + "'");
+    if (auto in_range = ParseNanosecondStamp(d.tokens[0]); !in_range.ok())
+      return ParseError(path.string(), d.line, in_range.status().message());
     double v[7];
     SEMSLAM_RETURN_IF_ERROR(ParseNumbers(path, d, 1, 7, kNames, v));
     // Extra columns (velocity, biases) must still be numbers.

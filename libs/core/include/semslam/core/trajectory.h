@@ -75,9 +75,23 @@ class Trajectory {
   std::vector<Rigid3d> poses_;
 };
 
+// The stamp range. Stamps are int64 nanoseconds with |t| <= kMaxAbsStampNs = 2^62 - 1 ns
+// (4611686018.427387903 s, 146 years either side of the epoch), so the difference of any two
+// stamps fits in int64 and stamp arithmetic cannot overflow. Every reader rejects a stamp outside
+// it (naming the file and line), and Trajectory::Append refuses one.
+inline constexpr int64_t kMaxAbsStampNs = (int64_t{1} << 62) - 1;
+inline bool IsStampInRange(int64_t t_ns) { return t_ns >= -kMaxAbsStampNs && t_ns <= kMaxAbsStampNs; }
+// The highest frame number of a dataset without stamps (4611686018: 4.9 years at 30 fps). Its
+// stamp FrameIndexToNs(N, fps) is in the stamp range for any fps >= 1, without overflow.
+inline constexpr int64_t kMaxFrameNumber = kMaxAbsStampNs / 1000000000LL;
+
 // Seconds <-> nanoseconds. ParseSecondsToNs reads decimal text exactly ("1305031102.175304"
-// -> 1305031102175304000) without a round trip through double; fails on malformed text.
+// -> 1305031102175304000) without a round trip through double; fails on malformed text and on
+// stamps outside the stamp range.
 Expected<int64_t> ParseSecondsToNs(std::string_view text);
+// A stamp written as integer nanoseconds (EuRoC's CSVs, imu.csv): decimal digits with an optional
+// sign, in the stamp range; fails otherwise.
+Expected<int64_t> ParseNanosecondStamp(std::string_view text);
 std::string FormatNsAsSeconds(int64_t t_ns, int decimals = 9);
 // Stamp of frame `index` for datasets without stamps (docs/conventions.md: frame N -> N / fps s),
 // rounded half up to whole nanoseconds in integer arithmetic: frame 3 at 30 fps -> 100000000 ns.

@@ -44,6 +44,10 @@ struct OpenOptions {
   // 0..size()-1 without them; skipped_frames() lists them.
   bool skip_bad_frames = false;
 
+  // The bound of the three times above (max_time_diff_s, |time_offset_s|, max_gt_gap_s): with
+  // stamps in core's stamp range, a stamp plus or minus one of them stays within int64.
+  static constexpr double kMaxTimeToleranceS = 1e6;
+
   Status Check() const;
 };
 
