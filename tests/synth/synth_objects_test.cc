@@ -153,6 +153,9 @@ TEST(SynthObjects, MovingObjectsMoveAndTheirTracksFollow) {
           EXPECT_LE((local.cwiseAbs() - 0.5 * box.size).maxCoeff(), 2e-3) << m->local.faces.size();
           ++pixels;
         }
+      // No moving object ever covers more than half of the view (the path rule), so the static
+      // scene stays in sight beside it.
+      EXPECT_LE(pixels, inst->width() * inst->height() / 2) << "instance " << id << " at " << name;
       if (pixels > 0) seen_centres[id].push_back(box.center);
     }
   }

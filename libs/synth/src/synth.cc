@@ -334,23 +334,77 @@ void MovingPathOnEdge(const Eigen::AlignedBox3d& free, int edge, double inset, d
   *to = along_x ? Eigen::Vector3d(b, fixed, 0) : Eigen::Vector3d(fixed, b, 0);
 }
 
-// Puts `m` on the edge path (of `edges`) whose closest approach to the camera, frame by frame
-// at the same time, is largest (so the camera does not walk into it); returns the edge.
+// The largest share of the camera's view `m` covers on its path, over the frames, and the number
+// of frames it covers at least 1 % of (rendered alone, unoccluded, on a copy of the camera at most
+// 64 pixels wide).
+struct MovingPathView {
+  double peak_share = 0;
+  int frames_in_view = 0;
+};
+
+MovingPathView ViewOfMovingPath(const SynthSetup& s, MovingObject* m) {
+  UpdateBounds(&m->local);
+  const Renderer renderer(m->local);
+  const int w = std::min(64, s.camera.width);
+  const double scale = static_cast<double>(w) / s.camera.width;
+  const int h = std::max(1, static_cast<int>(std::lround(s.camera.height * scale)));
+  const RenderCamera small(Camera::Pinhole(w, h, s.camera.fx * scale, s.camera.fy * scale,
+                                           (s.camera.cx + 0.5) * scale - 0.5, (s.camera.cy + 0.5) * scale - 0.5));
+  MovingPathView view;
+  for (const int64_t t : s.frame_stamps_ns) {
+    const Rigid3d object_from_cam = m->WorldFromObject(s.SequenceFraction(t)).Inverse() * s.WorldFromCam(t);
+    const RenderedFrame f = renderer.Render(small, object_from_cam);
+    int covered = 0;
+    for (int y = 0; y < f.depth.height(); ++y)
+      for (int x = 0; x < f.depth.width(); ++x) covered += f.depth.at(x, y) > 0;
+    const double share = static_cast<double>(covered) / (static_cast<double>(w) * h);
+    view.peak_share = std::max(view.peak_share, share);
+    view.frames_in_view += share >= 0.01;
+  }
+  return view;
+}
+
+// At most this share of the view is ever covered by a moving object, so the static scene stays
+// in sight beside it (as beside the people of TUM's walking sequences).
+constexpr double kMaxMovingViewShare = 0.5;
+
+// Puts `m` on a path along one of `edges` (its full length `length`, or half of it, centred):
+// of the paths that never cover more than kMaxMovingViewShare of the view, the one in view in the
+// most frames; when none stays below it, the one with the smallest peak share. Returns the edge.
 int PlaceMovingPath(const SynthSetup& s, const std::vector<int>& edges, double inset, double margin, double length,
                     MovingObject* m) {
-  int best_edge = edges.front();
-  double best = -1;
+  struct Candidate {
+    int edge;
+    double inset, margin, length;
+    bool reversed;
+    MovingPathView view;
+  };
+  std::vector<Candidate> candidates;
   for (const int e : edges) {
-    MovingPathOnEdge(s.scene.free_space, e, inset, margin, length, &m->from, &m->to);
-    double closest = 1e9;
-    for (const int64_t t : s.frame_stamps_ns) {
-      const Eigen::Vector3d c = s.WorldFromCam(t).translation, p = m->WorldFromObject(s.SequenceFraction(t)).translation;
-      closest = std::min(closest, (c - p).head<2>().norm());
-    }
-    if (closest > best) best = closest, best_edge = e;
+    const Eigen::Vector3d span = s.scene.free_space.sizes();
+    const double edge_length = e < 2 ? span.x() : span.y();
+    const double full = length > 0 ? length : edge_length - 2 * margin;
+    for (const double in : {inset, inset - 0.4, inset - 0.8})
+      for (const bool reversed : {false, true})
+        for (const double share : {1.0, 0.5}) {
+          Candidate c{e, in, margin, length > 0 ? share * length : 0, reversed, {}};
+          if (length <= 0 && share < 1) c.margin = 0.5 * (edge_length - share * full);
+          MovingPathOnEdge(s.scene.free_space, c.edge, c.inset, c.margin, c.length, &m->from, &m->to);
+          if (reversed) std::swap(m->from, m->to);
+          c.view = ViewOfMovingPath(s, m);
+          candidates.push_back(c);
+        }
   }
-  MovingPathOnEdge(s.scene.free_space, best_edge, inset, margin, length, &m->from, &m->to);
-  return best_edge;
+  const auto better = [](const Candidate& a, const Candidate& b) {
+    const bool a_ok = a.view.peak_share <= kMaxMovingViewShare, b_ok = b.view.peak_share <= kMaxMovingViewShare;
+    if (a_ok != b_ok) return a_ok;
+    if (!a_ok) return a.view.peak_share < b.view.peak_share;
+    return a.view.frames_in_view > b.view.frames_in_view;
+  };
+  const Candidate best = *std::min_element(candidates.begin(), candidates.end(), better);
+  MovingPathOnEdge(s.scene.free_space, best.edge, best.inset, best.margin, best.length, &m->from, &m->to);
+  if (best.reversed) std::swap(m->from, m->to);
+  return best.edge;
 }
 
 // The moving objects of SynthOptions::dynamic_objects, added to the scene as objects without
