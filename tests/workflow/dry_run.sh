@@ -69,12 +69,14 @@ for f in freiburg1_xyz-groundtruth.txt freiburg1_xyz-rgbdslam.txt fr2_desk_groun
 done
 smk --configfile "$src/workflow/config/semantic_octomap.yaml" --config "bin=$bin" "out=$scratch/oct" \
   "shared_root=$scratch/shared" >"$scratch/oct.log" 2>&1 || { cat "$scratch/oct.log"; exit 1; }
-# 10 generated sequences x 2 vio_run methods; 2 imported estimates on their GT files; one octree benchmark.
-check generate 10 "$scratch/oct.log"; check run_tool 20 "$scratch/oct.log"; check import_trajectory 2 "$scratch/oct.log"
-check evaluate 22 "$scratch/oct.log"; check octree_bench 1 "$scratch/oct.log"
+# 10 static + 10 dynamic generated sequences x 3 vio_run methods (the third reads map_objects'
+# dynamic masks: one map_objects run per sequence, never on the GT-only files); 2 imported
+# estimates on their GT files; one octree benchmark.
+check generate 20 "$scratch/oct.log"; check run_tool 60 "$scratch/oct.log"; check import_trajectory 2 "$scratch/oct.log"
+check evaluate 62 "$scratch/oct.log"; check map_objects 20 "$scratch/oct.log"; check octree_bench 1 "$scratch/oct.log"
 smk --configfile "$src/workflow/config/semantic_octomap.yaml" --config "bin=$bin" "out=$scratch/oct2" \
   "shared_root=$scratch/no_shared" >"$scratch/oct2.log" 2>&1 || { cat "$scratch/oct2.log"; exit 1; }
-check run_tool 20 "$scratch/oct2.log"; check evaluate 20 "$scratch/oct2.log"
+check run_tool 60 "$scratch/oct2.log"; check evaluate 60 "$scratch/oct2.log"
 if grep -q "^import_trajectory" "$scratch/oct2.log"; then echo "FAIL: imports listed without their files"; exit 1; fi
 smk --configfile "$src/workflow/config/object_mot.yaml" --config "bin=$bin" "out=$scratch/obj" >"$scratch/obj.log" 2>&1 ||
   { cat "$scratch/obj.log"; exit 1; }

@@ -13,6 +13,6 @@ table2_ate_cm:
   - {sequence: Fre3_walking_xyz_val (dynamic), ours_002: 3.8746, ORB-SLAM2: 30.0308, RGBD-SLAMv2: 145.3703}
 octomap_figures: "30 consecutive TUM frames at five resolutions, 5 runs: empty-voxel computation about 2x faster than OctoMap (Fig. 17), voxel insertion about 4x faster with 8 threads (Fig. 18); map building 66.5 % faster than RGB-D SLAM (abstract)"
 differences:
-  - "data: the generator's indoor sequences (static scenes; moving objects are not in the generator yet, so 002's dynamic rows have no analogue here) and, for the imported rows, TUM ground truth with published estimates from ../shared/data/trajectories (evo's test data)"
-  - "methods: vio_run (RGB-D odometry) with and without its dynamic-class mask (vio_run --labels: the generator's person pixels), against 002's ORB-SLAM2-based system"
+  - "data: the generator's indoor sequences, static (handheld_*) and with a walking person and a pushed chair (dynamic_handheld_*, dataset synth --dynamic_objects 2: 002's dynamic rows; the moving objects never cover more than half of the view, so the static scene stays in sight, docs/synth.md) and, for the imported rows, TUM ground truth with published estimates from ../shared/data/trajectories (evo's test data)"
+  - "methods: vio_run (RGB-D odometry) without a mask (VO), with the person-class mask of the generator's labels (VO+dynamic_mask: it also masks the scene's static people), and with map_objects' dynamic-object masks (VO+object_dynamic_mask: 002's dynamic filtering, from the object map's moving objects), against 002's ORB-SLAM2-based system"
   - "octree timing: bench_octree on this machine (2 cores) against liboctomap 1.9.7's insertPointCloud, same scans, same run; 002 timed its own OctoMap variant on its CPU"

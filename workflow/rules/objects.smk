@@ -8,7 +8,10 @@ OBJECTS = config.get("objects") or {}
 
 
 def objects_sequences():
-    return OBJECTS.get("sequences", list(SEQUENCES)) if OBJECTS else []
+    """The config's objects sequences, else every sequence that is a dataset (not a ground-truth file)."""
+    if not OBJECTS:
+        return []
+    return OBJECTS.get("sequences", [s for s in SEQUENCES if not SEQUENCES[s].get("gt_only", False)])
 
 
 def objects_evals():
