@@ -85,7 +85,7 @@ void ExpectEveryLeafRoundTrips(const T& base, const std::vector<std::string>& sk
     T y = base;
     try {
       changed.get_to(y);
-    } catch (const OptionsJsonError& e) {
+    } catch (const std::invalid_argument& e) {  // OptionsJsonError, or libs/synth codec's own
       EXPECT_TRUE(j[leaf].is_string()) << path << ": " << e.what();
       continue;
     }
@@ -162,12 +162,12 @@ void ExpectUnknownName(json j, const json::json_pointer& at, const std::string& 
   try {
     j.get_to(y);
     ADD_FAILURE() << at.to_string() << ": no error for an unknown name";
-  } catch (const OptionsJsonError& e) {
+  } catch (const std::invalid_argument& e) {  // OptionsJsonError, or libs/synth codec's own
     EXPECT_NE(std::string(e.what()).find("no_such_name"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(accepted), std::string::npos) << e.what();
   }
   j[at] = 3;  // a number instead of a name
-  EXPECT_THROW(j.get_to(y), OptionsJsonError) << at.to_string();
+  EXPECT_THROW(j.get_to(y), std::invalid_argument) << at.to_string();
 }
 
 json::json_pointer Ptr(const std::string& s) { return json::json_pointer(s); }

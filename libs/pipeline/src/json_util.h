@@ -20,9 +20,9 @@
 
 namespace semslam::pipeline {
 
-class OptionsJsonError : public std::runtime_error {
+class OptionsJsonError : public std::invalid_argument {
  public:
-  using std::runtime_error::runtime_error;
+  using std::invalid_argument::invalid_argument;
 };
 
 // Unwraps an Expected from a Parse function inside a from_json (throws OptionsJsonError).

@@ -6,11 +6,13 @@
 // a key named like the C++ member (nested Options structs as nested objects, enums by name);
 // callbacks (progress, loaders) and run-time data structures are skipped, as each definition
 // says. Two layouts are kept for compatibility instead: vio::VioRunOptions (the sections of
-// configs/vio/default.yaml) and synth::SynthOptions (the keys SynthOptionsJson
-// writes into semslam_synth.json). from_json needs every key to_json writes (the --config loader
-// merges a file onto the JSON of the current options first); it throws nlohmann::json::exception
-// for a missing key or a value of the wrong JSON type and pipeline::OptionsJsonError for a value
-// the library rejects (an unknown enum name: the message names the accepted ones).
+// configs/vio/default.yaml) and synth::SynthOptions (libs/synth's own codec,
+// synth/synth_options_json.h: semslam_synth.json's "options" plus out_dir). from_json needs
+// every key to_json writes (the --config loader merges a file onto the JSON of the current
+// options first); it throws nlohmann::json::exception
+// for a missing key or a value of the wrong JSON type and std::invalid_argument for a value the
+// library rejects (pipeline::OptionsJsonError, or libs/synth's codec's own: an unknown enum name,
+// the message naming the accepted ones).
 //
 // Summaries: to_json only, with the keys run.json "results" (or the library's own *ToJson) show
 // today; each definition lists the members run.json carries elsewhere (inputs, timings).
@@ -50,6 +52,7 @@
 #include "semslam/synth/indoor_scene.h"
 #include "semslam/synth/sensor_noise.h"
 #include "semslam/synth/synth.h"
+#include "semslam/synth/synth_options_json.h"
 #include "semslam/synth/terrain_scene.h"
 #include "semslam/vio/feature_depth.h"
 #include "semslam/vio/feature_tracker.h"
@@ -203,12 +206,7 @@ namespace semslam::synth {
 
 SEMSLAM_JSON_ENUM(SceneKind, SceneKindName, ParseSceneKind)
 
-SEMSLAM_JSON_DECLARE(ImuSynthOptions);  // densities flattened into the object (SynthOptionsJson layout)
-SEMSLAM_JSON_DECLARE(DepthNoiseOptions);
-SEMSLAM_JSON_DECLARE(ColorNoiseOptions);
-SEMSLAM_JSON_DECLARE(IndoorSceneOptions);
-SEMSLAM_JSON_DECLARE(TerrainSceneOptions);
-SEMSLAM_JSON_DECLARE(SynthOptions);  // the SynthOptionsJson layout (see the definition)
+// SynthOptions: libs/synth's own codec (semslam/synth/synth_options_json.h, included above).
 void to_json(nlohmann::json& j, const SynthSummary& s);
 
 }  // namespace semslam::synth

@@ -28,6 +28,7 @@
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
 #include "semslam/synth/renderer.h"
+#include "semslam/synth/synth_options_json.h"
 #include "synth_objects.h"
 
 namespace semslam::synth {
@@ -51,53 +52,12 @@ json BoxJson(const Eigen::AlignedBox3d& b) {
   return json{{"min", {b.min().x(), b.min().y(), b.min().z()}}, {"max", {b.max().x(), b.max().y(), b.max().z()}}};
 }
 
+// semslam_synth.json's "options": the options' one JSON layout (synth_options_json.h) without
+// out_dir, and without the origin unless the output is geo-referenced.
 json OptionsJson(const SynthOptions& o) {
-  json j;
-  j["scene"] = SceneKindName(o.scene);
-  j["trajectory"] = o.trajectory;
-  j["frames"] = o.frames;
-  j["seed"] = o.seed;
-  j["width"] = o.width;
-  j["height"] = o.height;
-  j["fx"] = o.fx, j["fy"] = o.fy, j["cx"] = o.cx, j["cy"] = o.cy;
-  j["distortion_model"] = o.distortion_model;
-  j["distortion"] = o.distortion;
-  j["camera_rate_hz"] = o.camera_rate_hz;
-  j["depth_units_per_metre"] = o.depth_units_per_metre;
-  j["speed_scale"] = o.speed_scale;
-  j["altitude_m"] = o.altitude_m;
-  j["oblique_deg"] = o.oblique_deg;
-  j["imu"] = {{"rate_hz", o.imu.rate_hz},
-              {"noise", o.imu.noise},
-              {"gyro_noise_density", o.imu.densities.gyro_noise_density},
-              {"gyro_random_walk", o.imu.densities.gyro_random_walk},
-              {"accel_noise_density", o.imu.densities.accel_noise_density},
-              {"accel_random_walk", o.imu.densities.accel_random_walk},
-              {"initial_gyro_bias_sigma", o.imu.initial_gyro_bias_sigma},
-              {"initial_accel_bias_sigma", o.imu.initial_accel_bias_sigma},
-              {"gravity_m_s2", o.imu.gravity_m_s2}};
-  const auto& d = o.depth_noise;
-  j["depth_noise"] = {{"enabled", d.enabled},           {"axial_a_m", d.axial_a_m},
-                      {"axial_b_per_m", d.axial_b_per_m}, {"axial_z0_m", d.axial_z0_m},
-                      {"axial_angle_c", d.axial_angle_c}, {"lateral_sigma_px", d.lateral_sigma_px},
-                      {"baseline_m", d.baseline_m},       {"disparity_subpixel", d.disparity_subpixel},
-                      {"max_incidence_deg", d.max_incidence_deg}, {"edge_jump_m", d.edge_jump_m},
-                      {"edge_dropout_prob", d.edge_dropout_prob}, {"random_dropout_prob", d.random_dropout_prob},
-                      {"min_range_m", d.min_range_m},     {"max_range_m", d.max_range_m}};
-  j["color_noise"] = {{"enabled", o.color_noise.enabled}, {"sigma", o.color_noise.sigma}};
-  j["motion_blur"] = {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}};
-  j["dark"] = {{"start_s", o.dark_start_s}, {"duration_s", o.dark_duration_s}, {"brightness", o.dark_brightness}};
-  j["dynamic_objects"] = o.dynamic_objects;
-  j["indoor"] = {{"min_room_size_m", o.indoor.min_room_size_m}, {"max_room_size_m", o.indoor.max_room_size_m},
-                 {"min_height_m", o.indoor.min_height_m},       {"max_height_m", o.indoor.max_height_m},
-                 {"furniture_ring_m", o.indoor.furniture_ring_m}, {"windows", o.indoor.windows},
-                 {"extra_objects", o.indoor.extra_objects},     {"texture_scale_m", o.indoor.texture_scale_m}};
-  j["terrain"] = {{"size_m", o.terrain.size_m},           {"cell_m", o.terrain.cell_m},
-                  {"hill_height_m", o.terrain.hill_height_m}, {"buildings", o.terrain.buildings},
-                  {"trees", o.terrain.trees},             {"texture_scale_m", o.terrain.texture_scale_m}};
-  j["geo_reference"] = o.geo_reference;
-  if (o.geo_reference)
-    j["origin"] = {{"lat_deg", o.origin_lat_deg}, {"lon_deg", o.origin_lon_deg}, {"alt_m", o.origin_alt_m}};
+  json j = o;
+  j.erase("out_dir");
+  if (!o.geo_reference) j.erase("origin");
   return j;
 }
 
