@@ -7,8 +7,13 @@
 //      mean error, density) over three flying heights and three relief levels scaled to the
 //      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
 //      global range side by side, printed beside 004's own numbers.
+//   3. With --aloe DIR (instead of 1 and 2): two-view PatchMatch on the Middlebury Aloe pair against
+//      StereoSGBM in the same run, bad-pixel rates against its disparity truth (bench_mvs_aloe.cc).
 // Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N]
 //                  [--no_single_thread] [--table] [--table_width W]
+//        bench_mvs --aloe ../shared/data/middlebury_aloe [--reps N]
+//        bench_mvs --posed DATASET [--min_depth_m A] [--max_depth_m B] [--first_frame N] [--stride N]
+//                  [--max_frames N]   (mvs_depth's defaults; depth within 1/5/10 %, bench_mvs_posed.cc)
 // (--levels / --fine_iterations: PatchMatchOptions::pyramid_levels / fine_iterations; default theirs.)
 #include <algorithm>
 #include <cmath>
@@ -23,6 +28,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "bench_mvs_aloe.h"
+#include "bench_mvs_posed.h"
 #include "semslam/core/timer.h"
 #include "semslam/eval/depth_metrics.h"
 #include "semslam/mvs/consistency.h"
@@ -40,6 +47,8 @@ struct BenchArgs {
   int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
   int levels = -1, fine_iterations = -1;  // -1: PatchMatchOptions' defaults
   bool table = false, single_thread = true;
+  std::string aloe_dir;
+  bench::PosedBenchArgs posed;
 };
 
 struct BenchScene {
@@ -254,11 +263,27 @@ int main(int argc, char** argv) {
     else if (k == "--levels") a.levels = next();
     else if (k == "--fine_iterations") a.fine_iterations = next();
     else if (k == "--no_single_thread") a.single_thread = false;
+    else if (k == "--aloe" && i + 1 < argc) a.aloe_dir = argv[++i];
+    else if (k == "--posed" && i + 1 < argc) a.posed.dataset = argv[++i];
+    else if (k == "--min_depth_m" && i + 1 < argc) a.posed.min_depth_m = std::atof(argv[++i]);
+    else if (k == "--max_depth_m" && i + 1 < argc) a.posed.max_depth_m = std::atof(argv[++i]);
+    else if (k == "--first_frame") a.posed.first_frame = static_cast<size_t>(std::max(0, next()));
+    else if (k == "--stride") a.posed.stride = static_cast<size_t>(std::max(1, next()));
+    else if (k == "--max_frames") a.posed.max_frames = static_cast<size_t>(std::max(0, next()));
     else {
       std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
       return 2;
     }
   }
+  if (!a.aloe_dir.empty()) return bench::RunAloeSection(a.aloe_dir, a.reps);
+#ifdef BENCH_MVS_HAS_POSED
+  if (!a.posed.dataset.empty()) return bench::RunPosedSection(a.posed);
+#else
+  if (!a.posed.dataset.empty()) {
+    std::fprintf(stderr, "bench_mvs: --posed needs semslam::mvs_pipeline (datasets + io), not built here\n");
+    return 2;
+  }
+#endif
   SpeedSection(a);
   if (a.table) TableSection(a);
   return 0;

@@ -61,5 +61,49 @@ TEST(DepthMetrics, RejectsSizeMismatch) {
   EXPECT_EQ(ComputeDepthMetrics(DepthImage(2, 2), DepthImage(3, 2)).status().code(), StatusCode::kInvalidArgument);
 }
 
+// Truth disparity 20 px except one unknown pixel; estimates by hand:
+//   (0,0) 20.5 err 0.5 (good at 1 and 2 px)   (1,0) 21.5 err 1.5 (bad at 1, good at 2)
+//   (2,0) 17.0 err 3.0 (bad at both)          (0,1) 0 no estimate (bad in bad_rate_all only)
+//   (1,1) 20.0 exact                          (2,1) truth 0: not counted
+TEST(DisparityMetrics, BadPixelRatesMatchHandComputedValues) {
+  Image<float> gt(3, 2, 1, 20.0f), est(3, 2, 1, 0.0f);
+  gt.at(2, 1) = 0.0f;
+  est.at(0, 0) = 20.5f;
+  est.at(1, 0) = 21.5f;
+  est.at(2, 0) = 17.0f;
+  est.at(1, 1) = 20.0f;
+  est.at(2, 1) = 3.0f;
+  auto m = ComputeDisparityMetrics(est, gt);
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->gt_pixels, 5u);
+  EXPECT_EQ(m->evaluated_pixels, 4u);
+  ASSERT_EQ(m->bad.size(), 2u);
+  EXPECT_EQ(m->bad[0], 2u);
+  EXPECT_EQ(m->bad[1], 1u);
+  EXPECT_DOUBLE_EQ(m->bad_rate(0), 0.5);
+  EXPECT_DOUBLE_EQ(m->bad_rate(1), 0.25);
+  EXPECT_DOUBLE_EQ(m->bad_rate_all(0), 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(m->bad_rate_all(1), 2.0 / 5.0);
+  EXPECT_DOUBLE_EQ(m->bad_rate(2), 0.0);
+  EXPECT_DOUBLE_EQ(m->density(), 0.8);
+  EXPECT_DOUBLE_EQ(m->mean_abs_px(), (0.5 + 1.5 + 3.0) / 4.0);
+  EXPECT_DOUBLE_EQ(m->rmse_px(), std::sqrt((0.25 + 2.25 + 9.0) / 4.0));
+
+  DisparityMetricsOptions half;
+  half.bad_thresholds_px = {0.5};
+  EXPECT_EQ(ComputeDisparityMetrics(est, gt, half)->bad[0], 2u);  // 0.5 is not > 0.5
+}
+
+TEST(DisparityMetrics, RejectsSizeMismatchAndBadThresholds) {
+  EXPECT_EQ(ComputeDisparityMetrics(Image<float>(2, 2, 1), Image<float>(3, 2, 1)).status().code(),
+            StatusCode::kInvalidArgument);
+  DisparityMetricsOptions o;
+  o.bad_thresholds_px = {1.0, -1.0};
+  EXPECT_EQ(ComputeDisparityMetrics(Image<float>(2, 2, 1), Image<float>(2, 2, 1), o).status().code(),
+            StatusCode::kInvalidArgument);
+  o.bad_thresholds_px = {std::nan("")};
+  EXPECT_FALSE(o.Check().ok());
+}
+
 }  // namespace
 }  // namespace semslam::eval

@@ -72,4 +72,48 @@ io::ResultTable DepthMetricsTable(const std::vector<std::string>& names, const s
   return t;
 }
 
+Status DisparityMetricsOptions::Check() const {
+  for (const double t : bad_thresholds_px)
+    if (!std::isfinite(t) || t < 0)
+      return InvalidArgument("disparity metrics: bad_thresholds_px must be finite and >= 0, got " +
+                             std::to_string(t));
+  return Status::Ok();
+}
+
+double DisparityMetrics::bad_rate(size_t i) const {
+  return i < bad.size() ? DepthMetricRatio(static_cast<double>(bad[i]), evaluated_pixels) : 0.0;
+}
+double DisparityMetrics::bad_rate_all(size_t i) const {
+  return i < bad.size() ? DepthMetricRatio(static_cast<double>(bad[i] + gt_pixels - evaluated_pixels), gt_pixels)
+                        : 0.0;
+}
+double DisparityMetrics::density() const { return DepthMetricRatio(static_cast<double>(evaluated_pixels), gt_pixels); }
+double DisparityMetrics::mean_abs_px() const { return DepthMetricRatio(sum_abs_px, evaluated_pixels); }
+double DisparityMetrics::rmse_px() const { return std::sqrt(DepthMetricRatio(sum_sq_px2, evaluated_pixels)); }
+
+Expected<DisparityMetrics> ComputeDisparityMetrics(const Image<float>& estimate, const Image<float>& truth,
+                                                   const DisparityMetricsOptions& o) {
+  SEMSLAM_RETURN_IF_ERROR(o.Check());
+  if (estimate.width() != truth.width() || estimate.height() != truth.height() || estimate.channels() != 1 ||
+      truth.channels() != 1)
+    return InvalidArgument("disparity metrics: estimate " + std::to_string(estimate.width()) + "x" +
+                           std::to_string(estimate.height()) + " and truth " + std::to_string(truth.width()) + "x" +
+                           std::to_string(truth.height()) + " must be single-channel images of one size");
+  DisparityMetrics m;
+  m.thresholds_px = o.bad_thresholds_px;
+  m.bad.assign(m.thresholds_px.size(), 0);
+  for (size_t i = 0; i < truth.num_pixels(); ++i) {
+    const double g = truth.data()[i], e = estimate.data()[i];
+    if (!(g > 0) || !std::isfinite(g)) continue;
+    ++m.gt_pixels;
+    if (!(e > 0) || !std::isfinite(e)) continue;
+    ++m.evaluated_pixels;
+    const double err = std::abs(e - g);
+    for (size_t t = 0; t < m.thresholds_px.size(); ++t) m.bad[t] += err > m.thresholds_px[t] ? 1 : 0;
+    m.sum_abs_px += err;
+    m.sum_sq_px2 += err * err;
+  }
+  return m;
+}
+
 }  // namespace semslam::eval

@@ -9,6 +9,13 @@
 //   density            evaluated pixels / pixels with truth            (004's density rate)
 //   abs_rel            mean |e - g| / g
 //   delta_1_25         fraction with max(e / g, g / e) < 1.25
+// Two-view stereo (disparity in pixels, 0 = invalid; Middlebury's bad-pixel rates):
+//   gt pixels          truth > 0 and finite; evaluated: the estimate is > 0 and finite there too
+//   bad(t)             evaluated pixels with |e - g| > t px (one count per threshold)
+//   bad_rate(i)        bad / evaluated pixels (the accuracy of what the method returned)
+//   bad_rate_all(i)    (bad + gt pixels without an estimate) / gt pixels (a missing estimate
+//                      counts as bad, as Middlebury scores sparse results)
+//   density, mean_abs_px, rmse_px over the evaluated pixels
 #pragma once
 
 #include <cstddef>
@@ -53,5 +60,29 @@ DepthMetrics PoolDepthMetrics(const std::vector<DepthMetrics>& per_image);
 // Table: image, within_1pct_%, outlier_%, rmse_m, mean_abs_m, density_%, abs_rel, delta_1.25_%,
 // evaluated_pixels; one row per image and a last row "all" with the pooled metrics.
 io::ResultTable DepthMetricsTable(const std::vector<std::string>& names, const std::vector<DepthMetrics>& per_image);
+
+struct DisparityMetricsOptions {
+  std::vector<double> bad_thresholds_px = {1.0, 2.0};  // each finite and >= 0
+  Status Check() const;
+};
+
+struct DisparityMetrics {
+  std::vector<double> thresholds_px;  // the options' thresholds, in order
+  std::vector<size_t> bad;            // per threshold
+  size_t gt_pixels = 0;
+  size_t evaluated_pixels = 0;
+  double sum_abs_px = 0, sum_sq_px2 = 0;
+
+  double bad_rate(size_t i) const;      // 0 for an index past the thresholds or no evaluated pixel
+  double bad_rate_all(size_t i) const;  // 0 for an index past the thresholds or no gt pixel
+  double density() const;
+  double mean_abs_px() const;
+  double rmse_px() const;
+};
+
+// Fails (kInvalidArgument) when the images differ in size or are not single-channel, or a
+// threshold is negative or not finite.
+Expected<DisparityMetrics> ComputeDisparityMetrics(const Image<float>& estimate, const Image<float>& truth,
+                                                   const DisparityMetricsOptions& options = {});
 
 }  // namespace semslam::eval

@@ -1,0 +1,104 @@
+// bench_mvs --posed DATASET [--min_depth_m A --max_depth_m B] [--first_frame N --stride N --max_frames N]
+//   mvs::RunMvsDepth with its defaults (mvs_depth --dataset DATASET --no_fuse --no_colmap_layout
+//   and the same range and frame selection) into a scratch folder, then every keyframe's written
+//   depth (after the cost limit and the geometric-consistency filter) against the dataset's depth
+//   of that frame: within 1 %, 5 %, 10 %, density, AbsRel, per keyframe and pooled. A dataset whose
+//   depth is not registered to colour (7-Scenes) is scored as is, pixel for pixel (stated in the
+//   output). No peer runs here: a two-view rectified matcher does not apply to these posed views.
+#include "bench_mvs_posed.h"
+
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "semslam/core/timer.h"
+#include "semslam/datasets/frame_source.h"
+#include "semslam/eval/depth_metrics.h"
+#include "semslam/io/image_io.h"
+#include "semslam/mvs/mvs_depth.h"
+
+namespace semslam::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PosedScores {
+  eval::DepthMetrics at1, at5, at10;
+};
+
+Expected<PosedScores> ScorePosedKeyframe(const fs::path& pfm, const DepthImage& truth) {
+  SEMSLAM_ASSIGN_OR_RETURN(const Image<float> est, io::ReadFloatPfm(pfm));
+  PosedScores s;
+  eval::DepthMetricsOptions o;
+  SEMSLAM_ASSIGN_OR_RETURN(s.at1, eval::ComputeDepthMetrics(est, truth, o));
+  o.within_ratio = 0.05;
+  SEMSLAM_ASSIGN_OR_RETURN(s.at5, eval::ComputeDepthMetrics(est, truth, o));
+  o.within_ratio = 0.10;
+  SEMSLAM_ASSIGN_OR_RETURN(s.at10, eval::ComputeDepthMetrics(est, truth, o));
+  return s;
+}
+
+void PosedRow(const std::string& name, const PosedScores& s) {
+  std::printf("| %-24s | %6.2f | %6.2f | %6.2f | %6.2f | %6.4f | %9zu |\n", name.c_str(), 100 * s.at1.within_fraction(),
+              100 * s.at5.within_fraction(), 100 * s.at10.within_fraction(), 100 * s.at1.density(),
+              s.at1.abs_rel(), s.at1.evaluated_pixels);
+}
+
+Status RunPosed(const PosedBenchArgs& a, const fs::path& out) {
+  mvs::MvsDepthOptions o;
+  o.dataset = a.dataset;
+  o.out_dir = out;
+  if (a.min_depth_m > 0) o.min_depth_m = a.min_depth_m;
+  if (a.max_depth_m > 0) o.max_depth_m = a.max_depth_m;
+  o.first_frame = a.first_frame;
+  o.stride = a.stride;
+  o.max_frames = a.max_frames;
+  o.fuse = false;
+  o.colmap_layout = false;
+  const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+  Stopwatch sw;
+  SEMSLAM_ASSIGN_OR_RETURN(const mvs::MvsDepthSummary sum, mvs::RunMvsDepth(o));
+  const double wall = sw.ElapsedSeconds(), cpu = static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0;
+  SEMSLAM_ASSIGN_OR_RETURN(const auto src, datasets::OpenDataset(a.dataset));
+  std::printf("## %s (layout %s, %s): %zu posed frames, %zu keyframes, range %.2f-%.2f m, %.1f s wall, %.1f s CPU\n\n",
+              a.dataset.c_str(), src->layout().c_str(),
+              src->depth_registered_to_color() ? "depth registered to colour"
+                                               : "depth NOT registered to colour: scored pixel for pixel as is",
+              sum.frames_posed, sum.keyframes.size(), o.min_depth_m, o.max_depth_m, wall, cpu);
+  for (const std::string& w : sum.warnings) std::printf("warning: %s\n", w.c_str());
+  std::printf("| keyframe | within 1 %% | within 5 %% | within 10 %% | density %% | AbsRel | pixels |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  datasets::ReadOptions ro;
+  ro.color = false;
+  ro.imu = false;
+  std::vector<eval::DepthMetrics> p1, p5, p10;
+  for (const mvs::MvsKeyframeSummary& k : sum.keyframes) {
+    SEMSLAM_ASSIGN_OR_RETURN(const RgbdFrame f, src->Read(k.index, ro));
+    SEMSLAM_ASSIGN_OR_RETURN(const PosedScores s, ScorePosedKeyframe(out / "depth" / (k.frame + ".pfm"), f.depth));
+    PosedRow(k.frame + " (" + std::to_string(k.sources.size()) + " src)", s);
+    p1.push_back(s.at1), p5.push_back(s.at5), p10.push_back(s.at10);
+  }
+  PosedRow("all", {eval::PoolDepthMetrics(p1), eval::PoolDepthMetrics(p5), eval::PoolDepthMetrics(p10)});
+  std::printf("\n");
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunPosedSection(const PosedBenchArgs& a) {
+  const fs::path out = fs::temp_directory_path() / ("bench_mvs_posed_" + std::to_string(::getpid()));
+  const Status st = RunPosed(a, out);
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  if (!st.ok()) {
+    std::fprintf(stderr, "bench_mvs: %s\n", st.message().c_str());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace semslam::bench
