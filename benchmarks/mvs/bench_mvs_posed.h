@@ -12,6 +12,7 @@ struct PosedBenchArgs {
   std::string dataset;
   double min_depth_m = 0, max_depth_m = 0;  // 0: MvsDepthOptions' defaults
   size_t first_frame = 0, stride = 1, max_frames = 0;
+  double min_baseline_ratio = 0, min_angle_deg = 0;  // > 0: mvs_depth's views.* of the same name
 };
 
 // Prints the table; 0 on success, 2 when the run fails (message on stderr).

@@ -7,6 +7,7 @@ semslam_add_library(datasets
     src/load_spec.cc
     src/tum_source.cc
     src/indexed_sources.cc
+    src/calibrated_views.cc
     src/euroc_source.cc
     src/open_dataset.cc
     src/dataset_ops.cc
@@ -16,5 +17,6 @@ semslam_add_library(datasets
 # Two unity batches (SEMSLAM_UNITY): the dataset readers, and opening / checking / selecting frames.
 # Only the second reaches io_image's OpenCV (spec_source.cc checks depth PNGs), and eval_ate, which
 # reads ground truth through the readers, must not link OpenCV (CTest eval_ate_links_no_opencv).
-semslam_unity_group(semslam_datasets readers spec_common load_spec tum_source indexed_sources euroc_source)
+semslam_unity_group(semslam_datasets readers spec_common load_spec tum_source indexed_sources euroc_source
+                    calibrated_views)
 semslam_unity_group(semslam_datasets frames spec_source open_dataset dataset_ops frame_selection)

@@ -2,7 +2,7 @@ if(NOT TARGET semslam_datasets)
   return()
 endif()
 semslam_add_test(datasets_test
-  SOURCES tum_fixture_test.cc corrupt_frames_test.cc
+  SOURCES tum_fixture_test.cc corrupt_frames_test.cc calibrated_views_test.cc
   DEPS semslam::datasets opencv_core opencv_imgcodecs)
 
 semslam_add_test(datasets_realdata_test

@@ -10,6 +10,13 @@ if(TARGET semslam::mvs AND TARGET semslam::synth)
     list(APPEND mvs_test_deps semslam::mvs_pipeline semslam::io_image nlohmann_json::nlohmann_json)
   endif()
   semslam_add_test(mvs_test SOURCES ${mvs_test_sources} DEPS ${mvs_test_deps})
+  # Two-view PatchMatch on the shared Middlebury Aloe pair beside StereoSGBM (skips without the data).
+  if(TARGET semslam_eval_depth AND TARGET semslam::io_image)
+    semslam_add_test(mvs_aloe_realdata_test
+      SOURCES aloe_realdata_test.cc
+      DEPS semslam::mvs semslam_eval_depth semslam::io_image opencv_core opencv_calib3d
+      LABELS realdata)
+  endif()
   foreach(tool mvs_depth dataset eval_completeness)
     if(TARGET ${tool})
       add_dependencies(mvs_test ${tool})

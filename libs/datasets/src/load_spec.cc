@@ -9,7 +9,8 @@ namespace semslam::datasets {
 namespace fs = std::filesystem;
 
 std::vector<std::string> SupportedLayouts() {
-  return {"tum", "icl_nuim", "7scenes", "3dmatch", "replica", "redwood", "euroc", "eth3d", "synth", "posed_rgbd"};
+  return {"tum", "icl_nuim", "7scenes", "3dmatch", "replica", "redwood", "euroc", "eth3d", "synth", "posed_rgbd",
+          "middlebury_mview", "strecha"};
 }
 
 namespace {
@@ -83,13 +84,16 @@ Expected<std::string> DetectLayout(const fs::path& path) {
   if (IsPosedRgbdDir(path)) return std::string("posed_rgbd");
   if (IsReplica(path)) return std::string("replica");
   if (IsRedwoodDir(path)) return std::string("redwood");
+  if (!internal::FindMiddleburyParFile(path).empty()) return std::string("middlebury_mview");
+  if (!internal::FindStrechaCameraDir(path).empty()) return std::string("strecha");
   for (const auto& e : fs::directory_iterator(path, ec))
     if (e.is_directory() && IsRedwoodDir(e.path())) return std::string("redwood");
   return NotFound(path.string() +
                   ": no known dataset layout (looked for semslam_synth.json; mav0/ (EuRoC); rgb.txt (TUM, ETH3D "
                   "with calibration.txt); associations.txt or *.gt.freiburg (ICL-NUIM); frame-XXXXXX.color.* "
                   "(7-Scenes/3DMatch, also in seq-XX/); images/ or color/ + depth/ + K.txt + poses.txt (posed RGB-D); "
-                  "results/ + traj.txt or cam_params.json (Replica); color/ + depth/ (Redwood))");
+                  "results/ + traj.txt or cam_params.json (Replica); color/ + depth/ (Redwood); one *_par.txt "
+                  "(Middlebury multi-view); *.camera files, also in gt_dense_cameras/ (Strecha))");
 }
 
 namespace internal {
@@ -134,6 +138,10 @@ Expected<SourceSpec> LoadSpec(const fs::path& path_in, const OpenOptions& option
     s = internal::LoadEuroc(path, options, &spec);
   } else if (layout == "posed_rgbd") {
     s = internal::LoadPosedRgbd(path, options, &spec);
+  } else if (layout == "middlebury_mview") {
+    s = internal::LoadMiddleburyMview(path, options, &spec);
+  } else if (layout == "strecha") {
+    s = internal::LoadStrecha(path, options, &spec);
   } else {
     return InvalidArgument("unknown layout '" + layout + "'");
   }

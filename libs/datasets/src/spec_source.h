@@ -70,6 +70,14 @@ Status LoadReplica(const std::filesystem::path& root, const OpenOptions& options
 Status LoadRedwood(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadEuroc(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadPosedRgbd(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
+// Calibrated image sets without depth (calibrated_views.cc): Middlebury multi-view (one
+// <set>_par.txt) and Strecha (<image>.camera files, in gt_dense_cameras/ or beside the images).
+Status LoadMiddleburyMview(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
+Status LoadStrecha(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
+// Detection: the folder's only *_par.txt (empty when none or several); the folder holding
+// *.camera files (root/gt_dense_cameras, else root; empty when none).
+std::filesystem::path FindMiddleburyParFile(const std::filesystem::path& dir);
+std::filesystem::path FindStrechaCameraDir(const std::filesystem::path& dir);
 
 // ---- helpers shared by the readers ----
 
