@@ -13,7 +13,7 @@
 //                  [--no_single_thread] [--table] [--table_width W]
 //        bench_mvs --aloe ../shared/data/middlebury_aloe [--reps N]
 //        bench_mvs --posed DATASET [--min_depth_m A] [--max_depth_m B] [--first_frame N] [--stride N]
-//                  [--max_frames N] [--min_baseline_ratio R] [--min_angle_deg D]
+//                  [--max_frames N] [--min_baseline_ratio R] [--min_angle_deg D] [--out DIR]
 //                  (mvs_depth's defaults; depth within 1/5/10 %, bench_mvs_posed.cc)
 // (--levels / --fine_iterations: PatchMatchOptions::pyramid_levels / fine_iterations; default theirs.)
 #include <algorithm>
@@ -273,6 +273,7 @@ int main(int argc, char** argv) {
     else if (k == "--max_frames") a.posed.max_frames = static_cast<size_t>(std::max(0, next()));
     else if (k == "--min_baseline_ratio" && i + 1 < argc) a.posed.min_baseline_ratio = std::atof(argv[++i]);
     else if (k == "--min_angle_deg" && i + 1 < argc) a.posed.min_angle_deg = std::atof(argv[++i]);
+    else if (k == "--out" && i + 1 < argc) a.posed.out = argv[++i];
     else {
       std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
       return 2;

@@ -1,6 +1,8 @@
 // bench_mvs --posed DATASET [--min_depth_m A --max_depth_m B] [--first_frame N --stride N --max_frames N]
 //           [--min_baseline_ratio R --min_angle_deg D]   (mvs_depth's config keys views.min_baseline_ratio,
-//           views.min_angle_deg: for a clip whose views are closer than the defaults allow)
+//           views.min_angle_deg: for a clip whose views are closer than the defaults allow) [--out DIR]
+//   With --out DIR the outputs stay in DIR and include fused.ply (the fusion runs, as mvs_depth's
+//   default); a dataset without depth (middlebury_mview, strecha) is then run without scores.
 //   mvs::RunMvsDepth with its defaults (mvs_depth --dataset DATASET --no_fuse and the same range
 //   and frame selection) into a scratch folder, then every keyframe's depth against the dataset's
 //   depth of that frame: within 1 %, 5 %, 10 %, density, AbsRel, per keyframe and pooled, for the
@@ -62,12 +64,22 @@ Status RunPosed(const PosedBenchArgs& a, const fs::path& out) {
   o.max_frames = a.max_frames;
   if (a.min_baseline_ratio > 0) o.views.min_baseline_ratio = a.min_baseline_ratio;
   if (a.min_angle_deg > 0) o.views.min_angle_deg = a.min_angle_deg;
-  o.fuse = false;
+  o.fuse = !a.out.empty();
   const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
   Stopwatch sw;
   SEMSLAM_ASSIGN_OR_RETURN(const mvs::MvsDepthSummary sum, mvs::RunMvsDepth(o));
   const double wall = sw.ElapsedSeconds(), cpu = static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0;
   SEMSLAM_ASSIGN_OR_RETURN(const auto src, datasets::OpenDataset(a.dataset));
+  if (!src->has_depth()) {
+    std::printf("## %s (layout %s, no depth): %zu posed frames, %zu keyframes, range %.2f-%.2f m, %zu fused points, "
+                "%.1f s wall, %.1f s CPU; outputs in %s\n",
+                a.dataset.c_str(), src->layout().c_str(), sum.frames_posed, sum.keyframes.size(), o.min_depth_m,
+                o.max_depth_m, sum.fused_points, wall, cpu, out.string().c_str());
+    for (const mvs::MvsKeyframeSummary& k : sum.keyframes)
+      std::printf("  %s: %zu sources, %zu px after the cost limit, %zu consistent\n", k.frame.c_str(), k.sources.size(),
+                  k.estimated_pixels, k.consistent_pixels);
+    return Status::Ok();
+  }
   std::printf("## %s (layout %s, %s): %zu posed frames, %zu keyframes, range %.2f-%.2f m, views.min_baseline_ratio "
               "%.3f, views.min_angle_deg %.2f, %.1f s wall, %.1f s CPU\n\n",
               a.dataset.c_str(), src->layout().c_str(),
@@ -103,10 +115,11 @@ Status RunPosed(const PosedBenchArgs& a, const fs::path& out) {
 }  // namespace
 
 int RunPosedSection(const PosedBenchArgs& a) {
-  const fs::path out = fs::temp_directory_path() / ("bench_mvs_posed_" + std::to_string(::getpid()));
+  const fs::path out =
+      a.out.empty() ? fs::temp_directory_path() / ("bench_mvs_posed_" + std::to_string(::getpid())) : fs::path(a.out);
   const Status st = RunPosed(a, out);
   std::error_code ec;
-  fs::remove_all(out, ec);
+  if (a.out.empty()) fs::remove_all(out, ec);
   if (!st.ok()) {
     std::fprintf(stderr, "bench_mvs: %s\n", st.message().c_str());
     return 2;
