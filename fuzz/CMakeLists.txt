@@ -67,6 +67,10 @@ semslam_add_fuzz_target(object_map SOURCE targets/object_map.cc DEPS semslam::io
 semslam_add_fuzz_target(dataset_tum SOURCE targets/dataset_tum.cc DEPS semslam::datasets)
 semslam_add_fuzz_target(dataset_euroc SOURCE targets/dataset_euroc.cc DEPS semslam::datasets)
 semslam_add_fuzz_target(dataset_7scenes SOURCE targets/dataset_7scenes.cc DEPS semslam::datasets)
+semslam_add_fuzz_target(dataset_middlebury_mview SOURCE targets/dataset_calibrated_views.cc DEPS semslam::datasets
+  DEFINES SEMSLAM_FUZZ_LAYOUT="middlebury_mview")
+semslam_add_fuzz_target(dataset_strecha SOURCE targets/dataset_calibrated_views.cc DEPS semslam::datasets
+  DEFINES SEMSLAM_FUZZ_LAYOUT="strecha")
 semslam_add_fuzz_target(model_config SOURCE targets/model_config.cc DEPS semslam::segmentation)
 semslam_add_fuzz_target(config_loader SOURCE targets/config_loader.cc DEPS semslam::pipeline)
 

@@ -260,7 +260,7 @@ TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
                                     " --workspace_format COLMAP --input_type geometric --output_path " +
                                     (out / "colmap_fused.ply").string() +
                                     " --StereoFusion.min_num_pixels 3 --StereoFusion.max_normal_error 30 "
-                                    "--StereoFusion.num_threads 2",
+                                    "--StereoFusion.num_threads 1",
                                 &log),
             0)
       << log;
