@@ -3,13 +3,19 @@
 //      baseline selection picks (4-8), TBB over all cores and one thread, median of --reps runs,
 //      beside OpenCV StereoSGBM (8-direction semi-global matching) on a rectified pair of the same
 //      scene (same reference camera, the partner shifted along its x axis), timed in the same run.
-//   2. With --table: the accuracy of 004 Table 1's rows (error within 1 %, outliers > 10 %, RMSE,
+//   2. With --pipeline: the keyframe pipeline of mvs_depth at --table_width (survey_nadir, 60 m over
+//      18 m hills; every 2nd of 17 frames a keyframe, its views picked by the view selection, global
+//      range): photometric PatchMatch, cost limit, then the consistency filter against 2 keyframes
+//      either side, without and with the geometric-consistency pass (RunPatchMatchGeometric), pooled
+//      depth metrics and CPU s per keyframe of each pass; and the ceiling: the truth pixels whose
+//      point a neighbouring keyframe sees at all (the first / last keyframes' outer strips are not).
+//   3. With --table: the accuracy of 004 Table 1's rows (error within 1 %, outliers > 10 %, RMSE,
 //      mean error, density) over three flying heights and three relief levels scaled to the
 //      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
 //      global range side by side, printed beside 004's own numbers.
-// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N]
-//                  [--no_single_thread] [--table] [--table_width W]
-// (--levels / --fine_iterations: PatchMatchOptions::pyramid_levels / fine_iterations; default theirs.)
+// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N] [--geom_iterations N]
+//                  [--no_single_thread] [--pipeline] [--table] [--table_width W]
+// (--levels / --fine_iterations / --geom_iterations: PatchMatchOptions' members of those names; default theirs.)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,8 +44,8 @@ using namespace semslam;  // benchmark main file, not a library
 
 struct BenchArgs {
   int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
-  int levels = -1, fine_iterations = -1;  // -1: PatchMatchOptions' defaults
-  bool table = false, single_thread = true;
+  int levels = -1, fine_iterations = -1, geom_iterations = -1;  // -1: PatchMatchOptions' defaults
+  bool table = false, single_thread = true, pipeline = false;
 };
 
 struct BenchScene {
@@ -149,6 +155,7 @@ mvs::PatchMatchOptions PatchMatchOptionsFor(const BenchArgs& a) {
   o.iterations = a.iterations;
   if (a.levels >= 1) o.pyramid_levels = a.levels;
   if (a.fine_iterations >= 0) o.fine_iterations = a.fine_iterations;
+  if (a.geom_iterations >= 0) o.geom_iterations = a.geom_iterations;
   return o;
 }
 
@@ -202,6 +209,83 @@ void SpeedSection(const BenchArgs& a) {
   PrintMetricsRow("StereoSGBM", sg);
 }
 
+// Fraction of the truth pixels of keyframe k whose point lies inside a neighbouring keyframe's image.
+double SeenByNeighbour(const BenchScene& s, const std::vector<size_t>& keys, size_t k, size_t* seen, size_t* total) {
+  const Camera& cam = s.setup.camera;
+  const DepthImage& gt = s.depth[keys[k]];
+  for (int y = 0; y < gt.height(); ++y)
+    for (int x = 0; x < gt.width(); ++x) {
+      if (!(gt.at(x, y) > 0)) continue;
+      ++*total;
+      const Eigen::Vector3d pw = s.images[keys[k]].world_from_cam * *cam.Backproject(Eigen::Vector2d(x, y), gt.at(x, y));
+      for (size_t j = k >= 2 ? k - 2 : 0; j < std::min(keys.size(), k + 3); ++j) {
+        if (j == k) continue;
+        const auto uv = cam.Project(s.images[keys[j]].world_from_cam.Inverse() * pw);
+        if (uv && uv->x() >= 0 && uv->y() >= 0 && uv->x() <= cam.width - 1 && uv->y() <= cam.height - 1) {
+          ++*seen;
+          break;
+        }
+      }
+    }
+  return *total ? static_cast<double>(*seen) / static_cast<double>(*total) : 0.0;
+}
+
+// Pooled metrics of the maps after the consistency filter against 2 keyframes either side.
+eval::DepthMetrics FilteredMetrics(const BenchScene& s, const std::vector<size_t>& keys,
+                                   const std::vector<DepthImage>& maps) {
+  std::vector<eval::DepthMetrics> per;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    std::vector<mvs::PosedDepth> others;
+    for (size_t j = k >= 2 ? k - 2 : 0; j < std::min(keys.size(), k + 3); ++j)
+      if (j != k) others.push_back({maps[j], s.setup.camera, s.images[keys[j]].world_from_cam});
+    const mvs::PosedDepth ref{maps[k], s.setup.camera, s.images[keys[k]].world_from_cam};
+    per.push_back(Score(mvs::FilterGeometricConsistency(ref, others, mvs::ConsistencyOptions{}), s.depth[keys[k]]));
+  }
+  return eval::PoolDepthMetrics(per);
+}
+
+void PipelineSection(const BenchArgs& a) {
+  const int w = a.table_width, h = a.table_width * 3 / 4;
+  const BenchScene s = MakeScene(w, h, 60.0, 18.0, 17);
+  std::vector<size_t> keys;
+  for (size_t i = 0; i < s.images.size(); i += 2) keys.push_back(i);
+  const mvs::PatchMatchOptions o = PatchMatchOptionsFor(a);
+  const mvs::DepthDomain dom = mvs::GlobalDomain(w, h, 20.0, 200.0);
+  std::vector<std::vector<mvs::MvsImage>> src;
+  std::vector<mvs::PatchMatchResult> pm;
+  std::vector<DepthImage> photo, geo;
+  std::vector<eval::DepthMetrics> photo_only;
+  double c0 = CpuSeconds();
+  for (const size_t k : keys) {
+    src.push_back(SelectSources(s, k, 60.0));
+    pm.push_back(mvs::RunPatchMatch(s.images[k], src.back(), dom, o).value());
+    photo.push_back(mvs::ApplyCostLimit(pm.back().depth, pm.back().cost, 0.5));
+    photo_only.push_back(Score(photo.back(), s.depth[k]));
+  }
+  const double photo_cpu = (CpuSeconds() - c0) / static_cast<double>(keys.size());
+  c0 = CpuSeconds();
+  for (size_t k = 0; k < keys.size(); ++k) {
+    std::vector<mvs::PosedDepth> nb;
+    for (size_t j = k >= 2 ? k - 2 : 0; j < std::min(keys.size(), k + 3); ++j)
+      if (j != k) nb.push_back({photo[j], s.setup.camera, s.images[keys[j]].world_from_cam});
+    const auto g = mvs::RunPatchMatchGeometric(s.images[keys[k]], src[k], dom, o, pm[k], nb).value();
+    geo.push_back(mvs::ApplyCostLimit(g.depth, g.cost, 0.5));
+  }
+  const double geo_cpu = (CpuSeconds() - c0) / static_cast<double>(keys.size());
+  size_t seen = 0, total = 0;
+  for (size_t k = 0; k < keys.size(); ++k) SeenByNeighbour(s, keys, k, &seen, &total);
+  std::printf("\n## Keyframe pipeline (%dx%d, %zu keyframes 12 m apart, 60 m over 18 m hills, global range)\n\n",
+              w, h, keys.size());
+  std::printf("| depth maps | within 1 %% | out %% | RMSE m | mean m | dens %% |\n|---|---|---|---|---|---|\n");
+  PrintMetricsRow("photometric, cost limit only", eval::PoolDepthMetrics(photo_only));
+  PrintMetricsRow("photometric + consistency filter", FilteredMetrics(s, keys, photo));
+  PrintMetricsRow("geometric pass + consistency filter", FilteredMetrics(s, keys, geo));
+  std::printf("\nCeiling: %.2f %% of the truth pixels are seen by a neighbouring keyframe. CPU s per keyframe: "
+              "photometric %.3f, geometric pass %.3f (geom_iterations %d).\n",
+              100.0 * static_cast<double>(seen) / static_cast<double>(std::max<size_t>(1, total)), photo_cpu, geo_cpu,
+              o.geom_iterations);
+}
+
 void TableSection(const BenchArgs& a) {
   // 004 Table 1 ("Ours"): within 1 % and outlier rate per flying height / relief.
   struct Case { const char* name; double altitude, hill, w004, o004; };
@@ -250,9 +334,11 @@ int main(int argc, char** argv) {
     else if (k == "--reps") a.reps = std::max(1, next());
     else if (k == "--iterations") a.iterations = next();
     else if (k == "--table") a.table = true;
+    else if (k == "--pipeline") a.pipeline = true;
     else if (k == "--table_width") a.table_width = next();
     else if (k == "--levels") a.levels = next();
     else if (k == "--fine_iterations") a.fine_iterations = next();
+    else if (k == "--geom_iterations") a.geom_iterations = next();
     else if (k == "--no_single_thread") a.single_thread = false;
     else {
       std::fprintf(stderr, "bench_mvs: unknown argument %s\n", k.c_str());
@@ -260,6 +346,7 @@ int main(int argc, char** argv) {
     }
   }
   SpeedSection(a);
+  if (a.pipeline) PipelineSection(a);
   if (a.table) TableSection(a);
   return 0;
 }

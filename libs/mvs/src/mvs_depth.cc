@@ -37,6 +37,9 @@ struct MvsKeyResult {
   DepthImage photometric;  // after the cost limit
   Image<float> normal;
   ColorImage color;
+  std::vector<size_t> sources;  // posed-frame positions of the source views
+  DepthDomain domain;
+  PatchMatchResult pm;          // the photometric planes (kept for the geometric pass only)
 };
 
 struct MvsCachedImage {
@@ -239,14 +242,16 @@ Expected<MvsKeyResult> MvsKeyframe(MvsRun* run, size_t posed, const std::vector<
     ks->sources.push_back(run->frames[v.index].name);
     ks->source_baseline_ratios.push_back(v.baseline_ratio);
   }
-  const DepthDomain domain = MvsDomain(*run, camera, run->poses[posed], prev_points, seen_sparse, &ks->domain);
+  for (const ViewCandidate& v : views) r.sources.push_back(v.index);
+  r.domain = MvsDomain(*run, camera, run->poses[posed], prev_points, seen_sparse, &ks->domain);
   Stopwatch watch;
-  SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatch(ref->image, sources, domain, o.patch_match));
+  SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatch(ref->image, sources, r.domain, o.patch_match));
   ks->patch_match_ms = watch.ElapsedMs();
   run->timing.Add("patch_match", ks->patch_match_ms);
   r.depth = ApplyCostLimit(pm.depth, pm.cost, o.filter.max_cost);
   r.photometric = r.depth;
-  r.normal = std::move(pm.normal);
+  r.normal = pm.normal;
+  if (o.geom_consistency) r.pm = std::move(pm);
   ks->estimated_pixels = ComputeDepthStats(r.depth).valid;
   // Frames before the earliest source of this keyframe are not needed again.
   size_t keep_from = posed;
@@ -290,18 +295,57 @@ Expected<std::vector<MvsKeyResult>> MvsAllKeyframes(MvsRun* run) {
   return keys;
 }
 
+// The maps (`photometric` or the current `depth`) of up to neighbour_keyframes keyframes either side of k.
+std::vector<PosedDepth> MvsNeighbourMaps(const MvsRun& run, const std::vector<MvsKeyResult>& keys, size_t k,
+                                         bool photometric) {
+  const auto n = static_cast<size_t>(run.o.neighbour_keyframes);
+  std::vector<PosedDepth> others;
+  const size_t lo = k >= n ? k - n : 0, hi = std::min(keys.size() - 1, k + n);
+  for (size_t j = lo; j <= hi; ++j)
+    if (j != k)
+      others.push_back({photometric ? keys[j].photometric : keys[j].depth, run.camera, run.poses[keys[j].posed]});
+  return others;
+}
+
+// The geometric-consistency pass (geom_consistency): each keyframe's PatchMatch again from its
+// photometric planes, with the neighbouring keyframes' photometric maps as a cost term; the cost
+// limit then applies to its photometric cost. Source images evicted since are read again.
+Status MvsGeometricAll(MvsRun* run, std::vector<MvsKeyResult>* keys) {
+  const MvsDepthOptions& o = run->o;
+  if (!o.geom_consistency || keys->size() < 2) return Status::Ok();
+  for (size_t k = 0; k < keys->size(); ++k) {
+    MvsKeyResult& key = (*keys)[k];
+    if (key.sources.empty()) continue;
+    const std::vector<PosedDepth> neighbours = MvsNeighbourMaps(*run, *keys, k, true);
+    SEMSLAM_ASSIGN_OR_RETURN(const MvsCachedImage* ref, MvsImageAt(run, key.posed));
+    std::vector<MvsImage> sources;
+    for (const size_t s : key.sources) {
+      SEMSLAM_ASSIGN_OR_RETURN(const MvsCachedImage* im, MvsImageAt(run, s));
+      sources.push_back(im->image);
+    }
+    Stopwatch watch;
+    SEMSLAM_ASSIGN_OR_RETURN(PatchMatchResult pm, RunPatchMatchGeometric(ref->image, sources, key.domain,
+                                                                         o.patch_match, key.pm, neighbours));
+    run->summary.keyframes[k].geometric_ms = watch.ElapsedMs();
+    run->timing.Add("geometric", run->summary.keyframes[k].geometric_ms);
+    key.depth = ApplyCostLimit(pm.depth, pm.cost, o.filter.max_cost);
+    key.normal = std::move(pm.normal);
+    key.pm = PatchMatchResult{};
+    size_t keep_from = key.posed;
+    for (const size_t s : key.sources) keep_from = std::min(keep_from, s);
+    for (auto it = run->cache.begin(); it != run->cache.end() && it->first < keep_from;) it = run->cache.erase(it);
+  }
+  return Status::Ok();
+}
+
 // Geometric consistency of every keyframe against up to neighbour_keyframes keyframes either side.
 void MvsFilterAll(MvsRun* run, std::vector<MvsKeyResult>* keys) {
   const MvsDepthOptions& o = run->o;
-  const Camera& camera = run->camera;
   std::vector<DepthImage> filtered(keys->size());
   for (size_t k = 0; k < keys->size(); ++k) {
     ScopedTimer t(&run->timing, "filter");
-    std::vector<PosedDepth> others;
-    const size_t lo = k >= static_cast<size_t>(o.neighbour_keyframes) ? k - o.neighbour_keyframes : 0;
-    const size_t hi = std::min(keys->size() - 1, k + static_cast<size_t>(o.neighbour_keyframes));
-    for (size_t j = lo; j <= hi; ++j)
-      if (j != k) others.push_back({(*keys)[j].depth, camera, run->poses[(*keys)[j].posed]});
+    const std::vector<PosedDepth> others = MvsNeighbourMaps(*run, *keys, k, false);
+    const Camera& camera = run->camera;
     const PosedDepth ref{(*keys)[k].depth, camera, run->poses[(*keys)[k].posed]};
     if (others.size() < static_cast<size_t>(o.filter.min_consistent_views)) {
       run->summary.warnings.push_back(fmt::format(
@@ -431,6 +475,7 @@ Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
   MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}};
   SEMSLAM_RETURN_IF_ERROR(MvsOpen(&run));
   SEMSLAM_ASSIGN_OR_RETURN(std::vector<MvsKeyResult> keys, MvsAllKeyframes(&run));
+  SEMSLAM_RETURN_IF_ERROR(MvsGeometricAll(&run, &keys));
   run.cache.clear();
   MvsFilterAll(&run, &keys);
   SEMSLAM_RETURN_IF_ERROR(MvsWriteMaps(&run, keys));

@@ -20,6 +20,7 @@ constexpr int kPmMaxSamples = 256;  // window samples ((2 r / step + 1)^2) at mo
 constexpr int kPmMaxSide = 16;     // window samples per row at most (16^2 = kPmMaxSamples)
 constexpr int kPmMaxViews = 32;
 constexpr float kPmMaxCost = 2.0f;
+constexpr int kPmGeomLevel = 9;    // the geometric pass's random streams (pyramid levels are 0, 1, ...)
 
 // splitmix64: a per-(pixel, iteration) stream, so results do not depend on the thread schedule.
 struct PmRng {
@@ -55,6 +56,16 @@ struct PmHyp {
   Eigen::Vector3f normal{0, 0, -1};
 };
 
+// A neighbouring keyframe's depth map for the geometric term: reference point X -> its camera
+// (a X + b, K applied), its depth there back-projected and brought into the reference (c, t).
+struct PmGeomView {
+  const DepthImage* depth = nullptr;
+  Eigen::Matrix3f a;      // K_n R_nr
+  Eigen::Vector3f b;      // K_n t_nr
+  Eigen::Matrix3f c;      // K_ref R_rn K_n^-1
+  Eigen::Vector3f t;      // K_ref t_rn
+};
+
 // The reference window at one pixel: the (2r+1)^2 window sampled every `step` pixels and clipped
 // to the image is a rectangular grid of nx * ny samples starting at (x0, y0), stored row-major
 // with normalised bilateral weights (sum 1).
@@ -77,7 +88,10 @@ struct PmState {
   int level = 0;
   float min_cos = 0;                 // cos(max_normal_angle_deg)
   bool refine_only = false;          // finer levels: no hypotheses drawn from the whole domain
-  PatchMatchResult* out = nullptr;
+  PatchMatchResult* out = nullptr;   // cost: photometric + geometric term (the photometric part in photo)
+  Image<float>* photo = nullptr;     // with a geometric term: the photometric cost of each pixel's plane
+  std::vector<PmGeomView> geom;      // geometric-consistency pass: the neighbouring depth maps
+  float geom_weight = 0, geom_max_error = 0, geom_inv_tol = 0;
 };
 
 // The first and last window offsets (-r + k * step) whose pixel x + offset lies in [0, size).
@@ -184,28 +198,46 @@ float PmViewCost(const PmWindow& w, const PmSource& s, const Eigen::Vector3f& m,
   return std::clamp(1.0f - cov / std::sqrt(vs * w.var), 0.0f, kPmMaxCost);
 }
 
+// The view costs of one hypothesis: the views of `mask` into costs[j] (1 - NCC), or, with a bound,
+// until their mean can no longer be below it (the first view costs on their own already reach it:
+// the costs are >= 0); returns their mean (>= bound when cut short).
+float PmMaskedCost(const PmWindow& w, const PmState& st, const Eigen::Vector3f& m, float plane_c, uint32_t mask,
+                   float bound, float* costs) {
+  const int n = static_cast<int>(st.sources.size());
+  int count = 0;
+  for (int j = 0; j < n; ++j) count += (mask >> j) & 1u;
+  const float inv_count = 1.0f / static_cast<float>(count);
+  float sum = 0;
+  for (int j = 0; j < n; ++j) {
+    if (!(mask & (1u << j))) continue;
+    costs[j] = PmViewCost(w, st.sources[j], m, plane_c);
+    sum += costs[j];
+    if (!(sum * inv_count < bound)) return sum * inv_count;
+  }
+  return sum * inv_count;
+}
+
 // Multi-view cost: the mean of the top_k lowest view costs, over the views the warped window falls
 // inside when fewer than top_k do (a pixel near the border seen by one source is matched in that
 // one: two-view stereo, left to the cost limit and the geometric consistency). With a view mask (per-pixel view
-// selection) only the masked views are evaluated and averaged; without one (mask 0) every view is
-// evaluated and *selected receives the mask of the top_k views.
+// selection) only the masked views are evaluated and averaged (stopping once the mean cannot get
+// below `bound`; their costs go to view_costs); without one (mask 0) every view is evaluated, except
+// those of known_mask whose costs view_costs already holds, and *selected receives the mask of the
+// top_k views.
 float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, const PmHyp& h, uint32_t mask,
-             uint32_t* selected) {
+             uint32_t* selected, float bound = kPmMaxCost + 1.0f, float* view_costs = nullptr,
+             uint32_t known_mask = 0) {
   const float plane_c = h.normal.dot(ray * h.depth);
   if (!(plane_c < 0.0f)) return kPmMaxCost;
   const Eigen::Vector3f m = st.k_inv.transpose() * h.normal;
   const int n = static_cast<int>(st.sources.size());
-  if (mask != 0) {
-    float sum = 0;
-    int count = 0;
-    for (int j = 0; j < n; ++j)
-      if (mask & (1u << j)) sum += PmViewCost(w, st.sources[j], m, plane_c), ++count;
-    return sum / static_cast<float>(count);
-  }
+  std::array<float, kPmMaxViews> local{};
+  float* vc = view_costs ? view_costs : local.data();
+  if (mask != 0) return PmMaskedCost(w, st, m, plane_c, mask, bound, vc);
   std::array<std::pair<float, int>, kPmMaxViews> costs{};
   int seen = 0;  // views the warped window falls inside
   for (int j = 0; j < n; ++j) {
-    costs[j] = {PmViewCost(w, st.sources[j], m, plane_c), j};
+    costs[j] = {(known_mask & (1u << j)) ? vc[j] : PmViewCost(w, st.sources[j], m, plane_c), j};
     seen += costs[j].first < kPmMaxCost ? 1 : 0;
   }
   const int k = std::max(1, std::min(st.top_k, seen));
@@ -215,6 +247,52 @@ float PmCost(const PmState& st, const PmWindow& w, const Eigen::Vector3f& ray, c
   for (int j = 0; j < k; ++j) sum += costs[j].first, sel |= 1u << costs[j].second;
   if (selected) *selected = sel;
   return sum / static_cast<float>(k);
+}
+
+// The neighbouring map's depth at a sub-pixel position: bilinear where its 4 pixels hold one
+// surface (within 1 % of each other), else the nearest pixel's (as the consistency filter reads it).
+float PmGeomDepthAt(const DepthImage& d, float u, float v) {
+  const int x0 = std::min(static_cast<int>(u), d.width() - 2), y0 = std::min(static_cast<int>(v), d.height() - 2);
+  const float a = d.at(x0, y0), b = d.at(x0 + 1, y0), c = d.at(x0, y0 + 1), e = d.at(x0 + 1, y0 + 1);
+  const float lo = std::min(std::min(a, b), std::min(c, e)), hi = std::max(std::max(a, b), std::max(c, e));
+  const float fx = u - static_cast<float>(x0), fy = v - static_cast<float>(y0);
+  if (lo > 0 && hi - lo <= 0.01f * lo) return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * e);
+  return d.at(x0 + (fx >= 0.5f ? 1 : 0), y0 + (fy >= 0.5f ? 1 : 0));
+}
+
+// The geometric term of a hypothesis (COLMAP's geom_consistency, forward-backward): the point at
+// `depth` on the ray of (x, y) projected into each neighbouring depth map that sees it, that map's
+// depth there back-projected and projected into the reference; the error is the larger of the
+// reprojection distance (px) and the relative depth difference / geom_depth_tolerance, capped at
+// geom_max_error (also where the neighbour has no depth); geom_weight times the mean over the
+// neighbours that see the point (0 where none does).
+float PmGeomTerm(const PmState& st, const Eigen::Vector3f& ray, float depth, int x, int y) {
+  if (st.geom.empty()) return 0.0f;
+  const Eigen::Vector3f p_ref = ray * depth;
+  float sum = 0;
+  int n = 0;
+  for (const PmGeomView& g : st.geom) {
+    const Eigen::Vector3f p = g.a * p_ref + g.b;
+    if (!(p.z() > 1e-6f)) continue;
+    const float u = p.x() / p.z(), v = p.y() / p.z();
+    const DepthImage& dm = *g.depth;
+    if (!(u >= 0.0f && v >= 0.0f && u <= static_cast<float>(dm.width() - 1) &&
+          v <= static_cast<float>(dm.height() - 1)))
+      continue;
+    ++n;
+    const float dn = PmGeomDepthAt(dm, u, v);
+    float e = st.geom_max_error;
+    if (dn > 0) {
+      const Eigen::Vector3f q = g.c * Eigen::Vector3f(dn * u, dn * v, dn) + g.t;
+      if (q.z() > 1e-6f) {
+        const float du = q.x() / q.z() - static_cast<float>(x), dv = q.y() / q.z() - static_cast<float>(y);
+        const float rel = std::abs(q.z() - depth) / depth * st.geom_inv_tol;
+        e = std::min(std::max(std::sqrt(du * du + dv * dv), rel), st.geom_max_error);
+      }
+    }
+    sum += e;
+  }
+  return n ? st.geom_weight * sum / static_cast<float>(n) : 0.0f;
 }
 
 bool PmNormalOk(const Eigen::Vector3f& n, const Eigen::Vector3f& ray_unit, float min_cos) {
@@ -241,10 +319,13 @@ PmHyp PmGetHyp(const PatchMatchResult& r, int x, int y) {
   return {r.depth.at(x, y), Eigen::Vector3f(r.normal.at(x, y, 0), r.normal.at(x, y, 1), r.normal.at(x, y, 2))};
 }
 
-void PmSetHyp(PatchMatchResult* r, int x, int y, const PmHyp& h, float cost) {
+// Stores a pixel's plane with its cost (photometric + geometric term) and photometric cost.
+void PmStore(const PmState& st, int x, int y, const PmHyp& h, float cost, float photometric) {
+  PatchMatchResult* r = st.out;
   r->depth.at(x, y) = h.depth;
   for (int c = 0; c < 3; ++c) r->normal.at(x, y, c) = h.normal(c);
   r->cost.at(x, y) = cost;
+  if (st.photo) st.photo->at(x, y) = photometric;
 }
 
 // The random stream of one pixel in one sweep: distinct per level and iteration (-1: initialisation).
@@ -270,7 +351,7 @@ void PmInitPixel(const PmState& st, int x, int y, PmWindow* w) {
     const float c = PmCost(st, *w, ray, h, 0, &s);
     if (c < best_cost) best = h, best_cost = c, sel = s;
   }
-  PmSetHyp(st.out, x, y, best, best_cost);
+  PmStore(st, x, y, best, best_cost, best_cost);
   st.views->at(x, y) = sel;
 }
 
@@ -289,7 +370,20 @@ void PmUpsamplePixel(const PmState& st, const PatchMatchResult& coarse, const Ei
   PmFillWindow(st, x, y, w);
   uint32_t sel = 0;
   const float cost = PmCost(st, *w, ray, h, 0, &sel);
-  PmSetHyp(st.out, x, y, h, cost);
+  PmStore(st, x, y, h, cost + PmGeomTerm(st, ray, h.depth, x, y), cost);
+  st.views->at(x, y) = sel;
+}
+
+// The geometric pass's pixel starts from the photometric pass's plane, scored on all views plus
+// the geometric term.
+void PmGeomInitPixel(const PmState& st, const PatchMatchResult& initial, int x, int y, PmWindow* w) {
+  PmHyp h = PmGetHyp(initial, x, y);
+  h.depth = std::clamp(h.depth, st.domain->min_depth.at(x, y), st.domain->max_depth.at(x, y));
+  const Eigen::Vector3f ray = PmRay(st, x, y);
+  PmFillWindow(st, x, y, w);
+  uint32_t sel = 0;
+  const float cost = PmCost(st, *w, ray, h, 0, &sel);
+  PmStore(st, x, y, h, cost + PmGeomTerm(st, ray, h.depth, x, y), cost);
   st.views->at(x, y) = sel;
 }
 
@@ -354,16 +448,20 @@ void PmUpdatePixel(const PmState& st, int x, int y, int iteration, int scale_ind
   const int n = PmCandidates(st, x, y, iteration, scale_index, best, ray, &cand);
   PmFillWindow(st, x, y, w);
   bool changed = false;
+  std::array<float, kPmMaxViews> cand_costs{}, best_costs{};  // the masked views' costs
   for (int i = 0; i < n; ++i) {
     bool seen = PmSamePlane(cand[i], current);
     for (int j = 0; j < i && !seen; ++j) seen = PmSamePlane(cand[i], cand[j]);
     if (seen) continue;
-    const float c = PmCost(st, *w, ray, cand[i], mask, nullptr);
-    if (c < best_cost) best = cand[i], best_cost = c, changed = true;
+    const float g = PmGeomTerm(st, ray, cand[i].depth, x, y);
+    if (!(g < best_cost)) continue;  // the photometric cost is >= 0
+    const float c = PmCost(st, *w, ray, cand[i], mask, nullptr, best_cost - g, cand_costs.data()) + g;
+    if (c < best_cost) best = cand[i], best_cost = c, changed = true, best_costs = cand_costs;
   }
+  if (!changed) return;  // plane, cost and views stay
   uint32_t sel = mask;
-  if (changed) best_cost = PmCost(st, *w, ray, best, 0, &sel);
-  PmSetHyp(st.out, x, y, best, best_cost);
+  const float photometric = PmCost(st, *w, ray, best, 0, &sel, kPmMaxCost + 1.0f, best_costs.data(), mask);
+  PmStore(st, x, y, best, photometric + PmGeomTerm(st, ray, best.depth, x, y), photometric);
   st.views->at(x, y) = sel;
 }
 
@@ -489,6 +587,27 @@ PmState PmMakeState(const PmLevelInput& in, const Rigid3d& world_from_ref, const
   return st;
 }
 
+// The neighbouring depth maps of the geometric pass, in the reference frame of `st`.
+void PmAddGeomViews(PmState* st, const Camera& ref_camera, const Rigid3d& world_from_ref,
+                    const std::vector<PosedDepth>& neighbours, const PatchMatchOptions& o) {
+  const Eigen::Matrix3d k_ref = ref_camera.K();
+  for (const PosedDepth& n : neighbours) {
+    const Rigid3d n_from_ref = n.world_from_cam.Inverse() * world_from_ref;
+    const Rigid3d ref_from_n = n_from_ref.Inverse();
+    const Eigen::Matrix3d k_n = n.camera.K();
+    PmGeomView g;
+    g.depth = &n.depth;
+    g.a = (k_n * n_from_ref.rotation.toRotationMatrix()).cast<float>();
+    g.b = (k_n * n_from_ref.translation).cast<float>();
+    g.c = (k_ref * ref_from_n.rotation.toRotationMatrix() * k_n.inverse()).cast<float>();
+    g.t = (k_ref * ref_from_n.translation).cast<float>();
+    st->geom.push_back(g);
+  }
+  st->geom_weight = static_cast<float>(o.geom_weight);
+  st->geom_max_error = static_cast<float>(o.geom_max_error);
+  st->geom_inv_tol = static_cast<float>(1.0 / o.geom_depth_tolerance);
+}
+
 Status PmCheckInputs(const MvsImage& ref, const std::vector<MvsImage>& sources, const DepthDomain& domain) {
   const auto check_image = [](const MvsImage& im, const std::string& what) -> Status {
     if (Status s = im.camera.Check(); !s.ok()) return s;
@@ -543,6 +662,9 @@ Status PatchMatchOptions::Check() const {
   if (pyramid_levels < 1 || min_level_width_px < 8 || fine_iterations < 0 || fine_first_scale < 0)
     return InvalidArgument("PatchMatch: pyramid_levels >= 1, min_level_width_px >= 8, fine_iterations >= 0 and "
                            "fine_first_scale >= 0 expected");
+  if (!(geom_weight >= 0 && geom_max_error > 0 && geom_depth_tolerance > 0) || geom_iterations < 0)
+    return InvalidArgument("PatchMatch: geom_weight >= 0, geom_max_error > 0, geom_depth_tolerance > 0 and "
+                           "geom_iterations >= 0 expected");
   return Status::Ok();
 }
 
@@ -581,6 +703,49 @@ Expected<PatchMatchResult> RunPatchMatch(const MvsImage& reference, const std::v
     coarse_k_inv = st.k_inv;
   }
   return coarse;
+}
+
+Expected<PatchMatchResult> RunPatchMatchGeometric(const MvsImage& reference, const std::vector<MvsImage>& sources,
+                                                  const DepthDomain& domain, const PatchMatchOptions& options,
+                                                  const PatchMatchResult& initial,
+                                                  const std::vector<PosedDepth>& neighbours) {
+  SEMSLAM_RETURN_IF_ERROR(options.Check());
+  SEMSLAM_RETURN_IF_ERROR(PmCheckInputs(reference, sources, domain));
+  const int w = reference.gray.width(), h = reference.gray.height();
+  if (initial.depth.width() != w || initial.depth.height() != h || initial.normal.width() != w ||
+      initial.normal.height() != h || initial.normal.channels() != 3)
+    return InvalidArgument("PatchMatch geometric pass: the initial maps must have the reference image's size");
+  for (size_t j = 0; j < neighbours.size(); ++j) {
+    const PosedDepth& n = neighbours[j];
+    if (Status s = n.camera.Check(); !s.ok()) return s;
+    if (n.camera.HasDistortion() || n.depth.width() != n.camera.width || n.depth.height() != n.camera.height ||
+        n.depth.width() < 2 || n.depth.height() < 2)
+      return InvalidArgument("PatchMatch geometric pass: neighbour " + std::to_string(j) +
+                             " needs a pinhole camera and a depth map of its size (at least 2x2)");
+  }
+  std::unique_ptr<tbb::global_control> limit;
+  if (options.num_threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<size_t>(options.num_threads));
+  PatchMatchOptions one_level = options;
+  one_level.pyramid_levels = 1;
+  const std::vector<PmLevelInput> levels = PmBuildPyramid(reference, sources, domain, one_level);
+  PatchMatchResult out;
+  out.depth = DepthImage(w, h, 1, 0.0f);
+  out.normal = Image<float>(w, h, 3, 0.0f);
+  out.cost = Image<float>(w, h, 1, kPmMaxCost);
+  Image<float> photo(w, h, 1, kPmMaxCost);
+  Image<uint32_t> views(w, h, 1, 0u);
+  PmState st = PmMakeState(levels[0], reference.world_from_cam, sources, options, kPmGeomLevel);
+  PmAddGeomViews(&st, reference.camera, reference.world_from_cam, neighbours, options);
+  st.refine_only = true;
+  st.out = &out;
+  st.photo = &photo;
+  st.views = &views;
+  PmForPixels(w, h, -1, [&](int x, int y, PmWindow* win) { PmGeomInitPixel(st, initial, x, y, win); });
+  PmIterate(st, options.geom_iterations, options.fine_first_scale);
+  out.cost = std::move(photo);
+  return out;
 }
 
 }  // namespace semslam::mvs

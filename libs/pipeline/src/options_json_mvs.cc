@@ -7,7 +7,8 @@ SEMSLAM_JSON_DEFINE_FIELDS(ViewSelectionOptions, target_baseline_ratio, min_base
                            target_angle_deg, min_angle_deg, max_angle_deg, min_overlap, max_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PatchMatchOptions, window_radius, window_step, sigma_spatial_px, sigma_color, iterations,
                            top_k, sweep_planes, max_normal_angle_deg, pyramid_levels, min_level_width_px, fine_iterations,
-                           fine_first_scale, num_threads, seed)
+                           fine_first_scale, geom_weight, geom_max_error, geom_depth_tolerance, geom_iterations,
+                           num_threads, seed)
 SEMSLAM_JSON_DEFINE_FIELDS(ConsistencyOptions, max_cost, max_reprojection_px, max_relative_depth_diff,
                            min_consistent_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PlaneRansacOptions, inlier_threshold_m, iterations, quantile, seed)
@@ -17,7 +18,7 @@ SEMSLAM_JSON_DEFINE_FIELDS(FusionOptions, min_num_pixels, max_reprojection_px, m
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, skip_bad_frames, trajectory, max_time_diff_s,
                            out_dir, first_frame, stride, max_frames, min_depth_m, max_depth_m, dynamic_domain,
-                           keyframe_baseline_ratio, neighbour_keyframes, views, patch_match, filter, plane, domain,
+                           keyframe_baseline_ratio, neighbour_keyframes, geom_consistency, views, patch_match, filter, plane, domain,
                            fusion, fuse, colmap_layout, colmap_max_points, evaluate)
 
 // run.json "results" of mvs_depth. Elsewhere in run.json: layout, dataset_frames, frames_posed
@@ -32,6 +33,7 @@ void to_json(nlohmann::json& j, const MvsDepthSummary& s) {
                     {"domain", k.domain},
                     {"scene_depth_m", k.scene_depth_m},
                     {"patch_match_ms", k.patch_match_ms},
+                    {"geometric_ms", k.geometric_ms},
                     {"estimated_pixels", k.estimated_pixels},
                     {"consistent_pixels", k.consistent_pixels}});
   nlohmann::json metrics = nullptr;

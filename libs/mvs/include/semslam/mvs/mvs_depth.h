@@ -16,8 +16,9 @@
 // keyframe's back-projected depth or the scene depth's ray grid). The search domain is the global
 // [min_depth_m, max_depth_m], or with dynamic_domain a RANSAC plane through the previous keyframe's
 // points (mvs::DomainFromPlane). After all keyframes: the photometric cost limit, then geometric
-// consistency against the neighbouring keyframes (up to 2 either side), then fusion (each keyframe
-// against fusion.neighbour_keyframes keyframes either side).
+// consistency against the neighbouring keyframes (up to 2 either side; with geom_consistency each
+// keyframe's PatchMatch is first rerun with the neighbours' photometric depth as a cost term), then
+// fusion (each keyframe against fusion.neighbour_keyframes keyframes either side).
 #pragma once
 
 #include <cstddef>
@@ -54,6 +55,10 @@ struct MvsDepthOptions {
   bool dynamic_domain = true;
   double keyframe_baseline_ratio = 0.1;
   int neighbour_keyframes = 2;       // consistency partners either side
+  // After every keyframe's photometric PatchMatch: a second, geometric-consistency pass per keyframe
+  // (mvs::RunPatchMatchGeometric, COLMAP's geom_consistency; patch_match.geom_*) against the
+  // photometric maps of the same neighbouring keyframes; the filter then runs on its maps.
+  bool geom_consistency = true;
   ViewSelectionOptions views;
   PatchMatchOptions patch_match;
   ConsistencyOptions filter;
@@ -75,7 +80,8 @@ struct MvsKeyframeSummary {
   std::vector<double> source_baseline_ratios;
   std::string domain;                 // "global" or "plane"
   double scene_depth_m = 0;
-  double patch_match_ms = 0;
+  double patch_match_ms = 0;          // photometric pass
+  double geometric_ms = 0;            // geometric-consistency pass (0 without it)
   size_t estimated_pixels = 0;        // after the cost limit
   size_t consistent_pixels = 0;       // after geometric consistency (written)
 };

@@ -25,6 +25,7 @@
 
 #include "semslam/core/image.h"
 #include "semslam/core/status.h"
+#include "semslam/mvs/consistency.h"
 #include "semslam/mvs/mvs_image.h"
 
 namespace semslam::mvs {
@@ -42,6 +43,12 @@ struct PatchMatchOptions {
   int min_level_width_px = 80;  // ... while the coarsest reference is at least this wide
   int fine_iterations = 1;     // iterations on each finer level
   int fine_first_scale = 2;    // perturbation ranges there start at 0.5^this of the coarsest level's
+  // Geometric-consistency pass (RunPatchMatchGeometric; COLMAP's geom_consistency): the cost adds
+  // geom_weight * the mean forward-backward error against the neighbouring depth maps.
+  double geom_weight = 0.3;          // COLMAP's geom_consistency_regularizer
+  double geom_max_error = 3.0;       // error cap (COLMAP's geom_consistency_max_cost, px)
+  double geom_depth_tolerance = 0.01;  // a relative depth difference of this counts as 1 px of error
+  int geom_iterations = 2;           // red-black sweeps of propagation and perturbation
   int num_threads = 0;         // 0: all cores
   uint64_t seed = 1;
   Status Check() const;
@@ -57,5 +64,20 @@ struct PatchMatchResult {
 // another size than the reference, a camera with distortion (kInvalidArgument).
 Expected<PatchMatchResult> RunPatchMatch(const MvsImage& reference, const std::vector<MvsImage>& sources,
                                          const DepthDomain& domain, const PatchMatchOptions& options);
+
+// The geometric-consistency pass (COLMAP's geom_consistency) at full resolution: every pixel starts
+// from `initial`'s plane (a photometric RunPatchMatch of the same reference), then geom_iterations
+// red-black sweeps of propagation and perturbation (ranges from 0.5^fine_first_scale) minimise
+// photometric cost + geom_weight * mean over the `neighbours` that see the point of
+// min(max(reprojection px, |relative depth difference| / geom_depth_tolerance), geom_max_error):
+// the point projected into a neighbour, its depth there (bilinear where 4 pixels hold one surface,
+// else nearest; 0 counts as geom_max_error) back-projected and projected into the reference. The
+// result's cost is the photometric part (so the cost limit means the same as after RunPatchMatch).
+// Errors: as RunPatchMatch; initial maps of another size, a neighbour without a pinhole camera or
+// with a depth map of another size than its camera (kInvalidArgument).
+Expected<PatchMatchResult> RunPatchMatchGeometric(const MvsImage& reference, const std::vector<MvsImage>& sources,
+                                                  const DepthDomain& domain, const PatchMatchOptions& options,
+                                                  const PatchMatchResult& initial,
+                                                  const std::vector<PosedDepth>& neighbours);
 
 }  // namespace semslam::mvs
