@@ -17,7 +17,8 @@ namespace semslam::mvs {
 namespace {
 
 constexpr int kPmMaxSamples = 256;  // window samples ((2 r / step + 1)^2) at most
-constexpr int kPmMaxSide = 16;     // window samples per row at most (16^2 = kPmMaxSamples)
+constexpr int kPmLanes = 4;        // the view cost's sums run in this many lanes (SSE2 width)
+constexpr int kPmMaxPadded = kPmMaxSamples + kPmLanes;  // samples padded to a multiple of kPmLanes
 constexpr int kPmMaxViews = 32;
 constexpr float kPmMaxCost = 2.0f;
 constexpr int kPmGeomLevel = 9;    // the geometric pass's random streams (pyramid levels are 0, 1, ...)
@@ -72,7 +73,9 @@ struct PmGeomView {
 struct PmWindow {
   int nx = 0, ny = 0;
   float x0 = 0, y0 = 0, step = 1;
-  std::array<float, kPmMaxSamples> weight{}, weighted_value{};  // w_i, w_i * r_i
+  int padded = 0;  // nx * ny rounded up to a multiple of kPmLanes (the padding: weight 0 at sample 0)
+  std::array<float, kPmMaxPadded> weight{}, weighted_value{};  // w_i, w_i * r_i
+  std::array<float, kPmMaxPadded> qx{}, qy{};                  // the samples' pixel coordinates
   float mean = 0, var = 0;
 };
 
@@ -135,7 +138,11 @@ void PmFillWindow(const PmState& st, int x, int y, PmWindow* w) {
   for (int k = 0; k < i; ++k) {
     w->weight[k] *= inv_sw;
     w->weighted_value[k] *= w->weight[k];
+    w->qx[k] = w->x0 + static_cast<float>(k % w->nx) * w->step;
+    w->qy[k] = w->y0 + static_cast<float>(k / w->nx) * w->step;
   }
+  w->padded = (i + kPmLanes - 1) / kPmLanes * kPmLanes;
+  for (int k = i; k < w->padded; ++k) w->weight[k] = 0, w->weighted_value[k] = 0, w->qx[k] = w->x0, w->qy[k] = w->y0;
   w->mean = swv * inv_sw;
   w->var = swvv * inv_sw - w->mean * w->mean;
 }
@@ -164,34 +171,43 @@ float PmViewCost(const PmWindow& w, const PmSource& s, const Eigen::Vector3f& m,
       if (!(u >= 0.0f && v >= 0.0f && u <= xmax && v <= ymax)) return kPmMaxCost;
     }
   }
-  const float du = h(0, 0) * w.step, dv = h(1, 0) * w.step, dz = h(2, 0) * w.step;
+  // Three passes the compiler vectorises except the second (gathers): the samples' source
+  // coordinates and bilinear cells, the gathers, the interpolation and the weighted sums in lanes.
+  const int n = w.padded;
+  const float h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h10 = h(1, 0), h11 = h(1, 1), h12 = h(1, 2);
+  const float h20 = h(2, 0), h21 = h(2, 1), h22 = h(2, 2);
+  const float cell_xmax = xmax - 1.0f, cell_ymax = ymax - 1.0f;
+  alignas(16) float fx[kPmMaxPadded], fy[kPmMaxPadded];
+  alignas(16) int cx[kPmMaxPadded], cy[kPmMaxPadded];
+  for (int i = 0; i < n; ++i) {
+    const float qx = w.qx[i], qy = w.qy[i];
+    const float inv = 1.0f / (h20 * qx + h21 * qy + h22);
+    const float u = (h00 * qx + h01 * qy + h02) * inv, v = (h10 * qx + h11 * qy + h12) * inv;
+    const float x0 = std::min(static_cast<float>(static_cast<int>(u)), cell_xmax);
+    const float y0 = std::min(static_cast<float>(static_cast<int>(v)), cell_ymax);
+    fx[i] = u - x0, fy[i] = v - y0;
+    cx[i] = static_cast<int>(x0), cy[i] = static_cast<int>(y0);
+  }
   const float* data = im.data();
-  float s1 = 0, s2 = 0, s3 = 0;
-  std::array<float, kPmMaxSide> us{}, vs_{};
-  for (int j = 0, i = 0; j < w.ny; ++j) {
-    const float qy = w.y0 + static_cast<float>(j) * w.step;
-    const float nu = h(0, 0) * w.x0 + h(0, 1) * qy + h(0, 2);
-    const float nv = h(1, 0) * w.x0 + h(1, 1) * qy + h(1, 2);
-    const float nz = h(2, 0) * w.x0 + h(2, 1) * qy + h(2, 2);
-    for (int k = 0; k < w.nx; ++k) {  // vectorisable: the row's source coordinates
-      const float kf = static_cast<float>(k);
-      const float inv = 1.0f / (nz + kf * dz);
-      us[k] = (nu + kf * du) * inv;
-      vs_[k] = (nv + kf * dv) * inv;
-    }
-    for (int k = 0; k < w.nx; ++k, ++i) {  // bilinear gathers
-      const float u = us[k], v = vs_[k];
-      const int x0 = std::min(static_cast<int>(u), wd - 2), y0 = std::min(static_cast<int>(v), ht - 2);
-      const float fx = u - static_cast<float>(x0), fy = v - static_cast<float>(y0);
-      const float* r0 = data + static_cast<size_t>(y0) * static_cast<size_t>(wd) + x0;
-      const float* r1 = r0 + wd;
-      const float top = r0[0] + fx * (r0[1] - r0[0]), bottom = r1[0] + fx * (r1[1] - r1[0]);
-      const float sv = top + fy * (bottom - top);
-      s1 += w.weight[i] * sv;
-      s2 += w.weight[i] * sv * sv;
-      s3 += w.weighted_value[i] * sv;
+  alignas(16) float p00[kPmMaxPadded], p01[kPmMaxPadded], p10[kPmMaxPadded], p11[kPmMaxPadded];
+  for (int i = 0; i < n; ++i) {
+    const float* r0 = data + static_cast<size_t>(cy[i]) * static_cast<size_t>(wd) + cx[i];
+    p00[i] = r0[0], p01[i] = r0[1], p10[i] = r0[wd], p11[i] = r0[wd + 1];
+  }
+  float a1[kPmLanes] = {}, a2[kPmLanes] = {}, a3[kPmLanes] = {};
+  for (int i = 0; i < n; i += kPmLanes) {
+    for (int l = 0; l < kPmLanes; ++l) {
+      const int k = i + l;
+      const float top = p00[k] + fx[k] * (p01[k] - p00[k]), bottom = p10[k] + fx[k] * (p11[k] - p10[k]);
+      const float sv = top + fy[k] * (bottom - top);
+      a1[l] += w.weight[k] * sv;
+      a2[l] += w.weight[k] * sv * sv;
+      a3[l] += w.weighted_value[k] * sv;
     }
   }
+  const float s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
+  const float s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
+  const float s3 = (a3[0] + a3[1]) + (a3[2] + a3[3]);
   const float vs = s2 - s1 * s1;
   const float cov = s3 - s1 * w.mean;
   if (vs < 1e-6f || w.var < 1e-6f) return kPmMaxCost;
