@@ -172,6 +172,48 @@ TEST(PatchMatch, CoarseToFineRecoversTerrainDepthAndIsThreadIndependent) {
             StatusCode::kInvalidArgument);
 }
 
+// The geometric-consistency pass (COLMAP's geom_consistency) on keyframe 7 with keyframes 5 and 9
+// as neighbours: its map agrees with theirs more often (more pixels pass the consistency filter)
+// and is closer to the generator's depth than the photometric map it starts from.
+TEST(PatchMatchGeometric, NeighbouringMapsAgreeMoreAndTruthIsCloser) {
+  const TerrainViews& v = SmallTerrainSurvey();
+  const PatchMatchOptions o = TestPatchMatchOptions();
+  const DepthDomain dom = GlobalDomain(160, 120, 20.0, 200.0);
+  std::vector<PosedDepth> photometric;
+  PatchMatchResult centre;
+  for (const size_t ref : {size_t{5}, size_t{7}, size_t{9}}) {
+    auto r = RunPatchMatch(v.images[ref], SourcesAround(v, ref), dom, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    photometric.push_back({ApplyCostLimit(r->depth, r->cost, 0.5), v.setup.camera, v.images[ref].world_from_cam});
+    if (ref == 7) centre = std::move(*r);
+  }
+  const std::vector<PosedDepth> neighbours = {photometric[0], photometric[2]};
+  auto geo = RunPatchMatchGeometric(v.images[7], SourcesAround(v, 7), dom, o, centre, neighbours);
+  ASSERT_TRUE(geo.ok()) << geo.status().ToString();
+  const PosedDepth geo_map{ApplyCostLimit(geo->depth, geo->cost, 0.5), v.setup.camera, v.images[7].world_from_cam};
+  const ConsistencyOptions f;
+  const DepthScore before = ScoreDepth(FilterGeometricConsistency(photometric[1], neighbours, f), v.depth[7]);
+  const DepthScore after = ScoreDepth(FilterGeometricConsistency(geo_map, neighbours, f), v.depth[7]);
+  const DepthScore photo_raw = ScoreDepth(photometric[1].depth, v.depth[7]);
+  const DepthScore geo_raw = ScoreDepth(geo_map.depth, v.depth[7]);
+  std::printf("filtered: photometric within 1%% %.4f density %.4f | geometric within 1%% %.4f density %.4f\n",
+              before.within_1pct, before.density, after.within_1pct, after.density);
+  std::printf("cost limit only: photometric within 1%% %.4f | geometric within 1%% %.4f\n", photo_raw.within_1pct,
+              geo_raw.within_1pct);
+  EXPECT_GT(after.density, before.density + 0.03);
+  EXPECT_GE(after.within_1pct, before.within_1pct);
+  EXPECT_GT(geo_raw.within_1pct, photo_raw.within_1pct);
+  // Bad input: initial maps of another size, a neighbour whose depth is not its camera's size.
+  PatchMatchResult small = centre;
+  small.depth = DepthImage(80, 60, 1, 50.0f);
+  EXPECT_EQ(RunPatchMatchGeometric(v.images[7], SourcesAround(v, 7), dom, o, small, neighbours).status().code(),
+            StatusCode::kInvalidArgument);
+  std::vector<PosedDepth> bad = neighbours;
+  bad[0].depth = DepthImage(80, 60, 1, 50.0f);
+  EXPECT_EQ(RunPatchMatchGeometric(v.images[7], SourcesAround(v, 7), dom, o, centre, bad).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(PatchMatch, RejectsBadInput) {
   const TerrainViews& v = SmallTerrainSurvey();
   const DepthDomain dom = GlobalDomain(160, 120, 20.0, 200.0);
