@@ -48,7 +48,7 @@ struct PatchMatchOptions {
   double geom_weight = 0.3;          // COLMAP's geom_consistency_regularizer
   double geom_max_error = 3.0;       // error cap (COLMAP's geom_consistency_max_cost, px)
   double geom_depth_tolerance = 0.01;  // a relative depth difference of this counts as 1 px of error
-  int geom_iterations = 2;           // red-black sweeps of propagation and perturbation
+  int geom_iterations = 1;           // red-black sweeps of propagation and perturbation
   int num_threads = 0;         // 0: all cores
   uint64_t seed = 1;
   Status Check() const;
