@@ -13,9 +13,11 @@
 //      mean error, density) over three flying heights and three relief levels scaled to the
 //      generator (004: 800/1000/1200 m heights, 100/200/300 m relief), dynamic search domain and
 //      global range side by side, printed beside 004's own numbers.
-// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N] [--geom_iterations N]
+// Usage: bench_mvs [--width W] [--height H] [--reps N] [--iterations N] [--levels N] [--fine_iterations N]
+//                  [--geom_iterations N] [--fine_near_only]
 //                  [--no_single_thread] [--pipeline] [--table] [--table_width W]
-// (--levels / --fine_iterations / --geom_iterations: PatchMatchOptions' members of those names; default theirs.)
+// (--levels / --fine_iterations / --geom_iterations: PatchMatchOptions' members of those names, default theirs;
+// --fine_near_only: fine_near_propagation_only.)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -45,7 +47,7 @@ using namespace semslam;  // benchmark main file, not a library
 struct BenchArgs {
   int width = 640, height = 480, reps = 3, iterations = 4, table_width = 320;
   int levels = -1, fine_iterations = -1, geom_iterations = -1;  // -1: PatchMatchOptions' defaults
-  bool table = false, single_thread = true, pipeline = false;
+  bool table = false, single_thread = true, pipeline = false, fine_near_only = false;
 };
 
 struct BenchScene {
@@ -156,6 +158,7 @@ mvs::PatchMatchOptions PatchMatchOptionsFor(const BenchArgs& a) {
   if (a.levels >= 1) o.pyramid_levels = a.levels;
   if (a.fine_iterations >= 0) o.fine_iterations = a.fine_iterations;
   if (a.geom_iterations >= 0) o.geom_iterations = a.geom_iterations;
+  o.fine_near_propagation_only = a.fine_near_only;
   return o;
 }
 
@@ -217,7 +220,8 @@ double SeenByNeighbour(const BenchScene& s, const std::vector<size_t>& keys, siz
     for (int x = 0; x < gt.width(); ++x) {
       if (!(gt.at(x, y) > 0)) continue;
       ++*total;
-      const Eigen::Vector3d pw = s.images[keys[k]].world_from_cam * *cam.Backproject(Eigen::Vector2d(x, y), gt.at(x, y));
+      const Eigen::Vector3d pw =
+          s.images[keys[k]].world_from_cam * *cam.Backproject(Eigen::Vector2d(x, y), gt.at(x, y));
       for (size_t j = k >= 2 ? k - 2 : 0; j < std::min(keys.size(), k + 3); ++j) {
         if (j == k) continue;
         const auto uv = cam.Project(s.images[keys[j]].world_from_cam.Inverse() * pw);
@@ -335,6 +339,7 @@ int main(int argc, char** argv) {
     else if (k == "--iterations") a.iterations = next();
     else if (k == "--table") a.table = true;
     else if (k == "--pipeline") a.pipeline = true;
+    else if (k == "--fine_near_only") a.fine_near_only = true;
     else if (k == "--table_width") a.table_width = next();
     else if (k == "--levels") a.levels = next();
     else if (k == "--fine_iterations") a.fine_iterations = next();

@@ -413,8 +413,9 @@ int PmCandidates(const PmState& st, int x, int y, int iteration, int scale_index
   const Eigen::Vector3f ray_unit = ray.normalized();
   const float min_cos = st.min_cos;
   int n = 0;
-  for (const auto& off : kOff) {
-    const int qx = x + off[0], qy = y + off[1];
+  const int n_off = st.refine_only && st.options->fine_near_propagation_only ? 4 : 8;  // kOff: near ones first
+  for (int oi = 0; oi < n_off; ++oi) {
+    const int qx = x + kOff[oi][0], qy = y + kOff[oi][1];
     if (!r.depth.Contains(qx, qy)) continue;
     const PmHyp q = PmGetHyp(r, qx, qy);
     const float c = q.normal.dot(PmRay(st, qx, qy) * q.depth);

@@ -7,8 +7,8 @@ SEMSLAM_JSON_DEFINE_FIELDS(ViewSelectionOptions, target_baseline_ratio, min_base
                            target_angle_deg, min_angle_deg, max_angle_deg, min_overlap, max_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PatchMatchOptions, window_radius, window_step, sigma_spatial_px, sigma_color, iterations,
                            top_k, sweep_planes, max_normal_angle_deg, pyramid_levels, min_level_width_px, fine_iterations,
-                           fine_first_scale, geom_weight, geom_max_error, geom_depth_tolerance, geom_iterations,
-                           num_threads, seed)
+                           fine_first_scale, fine_near_propagation_only, geom_weight, geom_max_error,
+                           geom_depth_tolerance, geom_iterations, num_threads, seed)
 SEMSLAM_JSON_DEFINE_FIELDS(ConsistencyOptions, max_cost, max_reprojection_px, max_relative_depth_diff,
                            min_consistent_views)
 SEMSLAM_JSON_DEFINE_FIELDS(PlaneRansacOptions, inlier_threshold_m, iterations, quantile, seed)

@@ -43,6 +43,8 @@ struct PatchMatchOptions {
   int min_level_width_px = 80;  // ... while the coarsest reference is at least this wide
   int fine_iterations = 1;     // iterations on each finer level
   int fine_first_scale = 2;    // perturbation ranges there start at 0.5^this of the coarsest level's
+  bool fine_near_propagation_only = false;  // finer levels and the geometric pass: propagate from the 4
+                                            // neighbours at distance 1 only (not also the 4 at 5)
   // Geometric-consistency pass (RunPatchMatchGeometric; COLMAP's geom_consistency): the cost adds
   // geom_weight * the mean forward-backward error against the neighbouring depth maps.
   double geom_weight = 0.3;          // COLMAP's geom_consistency_regularizer
