@@ -174,7 +174,8 @@ TEST(PatchMatch, CoarseToFineRecoversTerrainDepthAndIsThreadIndependent) {
 
 // The geometric-consistency pass (COLMAP's geom_consistency) on keyframe 7 with keyframes 5 and 9
 // as neighbours: its map agrees with theirs more often (more pixels pass the consistency filter)
-// and is closer to the generator's depth than the photometric map it starts from.
+// and is closer to the generator's depth than the photometric map it starts from, whatever the
+// number of threads.
 TEST(PatchMatchGeometric, NeighbouringMapsAgreeMoreAndTruthIsCloser) {
   const TerrainViews& v = SmallTerrainSurvey();
   const PatchMatchOptions o = TestPatchMatchOptions();
@@ -203,6 +204,12 @@ TEST(PatchMatchGeometric, NeighbouringMapsAgreeMoreAndTruthIsCloser) {
   EXPECT_GT(after.density, before.density + 0.03);
   EXPECT_GE(after.within_1pct, before.within_1pct);
   EXPECT_GT(geo_raw.within_1pct, photo_raw.within_1pct);
+  PatchMatchOptions one_thread = o;  // the same maps for any number of threads
+  one_thread.num_threads = 1;
+  auto geo1 = RunPatchMatchGeometric(v.images[7], SourcesAround(v, 7), dom, one_thread, centre, neighbours);
+  ASSERT_TRUE(geo1.ok());
+  EXPECT_TRUE(geo1->depth == geo->depth);
+  EXPECT_TRUE(geo1->normal == geo->normal);
   // Bad input: initial maps of another size, a neighbour whose depth is not its camera's size.
   PatchMatchResult small = centre;
   small.depth = DepthImage(80, 60, 1, 50.0f);
