@@ -251,7 +251,10 @@ Expected<MvsKeyResult> MvsKeyframe(MvsRun* run, size_t posed, const std::vector<
   r.depth = ApplyCostLimit(pm.depth, pm.cost, o.filter.max_cost);
   r.photometric = r.depth;
   r.normal = pm.normal;
-  if (o.geom_consistency) r.pm = std::move(pm);
+  if (o.geom_consistency) {  // the geometric pass starts from the planes (depth and normal)
+    r.pm = std::move(pm);
+    r.pm.cost = Image<float>();
+  }
   ks->estimated_pixels = ComputeDepthStats(r.depth).valid;
   // Frames before the earliest source of this keyframe are not needed again.
   size_t keep_from = posed;
