@@ -63,7 +63,7 @@ TEST(EvalObjectsCli, GroundTruthAsEstimateScoresOne) {
                           " --out " + ShellQuoted(dir / "out") + " --quiet";
   ASSERT_EQ(RunCommand(cmd, &out), 0) << out;
   for (const char* f : {"objects_metrics.md", "objects_metrics.csv", "objects_metrics.json", "objects_classes.md",
-                        "run.json"})
+                        "objects_matches.csv", "objects_matches.json", "run.json"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
   const fs::path m = dir / "out" / "objects_metrics.json";
   EXPECT_DOUBLE_EQ(CliMetric(m, "mAP@0.25"), 1.0);

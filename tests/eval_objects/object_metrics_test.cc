@@ -2,6 +2,7 @@
 #include "semslam/eval/object_metrics.h"
 
 #include <cmath>
+#include <variant>
 
 #include <gtest/gtest.h>
 
@@ -59,6 +60,45 @@ TEST(ObjectDetection, DuplicateIsAFalsePositive) {
   ASSERT_TRUE(r.ok());
   EXPECT_DOUBLE_EQ(r->classes[0].ap[0], 0.5);
   EXPECT_DOUBLE_EQ(r->classes[0].ar[0], 1.0);
+}
+
+TEST(ObjectDetection, PerObjectRowsNameTruePositivesMissedBoxesAndFalsePositives) {
+  // GT chairs 1 (x 0) and 2 (x 3); detections 10 (x 0.5: IoU 1/3, a TP at 0.25) and 11 (x 10: FP),
+  // with the error IoU at 0.5 the first is a miss (its best detection 10 with IoU 1/3) and both are FPs.
+  std::vector<io::MapObjectRecord> gt{Obj("chair", 0), Obj("chair", 3)}, est{Obj("chair", 0.5, 0.9),
+                                                                            Obj("chair", 10, 0.8)};
+  gt[0].id = 1, gt[1].id = 2, est[0].id = 10, est[1].id = 11;
+  est[0].box.size.z() = 0.8;  // bottom at 0.1, top at 0.9: 0.1 and -0.1 against the GT's 0 and 1
+  est[0].box.center.z() = 0.5;
+  auto r = EvaluateObjectDetection(est, gt);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->matches.size(), 3u);
+  EXPECT_EQ(r->matches[0].kind, "tp");
+  EXPECT_EQ(r->matches[0].gt_id, 1);
+  EXPECT_EQ(r->matches[0].est_id, 10);
+  EXPECT_NEAR(r->matches[0].iou, 0.4 / (1 + 0.8 - 0.4), 1e-12);
+  EXPECT_EQ(r->matches[1].kind, "missed");
+  EXPECT_EQ(r->matches[1].gt_id, 2);
+  EXPECT_EQ(r->matches[1].est_id, -1);  // no detection overlaps it
+  EXPECT_EQ(r->matches[2].kind, "fp");
+  EXPECT_EQ(r->matches[2].est_id, 11);
+  EXPECT_EQ(r->matches[2].gt_id, -1);
+  const io::ResultTable table = ObjectMatchTable(*r);
+  ASSERT_EQ(table.rows().size(), 3u);
+  EXPECT_NEAR(std::get<double>(table.rows()[0][5]), 0.5, 1e-12);   // centre error
+  EXPECT_NEAR(std::get<double>(table.rows()[0][7]), 0.1, 1e-12);   // bottom
+  EXPECT_NEAR(std::get<double>(table.rows()[0][8]), -0.1, 1e-12);  // top
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(table.rows()[1][5]));
+  ObjectDetectionOptions o;
+  o.error_iou = 0.5;
+  r = EvaluateObjectDetection(est, gt, o);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->matches.size(), 4u);
+  EXPECT_EQ(r->matches[0].kind, "missed");
+  EXPECT_EQ(r->matches[0].est_id, 10);
+  EXPECT_EQ(r->matches[2].kind, "fp");
+  EXPECT_EQ(r->matches[2].gt_id, 1);
+  EXPECT_EQ(r->matches[3].kind, "fp");
 }
 
 TEST(ObjectDetection, AllPointsInterpolation) {

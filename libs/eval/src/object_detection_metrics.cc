@@ -74,6 +74,51 @@ void AddDetectionErrors(const ObjectDetectionOptions& o, const std::vector<const
   }
 }
 
+// The per-object rows of one class at error_iou (ObjectBoxMatch): each GT box, then each
+// detection that matched none.
+void AddDetectionMatches(const std::string& name, const std::vector<const io::MapObjectRecord*>& dets,
+                         const std::vector<const io::MapObjectRecord*>& gts, const DetectionClassMatch& m,
+                         std::vector<ObjectBoxMatch>* gt_rows, std::vector<ObjectBoxMatch>* fp_rows) {
+  const auto best_of = [](const io::MapObjectRecord& a, const std::vector<const io::MapObjectRecord*>& others,
+                          double* best_iou) -> const io::MapObjectRecord* {
+    const io::MapObjectRecord* best = nullptr;
+    *best_iou = 0;
+    for (const io::MapObjectRecord* o : others) {
+      const double iou = BoxIoU(a.box, o->box);
+      if (iou > *best_iou) *best_iou = iou, best = o;
+    }
+    return best;
+  };
+  for (size_t g = 0; g < gts.size(); ++g) {
+    ObjectBoxMatch row;
+    row.class_name = name;
+    row.gt_id = gts[g]->id;
+    row.gt_box = gts[g]->box;
+    const auto it = std::find(m.gt_of_detection.begin(), m.gt_of_detection.end(), static_cast<int>(g));
+    const io::MapObjectRecord* est = nullptr;
+    if (it != m.gt_of_detection.end()) {
+      row.kind = "tp";
+      est = dets[static_cast<size_t>(it - m.gt_of_detection.begin())];
+      row.iou = BoxIoU(est->box, gts[g]->box);
+    } else {
+      row.kind = "missed";
+      est = best_of(*gts[g], dets, &row.iou);
+    }
+    if (est != nullptr) row.est_id = est->id, row.est_box = est->box;
+    gt_rows->push_back(std::move(row));
+  }
+  for (size_t k = 0; k < dets.size(); ++k) {
+    if (m.gt_of_detection[k] >= 0) continue;
+    ObjectBoxMatch row;
+    row.kind = "fp";
+    row.class_name = name;
+    row.est_id = dets[k]->id;
+    row.est_box = dets[k]->box;
+    if (const io::MapObjectRecord* gt = best_of(*dets[k], gts, &row.iou)) row.gt_id = gt->id, row.gt_box = gt->box;
+    fp_rows->push_back(std::move(row));
+  }
+}
+
 }  // namespace
 
 Status ObjectDetectionOptions::Check() const {
@@ -119,6 +164,7 @@ Expected<ObjectDetectionResult> EvaluateObjectDetection(const std::vector<io::Ma
   r.map.assign(nt, 0.0);
   r.mar.assign(nt, 0.0);
   double sum_center = 0, sum_yaw = 0, sum_yaw_elongated = 0;
+  std::vector<ObjectBoxMatch> fp_rows;
   for (const std::string& name : names) {
     std::vector<const io::MapObjectRecord*> dets, gts;
     for (const io::MapObjectRecord& d : estimate)
@@ -140,13 +186,15 @@ Expected<ObjectDetectionResult> EvaluateObjectDetection(const std::vector<io::Ma
       r.map[t] += c.ap[t];
       r.mar[t] += c.ar[t];
     }
+    const DetectionClassMatch at_error_iou = MatchDetectionClass(dets, gts, o.error_iou);
     if (c.gt > 0) {
       ++r.classes_with_gt;
-      AddDetectionErrors(o, dets, gts, MatchDetectionClass(dets, gts, o.error_iou), &r, &sum_center, &sum_yaw,
-                         &sum_yaw_elongated);
+      AddDetectionErrors(o, dets, gts, at_error_iou, &r, &sum_center, &sum_yaw, &sum_yaw_elongated);
     }
+    AddDetectionMatches(name, dets, gts, at_error_iou, &r.matches, &fp_rows);
     r.classes.push_back(std::move(c));
   }
+  r.matches.insert(r.matches.end(), fp_rows.begin(), fp_rows.end());
   for (size_t t = 0; t < nt && r.classes_with_gt > 0; ++t) {
     r.map[t] /= r.classes_with_gt;
     r.mar[t] /= r.classes_with_gt;

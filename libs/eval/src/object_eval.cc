@@ -1,6 +1,7 @@
 // eval_objects' evaluation: inputs, metrics, result tables (object_eval.h).
 #include "semslam/eval/object_eval.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "semslam/core/file_util.h"
@@ -14,6 +15,13 @@ std::string ObjectEvalThresholdName(double t) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%g", t);
   return buf;
+}
+
+// cx, cy, cz, dx, dy, dz, yaw_deg of a box, or 7 empty cells.
+void ObjectEvalBoxCells(const OrientedBox3* b, std::vector<io::TableCell>* row) {
+  for (int k = 0; k < 3; ++k) row->push_back(b ? io::TableCell(b->center[k]) : io::TableCell());
+  for (int k = 0; k < 3; ++k) row->push_back(b ? io::TableCell(b->size[k]) : io::TableCell());
+  row->push_back(b ? io::TableCell(b->yaw * 180.0 / M_PI) : io::TableCell());
 }
 
 }  // namespace
@@ -109,6 +117,34 @@ io::ResultTable ObjectSummaryTable(const ObjectDetectionResult& r, const Trackin
   return table;
 }
 
+io::ResultTable ObjectMatchTable(const ObjectDetectionResult& r) {
+  std::vector<std::string> columns{"kind", "class", "gt_id", "est_id", "iou", "center_error_m", "yaw_error_deg",
+                                   "bottom_error_m", "top_error_m"};
+  for (const char* side : {"gt_", "est_"})
+    for (const char* v : {"cx", "cy", "cz", "dx", "dy", "dz", "yaw_deg"}) columns.push_back(std::string(side) + v);
+  io::ResultTable table(columns);
+  table.title = "Per object at IoU " + ObjectEvalThresholdName(r.error_iou) + " (tp, missed GT box, false positive)";
+  for (const ObjectBoxMatch& m : r.matches) {
+    const bool both = m.gt_id >= 0 && m.est_id >= 0;
+    const OrientedBox3 &g = m.gt_box, &e = m.est_box;
+    std::vector<io::TableCell> row{m.kind, m.class_name};
+    row.push_back(m.gt_id >= 0 ? io::TableCell(m.gt_id) : io::TableCell());
+    row.push_back(m.est_id >= 0 ? io::TableCell(m.est_id) : io::TableCell());
+    row.push_back(m.iou);
+    if (both) {
+      row.insert(row.end(), {(e.center - g.center).norm(), BoxOrientationError(e, g) * 180.0 / M_PI,
+                             (e.center.z() - e.size.z() / 2) - (g.center.z() - g.size.z() / 2),
+                             (e.center.z() + e.size.z() / 2) - (g.center.z() + g.size.z() / 2)});
+    } else {
+      row.resize(row.size() + 4);
+    }
+    ObjectEvalBoxCells(m.gt_id >= 0 ? &g : nullptr, &row);
+    ObjectEvalBoxCells(m.est_id >= 0 ? &e : nullptr, &row);
+    (void)table.AddRow(std::move(row));
+  }
+  return table;
+}
+
 Expected<EvalObjectsSummary> RunEvalObjects(const EvalObjectsOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   const EvalObjectsOptions o = ResolveEvalObjectsInputs(options);
@@ -139,9 +175,11 @@ Expected<EvalObjectsSummary> RunEvalObjects(const EvalObjectsOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(o.out_dir));
   const io::ResultTable summary = ObjectSummaryTable(s.detection, s.tracking ? &*s.tracking : nullptr);
   const io::ResultTable classes = ObjectDetectionTable(s.detection);
+  const io::ResultTable matches = ObjectMatchTable(s.detection);
   for (const std::string& f : o.table_formats) {
     for (const auto& [name, table] : {std::pair<const char*, const io::ResultTable*>{"objects_metrics", &summary},
-                                      {"objects_classes", &classes}}) {
+                                      {"objects_classes", &classes},
+                                      {"objects_matches", &matches}}) {
       const fs::path path = o.out_dir / (std::string(name) + "." + f);
       SEMSLAM_RETURN_IF_ERROR(table->Write(path));
       s.written.push_back(path);

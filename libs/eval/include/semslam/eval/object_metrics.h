@@ -60,6 +60,18 @@ struct ClassDetection {
   std::vector<int64_t> true_positives;
 };
 
+// One row of the per-object breakdown at error_iou (eval_objects' objects_matches table): a GT
+// box with the detection matched to it ("tp"), a GT box no detection matched ("missed", est_id its
+// highest-IoU detection of the class, -1 when none overlaps), or a detection matched to no GT box
+// ("fp", gt_id its highest-IoU GT box of the class, -1 when none overlaps).
+struct ObjectBoxMatch {
+  std::string kind;  // tp, missed, fp
+  std::string class_name;
+  int64_t gt_id = -1, est_id = -1;
+  double iou = 0;  // of the pair (0 when one side is -1)
+  OrientedBox3 gt_box, est_box;
+};
+
 struct ObjectDetectionResult {
   std::vector<double> iou_thresholds;
   std::vector<ClassDetection> classes;  // the evaluated classes, sorted by name
@@ -69,6 +81,9 @@ struct ObjectDetectionResult {
   double error_iou = 0.25;
   int64_t matched = 0, matched_elongated = 0;
   double mean_center_error_m = 0, mean_yaw_error_deg = 0, mean_yaw_error_elongated_deg = 0;
+  // Per GT box and per unmatched detection of the evaluated classes at error_iou: GT boxes by
+  // class and file order, then the false positives by class and descending score.
+  std::vector<ObjectBoxMatch> matches;
 };
 
 // VOC all-points AP of a precision-recall curve (recall non-decreasing, same lengths).
@@ -108,5 +123,10 @@ Expected<TrackingResult> EvaluateTracking(const std::vector<io::TrackedBox>& est
 // and, when `tracking` is given, the MOT metrics.
 io::ResultTable ObjectDetectionTable(const ObjectDetectionResult& r);
 io::ResultTable ObjectSummaryTable(const ObjectDetectionResult& r, const TrackingResult* tracking);
+// The per-object breakdown (ObjectDetectionResult::matches): kind, class, gt_id, est_id, iou,
+// center_error_m, yaw_error_deg (BoxOrientationError), bottom_error_m and top_error_m (estimated
+// minus GT z of the box's bottom / top face), then gt_ and est_ cx, cy, cz, dx, dy, dz, yaw_deg
+// (empty cells where a side is missing).
+io::ResultTable ObjectMatchTable(const ObjectDetectionResult& r);
 
 }  // namespace semslam::eval
