@@ -11,7 +11,7 @@ if(NOT PCL_FOUND OR NOT nanoflann_FOUND)
 endif()
 semslam_add_library(objects
   SOURCES src/observation.cc src/box_fit.cc src/association.cc src/object_map.cc src/tracker.cc
-          src/map_objects.cc src/cooccurrence_crf.cc
+          src/map_objects.cc src/cooccurrence_crf.cc src/support.cc
   PUBLIC_DEPS semslam::core
   PRIVATE_DEPS semslam::io semslam::mapping_pipeline nanoflann::nanoflann fmt::fmt ${PCL_LIBRARIES})
 target_include_directories(semslam_objects SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

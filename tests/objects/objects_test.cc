@@ -10,6 +10,8 @@
 #include "semslam/objects/box_fit.h"
 #include "semslam/objects/map_objects.h"
 #include "semslam/objects/object_map.h"
+#include "semslam/objects/observation.h"
+#include "semslam/objects/support.h"
 #include "semslam/objects/tracker.h"
 
 namespace semslam::objects {
@@ -52,6 +54,68 @@ TEST(BoxFit, RecoversAnOrientedBoxFromItsSurface) {
   EXPECT_NEAR(turned.size.x(), 1.2, 1e-5);
   EXPECT_NEAR(BoxYawError(turned.yaw, 0.5 + M_PI / 2), 0, 1e-6);
   EXPECT_EQ(FitGravityAlignedBox({}).Volume(), 0);
+}
+
+TEST(BoxFit, FaceNormalVotesGiveAPartialFootprintItsDirection) {
+  // Two faces of a 1.2 x 0.6 footprint at yaw 28.5 deg (a vote bin's centre) seen up to an
+  // occluding diagonal: the hull is the right triangle of three corners, whose rectangle has the
+  // same area along a leg as along the hypotenuse. The faces' normals vote for the yaw (mod 90 deg).
+  const double yaw = 28.5 * M_PI / 180;
+  const Eigen::Rotation2Dd r(yaw);
+  std::vector<Eigen::Vector2d> xy;
+  for (int i = 0; i <= 24; ++i) xy.push_back(r * Eigen::Vector2d(0.05 * i, 0));
+  for (int i = 1; i <= 12; ++i) xy.push_back(r * Eigen::Vector2d(0, 0.05 * i));
+  for (int i = 1; i < 12; ++i) xy.push_back(r * Eigen::Vector2d(1.2 - 0.1 * i, 0.05 * i));
+  YawVotes faces;
+  for (int i = 0; i < 30; ++i) faces.Add(yaw - M_PI / 2);  // the long face's outward normal
+  for (int i = 0; i < 20; ++i) faces.Add(yaw + M_PI);      // the short face's
+  ASSERT_TRUE(faces.Dominant().has_value());
+  EXPECT_NEAR(*faces.Dominant(), yaw, 1e-9);
+  const OrientedBox3 box = BoxFromFootprintHull(ConvexHull2d(xy), 0, 1, &faces);
+  EXPECT_NEAR(BoxYawError(box.yaw, yaw), 0, 1e-9);
+  EXPECT_NEAR(box.size.x(), 1.2, 1e-9);
+  EXPECT_NEAR(box.size.y(), 0.6, 1e-9);
+  EXPECT_NEAR((box.center.head<2>() - r * Eigen::Vector2d(0.6, 0.3)).norm(), 0, 1e-9);
+  // Votes spread over every direction (a round object), or too few: the minimum-area rectangle,
+  // 2 x 1 along the diameter of a half disc.
+  YawVotes round, few;
+  for (int i = 0; i < 900; ++i) round.Add(i * M_PI / 1800);
+  for (int i = 0; i < 19; ++i) few.Add(yaw);
+  EXPECT_FALSE(round.Dominant().has_value());
+  EXPECT_FALSE(few.Dominant().has_value());
+  std::vector<Eigen::Vector2d> half;
+  for (int i = 0; i <= 90; ++i) half.push_back(r * Eigen::Vector2d(std::cos(M_PI * i / 90), std::sin(M_PI * i / 90)));
+  const OrientedBox3 disc = BoxFromFootprintHull(ConvexHull2d(half), 0, 1, &round);
+  EXPECT_NEAR(BoxYawError(disc.yaw, yaw), 0, 1e-9);
+  EXPECT_NEAR(disc.size.x(), 2.0, 1e-9);
+  EXPECT_NEAR(disc.size.y(), 1.0, 1e-3);
+}
+
+TEST(Observation, DepthNormalsOfAWallVoteForItsDirection) {
+  // A camera at (0, 0, 1) looking along world +x sees a wall 2 m away whose normal is turned by
+  // 0.3 rad about z: every pixel's normal is horizontal at 0.3 rad + a half turn.
+  const Camera camera = Camera::Pinhole(64, 48, 50, 50, 31.5, 23.5);
+  Eigen::Matrix3d rot;
+  rot << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  const Rigid3d world_from_cam{Eigen::Quaterniond(rot), Eigen::Vector3d(0, 0, 1)};
+  const double a = 0.3;
+  const Eigen::Vector3d n(-std::cos(a), -std::sin(a), 0);  // faces the camera; n . p = -2
+  std::vector<float> depth(64 * 48);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const Eigen::Vector3d ray = rot * Eigen::Vector3d((x - 31.5) / 50, (y - 23.5) / 50, 1);
+      depth[y * 64 + x] = static_cast<float>((-2 - n.dot(world_from_cam.translation)) / n.dot(ray));
+    }
+  const LabelImage ones(64, 48, 1, 1);
+  auto obs = ExtractObservations(depth.data(), ones, ones, nullptr, {}, camera, world_from_cam, {false, true},
+                                 ObservationOptions{});
+  ASSERT_TRUE(obs.ok()) << obs.status().ToString();
+  ASSERT_EQ(obs->size(), 1u);
+  const ObjectObservation& o = obs->front();
+  EXPECT_GT(o.yaw_votes.total, 60.0 * 44);  // every pixel but the last row and column
+  ASSERT_TRUE(o.yaw_votes.Dominant().has_value());
+  EXPECT_NEAR(*o.yaw_votes.Dominant(), a, 0.5 * M_PI / 180);
+  EXPECT_LT(BoxYawError(o.box.yaw, a + M_PI / 2), 0.5 * M_PI / 180);  // the wall's direction is the long side
 }
 
 TEST(BoxFit, HullAndHalfTurnWrap) {
@@ -194,6 +258,65 @@ TEST(ObjectMapDynamic, SeenThroughCountsConfirmedSeenThroughAndHiddenPoints) {
   const Rigid3d turned(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())), Eigen::Vector3d(1, 0, 0));
   const std::vector<float> depth(64 * 48, 3.0f);
   EXPECT_EQ(CountSeenThrough(points, camera, turned, depth.data(), 64, 48).tested, 0u);
+}
+
+TEST(ObjectSupport, BottomReachesTheFloorOnlyThroughSpaceNeverObserved) {
+  // A camera at (0, 0, 1) looking along world +x; a 0.4 m box centred 3 m ahead, 0.8-1.2 m high,
+  // the floor at z = 0 (every bin below the box is in the image: 18 deg down, 25.6 deg half FOV).
+  const Camera camera = Camera::Pinhole(64, 48, 50, 50, 31.5, 23.5);
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // columns: the camera's x, y, z axes in the world
+  const Rigid3d world_from_cam{Eigen::Quaterniond(r), Eigen::Vector3d(0, 0, 1)};
+  OrientedBox3 box;
+  box.center = Eigen::Vector3d(3, 0, 1);
+  box.size = Eigen::Vector3d::Constant(0.4);
+  const std::vector<bool> is_support{false, true};  // class 1 is the support (floor)
+  SupportOptions o;
+  const auto evidence = [&](float d, uint16_t label, uint16_t instance, uint16_t own, int frames) {
+    const std::vector<float> depth(64 * 48, d);
+    const LabelImage labels(64, 48, 1, label), instances(64, 48, 1, instance);
+    SupportEvidence e;
+    for (int f = 0; f < frames; ++f)
+      AddSupportEvidence(box, 0.0, camera, world_from_cam, depth.data(), labels, instances, is_support, own, o, &e);
+    return e;
+  };
+  const auto bottom = [](const OrientedBox3& b) { return b.center.z() - b.size.z() / 2; };
+  // Hidden behind a nearer surface (depth 2 m) in every frame: extended to the floor, top kept.
+  const OrientedBox3 hidden = ExtendToSupport(box, 0.0, evidence(2.0f, 0, 0, 0, 3), o);
+  EXPECT_NEAR(bottom(hidden), 0.0, 1e-12);
+  EXPECT_NEAR(hidden.center.z() + hidden.size.z() / 2, 1.2, 1e-12);
+  EXPECT_DOUBLE_EQ(hidden.center.x(), 3.0);
+  // Seen through (depth 5 m): 16 bins (0.05-0.8 m) observed free; blocks from 2 frames on.
+  const SupportEvidence free2 = evidence(5.0f, 0, 0, 0, 2);
+  EXPECT_EQ(free2.observed_frames.size(), 16u);
+  EXPECT_DOUBLE_EQ(bottom(ExtendToSupport(box, 0.0, free2, o)), 0.8);
+  EXPECT_NEAR(bottom(ExtendToSupport(box, 0.0, evidence(5.0f, 0, 0, 0, 1), o)), 0.0, 1e-12);
+  // A surface at the samples' depth (3 m, within 5 cm + 2 %): another thing there blocks; the
+  // support class or the object's own instance does not.
+  EXPECT_DOUBLE_EQ(bottom(ExtendToSupport(box, 0.0, evidence(3.0f, 0, 0, 0, 2), o)), 0.8);
+  EXPECT_NEAR(bottom(ExtendToSupport(box, 0.0, evidence(3.0f, 1, 0, 0, 2), o)), 0.0, 1e-12);
+  EXPECT_NEAR(bottom(ExtendToSupport(box, 0.0, evidence(3.0f, 0, 7, 7, 2), o)), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(bottom(ExtendToSupport(box, 0.0, evidence(3.0f, 0, 7, 5, 2), o)), 0.8);
+  // A support above the bottom changes nothing.
+  EXPECT_DOUBLE_EQ(bottom(ExtendToSupport(box, 0.9, SupportEvidence{}, o)), 0.8);
+}
+
+TEST(ObjectSupport, SupportIsTheHighestSurfaceBelowTheFootprint) {
+  OrientedBox3 box;
+  box.center = Eigen::Vector3d(0, 0, 1);
+  box.size = Eigen::Vector3d(1.0, 0.4, 0.4);
+  box.yaw = M_PI / 2;  // the footprint is 0.4 m along x, 1 m along y
+  const std::vector<Eigen::Vector3f> below{{0.1f, 0.4f, 0.5f},   // inside, a top at 0.5 m
+                                           {0.4f, 0.0f, 0.7f},   // outside the footprint (x > 0.2)
+                                           {0.0f, 0.0f, 0.95f}};  // above the bottom + one bin
+  SupportOptions o;
+  EXPECT_NEAR(*SupportHeightBelow(box, {&below}, 0.0, o), 0.5, 1e-6);
+  EXPECT_NEAR(*SupportHeightBelow(box, {}, 0.0, o), 0.0, 1e-12);
+  EXPECT_FALSE(SupportHeightBelow(box, {}, std::nullopt, o).has_value());
+  SupportHeight floor;
+  for (double z : {0.003, 0.004, 0.006, 0.5, 0.5}) floor.Add(z);
+  EXPECT_NEAR(*floor.Height(), 0.005, 1e-12);  // the mode's 1 cm bin centre
+  EXPECT_FALSE(SupportHeight().Height().has_value());
 }
 
 TEST(BoxTracker, KalmanFilterHalvesTheJitterOfANoisyStaticBox) {

@@ -64,6 +64,12 @@ void AddMapObjectsAlgorithmFlags(CLI::App& app, MapObjectsOptions& o) {
                  "... or dynamic when the depth sees through this share of its seen points")->capture_default_str();
   app.add_option("--dynamic_min_frames", o.dynamic_min_frames, "... in at least this many frames")
       ->capture_default_str();
+  app.add_option("--support_classes", o.support_classes, "classes whose pixels give the floor height")
+      ->capture_default_str();
+  app.add_option("--support_bin_m", o.support.bin_m, "support: height of the evidence bins")->capture_default_str();
+  app.add_option("--support_min_frames", o.support.min_observed_frames,
+                 "support: a bin observed (free or another surface) in this many frames blocks")
+      ->capture_default_str();
   app.add_option("--crf_weight", o.crf.pairwise_weight, "co-occurrence CRF: weight of the pairwise (PMI) term")
       ->capture_default_str();
   app.add_option("--crf_radius_m", o.crf.neighbour_radius_m, "co-occurrence CRF: objects this close are neighbours")
@@ -114,6 +120,10 @@ int Main(int argc, char** argv) {
   app.add_option("--prefetch_frames", o.prefetch_frames, "frames decoded ahead in a separate thread (0: none)")
       ->capture_default_str();
   app.add_flag("--ascii", o.ascii_ply, "ASCII PLY instead of binary");
+  bool no_support = !o.support.enabled;
+  app.add_flag("--no_support", no_support,
+               "boxes of the points only (default: a box's bottom is lowered to its support through space never "
+               "observed)");
   AddMapObjectsAlgorithmFlags(app, o);
   if (const int code = tool.Parse(app); code >= 0) return code;
   o.dataset = dataset;
@@ -122,6 +132,7 @@ int Main(int argc, char** argv) {
   o.segmentation_dir = segmentation;
   o.out_dir = out;
   o.cooccurrence = cooccurrence;
+  o.support.enabled = !no_support;
   return tool.Exit(pipeline::RunMapObjectsTool(o, tool.context()));
 }
 

@@ -27,6 +27,9 @@ struct MapObjectsState {
   std::optional<io::SegmentationFolderReader> folder;
   LabelSet label_set;
   std::vector<bool> is_object;
+  std::vector<bool> is_support;  // support_classes (the floor)
+  SupportHeight floor;
+  std::map<int64_t, SupportEvidence> support;  // per map object id
   std::map<std::string, std::vector<double>> scores;  // frame name -> detection score per instance id
   std::vector<std::string> frame_names;
   std::vector<io::TrackedBox> tracked;
@@ -119,6 +122,10 @@ Status MapObjectsOpenFolder(const MapObjectsOptions& o, MapObjectsState* st, Map
     SEMSLAM_ASSIGN_OR_RETURN(st->label_set, st->folder->ReadLabelSet());
   }
   SEMSLAM_ASSIGN_OR_RETURN(st->is_object, MapObjectsClasses(o, st->label_set, &summary->classes));
+  st->is_support.assign(st->is_object.size(), false);
+  for (const auto& n : o.support_classes)
+    if (const LabelInfo* l = st->label_set.FindByName(n); l != nullptr && l->id < st->is_support.size())
+      st->is_support[l->id] = true;  // names absent from the label set are ignored (no floor)
   return MapObjectsReadScores(st);
 }
 
@@ -146,6 +153,58 @@ mapping::FuseTsdfOptions MapObjectsFeedOptions(const MapObjectsOptions& o) {
   f.prefetch_frames = o.prefetch_frames;
   f.progress = o.progress;
   return f;
+}
+
+// Support evidence of one frame (support.h): the heights of its support-class pixels (every 4th
+// pixel in x and y) and, below every map object, the bins it observes.
+void MapObjectsSupportEvidence(const MapObjectsOptions& o, const mapping::FrameInput& in, const LabelImage& instances,
+                               const std::vector<ObjectObservation>& obs, const FrameAssociation& a,
+                               const ObjectMap& map, MapObjectsState* st) {
+  if (!o.support.enabled) return;
+  const int w = in.depth->width(), h = in.depth->height();
+  for (int y = 0; y < h; y += 4)
+    for (int x = 0; x < w; x += 4) {
+      const uint16_t label = in.labels->at(x, y);
+      const float d = st->depth[static_cast<size_t>(y) * w + x];
+      if (!(d > 0) || label >= st->is_support.size() || !st->is_support[label]) continue;
+      if (const auto p = in.camera.Backproject(Eigen::Vector2d(x, y), d)) st->floor.Add((in.world_from_cam * *p).z());
+    }
+  const std::optional<double> floor = st->floor.Height();
+  for (const MapObject& m : map.objects()) {
+    uint16_t own = 0;
+    for (size_t i = 0; i < obs.size(); ++i)
+      if (a.object_ids[i] == m.id) own = obs[i].instance;
+    const double bottom = m.box.center.z() - m.box.size.z() / 2;
+    const double lowest = floor ? *floor - o.support.bin_m : bottom - o.support.max_gap_m;
+    AddSupportEvidence(m.box, lowest, in.camera, in.world_from_cam, st->depth.data(), *in.labels, instances,
+                       st->is_support, own, o.support, &st->support[m.id]);
+  }
+}
+
+// The written objects' boxes lowered to their supports (support.h): the floor or the points of
+// other written objects whose footprints overlap.
+void MapObjectsSupportBoxes(const MapObjectsOptions& o, const MapObjectsState& st, ObjectMap* map) {
+  if (!o.support.enabled) return;
+  const std::optional<double> floor = st.floor.Height();
+  std::vector<MapObject>& objects = map->mutable_objects();
+  std::vector<OrientedBox3> boxes;
+  for (const MapObject& m : objects) boxes.push_back(m.box);
+  const auto tall = [](OrientedBox3 b) {  // the footprint as a prism, for the overlap test
+    b.center.z() = 0;
+    b.size.z() = 1e4;
+    return b;
+  };
+  for (size_t j = 0; j < objects.size(); ++j) {
+    if (objects[j].observations < o.min_observations) continue;
+    std::vector<const std::vector<Eigen::Vector3f>*> others;
+    for (size_t k = 0; k < objects.size(); ++k)
+      if (k != j && objects[k].observations >= o.min_observations &&
+          IntersectionVolume(tall(boxes[j]), tall(boxes[k])) > 0)
+        others.push_back(&objects[k].points);
+    const std::optional<double> support = SupportHeightBelow(boxes[j], others, floor, o.support);
+    const auto e = st.support.find(objects[j].id);
+    if (support && e != st.support.end()) objects[j].box = ExtendToSupport(boxes[j], *support, e->second, o.support);
+  }
 }
 
 // One frame: observations, map update, tracker step, tracked boxes.
@@ -180,6 +239,7 @@ Status MapObjectsFrame(const MapObjectsOptions& o, const mapping::FrameInput& in
     return MapObjectsPointInView(m.box.center, 0.5 * m.box.size.norm(), in, st->depth, o);
   });
   st->removed += a.removed;
+  MapObjectsSupportEvidence(o, in, instances, obs, a, *map, st);
   for (const MapObject& m : map->objects()) {
     if (m.last_frame == frame && m.observations == 1) continue;  // created now: nothing to see through yet
     const SeenThroughCount c =
@@ -375,6 +435,7 @@ Status MapObjectsOptions::Check() const {
   if (prefetch_frames < 0) return InvalidArgument("map_objects: --prefetch_frames must be >= 0");
   SEMSLAM_RETURN_IF_ERROR(observation.Check());
   SEMSLAM_RETURN_IF_ERROR(map.Check());
+  SEMSLAM_RETURN_IF_ERROR(support.Check());
   if (!cooccurrence.empty()) SEMSLAM_RETURN_IF_ERROR(crf.Check());
   return tracker.Check();
 }
@@ -410,6 +471,7 @@ Expected<MapObjectsSummary> RunMapObjects(const MapObjectsOptions& o) {
   summary.objects_removed = st.removed;
   Stopwatch write_watch;
   SEMSLAM_RETURN_IF_ERROR(MapObjectsRefineLabels(o, st, &map, &summary));
+  MapObjectsSupportBoxes(o, st, &map);
   std::vector<const MapObject*> kept;
   io::ObjectMapFile file = MapObjectsRecords(o, map, st, &kept);
   summary.objects = file.objects.size();

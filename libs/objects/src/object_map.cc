@@ -121,12 +121,13 @@ void ObjectMap::AddPoints(size_t j, const std::vector<Eigen::Vector3f>& points) 
   }
   obj.hull = ConvexHull2d(std::move(xy));
   if (options_.box.z_low_quantile == 0 && options_.box.z_high_quantile == 1)
-    obj.box = BoxFromFootprintHull(obj.hull, obj.z_min, obj.z_max);
+    obj.box = BoxFromFootprintHull(obj.hull, obj.z_min, obj.z_max, &obj.yaw_votes);
   else
-    obj.box = FitGravityAlignedBox(obj.points, options_.box);
+    obj.box = FitGravityAlignedBox(obj.points, options_.box, &obj.yaw_votes);
 }
 
 void ObjectMap::Merge(size_t j, const ObjectObservation& o, int frame) {
+  objects_[j].yaw_votes.Merge(o.yaw_votes);
   AddPoints(j, o.points);
   MapObject& object = objects_[j];
   BayesUpdate(&object.log_probs, o.label, o.score, options_.max_measurement_probability);
@@ -142,6 +143,7 @@ MapObject ObjectMap::Create(const ObjectObservation& o, int frame) {
   obj.log_probs.assign(num_classes_, -std::log(static_cast<double>(num_classes_)));
   BayesUpdate(&obj.log_probs, o.label, o.score, options_.max_measurement_probability);
   obj.observations = 1;
+  obj.yaw_votes = o.yaw_votes;
   obj.first_frame = obj.last_frame = frame;
   obj.existence_log_odds = ObjectMapLogit(options_.existence_hit);
   return obj;
@@ -164,6 +166,7 @@ void ObjectMap::FuseDuplicates(const std::vector<char>& touched, std::vector<cha
       const size_t dst = objects_[j].points.size() >= objects_[k].points.size() ? j : k, src = dst == j ? k : j;
       MapObject& d = objects_[dst];
       const MapObject& o = objects_[src];
+      d.yaw_votes.Merge(o.yaw_votes);
       AddPoints(dst, o.points);
       for (size_t c = 0; c < d.log_probs.size(); ++c) d.log_probs[c] += o.log_probs[c];
       BayesUpdate(&d.log_probs, -1, 1, options_.max_measurement_probability);  // normalizes only

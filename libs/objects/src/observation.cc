@@ -1,6 +1,7 @@
 #include "semslam/objects/observation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include <fmt/format.h>
@@ -36,6 +37,32 @@ struct ObservationMask {
   std::map<uint16_t, size_t> votes;
   double confidence_sum = 0;
 };
+
+// The yaw votes of one instance's pixels (ObjectObservation::yaw_votes).
+YawVotes ObservationYawVotes(const std::vector<int>& pixels, const float* depth, const LabelImage& instances,
+                             const Camera& camera, const Rigid3d& world_from_cam) {
+  YawVotes votes;
+  const int w = instances.width(), h = instances.height();
+  const Eigen::Matrix3d r = world_from_cam.rotation.toRotationMatrix();
+  for (int i : pixels) {
+    const int x = i % w, y = i / w;
+    if (x + 1 >= w || y + 1 >= h) continue;
+    const uint16_t id = instances.at(x, y);
+    const float d0 = depth[i], dx = depth[i + 1], dy = depth[i + w];
+    if (instances.at(x + 1, y) != id || instances.at(x, y + 1) != id || !(dx > 0) || !(dy > 0)) continue;
+    const double jump = 0.05 + 0.02 * d0;
+    if (std::abs(dx - d0) > jump || std::abs(dy - d0) > jump) continue;
+    const auto p0 = camera.Backproject(Eigen::Vector2d(x, y), d0);
+    const auto px = camera.Backproject(Eigen::Vector2d(x + 1, y), dx);
+    const auto py = camera.Backproject(Eigen::Vector2d(x, y + 1), dy);
+    if (!p0 || !px || !py) continue;
+    const Eigen::Vector3d n = r * (*px - *p0).cross(*py - *p0);
+    const double norm = n.norm();
+    if (!(norm > 0) || std::abs(n.z()) > 0.2 * norm) continue;
+    votes.Add(std::atan2(n.y(), n.x()));
+  }
+  return votes;
+}
 
 }  // namespace
 
@@ -110,7 +137,8 @@ Expected<std::vector<ObjectObservation>> ExtractObservations(
     }
     o.points = VoxelDownsample(ObservationFromPcl(*cloud), options.voxel_size_m);
     if (o.points.size() < options.min_points) continue;
-    o.box = FitGravityAlignedBox(o.points);
+    o.yaw_votes = ObservationYawVotes(m.pixels, depth, instances, camera, world_from_cam);
+    o.box = FitGravityAlignedBox(o.points, {}, &o.yaw_votes);
     out.push_back(std::move(o));
   }
   return out;

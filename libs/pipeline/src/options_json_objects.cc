@@ -11,13 +11,15 @@ SEMSLAM_JSON_DEFINE_FIELDS(ObjectMapOptions, match_radius_m, max_score_points, m
 SEMSLAM_JSON_DEFINE_FIELDS(TrackerOptions, min_iou, max_center_distance_m, birth_hits, death_misses, accel_sigma,
                            size_sigma, yaw_sigma, measurement_center_sigma, measurement_size_sigma,
                            measurement_yaw_sigma)
+SEMSLAM_JSON_DEFINE_FIELDS(SupportOptions, enabled, bin_m, min_observed_frames, max_gap_m)
 SEMSLAM_JSON_DEFINE_FIELDS(CooccurrenceCrfOptions, neighbour_radius_m, pairwise_weight, iterations, smoothing)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MapObjectsOptions, dataset, layout, trajectory, transform, max_pose_time_diff_s,
                            skip_unposed_frames, skip_bad_frames, segmentation_dir, out_dir, first_frame, stride,
                            max_frames, min_depth_m, max_depth_m, depth_units_per_metre, classes, excluded_classes,
                            observation, map, tracker, cooccurrence, crf, dynamic_displacement_m,
-                           dynamic_vacated_share, dynamic_min_frames, min_observations, prefetch_frames, ascii_ply)
+                           dynamic_vacated_share, dynamic_min_frames, support, support_classes, min_observations,
+                           prefetch_frames, ascii_ply)
 
 // run.json "results" of map_objects. Elsewhere in run.json: layout, dataset_frames (inputs),
 // timings and total_s (timings).

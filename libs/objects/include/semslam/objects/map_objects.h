@@ -19,6 +19,7 @@
 #include "semslam/objects/cooccurrence_crf.h"
 #include "semslam/objects/object_map.h"
 #include "semslam/objects/observation.h"
+#include "semslam/objects/support.h"
 #include "semslam/objects/tracker.h"
 
 namespace semslam::objects {
@@ -59,6 +60,11 @@ struct MapObjectsOptions {
   // evidence; a static surface can only be seen or hidden, never seen through).
   double dynamic_vacated_share = 0.3;
   int dynamic_min_frames = 3;
+  // Support completion of the written boxes (support.h): a box's bottom is lowered to the floor
+  // (the mode of the heights of support_classes pixels; none in the label set: no floor) or the
+  // top of the object below it when the space between was never observed.
+  SupportOptions support;
+  std::vector<std::string> support_classes = {"floor"};
   // objects.json and the PLYs list objects observed at least this often.
   int min_observations = 2;
   int prefetch_frames = 2;

@@ -57,6 +57,7 @@ struct MapObject {
   std::vector<Eigen::Vector3f> points;  // world frame, at most one per voxel of voxel_size_m
   std::unordered_set<int64_t> voxels;   // the occupied voxels' keys
   std::vector<Eigen::Vector2d> hull;    // xy convex hull of the points
+  YawVotes yaw_votes;                   // its observations' (the box's direction, box_fit.h)
   double z_min = 0, z_max = 0;
   std::vector<double> log_probs;        // per class id, normalized (log-sum-exp 0)
   OrientedBox3 box;

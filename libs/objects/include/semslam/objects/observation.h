@@ -16,6 +16,7 @@
 #include "semslam/core/image.h"
 #include "semslam/core/rigid3.h"
 #include "semslam/core/status.h"
+#include "semslam/objects/box_fit.h"
 
 namespace semslam::objects {
 
@@ -34,7 +35,11 @@ struct ObjectObservation {
   double score = 1.0;     // detector score or mean confidence in [0, 1]
   size_t pixels = 0;      // valid depth pixels of the mask
   std::vector<Eigen::Vector3f> points;  // world frame, filtered
-  OrientedBox3 box;                     // FitGravityAlignedBox(points)
+  // Horizontal directions of the normals of the mask's vertical surfaces (box_fit.h): per pixel
+  // whose right and lower neighbours are of the same instance with depth within 5 cm + 2 %, the
+  // normal of the two back-projected differences, in the world frame, when within 0.2 of horizontal.
+  YawVotes yaw_votes;
+  OrientedBox3 box;                     // FitGravityAlignedBox(points, {}, &yaw_votes)
 };
 
 // One frame's observations, by increasing instance id. depth: metres, 0 = invalid (already
