@@ -19,9 +19,13 @@ std::string ObjectEvalThresholdName(double t) {
 
 // cx, cy, cz, dx, dy, dz, yaw_deg of a box, or 7 empty cells.
 void ObjectEvalBoxCells(const OrientedBox3* b, std::vector<io::TableCell>* row) {
-  for (int k = 0; k < 3; ++k) row->push_back(b ? io::TableCell(b->center[k]) : io::TableCell());
-  for (int k = 0; k < 3; ++k) row->push_back(b ? io::TableCell(b->size[k]) : io::TableCell());
-  row->push_back(b ? io::TableCell(b->yaw * 180.0 / M_PI) : io::TableCell());
+  if (b == nullptr) {
+    row->resize(row->size() + 7);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) row->emplace_back(b->center[k]);
+  for (int k = 0; k < 3; ++k) row->emplace_back(b->size[k]);
+  row->emplace_back(b->yaw * 180.0 / M_PI);
 }
 
 }  // namespace
@@ -128,8 +132,10 @@ io::ResultTable ObjectMatchTable(const ObjectDetectionResult& r) {
     const bool both = m.gt_id >= 0 && m.est_id >= 0;
     const OrientedBox3 &g = m.gt_box, &e = m.est_box;
     std::vector<io::TableCell> row{m.kind, m.class_name};
-    row.push_back(m.gt_id >= 0 ? io::TableCell(m.gt_id) : io::TableCell());
-    row.push_back(m.est_id >= 0 ? io::TableCell(m.est_id) : io::TableCell());
+    for (const int64_t id : {m.gt_id, m.est_id}) {
+      if (id >= 0) row.emplace_back(id);
+      else row.emplace_back();
+    }
     row.push_back(m.iou);
     if (both) {
       row.insert(row.end(), {(e.center - g.center).norm(), BoxOrientationError(e, g) * 180.0 / M_PI,
