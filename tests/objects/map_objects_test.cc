@@ -114,7 +114,7 @@ TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox
   EXPECT_EQ(summary->dynamic_objects, 0u);  // the generator's scene is static
   auto map = io::ReadObjectMapJson(o.out_dir / "objects.json");
   ASSERT_TRUE(map.ok()) << map.status().ToString();
-  size_t found = 0, whole = 0;
+  size_t found = 0, whole = 0, partial = 0;
   for (const auto& [inst, truth] : seq.furniture) {
     // Map objects of the truth's class whose box centre lies inside the truth's box.
     std::vector<const io::MapObjectRecord*> hits;
@@ -134,6 +134,13 @@ TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox
     if (truth.frames_seen < 2) continue;  // objects are written after 2 observations
     ++found;
     EXPECT_EQ(hits.size(), 1u) << truth.name << " " << inst;
+    if (hits.size() == 1 && truth.completeness < 0.8) {
+      // Seen only in part (the cabinet: its visible points' box has IoU 0.22 with its geometry's):
+      // the face-normal yaw and the support completion still give its whole box.
+      ++partial;
+      EXPECT_LT((hits[0]->box.center - truth.box.center).norm(), 0.05) << truth.name << " " << inst;
+      EXPECT_GT(BoxIoU(hits[0]->box, truth.box), 0.8) << truth.name << " " << inst;
+    }
     if (hits.size() != 1 || truth.completeness < 0.8) continue;
     ++whole;
     EXPECT_LT((hits[0]->box.center - truth.box.center).norm(), 0.05) << truth.name << " " << inst;
@@ -141,6 +148,7 @@ TEST(MapObjectsSynthetic, FindsEachWellSeenFurnitureObjectOnceWithItsClassAndBox
   }
   EXPECT_GE(found, 5u);
   EXPECT_GE(whole, 3u);
+  EXPECT_GE(partial, 1u);
 }
 
 TEST(MapObjectsTool, AcceptanceInterfaceOnTheGeneratorsFolder) {
