@@ -86,6 +86,15 @@ Status AddSynthSubcommand(CLI::App& app, const ToolMain& tool, std::function<int
                   "depth and IMU unaffected) from this many seconds after the first frame")->capture_default_str();
   cmd->add_option("--dark_duration_s", o.dark_duration_s, "length of the dark stretch (0: none)")->capture_default_str();
   cmd->add_option("--dark_brightness", o.dark_brightness, "brightness factor of the dark frames")->capture_default_str();
+  cmd->add_option("--fast_rotation_start_s", o.fast_rotation_start_s,
+                  "a fast turn about the vertical (indoor) from this many seconds after the first frame")
+      ->capture_default_str();
+  cmd->add_option("--fast_rotation_duration_s", o.fast_rotation_duration_s,
+                  "length of the fast turn, raised-cosine ramps of 0.5 s included (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--fast_rotation_rate_rad_s", o.fast_rotation_rate_rad_s,
+                  "yaw rate of the fast turn on top of the trajectory's own (rad/s)")
+      ->capture_default_str();
   cmd->add_option("--dynamic_objects", o.dynamic_objects,
                   "indoor moving objects: 1 = a walking person-sized box, 2 = also a pushed chair (gt_tracks.txt)")
       ->capture_default_str();

@@ -39,7 +39,8 @@ SEMSLAM_JSON_DEFINE_FIELDS(TerrainSceneOptions, size_m, cell_m, hill_height_m, b
 
 // Every key SynthOptionsJson writes (semslam_synth.json "options", run.json "options"), in its
 // layout: motion_blur / exposure_s / blur_samples as "motion_blur": {enabled, exposure_s,
-// samples}, dark_* as "dark": {start_s, duration_s, brightness} (optional when read), origin_lat_deg / lon / alt as "origin": {lat_deg, lon_deg, alt_m}, imu flattened
+// samples}, dark_* as "dark": {start_s, duration_s, brightness} (optional when read), fast_rotation_* as
+// "fast_rotation": {start_s, duration_s, rate_rad_s} (optional when read), origin_lat_deg / lon / alt as "origin": {lat_deg, lon_deg, alt_m}, imu flattened
 // (ImuSynthOptions above). Beyond SynthOptionsJson: out_dir, and origin also without
 // geo_reference (SynthOptionsJson writes it only with). Skipped: progress (callback).
 void to_json(nlohmann::json& j, const SynthOptions& o) {
@@ -66,6 +67,10 @@ void to_json(nlohmann::json& j, const SynthOptions& o) {
        {"color_noise", o.color_noise},
        {"motion_blur", {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}}},
        {"dark", {{"start_s", o.dark_start_s}, {"duration_s", o.dark_duration_s}, {"brightness", o.dark_brightness}}},
+       {"fast_rotation",
+        {{"start_s", o.fast_rotation_start_s},
+         {"duration_s", o.fast_rotation_duration_s},
+         {"rate_rad_s", o.fast_rotation_rate_rad_s}}},
        {"dynamic_objects", o.dynamic_objects},
        {"indoor", o.indoor},
        {"terrain", o.terrain},
@@ -104,6 +109,12 @@ void from_json(const nlohmann::json& j, SynthOptions& o) {
     dark.at("start_s").get_to(o.dark_start_s);
     dark.at("duration_s").get_to(o.dark_duration_s);
     dark.at("brightness").get_to(o.dark_brightness);
+  }
+  if (j.contains("fast_rotation")) {  // optional: files written before the fast rotation existed lack it
+    const nlohmann::json& fast = j.at("fast_rotation");
+    fast.at("start_s").get_to(o.fast_rotation_start_s);
+    fast.at("duration_s").get_to(o.fast_rotation_duration_s);
+    fast.at("rate_rad_s").get_to(o.fast_rotation_rate_rad_s);
   }
   j.at("dynamic_objects").get_to(o.dynamic_objects);
   j.at("indoor").get_to(o.indoor);

@@ -87,6 +87,9 @@ json OptionsJson(const SynthOptions& o) {
   j["color_noise"] = {{"enabled", o.color_noise.enabled}, {"sigma", o.color_noise.sigma}};
   j["motion_blur"] = {{"enabled", o.motion_blur}, {"exposure_s", o.exposure_s}, {"samples", o.blur_samples}};
   j["dark"] = {{"start_s", o.dark_start_s}, {"duration_s", o.dark_duration_s}, {"brightness", o.dark_brightness}};
+  j["fast_rotation"] = {{"start_s", o.fast_rotation_start_s},
+                        {"duration_s", o.fast_rotation_duration_s},
+                        {"rate_rad_s", o.fast_rotation_rate_rad_s}};
   j["dynamic_objects"] = o.dynamic_objects;
   j["indoor"] = {{"min_room_size_m", o.indoor.min_room_size_m}, {"max_room_size_m", o.indoor.max_room_size_m},
                  {"min_height_m", o.indoor.min_height_m},       {"max_height_m", o.indoor.max_height_m},
@@ -277,6 +280,12 @@ Status SynthOptions::Check() const {
   if (!(dark_start_s >= 0 && dark_duration_s >= 0) || !std::isfinite(dark_start_s) || !std::isfinite(dark_duration_s))
     return InvalidArgument("--dark_start_s and --dark_duration_s must be finite and >= 0");
   if (!(dark_brightness >= 0 && dark_brightness <= 1)) return InvalidArgument("dark_brightness must be in [0, 1]");
+  if (!(fast_rotation_start_s >= 0 && fast_rotation_duration_s >= 0 && fast_rotation_start_s <= 1e6 &&
+        fast_rotation_duration_s <= 1e6))
+    return InvalidArgument("--fast_rotation_start_s and --fast_rotation_duration_s must be in [0, 1e6] s");
+  if (!(std::abs(fast_rotation_rate_rad_s) <= 20)) return InvalidArgument("--fast_rotation_rate_rad_s must be in [-20, 20]");
+  if (fast_rotation_duration_s > 0 && scene != SceneKind::kIndoor)
+    return InvalidArgument("--fast_rotation_duration_s turns the indoor camera paths; the terrain surveys have none");
   if (!(origin_lat_deg >= -90 && origin_lat_deg <= 90 && origin_lon_deg >= -180 && origin_lon_deg <= 360))
     return InvalidArgument("geo origin latitude must be in [-90, 90] and longitude in [-180, 360]");
   SEMSLAM_RETURN_IF_ERROR(ResolveStyle(*this).status());
@@ -431,6 +440,11 @@ Expected<SynthSetup> PrepareSynth(const SynthOptions& o) {
   t.speed_scale = o.speed_scale;
   t.altitude_m = o.altitude_m;
   t.oblique_deg = o.oblique_deg;
+  if (o.fast_rotation_duration_s > 0) {
+    t.fast_rotation_start_ns = s.frame_stamps_ns.front() + std::llround(o.fast_rotation_start_s * 1e9);
+    t.fast_rotation_end_ns = t.fast_rotation_start_ns + std::llround(o.fast_rotation_duration_s * 1e9);
+    t.fast_rotation_rate_rad_s = o.fast_rotation_rate_rad_s;
+  }
   t.hfov_deg = 2 * std::atan(0.5 * s.camera.width / s.camera.fx) * 180 / M_PI;
   SEMSLAM_ASSIGN_OR_RETURN(s.spline, MakeTrajectory(s.scene, t));
   s.imu_from_cam = CameraMount(s.style, o.oblique_deg);

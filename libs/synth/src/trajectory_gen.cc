@@ -71,6 +71,7 @@ Expected<PoseSpline> IndoorLoop(const Scene& scene, const TrajectoryOptions& o, 
         w.yaw = tangent;
         break;
     }
+    w.yaw += FastRotationYawOffset(o, k * dt);
     wps.push_back(w);
     phi += dir * speed * dt_s / r_mean;
   }
@@ -133,6 +134,24 @@ Expected<PoseSpline> Survey(const Scene& scene, const TrajectoryOptions& o, int6
 
 }  // namespace
 
+double FastRotationYawOffset(const TrajectoryOptions& o, int64_t t_ns) {
+  if (o.fast_rotation_end_ns <= o.fast_rotation_start_ns) return 0.0;
+  const double d = static_cast<double>(o.fast_rotation_end_ns - o.fast_rotation_start_ns) * 1e-9;
+  const double r = std::min(o.fast_rotation_ramp_s, 0.25 * d);
+  const double tau = std::clamp(static_cast<double>(t_ns - o.fast_rotation_start_ns) * 1e-9, 0.0, d);
+  // Integral of the rate profile: raised-cosine ramp up over [0, r], constant, ramp down over [d - r, d].
+  const auto ramp = [r](double x) { return r > 0 ? 0.5 * (x - r / M_PI * std::sin(M_PI * x / r)) : x; };
+  double angle = 0;
+  if (tau <= r) {
+    angle = ramp(tau);
+  } else if (tau <= d - r) {
+    angle = 0.5 * r + (tau - r);
+  } else {
+    angle = (d - r) - ramp(d - tau);
+  }
+  return o.fast_rotation_rate_rad_s * angle;
+}
+
 const char* TrajectoryStyleName(TrajectoryStyle style) {
   for (const auto& s : kStyles)
     if (s.style == style) return s.name;
@@ -156,6 +175,8 @@ std::vector<std::string> TrajectoryStyleNames() {
 Status TrajectoryOptions::Check() const {
   if (end_ns <= start_ns) return InvalidArgument("trajectory end must be after its start");
   if (!(speed_scale > 0)) return InvalidArgument("speed_scale must be positive");
+  if (!std::isfinite(fast_rotation_rate_rad_s) || std::abs(fast_rotation_rate_rad_s) > 20 || !(fast_rotation_ramp_s >= 0))
+    return InvalidArgument("fast_rotation_rate_rad_s must be in [-20, 20] rad/s and fast_rotation_ramp_s >= 0");
   if (!(altitude_m > 0)) return InvalidArgument("altitude_m must be positive");
   if (!(oblique_deg >= 0 && oblique_deg < 80)) return InvalidArgument("oblique_deg must be in [0, 80)");
   if (!(survey_speed_m_s > 0)) return InvalidArgument("survey_speed_m_s must be positive");

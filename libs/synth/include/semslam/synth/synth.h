@@ -62,6 +62,12 @@ struct SynthOptions {
   // IMU are unaffected. dark_duration_s 0 = none.
   double dark_start_s = 0, dark_duration_s = 0;
   double dark_brightness = 0.02;
+  // A fast rotation (issue 16's vision-failure segment "fast rotation with motion blur"; indoor
+  // styles): from fast_rotation_start_s after the first frame for fast_rotation_duration_s the
+  // camera turns about the vertical at fast_rotation_rate_rad_s on top of the style's yaw
+  // (TrajectoryOptions::fast_rotation_*; raised-cosine ramps of 0.5 s). duration 0 = none.
+  double fast_rotation_start_s = 0, fast_rotation_duration_s = 0;
+  double fast_rotation_rate_rad_s = 2.5;
   // Indoor: moving objects rendered per frame (docs/synth.md "Moving objects"): 1 = a person-sized
   // box walking along the free space's near edge and back, 2 = also a chair pushed 1 m along its
   // far edge. Their per-frame boxes are in gt_tracks.txt.

@@ -39,6 +39,15 @@ struct TrajectoryOptions {
   double line_spacing_m = 0.0;     // surveys: distance between lines (0: from the footprint, 70% side overlap)
   double survey_speed_m_s = 6.0;   // surveys: ground speed
   double hfov_deg = 62.0;          // surveys: camera horizontal field of view for the footprint
+  // Indoor styles: a fast turn about the vertical (TUM fr1/fr2 "360"-like) over
+  // [fast_rotation_start_ns, fast_rotation_end_ns): the yaw gains fast_rotation_rate_rad_s on top of
+  // the style's own yaw, ramped in and out by raised cosines (fast_rotation_ramp_s each, at most a
+  // quarter of the segment), so the camera ends turned by rate * (duration - ramp) and keeps that
+  // offset. end <= start = none. The segment shapes the waypoints (knots 0.4-0.6 s apart), so the
+  // spline's yaw rate follows the profile smoothly (docs/synth.md "A fast rotation").
+  int64_t fast_rotation_start_ns = 0, fast_rotation_end_ns = 0;
+  double fast_rotation_rate_rad_s = 2.5;
+  double fast_rotation_ramp_s = 0.5;
   Status Check() const;
 };
 
@@ -49,5 +58,8 @@ Expected<PoseSpline> MakeTrajectory(const Scene& scene, const TrajectoryOptions&
 // Camera mount imu_from_cam for the style: forward-looking (handheld, wheeled, UAV) or
 // downward (surveys), with a small lever arm.
 Rigid3d CameraMount(TrajectoryStyle style, double oblique_deg = 35.0);
+
+// The yaw added by the fast-rotation segment of `options` at t_ns (0 before it, its full turn after).
+double FastRotationYawOffset(const TrajectoryOptions& options, int64_t t_ns);
 
 }  // namespace semslam::synth
