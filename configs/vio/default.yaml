@@ -37,6 +37,8 @@ tracker:
   klt_predicted_levels: 1     # levels of the first pass from predicted positions (-1: one full-pyramid pass)
   fb_max_error_px: 0.5
   fb_pyramid_levels: 0        # backward check from the previous position, base level only
+  rotation_prior: true        # whole-image rotation from small blurry images: KLT guesses, lost-frame rotation
+  rotation_prior_width_px: 80 # columns of the small image the rotation is aligned on
 depth:
   window_radius_px: 1
   min_depth_m: 0.2

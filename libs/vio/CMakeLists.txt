@@ -6,6 +6,7 @@
 # headers in src/ (window_factors.h, marginalization.h) use Ceres and are not installed.
 set(SEMSLAM_VIO_SOURCES
   src/feature_tracker.cc
+  src/rotation_prior.cc
   src/feature_depth.cc
   src/factors.cc
   src/imu_preintegration.cc

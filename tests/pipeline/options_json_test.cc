@@ -235,6 +235,8 @@ vio::VioRunOptions ChangedVio() {
   o.color_from_depth = Rigid3d(Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5), Eigen::Vector3d(0.025, -0.001, 0.002));
   o.odometry.tracker.detector = vio::DetectorType::kOrb;
   o.odometry.tracker.max_features = 150;
+  o.odometry.tracker.rotation_prior = false;
+  o.odometry.tracker.rotation_prior_width_px = 64;
   o.odometry.depth.edge_rel = 0.05;
   o.odometry.pose.min_inliers = 20;
   o.odometry.window.window_size = 9;
@@ -314,6 +316,7 @@ synth::SynthOptions ChangedSynth() {
   o.color_noise.sigma = 3.0;
   o.motion_blur = true;
   o.blur_samples = 3;
+  o.fast_rotation_rate_rad_s = 1.5;
   o.indoor.windows = 3;
   o.terrain.trees = 10;
   o.geo_reference = true;

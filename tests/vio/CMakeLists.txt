@@ -30,3 +30,7 @@ endif()
 # Loop closure: vocabulary I/O, database retrieval and loop detection on rendered views (the
 # shipped configs/vio/vocabulary.bin), the pose graph on a drifting chain.
 semslam_add_test(vio_loop_closure_test SOURCES loop_closure_test.cc DEPS semslam::vio)
+# RGB-D odometry through a fast blurred turn (the generator's fast-rotation segment), 160x120.
+if(TARGET semslam_eval_trajectory AND TARGET semslam_synth)
+  semslam_add_test(vio_fast_rotation_test SOURCES fast_rotation_sequence_test.cc DEPS semslam::vio semslam::synth semslam::eval_trajectory semslam::io)
+endif()

@@ -101,6 +101,7 @@ TEST(FeatureTracker, PredictedFlowSurvivesSuddenMotionChanges) {
     FeatureTrackerOptions o;
     o.klt_predict_flow = c.predict;
     o.klt_predicted_levels = c.predicted_levels;
+    o.rotation_prior = false;  // the constant-velocity prediction alone (the prior: next test)
     FeatureTracker tracker(o, cam);
     std::vector<Feature> prev;
     for (size_t k = 0; k < angles.size(); ++k) {
@@ -147,6 +148,73 @@ TEST(FeatureTracker, PredictedFlowSurvivesSuddenMotionChanges) {
       }
       prev = cur;
     }
+  }
+}
+
+// The same sudden rotation changes with the rotation prior (small blurry image alignment): the
+// measured inter-frame rotation equals the true one, and the KLT start positions it corrects
+// are right, so features no longer need the full-pyramid re-track on the changes.
+TEST(FeatureTracker, RotationPriorMeasuresSuddenRotationChanges) {
+  const testing::TestScene scene;
+  const Camera cam = TestCamera();
+  const Rigid3d a = testing::TestTrajectoryPose(0);
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1.0, 0.1).normalized();
+  // Steps of 0, 0.1, 0.1, 0, -0.1, 0.05 rad: 3 rad/s at 30 Hz, started, stopped and reversed.
+  const std::vector<double> angles = {0.0, 0.1, 0.2, 0.2, 0.1, 0.15};
+  FeatureTrackerOptions o;
+  ASSERT_TRUE(o.rotation_prior);  // the default
+  FeatureTracker tracker(o, cam);
+  FeatureTrackerOptions plain_options;
+  plain_options.rotation_prior = false;
+  FeatureTracker plain(plain_options, cam);  // the constant-velocity prediction alone, same frames
+  std::vector<Feature> prev;
+  for (size_t k = 0; k < angles.size(); ++k) {
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(angles[k], axis));
+    const GrayImage gray = RenderGray(scene, cam, Rigid3d(a.rotation * dq, a.translation), nullptr);
+    const std::vector<Feature> cur = tracker.Track(gray);
+    plain.Track(gray);
+    if (k == 0) {
+      EXPECT_FALSE(tracker.last_rotation().has_value());
+      prev = cur;
+      continue;
+    }
+    // cur_from_prev = step^-1 (world_from_cur = world_from_prev * step).
+    const Eigen::Quaterniond step(Eigen::AngleAxisd(angles[k] - angles[k - 1], axis));
+    const auto measured = tracker.last_rotation();
+    ASSERT_TRUE(measured.has_value()) << "frame " << k;
+    const double error_deg =
+        Eigen::AngleAxisd(Eigen::Quaterniond(*measured) * step).angle() * 180.0 / M_PI;
+    int in_view = 0, kept = 0;
+    std::vector<double> errors;
+    for (const Feature& p : prev) {
+      const Eigen::Vector3d ray = step.conjugate() * Eigen::Vector3d(p.xy.x(), p.xy.y(), 1.0);
+      const Eigen::Vector2d expected(cam.fx * ray.x() / ray.z() + cam.cx, cam.fy * ray.y() / ray.z() + cam.cy);
+      if (ray.z() <= 0 || expected.x() < 15 || expected.y() < 15 || expected.x() > cam.width - 16 ||
+          expected.y() > cam.height - 16)
+        continue;
+      ++in_view;
+      const auto it = std::find_if(cur.begin(), cur.end(), [&](const Feature& g) { return g.id == p.id; });
+      if (it == cur.end()) continue;
+      ++kept;
+      errors.push_back((it->uv - expected).norm());
+    }
+    ASSERT_GT(in_view, 30);
+    std::sort(errors.begin(), errors.end());
+    std::printf("rotation prior frame %zu: error %.3f deg, %d of %d kept, median %.3f px, %d re-tracked (%d without)\n",
+                k, error_deg, kept, in_view, errors[errors.size() / 2], tracker.last_stats().klt_retracked,
+                plain.last_stats().klt_retracked);
+    // At 80 columns one small-image pixel is 0.9 deg here; the alignment is sub-pixel.
+    EXPECT_LT(error_deg, 0.3) << "frame " << k;
+    EXPECT_GE(kept, 0.9 * in_view) << "frame " << k;
+    EXPECT_LT(errors[errors.size() / 2], 0.25) << "frame " << k;
+    EXPECT_LT(errors[errors.size() * 9 / 10], 0.5) << "frame " << k;
+    // On the velocity changes (frames 3-5) the corrected guesses are within the predicted pass'
+    // reach: less than half the re-tracks of the constant-velocity prediction (features leaving
+    // the view fail both ways).
+    if (k >= 3) {
+      EXPECT_LT(2 * tracker.last_stats().klt_retracked, plain.last_stats().klt_retracked) << "frame " << k;
+    }
+    prev = cur;
   }
 }
 

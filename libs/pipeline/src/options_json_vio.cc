@@ -9,7 +9,8 @@ namespace semslam::vio {
 SEMSLAM_JSON_DEFINE_FIELDS(FeatureTrackerOptions, detector, max_features, min_distance_px, fast_threshold,
                            fast_min_threshold, fast_surplus_factor, fast_max_threshold, detect_below_fraction,
                            shi_tomasi_quality, klt_window_px, klt_pyramid_levels, klt_max_iterations, klt_predict_flow,
-                           klt_predicted_levels, fb_max_error_px, fb_pyramid_levels, border_px)
+                           klt_predicted_levels, fb_max_error_px, fb_pyramid_levels, border_px, rotation_prior,
+                           rotation_prior_width_px)
 SEMSLAM_JSON_DEFINE_FIELDS(FeatureDepthOptions, window_radius_px, min_depth_m, max_depth_m, min_valid_fraction,
                            edge_abs_m, edge_rel)
 SEMSLAM_JSON_DEFINE_FIELDS(DepthNoiseModel, sigma0_m, k_per_m, z0_m)

@@ -1,6 +1,7 @@
 #include "semslam/vio/feature_tracker.h"
 
 #include "semslam/core/timer.h"
+#include "rotation_prior.h"
 
 #include <algorithm>
 #include <numeric>
@@ -51,6 +52,8 @@ Status FeatureTrackerOptions::Check() const {
   if (klt_predicted_levels < -1 || klt_predicted_levels > klt_pyramid_levels)
     return InvalidArgument("tracker.klt_predicted_levels must be in [-1, klt_pyramid_levels]");
   if (border_px < 0) return InvalidArgument("tracker.border_px must be >= 0");
+  if (rotation_prior_width_px < 16 || rotation_prior_width_px > 640)
+    return InvalidArgument("tracker.rotation_prior_width_px must be in [16, 640]");
   return Status::Ok();
 }
 
@@ -63,6 +66,10 @@ struct FeatureTracker::Impl {
   Eigen::Vector2d median_flow = Eigen::Vector2d::Zero();  // of the features tracked into the previous frame
   cv::Ptr<cv::ORB> orb;
   int fast_threshold = -1;  // starting FAST threshold of the next detection (-1: options' value)
+  // Rotation prior (options.rotation_prior): small blurry images of the previous and current
+  // frame, this frame's rotation from the previous one and the previous frame's.
+  internal::RotationPriorImage prev_small, cur_small;
+  std::optional<Eigen::Matrix3d> rotation, last_rotation;
 
   // The frame being tracked (valid during Track).
   cv::Mat image, usable;  // gray image; mask (empty: everything usable)
@@ -81,7 +88,12 @@ void FeatureTracker::Reset() {
   impl_->fast_threshold = -1;
   impl_->has_prev = false;
   impl_->median_flow.setZero();
+  impl_->prev_small = internal::RotationPriorImage();
+  impl_->rotation.reset();
+  impl_->last_rotation.reset();
 }
+
+std::optional<Eigen::Matrix3d> FeatureTracker::last_rotation() const { return impl_->rotation; }
 
 void FeatureTracker::Remove(const std::vector<uint64_t>& ids) {
   if (ids.empty()) return;
@@ -98,6 +110,17 @@ Eigen::Vector2d Normalize(const Camera& camera, const Eigen::Vector2d& uv) {
   if (!camera.HasDistortion()) return xy_d;
   const auto xy = camera.Undistort(xy_d);
   return xy ? *xy : xy_d;
+}
+
+// The pixel uv moved by the rotation R (cur_from_prev) of the camera: K R K^-1 through the camera
+// model (undistort, rotate the ray, distort).
+cv::Point2f RotatedPixel(const Camera& camera, const Eigen::Matrix3d& R, const Eigen::Vector2d& uv) {
+  const Eigen::Vector2d xy = Normalize(camera, uv);
+  const Eigen::Vector3d ray = R * Eigen::Vector3d(xy.x(), xy.y(), 1.0);
+  if (ray.z() <= 1e-6) return cv::Point2f(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+  Eigen::Vector2d p = ray.head<2>() / ray.z();
+  if (camera.HasDistortion()) p = camera.Distort(p);
+  return cv::Point2f(static_cast<float>(camera.fx * p.x() + camera.cx), static_cast<float>(camera.fy * p.y() + camera.cy));
 }
 
 bool Inside(const cv::Point2f& p, int w, int h, int border) {
@@ -212,6 +235,7 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
     return features_;
   }
   BuildPyramid(gray, mask);
+  EstimateRotation();
   TrackFeatures();
   UpdateMedianFlow();
   stats_.klt_ms = impl_->stage.ElapsedMs();
@@ -222,6 +246,8 @@ const std::vector<Feature>& FeatureTracker::Track(const GrayImage& gray, const G
   DetectFeatures();
   stats_.detect_ms = impl_->stage.ElapsedMs();
   std::swap(impl_->prev_pyramid, impl_->cur_pyramid);
+  std::swap(impl_->prev_small, impl_->cur_small);
+  impl_->last_rotation = impl_->rotation;
   impl_->has_prev = true;
   return features_;
 }
@@ -244,6 +270,28 @@ void FeatureTracker::BuildPyramid(const GrayImage& gray, const GrayImage* mask) 
   m.stage.Restart();
 }
 
+// The rotation prior: this frame's small blurry image and its rotation from the previous frame,
+// started from the previous frame's rotation (constant angular velocity) and from none.
+void FeatureTracker::EstimateRotation() {
+  Impl& m = *impl_;
+  m.rotation.reset();
+  if (!options_.rotation_prior) return;
+  Stopwatch watch;
+  internal::RotationPriorOptions ro;
+  ro.width_px = options_.rotation_prior_width_px;
+  m.cur_small = internal::MakeRotationPriorImage(m.image, camera_, ro);
+  if (m.has_prev && !m.prev_small.empty()) {
+    std::vector<Eigen::Matrix3d> guesses{Eigen::Matrix3d::Identity()};
+    if (m.last_rotation) guesses.insert(guesses.begin(), *m.last_rotation);
+    if (const auto r = internal::AlignRotation(m.prev_small, m.cur_small, guesses, ro)) {
+      m.rotation = r->cur_from_prev;
+      stats_.rotation_prior = true;
+      stats_.rotation_prior_deg = Eigen::AngleAxisd(r->cur_from_prev).angle() * 180.0 / M_PI;
+    }
+  }
+  stats_.rotation_prior_ms = watch.ElapsedMs();
+}
+
 // 1. KLT tracking with forward-backward check. Two-stage option: from its own predicted position,
 // a feature with a velocity is found by a few coarse levels; features without one (new: only the
 // median flow) and those the short pass misses (a sudden change of motion) go through the full
@@ -260,11 +308,22 @@ void FeatureTracker::TrackFeatures() {
   std::vector<cv::Point2f> prev_pts, cur_pts;
   prev_pts.reserve(n);
   cur_pts.reserve(n);
+  // With the rotation prior: the constant-velocity guess moved by the change of rotation since the
+  // previous frame, and features without a velocity moved by the rotation itself.
+  std::optional<Eigen::Matrix3d> change;
+  if (m.rotation && m.last_rotation) change = *m.rotation * m.last_rotation->transpose();
   for (const Feature& f : features_) {
     prev_pts.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
-    Eigen::Vector2d guess = f.uv;
-    if (options_.klt_predict_flow) guess += f.track_length > 1 ? f.flow_px : m.median_flow;
-    cur_pts.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
+    const bool has_velocity = f.track_length > 1;
+    if (options_.klt_predict_flow && has_velocity && change) {
+      cur_pts.push_back(RotatedPixel(camera_, *change, f.uv + f.flow_px));
+    } else if (options_.klt_predict_flow && !has_velocity && m.rotation) {
+      cur_pts.push_back(RotatedPixel(camera_, *m.rotation, f.uv));
+    } else {
+      Eigen::Vector2d guess = f.uv;
+      if (options_.klt_predict_flow) guess += has_velocity ? f.flow_px : m.median_flow;
+      cur_pts.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
+    }
   }
   const KltPass track{options_, m.prev_pyramid, m.cur_pyramid, m.w, m.h};
   std::vector<uchar> passed(n, 0), ok;
@@ -278,7 +337,8 @@ void FeatureTracker::TrackFeatures() {
       passed[first[k]] = ok[k];
       if (ok[k]) continue;
       full.push_back(first[k]);
-      cur_pts[first[k]] = prev_pts[first[k]];
+      // Again from zero flow, or from the rotation's homography when there is a rotation prior.
+      cur_pts[first[k]] = m.rotation ? RotatedPixel(camera_, *m.rotation, features_[first[k]].uv) : prev_pts[first[k]];
       ++stats_.klt_retracked;
     }
   }

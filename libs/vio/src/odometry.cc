@@ -130,6 +130,16 @@ struct RgbdOdometry::Impl {
     frames_since_kf = 0;
   }
 
+  // The last pose with the rotation since the last frame that the tracker's rotation prior measured
+  // (lost frames and re-initializations: the camera keeps turning while vision fails); the last
+  // pose itself without a prior.
+  Rigid3d CarriedPose() const {
+    Rigid3d pose = last_pose;
+    if (const auto r = tracker.last_rotation(); r && ever_initialized && !records.empty())
+      pose.rotation = (last_pose.rotation * Eigen::Quaterniond(Eigen::Matrix3d(r->transpose()))).normalized();
+    return pose;
+  }
+
   // The phases of Process, in order.
   void FrontEnd(const GrayImage& gray, const DepthImage& depth, const GrayImage* mask, FrameResult* res);
   FrameResult Finish(const Rigid3d& pose, FrameResult* res);
@@ -437,7 +447,7 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   m.FrontEnd(gray, depth, mask, &res);
 
   if (!m.initialized) {
-    const Rigid3d pose = m.records.empty() ? Rigid3d::Identity() : m.last_pose;
+    const Rigid3d pose = m.records.empty() ? Rigid3d::Identity() : m.CarriedPose();
     if (m.Initialize(index, pose, m.features, m.depths)) {
       res.state = m.ever_initialized ? TrackingState::kReinitialized : TrackingState::kTracking;
       res.is_keyframe = true;
@@ -458,7 +468,7 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
     // Tracking lost: re-initialize from depth at this frame, continuing from the last pose.
     m.initialized = false;
     m.tracker.Remove({});
-    const Rigid3d pose = m.last_pose;
+    const Rigid3d pose = m.CarriedPose();
     if (m.Initialize(index, pose, m.features, m.depths)) {
       res.state = TrackingState::kReinitialized;
       res.is_keyframe = true;

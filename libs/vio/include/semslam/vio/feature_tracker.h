@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,16 @@ struct FeatureTrackerOptions {
   // answer of a consistent track), so it needs no coarse levels to find it; 0 = base image only.
   int fb_pyramid_levels = 0;
   int border_px = 3;  // features closer to the border are dropped
+  // Rotation prior (fast rotation, motion blur): the whole-image rotation between consecutive
+  // frames is estimated on small blurry images of about rotation_prior_width_px columns (Klein &
+  // Murray 2008, PTAM's SmallBlurryImage; started from the last frame's rotation and from none).
+  // KLT start positions are then the constant-velocity ones (klt_predict_flow) corrected by the
+  // change of that rotation (its homography K dR K^-1), new features and the features the first
+  // pass misses start from the rotation's homography instead of the median / zero flow, and the
+  // odometry uses it as the rotation of its motion guess and to carry the rotation through lost
+  // frames. false = the tracker without it.
+  bool rotation_prior = true;
+  int rotation_prior_width_px = 80;
   Status Check() const;
 };
 
@@ -71,8 +82,10 @@ struct TrackStats {
   int masked = 0;         // dropped because they landed on masked pixels
   int detected = 0;       // new corners added in this frame
   int klt_retracked = 0;  // features the predicted KLT pass missed, tracked again through the full pyramid
+  bool rotation_prior = false;    // the rotation prior of this frame was estimated (rotation_prior option)
+  double rotation_prior_deg = 0;  // its angle
   // Wall time of the stages of this Track() call (ms).
-  double pyramid_ms = 0, klt_ms = 0, mask_ms = 0, detect_ms = 0;
+  double pyramid_ms = 0, klt_ms = 0, mask_ms = 0, detect_ms = 0, rotation_prior_ms = 0;
 };
 
 class FeatureTracker {
@@ -93,11 +106,15 @@ class FeatureTracker {
   const std::vector<Feature>& features() const { return features_; }
   const TrackStats& last_stats() const { return stats_; }
   const Camera& camera() const { return camera_; }
+  // The rotation prior of the last Track (cur_from_prev in camera axes, pinhole), nullopt when it
+  // is off or was not estimated (first frame, alignment rejected).
+  std::optional<Eigen::Matrix3d> last_rotation() const;
 
  private:
   struct Impl;
   // The phases of Track, in order (the frame's images live in Impl).
   void BuildPyramid(const GrayImage& gray, const GrayImage* mask);
+  void EstimateRotation();
   void TrackFeatures();
   void UpdateMedianFlow();
   void SpreadFeatures();
