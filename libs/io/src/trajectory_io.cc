@@ -91,13 +91,12 @@ Status NumberError(const fs::path& path, long line, const std::string& token, co
   return ParseError(path.string(), line, what);
 }
 
-// A stamp field that ParseSecondsToNs rejected: not finite, outside the stamp range, or no number.
-Status StampError(const fs::path& path, long line, const std::string& token, const std::string& expected) {
+// A stamp field that ParseSecondsToNs rejected (`rejected`): a finite number is outside the stamp
+// range (its message says so), else not finite or no number.
+Status StampError(const fs::path& path, long line, const std::string& token, const Status& rejected,
+                  const std::string& expected) {
   double v;
-  if (ParseDouble(token, &v) && std::abs(v) * 1e9 > static_cast<double>(kMaxAbsStampNs) * (1 - 1e-15))
-    return ParseError(path.string(), line,
-                      "timestamp '" + token + "' is out of range (stamps lie within +-" +
-                          FormatNsAsSeconds(kMaxAbsStampNs) + " s of the epoch)");
+  if (ParseDouble(token, &v)) return ParseError(path.string(), line, rejected.message());
   if (ParseDouble(token, &v, true) && !std::isfinite(v)) return NumberError(path, line, token, "timestamp");
   return ParseError(path.string(), line, "expected " + expected + ", found '" + token + "'");
 }
@@ -184,7 +183,7 @@ Expected<Trajectory> ReadTum(const fs::path& path, const std::string& text, cons
       return ParseError(path.string(), d.line,
                         "expected 8 numbers (t tx ty tz qx qy qz qw), found " + std::to_string(d.num_fields));
     auto t = ParseSecondsToNs(d.tokens[0]);
-    if (!t.ok()) return StampError(path, d.line, d.tokens[0], "a timestamp in seconds");
+    if (!t.ok()) return StampError(path, d.line, d.tokens[0], t.status(), "a timestamp in seconds");
     double v[7];
     SEMSLAM_RETURN_IF_ERROR(ParseNumbers(path, d, 1, 7, kNames, v));
     SEMSLAM_ASSIGN_OR_RETURN(
@@ -284,7 +283,7 @@ Expected<Trajectory> ReadKitti(const fs::path& path, const std::string& text, co
         return ParseError(times.string(), d.line,
                           "expected 1 number (time in seconds), found " + std::to_string(d.num_fields));
       auto t = ParseSecondsToNs(d.tokens[0]);
-      if (!t.ok()) return StampError(times, d.line, d.tokens[0], "a time in seconds");
+      if (!t.ok()) return StampError(times, d.line, d.tokens[0], t.status(), "a time in seconds");
       stamps.push_back(*t);
       stamp_lines.push_back(d.line);
     }
