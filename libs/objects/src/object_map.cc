@@ -228,27 +228,32 @@ FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservatio
   return result;
 }
 
+DepthVerdict CheckPointAgainstDepth(const Eigen::Vector3d& p_cam, const Camera& camera, const float* depth, int width,
+                                    int height, int* x, int* y) {
+  if (!(p_cam.z() > 0)) return DepthVerdict::kUnknown;
+  const auto uv = camera.Project(p_cam);
+  if (!uv) return DepthVerdict::kUnknown;
+  *x = static_cast<int>(std::lround(uv->x()));
+  *y = static_cast<int>(std::lround(uv->y()));
+  if (*x < 0 || *y < 0 || *x >= width || *y >= height) return DepthVerdict::kUnknown;
+  const float d = depth[static_cast<size_t>(*y) * static_cast<size_t>(width) + static_cast<size_t>(*x)];
+  if (!(d > 0)) return DepthVerdict::kUnknown;
+  const double margin = 0.05 + 0.02 * p_cam.z();
+  if (d > p_cam.z() + margin) return DepthVerdict::kThrough;
+  return d >= p_cam.z() - margin ? DepthVerdict::kOnSurface : DepthVerdict::kHidden;
+}
+
 SeenThroughCount CountSeenThrough(const std::vector<Eigen::Vector3f>& points_world, const Camera& camera,
                                   const Rigid3d& world_from_cam, const float* depth, int width, int height) {
   const Rigid3d cam_from_world = world_from_cam.Inverse();
   const size_t step = std::max<size_t>(1, points_world.size() / 200);
   SeenThroughCount c;
   for (size_t i = 0; i < points_world.size(); i += step) {
-    const Eigen::Vector3d p = cam_from_world * points_world[i].cast<double>();
-    if (!(p.z() > 0)) continue;
-    const auto uv = camera.Project(p);
-    if (!uv) continue;
-    const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
-    if (x < 0 || y < 0 || x >= width || y >= height) continue;
-    const float d = depth[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
-    if (!(d > 0)) continue;
-    const double margin = 0.05 + 0.02 * p.z();
-    if (d > p.z() + margin) {
-      ++c.tested;
-      ++c.through;
-    } else if (d >= p.z() - margin) {
-      ++c.tested;
-    }
+    int x = 0, y = 0;
+    const DepthVerdict v =
+        CheckPointAgainstDepth(cam_from_world * points_world[i].cast<double>(), camera, depth, width, height, &x, &y);
+    c.tested += v == DepthVerdict::kThrough || v == DepthVerdict::kOnSurface;
+    c.through += v == DepthVerdict::kThrough;
   }
   return c;
 }

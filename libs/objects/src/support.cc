@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "semslam/objects/object_map.h"
+
 namespace semslam::objects {
 namespace {
 
@@ -58,17 +60,11 @@ void AddSupportEvidence(const OrientedBox3& box, double lowest_z, const Camera& 
   for (int64_t k = SupportBin(bottom, o.bin_m) - 1; k >= SupportBin(lowest_z, o.bin_m); --k) {
     const double z = (static_cast<double>(k) + 0.5) * o.bin_m;
     for (const Eigen::Vector2d& xy : columns) {
-      const Eigen::Vector3d p = cam_from_world * Eigen::Vector3d(xy.x(), xy.y(), z);
-      if (!(p.z() > 0)) continue;
-      const auto uv = camera.Project(p);
-      if (!uv) continue;
-      const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
-      if (x < 0 || y < 0 || x >= w || y >= h) continue;
-      const float d = depth[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)];
-      if (!(d > 0)) continue;
-      const double margin = 0.05 + 0.02 * p.z();
-      bool seen = d > p.z() + margin;  // free space
-      if (!seen && d >= p.z() - margin) {
+      int x = 0, y = 0;
+      const DepthVerdict v =
+          CheckPointAgainstDepth(cam_from_world * Eigen::Vector3d(xy.x(), xy.y(), z), camera, depth, w, h, &x, &y);
+      bool seen = v == DepthVerdict::kThrough;  // free space
+      if (v == DepthVerdict::kOnSurface) {
         const uint16_t label = labels.at(x, y), instance = instances.at(x, y);
         const bool support = label < is_support.size() && is_support[label];
         seen = !support && !(own_instance > 0 && instance == own_instance);

@@ -79,6 +79,13 @@ struct MapObject {
 struct SeenThroughCount {
   size_t tested = 0, through = 0;
 };
+// One camera-frame point against `depth` at its pixel, the test of the free-space evidence above
+// and of the support completion (support.h): kThrough when the measured surface is farther than
+// the point by more than 5 cm + 2 % of its depth, kOnSurface within that margin, kHidden nearer;
+// kUnknown behind the camera, outside the image or without depth. *x, *y: its pixel.
+enum class DepthVerdict { kUnknown, kThrough, kOnSurface, kHidden };
+DepthVerdict CheckPointAgainstDepth(const Eigen::Vector3d& p_cam, const Camera& camera, const float* depth, int width,
+                                    int height, int* x, int* y);
 SeenThroughCount CountSeenThrough(const std::vector<Eigen::Vector3f>& points_world, const Camera& camera,
                                   const Rigid3d& world_from_cam, const float* depth, int width, int height);
 
