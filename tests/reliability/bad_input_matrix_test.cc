@@ -1109,7 +1109,10 @@ Violations RunConcurrent(Env& env) {
   Violations v;
   const std::set<std::string> parent = Listing(env.out.parent_path());
   const fs::path out1 = env.dir / "first.stdout", err1 = env.dir / "first.stderr";
-  const pid_t first = Spawn(SynthArgv(env.out, 150), out1, err1);
+  // The first run must outlast the second one's start and refusal: 150 frames (0.6 s) did not
+  // when other builds loaded the machine, 400 frames (1.7 s idle) leave a margin.
+  constexpr int kFirstFrames = 400;
+  const pid_t first = Spawn(SynthArgv(env.out, kFirstFrames), out1, err1);
   if (!WaitUntilWorking(first, out1, err1, env.out.parent_path(), parent)) {
     Wait(first, 5);
     return {"setup: the first run ended or printed no progress: " + Head(ReadText(err1) + ReadText(out1))};
@@ -1128,8 +1131,9 @@ Violations RunConcurrent(Env& env) {
   if (r1.code != 0) v.push_back("first run: exit " + CodeText(r1.code) + ": " + Head(r1.err));
   const auto frames = Lines(ReadText(env.out / "rgb.txt"));
   const long listed = std::count_if(frames.begin(), frames.end(), [](const std::string& l) { return l[0] != '#'; });
-  if (listed != 150 || Listing(env.out / "rgb").size() != 150)
-    v.push_back("--out does not hold the first run's 150 frames (rgb.txt lists " + std::to_string(listed) + ")");
+  if (listed != kFirstFrames || Listing(env.out / "rgb").size() != kFirstFrames)
+    v.push_back("--out does not hold the first run's " + std::to_string(kFirstFrames) + " frames (rgb.txt lists " +
+                std::to_string(listed) + ")");
   if (ReadText(env.out / "run.json").find("\"completed\": true") == std::string::npos)
     v.push_back("--out's run.json does not say completed");
   std::set<std::string> now = Listing(env.out.parent_path());
