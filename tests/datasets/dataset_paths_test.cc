@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "semslam/core/file_util.h"
+#include "semslam/datasets/dataset_ops.h"
 #include "semslam/datasets/frame_selection.h"
 #include "semslam/datasets/frame_source.h"
 #include "semslam/io/image_io.h"
@@ -253,6 +254,58 @@ TEST(DatasetPaths, PosedRgbdFolderIsReadByDatasetInfoAndFusedByFuseTsdf) {
   auto mesh = io::ReadPly(mesh_dir / "mesh.ply");
   ASSERT_TRUE(mesh.ok()) << mesh.status().message();
   EXPECT_GT(mesh->vertices.size(), 100u);
+}
+
+// datasets::WritePosedRgbdFolder (what mvs_depth writes as OUT/posed_rgbd): poses.txt follows the
+// reader's frame order, not the order given ("1.5" < "10.5" < "2.5" as a listing sorts them), and a
+// PFM depth is read in metres: 70 m (beyond 16-bit millimetres) kept, NaN and negative invalid.
+TEST(DatasetPaths, WrittenPosedRgbdFolderKeepsEachNamesPoseAndPfmDepthInMetres) {
+  auto src = OpenDataset(Synth());
+  ASSERT_TRUE(src.ok());
+  const fs::path dir = semslam::testing::ScratchDir();
+  datasets::ReadOptions ro;
+  ro.imu = false;
+  ro.depth = false;
+  std::vector<datasets::PosedRgbdView> views;
+  const std::vector<std::string> names = {"10.5", "2.5", "1.5"};
+  for (size_t k = 0; k < names.size(); ++k) {
+    auto f = (*src)->Read(k * 5, ro);
+    ASSERT_TRUE(f.ok());
+    DepthImage d(f->color.width(), f->color.height(), 1, 70.0f + static_cast<float>(k));
+    d.data()[0] = std::nanf("");
+    d.data()[1] = -2.0f;
+    const fs::path pfm = dir / "maps" / (names[k] + ".pfm");
+    fs::create_directories(pfm.parent_path());
+    ASSERT_TRUE(io::WriteFloatPfm(pfm, d).ok());
+    views.push_back({names[k], f->color, pfm, *f->gt_world_from_cam});
+  }
+  ASSERT_TRUE(datasets::WritePosedRgbdFolder(dir / "posed", (*src)->camera(), views).ok());
+  auto posed = OpenDataset(dir / "posed");
+  ASSERT_TRUE(posed.ok()) << posed.status().message();
+  EXPECT_EQ((*posed)->layout(), "posed_rgbd");
+  for (const auto& d : (*posed)->diagnostics()) EXPECT_NE(d.code, "depth_scale_implausible") << d.message;
+  ASSERT_EQ((*posed)->size(), 3u);
+  ro.depth = true;
+  const std::vector<size_t> expected_view = {2, 0, 1};  // 1.5, 10.5, 2.5
+  for (size_t i = 0; i < 3; ++i) {
+    const datasets::PosedRgbdView& v = views[expected_view[i]];
+    auto f = (*posed)->Read(i, ro);
+    ASSERT_TRUE(f.ok()) << f.status().message();
+    EXPECT_EQ(f->name, v.name);
+    ASSERT_TRUE(f->gt_world_from_cam);
+    EXPECT_LT(TranslationDistance(v.world_from_cam, *f->gt_world_from_cam), 1e-12) << v.name;
+    EXPECT_LT(RotationDistanceRad(v.world_from_cam, *f->gt_world_from_cam), 1e-12) << v.name;
+    EXPECT_EQ(f->depth.data()[0], 0.0f);
+    EXPECT_EQ(f->depth.data()[1], 0.0f);
+    EXPECT_EQ(f->depth.data()[2], 70.0f + static_cast<float>(expected_view[i]));
+  }
+  // Two names of one frame number: the reader would keep one, so the writer refuses.
+  std::vector<datasets::PosedRgbdView> clash = {views[0], views[1]};
+  clash[0].name = "7";
+  clash[1].name = "0007";
+  const Status st = datasets::WritePosedRgbdFolder(dir / "clash", (*src)->camera(), clash);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("same frame number"), std::string::npos) << st.message();
 }
 
 // poses.txt longer than images/ (a window copied out of a longer sequence): the frames are read,

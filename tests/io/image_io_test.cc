@@ -295,6 +295,42 @@ TEST(ImageVerify, DepthOfTheWrongTypeOrSizeSaysWhatWasExpected) {
   EXPECT_EQ(CheckDepthFormat(dir / "small.png", *info, 5, 3).code(), StatusCode::kInvalidArgument);
 }
 
+// PFM depth (float metres, as mvs_depth writes it): the header is inspected like a PNG's, and
+// ReadDepthPfm checks channels and size and makes non-finite and non-positive values invalid.
+TEST(ImageVerify, PfmDepthHeaderIsInspectedAndItsInvalidValuesAreZero) {
+  const fs::path dir = ScratchDir();
+  DepthImage d(4, 3, 1, 61.5f);
+  d.at(0, 0) = std::nanf("");
+  d.at(1, 0) = -1.0f;
+  d.at(2, 0) = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(WriteFloatPfm(dir / "d.pfm", d).ok());
+  ASSERT_TRUE(WriteFloatPfm(dir / "n.pfm", Image<float>(4, 3, 3, 0.5f)).ok());
+  auto info = InspectImageFile(dir / "d.pfm");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->format, "pfm");
+  EXPECT_EQ(info->width, 4);
+  EXPECT_EQ(info->height, 3);
+  EXPECT_EQ(info->channels, 1);
+  EXPECT_TRUE(CheckDepthFormat(dir / "d.pfm", *info, 4, 3).ok());
+  EXPECT_EQ(CheckDepthFormat(dir / "d.pfm", *info, 5, 3).code(), StatusCode::kInvalidArgument);
+  auto depth = ReadDepthPfm(dir / "d.pfm", 4, 3);
+  ASSERT_TRUE(depth.ok()) << depth.status().ToString();
+  EXPECT_EQ(depth->at(0, 0), 0.0f);
+  EXPECT_EQ(depth->at(1, 0), 0.0f);
+  EXPECT_EQ(depth->at(2, 0), 0.0f);
+  EXPECT_EQ(depth->at(3, 0), 61.5f);
+  EXPECT_EQ(depth->at(3, 2), 61.5f);
+  EXPECT_REJECTED(ReadDepthPfm(dir / "n.pfm"), StatusCode::kInvalidArgument, "n.pfm",
+                  "3-channel PFM, expected single-channel depth in metres");
+  EXPECT_REJECTED(ReadDepthPfm(dir / "d.pfm", 8, 6), StatusCode::kInvalidArgument, "d.pfm",
+                  "image is 4x3, expected single-channel PFM depth of 8x6");
+  // A truncated PFM is a parse error at inspection, before any decoding.
+  auto bytes_or = ReadFileToString(dir / "d.pfm");
+  ASSERT_TRUE(bytes_or.ok());
+  const std::string& bytes = *bytes_or;
+  EXPECT_FALSE(InspectImageBytes(std::string_view(bytes).substr(0, bytes.size() - 1), "t.pfm").ok());
+}
+
 TEST(ImageVerify, ValidFilesDecodeAndEncodeExactlyAsOpenCvDoes) {
   const fs::path dir = ScratchDir();
   const ColorImage rgb = TexturedImage(64, 48);

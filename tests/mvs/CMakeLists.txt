@@ -17,7 +17,7 @@ if(TARGET semslam::mvs AND TARGET semslam::synth)
       DEPS semslam::mvs semslam_eval_depth semslam::io_image opencv_core opencv_calib3d
       LABELS realdata)
   endif()
-  foreach(tool mvs_depth dataset eval_completeness)
+  foreach(tool mvs_depth dataset eval_completeness fuse_tsdf)
     if(TARGET ${tool})
       add_dependencies(mvs_test ${tool})
     endif()

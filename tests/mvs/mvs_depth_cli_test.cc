@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "semslam/datasets/frame_source.h"
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
@@ -126,6 +127,64 @@ TEST(MvsDepthCli, WritesDepthNormalsRunJsonAndMetricsForASyntheticSurvey) {
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   EXPECT_EQ(model->images.size(), keys.size());
   EXPECT_GT(model->points3d.size(), 100u);
+}
+
+// The maps as a dataset (issue 17 item 5: "into a mesh by handing the depth maps to fuse_tsdf as a
+// dataset"): OUT/posed_rgbd is read by the dataset layer with the keyframes' poses and their PFM
+// depth in metres (60 m here, beyond what 16-bit millimetres hold), and fuse_tsdf meshes it; the
+// mesh lies on the generator's terrain (median distance under 1 % of the 60 m depth, as fused.ply's).
+TEST(MvsDepthCli, PosedRgbdOutputIsADatasetThatFuseTsdfMeshesOntoTheTerrain) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = TerrainDataset(dir / "data");
+  const fs::path out = dir / "out";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --dataset " + data.string() + " --out " + out.string() + kFastFlags +
+                                    " --no_colmap_layout --no_fuse",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json keys = ReadJson(out / "run.json")["results"]["keyframes"];
+  ASSERT_GE(keys.size(), 2u);
+  auto posed = datasets::OpenDataset(out / "posed_rgbd");
+  ASSERT_TRUE(posed.ok()) << posed.status().ToString();
+  EXPECT_EQ((*posed)->layout(), "posed_rgbd");
+  ASSERT_EQ((*posed)->size(), keys.size());
+  auto synth = datasets::OpenDataset(data);
+  ASSERT_TRUE(synth.ok());
+  datasets::ReadOptions ro;
+  ro.imu = false;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    auto f = (*posed)->Read(k, ro);
+    ASSERT_TRUE(f.ok()) << f.status().ToString();
+    EXPECT_EQ(f->name, keys[k]["frame"].get<std::string>());
+    auto pfm = io::ReadFloatPfm(out / "depth" / (f->name + ".pfm"));
+    ASSERT_TRUE(pfm.ok());
+    EXPECT_TRUE(std::equal(pfm->data(), pfm->data() + pfm->num_pixels(), f->depth.data())) << f->name;
+    // Its pose is the synth frame's ground truth (mvs_depth's input poses).
+    size_t index = 0;
+    while (index < (*synth)->size() && (*synth)->frame_name(index) != f->name) ++index;
+    ASSERT_LT(index, (*synth)->size()) << f->name;
+    auto g = (*synth)->Read(index, ro);
+    ASSERT_TRUE(g.ok() && g->gt_world_from_cam && f->gt_world_from_cam);
+    EXPECT_LT(TranslationDistance(*g->gt_world_from_cam, *f->gt_world_from_cam), 1e-9) << f->name;
+    EXPECT_LT(RotationDistanceRad(*g->gt_world_from_cam, *f->gt_world_from_cam), 1e-9) << f->name;
+    EXPECT_EQ(f->camera.fx, (*synth)->camera().fx);
+  }
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("fuse_tsdf") + " --dataset " + (out / "posed_rgbd").string() +
+                                    " --voxel_size_m 1 --truncation_m 4 --max_depth_m 200 --quiet --out " +
+                                    (dir / "mesh").string(),
+                                &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (dir / "mesh" / "mesh.ply").string() +
+                                    " --gt " + (data / "scene_mesh.ply").string() + " --out " +
+                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json acc = ReadJson(dir / "eval" / "metrics.json")["accuracy"];
+  EXPECT_GT(acc["count"].get<double>(), 1000) << acc.dump();
+  EXPECT_LT(acc["median"].get<double>(), 0.6) << acc.dump();
 }
 
 // dataset convert --to colmap, then mvs_depth --workspace on it (text model, then the same model

@@ -514,4 +514,69 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options) {
   return sum;
 }
 
+namespace {
+
+// dst -> src as a relative symbolic link (the folder can move with its target), a copy where links fail.
+Status PosedRgbdLinkOrCopy(const fs::path& src, const fs::path& dst) {
+  std::error_code ec;
+  fs::remove(dst, ec);
+  ec.clear();
+  const fs::path target = fs::relative(fs::absolute(src), fs::absolute(dst.parent_path()), ec);
+  if (!ec && !target.empty()) {
+    fs::create_symlink(target, dst, ec);
+    if (!ec) return Status::Ok();
+  }
+  ec.clear();
+  fs::copy_file(src, dst, fs::copy_options::overwrite_existing, ec);
+  if (ec)
+    return Status(StatusCode::kIoError,
+                  "cannot link or copy " + src.string() + " to " + dst.string() + ": " + ec.message());
+  return Status::Ok();
+}
+
+std::string PosedRgbdPoseLine(const Rigid3d& world_from_cam) {
+  const Eigen::Matrix4d m = world_from_cam.ToMatrix();
+  std::ostringstream line;
+  line.precision(17);
+  for (int k = 0; k < 16; ++k) line << (k ? " " : "") << m(k / 4, k % 4);
+  return line.str();
+}
+
+}  // namespace
+
+Status WritePosedRgbdFolder(const fs::path& root, const Camera& camera, const std::vector<PosedRgbdView>& views) {
+  if (views.empty()) return InvalidArgument(root.string() + ": no frames to write as a posed RGB-D folder");
+  if (camera.HasDistortion())
+    return InvalidArgument(root.string() + ": a posed RGB-D folder holds pinhole images; the camera has " +
+                           CameraModelName(camera.model) + " distortion");
+  std::vector<fs::path> images;
+  for (const PosedRgbdView& v : views) {
+    if (v.name.empty() || v.name.find_first_of("/\\") != std::string::npos)
+      return InvalidArgument(root.string() + ": frame name '" + v.name + "' is not a file stem");
+    images.push_back(root / "images" / (v.name + ".png"));
+  }
+  std::vector<int64_t> numbers;
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> order, internal::PosedRgbdFrameOrder(images, &numbers));
+  if (order.size() != views.size())
+    return InvalidArgument(root.string() + ": two frame names have the same frame number; the posed RGB-D reader "
+                           "would keep one of them");
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root / "images"));
+  SEMSLAM_RETURN_IF_ERROR(EnsureDirectory(root / "depth"));
+  std::string poses = "# world_from_cam, row-major 4x4, one line per images/ file in frame order\n";
+  for (size_t k : order) {
+    const PosedRgbdView& v = views[k];
+    SEMSLAM_RETURN_IF_ERROR(io::WriteColorImage(images[k], v.color));
+    const std::string ext = internal::LowerCase(v.depth_file.extension().string());
+    if (ext != ".png" && ext != ".pfm")
+      return InvalidArgument(v.depth_file.string() + ": expected a .png or .pfm depth file");
+    SEMSLAM_RETURN_IF_ERROR(PosedRgbdLinkOrCopy(v.depth_file, root / "depth" / (v.name + ext)));
+    poses += PosedRgbdPoseLine(v.world_from_cam) + "\n";
+  }
+  std::ostringstream k;
+  k.precision(17);
+  k << camera.fx << " 0 " << camera.cx << "\n0 " << camera.fy << " " << camera.cy << "\n0 0 1\n";
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(root / "K.txt", k.str()));
+  return AtomicWriteString(root / "poses.txt", poses);
+}
+
 }  // namespace semslam::datasets

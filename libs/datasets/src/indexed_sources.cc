@@ -393,48 +393,49 @@ Status LoadRedwood(const fs::path& root, const OpenOptions& options, SourceSpec*
   return Status::Ok();
 }
 
+// The posed RGB-D folder's frame order of `images`: numbered names ("00090.png") by number, others
+// by path (as a directory listing sorts them). *numbers holds each kept image's number (its index when the names are
+// not all numbers); of two images with one number (00090.png and 00090.jpg) the first is kept.
+Expected<std::vector<size_t>> PosedRgbdFrameOrder(const std::vector<fs::path>& images, std::vector<int64_t>* numbers) {
+  static const std::regex digits("[0-9]{1,18}");
+  bool numbered = true;
+  for (const auto& p : images) numbered = numbered && std::regex_match(p.stem().string(), digits);
+  std::vector<size_t> order(images.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return images[a] < images[b]; });
+  std::vector<int64_t> number(images.size());
+  for (size_t r = 0; r < order.size(); ++r) {
+    const size_t k = order[r];
+    if (!numbered) {
+      number[k] = static_cast<int64_t>(r);
+      continue;
+    }
+    SEMSLAM_ASSIGN_OR_RETURN(number[k], ParseFrameNumber(images[k].stem().string(), images[k]));
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return number[a] < number[b]; });
+  std::vector<size_t> kept;
+  numbers->clear();
+  for (size_t k : order) {
+    if (!numbers->empty() && numbers->back() == number[k]) continue;
+    kept.push_back(k);
+    numbers->push_back(number[k]);
+  }
+  return kept;
+}
+
 namespace {
 
-// The posed RGB-D folder's colour images in frame order: numbered names ("00090.png") by number,
-// others by name. *numbers holds each image's number (its index when the names are not all numbers).
+// The posed RGB-D folder's colour images in frame order (PosedRgbdFrameOrder).
 Expected<std::vector<fs::path>> PosedRgbdImages(const fs::path& cdir, std::vector<int64_t>* numbers) {
   std::vector<fs::path> images;
   for (const auto& p : SortedEntries(cdir)) {
     const std::string ext = LowerCase(p.extension().string());
     if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") images.push_back(p);
   }
-  static const std::regex digits("[0-9]{1,18}");
-  bool numbered = true;
-  for (const auto& p : images) numbered = numbered && std::regex_match(p.stem().string(), digits);
-  numbers->clear();
-  for (size_t k = 0; k < images.size(); ++k) {
-    if (!numbered) {
-      numbers->push_back(static_cast<int64_t>(k));
-      continue;
-    }
-    SEMSLAM_ASSIGN_OR_RETURN(const int64_t num, ParseFrameNumber(images[k].stem().string(), images[k]));
-    numbers->push_back(num);
-  }
-  if (numbered) {
-    std::vector<size_t> order(images.size());
-    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return (*numbers)[a] < (*numbers)[b]; });
-    std::vector<fs::path> sorted_images;
-    std::vector<int64_t> sorted_numbers;
-    for (size_t k : order) {
-      sorted_images.push_back(images[k]);
-      sorted_numbers.push_back((*numbers)[k]);
-    }
-    images = std::move(sorted_images);
-    *numbers = std::move(sorted_numbers);
-  }
-  // Two images of one number (00090.png and 00090.jpg): keep the first.
-  for (size_t k = images.size(); k-- > 1;)
-    if ((*numbers)[k] == (*numbers)[k - 1]) {
-      images.erase(images.begin() + static_cast<std::ptrdiff_t>(k));
-      numbers->erase(numbers->begin() + static_cast<std::ptrdiff_t>(k));
-    }
-  return images;
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> order, PosedRgbdFrameOrder(images, numbers));
+  std::vector<fs::path> sorted;
+  for (size_t k : order) sorted.push_back(images[k]);
+  return sorted;
 }
 
 // poses.txt: one row-major camera-to-world matrix per line (16 numbers, or 12 for 3x4), "#"
@@ -499,7 +500,10 @@ Status LoadPosedRgbd(const fs::path& root, const OpenOptions& options, SourceSpe
   SEMSLAM_ASSIGN_OR_RETURN(const std::vector<fs::path> images, PosedRgbdImages(cdir, &numbers));
   for (size_t i = 0; i < images.size(); ++i) {
     const std::string stem = images[i].stem().string();
-    spec->frames.push_back({FrameNumberStamp(numbers[i]), stem, images[i], {}, root / "depth" / (stem + ".png")});
+    // depth/NAME.png (16-bit, millimetres), else depth/NAME.pfm (float metres, as mvs_depth writes).
+    fs::path depth = root / "depth" / (stem + ".png");
+    if (const fs::path pfm = root / "depth" / (stem + ".pfm"); !fs::exists(depth) && fs::exists(pfm)) depth = pfm;
+    spec->frames.push_back({FrameNumberStamp(numbers[i]), stem, images[i], {}, depth});
   }
 
   const fs::path pose_file = root / "poses.txt";

@@ -21,7 +21,11 @@ namespace {
 // a 16-bit single-channel PNG of the dataset's depth size, else an error naming the file and
 // what was expected ("depth/000012.png: 8-bit image, expected 16-bit depth (CV_16U) of
 // 640x480"); corrupt and truncated files are errors naming the file (io's container checks).
+// A .pfm depth file holds float metres (the depth_units_per_metre of the 16-bit PNGs does not apply).
+bool IsPfmDepthFile(const fs::path& path) { return LowerCase(path.extension().string()) == ".pfm"; }
+
 Expected<DepthImage> ReadFrameDepth(const fs::path& path, const SourceSpec& spec) {
+  if (IsPfmDepthFile(path)) return io::ReadDepthPfm(path, spec.depth_width, spec.depth_height);
   SEMSLAM_ASSIGN_OR_RETURN(RawDepthImage raw, io::ReadRawDepthPng(path, spec.depth_width, spec.depth_height));
   return DepthFromRaw(raw, spec.depth_units_per_metre, spec.invalid_raw);
 }
@@ -462,7 +466,7 @@ void CheckSampledDepth(SourceSpec* spec, const std::vector<bool>& frame_missing)
       if (st.valid == 0) {
         spec->Add(Severity::kWarning, "depth_empty", p.string() + ": sampled depth frame has no valid pixel");
       } else if (const double max_m = PlausibleMedianDepthMax(spec->depth_units_per_metre);
-                 st.median_m < 0.1 || st.median_m > max_m) {
+                 !IsPfmDepthFile(p) && (st.median_m < 0.1 || st.median_m > max_m)) {
         char buf[640];
         std::snprintf(buf, sizeof(buf),
                       "%s: median depth %.3f m at %g units per metre is implausible (expected 0.1-%.4g m: up to "

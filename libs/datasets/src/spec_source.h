@@ -70,6 +70,11 @@ Status LoadReplica(const std::filesystem::path& root, const OpenOptions& options
 Status LoadRedwood(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadEuroc(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadPosedRgbd(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
+// The frame order the posed RGB-D reader gives `images` (positions into it; docs/datasets.md):
+// numbered stems by number, else by path; of two images of one number only the first is kept.
+// *numbers gets each kept image's frame number. The writer (WritePosedRgbdFolder) uses it too.
+Expected<std::vector<size_t>> PosedRgbdFrameOrder(const std::vector<std::filesystem::path>& images,
+                                                  std::vector<int64_t>* numbers);
 // Calibrated image sets without depth (calibrated_views.cc): Middlebury multi-view (one
 // <set>_par.txt) and Strecha (<image>.camera files, in gt_dense_cameras/ or beside the images).
 Status LoadMiddleburyMview(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -75,6 +76,55 @@ std::string Hex2(unsigned v) {
 
 bool IsPngSignature(std::string_view b) { return b.size() >= 8 && b.substr(0, 8) == "\x89PNG\r\n\x1a\n"; }
 bool IsJpegSignature(std::string_view b) { return b.size() >= 3 && b.substr(0, 3) == "\xFF\xD8\xFF"; }
+
+struct PfmHeader {
+  int width = 0, height = 0, channels = 0;
+  bool little_endian = true;
+  size_t data_offset = 0;
+};
+
+// A PFM file's header: three whitespace-separated tokens ("Pf" or "PF", "<w> <h>", the scale, whose
+// sign gives the byte order) and exactly one whitespace byte before the data, which must hold
+// width x height x channels floats. Errors (kParseError) name `name`.
+Expected<PfmHeader> ParsePfmHeader(std::string_view data, const std::string& name) {
+  size_t pos = 0;
+  auto next_token = [&](std::string* tok) {
+    while (pos < data.size() && std::isspace(static_cast<unsigned char>(data[pos]))) ++pos;
+    const size_t b = pos;
+    while (pos < data.size() && !std::isspace(static_cast<unsigned char>(data[pos]))) ++pos;
+    *tok = std::string(data.substr(b, pos - b));
+    return !tok->empty();
+  };
+  std::string magic, ws, hs, ss;
+  if (!next_token(&magic) || (magic != "Pf" && magic != "PF"))
+    return Status(StatusCode::kParseError, name + ": not a PFM file (expected 'Pf' or 'PF')");
+  int64_t w = 0, h = 0;
+  double scale = 0;
+  if (!next_token(&ws) || !next_token(&hs) || !ParseInt64(ws, &w) || !ParseInt64(hs, &h) || w <= 0 || h <= 0 ||
+      w > (1 << 20) || h > (1 << 20))
+    return Status(StatusCode::kParseError, name + ": bad PFM size (expected '<width> <height>')");
+  if (!next_token(&ss) || !ParseDouble(ss, &scale) || scale == 0)
+    return Status(StatusCode::kParseError, name + ": bad PFM scale (expected a non-zero number)");
+  ++pos;  // the single whitespace byte after the scale
+  PfmHeader hdr;
+  hdr.width = static_cast<int>(w);
+  hdr.height = static_cast<int>(h);
+  hdr.channels = magic == "PF" ? 3 : 1;
+  hdr.little_endian = scale < 0;
+  hdr.data_offset = pos;
+  const size_t need = static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(hdr.channels) * 4;
+  if (pos > data.size() || data.size() - pos < need)
+    return Status(StatusCode::kParseError, name + ": truncated PFM (expected " + std::to_string(need) +
+                                               " data bytes, found " +
+                                               std::to_string(pos > data.size() ? 0 : data.size() - pos) + ")");
+  return hdr;
+}
+
+bool IsPfmSignature(std::string_view b) {
+  return b.size() >= 3 && (b.substr(0, 2) == "Pf" || b.substr(0, 2) == "PF") &&
+         std::isspace(static_cast<unsigned char>(b[2]));
+}
+
 
 // IHDR: size, bit depth and colour type (a combination the PNG specification allows).
 Status ParsePngHeader(const unsigned char* d, const std::string& name, ImageFileInfo* info) {
@@ -315,8 +365,8 @@ std::string ImageTypeName(const ImageFileInfo& info) {
   return s + " image";
 }
 
-std::string ExpectedDepth(int width, int height) {
-  return "expected 16-bit depth (CV_16U)" +
+std::string ExpectedDepth(int width, int height, bool pfm = false) {
+  return std::string(pfm ? "expected single-channel PFM depth" : "expected 16-bit depth (CV_16U)") +
          (width > 0 && height > 0 ? " of " + std::to_string(width) + "x" + std::to_string(height) : std::string());
 }
 
@@ -329,6 +379,13 @@ Expected<ImageFileInfo> InspectImageBytes(std::string_view bytes, const std::str
     SEMSLAM_RETURN_IF_ERROR(VerifyPng(bytes, name, &info));
   } else if (IsJpegSignature(bytes)) {
     SEMSLAM_RETURN_IF_ERROR(VerifyJpeg(bytes, name, &info));
+  } else if (IsPfmSignature(bytes)) {
+    SEMSLAM_ASSIGN_OR_RETURN(const PfmHeader hdr, ParsePfmHeader(bytes, name));
+    info.format = "pfm";
+    info.width = hdr.width;
+    info.height = hdr.height;
+    info.channels = hdr.channels;
+    info.bit_depth = 32;
   }
   return info;
 }
@@ -350,11 +407,14 @@ Expected<ImageFileInfo> InspectImageFile(const fs::path& path) {
 
 Status CheckDepthFormat(const fs::path& path, const ImageFileInfo& info, int width, int height) {
   const bool sized = width > 0 && height > 0;
-  const std::string expected = ExpectedDepth(width, height);
+  const std::string expected = ExpectedDepth(width, height, info.format == "pfm");
   if (info.format.empty()) return Status::Ok();  // no header parsed: the decoded image is checked
   if (info.format == "jpeg")
     return InvalidArgument(path.string() + ": JPEG image (" + ImageTypeName(info) + "), " + expected + " in a PNG");
-  if (info.bit_depth != 16 || info.channels != 1 || info.palette)
+  if (info.format == "pfm" && info.channels != 1)
+    return InvalidArgument(path.string() + ": " + std::to_string(info.channels) +
+                           "-channel PFM, expected single-channel depth in metres");
+  if (info.format != "pfm" && (info.bit_depth != 16 || info.channels != 1 || info.palette))
     return InvalidArgument(path.string() + ": " + ImageTypeName(info) + ", " + expected);
   if (sized && (info.width != width || info.height != height))
     return InvalidArgument(path.string() + ": image is " + std::to_string(info.width) + "x" +
@@ -429,6 +489,20 @@ Expected<DepthImage> ReadDepthPng(const fs::path& path, double units_per_metre,
     return InvalidArgument("depth units per metre must be > 0 (reading " + path.string() + ")");
   SEMSLAM_ASSIGN_OR_RETURN(RawDepthImage raw, ReadRawDepthPng(path));
   return DepthFromRaw(raw, units_per_metre, invalid_raw);
+}
+
+Expected<DepthImage> ReadDepthPfm(const fs::path& path, int width, int height) {
+  SEMSLAM_ASSIGN_OR_RETURN(DepthImage d, ReadFloatPfm(path));
+  ImageFileInfo info;
+  info.format = "pfm";
+  info.width = d.width();
+  info.height = d.height();
+  info.channels = d.channels();
+  info.bit_depth = 32;
+  SEMSLAM_RETURN_IF_ERROR(CheckDepthFormat(path, info, width, height));
+  for (size_t i = 0; i < d.num_pixels(); ++i)
+    if (!(std::isfinite(d.data()[i]) && d.data()[i] > 0)) d.data()[i] = 0.0f;
+  return d;
 }
 
 Expected<LabelImage> ReadLabelPng(const fs::path& path) {
@@ -508,33 +582,11 @@ Status WriteFloatPfm(const fs::path& path, const Image<float>& image) {
 
 Expected<Image<float>> ReadFloatPfm(const fs::path& path) {
   SEMSLAM_ASSIGN_OR_RETURN(std::string data, ReadFileToString(path));
-  // Header: three whitespace-separated tokens then exactly one whitespace byte before the data.
-  size_t pos = 0;
-  auto next_token = [&](std::string* tok) {
-    while (pos < data.size() && std::isspace(static_cast<unsigned char>(data[pos]))) ++pos;
-    const size_t b = pos;
-    while (pos < data.size() && !std::isspace(static_cast<unsigned char>(data[pos]))) ++pos;
-    *tok = data.substr(b, pos - b);
-    return !tok->empty();
-  };
-  std::string magic, ws, hs, ss;
-  if (!next_token(&magic) || (magic != "Pf" && magic != "PF"))
-    return Status(StatusCode::kParseError, path.string() + ": not a PFM file (expected 'Pf' or 'PF')");
-  int64_t w = 0, h = 0;
-  double scale = 0;
-  if (!next_token(&ws) || !next_token(&hs) || !ParseInt64(ws, &w) || !ParseInt64(hs, &h) || w <= 0 || h <= 0 ||
-      w > (1 << 20) || h > (1 << 20))
-    return Status(StatusCode::kParseError, path.string() + ": bad PFM size (expected '<width> <height>')");
-  if (!next_token(&ss) || !ParseDouble(ss, &scale) || scale == 0)
-    return Status(StatusCode::kParseError, path.string() + ": bad PFM scale (expected a non-zero number)");
-  ++pos;  // the single whitespace byte after the scale
-  const int channels = magic == "PF" ? 3 : 1;
-  const bool little = scale < 0;
-  const size_t need = static_cast<size_t>(w) * h * channels * 4;
-  if (pos > data.size() || data.size() - pos < need)
-    return Status(StatusCode::kParseError, path.string() + ": truncated PFM (expected " + std::to_string(need) +
-                                               " data bytes, found " +
-                                               std::to_string(pos > data.size() ? 0 : data.size() - pos) + ")");
+  SEMSLAM_ASSIGN_OR_RETURN(const PfmHeader hdr, ParsePfmHeader(data, path.string()));
+  const int64_t w = hdr.width, h = hdr.height;
+  const int channels = hdr.channels;
+  const bool little = hdr.little_endian;
+  const size_t pos = hdr.data_offset;
   Image<float> out(static_cast<int>(w), static_cast<int>(h), channels);
   const size_t row_floats = static_cast<size_t>(w) * channels;
   const auto* src = reinterpret_cast<const unsigned char*>(data.data() + pos);

@@ -10,6 +10,7 @@
 
 #include "semslam/core/logging.h"
 #include "semslam/core/trajectory.h"
+#include "semslam/datasets/dataset_ops.h"
 #include "semslam/datasets/frame_selection.h"
 #include "semslam/datasets/frame_source.h"
 #include "semslam/eval/depth_metrics.h"
@@ -385,6 +386,22 @@ Status MvsWriteMaps(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
   return Status::Ok();
 }
 
+// posed_rgbd/: the keyframes as a posed RGB-D dataset (their colour, a link to depth/<frame>.pfm,
+// K.txt, poses.txt), so fuse_tsdf meshes the maps through the dataset layer (no second TSDF here).
+Status MvsWritePosedRgbd(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
+  if (keys.empty()) return Status::Ok();
+  ScopedTimer t(&run->timing, "write");
+  std::vector<datasets::PosedRgbdView> views;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const std::string& name = run->summary.keyframes[k].frame;
+    views.push_back({name, keys[k].color, run->o.out_dir / "depth" / (name + ".pfm"), run->poses[keys[k].posed]});
+  }
+  const fs::path dir = run->o.out_dir / "posed_rgbd";
+  SEMSLAM_RETURN_IF_ERROR(datasets::WritePosedRgbdFolder(dir, run->camera, views));
+  run->summary.outputs.push_back(dir);
+  return Status::Ok();
+}
+
 Status MvsEvaluate(MvsRun* run, const std::vector<MvsKeyResult>& keys) {
   if (!run->o.evaluate || !run->source || !run->source->has_depth()) return Status::Ok();
   std::vector<eval::DepthMetrics> per;
@@ -482,6 +499,7 @@ Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
   run.cache.clear();
   MvsFilterAll(&run, &keys);
   SEMSLAM_RETURN_IF_ERROR(MvsWriteMaps(&run, keys));
+  SEMSLAM_RETURN_IF_ERROR(MvsWritePosedRgbd(&run, keys));
   SEMSLAM_ASSIGN_OR_RETURN(const PointCloud cloud, MvsFuse(&run, keys));
   SEMSLAM_RETURN_IF_ERROR(MvsWriteColmapLayout(&run, keys, cloud));
   SEMSLAM_RETURN_IF_ERROR(MvsEvaluate(&run, keys));

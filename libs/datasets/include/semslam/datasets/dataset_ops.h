@@ -97,4 +97,21 @@ Expected<ConvertSummary> ConvertDataset(const ConvertOptions& options);
 // any folder. Callers that stage the output elsewhere check the real folder with it first.
 Status CheckConvertOutput(const ConvertOptions& options);
 
+// One frame of a posed RGB-D folder to write (WritePosedRgbdFolder).
+struct PosedRgbdView {
+  std::string name;                  // the file stem: images/<name>.png, depth/<name>.<ext of depth_file>
+  ColorImage color;                  // written as images/<name>.png
+  std::filesystem::path depth_file;  // an existing depth file: 16-bit PNG (millimetres) or PFM (metres)
+  Rigid3d world_from_cam;
+};
+
+// Writes `root` in the posed_rgbd layout (docs/datasets.md), so every tool opens it as a dataset
+// (mvs_depth's depth maps handed to fuse_tsdf): images/<name>.png, depth/<name>.{png,pfm} (a
+// relative link to depth_file, a copy where links fail), K.txt (the camera's pinhole intrinsics)
+// and poses.txt with one camera-to-world matrix per image in the frame order the reader gives the
+// names (PosedRgbdFrameOrder). Errors: no views, a camera with distortion, a name that is empty or
+// holds a path separator, two names the reader would take as one frame number (0090 and 090).
+Status WritePosedRgbdFolder(const std::filesystem::path& root, const Camera& camera,
+                            const std::vector<PosedRgbdView>& views);
+
 }  // namespace semslam::datasets

@@ -20,20 +20,21 @@ namespace semslam::io {
 
 // What an image file's header says (nothing decoded).
 struct ImageFileInfo {
-  std::string format;  // "png", "jpeg", or "" (another format: not verified, left to OpenCV)
+  std::string format;  // "png", "jpeg", "pfm", or "" (another format: not verified, left to OpenCV)
   int width = 0, height = 0;
   int channels = 0;   // samples per pixel as stored (PNG palette: 1; JPEG: components)
   int bit_depth = 0;  // bits per sample (PNG 1..16, JPEG 8 or 12)
   bool palette = false;
 };
 
-// Verifies the container of `bytes` (a PNG or JPEG file's content) and returns its header; `name`
+// Verifies the container of `bytes` (a PNG, JPEG or PFM file's content) and returns its header; `name`
 // is the file named in errors. Bytes in neither format give an empty `format` (not an error).
 Expected<ImageFileInfo> InspectImageBytes(std::string_view bytes, const std::string& name);
 // Reads the file and verifies it as InspectImageBytes does (a cheap check: no pixel is decoded);
 // a file in no format OpenCV reads is a kParseError here.
 Expected<ImageFileInfo> InspectImageFile(const std::filesystem::path& path);
-// Whether `info` is a 16-bit single-channel PNG (of width x height when both are > 0): the error
+// Whether `info` is a 16-bit single-channel PNG or a single-channel PFM (float metres; of width x
+// height when both are > 0): the error
 // (kInvalidArgument) names `path`, what it holds and what was expected, e.g. "d.png: 8-bit image,
 // expected 16-bit depth (CV_16U) of 640x480". An `info` without a parsed header (another format)
 // passes: ReadRawDepthPng checks the decoded image instead.
@@ -50,6 +51,10 @@ Expected<RawDepthImage> ReadRawDepthPng(const std::filesystem::path& path, int w
 // Depth in metres: raw / units_per_metre, with 0 and `invalid_raw` values invalid.
 Expected<DepthImage> ReadDepthPng(const std::filesystem::path& path, double units_per_metre,
                                   const std::vector<uint16_t>& invalid_raw = {0, 65535});
+// Depth in metres from a single-channel PFM (mvs_depth's depth/<frame>.pfm, the float format of MVS
+// tools): an error naming the file when it is not a single-channel PFM or, when width and height
+// are > 0, not of that size; values that are not finite or not > 0 are invalid (0).
+Expected<DepthImage> ReadDepthPfm(const std::filesystem::path& path, int width = 0, int height = 0);
 Expected<LabelImage> ReadLabelPng(const std::filesystem::path& path);
 
 // Atomic writes. The format follows the extension (.png, .jpg). The image is encoded in memory
