@@ -3,7 +3,7 @@
 // docs/ (docs/tools/fuse_tsdf.md, "Pictures of meshes").
 //   render_mesh_png MESH.ply OUT.png [width height] [azimuth_deg elevation_deg] [zoom]
 //                   [--up auto|x|y|z|-x|-y|-z] [--color_by vertex|label] [--label_set labels.csv]
-//                   [--point_size_px N] [--voxel_m EDGE]
+//                   [--point_size_px N] [--voxel_m EDGE] [--boxes objects.json] [--box_edge_m E]
 // The camera looks at the centre of the mesh's bounds from the given direction (azimuth about the
 // up axis, elevation above the horizontal plane), with a 45 degree vertical field of view that
 // fits the bounding sphere (zoom > 1 moves closer). --up auto (the default) takes the up axis from
@@ -15,6 +15,9 @@
 // labels.csv beside the PLY, else the indoor set; unknown in neutral grey) and draws a legend of the classes present. A PLY without faces
 // (eval_completeness's coloured point clouds) is drawn as splats of --point_size_px pixels, or with
 // --voxel_m as cubes of that edge centred on each point (occupied octree voxels, octovis-style).
+// --boxes draws the boxes of an object map (map_objects' objects.json, io/object_map_io.h) over the
+// mesh: every box edge as a square rod of --box_edge_m (default 1/300 of the scene's diagonal), in
+// its class's colour of the indoor label set (unknown classes red).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +34,7 @@
 
 #include "semslam/core/label_set.h"
 #include "semslam/io/image_io.h"
+#include "semslam/io/object_map_io.h"
 #include "semslam/io/ply.h"
 #include "semslam/synth/renderer.h"
 
@@ -45,6 +49,8 @@ struct RenderArgs {
   std::string label_set;
   int point_size_px = 3;
   double voxel_m = 0;  // > 0: a point cloud is drawn as cubes of this edge (octovis-style voxels)
+  std::string boxes;   // objects.json whose boxes are drawn over the mesh
+  double box_edge_m = 0;  // rod width of the box edges (0: 1/300 of the scene's diagonal)
 };
 
 bool ParseArgs(int argc, char** argv, RenderArgs* a, std::string* error) {
@@ -61,6 +67,8 @@ bool ParseArgs(int argc, char** argv, RenderArgs* a, std::string* error) {
     else if (s == "--label_set") a->label_set = v;
     else if (s == "--point_size_px") a->point_size_px = std::atoi(v.c_str());
     else if (s == "--voxel_m") a->voxel_m = std::atof(v.c_str());
+    else if (s == "--boxes") a->boxes = v;
+    else if (s == "--box_edge_m") a->box_edge_m = std::atof(v.c_str());
     else return *error = "unknown option " + s, false;
   }
   if (a->positional.size() < 2) return *error = "MESH.ply and OUT.png are required", false;
@@ -68,6 +76,7 @@ bool ParseArgs(int argc, char** argv, RenderArgs* a, std::string* error) {
     return *error = "--color_by must be vertex or label, got '" + a->color_by + "'", false;
   if (a->point_size_px < 1) return *error = "--point_size_px must be >= 1", false;
   if (!(a->voxel_m >= 0)) return *error = "--voxel_m must be >= 0", false;
+  if (!(a->box_edge_m >= 0)) return *error = "--box_edge_m must be >= 0", false;
   return true;
 }
 
@@ -264,6 +273,44 @@ semslam::Mesh VoxelCubes(const semslam::Mesh& cloud, double edge) {
   return cubes;
 }
 
+// A rod of square cross-section `width` from a to b (8 corners, 12 triangles) in `rgb`, appended.
+void AppendRod(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double width, const std::array<uint8_t, 3>& rgb,
+               semslam::Mesh* mesh) {
+  const Eigen::Vector3d d = (b - a).normalized();
+  const Eigen::Vector3d helper = std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d u = d.cross(helper).normalized() * (0.5 * width), v = d.cross(u).normalized() * (0.5 * width);
+  const Eigen::Vector3d ends[2] = {a - d * (0.5 * width), b + d * (0.5 * width)};
+  const uint32_t base = static_cast<uint32_t>(mesh->vertices.size());
+  for (const Eigen::Vector3d& e : ends)
+    for (const Eigen::Vector3d c : std::array<Eigen::Vector3d, 4>{e - u - v, e + u - v, e + u + v, e - u + v}) {
+      mesh->vertices.push_back(c.cast<float>());
+      mesh->colors.push_back(rgb);
+    }
+  static const int kRodFaces[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                       {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  for (const auto& f : kRodFaces)
+    mesh->faces.push_back({base + static_cast<uint32_t>(f[0]), base + static_cast<uint32_t>(f[1]),
+                           base + static_cast<uint32_t>(f[2])});
+}
+
+// The 12 edges of every box of the object map as rods, in the class colours of the indoor set.
+semslam::Status AppendBoxes(const std::string& path, double width, semslam::Mesh* mesh) {
+  auto map = semslam::io::ReadObjectMapJson(path);
+  if (!map.ok()) return map.status();
+  const semslam::LabelSet set = semslam::IndoorLabelSet();
+  static const int kEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                    {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  if (mesh->colors.size() != mesh->vertices.size()) mesh->colors.assign(mesh->vertices.size(), {200, 200, 200});
+  for (const auto& o : map->objects) {
+    const semslam::LabelInfo* info = set.FindByName(o.class_name);
+    const std::array<uint8_t, 3> rgb = info ? info->rgb : std::array<uint8_t, 3>{230, 30, 30};
+    const auto corners = o.box.Corners();
+    for (const auto& e : kEdges) AppendRod(corners[e[0]], corners[e[1]], width, rgb, mesh);
+  }
+  std::printf("boxes: %zu from %s\n", map->objects.size(), path.c_str());
+  return semslam::Status::Ok();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -273,7 +320,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: render_mesh_png MESH.ply OUT.png [width height] [azimuth_deg elevation_deg] [zoom] "
                  "[--up auto|x|y|z|-x|-y|-z] [--color_by vertex|label] [--label_set labels.csv] [--point_size_px N] "
-                 "[--voxel_m EDGE]\n");
+                 "[--voxel_m EDGE] [--boxes objects.json] [--box_edge_m E]\n");
     return Fail(error);
   }
   const auto& pos = args.positional;
@@ -321,6 +368,11 @@ int main(int argc, char** argv) {
   const semslam::Rigid3d world_from_cam = LookAt(center + dir * dist, center, up);
   semslam::ColorImage image;
   if (mesh->faces.empty() && args.voxel_m > 0) *mesh = VoxelCubes(*mesh, args.voxel_m);
+  if (!args.boxes.empty()) {
+    if (mesh->faces.empty()) return Fail("--boxes draws over a mesh; " + pos[0] + " has no faces");
+    const double width = args.box_edge_m > 0 ? args.box_edge_m : 2.0 * radius / 300.0;
+    if (const auto st = AppendBoxes(args.boxes, width, &*mesh); !st.ok()) return Fail(st.message());
+  }
   if (mesh->faces.empty()) {
     image = RenderSplats(*mesh, camera, world_from_cam, args.point_size_px);
   } else {

@@ -188,5 +188,35 @@ TEST_F(RenderMeshPng, VoxelCubesCoverMoreThanSplatsInThePointsColour) {
   EXPECT_EQ(RunRenderer(dir / "sparse.ply", "200 150 --voxel_m -1").rc, 2);
 }
 
+// --boxes draws an object map's boxes over the mesh as rods in the class colour (the indoor set's
+// chair colour here), where the mesh alone has none of it; a missing objects.json is an error.
+TEST_F(RenderMeshPng, BoxesOfAnObjectMapAreDrawnInTheirClassColour) {
+  const fs::path dir = semslam::testing::ScratchDir();
+  ASSERT_TRUE(io::WritePly(dir / "room.ply", Room()).ok());
+  std::ofstream(dir / "objects.json")
+      << R"({"format": "semslam.objects", "version": 1, "frame": "world", "objects": [)"
+      << R"({"class": "chair", "center": [2, 1.5, 0.5], "size": [1, 1, 1], "yaw": 0.3}]})";
+  const auto chair = IndoorLabelSet().Color(IndoorLabelSet().FindByName("chair")->id);
+  const auto near_chair = [&](int r, int g, int b) {
+    return std::abs(r - chair[0]) < 40 && std::abs(g - chair[1]) < 40 && std::abs(b - chair[2]) < 40;
+  };
+  const Render plain = RunRenderer(dir / "room.ply", "200 150 30 35 --up z");
+  const Render boxed = RunRenderer(dir / "room.ply", "200 150 30 35 --up z --boxes '" +
+                                                         (dir / "objects.json").string() + "' --box_edge_m 0.08");
+  ASSERT_EQ(plain.rc, 0) << plain.out;
+  ASSERT_EQ(boxed.rc, 0) << boxed.out;
+  EXPECT_NE(boxed.out.find("boxes: 1 from"), std::string::npos) << boxed.out;
+  // Every pixel (no legend here: CountPixels leaves out the legend's corner, where the box is).
+  const auto count = [&](const ColorImage& img) {
+    int n = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) n += near_chair(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2));
+    return n;
+  };
+  EXPECT_EQ(count(plain.image), 0);
+  EXPECT_GT(count(boxed.image), 40);  // 12 rods of 2-3 px: 87 pixels within the colour band
+  EXPECT_EQ(RunRenderer(dir / "room.ply", "200 150 --boxes '" + (dir / "none.json").string() + "'").rc, 2);
+}
+
 }  // namespace
 }  // namespace semslam
