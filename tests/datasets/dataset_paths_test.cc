@@ -283,6 +283,7 @@ TEST(DatasetPaths, WrittenPosedRgbdFolderKeepsEachNamesPoseAndPfmDepthInMetres) 
   auto posed = OpenDataset(dir / "posed");
   ASSERT_TRUE(posed.ok()) << posed.status().message();
   EXPECT_EQ((*posed)->layout(), "posed_rgbd");
+  EXPECT_EQ((*posed)->depth_units_per_metre(), 1.0);  // float metres
   for (const auto& d : (*posed)->diagnostics()) EXPECT_NE(d.code, "depth_scale_implausible") << d.message;
   ASSERT_EQ((*posed)->size(), 3u);
   ro.depth = true;

@@ -505,6 +505,11 @@ Status LoadPosedRgbd(const fs::path& root, const OpenOptions& options, SourceSpe
     if (const fs::path pfm = root / "depth" / (stem + ".pfm"); !fs::exists(depth) && fs::exists(pfm)) depth = pfm;
     spec->frames.push_back({FrameNumberStamp(numbers[i]), stem, images[i], {}, depth});
   }
+  // Float metres throughout: one unit per metre (what `dataset info` reports and a tool's
+  // --depth_units_per_metre override is relative to).
+  bool all_pfm = !spec->frames.empty();
+  for (const auto& f : spec->frames) all_pfm = all_pfm && f.depth.extension() == ".pfm";
+  if (all_pfm) spec->depth_units_per_metre = 1.0;
 
   const fs::path pose_file = root / "poses.txt";
   if (!fs::exists(pose_file)) return Status::Ok();
