@@ -62,6 +62,7 @@ semslam_add_fuzz_target(colmap_dense SOURCE targets/colmap_dense.cc DEPS semslam
 semslam_add_fuzz_target(calibration_yaml SOURCE targets/calibration_yaml.cc DEPS semslam::io)
 semslam_add_fuzz_target(imu_csv SOURCE targets/imu_csv.cc DEPS semslam::io)
 semslam_add_fuzz_target(label_csv SOURCE targets/label_csv.cc DEPS semslam::core)
+semslam_add_fuzz_target(image_header SOURCE targets/image_header.cc DEPS semslam::io_image)
 semslam_add_fuzz_target(result_table SOURCE targets/result_table.cc DEPS semslam::io)
 semslam_add_fuzz_target(object_map SOURCE targets/object_map.cc DEPS semslam::io)
 semslam_add_fuzz_target(dataset_tum SOURCE targets/dataset_tum.cc DEPS semslam::datasets)
