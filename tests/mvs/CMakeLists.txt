@@ -1,5 +1,5 @@
 if(TARGET semslam::mvs AND TARGET semslam::synth)
-  set(mvs_test_sources patch_match_test.cc view_selection_test.cc fusion_test.cc)
+  set(mvs_test_sources patch_match_test.cc view_selection_test.cc fusion_test.cc georef_test.cc)
   set(mvs_test_deps semslam::mvs semslam::synth)
   if(TARGET semslam::mvs_pipeline AND TARGET mvs_depth AND TARGET dataset AND TARGET eval_completeness)
     list(APPEND mvs_test_sources mvs_depth_cli_test.cc)

@@ -12,6 +12,7 @@
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
+#include "semslam/io/trajectory_io.h"
 #include "semslam/synth/synth.h"
 #include "test_paths.h"
 
@@ -274,6 +275,132 @@ TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
   // Within 0.3 m (0.5 % of the 60 m depth, half the fusion depth limit).
   EXPECT_GT(MvsCliShareWithin(*theirs, *ours, 0.3), 0.95);
   EXPECT_GT(MvsCliShareWithin(*ours, *theirs, 0.3), 0.95);
+}
+
+// A geo-referenced terrain survey (the generator's --geo: geo.json, geodetic.csv) whose first
+// frames are one straight line and whose last ones turn onto the next line (so the camera
+// centres with a fix are not collinear): 0.5 Hz, 12 m between frames, 160 m terrain.
+fs::path GeoTerrainDataset(const fs::path& dir) {
+  synth::SynthOptions o;
+  o.out_dir = dir;
+  o.scene = synth::SceneKind::kTerrain;
+  o.trajectory = "survey_nadir";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 12;
+  o.camera_rate_hz = 0.5;
+  o.terrain.size_m = 160.0;
+  o.terrain.buildings = 0;
+  o.terrain.trees = 0;
+  o.terrain.texture_scale_m = 0.5;
+  o.geo_reference = true;
+  o.progress = SilentProgress();
+  auto s = synth::RunSynth(o);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return dir;
+}
+
+// Median of estimate / truth over the pixels where both are > 0, and the share within 1 %.
+std::pair<double, double> MvsCliDepthRatio(const DepthImage& est, const DepthImage& truth) {
+  std::vector<double> r;
+  size_t within = 0;
+  for (size_t i = 0; i < est.num_pixels(); ++i) {
+    if (!(est.data()[i] > 0 && truth.data()[i] > 0)) continue;
+    r.push_back(est.data()[i] / truth.data()[i]);
+    within += std::abs(r.back() - 1.0) <= 0.01;
+  }
+  if (r.empty()) return {0.0, 0.0};
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+  return {r[r.size() / 2], static_cast<double>(within) / r.size()};
+}
+
+// The poses in an arbitrary frame at an arbitrary scale (x 0.37, as a monocular model or a COLMAP
+// workspace would have them): --geo with the generator's geodetic.csv maps them back to ENU, so the
+// depth maps are metric (against the generator's exact depth) and fused.ply lies on its terrain.
+TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = GeoTerrainDataset(dir / "data");
+  auto gt = io::ReadTrajectory(data / "groundtruth.txt");
+  ASSERT_TRUE(gt.ok()) << gt.status().ToString();
+  const Sim3d input_from_enu(0.37, Eigen::Quaterniond(Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.2, 0.9, -0.4).normalized())),
+                             Eigen::Vector3d(4.0, -7.5, 1.25));
+  Trajectory scaled = *gt;
+  for (size_t i = 0; i < scaled.size(); ++i) scaled.mutable_pose(i) = input_from_enu.TransformPose(gt->pose(i));
+  ASSERT_TRUE(io::WriteTrajectory(dir / "scaled.txt", scaled).ok());
+  const nlohmann::json synth_geo = ReadJson(data / "geo.json");
+  const nlohmann::json& so = synth_geo["origin"];
+  char origin[128];
+  std::snprintf(origin, sizeof(origin), "%.17g,%.17g,%.17g", so["lat_deg"].get<double>(), so["lon_deg"].get<double>(),
+                so["alt_m"].get<double>());
+  const std::string base = Tool() + " --dataset " + data.string() + " --trajectory " + (dir / "scaled.txt").string() +
+                           kFastFlags + " --max_frames 5 --no_colmap_layout";
+  const fs::path out = dir / "out";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(base + " --geo " + (data / "geodetic.csv").string() + " --geo_origin " + origin +
+                                    " --out " + out.string(),
+                                &log),
+            0)
+      << log;
+  const nlohmann::json run = ReadJson(out / "run.json");
+  const nlohmann::json& geo = run["results"]["geo"];
+  ASSERT_TRUE(geo.is_object()) << run["results"].dump();
+  // The Sim(3) is the inverse of the one applied: scale 1 / 0.37 (geodetic.csv: 1e-10 deg, 0.1 mm).
+  EXPECT_NEAR(geo["enu_from_input"]["scale"].get<double>(), 1.0 / 0.37, 1e-5);
+  EXPECT_LT(geo["residual"]["rms_m"].get<double>(), 1e-3);
+  EXPECT_EQ(geo["residual"]["fixes"].get<size_t>(), 12u);  // all frames' fixes, not only the 5 selected
+  EXPECT_EQ(geo["residual"]["inliers"].get<size_t>(), 12u);
+  const nlohmann::json ours = ReadJson(out / "geo.json");
+  for (const char* k : {"lat_deg", "lon_deg", "alt_m"}) EXPECT_DOUBLE_EQ(ours["origin"][k].get<double>(), so[k].get<double>()) << k;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(ours["ecef_from_enu"]["translation"][i].get<double>(),
+                synth_geo["ecef_from_enu"]["translation"][i].get<double>(), 1e-6);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(ours["ecef_from_enu"]["rotation_xyzw"][i].get<double>(),
+                synth_geo["ecef_from_enu"]["rotation_xyzw"][i].get<double>(), 1e-9);
+  // Metric depth against the generator's exact depth (depth_exact/<frame>.pfm).
+  for (const auto& k : run["results"]["keyframes"]) {
+    const std::string name = k["frame"];
+    auto est = io::ReadFloatPfm(out / "depth" / (name + ".pfm"));
+    auto truth = io::ReadFloatPfm(data / "depth_exact" / (name + ".pfm"));
+    ASSERT_TRUE(est.ok() && truth.ok()) << name;
+    const auto [ratio, within] = MvsCliDepthRatio(*est, *truth);
+    EXPECT_NEAR(ratio, 1.0, 0.002) << name;
+    EXPECT_GE(within, 0.8) << name;
+  }
+  EXPECT_GE(run["results"]["depth_metrics"]["within_1pct"].get<double>(), 0.85);
+  // fused.ply in ENU at the generator's origin, i.e. the generator's world: on its terrain mesh.
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (out / "fused.ply").string() +
+                                    " --gt " + (data / "scene_mesh.ply").string() + " --out " +
+                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
+                                &log),
+            0)
+      << log;
+  EXPECT_LT(ReadJson(dir / "eval" / "metrics.json")["accuracy"]["median"].get<double>(), 0.6);
+  // Bad fix files exit 2 naming file:line before any MVS: a name matching no frame, a missing
+  // column, NaN, a latitude out of range; the first 5 fixes alone (one straight line) are collinear.
+  const std::pair<std::string, std::string> bad[] = {
+      {"1.000000,47.3,8.5,400\nnot_a_frame,47.3,8.5,400\n", "bad.csv:2: 'not_a_frame' names no frame"},
+      {"1.000000,47.3,8.5\n", "bad.csv:1: 3 column(s)"},
+      {"1.000000,47.3,8.5,400\n3.000000,NaN,8.5,400\n", "bad.csv:2: lat 'NaN'"},
+      {"1.000000,97.3,8.5,400\n", "bad.csv:1: lat 97.3 is outside"},
+  };
+  for (const auto& [text, what] : bad) {
+    std::ofstream(dir / "bad.csv") << text;
+    EXPECT_EQ(testing::RunCommand(base + " --geo " + (dir / "bad.csv").string() + " --out " + (dir / "bad").string(),
+                                  &log),
+              2)
+        << log;
+    EXPECT_NE(log.find(what), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+  }
+  std::ifstream full(data / "geodetic.csv");
+  std::ofstream line(dir / "line.csv");
+  std::string l;
+  for (int i = 0; i < 6 && std::getline(full, l); ++i) line << l << "\n";  // comment + frames 0-4
+  line.close();
+  EXPECT_EQ(testing::RunCommand(base + " --geo " + (dir / "line.csv").string() + " --out " + (dir / "bad").string(), &log),
+            2);
+  EXPECT_NE(log.find("collinear"), std::string::npos) << log;
 }
 
 TEST(MvsDepthCli, BadInputExitsWithCode2AndOneLine) {

@@ -22,7 +22,7 @@ int Main(int argc, char** argv) {
                "write COLMAP's dense layout (images/, sparse/, stereo/), into --out."};
   tool.AddStandardFlags(app);
   std::string dataset = o.dataset.string(), workspace = o.workspace.string(), trajectory = o.trajectory.string(),
-              out = o.out_dir.string();
+              out = o.out_dir.string(), geo = o.geo.string();
   bool global_domain = false, no_eval = false, no_fuse = false, no_colmap = false;
   app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)");
   app.add_option("--workspace", workspace,
@@ -37,6 +37,12 @@ int Main(int argc, char** argv) {
                  "ground truth");
   app.add_option("--max_time_diff_s", o.max_time_diff_s, "largest stamp gap a frame may take its pose across")
       ->capture_default_str();
+  app.add_option("--geo", geo,
+                 "GPS fix per image: CSV name,lat,lon,alt (WGS84 degrees, ellipsoidal metres; docs/formats.md; the "
+                 "generator's geodetic.csv is one). The poses are mapped by the Sim(3) from their camera centres to "
+                 "the fixes in local ENU before MVS: depth in metres, fused.ply in ENU, geo.json beside it");
+  app.add_option("--geo_origin", o.geo_origin,
+                 "with --geo: the WGS84 origin of the local ENU frame as lat,lon,alt (default: the file's first fix)");
   app.add_option("--out", out, "output folder")->required(o.out_dir.empty());
   app.add_option("--first_frame", o.first_frame, "first frame index")->capture_default_str();
   app.add_option("--stride", o.stride, "use every n-th frame")->capture_default_str();
@@ -99,6 +105,7 @@ int Main(int argc, char** argv) {
   o.workspace = workspace;
   o.trajectory = trajectory;
   o.out_dir = out;
+  o.geo = geo;
   if (global_domain) o.dynamic_domain = false;
   if (no_eval) o.evaluate = false;
   if (no_fuse) o.fuse = false;

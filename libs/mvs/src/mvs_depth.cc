@@ -7,7 +7,9 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
+#include "semslam/core/file_util.h"
 #include "semslam/core/logging.h"
 #include "semslam/core/trajectory.h"
 #include "semslam/datasets/frame_selection.h"
@@ -29,6 +31,13 @@ struct MvsPosedFrame {
   Rigid3d pose;
   std::string image_name;  // COLMAP workspace: the model's image name
   fs::path image;          // COLMAP workspace: the image file
+};
+
+// Every frame of the input (not only the selected ones), for matching geo fixes by name.
+struct MvsGeoCandidate {
+  std::string name;                // frame name
+  std::string image_name;          // COLMAP workspace: the model's image name
+  std::optional<Rigid3d> pose;     // world_from_cam, where the frame has one
 };
 
 struct MvsKeyResult {
@@ -54,6 +63,7 @@ struct MvsRun {
   std::vector<Eigen::Vector3d> sparse;            // COLMAP points3D
   std::vector<MvsPosedFrame> frames;
   std::vector<Rigid3d> poses;
+  std::vector<MvsGeoCandidate> geo_candidates;  // with o.geo only
   std::map<size_t, MvsCachedImage> cache;  // by posed-frame position
   TimingStats timing;
   MvsDepthSummary summary;
@@ -87,6 +97,9 @@ Status MvsOpenWorkspace(MvsRun* run) {
   SEMSLAM_ASSIGN_OR_RETURN(const std::vector<size_t> indices,
                            datasets::SelectFrameIndices({o.first_frame, o.stride, o.max_frames}, ws.images.size(),
                                                         o.workspace.string()));
+  if (!o.geo.empty())
+    for (const ColmapWorkspaceImage& im : ws.images)
+      run->geo_candidates.push_back({ColmapFrameName(im.name), im.name, im.world_from_cam});
   for (size_t i : indices) {
     const ColmapWorkspaceImage& im = ws.images[i];
     run->frames.push_back({i, ColmapFrameName(im.name), im.world_from_cam, im.name, im.path});
@@ -121,6 +134,9 @@ Status MvsOpen(MvsRun* run) {
                            datasets::SelectFrameIndices({o.first_frame, o.stride, o.max_frames}, src.size(),
                                                         o.dataset.string()));
   const auto tol = static_cast<int64_t>(o.max_time_diff_s * 1e9);
+  if (!o.geo.empty())
+    for (size_t i = 0; i < src.size(); ++i)
+      run->geo_candidates.push_back({src.frame_name(i), {}, traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol))});
   for (size_t i : indices) {
     const auto pose = traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol));
     if (!pose) continue;
@@ -134,6 +150,103 @@ Status MvsOpen(MvsRun* run) {
   if (run->frames.size() < indices.size())
     run->summary.warnings.push_back(fmt::format("{}: {} of {} selected frames have no pose and were skipped",
                                                 pose_name, indices.size() - run->frames.size(), indices.size()));
+  return Status::Ok();
+}
+
+// The fix of each named frame (by frame name, image name, or the fix name without its extension).
+Expected<std::vector<std::pair<const GeoFix*, size_t>>> MvsMatchGeoFixes(const MvsRun& run,
+                                                                        const std::vector<GeoFix>& fixes) {
+  const MvsDepthOptions& o = run.o;
+  std::map<std::string, size_t> by_name;
+  for (size_t i = 0; i < run.geo_candidates.size(); ++i) {
+    by_name.emplace(run.geo_candidates[i].name, i);
+    if (!run.geo_candidates[i].image_name.empty()) by_name.emplace(run.geo_candidates[i].image_name, i);
+  }
+  const std::string input = o.workspace.empty() ? o.dataset.string() : o.workspace.string();
+  std::vector<std::pair<const GeoFix*, size_t>> matched;
+  for (const GeoFix& f : fixes) {
+    auto it = by_name.find(f.name);
+    if (it == by_name.end()) it = by_name.find(fs::path(f.name).replace_extension().string());
+    if (it == by_name.end())
+      return InvalidArgument(fmt::format("{}:{}: '{}' names no frame or image of {} (its frames are named like '{}')",
+                                         o.geo.string(), f.line, f.name, input,
+                                         run.geo_candidates.empty() ? "" : run.geo_candidates.front().name));
+    matched.emplace_back(&f, it->second);
+  }
+  return matched;
+}
+
+// With o.geo: the Sim(3) enu_from_world from the posed frames' camera centres to their fixes in
+// local ENU, applied to every pose and sparse point before view selection (so depth is metric).
+Status MvsGeoReference(MvsRun* run) {
+  const MvsDepthOptions& o = run->o;
+  if (o.geo.empty()) return Status::Ok();
+  SEMSLAM_ASSIGN_OR_RETURN(const std::vector<GeoFix> fixes, ReadGeoFixes(o.geo));
+  MvsGeoSummary& g = run->summary.geo;
+  g.fixes_file = o.geo.string();
+  g.fixes_read = fixes.size();
+  if (!o.geo_origin.empty()) {
+    SEMSLAM_ASSIGN_OR_RETURN(g.origin, ParseGeoPoint(o.geo_origin, "--geo_origin"));
+    g.origin_source = "geo_origin";
+  } else {
+    g.origin = fixes.front().position;
+    g.origin_source = fmt::format("first fix '{}' ({}:{})", fixes.front().name, o.geo.string(), fixes.front().line);
+  }
+  SEMSLAM_ASSIGN_OR_RETURN(const auto matched, MvsMatchGeoFixes(*run, fixes));
+  std::vector<Eigen::Vector3d> world, enu;
+  std::vector<std::string> names;
+  for (const auto& [fix, c] : matched) {
+    if (!run->geo_candidates[c].pose) continue;  // a frame without a pose has no camera centre
+    world.push_back(run->geo_candidates[c].pose->translation);
+    enu.push_back(GeodeticToEnu(g.origin, fix->position));
+    names.push_back(fix->name);
+  }
+  if (world.size() < matched.size())
+    run->summary.warnings.push_back(fmt::format("{}: {} of {} fixes name frames without a pose (not used)",
+                                                o.geo.string(), matched.size() - world.size(), matched.size()));
+  SEMSLAM_ASSIGN_OR_RETURN(g.alignment, AlignToEnu(world, enu, o.geo_align, o.geo.string()));
+  for (size_t i = 0; i < names.size(); ++i)
+    if (!g.alignment.inlier[i]) g.outlier_names.push_back(names[i]);
+  if (!g.outlier_names.empty())
+    run->summary.warnings.push_back(fmt::format("{}: {} fix(es) disagree with the Sim(3) by more than {} m and were "
+                                                "left out (run.json results.geo.outliers)",
+                                                o.geo.string(), g.outlier_names.size(),
+                                                o.geo_align.inlier_threshold_m));
+  g.georeferenced = true;
+  const Sim3d& s = g.alignment.enu_from_world;
+  for (MvsPosedFrame& f : run->frames) f.pose = s.TransformPose(f.pose);
+  for (Rigid3d& p : run->poses) p = s.TransformPose(p);
+  for (Eigen::Vector3d& p : run->sparse) p = s * p;
+  run->geo_candidates.clear();
+  return Status::Ok();
+}
+
+nlohmann::json MvsGeoPoseJson(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
+  return {{"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}, {"translation", {t.x(), t.y(), t.z()}}};
+}
+
+// geo.json beside fused.ply: the WGS84 origin of the output frame (local ENU) and the Sim(3) from
+// the input's frame to it. The same fields as run.json's results.geo.
+Status MvsWriteGeoJson(MvsRun* run) {
+  const MvsGeoSummary& g = run->summary.geo;
+  if (!g.georeferenced) return Status::Ok();
+  const Sim3d& s = g.alignment.enu_from_world;
+  const Rigid3d ecef = EcefFromEnu(g.origin);
+  nlohmann::json j = MvsGeoPoseJson(s.rotation, s.translation);
+  j["scale"] = s.scale;
+  const nlohmann::json doc = {
+      {"datum", "WGS84"},
+      {"world_frame", "ENU (x east, y north, z up) at the origin"},
+      {"origin", {{"lat_deg", g.origin.lat_deg}, {"lon_deg", g.origin.lon_deg}, {"alt_m", g.origin.alt_m}}},
+      {"origin_source", g.origin_source},
+      {"ecef_from_enu", MvsGeoPoseJson(ecef.rotation, ecef.translation)},
+      {"enu_from_input", j},
+      {"residual", {{"rms_m", g.alignment.rms_m}, {"max_m", g.alignment.max_residual_m},
+                    {"fixes", g.alignment.fixes}, {"inliers", g.alignment.inliers}, {"outliers", g.outlier_names}}},
+      {"fixes_file", g.fixes_file}};
+  const fs::path path = run->o.out_dir / "geo.json";
+  SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(path, doc.dump(2) + "\n"));
+  run->summary.outputs.push_back(path);
   return Status::Ok();
 }
 
@@ -466,6 +579,8 @@ Status MvsDepthOptions::Check() const {
   if (!(keyframe_baseline_ratio >= 0)) return InvalidArgument("--keyframe_baseline_ratio must be >= 0");
   if (!(max_time_diff_s >= 0)) return InvalidArgument("--max_time_diff_s must be >= 0");
   if (neighbour_keyframes < 1) return InvalidArgument("--neighbour_keyframes must be at least 1");
+  if (geo.empty() && !geo_origin.empty()) return InvalidArgument("--geo_origin needs --geo (the fix file)");
+  if (!geo.empty()) SEMSLAM_RETURN_IF_ERROR(geo_align.Check());
   SEMSLAM_RETURN_IF_ERROR(views.Check());
   SEMSLAM_RETURN_IF_ERROR(patch_match.Check());
   SEMSLAM_RETURN_IF_ERROR(fusion.Check());
@@ -475,13 +590,15 @@ Status MvsDepthOptions::Check() const {
 Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   Stopwatch total;
-  MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}};
+  MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}, {}};
   SEMSLAM_RETURN_IF_ERROR(MvsOpen(&run));
+  SEMSLAM_RETURN_IF_ERROR(MvsGeoReference(&run));
   SEMSLAM_ASSIGN_OR_RETURN(std::vector<MvsKeyResult> keys, MvsAllKeyframes(&run));
   SEMSLAM_RETURN_IF_ERROR(MvsGeometricAll(&run, &keys));
   run.cache.clear();
   MvsFilterAll(&run, &keys);
   SEMSLAM_RETURN_IF_ERROR(MvsWriteMaps(&run, keys));
+  SEMSLAM_RETURN_IF_ERROR(MvsWriteGeoJson(&run));
   SEMSLAM_ASSIGN_OR_RETURN(const PointCloud cloud, MvsFuse(&run, keys));
   SEMSLAM_RETURN_IF_ERROR(MvsWriteColmapLayout(&run, keys, cloud));
   SEMSLAM_RETURN_IF_ERROR(MvsEvaluate(&run, keys));

@@ -15,11 +15,13 @@ SEMSLAM_JSON_DEFINE_FIELDS(PlaneRansacOptions, inlier_threshold_m, iterations, q
 SEMSLAM_JSON_DEFINE_FIELDS(SearchDomainOptions, margin_ratio, min_band_m)
 SEMSLAM_JSON_DEFINE_FIELDS(FusionOptions, min_num_pixels, max_reprojection_px, max_relative_depth_error,
                            max_normal_angle_deg, max_traversal_depth, neighbour_keyframes)
+SEMSLAM_JSON_DEFINE_FIELDS(GeoAlignOptions, inlier_threshold_m, ransac_iterations, max_rms_m, max_rms_ratio,
+                           min_inlier_ratio, min_spread_ratio, seed)
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, skip_bad_frames, trajectory, max_time_diff_s,
                            out_dir, first_frame, stride, max_frames, min_depth_m, max_depth_m, dynamic_domain,
                            keyframe_baseline_ratio, neighbour_keyframes, geom_consistency, views, patch_match, filter, plane, domain,
-                           fusion, fuse, colmap_layout, colmap_max_points, evaluate)
+                           fusion, fuse, colmap_layout, colmap_max_points, evaluate, geo, geo_origin, geo_align)
 
 // run.json "results" of mvs_depth. Elsewhere in run.json: layout, dataset_frames, frames_posed
 // (inputs), timings and total_s (timings, with patch_match_ms_per_keyframe).
@@ -42,7 +44,23 @@ void to_json(nlohmann::json& j, const MvsDepthSummary& s) {
                {"rmse_m", s.metrics.rmse_m},           {"mean_abs_m", s.metrics.mean_abs_m},
                {"density", s.metrics.density},         {"abs_rel", s.metrics.abs_rel},
                {"delta_1_25", s.metrics.delta_1_25},   {"evaluated_pixels", s.metrics.evaluated_pixels}};
-  j = {{"keyframes", keys}, {"sparse_points", s.sparse_points}, {"fused_points", s.fused_points},
+  nlohmann::json geo = nullptr;  // the fields of geo.json (mvs_depth.cc MvsWriteGeoJson)
+  if (s.geo.georeferenced) {
+    const Sim3d& t = s.geo.alignment.enu_from_world;
+    geo = {{"datum", "WGS84"},
+           {"origin", {{"lat_deg", s.geo.origin.lat_deg}, {"lon_deg", s.geo.origin.lon_deg},
+                       {"alt_m", s.geo.origin.alt_m}}},
+           {"origin_source", s.geo.origin_source},
+           {"enu_from_input", {{"scale", t.scale},
+                               {"rotation_xyzw", {t.rotation.x(), t.rotation.y(), t.rotation.z(), t.rotation.w()}},
+                               {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}},
+           {"residual", {{"rms_m", s.geo.alignment.rms_m}, {"max_m", s.geo.alignment.max_residual_m},
+                         {"fixes", s.geo.alignment.fixes}, {"inliers", s.geo.alignment.inliers},
+                         {"outliers", s.geo.outlier_names}}},
+           {"fixes_file", s.geo.fixes_file},
+           {"fixes_read", s.geo.fixes_read}};
+  }
+  j = {{"keyframes", keys}, {"geo", geo}, {"sparse_points", s.sparse_points}, {"fused_points", s.fused_points},
        {"depth_metrics", metrics}, {"outputs", s.outputs}, {"warnings", s.warnings}};
 }
 

@@ -33,6 +33,7 @@
 #include "semslam/core/timer.h"
 #include "semslam/mvs/consistency.h"
 #include "semslam/mvs/fusion.h"
+#include "semslam/mvs/georef.h"
 #include "semslam/mvs/patch_match.h"
 #include "semslam/mvs/search_domain.h"
 #include "semslam/mvs/view_selection.h"
@@ -69,6 +70,14 @@ struct MvsDepthOptions {
   bool colmap_layout = true;         // images/, sparse/, stereo/ for colmap stereo_fusion
   size_t colmap_max_points = 20000;  // fused points written as sparse/points3D.txt (overlap for stereo_fusion)
   bool evaluate = true;              // depth metrics when the dataset has depth
+  // Geo-reference (docs/tools/mvs_depth.md "Geo-reference"): with a fix file (mvs::ReadGeoFixes:
+  // name,lat,lon,alt per image, e.g. the generator's geodetic.csv) the poses are mapped by the
+  // Sim(3) enu_from_world (mvs::AlignToEnu of the camera centres onto the fixes in local ENU at
+  // geo_origin, "lat,lon,alt", or the first fix) before view selection, so depth, the depth range
+  // options and fused.ply are metric and in ENU; geo.json is written beside fused.ply.
+  std::filesystem::path geo;
+  std::string geo_origin;
+  GeoAlignOptions geo_align;
   ProgressCallback progress;         // optional
   Status Check() const;
 };
@@ -92,6 +101,16 @@ struct MvsDepthMetricsSummary {
   size_t evaluated_pixels = 0;
 };
 
+struct MvsGeoSummary {
+  bool georeferenced = false;
+  std::string fixes_file;
+  GeoPoint origin;
+  std::string origin_source;   // "geo_origin" or "first fix '<name>'"
+  size_t fixes_read = 0;       // lines of the fix file
+  GeoAlignment alignment;      // enu_from_world (input world -> ENU), its residuals
+  std::vector<std::string> outlier_names;  // fixes RANSAC left out
+};
+
 struct MvsDepthSummary {
   std::string layout;
   size_t dataset_frames = 0;
@@ -105,6 +124,7 @@ struct MvsDepthSummary {
   std::vector<std::filesystem::path> outputs;
   std::vector<std::string> warnings;
   std::vector<SkippedFrame> skipped_frames;  // skip_bad_frames: the frames left out
+  MvsGeoSummary geo;
 };
 
 Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options);
