@@ -9,10 +9,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "semslam/datasets/frame_source.h"
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
 #include "semslam/io/trajectory_io.h"
+#include "semslam/mvs/colmap_workspace.h"
 #include "semslam/synth/synth.h"
 #include "test_paths.h"
 
@@ -401,6 +403,67 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
   EXPECT_EQ(testing::RunCommand(base + " --geo " + (dir / "line.csv").string() + " --out " + (dir / "bad").string(), &log),
             2);
   EXPECT_NE(log.find("collinear"), std::string::npos) << log;
+}
+
+void MvsCliWriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+void MvsCliWriteImage(const fs::path& p) {
+  ColorImage im(8, 6, 3, 0);
+  for (size_t i = 0; i < im.num_pixels() * 3; ++i) im.data()[i] = static_cast<uint8_t>(i * 7);
+  ASSERT_TRUE(io::WriteColorImage(p, im).ok()) << p;
+}
+
+// dataset convert --to colmap on the calibrated-view layouts (Middlebury multi-view, Strecha;
+// tiny sets as tests/datasets/calibrated_views_test.cc writes them): the workspace that
+// mvs_depth --workspace reads back has the reader's camera and every image's pose.
+TEST(MvsDepthCli, DatasetConvertToColmapOnMiddleburyAndStrechaSets) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path mview = dir / "mview", strecha = dir / "strecha";
+  fs::create_directories(mview);
+  for (const char* n : {"v01.png", "v02.png", "v03.png"}) MvsCliWriteImage(mview / n);
+  const std::string k = "100 0 4 0 110 3 0 0 1";
+  MvsCliWriteText(mview / "toy_par.txt", "3\nv01.png " + k + " 1 0 0 0 1 0 0 0 1 0 0 2\nv02.png " + k +
+                                            " 0 -1 0 1 0 0 0 0 1 0.5 0 2\nv03.png " + k +
+                                            " 1 0 0 0 0 -1 0 1 0 0.1 -0.2 2.5\n");
+  fs::create_directories(strecha / "images");
+  fs::create_directories(strecha / "gt_dense_cameras");
+  for (const char* n : {"0000.png", "0001.png"}) MvsCliWriteImage(strecha / "images" / n);
+  MvsCliWriteText(strecha / "gt_dense_cameras" / "0000.png.camera",
+                  "100 0 4\n0 110 3\n0 0 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 -2\n8 6\n");
+  MvsCliWriteText(strecha / "gt_dense_cameras" / "0001.png.camera",
+                  "100 0 4\n0 110 3\n0 0 1\n0 0 0\n0 -1 0\n1 0 0\n0 0 1\n1 2 -3\n8 6\n");
+  for (const auto& [set, layout] : {std::pair{mview, "middlebury_mview"}, std::pair{strecha, "strecha"}}) {
+    auto src = datasets::OpenDataset(set);
+    ASSERT_TRUE(src.ok()) << src.status().ToString();
+    ASSERT_EQ((*src)->layout(), layout);
+    const fs::path ws = dir / (std::string(layout) + "_ws");
+    std::string log;
+    ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + set.string() + " " + ws.string() +
+                                      " --to colmap --quiet",
+                                  &log),
+              0)
+        << log;
+    auto w = ReadColmapWorkspace(ws);
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    ASSERT_EQ(w->images.size(), (*src)->size()) << layout;
+    const Camera& c = (*src)->camera();
+    EXPECT_NEAR(w->camera.fx, c.fx, 1e-12);
+    EXPECT_NEAR(w->camera.fy, c.fy, 1e-12);
+    EXPECT_NEAR(w->camera.cx, c.cx, 1e-12);
+    EXPECT_NEAR(w->camera.cy, c.cy, 1e-12);
+    EXPECT_EQ(w->camera.width, c.width);
+    for (size_t i = 0; i < (*src)->size(); ++i) {
+      const ColmapWorkspaceImage& im = w->images[i];
+      EXPECT_EQ(im.name, (*src)->frame_name(i) + ".png");  // the frame names, not stamps
+      const auto pose = (*src)->ground_truth()->Interpolate((*src)->stamp(i));
+      ASSERT_TRUE(pose.has_value());
+      EXPECT_LT((im.world_from_cam.translation - pose->translation).norm(), 1e-12) << layout << " " << i;
+      EXPECT_LT(im.world_from_cam.rotation.angularDistance(pose->rotation), 1e-12) << layout << " " << i;
+      auto img = io::ReadColorImage(im.path);
+      ASSERT_TRUE(img.ok()) << img.status().ToString();
+      EXPECT_EQ(img->width(), 8);
+    }
+  }
 }
 
 TEST(MvsDepthCli, BadInputExitsWithCode2AndOneLine) {
