@@ -17,6 +17,7 @@ if(TARGET semslam::io AND TARGET semslam::datasets AND EXISTS ${CMAKE_CURRENT_SO
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   # eval_depth is defined later (libs/eval comes after mvs in SEMSLAM_LAYERS); a target name links fine.
   target_link_libraries(semslam_mvs_pipeline PUBLIC semslam::mvs semslam::datasets semslam::io
-    PRIVATE semslam::io_image semslam_eval_depth fmt::fmt nlohmann_json::nlohmann_json)
+    PRIVATE semslam::io_image semslam_eval_depth fmt::fmt nlohmann_json::nlohmann_json opencv_core opencv_imgproc
+            opencv_calib3d)
   semslam_set_warnings(semslam_mvs_pipeline)
 endif()

@@ -205,8 +205,8 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   EXPECT_EQ(c["results"]["keyframes"][0]["domain"], "sparse_plane");
   EXPECT_FALSE(fs::exists(dir / "c" / "stereo"));
   EXPECT_FALSE(fs::exists(dir / "c" / "fused.ply"));
-  // A distorted camera is refused with the fix in the message.
-  model->cameras.at(1).model = "OPENCV";
+  // A camera model that is not undistorted here (fisheye) is refused with the fix in the message.
+  model->cameras.at(1).model = "OPENCV_FISHEYE";
   model->cameras.at(1).params.resize(8, 0.0);
   ASSERT_TRUE(io::WriteColmapModel(ws / "sparse", *model, /*binary=*/true).ok());
   EXPECT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "d").string() + flags,
@@ -217,6 +217,98 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   // Both inputs or none.
   EXPECT_EQ(testing::RunCommand(Tool() + " --out " + (dir / "e").string() + " --quiet", &log), 2);
   EXPECT_NE(log.find("--workspace"), std::string::npos) << log;
+}
+
+// `image` as a camera with radtan distortion `cam` would have seen it: each distorted pixel takes
+// the colour at its undistorted position (core Camera::Undistort, bilinear); black outside.
+ColorImage MvsCliDistort(const ColorImage& image, const Camera& cam) {
+  ColorImage out(image.width(), image.height(), image.channels(), 0);
+  for (int v = 0; v < image.height(); ++v)
+    for (int u = 0; u < image.width(); ++u) {
+      const auto xy = cam.Undistort(Eigen::Vector2d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy));
+      if (!xy) continue;
+      const double x = cam.fx * xy->x() + cam.cx, y = cam.fy * xy->y() + cam.cy;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= image.width() || y0 + 1 >= image.height()) continue;
+      const double ax = x - x0, ay = y - y0;
+      for (int c = 0; c < image.channels(); ++c) {
+        const auto at = [&](int xx, int yy) { return static_cast<double>(image.at(xx, yy, c)); };
+        const double val = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+                           ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
+        out.at(u, v, c) = static_cast<uint8_t>(std::lround(val));
+      }
+    }
+  return out;
+}
+
+// A COLMAP workspace whose camera is OPENCV (k1 k2 p1 p2): its images distorted here from the
+// pinhole workspace's exact renders with known coefficients. mvs_depth undistorts them through the
+// model into the same pinhole camera, so its depth is as accurate against the generator's exact
+// depth as the pinhole workspace's.
+TEST(MvsDepthCli, DistortedColmapCameraIsUndistortedThroughItsModel) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = TerrainDataset(dir / "data");
+  const fs::path ws = dir / "ws", wsd = dir / "ws_distorted";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + data.string() + " " + ws.string() +
+                                    " --to colmap --max_frames 5 --quiet",
+                                &log),
+            0)
+      << log;
+  fs::copy(ws, wsd, fs::copy_options::recursive);
+  auto model = io::ReadColmapModel(wsd / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  io::ColmapCamera& cc = model->cameras.at(1);
+  Camera cam = Camera::Pinhole(static_cast<int>(cc.width), static_cast<int>(cc.height), cc.params[0], cc.params[1],
+                               cc.params[2] - 0.5, cc.params[3] - 0.5);
+  cam.model = CameraModel::kRadTan;
+  cam.distortion = {-0.12, 0.03, 0.002, -0.001, 0.0};
+  cc.model = "OPENCV";
+  cc.params = {cc.params[0], cc.params[1], cc.params[2], cc.params[3], -0.12, 0.03, 0.002, -0.001};
+  ASSERT_TRUE(io::WriteColmapModel(wsd / "sparse", *model, /*binary=*/false).ok());
+  double moved = 0;  // how far the distortion moves the image corner (px)
+  {
+    const Eigen::Vector2d corner(-cam.cx / cam.fx, -cam.cy / cam.fy);
+    moved = ((cam.Distort(corner) - corner).array() * Eigen::Array2d(cam.fx, cam.fy)).matrix().norm();
+  }
+  EXPECT_GT(moved, 3.0);
+  for (const auto& [id, im] : model->images) {
+    auto c = io::ReadColorImage(wsd / "images" / im.name);
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE(io::WriteColorImage(wsd / "images" / im.name, MvsCliDistort(*c, cam)).ok());
+  }
+  const std::string flags = std::string(kFastFlags) + " --no_colmap_layout --no_fuse";
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "a").string() + flags, &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + wsd.string() + " --out " + (dir / "b").string() + flags,
+                                &log),
+            0)
+      << log;
+  const nlohmann::json a = ReadJson(dir / "a" / "run.json"), b = ReadJson(dir / "b" / "run.json");
+  EXPECT_NE(b["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
+  ASSERT_EQ(a["results"]["keyframes"].size(), b["results"]["keyframes"].size());
+  size_t valid_a = 0, valid_b = 0, true_a = 0, true_b = 0;
+  for (const auto& k : a["results"]["keyframes"]) {
+    const std::string name = k["frame"];
+    auto da = io::ReadFloatPfm(dir / "a" / "depth" / (name + ".pfm"));
+    auto db = io::ReadFloatPfm(dir / "b" / "depth" / (name + ".pfm"));
+    auto truth = io::ReadFloatPfm(data / "depth_exact" / (name + ".pfm"));
+    ASSERT_TRUE(da.ok() && db.ok() && truth.ok()) << name;
+    for (size_t i = 0; i < da->num_pixels(); ++i) {
+      const float g = truth->data()[i], ea = da->data()[i], eb = db->data()[i];
+      valid_a += ea > 0;
+      valid_b += eb > 0;
+      true_a += ea > 0 && std::abs(ea - g) <= 0.01f * g;
+      true_b += eb > 0 && std::abs(eb - g) <= 0.01f * g;
+    }
+  }
+  // Measured: pinhole 44911 pixels, 87.2 % within 1 % of the truth; distorted 43041, 85.8 % (the
+  // test's distortion and the tool's undistortion each resample bilinearly); the same distorted
+  // images read as PINHOLE (no undistortion): 36546 pixels, 12.3 % within 1 %.
+  EXPECT_GE(valid_b, valid_a * 85 / 100);  // the corners the distortion pushes out are lost
+  EXPECT_GE(true_b, valid_b * 83 / 100);
+  EXPECT_GE(true_b, true_a * 90 / 100);
 }
 
 // Share of the points of `a` with a point of `b` within `radius` (a grid of radius-sized cells).

@@ -5,6 +5,9 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
@@ -34,6 +37,41 @@ Status WorkspaceWriteText(const fs::path& path, const std::string& text) {
   out.close();
   if (!out) return Status(StatusCode::kIoError, fmt::format("cannot write {}", path.string()));
   return Status::Ok();
+}
+
+// A distorted camera's pinhole intrinsics and OpenCV coefficients; false for a model not handled.
+bool WorkspaceDistortedCamera(const io::ColmapCamera& c, Camera* pinhole, ColmapUndistortion* u) {
+  const std::vector<double>& p = c.params;
+  const auto w = static_cast<int>(c.width), h = static_cast<int>(c.height);
+  if (c.model == "SIMPLE_RADIAL" && p.size() == 4) {
+    *pinhole = Camera::Pinhole(w, h, p[0], p[0], p[1] - 0.5, p[2] - 0.5);
+    u->coefficients = {p[3], 0, 0, 0};
+  } else if (c.model == "RADIAL" && p.size() == 5) {
+    *pinhole = Camera::Pinhole(w, h, p[0], p[0], p[1] - 0.5, p[2] - 0.5);
+    u->coefficients = {p[3], p[4], 0, 0};
+  } else if (c.model == "OPENCV" && p.size() == 8) {
+    *pinhole = Camera::Pinhole(w, h, p[0], p[1], p[2] - 0.5, p[3] - 0.5);
+    u->coefficients = {p[4], p[5], p[6], p[7]};
+  } else {
+    return false;
+  }
+  u->model = c.model;
+  return true;
+}
+
+// The pinhole -> distorted pixel maps of cv::initUndistortRectifyMap (R = I, the same K).
+void WorkspaceUndistortMaps(const Camera& cam, ColmapUndistortion* u) {
+  const cv::Matx33d k(cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+  const cv::Mat d = (cv::Mat_<double>(1, 4) << u->coefficients[0], u->coefficients[1], u->coefficients[2],
+                     u->coefficients[3]);
+  cv::Mat mx, my;
+  cv::initUndistortRectifyMap(k, d, cv::Mat(), k, cv::Size(cam.width, cam.height), CV_32FC1, mx, my);
+  u->map_x = Image<float>(cam.width, cam.height, 1);
+  u->map_y = Image<float>(cam.width, cam.height, 1);
+  for (int r = 0; r < cam.height; ++r) {
+    std::copy(mx.ptr<float>(r), mx.ptr<float>(r) + cam.width, u->map_x.data() + static_cast<size_t>(r) * cam.width);
+    std::copy(my.ptr<float>(r), my.ptr<float>(r) + cam.width, u->map_y.data() + static_cast<size_t>(r) * cam.width);
+  }
 }
 
 // images/<name>: a link to the source image (a copy where links fail), or the colour written as PNG.
@@ -133,7 +171,22 @@ Expected<ColmapWorkspace> ReadColmapWorkspace(const fs::path& dir) {
   const std::string cameras_file = (ws.model_dir / (bin ? "cameras.bin" : "cameras.txt")).string();
   bool first = true;
   for (const auto& [id, c] : model.cameras) {
-    SEMSLAM_ASSIGN_OR_RETURN(const Camera cam, io::PinholeFromColmapCamera(c, cameras_file));
+    Camera cam;
+    ColmapUndistortion u;
+    if (!WorkspaceDistortedCamera(c, &cam, &u)) {
+      SEMSLAM_ASSIGN_OR_RETURN(cam, io::PinholeFromColmapCamera(c, cameras_file));
+    } else if (Status s = cam.Check(); !s.ok()) {
+      return InvalidArgument(fmt::format("{}: camera {} ({}): {}", cameras_file, c.camera_id, c.model, s.message()));
+    }
+    if (!first && (!WorkspaceSameCamera(cam, ws.camera) || u.model != ws.undistortion.model ||
+                   u.coefficients != ws.undistortion.coefficients))
+      return InvalidArgument(fmt::format("{}: camera {} differs from camera {}; mvs_depth needs every image to share "
+                                         "one camera", cameras_file, c.camera_id,
+                                         model.cameras.begin()->first));
+    if (first && !u.model.empty()) {
+      WorkspaceUndistortMaps(cam, &u);
+      ws.undistortion = std::move(u);
+    }
     if (!first && !WorkspaceSameCamera(cam, ws.camera))
       return InvalidArgument(fmt::format("{}: camera {} differs from camera {}; mvs_depth needs every image to share "
                                          "one camera", cameras_file, c.camera_id,
@@ -147,6 +200,23 @@ Expected<ColmapWorkspace> ReadColmapWorkspace(const fs::path& dir) {
             [](const ColmapWorkspaceImage& a, const ColmapWorkspaceImage& b) { return a.name < b.name; });
   for (const auto& [id, p] : model.points3d) ws.points.push_back(p.xyz);
   return ws;
+}
+
+Expected<ColorImage> ReadColmapWorkspaceImage(const ColmapWorkspace& ws, const fs::path& path) {
+  SEMSLAM_ASSIGN_OR_RETURN(ColorImage c, io::ReadColorImage(path));
+  const ColmapUndistortion& u = ws.undistortion;
+  if (!u.active()) return c;
+  if (c.width() != u.map_x.width() || c.height() != u.map_x.height())
+    return InvalidArgument(fmt::format("{}: the image is {}x{}, its camera {}x{}", path.string(), c.width(),
+                                       c.height(), u.map_x.width(), u.map_x.height()));
+  const int type = CV_8UC(c.channels());
+  const cv::Mat src(c.height(), c.width(), type, c.data());
+  const cv::Mat mx(u.map_x.height(), u.map_x.width(), CV_32FC1, const_cast<float*>(u.map_x.data()));
+  const cv::Mat my(u.map_y.height(), u.map_y.width(), CV_32FC1, const_cast<float*>(u.map_y.data()));
+  ColorImage out(c.width(), c.height(), c.channels(), 0);
+  cv::Mat dst(out.height(), out.width(), type, out.data());
+  cv::remap(src, dst, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  return out;
 }
 
 Status WriteColmapDenseWorkspace(const fs::path& out, const std::vector<ColmapDenseView>& views,

@@ -67,6 +67,7 @@ struct MvsRun {
   std::map<size_t, MvsCachedImage> cache;  // by posed-frame position
   TimingStats timing;
   MvsDepthSummary summary;
+  ColmapWorkspace workspace;  // a COLMAP input: its camera's undistortion (images are read through it)
 };
 
 Expected<Trajectory> MvsLoadPoses(const MvsDepthOptions& o, const datasets::FrameSource& source, std::string* name) {
@@ -88,8 +89,11 @@ Expected<Trajectory> MvsLoadPoses(const MvsDepthOptions& o, const datasets::Fram
 // Frames of a COLMAP workspace: its images sorted by name, then first_frame / stride / max_frames.
 Status MvsOpenWorkspace(MvsRun* run) {
   const MvsDepthOptions& o = run->o;
-  SEMSLAM_ASSIGN_OR_RETURN(const ColmapWorkspace ws, ReadColmapWorkspace(o.workspace));
+  SEMSLAM_ASSIGN_OR_RETURN(run->workspace, ReadColmapWorkspace(o.workspace));
+  const ColmapWorkspace& ws = run->workspace;
   run->summary.layout = "colmap workspace (" + ws.model_dir.string() + ")";
+  if (ws.undistortion.active())
+    run->summary.layout += ", " + ws.undistortion.model + " camera undistorted to PINHOLE";
   run->summary.dataset_frames = ws.images.size();
   run->summary.sparse_points = ws.points.size();
   run->camera = ws.camera;
@@ -270,7 +274,7 @@ Expected<const MvsCachedImage*> MvsImageAt(MvsRun* run, size_t posed) {
     SEMSLAM_ASSIGN_OR_RETURN(RgbdFrame f, run->source->Read(run->frames[posed].index, ro));
     im.color = MvsRgb(f.color.empty() ? f.gray : f.color);
   } else {
-    SEMSLAM_ASSIGN_OR_RETURN(ColorImage c, io::ReadColorImage(run->frames[posed].image));
+    SEMSLAM_ASSIGN_OR_RETURN(ColorImage c, ReadColmapWorkspaceImage(run->workspace, run->frames[posed].image));
     if (c.width() != run->camera.width || c.height() != run->camera.height)
       return InvalidArgument(fmt::format("{}: the image is {}x{}, its camera {}x{}", run->frames[posed].image.string(),
                                          c.width(), c.height(), run->camera.width, run->camera.height));
@@ -558,7 +562,8 @@ Status MvsWriteColmapLayout(MvsRun* run, const std::vector<MvsKeyResult>& keys, 
     v.normal = k.normal;
     v.camera = run->camera;
     v.world_from_cam = f.pose;
-    if (run->source) v.color = k.color; else v.source_image = f.image;
+    // The undistorted image where the workspace's camera is distorted (the layout's camera is pinhole).
+    if (run->source || run->workspace.undistortion.active()) v.color = k.color; else v.source_image = f.image;
     views.push_back(std::move(v));
   }
   SEMSLAM_RETURN_IF_ERROR(WriteColmapDenseWorkspace(run->o.out_dir, views, cloud, run->o.colmap_max_points));
@@ -590,7 +595,7 @@ Status MvsDepthOptions::Check() const {
 Expected<MvsDepthSummary> RunMvsDepth(const MvsDepthOptions& options) {
   SEMSLAM_RETURN_IF_ERROR(options.Check());
   Stopwatch total;
-  MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}, {}};
+  MvsRun run{options, nullptr, {}, {}, {}, {}, {}, {}, {}, {}, {}};
   SEMSLAM_RETURN_IF_ERROR(MvsOpen(&run));
   SEMSLAM_RETURN_IF_ERROR(MvsGeoReference(&run));
   SEMSLAM_ASSIGN_OR_RETURN(std::vector<MvsKeyResult> keys, MvsAllKeyframes(&run));

@@ -3,6 +3,7 @@
 // maps. docs/tools/mvs_depth.md.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,18 +24,34 @@ struct ColmapWorkspaceImage {
   Rigid3d world_from_cam;
 };
 
+// A distorted COLMAP camera undistorted into the pinhole camera of the same fx, fy, cx, cy (no new
+// camera matrix, no cropping: pixels whose distorted position falls outside the image are black).
+struct ColmapUndistortion {
+  std::string model;                       // SIMPLE_RADIAL, RADIAL or OPENCV
+  std::array<double, 4> coefficients{};    // OpenCV's k1 k2 p1 p2 (SIMPLE_RADIAL: k 0 0 0; RADIAL: k1 k2 0 0)
+  Image<float> map_x, map_y;               // per pinhole pixel: its position in the distorted image (pixel centres at integers)
+  bool active() const { return !map_x.empty(); }
+};
+
 struct ColmapWorkspace {
   std::filesystem::path dir;
   std::filesystem::path model_dir;        // dir/sparse, dir/sparse/0 or dir itself
-  Camera camera;                          // pinhole; every image shares it
+  Camera camera;                          // pinhole (the undistorted one); every image shares it
+  ColmapUndistortion undistortion;        // active for SIMPLE_RADIAL / RADIAL / OPENCV cameras
   std::vector<ColmapWorkspaceImage> images;  // sorted by name
   std::vector<Eigen::Vector3d> points;    // points3D (world)
 };
 
 // Reads dir/sparse/{cameras,images,points3D}.{bin,txt} (or dir/sparse/0/, or dir/ itself) and
-// checks that dir/images/ exists. Cameras must be PINHOLE or SIMPLE_PINHOLE (the error says to run
-// image_undistorter otherwise) and identical across images (mvs_depth uses one camera).
+// checks that dir/images/ exists. Cameras must be PINHOLE, SIMPLE_PINHOLE, or SIMPLE_RADIAL /
+// RADIAL / OPENCV (undistorted through the model: `undistortion`, cv::initUndistortRectifyMap;
+// any other model is an error saying to run image_undistorter) and identical across images
+// (mvs_depth uses one camera).
 Expected<ColmapWorkspace> ReadColmapWorkspace(const std::filesystem::path& dir);
+
+// An image of the workspace (RGB or grey as stored), undistorted (cv::remap, bilinear) when the
+// workspace's camera is distorted.
+Expected<ColorImage> ReadColmapWorkspaceImage(const ColmapWorkspace& ws, const std::filesystem::path& path);
 
 // The frame name of an image name: without its extension, '/' and '\' replaced by '_'.
 std::string ColmapFrameName(const std::string& image_name);
