@@ -462,7 +462,12 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
     EXPECT_GE(within, 0.8) << name;
   }
   EXPECT_GE(run["results"]["depth_metrics"]["within_1pct"].get<double>(), 0.85);
-  // fused.ply in ENU at the generator's origin, i.e. the generator's world: on its terrain mesh.
+  // fused.ply in ENU at the generator's origin, i.e. the generator's world: on its terrain mesh;
+  // its header names the origin.
+  std::ifstream ply(out / "fused.ply", std::ios::binary);
+  std::string header(600, '\0');
+  ply.read(header.data(), static_cast<std::streamsize>(header.size()));
+  EXPECT_NE(header.find("at WGS84 lat 47.3769000000 lon 8.5417000000 alt 408.0000"), std::string::npos) << header;
   ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (out / "fused.ply").string() +
                                     " --gt " + (data / "scene_mesh.ply").string() + " --out " +
                                     (dir / "eval").string() + " --density_per_m2 1 --quiet",

@@ -218,6 +218,9 @@ Status MvsGeoReference(MvsRun* run) {
                                                 o.geo_align.inlier_threshold_m));
   g.georeferenced = true;
   const Sim3d& s = g.alignment.enu_from_world;
+  SEMSLAM_LOG_INFO("mvs_depth: geo: Sim(3) to local ENU at {:.8f}, {:.8f}, {:.3f} m: scale {:.6g}, RMS residual {:.3g} m "
+                   "over {} of {} fixes", g.origin.lat_deg, g.origin.lon_deg, g.origin.alt_m, s.scale,
+                   g.alignment.rms_m, g.alignment.inliers, g.alignment.fixes);
   for (MvsPosedFrame& f : run->frames) f.pose = s.TransformPose(f.pose);
   for (Rigid3d& p : run->poses) p = s.TransformPose(p);
   for (Eigen::Vector3d& p : run->sparse) p = s * p;
@@ -541,6 +544,9 @@ Expected<PointCloud> MvsFuse(MvsRun* run, const std::vector<MvsKeyResult>& keys)
   const fs::path path = run->o.out_dir / "fused.ply";
   io::PlyWriteOptions ply;
   ply.comment = "semslam mvs_depth fused cloud";
+  if (const MvsGeoSummary& g = run->summary.geo; g.georeferenced)  // the cloud is in local ENU at the origin
+    ply.comment += fmt::format("; local ENU (x east, y north, z up) at WGS84 lat {:.10f} lon {:.10f} alt {:.4f}",
+                               g.origin.lat_deg, g.origin.lon_deg, g.origin.alt_m);
   SEMSLAM_RETURN_IF_ERROR(io::WritePly(path, cloud, ply));
   run->summary.outputs.push_back(path);
   if (cloud.num_vertices() == 0)
