@@ -311,6 +311,61 @@ TEST(MvsDepthCli, DistortedColmapCameraIsUndistortedThroughItsModel) {
   EXPECT_GE(true_b, true_a * 90 / 100);
 }
 
+// A dataset whose camera has radtan distortion (the generator renders through it): dataset convert
+// --to colmap writes it as COLMAP's OPENCV camera, and mvs_depth --workspace undistorts through it:
+// fused.ply lies on the generator's terrain mesh as the pinhole survey's does (the first test).
+// Measured: 5931 points, median 0.223 m from the mesh; the same workspace read as PINHOLE (no
+// undistortion, by hand): 3779 points, median 1.19 m.
+TEST(MvsDepthCli, RadtanDatasetConvertsToAnOpencvWorkspaceThatMvsDepthUndistorts) {
+  const fs::path dir = testing::ScratchDir();
+  synth::SynthOptions o;
+  o.out_dir = dir / "data";
+  o.scene = synth::SceneKind::kTerrain;
+  o.trajectory = "survey_nadir";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 5;
+  o.camera_rate_hz = 1.0;
+  o.terrain.size_m = 300.0;
+  o.terrain.buildings = 0;
+  o.terrain.trees = 0;
+  o.terrain.texture_scale_m = 0.5;
+  o.distortion_model = "radtan";
+  o.distortion = {-0.12, 0.03, 0.002, -0.001};
+  o.progress = SilentProgress();
+  auto synth = synth::RunSynth(o);
+  ASSERT_TRUE(synth.ok()) << synth.status().ToString();
+  const fs::path ws = dir / "ws";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + o.out_dir.string() + " " + ws.string() +
+                                    " --to colmap --quiet",
+                                &log),
+            0)
+      << log;
+  auto model = io::ReadColmapModel(ws / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  const io::ColmapCamera& cc = model->cameras.at(1);
+  EXPECT_EQ(cc.model, "OPENCV");
+  ASSERT_EQ(cc.params.size(), 8u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(cc.params[4 + i], o.distortion[i]) << i;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "out").string() +
+                                    kFastFlags + " --no_colmap_layout",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json run = ReadJson(dir / "out" / "run.json");
+  EXPECT_NE(run["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
+  ASSERT_GT(run["results"]["fused_points"].get<size_t>(), 1000u);
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (dir / "out" / "fused.ply").string() +
+                                    " --gt " + (o.out_dir / "scene_mesh.ply").string() + " --out " +
+                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json acc = ReadJson(dir / "eval" / "metrics.json")["accuracy"];
+  EXPECT_LT(acc["median"].get<double>(), 0.6) << acc.dump();
+}
+
 // Share of the points of `a` with a point of `b` within `radius` (a grid of radius-sized cells).
 double MvsCliShareWithin(const Mesh& a, const Mesh& b, double radius) {
   std::map<std::tuple<int, int, int>, std::vector<size_t>> grid;

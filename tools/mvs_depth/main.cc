@@ -27,8 +27,8 @@ int Main(int argc, char** argv) {
   app.add_option("--dataset", dataset, "dataset folder (any layout datasets::OpenDataset reads)");
   app.add_option("--workspace", workspace,
                  "COLMAP workspace instead of --dataset: sparse/ (or sparse/0/) with cameras, images, points3D "
-                 "(.txt or .bin; PINHOLE / SIMPLE_PINHOLE, or SIMPLE_RADIAL / RADIAL / OPENCV, undistorted through the "
-                 "model as the images are read) and images/");
+                 "(.txt or .bin; PINHOLE / SIMPLE_PINHOLE, or SIMPLE_RADIAL / RADIAL / OPENCV / FULL_OPENCV, "
+                 "undistorted through the model as the images are read) and images/");
   app.add_option("--layout", o.layout, "dataset layout, or auto")->capture_default_str();
   app.add_flag("--skip_bad_frames", o.skip_bad_frames,
                "with --dataset: leave out frames whose colour or depth image is missing, corrupt or of the wrong type "

@@ -425,11 +425,23 @@ Status WriteColmapConversion(const FrameSource& src, const std::vector<size_t>& 
                              ConvertSummary* sum) {
   if (!gt || gt->empty())
     return InvalidArgument(options.input.string() + ": --to colmap needs poses and the dataset has no ground truth");
-  if (src.camera().HasDistortion())
-    return InvalidArgument(options.input.string() + ": --to colmap writes PINHOLE cameras and the camera has " +
-                           CameraModelName(src.camera().model) + " distortion");
+  const Camera& cam = src.camera();
+  if (cam.HasDistortion() && cam.model != CameraModel::kRadTan)
+    return InvalidArgument(options.input.string() + ": --to colmap writes PINHOLE, OPENCV or FULL_OPENCV cameras and "
+                           "the camera has " + CameraModelName(cam.model) + " distortion");
   io::ColmapModel model;
-  model.cameras[1] = io::ColmapCameraFromPinhole(src.camera(), 1);
+  model.cameras[1] = io::ColmapCameraFromPinhole(Camera::Pinhole(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy),
+                                                 1);
+  if (cam.HasDistortion()) {  // radtan is OpenCV's k1 k2 p1 p2 (k3): COLMAP's OPENCV, or FULL_OPENCV with k3
+    const auto& d = cam.distortion;
+    std::vector<double>& p = model.cameras[1].params;
+    p.insert(p.end(), {d[0], d[1], d[2], d[3]});
+    model.cameras[1].model = "OPENCV";
+    if (d[4] != 0) {
+      p.insert(p.end(), {d[4], 0.0, 0.0, 0.0});
+      model.cameras[1].model = "FULL_OPENCV";
+    }
+  }
   const auto gap = static_cast<int64_t>(options.open.max_gt_gap_s * 1e9);
   const auto nearest = static_cast<int64_t>(options.open.max_time_diff_s * 1e9);
   Progress progress("convert", frames.size(), options.progress);

@@ -49,9 +49,9 @@ bool WorkspaceDistortedCamera(const io::ColmapCamera& c, Camera* pinhole, Colmap
   } else if (c.model == "RADIAL" && p.size() == 5) {
     *pinhole = Camera::Pinhole(w, h, p[0], p[0], p[1] - 0.5, p[2] - 0.5);
     u->coefficients = {p[3], p[4], 0, 0};
-  } else if (c.model == "OPENCV" && p.size() == 8) {
+  } else if ((c.model == "OPENCV" && p.size() == 8) || (c.model == "FULL_OPENCV" && p.size() == 12)) {
     *pinhole = Camera::Pinhole(w, h, p[0], p[1], p[2] - 0.5, p[3] - 0.5);
-    u->coefficients = {p[4], p[5], p[6], p[7]};
+    u->coefficients.assign(p.begin() + 4, p.end());  // k1 k2 p1 p2 [k3 k4 k5 k6]: OpenCV's order
   } else {
     return false;
   }
@@ -62,8 +62,7 @@ bool WorkspaceDistortedCamera(const io::ColmapCamera& c, Camera* pinhole, Colmap
 // The pinhole -> distorted pixel maps of cv::initUndistortRectifyMap (R = I, the same K).
 void WorkspaceUndistortMaps(const Camera& cam, ColmapUndistortion* u) {
   const cv::Matx33d k(cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
-  const cv::Mat d = (cv::Mat_<double>(1, 4) << u->coefficients[0], u->coefficients[1], u->coefficients[2],
-                     u->coefficients[3]);
+  const cv::Mat d(1, static_cast<int>(u->coefficients.size()), CV_64F, u->coefficients.data());
   cv::Mat mx, my;
   cv::initUndistortRectifyMap(k, d, cv::Mat(), k, cv::Size(cam.width, cam.height), CV_32FC1, mx, my);
   u->map_x = Image<float>(cam.width, cam.height, 1);

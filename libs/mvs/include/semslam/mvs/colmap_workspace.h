@@ -3,7 +3,6 @@
 // maps. docs/tools/mvs_depth.md.
 #pragma once
 
-#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,8 +26,8 @@ struct ColmapWorkspaceImage {
 // A distorted COLMAP camera undistorted into the pinhole camera of the same fx, fy, cx, cy (no new
 // camera matrix, no cropping: pixels whose distorted position falls outside the image are black).
 struct ColmapUndistortion {
-  std::string model;                       // SIMPLE_RADIAL, RADIAL or OPENCV
-  std::array<double, 4> coefficients{};    // OpenCV's k1 k2 p1 p2 (SIMPLE_RADIAL: k 0 0 0; RADIAL: k1 k2 0 0)
+  std::string model;                 // SIMPLE_RADIAL, RADIAL, OPENCV or FULL_OPENCV
+  std::vector<double> coefficients;  // OpenCV's k1 k2 p1 p2 [k3 k4 k5 k6] (SIMPLE_RADIAL: k 0 0 0; RADIAL: k1 k2 0 0)
   Image<float> map_x, map_y;               // per pinhole pixel: its position in the distorted image (pixel centres at integers)
   bool active() const { return !map_x.empty(); }
 };
@@ -37,14 +36,14 @@ struct ColmapWorkspace {
   std::filesystem::path dir;
   std::filesystem::path model_dir;        // dir/sparse, dir/sparse/0 or dir itself
   Camera camera;                          // pinhole (the undistorted one); every image shares it
-  ColmapUndistortion undistortion;        // active for SIMPLE_RADIAL / RADIAL / OPENCV cameras
+  ColmapUndistortion undistortion;        // active for SIMPLE_RADIAL / RADIAL / OPENCV / FULL_OPENCV cameras
   std::vector<ColmapWorkspaceImage> images;  // sorted by name
   std::vector<Eigen::Vector3d> points;    // points3D (world)
 };
 
 // Reads dir/sparse/{cameras,images,points3D}.{bin,txt} (or dir/sparse/0/, or dir/ itself) and
 // checks that dir/images/ exists. Cameras must be PINHOLE, SIMPLE_PINHOLE, or SIMPLE_RADIAL /
-// RADIAL / OPENCV (undistorted through the model: `undistortion`, cv::initUndistortRectifyMap;
+// RADIAL / OPENCV / FULL_OPENCV (undistorted through the model: `undistortion`, cv::initUndistortRectifyMap;
 // any other model is an error saying to run image_undistorter) and identical across images
 // (mvs_depth uses one camera).
 Expected<ColmapWorkspace> ReadColmapWorkspace(const std::filesystem::path& dir);
