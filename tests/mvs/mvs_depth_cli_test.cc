@@ -278,12 +278,11 @@ TEST(MvsDepthCli, DistortedColmapCameraIsUndistortedThroughItsModel) {
     ASSERT_TRUE(io::WriteColorImage(wsd / "images" / im.name, MvsCliDistort(*c, cam)).ok());
   }
   const std::string flags = std::string(kFastFlags) + " --no_colmap_layout --no_fuse";
-  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "a").string() + flags, &log),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "a").string() + flags, &log), 0)
       << log;
-  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + wsd.string() + " --out " + (dir / "b").string() + flags,
-                                &log),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand(Tool() + " --workspace " + wsd.string() + " --out " + (dir / "b").string() + flags, &log), 0)
       << log;
   const nlohmann::json a = ReadJson(dir / "a" / "run.json"), b = ReadJson(dir / "b" / "run.json");
   EXPECT_NE(b["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
@@ -356,11 +355,12 @@ TEST(MvsDepthCli, RadtanDatasetConvertsToAnOpencvWorkspaceThatMvsDepthUndistorts
   const nlohmann::json run = ReadJson(dir / "out" / "run.json");
   EXPECT_NE(run["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
   ASSERT_GT(run["results"]["fused_points"].get<size_t>(), 1000u);
-  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (dir / "out" / "fused.ply").string() +
-                                    " --gt " + (o.out_dir / "scene_mesh.ply").string() + " --out " +
-                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
-                                &log),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (dir / "out" / "fused.ply").string() +
+                              " --gt " + (o.out_dir / "scene_mesh.ply").string() + " --out " + (dir / "eval").string() +
+                              " --density_per_m2 1 --quiet",
+                          &log),
+      0)
       << log;
   const nlohmann::json acc = ReadJson(dir / "eval" / "metrics.json")["accuracy"];
   EXPECT_LT(acc["median"].get<double>(), 0.6) << acc.dump();
@@ -471,7 +471,8 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
   const fs::path data = GeoTerrainDataset(dir / "data");
   auto gt = io::ReadTrajectory(data / "groundtruth.txt");
   ASSERT_TRUE(gt.ok()) << gt.status().ToString();
-  const Sim3d input_from_enu(0.37, Eigen::Quaterniond(Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.2, 0.9, -0.4).normalized())),
+  const Sim3d input_from_enu(0.37,
+                             Eigen::Quaterniond(Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.2, 0.9, -0.4).normalized())),
                              Eigen::Vector3d(4.0, -7.5, 1.25));
   Trajectory scaled = *gt;
   for (size_t i = 0; i < scaled.size(); ++i) scaled.mutable_pose(i) = input_from_enu.TransformPose(gt->pose(i));
@@ -499,7 +500,8 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
   EXPECT_EQ(geo["residual"]["fixes"].get<size_t>(), 12u);  // all frames' fixes, not only the 5 selected
   EXPECT_EQ(geo["residual"]["inliers"].get<size_t>(), 12u);
   const nlohmann::json ours = ReadJson(out / "geo.json");
-  for (const char* k : {"lat_deg", "lon_deg", "alt_m"}) EXPECT_DOUBLE_EQ(ours["origin"][k].get<double>(), so[k].get<double>()) << k;
+  for (const char* k : {"lat_deg", "lon_deg", "alt_m"})
+    EXPECT_DOUBLE_EQ(ours["origin"][k].get<double>(), so[k].get<double>()) << k;
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(ours["ecef_from_enu"]["translation"][i].get<double>(),
                 synth_geo["ecef_from_enu"]["translation"][i].get<double>(), 1e-6);
@@ -540,9 +542,9 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
   };
   for (const auto& [text, what] : bad) {
     std::ofstream(dir / "bad.csv") << text;
-    EXPECT_EQ(testing::RunCommand(base + " --geo " + (dir / "bad.csv").string() + " --out " + (dir / "bad").string(),
-                                  &log),
-              2)
+    EXPECT_EQ(
+        testing::RunCommand(base + " --geo " + (dir / "bad.csv").string() + " --out " + (dir / "bad").string(), &log),
+        2)
         << log;
     EXPECT_NE(log.find(what), std::string::npos) << log;
     EXPECT_FALSE(fs::exists(dir / "bad"));
@@ -552,8 +554,9 @@ TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
   std::string l;
   for (int i = 0; i < 6 && std::getline(full, l); ++i) line << l << "\n";  // comment + frames 0-4
   line.close();
-  EXPECT_EQ(testing::RunCommand(base + " --geo " + (dir / "line.csv").string() + " --out " + (dir / "bad").string(), &log),
-            2);
+  EXPECT_EQ(
+      testing::RunCommand(base + " --geo " + (dir / "line.csv").string() + " --out " + (dir / "bad").string(), &log),
+      2);
   EXPECT_NE(log.find("collinear"), std::string::npos) << log;
 }
 
@@ -575,8 +578,8 @@ TEST(MvsDepthCli, DatasetConvertToColmapOnMiddleburyAndStrechaSets) {
   for (const char* n : {"v01.png", "v02.png", "v03.png"}) MvsCliWriteImage(mview / n);
   const std::string k = "100 0 4 0 110 3 0 0 1";
   MvsCliWriteText(mview / "toy_par.txt", "3\nv01.png " + k + " 1 0 0 0 1 0 0 0 1 0 0 2\nv02.png " + k +
-                                            " 0 -1 0 1 0 0 0 0 1 0.5 0 2\nv03.png " + k +
-                                            " 1 0 0 0 0 -1 0 1 0 0.1 -0.2 2.5\n");
+                                             " 0 -1 0 1 0 0 0 0 1 0.5 0 2\nv03.png " + k +
+                                             " 1 0 0 0 0 -1 0 1 0 0.1 -0.2 2.5\n");
   fs::create_directories(strecha / "images");
   fs::create_directories(strecha / "gt_dense_cameras");
   for (const char* n : {"0000.png", "0001.png"}) MvsCliWriteImage(strecha / "images" / n);

@@ -427,11 +427,13 @@ Status WriteColmapConversion(const FrameSource& src, const std::vector<size_t>& 
     return InvalidArgument(options.input.string() + ": --to colmap needs poses and the dataset has no ground truth");
   const Camera& cam = src.camera();
   if (cam.HasDistortion() && cam.model != CameraModel::kRadTan)
-    return InvalidArgument(options.input.string() + ": --to colmap writes PINHOLE, OPENCV or FULL_OPENCV cameras and "
-                           "the camera has " + CameraModelName(cam.model) + " distortion");
+    return InvalidArgument(options.input.string() +
+                           ": --to colmap writes PINHOLE, OPENCV or FULL_OPENCV cameras and "
+                           "the camera has " +
+                           CameraModelName(cam.model) + " distortion");
   io::ColmapModel model;
-  model.cameras[1] = io::ColmapCameraFromPinhole(Camera::Pinhole(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy),
-                                                 1);
+  model.cameras[1] =
+      io::ColmapCameraFromPinhole(Camera::Pinhole(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy), 1);
   if (cam.HasDistortion()) {  // radtan is OpenCV's k1 k2 p1 p2 (k3): COLMAP's OPENCV, or FULL_OPENCV with k3
     const auto& d = cam.distortion;
     std::vector<double>& p = model.cameras[1].params;

@@ -179,9 +179,10 @@ Expected<ColmapWorkspace> ReadColmapWorkspace(const fs::path& dir) {
     }
     if (!first && (!WorkspaceSameCamera(cam, ws.camera) || u.model != ws.undistortion.model ||
                    u.coefficients != ws.undistortion.coefficients))
-      return InvalidArgument(fmt::format("{}: camera {} differs from camera {}; mvs_depth needs every image to share "
-                                         "one camera", cameras_file, c.camera_id,
-                                         model.cameras.begin()->first));
+      return InvalidArgument(
+          fmt::format("{}: camera {} differs from camera {}; mvs_depth needs every image to share "
+                      "one camera",
+                      cameras_file, c.camera_id, model.cameras.begin()->first));
     if (first && !u.model.empty()) {
       WorkspaceUndistortMaps(cam, &u);
       ws.undistortion = std::move(u);
@@ -206,8 +207,8 @@ Expected<ColorImage> ReadColmapWorkspaceImage(const ColmapWorkspace& ws, const f
   const ColmapUndistortion& u = ws.undistortion;
   if (!u.active()) return c;
   if (c.width() != u.map_x.width() || c.height() != u.map_x.height())
-    return InvalidArgument(fmt::format("{}: the image is {}x{}, its camera {}x{}", path.string(), c.width(),
-                                       c.height(), u.map_x.width(), u.map_x.height()));
+    return InvalidArgument(fmt::format("{}: the image is {}x{}, its camera {}x{}", path.string(), c.width(), c.height(),
+                                       u.map_x.width(), u.map_x.height()));
   const int type = CV_8UC(c.channels());
   const cv::Mat src(c.height(), c.width(), type, c.data());
   const cv::Mat mx(u.map_x.height(), u.map_x.width(), CV_32FC1, const_cast<float*>(u.map_x.data()));

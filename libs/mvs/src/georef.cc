@@ -187,8 +187,10 @@ Status GeoAlignOptions::Check() const {
   if (ransac_iterations < 1) return InvalidArgument("geo.ransac_iterations must be >= 1");
   if (!(max_rms_m > 0)) return InvalidArgument("geo.max_rms_m must be > 0");
   if (!(max_rms_ratio > 0)) return InvalidArgument("geo.max_rms_ratio must be > 0");
-  if (!(min_inlier_ratio > 0 && min_inlier_ratio <= 1)) return InvalidArgument("geo.min_inlier_ratio must be in (0, 1]");
-  if (!(min_spread_ratio >= 0 && min_spread_ratio < 1)) return InvalidArgument("geo.min_spread_ratio must be in [0, 1)");
+  if (!(min_inlier_ratio > 0 && min_inlier_ratio <= 1))
+    return InvalidArgument("geo.min_inlier_ratio must be in (0, 1]");
+  if (!(min_spread_ratio >= 0 && min_spread_ratio < 1))
+    return InvalidArgument("geo.min_spread_ratio must be in [0, 1)");
   return Status::Ok();
 }
 

@@ -17,8 +17,8 @@
 #include "semslam/eval/depth_metrics.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
-#include "semslam/mvs/colmap_workspace.h"
 #include "semslam/io/trajectory_io.h"
+#include "semslam/mvs/colmap_workspace.h"
 
 namespace semslam::mvs {
 namespace {
@@ -35,9 +35,9 @@ struct MvsPosedFrame {
 
 // Every frame of the input (not only the selected ones), for matching geo fixes by name.
 struct MvsGeoCandidate {
-  std::string name;                // frame name
-  std::string image_name;          // COLMAP workspace: the model's image name
-  std::optional<Rigid3d> pose;     // world_from_cam, where the frame has one
+  std::string name;             // frame name
+  std::string image_name;       // COLMAP workspace: the model's image name
+  std::optional<Rigid3d> pose;  // world_from_cam, where the frame has one
 };
 
 struct MvsKeyResult {
@@ -92,8 +92,7 @@ Status MvsOpenWorkspace(MvsRun* run) {
   SEMSLAM_ASSIGN_OR_RETURN(run->workspace, ReadColmapWorkspace(o.workspace));
   const ColmapWorkspace& ws = run->workspace;
   run->summary.layout = "colmap workspace (" + ws.model_dir.string() + ")";
-  if (ws.undistortion.active())
-    run->summary.layout += ", " + ws.undistortion.model + " camera undistorted to PINHOLE";
+  if (ws.undistortion.active()) run->summary.layout += ", " + ws.undistortion.model + " camera undistorted to PINHOLE";
   run->summary.dataset_frames = ws.images.size();
   run->summary.sparse_points = ws.points.size();
   run->camera = ws.camera;
@@ -140,7 +139,8 @@ Status MvsOpen(MvsRun* run) {
   const auto tol = static_cast<int64_t>(o.max_time_diff_s * 1e9);
   if (!o.geo.empty())
     for (size_t i = 0; i < src.size(); ++i)
-      run->geo_candidates.push_back({src.frame_name(i), {}, traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol))});
+      run->geo_candidates.push_back(
+          {src.frame_name(i), {}, traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol))});
   for (size_t i : indices) {
     const auto pose = traj.PoseAt(src.stamp(i), PoseLookup::Interpolated(tol, tol));
     if (!pose) continue;
@@ -159,7 +159,7 @@ Status MvsOpen(MvsRun* run) {
 
 // The fix of each named frame (by frame name, image name, or the fix name without its extension).
 Expected<std::vector<std::pair<const GeoFix*, size_t>>> MvsMatchGeoFixes(const MvsRun& run,
-                                                                        const std::vector<GeoFix>& fixes) {
+                                                                         const std::vector<GeoFix>& fixes) {
   const MvsDepthOptions& o = run.o;
   std::map<std::string, size_t> by_name;
   for (size_t i = 0; i < run.geo_candidates.size(); ++i) {
@@ -212,15 +212,17 @@ Status MvsGeoReference(MvsRun* run) {
   for (size_t i = 0; i < names.size(); ++i)
     if (!g.alignment.inlier[i]) g.outlier_names.push_back(names[i]);
   if (!g.outlier_names.empty())
-    run->summary.warnings.push_back(fmt::format("{}: {} fix(es) disagree with the Sim(3) by more than {} m and were "
-                                                "left out (run.json results.geo.outliers)",
-                                                o.geo.string(), g.outlier_names.size(),
-                                                o.geo_align.inlier_threshold_m));
+    run->summary.warnings.push_back(
+        fmt::format("{}: {} fix(es) disagree with the Sim(3) by more than {} m and were "
+                    "left out (run.json results.geo.outliers)",
+                    o.geo.string(), g.outlier_names.size(), o.geo_align.inlier_threshold_m));
   g.georeferenced = true;
   const Sim3d& s = g.alignment.enu_from_world;
-  SEMSLAM_LOG_INFO("mvs_depth: geo: Sim(3) to local ENU at {:.8f}, {:.8f}, {:.3f} m: scale {:.6g}, RMS residual {:.3g} m "
-                   "over {} of {} fixes", g.origin.lat_deg, g.origin.lon_deg, g.origin.alt_m, s.scale,
-                   g.alignment.rms_m, g.alignment.inliers, g.alignment.fixes);
+  SEMSLAM_LOG_INFO(
+      "mvs_depth: geo: Sim(3) to local ENU at {:.8f}, {:.8f}, {:.3f} m: scale {:.6g}, RMS residual {:.3g} m "
+      "over {} of {} fixes",
+      g.origin.lat_deg, g.origin.lon_deg, g.origin.alt_m, s.scale, g.alignment.rms_m, g.alignment.inliers,
+      g.alignment.fixes);
   for (MvsPosedFrame& f : run->frames) f.pose = s.TransformPose(f.pose);
   for (Rigid3d& p : run->poses) p = s.TransformPose(p);
   for (Eigen::Vector3d& p : run->sparse) p = s * p;
@@ -248,8 +250,12 @@ Status MvsWriteGeoJson(MvsRun* run) {
       {"origin_source", g.origin_source},
       {"ecef_from_enu", MvsGeoPoseJson(ecef.rotation, ecef.translation)},
       {"enu_from_input", j},
-      {"residual", {{"rms_m", g.alignment.rms_m}, {"max_m", g.alignment.max_residual_m},
-                    {"fixes", g.alignment.fixes}, {"inliers", g.alignment.inliers}, {"outliers", g.outlier_names}}},
+      {"residual",
+       {{"rms_m", g.alignment.rms_m},
+        {"max_m", g.alignment.max_residual_m},
+        {"fixes", g.alignment.fixes},
+        {"inliers", g.alignment.inliers},
+        {"outliers", g.outlier_names}}},
       {"fixes_file", g.fixes_file}};
   const fs::path path = run->o.out_dir / "geo.json";
   SEMSLAM_RETURN_IF_ERROR(AtomicWriteString(path, doc.dump(2) + "\n"));
@@ -569,7 +575,10 @@ Status MvsWriteColmapLayout(MvsRun* run, const std::vector<MvsKeyResult>& keys, 
     v.camera = run->camera;
     v.world_from_cam = f.pose;
     // The undistorted image where the workspace's camera is distorted (the layout's camera is pinhole).
-    if (run->source || run->workspace.undistortion.active()) v.color = k.color; else v.source_image = f.image;
+    if (run->source || run->workspace.undistortion.active())
+      v.color = k.color;
+    else
+      v.source_image = f.image;
     views.push_back(std::move(v));
   }
   SEMSLAM_RETURN_IF_ERROR(WriteColmapDenseWorkspace(run->o.out_dir, views, cloud, run->o.colmap_max_points));

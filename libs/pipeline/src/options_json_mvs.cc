@@ -20,8 +20,9 @@ SEMSLAM_JSON_DEFINE_FIELDS(GeoAlignOptions, inlier_threshold_m, ransac_iteration
 // Skipped: progress (callback).
 SEMSLAM_JSON_DEFINE_FIELDS(MvsDepthOptions, dataset, workspace, layout, skip_bad_frames, trajectory, max_time_diff_s,
                            out_dir, first_frame, stride, max_frames, min_depth_m, max_depth_m, dynamic_domain,
-                           keyframe_baseline_ratio, neighbour_keyframes, geom_consistency, views, patch_match, filter, plane, domain,
-                           fusion, fuse, colmap_layout, colmap_max_points, evaluate, geo, geo_origin, geo_align)
+                           keyframe_baseline_ratio, neighbour_keyframes, geom_consistency, views, patch_match, filter,
+                           plane, domain, fusion, fuse, colmap_layout, colmap_max_points, evaluate, geo, geo_origin,
+                           geo_align)
 
 // run.json "results" of mvs_depth. Elsewhere in run.json: layout, dataset_frames, frames_posed
 // (inputs), timings and total_s (timings, with patch_match_ms_per_keyframe).
@@ -48,20 +49,29 @@ void to_json(nlohmann::json& j, const MvsDepthSummary& s) {
   if (s.geo.georeferenced) {
     const Sim3d& t = s.geo.alignment.enu_from_world;
     geo = {{"datum", "WGS84"},
-           {"origin", {{"lat_deg", s.geo.origin.lat_deg}, {"lon_deg", s.geo.origin.lon_deg},
-                       {"alt_m", s.geo.origin.alt_m}}},
+           {"origin",
+            {{"lat_deg", s.geo.origin.lat_deg}, {"lon_deg", s.geo.origin.lon_deg}, {"alt_m", s.geo.origin.alt_m}}},
            {"origin_source", s.geo.origin_source},
-           {"enu_from_input", {{"scale", t.scale},
-                               {"rotation_xyzw", {t.rotation.x(), t.rotation.y(), t.rotation.z(), t.rotation.w()}},
-                               {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}},
-           {"residual", {{"rms_m", s.geo.alignment.rms_m}, {"max_m", s.geo.alignment.max_residual_m},
-                         {"fixes", s.geo.alignment.fixes}, {"inliers", s.geo.alignment.inliers},
-                         {"outliers", s.geo.outlier_names}}},
+           {"enu_from_input",
+            {{"scale", t.scale},
+             {"rotation_xyzw", {t.rotation.x(), t.rotation.y(), t.rotation.z(), t.rotation.w()}},
+             {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}},
+           {"residual",
+            {{"rms_m", s.geo.alignment.rms_m},
+             {"max_m", s.geo.alignment.max_residual_m},
+             {"fixes", s.geo.alignment.fixes},
+             {"inliers", s.geo.alignment.inliers},
+             {"outliers", s.geo.outlier_names}}},
            {"fixes_file", s.geo.fixes_file},
            {"fixes_read", s.geo.fixes_read}};
   }
-  j = {{"keyframes", keys}, {"geo", geo}, {"sparse_points", s.sparse_points}, {"fused_points", s.fused_points},
-       {"depth_metrics", metrics}, {"outputs", s.outputs}, {"warnings", s.warnings}};
+  j = {{"keyframes", keys},
+       {"geo", geo},
+       {"sparse_points", s.sparse_points},
+       {"fused_points", s.fused_points},
+       {"depth_metrics", metrics},
+       {"outputs", s.outputs},
+       {"warnings", s.warnings}};
 }
 
 }  // namespace semslam::mvs

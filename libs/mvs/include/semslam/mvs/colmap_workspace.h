@@ -28,7 +28,7 @@ struct ColmapWorkspaceImage {
 struct ColmapUndistortion {
   std::string model;                 // SIMPLE_RADIAL, RADIAL, OPENCV or FULL_OPENCV
   std::vector<double> coefficients;  // OpenCV's k1 k2 p1 p2 [k3 k4 k5 k6] (SIMPLE_RADIAL: k 0 0 0; RADIAL: k1 k2 0 0)
-  Image<float> map_x, map_y;               // per pinhole pixel: its position in the distorted image (pixel centres at integers)
+  Image<float> map_x, map_y;  // per pinhole pixel: its position in the distorted image (pixel centres at integers)
   bool active() const { return !map_x.empty(); }
 };
 

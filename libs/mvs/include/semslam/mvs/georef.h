@@ -63,12 +63,12 @@ struct GeoAlignOptions {
 };
 
 struct GeoAlignment {
-  Sim3d enu_from_world;        // x_enu = scale * R * x_world + t
-  double rms_m = 0;            // inliers' RMS residual |enu_from_world * c - enu| (metres)
-  double max_residual_m = 0;   // largest inlier residual
-  size_t fixes = 0;            // pairs given
+  Sim3d enu_from_world;       // x_enu = scale * R * x_world + t
+  double rms_m = 0;           // inliers' RMS residual |enu_from_world * c - enu| (metres)
+  double max_residual_m = 0;  // largest inlier residual
+  size_t fixes = 0;           // pairs given
   size_t inliers = 0;
-  std::vector<bool> inlier;    // per pair
+  std::vector<bool> inlier;  // per pair
 };
 
 // enu_from_world with enu[i] ~ s R world[i] + t. Errors (InvalidArgument, naming `what`): fewer

@@ -105,9 +105,9 @@ struct MvsGeoSummary {
   bool georeferenced = false;
   std::string fixes_file;
   GeoPoint origin;
-  std::string origin_source;   // "geo_origin" or "first fix '<name>'"
-  size_t fixes_read = 0;       // lines of the fix file
-  GeoAlignment alignment;      // enu_from_world (input world -> ENU), its residuals
+  std::string origin_source;               // "geo_origin" or "first fix '<name>'"
+  size_t fixes_read = 0;                   // lines of the fix file
+  GeoAlignment alignment;                  // enu_from_world (input world -> ENU), its residuals
   std::vector<std::string> outlier_names;  // fixes RANSAC left out
 };
 
