@@ -13,6 +13,8 @@
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 #include "semslam/io/ply.h"
+#include "semslam/io/trajectory_io.h"
+#include "semslam/mvs/colmap_workspace.h"
 #include "semslam/synth/synth.h"
 #include "test_paths.h"
 
@@ -261,8 +263,8 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   EXPECT_EQ(c["results"]["keyframes"][0]["domain"], "sparse_plane");
   EXPECT_FALSE(fs::exists(dir / "c" / "stereo"));
   EXPECT_FALSE(fs::exists(dir / "c" / "fused.ply"));
-  // A distorted camera is refused with the fix in the message.
-  model->cameras.at(1).model = "OPENCV";
+  // A camera model that is not undistorted here (fisheye) is refused with the fix in the message.
+  model->cameras.at(1).model = "OPENCV_FISHEYE";
   model->cameras.at(1).params.resize(8, 0.0);
   ASSERT_TRUE(io::WriteColmapModel(ws / "sparse", *model, /*binary=*/true).ok());
   EXPECT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "d").string() + flags,
@@ -273,6 +275,153 @@ TEST(MvsDepthCli, ColmapWorkspaceFromDatasetConvertGivesTheDatasetsDepth) {
   // Both inputs or none.
   EXPECT_EQ(testing::RunCommand(Tool() + " --out " + (dir / "e").string() + " --quiet", &log), 2);
   EXPECT_NE(log.find("--workspace"), std::string::npos) << log;
+}
+
+// `image` as a camera with radtan distortion `cam` would have seen it: each distorted pixel takes
+// the colour at its undistorted position (core Camera::Undistort, bilinear); black outside.
+ColorImage MvsCliDistort(const ColorImage& image, const Camera& cam) {
+  ColorImage out(image.width(), image.height(), image.channels(), 0);
+  for (int v = 0; v < image.height(); ++v)
+    for (int u = 0; u < image.width(); ++u) {
+      const auto xy = cam.Undistort(Eigen::Vector2d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy));
+      if (!xy) continue;
+      const double x = cam.fx * xy->x() + cam.cx, y = cam.fy * xy->y() + cam.cy;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= image.width() || y0 + 1 >= image.height()) continue;
+      const double ax = x - x0, ay = y - y0;
+      for (int c = 0; c < image.channels(); ++c) {
+        const auto at = [&](int xx, int yy) { return static_cast<double>(image.at(xx, yy, c)); };
+        const double val = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+                           ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
+        out.at(u, v, c) = static_cast<uint8_t>(std::lround(val));
+      }
+    }
+  return out;
+}
+
+// A COLMAP workspace whose camera is OPENCV (k1 k2 p1 p2): its images distorted here from the
+// pinhole workspace's exact renders with known coefficients. mvs_depth undistorts them through the
+// model into the same pinhole camera, so its depth is as accurate against the generator's exact
+// depth as the pinhole workspace's.
+TEST(MvsDepthCli, DistortedColmapCameraIsUndistortedThroughItsModel) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = TerrainDataset(dir / "data");
+  const fs::path ws = dir / "ws", wsd = dir / "ws_distorted";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + data.string() + " " + ws.string() +
+                                    " --to colmap --max_frames 5 --quiet",
+                                &log),
+            0)
+      << log;
+  fs::copy(ws, wsd, fs::copy_options::recursive);
+  auto model = io::ReadColmapModel(wsd / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  io::ColmapCamera& cc = model->cameras.at(1);
+  Camera cam = Camera::Pinhole(static_cast<int>(cc.width), static_cast<int>(cc.height), cc.params[0], cc.params[1],
+                               cc.params[2] - 0.5, cc.params[3] - 0.5);
+  cam.model = CameraModel::kRadTan;
+  cam.distortion = {-0.12, 0.03, 0.002, -0.001, 0.0};
+  cc.model = "OPENCV";
+  cc.params = {cc.params[0], cc.params[1], cc.params[2], cc.params[3], -0.12, 0.03, 0.002, -0.001};
+  ASSERT_TRUE(io::WriteColmapModel(wsd / "sparse", *model, /*binary=*/false).ok());
+  double moved = 0;  // how far the distortion moves the image corner (px)
+  {
+    const Eigen::Vector2d corner(-cam.cx / cam.fx, -cam.cy / cam.fy);
+    moved = ((cam.Distort(corner) - corner).array() * Eigen::Array2d(cam.fx, cam.fy)).matrix().norm();
+  }
+  EXPECT_GT(moved, 3.0);
+  for (const auto& [id, im] : model->images) {
+    auto c = io::ReadColorImage(wsd / "images" / im.name);
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE(io::WriteColorImage(wsd / "images" / im.name, MvsCliDistort(*c, cam)).ok());
+  }
+  const std::string flags = std::string(kFastFlags) + " --no_colmap_layout --no_fuse";
+  ASSERT_EQ(
+      testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "a").string() + flags, &log), 0)
+      << log;
+  ASSERT_EQ(
+      testing::RunCommand(Tool() + " --workspace " + wsd.string() + " --out " + (dir / "b").string() + flags, &log), 0)
+      << log;
+  const nlohmann::json a = ReadJson(dir / "a" / "run.json"), b = ReadJson(dir / "b" / "run.json");
+  EXPECT_NE(b["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
+  ASSERT_EQ(a["results"]["keyframes"].size(), b["results"]["keyframes"].size());
+  size_t valid_a = 0, valid_b = 0, true_a = 0, true_b = 0;
+  for (const auto& k : a["results"]["keyframes"]) {
+    const std::string name = k["frame"];
+    auto da = io::ReadFloatPfm(dir / "a" / "depth" / (name + ".pfm"));
+    auto db = io::ReadFloatPfm(dir / "b" / "depth" / (name + ".pfm"));
+    auto truth = io::ReadFloatPfm(data / "depth_exact" / (name + ".pfm"));
+    ASSERT_TRUE(da.ok() && db.ok() && truth.ok()) << name;
+    for (size_t i = 0; i < da->num_pixels(); ++i) {
+      const float g = truth->data()[i], ea = da->data()[i], eb = db->data()[i];
+      valid_a += ea > 0;
+      valid_b += eb > 0;
+      true_a += ea > 0 && std::abs(ea - g) <= 0.01f * g;
+      true_b += eb > 0 && std::abs(eb - g) <= 0.01f * g;
+    }
+  }
+  // Measured: pinhole 44911 pixels, 87.2 % within 1 % of the truth; distorted 43041, 85.8 % (the
+  // test's distortion and the tool's undistortion each resample bilinearly); the same distorted
+  // images read as PINHOLE (no undistortion): 36546 pixels, 12.3 % within 1 %.
+  EXPECT_GE(valid_b, valid_a * 85 / 100);  // the corners the distortion pushes out are lost
+  EXPECT_GE(true_b, valid_b * 83 / 100);
+  EXPECT_GE(true_b, true_a * 90 / 100);
+}
+
+// A dataset whose camera has radtan distortion (the generator renders through it): dataset convert
+// --to colmap writes it as COLMAP's OPENCV camera, and mvs_depth --workspace undistorts through it:
+// fused.ply lies on the generator's terrain mesh as the pinhole survey's does (the first test).
+// Measured: 5931 points, median 0.223 m from the mesh; the same workspace read as PINHOLE (no
+// undistortion, by hand): 3779 points, median 1.19 m.
+TEST(MvsDepthCli, RadtanDatasetConvertsToAnOpencvWorkspaceThatMvsDepthUndistorts) {
+  const fs::path dir = testing::ScratchDir();
+  synth::SynthOptions o;
+  o.out_dir = dir / "data";
+  o.scene = synth::SceneKind::kTerrain;
+  o.trajectory = "survey_nadir";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 5;
+  o.camera_rate_hz = 1.0;
+  o.terrain.size_m = 300.0;
+  o.terrain.buildings = 0;
+  o.terrain.trees = 0;
+  o.terrain.texture_scale_m = 0.5;
+  o.distortion_model = "radtan";
+  o.distortion = {-0.12, 0.03, 0.002, -0.001};
+  o.progress = SilentProgress();
+  auto synth = synth::RunSynth(o);
+  ASSERT_TRUE(synth.ok()) << synth.status().ToString();
+  const fs::path ws = dir / "ws";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + o.out_dir.string() + " " + ws.string() +
+                                    " --to colmap --quiet",
+                                &log),
+            0)
+      << log;
+  auto model = io::ReadColmapModel(ws / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  const io::ColmapCamera& cc = model->cameras.at(1);
+  EXPECT_EQ(cc.model, "OPENCV");
+  ASSERT_EQ(cc.params.size(), 8u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(cc.params[4 + i], o.distortion[i]) << i;
+  ASSERT_EQ(testing::RunCommand(Tool() + " --workspace " + ws.string() + " --out " + (dir / "out").string() +
+                                    kFastFlags + " --no_colmap_layout",
+                                &log),
+            0)
+      << log;
+  const nlohmann::json run = ReadJson(dir / "out" / "run.json");
+  EXPECT_NE(run["inputs"]["layout"].get<std::string>().find("OPENCV camera undistorted"), std::string::npos);
+  ASSERT_GT(run["results"]["fused_points"].get<size_t>(), 1000u);
+  ASSERT_EQ(
+      testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (dir / "out" / "fused.ply").string() +
+                              " --gt " + (o.out_dir / "scene_mesh.ply").string() + " --out " + (dir / "eval").string() +
+                              " --density_per_m2 1 --quiet",
+                          &log),
+      0)
+      << log;
+  const nlohmann::json acc = ReadJson(dir / "eval" / "metrics.json")["accuracy"];
+  EXPECT_LT(acc["median"].get<double>(), 0.6) << acc.dump();
 }
 
 // Share of the points of `a` with a point of `b` within `radius` (a grid of radius-sized cells).
@@ -333,6 +482,201 @@ TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
   // Within 0.3 m (0.5 % of the 60 m depth, half the fusion depth limit).
   EXPECT_GT(MvsCliShareWithin(*theirs, *ours, 0.3), 0.95);
   EXPECT_GT(MvsCliShareWithin(*ours, *theirs, 0.3), 0.95);
+}
+
+// A geo-referenced terrain survey (the generator's --geo: geo.json, geodetic.csv) whose first
+// frames are one straight line and whose last ones turn onto the next line (so the camera
+// centres with a fix are not collinear): 0.5 Hz, 12 m between frames, 160 m terrain.
+fs::path GeoTerrainDataset(const fs::path& dir) {
+  synth::SynthOptions o;
+  o.out_dir = dir;
+  o.scene = synth::SceneKind::kTerrain;
+  o.trajectory = "survey_nadir";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 12;
+  o.camera_rate_hz = 0.5;
+  o.terrain.size_m = 160.0;
+  o.terrain.buildings = 0;
+  o.terrain.trees = 0;
+  o.terrain.texture_scale_m = 0.5;
+  o.geo_reference = true;
+  o.progress = SilentProgress();
+  auto s = synth::RunSynth(o);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return dir;
+}
+
+// Median of estimate / truth over the pixels where both are > 0, and the share within 1 %.
+std::pair<double, double> MvsCliDepthRatio(const DepthImage& est, const DepthImage& truth) {
+  std::vector<double> r;
+  size_t within = 0;
+  for (size_t i = 0; i < est.num_pixels(); ++i) {
+    if (!(est.data()[i] > 0 && truth.data()[i] > 0)) continue;
+    r.push_back(est.data()[i] / truth.data()[i]);
+    within += std::abs(r.back() - 1.0) <= 0.01;
+  }
+  if (r.empty()) return {0.0, 0.0};
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+  return {r[r.size() / 2], static_cast<double>(within) / r.size()};
+}
+
+// The poses in an arbitrary frame at an arbitrary scale (x 0.37, as a monocular model or a COLMAP
+// workspace would have them): --geo with the generator's geodetic.csv maps them back to ENU, so the
+// depth maps are metric (against the generator's exact depth) and fused.ply lies on its terrain.
+TEST(MvsDepthCli, GeoFixesMakeAScaledTrajectoryMetricAndWriteTheWgs84Origin) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path data = GeoTerrainDataset(dir / "data");
+  auto gt = io::ReadTrajectory(data / "groundtruth.txt");
+  ASSERT_TRUE(gt.ok()) << gt.status().ToString();
+  const Sim3d input_from_enu(0.37,
+                             Eigen::Quaterniond(Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.2, 0.9, -0.4).normalized())),
+                             Eigen::Vector3d(4.0, -7.5, 1.25));
+  Trajectory scaled = *gt;
+  for (size_t i = 0; i < scaled.size(); ++i) scaled.mutable_pose(i) = input_from_enu.TransformPose(gt->pose(i));
+  ASSERT_TRUE(io::WriteTrajectory(dir / "scaled.txt", scaled).ok());
+  const nlohmann::json synth_geo = ReadJson(data / "geo.json");
+  const nlohmann::json& so = synth_geo["origin"];
+  char origin[128];
+  std::snprintf(origin, sizeof(origin), "%.17g,%.17g,%.17g", so["lat_deg"].get<double>(), so["lon_deg"].get<double>(),
+                so["alt_m"].get<double>());
+  const std::string base = Tool() + " --dataset " + data.string() + " --trajectory " + (dir / "scaled.txt").string() +
+                           kFastFlags + " --max_frames 5 --no_colmap_layout";
+  const fs::path out = dir / "out";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(base + " --geo " + (data / "geodetic.csv").string() + " --geo_origin " + origin +
+                                    " --out " + out.string(),
+                                &log),
+            0)
+      << log;
+  const nlohmann::json run = ReadJson(out / "run.json");
+  const nlohmann::json& geo = run["results"]["geo"];
+  ASSERT_TRUE(geo.is_object()) << run["results"].dump();
+  // The Sim(3) is the inverse of the one applied: scale 1 / 0.37 (geodetic.csv: 1e-10 deg, 0.1 mm).
+  EXPECT_NEAR(geo["enu_from_input"]["scale"].get<double>(), 1.0 / 0.37, 1e-5);
+  EXPECT_LT(geo["residual"]["rms_m"].get<double>(), 1e-3);
+  EXPECT_EQ(geo["residual"]["fixes"].get<size_t>(), 12u);  // all frames' fixes, not only the 5 selected
+  EXPECT_EQ(geo["residual"]["inliers"].get<size_t>(), 12u);
+  const nlohmann::json ours = ReadJson(out / "geo.json");
+  for (const char* k : {"lat_deg", "lon_deg", "alt_m"})
+    EXPECT_DOUBLE_EQ(ours["origin"][k].get<double>(), so[k].get<double>()) << k;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(ours["ecef_from_enu"]["translation"][i].get<double>(),
+                synth_geo["ecef_from_enu"]["translation"][i].get<double>(), 1e-6);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(ours["ecef_from_enu"]["rotation_xyzw"][i].get<double>(),
+                synth_geo["ecef_from_enu"]["rotation_xyzw"][i].get<double>(), 1e-9);
+  // Metric depth against the generator's exact depth (depth_exact/<frame>.pfm).
+  for (const auto& k : run["results"]["keyframes"]) {
+    const std::string name = k["frame"];
+    auto est = io::ReadFloatPfm(out / "depth" / (name + ".pfm"));
+    auto truth = io::ReadFloatPfm(data / "depth_exact" / (name + ".pfm"));
+    ASSERT_TRUE(est.ok() && truth.ok()) << name;
+    const auto [ratio, within] = MvsCliDepthRatio(*est, *truth);
+    EXPECT_NEAR(ratio, 1.0, 0.002) << name;
+    EXPECT_GE(within, 0.8) << name;
+  }
+  EXPECT_GE(run["results"]["depth_metrics"]["within_1pct"].get<double>(), 0.85);
+  // fused.ply in ENU at the generator's origin, i.e. the generator's world: on its terrain mesh;
+  // its header names the origin.
+  std::ifstream ply(out / "fused.ply", std::ios::binary);
+  std::string header(600, '\0');
+  ply.read(header.data(), static_cast<std::streamsize>(header.size()));
+  EXPECT_NE(header.find("at WGS84 lat 47.3769000000 lon 8.5417000000 alt 408.0000"), std::string::npos) << header;
+  ASSERT_EQ(testing::RunCommand(testing::ToolPath("eval_completeness") + " --rec " + (out / "fused.ply").string() +
+                                    " --gt " + (data / "scene_mesh.ply").string() + " --out " +
+                                    (dir / "eval").string() + " --density_per_m2 1 --quiet",
+                                &log),
+            0)
+      << log;
+  EXPECT_LT(ReadJson(dir / "eval" / "metrics.json")["accuracy"]["median"].get<double>(), 0.6);
+  // Bad fix files exit 2 naming file:line before any MVS: a name matching no frame, a missing
+  // column, NaN, a latitude out of range; the first 5 fixes alone (one straight line) are collinear.
+  const std::pair<std::string, std::string> bad[] = {
+      {"1.000000,47.3,8.5,400\nnot_a_frame,47.3,8.5,400\n", "bad.csv:2: 'not_a_frame' names no frame"},
+      {"1.000000,47.3,8.5\n", "bad.csv:1: 3 column(s)"},
+      {"1.000000,47.3,8.5,400\n3.000000,NaN,8.5,400\n", "bad.csv:2: lat 'NaN'"},
+      {"1.000000,97.3,8.5,400\n", "bad.csv:1: lat 97.3 is outside"},
+  };
+  for (const auto& [text, what] : bad) {
+    std::ofstream(dir / "bad.csv") << text;
+    EXPECT_EQ(
+        testing::RunCommand(base + " --geo " + (dir / "bad.csv").string() + " --out " + (dir / "bad").string(), &log),
+        2)
+        << log;
+    EXPECT_NE(log.find(what), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+  }
+  std::ifstream full(data / "geodetic.csv");
+  std::ofstream line(dir / "line.csv");
+  std::string l;
+  for (int i = 0; i < 6 && std::getline(full, l); ++i) line << l << "\n";  // comment + frames 0-4
+  line.close();
+  EXPECT_EQ(
+      testing::RunCommand(base + " --geo " + (dir / "line.csv").string() + " --out " + (dir / "bad").string(), &log),
+      2);
+  EXPECT_NE(log.find("collinear"), std::string::npos) << log;
+}
+
+void MvsCliWriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+void MvsCliWriteImage(const fs::path& p) {
+  ColorImage im(8, 6, 3, 0);
+  for (size_t i = 0; i < im.num_pixels() * 3; ++i) im.data()[i] = static_cast<uint8_t>(i * 7);
+  ASSERT_TRUE(io::WriteColorImage(p, im).ok()) << p;
+}
+
+// dataset convert --to colmap on the calibrated-view layouts (Middlebury multi-view, Strecha;
+// tiny sets as tests/datasets/calibrated_views_test.cc writes them): the workspace that
+// mvs_depth --workspace reads back has the reader's camera and every image's pose.
+TEST(MvsDepthCli, DatasetConvertToColmapOnMiddleburyAndStrechaSets) {
+  const fs::path dir = testing::ScratchDir();
+  const fs::path mview = dir / "mview", strecha = dir / "strecha";
+  fs::create_directories(mview);
+  for (const char* n : {"v01.png", "v02.png", "v03.png"}) MvsCliWriteImage(mview / n);
+  const std::string k = "100 0 4 0 110 3 0 0 1";
+  MvsCliWriteText(mview / "toy_par.txt", "3\nv01.png " + k + " 1 0 0 0 1 0 0 0 1 0 0 2\nv02.png " + k +
+                                             " 0 -1 0 1 0 0 0 0 1 0.5 0 2\nv03.png " + k +
+                                             " 1 0 0 0 0 -1 0 1 0 0.1 -0.2 2.5\n");
+  fs::create_directories(strecha / "images");
+  fs::create_directories(strecha / "gt_dense_cameras");
+  for (const char* n : {"0000.png", "0001.png"}) MvsCliWriteImage(strecha / "images" / n);
+  MvsCliWriteText(strecha / "gt_dense_cameras" / "0000.png.camera",
+                  "100 0 4\n0 110 3\n0 0 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 -2\n8 6\n");
+  MvsCliWriteText(strecha / "gt_dense_cameras" / "0001.png.camera",
+                  "100 0 4\n0 110 3\n0 0 1\n0 0 0\n0 -1 0\n1 0 0\n0 0 1\n1 2 -3\n8 6\n");
+  for (const auto& [set, layout] : {std::pair{mview, "middlebury_mview"}, std::pair{strecha, "strecha"}}) {
+    auto src = datasets::OpenDataset(set);
+    ASSERT_TRUE(src.ok()) << src.status().ToString();
+    ASSERT_EQ((*src)->layout(), layout);
+    const fs::path ws = dir / (std::string(layout) + "_ws");
+    std::string log;
+    ASSERT_EQ(testing::RunCommand(testing::ToolPath("dataset") + " convert " + set.string() + " " + ws.string() +
+                                      " --to colmap --quiet",
+                                  &log),
+              0)
+        << log;
+    auto w = ReadColmapWorkspace(ws);
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    ASSERT_EQ(w->images.size(), (*src)->size()) << layout;
+    const Camera& c = (*src)->camera();
+    EXPECT_NEAR(w->camera.fx, c.fx, 1e-12);
+    EXPECT_NEAR(w->camera.fy, c.fy, 1e-12);
+    EXPECT_NEAR(w->camera.cx, c.cx, 1e-12);
+    EXPECT_NEAR(w->camera.cy, c.cy, 1e-12);
+    EXPECT_EQ(w->camera.width, c.width);
+    for (size_t i = 0; i < (*src)->size(); ++i) {
+      const ColmapWorkspaceImage& im = w->images[i];
+      EXPECT_EQ(im.name, (*src)->frame_name(i) + ".png");  // the frame names, not stamps
+      const auto pose = (*src)->ground_truth()->Interpolate((*src)->stamp(i));
+      ASSERT_TRUE(pose.has_value());
+      EXPECT_LT((im.world_from_cam.translation - pose->translation).norm(), 1e-12) << layout << " " << i;
+      EXPECT_LT(im.world_from_cam.rotation.angularDistance(pose->rotation), 1e-12) << layout << " " << i;
+      auto img = io::ReadColorImage(im.path);
+      ASSERT_TRUE(img.ok()) << img.status().ToString();
+      EXPECT_EQ(img->width(), 8);
+    }
+  }
 }
 
 TEST(MvsDepthCli, BadInputExitsWithCode2AndOneLine) {
