@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -141,6 +142,31 @@ TEST(FileUtil, StrictParsingAndSplitting) {
 // ParseDouble's from_chars fast path must give strtod's value (bit for bit) and strtod's verdict,
 // where ERANGE counts as a failure only on overflow (+-HUGE_VAL): an underflowing value such as the
 // subnormal 1e-310 is valid input (issue 14).
+// Natural order: digit runs as numbers (stamp names of a 20 s sequence, frame numbers without
+// padding), the rest byte by byte, fewer leading zeros first; a strict weak order (sorting a
+// shuffled list gives one result).
+TEST(FileUtil, NaturalLessComparesDigitRunsAsNumbers) {
+  EXPECT_TRUE(NaturalLess("3.000000", "11.000000"));
+  EXPECT_FALSE(NaturalLess("11.000000", "3.000000"));
+  EXPECT_TRUE(NaturalLess("img9.png", "img10.png"));
+  EXPECT_TRUE(NaturalLess("a", "a1"));
+  EXPECT_TRUE(NaturalLess("1", "01"));
+  EXPECT_FALSE(NaturalLess("01", "1"));
+  EXPECT_TRUE(NaturalLess("a2b", "a10"));
+  EXPECT_TRUE(NaturalLess("A", "a"));
+  EXPECT_FALSE(NaturalLess("x7", "x7"));
+  EXPECT_TRUE(NaturalLess("99999999999999999999998", "99999999999999999999999"));  // beyond int64
+  const std::vector<std::string> want = {"0.5", "1.000000", "2", "02", "2.5", "3.000000", "10", "11.000000",
+                                         "f1", "f2", "f10", "f10a"};
+  std::vector<std::string> v = want;
+  std::mt19937 rng(3);
+  for (int k = 0; k < 20; ++k) {
+    std::shuffle(v.begin(), v.end(), rng);
+    std::sort(v.begin(), v.end(), NaturalLess);
+    EXPECT_EQ(v, want);
+  }
+}
+
 TEST(FileUtil, ParseDoubleMatchesStrtod) {
   std::vector<std::string> tokens = {"0",     "-0",      "0.000000", "+1.5",   " 1",     "1 ",      "0x1p3",  ".5",
                                      "5.",    "-.5e-3",  "1e-310",   "-1e-320", "1e-400", "1e308",   "1.8e308", "INF",

@@ -257,7 +257,8 @@ TEST(DatasetPaths, PosedRgbdFolderIsReadByDatasetInfoAndFusedByFuseTsdf) {
 }
 
 // datasets::WritePosedRgbdFolder (what mvs_depth writes as OUT/posed_rgbd): poses.txt follows the
-// reader's frame order, not the order given ("1.5" < "10.5" < "2.5" as a listing sorts them), and a
+// reader's frame order (natural: "1.5" < "2.5" < "10.5", where a listing puts "10.5" second), not the
+// order given, and a
 // PFM depth is read in metres: 70 m (beyond 16-bit millimetres) kept, NaN and negative invalid.
 TEST(DatasetPaths, WrittenPosedRgbdFolderKeepsEachNamesPoseAndPfmDepthInMetres) {
   auto src = OpenDataset(Synth());
@@ -287,7 +288,7 @@ TEST(DatasetPaths, WrittenPosedRgbdFolderKeepsEachNamesPoseAndPfmDepthInMetres) 
   for (const auto& d : (*posed)->diagnostics()) EXPECT_NE(d.code, "depth_scale_implausible") << d.message;
   ASSERT_EQ((*posed)->size(), 3u);
   ro.depth = true;
-  const std::vector<size_t> expected_view = {2, 0, 1};  // 1.5, 10.5, 2.5
+  const std::vector<size_t> expected_view = {2, 1, 0};  // 1.5, 2.5, 10.5 (natural order)
   for (size_t i = 0; i < 3; ++i) {
     const datasets::PosedRgbdView& v = views[expected_view[i]];
     auto f = (*posed)->Read(i, ro);

@@ -134,6 +134,35 @@ std::string Trim(const std::string& text) {
   return text.substr(b, e - b + 1);
 }
 
+bool NaturalLess(const std::string& a, const std::string& b) {
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  size_t i = 0, j = 0;
+  int zeros = 0;  // the first leading-zero difference between equal numbers
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      size_t ia = i, jb = j;
+      while (ia < a.size() && a[ia] == '0') ++ia;
+      while (jb < b.size() && b[jb] == '0') ++jb;
+      size_t ea = ia, eb = jb;
+      while (ea < a.size() && digit(a[ea])) ++ea;
+      while (eb < b.size() && digit(b[eb])) ++eb;
+      if (ea - ia != eb - jb) return ea - ia < eb - jb;  // more significant digits: larger
+      const int c = a.compare(ia, ea - ia, b, jb, eb - jb);
+      if (c != 0) return c < 0;
+      if (zeros == 0 && (ia - i) != (jb - j)) zeros = (ia - i) < (jb - j) ? -1 : 1;
+      i = ea;
+      j = eb;
+      continue;
+    }
+    if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+    ++i;
+    ++j;
+  }
+  if (i < a.size() || j < b.size()) return j < b.size();  // a is a prefix of b
+  if (zeros != 0) return zeros < 0;
+  return a < b;
+}
+
 bool ParseDouble(const std::string& token, double* value, bool allow_non_finite) {
   if (token.empty()) return false;
   // Fast path: std::from_chars and strtod both round correctly, so a whole token that from_chars

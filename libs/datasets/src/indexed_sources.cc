@@ -394,7 +394,7 @@ Status LoadRedwood(const fs::path& root, const OpenOptions& options, SourceSpec*
 }
 
 // The posed RGB-D folder's frame order of `images`: numbered names ("00090.png") by number, others
-// by path (as a directory listing sorts them). *numbers holds each kept image's number (its index when the names are
+// in natural order (NaturalLess: "f2" before "f10"). *numbers holds each kept image's number (its index when the names are
 // not all numbers); of two images with one number (00090.png and 00090.jpg) the first is kept.
 Expected<std::vector<size_t>> PosedRgbdFrameOrder(const std::vector<fs::path>& images, std::vector<int64_t>* numbers) {
   static const std::regex digits("[0-9]{1,18}");
@@ -402,7 +402,9 @@ Expected<std::vector<size_t>> PosedRgbdFrameOrder(const std::vector<fs::path>& i
   for (const auto& p : images) numbered = numbered && std::regex_match(p.stem().string(), digits);
   std::vector<size_t> order(images.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return images[a] < images[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return NaturalLess(images[a].filename().string(), images[b].filename().string());
+  });
   std::vector<int64_t> number(images.size());
   for (size_t r = 0; r < order.size(); ++r) {
     const size_t k = order[r];

@@ -71,7 +71,7 @@ Status LoadRedwood(const std::filesystem::path& root, const OpenOptions& options
 Status LoadEuroc(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 Status LoadPosedRgbd(const std::filesystem::path& root, const OpenOptions& options, SourceSpec* spec);
 // The frame order the posed RGB-D reader gives `images` (positions into it; docs/datasets.md):
-// numbered stems by number, else by path; of two images of one number only the first is kept.
+// numbered stems by number, else in natural order (NaturalLess); of two images of one number only the first is kept.
 // *numbers gets each kept image's frame number. The writer (WritePosedRgbdFolder) uses it too.
 Expected<std::vector<size_t>> PosedRgbdFrameOrder(const std::vector<std::filesystem::path>& images,
                                                   std::vector<int64_t>* numbers);

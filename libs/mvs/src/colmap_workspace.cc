@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "semslam/core/file_util.h"
 #include "semslam/io/colmap_model.h"
 #include "semslam/io/image_io.h"
 
@@ -197,7 +198,7 @@ Expected<ColmapWorkspace> ReadColmapWorkspace(const fs::path& dir) {
   for (const auto& [id, im] : model.images)
     ws.images.push_back({im.name, dir / "images" / im.name, im.cam_from_world.Inverse()});
   std::sort(ws.images.begin(), ws.images.end(),
-            [](const ColmapWorkspaceImage& a, const ColmapWorkspaceImage& b) { return a.name < b.name; });
+            [](const ColmapWorkspaceImage& a, const ColmapWorkspaceImage& b) { return NaturalLess(a.name, b.name); });
   for (const auto& [id, p] : model.points3d) ws.points.push_back(p.xyz);
   return ws;
 }

@@ -87,7 +87,7 @@ Expected<Trajectory> MvsLoadPoses(const MvsDepthOptions& o, const datasets::Fram
   return traj;
 }
 
-// Frames of a COLMAP workspace: its images sorted by name, then first_frame / stride / max_frames.
+// Frames of a COLMAP workspace: its images in natural name order (NaturalLess), then first_frame / stride / max_frames.
 Status MvsOpenWorkspace(MvsRun* run) {
   const MvsDepthOptions& o = run->o;
   SEMSLAM_ASSIGN_OR_RETURN(run->workspace, ReadColmapWorkspace(o.workspace));

@@ -32,6 +32,11 @@ Status EnsureDirectory(const std::filesystem::path& dir);
 std::vector<std::string> SplitWhitespace(const std::string& line);
 std::vector<std::string> SplitString(const std::string& text, char sep);
 std::string Trim(const std::string& text);
+// "Natural" name order, as file browsers sort: runs of digits compare as numbers ("2.5" < "10.5",
+// "img9" < "img10"), everything else byte by byte; of two equal numbers the one with fewer leading
+// zeros comes first, and names that compare equal so fall back to plain byte order. A strict weak
+// order on any strings.
+bool NaturalLess(const std::string& a, const std::string& b);
 // Strict number parsing: the whole token must be consumed; rejects nan/inf unless allowed and
 // values that overflow a double ("1e999", even with allow_non_finite); accepts subnormals
 // ("1e-310") and values that underflow to zero. On failure *value is unchanged.
