@@ -10,7 +10,7 @@ if(TARGET semslam::mapping_pipeline AND TARGET fuse_tsdf)
 
   if(TARGET dataset)
     semslam_add_test(fuse_tsdf_labels_test
-      SOURCES fuse_tsdf_labels_test.cc
+      SOURCES fuse_tsdf_labels_test.cc fuse_tsdf_provider_test.cc
       DEPS semslam::mapping_pipeline semslam::io_image nlohmann_json::nlohmann_json)
     add_dependencies(fuse_tsdf_labels_test fuse_tsdf dataset)
   endif()

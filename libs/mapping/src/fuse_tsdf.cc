@@ -70,6 +70,10 @@ Status FuseTsdfOptions::Check() const {
   if (keyframe_min_translation_m < 0.0 || keyframe_min_rotation_deg < 0.0)
     return InvalidArgument("keyframe thresholds must be >= 0");
   if (prefetch_frames < 0) return InvalidArgument("prefetch_frames must be >= 0");
+  if (label_provider && !labels_dir.empty())
+    return InvalidArgument(fmt::format("--labels {}: labels come from the in-process segmentation (drop --labels)",
+                                       labels_dir.string()));
+  if (label_provider && !from_map.empty()) return InvalidArgument("--from_map re-meshes a saved map: nothing is segmented");
   if (frames_without_labels != "geometry" && frames_without_labels != "skip" && frames_without_labels != "error")
     return InvalidArgument(fmt::format("--frames_without_labels must be geometry, skip or error, got '{}'",
                                        frames_without_labels));
@@ -91,9 +95,10 @@ struct LoadedFrame {
   LabelDistributionImage distributions;
   LabelImage instances;  // frame-local ids (detection index + 1)
   bool has_labels = false, has_confidence = false, has_instances = false;
-  bool missing_labels = false;  // the folder has no label image for this frame
+  bool missing_labels = false;  // the folder (or the label provider) has no label image for this frame
   Rigid3d world_from_cam;
   double read_ms = 0.0;
+  double labels_ms = -1.0;  // label_provider's time (< 0: none called)
 };
 
 // Bounded producer/consumer queue of decoded frames.
@@ -392,6 +397,7 @@ Expected<std::vector<Selected>> SelectFrames(const FuseTsdfOptions& options, con
 // manifest, or what its files show, says whether segment merged into indoor ids).
 struct LabelPlan {
   std::optional<io::SegmentationFolderReader> folder;
+  FuseTsdfOptions::LabelProvider provider;  // options.label_provider, when set
   LabelSet label_set = IndoorLabelSet();
   TopkReading topk;
 };
@@ -418,11 +424,52 @@ Expected<bool> UseTopk(const FuseTsdfOptions& options, const io::SegmentationFol
   return false;
 }
 
+// The semantic options of a label set: num_classes (its largest id + 1 at least) and the skip classes.
+Status PlanSemanticClasses(FuseTsdfOptions* options, const LabelSet& label_set, FuseTsdfSummary* summary) {
+  uint16_t max_id = 0;
+  for (const auto& l : label_set.labels()) max_id = std::max(max_id, l.id);
+  options->semantic.num_classes = std::max<int>(static_cast<int>(label_set.size()), max_id + 1);
+  SEMSLAM_RETURN_IF_ERROR(options->semantic.Check());
+  SEMSLAM_ASSIGN_OR_RETURN(options->integrator.skip_classes, ResolveClasses(options->skip_classes, label_set));
+  summary->num_classes = options->semantic.num_classes;
+  return Status::Ok();
+}
+
+// The label_provider's labels of a decoded frame (missing when it gives none), checked against the depth size.
+Status ProvideLabelsFor(const FuseTsdfOptions& options, const LabelPlan& plan, LoadedFrame* lf) {
+  Stopwatch w;
+  const int dw = lf->frame.depth.width(), dh = lf->frame.depth.height();
+  SEMSLAM_RETURN_IF_ERROR(plan.provider(lf->index, lf->frame, &lf->labels, &lf->confidence)
+                              .WithContext(fmt::format("labelling frame '{}'", lf->frame.name)));
+  lf->labels_ms = w.ElapsedMs();
+  if (lf->labels.empty()) {
+    if (options.frames_without_labels == "error")
+      return NotFound(fmt::format("frame '{}': the in-process segmentation gave no labels "
+                                  "(--frames_without_labels error)", lf->frame.name));
+    lf->missing_labels = true;
+    return Status::Ok();
+  }
+  if (lf->labels.width() != dw || lf->labels.height() != dh)
+    return InvalidArgument(fmt::format("frame '{}': label image {}x{} is not the depth image's size {}x{}",
+                                       lf->frame.name, lf->labels.width(), lf->labels.height(), dw, dh));
+  if (!lf->confidence.empty() && (lf->confidence.width() != dw || lf->confidence.height() != dh))
+    return InvalidArgument(fmt::format("frame '{}': confidence image {}x{} is not the depth image's size {}x{}",
+                                       lf->frame.name, lf->confidence.width(), lf->confidence.height(), dw, dh));
+  lf->has_labels = true;
+  lf->has_confidence = !lf->confidence.empty();
+  return Status::Ok();
+}
+
 // Resolves the label plan and the semantic options (num_classes, skip classes, mesher label set).
 Expected<LabelPlan> PlanLabels(FuseTsdfOptions* options, FuseTsdfSummary* summary) {
   LabelPlan plan;
-  summary->semantic = !options->labels_dir.empty();
-  if (summary->semantic) {
+  summary->semantic = !options->labels_dir.empty() || options->label_provider;
+  if (options->label_provider) {
+    plan.provider = options->label_provider;
+    plan.label_set = options->label_provider_set;
+    SEMSLAM_RETURN_IF_ERROR(PlanSemanticClasses(options, plan.label_set, summary));
+    summary->label_source = "argmax";
+  } else if (summary->semantic) {
     std::error_code ec;
     if (!fs::is_directory(options->labels_dir / "labels", ec))
       return NotFound(fmt::format("{}: no labels/ folder (expected the segment output layout labels/<frame>.png)",
@@ -431,17 +478,12 @@ Expected<LabelPlan> PlanLabels(FuseTsdfOptions* options, FuseTsdfSummary* summar
     if (plan.folder->has_label_set()) {
       SEMSLAM_ASSIGN_OR_RETURN(plan.label_set, plan.folder->ReadLabelSet());
     }
-    uint16_t max_id = 0;
-    for (const auto& l : plan.label_set.labels()) max_id = std::max(max_id, l.id);
-    options->semantic.num_classes = std::max<int>(static_cast<int>(plan.label_set.size()), max_id + 1);
-    SEMSLAM_RETURN_IF_ERROR(options->semantic.Check());
+    SEMSLAM_RETURN_IF_ERROR(PlanSemanticClasses(options, plan.label_set, summary));
     SEMSLAM_ASSIGN_OR_RETURN(plan.topk.enabled, UseTopk(*options, *plan.folder, summary));
     plan.topk.num_classes = options->semantic.num_classes;
     plan.topk.ignore_label_zero = options->semantic.ignore_label_zero;
     plan.topk.max_probability = options->semantic.max_measurement_probability;
     summary->label_source = plan.topk.enabled ? "topk" : "argmax";
-    SEMSLAM_ASSIGN_OR_RETURN(options->integrator.skip_classes, ResolveClasses(options->skip_classes, plan.label_set));
-    summary->num_classes = options->semantic.num_classes;
   } else {
     options->integrator.skip_classes.clear();
   }
@@ -455,9 +497,9 @@ LoadedFrame LoadFrame(const FuseTsdfOptions& options, const datasets::FrameSourc
   const double depth_rescale =
       options.depth_units_per_metre > 0 ? source.depth_units_per_metre() / options.depth_units_per_metre : 1.0;
   datasets::ReadOptions read_options;
-  read_options.color = options.use_color;
+  read_options.color = options.use_color || static_cast<bool>(plan.provider);  // the provider sees colour
   read_options.depth = true;
-  read_options.imu = false;
+  read_options.imu = options.read_imu;
   LoadedFrame lf;
   lf.index = s.index;
   lf.world_from_cam = s.pose;
@@ -474,6 +516,7 @@ LoadedFrame LoadFrame(const FuseTsdfOptions& options, const datasets::FrameSourc
   if (plan.folder && lf.status.ok() && plan.topk.enabled && !lf.missing_labels)
     lf.status = ReadTopkFor(*plan.folder, lf.frame, plan.topk, &lf);
   lf.read_ms = w.ElapsedMs();
+  if (plan.provider) lf.status = ProvideLabelsFor(options, plan, &lf);
   return lf;
 }
 
@@ -554,6 +597,7 @@ Status FeedLoadedFrames(const FuseTsdfOptions& options, const char* tool, const 
     timings->Add("wait", wait_watch.ElapsedMs());
     if (!lf.status.ok()) return lf.status;
     timings->Add("read", lf.read_ms);
+    if (lf.labels_ms >= 0) timings->Add("labels", lf.labels_ms);
     if (k == 0) {
       *first_depth = ComputeDepthStats(lf.frame.depth);
       *first_name = lf.frame.name;
@@ -572,7 +616,9 @@ Status FeedLoadedFrames(const FuseTsdfOptions& options, const char* tool, const 
   }
   if (summary->frames_without_labels > 0)
     SEMSLAM_LOG_INFO("{}: {} of {} frames have no label image in {} ({})", tool, summary->frames_without_labels,
-                     selected.size(), (options.labels_dir / "labels").string(),
+                     selected.size(),
+                     options.label_provider ? std::string("the in-process segmentation")
+                                            : (options.labels_dir / "labels").string(),
                      options.frames_without_labels == "skip" ? "skipped" : "fused as geometry only");
   return Status::Ok();
 }

@@ -207,6 +207,15 @@ Expected<io::SegmentationFolderWriter> CreateOutputs(const SegmentRunOptions& op
   return writer;
 }
 
+// A grey image replicated into RGB (empty for an empty image).
+ColorImage SegmentRgbOfGray(const GrayImage& gray) {
+  if (gray.empty()) return ColorImage();
+  ColorImage rgb(gray.width(), gray.height(), 3);
+  for (size_t i = 0; i < gray.num_pixels(); ++i)
+    for (int c = 0; c < 3; ++c) rgb.data()[3 * i + c] = gray.data()[i];
+  return rgb;
+}
+
 // One frame's colour image (a grey dataset's frames replicated into RGB) and, from a dataset, the
 // rest of the frame.
 Status ReadFrame(const SegmentInputs& in, const FrameRef& ref, const datasets::ReadOptions& read, ColorImage* rgb,
@@ -214,11 +223,7 @@ Status ReadFrame(const SegmentInputs& in, const FrameRef& ref, const datasets::R
   if (in.source) {
     SEMSLAM_ASSIGN_OR_RETURN(*frame, in.source->Read(ref.index, read));
     *rgb = std::move(frame->color);
-    if (rgb->empty() && !frame->gray.empty()) {
-      *rgb = ColorImage(frame->gray.width(), frame->gray.height(), 3);
-      for (size_t i = 0; i < frame->gray.num_pixels(); ++i)
-        for (int c = 0; c < 3; ++c) rgb->data()[3 * i + c] = frame->gray.data()[i];
-    }
+    if (rgb->empty()) *rgb = SegmentRgbOfGray(frame->gray);
   } else {
     SEMSLAM_ASSIGN_OR_RETURN(*rgb, io::ReadColorImage(ref.image));
   }
@@ -276,37 +281,47 @@ Expected<LabelImage> StructureLabels(const SegmentRunOptions& options, const Seg
   return std::move(st->labels);
 }
 
-// Segmentation models: labels (+ indoor merge, temporal refinement), confidence, top-k, overlay.
-Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
-                    const LabelSet& label_set, const FrameRef& ref, const ColorImage& rgb, const RgbdFrame& frame,
-                    SegmentRunState* state) {
+// A segmentation model's labels and confidence of one frame (network, indoor merge, temporal
+// refinement): seg->labels and seg->confidence as segment writes them, seg->topk_* as the model gave.
+Status ComputeSegmentLabels(const SegmentRunOptions& options, const SegmentInputs& in, const FrameRef& ref,
+                            const ColorImage& rgb, const RgbdFrame& frame, SegmentRunState* state,
+                            SegmentationOutput* seg) {
   TimingStats& stats = state->stats;
   StageTimes times;
-  SEMSLAM_ASSIGN_OR_RETURN(SegmentationOutput seg, in.model->Segment(rgb, options.topk, &times));
+  SEMSLAM_ASSIGN_OR_RETURN(*seg, in.model->Segment(rgb, options.topk, &times));
   stats.Add("preprocess", times.pre_ms);
   stats.Add("inference", times.infer_ms);
   stats.Add("postprocess", times.post_ms);
-  LabelImage labels = std::move(seg.labels);
-  ConfidenceImage confidence = std::move(seg.confidence);
   const bool have_depth = in.need_depth && !frame.depth.empty();
   if (options.indoor) {
     SEMSLAM_ASSIGN_OR_RETURN(LabelImage structure, StructureLabels(options, in, ref, frame, state));
     ScopedTimer t(&stats, "merge");
-    SEMSLAM_ASSIGN_OR_RETURN(labels, MergeIndoor(labels, in.config.indoor_map, structure, options.merge, &confidence));
+    SEMSLAM_ASSIGN_OR_RETURN(seg->labels,
+                             MergeIndoor(seg->labels, in.config.indoor_map, structure, options.merge, &seg->confidence));
   }
   if (options.temporal_refinement && have_depth && frame.gt_world_from_cam &&
-      frame.depth.width() == labels.width() && frame.depth.height() == labels.height()) {
+      frame.depth.width() == seg->labels.width() && frame.depth.height() == seg->labels.height()) {
     ScopedTimer t(&stats, "temporal");
     Camera cam = frame.camera;
-    SEMSLAM_RETURN_IF_ERROR(state->temporal.Update(&labels, &confidence, frame.depth, cam, *frame.gt_world_from_cam));
+    SEMSLAM_RETURN_IF_ERROR(
+        state->temporal.Update(&seg->labels, &seg->confidence, frame.depth, cam, *frame.gt_world_from_cam));
   }
-  ScopedTimer t(&stats, "write");
-  SEMSLAM_RETURN_IF_ERROR(out.WriteLabels(ref.name, labels));
-  if (options.confidence) SEMSLAM_RETURN_IF_ERROR(out.WriteConfidence(ref.name, confidence));
+  return Status::Ok();
+}
+
+// Segmentation models: labels (+ indoor merge, temporal refinement), confidence, top-k, overlay.
+Status SegmentFrame(const SegmentRunOptions& options, const SegmentInputs& in, const io::SegmentationFolderWriter& out,
+                    const LabelSet& label_set, const FrameRef& ref, const ColorImage& rgb, const RgbdFrame& frame,
+                    SegmentRunState* state) {
+  SegmentationOutput seg;
+  SEMSLAM_RETURN_IF_ERROR(ComputeSegmentLabels(options, in, ref, rgb, frame, state, &seg));
+  ScopedTimer t(&state->stats, "write");
+  SEMSLAM_RETURN_IF_ERROR(out.WriteLabels(ref.name, seg.labels));
+  if (options.confidence) SEMSLAM_RETURN_IF_ERROR(out.WriteConfidence(ref.name, seg.confidence));
   if (options.topk > 0) SEMSLAM_RETURN_IF_ERROR(out.WriteTopk(ref.name, seg.topk_ids, seg.topk_probs));
   if (options.overlay)
     SEMSLAM_RETURN_IF_ERROR(
-        io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColorOverlay(rgb, labels, label_set)));
+        io::WriteColorImage(options.out / "overlay" / (ref.name + ".jpg"), ColorOverlay(rgb, seg.labels, label_set)));
   return Status::Ok();
 }
 
@@ -396,14 +411,22 @@ Status DetectFrame(const SegmentRunOptions& options, const SegmentInputs& in, co
   return Status::Ok();
 }
 
-// Timings, gravity sources and warnings into the summary.
-void FinishSummary(const SegmentRunState& state, SegmentRunSummary* summary) {
+// Timings and gravity sources into the summary (replacing what it had).
+void StatsIntoSummary(const SegmentRunState& state, SegmentRunSummary* summary) {
+  summary->stages.clear();
+  summary->timings.clear();
+  summary->gravity_source.clear();
   for (const std::string& stage : state.stats.Stages()) {
     summary->stages.push_back(stage);
     summary->timings.push_back(state.stats.Summary(stage));
   }
   for (const auto& [k, n] : state.gravity_used)
     summary->gravity_source += (summary->gravity_source.empty() ? "" : ", ") + k + " x" + std::to_string(n);
+}
+
+// Timings, gravity sources and warnings into the summary.
+void FinishSummary(const SegmentRunState& state, SegmentRunSummary* summary) {
+  StatsIntoSummary(state, summary);
   for (const std::string& w : summary->warnings) SEMSLAM_LOG_WARN("{}", w);
 }
 
@@ -454,6 +477,69 @@ Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options) {
   if (!in.segmentation) SEMSLAM_RETURN_IF_ERROR(out.WriteDetections(state.detections));
   FinishSummary(state, &summary);
   return summary;
+}
+
+struct FrameSegmenter::Impl {
+  SegmentRunOptions options;
+  SegmentInputs in;
+  SegmentRunSummary summary;
+  SegmentRunState state{TimingStats(), {}, TemporalRefiner(TemporalOptions()), {}};
+  LabelSet label_set;
+};
+
+FrameSegmenter::FrameSegmenter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+FrameSegmenter::~FrameSegmenter() = default;
+
+Expected<std::unique_ptr<FrameSegmenter>> FrameSegmenter::Create(const SegmentRunOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->options.topk = 0;
+  impl->options.overlay = false;
+  if (impl->options.out.empty()) impl->options.out = "(in process)";  // Check() wants one; nothing is written
+  SEMSLAM_RETURN_IF_ERROR(impl->options.Check());
+  SEMSLAM_ASSIGN_OR_RETURN(impl->in, OpenInputs(impl->options, &impl->summary));
+  if (!impl->in.segmentation)
+    return InvalidArgument(options.model_config.string() + ": a " + impl->summary.task +
+                           " model; in-process segmentation (semantic_map) takes segmentation models only (run "
+                           "segment, then fuse_tsdf --labels)");
+  impl->state.temporal = TemporalRefiner(impl->options.temporal);
+  impl->label_set = impl->options.indoor ? IndoorLabelSet() : impl->in.config.ModelLabelSet();
+  return std::unique_ptr<FrameSegmenter>(new FrameSegmenter(std::move(impl)));
+}
+
+Status FrameSegmenter::Segment(const RgbdFrame& frame, LabelImage* labels, ConfidenceImage* confidence) {
+  Impl& m = *impl_;
+  Stopwatch frame_watch;
+  ColorImage gray_rgb;
+  if (frame.color.empty()) gray_rgb = SegmentRgbOfGray(frame.gray);
+  const ColorImage& rgb = frame.color.empty() ? gray_rgb : frame.color;
+  if (rgb.empty()) return FailedPrecondition("frame " + frame.name + " has no colour or grey image");
+  FrameRef ref;
+  ref.name = frame.name;
+  SegmentationOutput seg;
+  SEMSLAM_RETURN_IF_ERROR(ComputeSegmentLabels(m.options, m.in, ref, rgb, frame, &m.state, &seg));
+  *labels = std::move(seg.labels);
+  if (m.options.confidence) {
+    *confidence = std::move(seg.confidence);  // as confidence/ stores it
+    for (float& p : confidence->buffer()) p = io::DecodeProbability(io::EncodeProbability(p));
+  } else {
+    *confidence = ConfidenceImage();
+  }
+  m.state.stats.Add("frame_total", frame_watch.ElapsedMs());
+  ++m.summary.frames;
+  return Status::Ok();
+}
+
+const LabelSet& FrameSegmenter::label_set() const { return impl_->label_set; }
+bool FrameSegmenter::needs_depth() const { return impl_->in.need_depth; }
+bool FrameSegmenter::needs_imu() const {
+  return impl_->options.indoor && (impl_->options.gravity == "auto" || impl_->options.gravity == "imu");
+}
+
+SegmentRunSummary FrameSegmenter::Summary() const {
+  SegmentRunSummary s = impl_->summary;
+  StatsIntoSummary(impl_->state, &s);
+  return s;
 }
 
 

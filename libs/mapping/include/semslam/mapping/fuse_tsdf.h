@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "semslam/core/frame.h"
 #include "semslam/core/label_set.h"
 #include "semslam/core/progress.h"
 #include "semslam/core/skipped_frame.h"
@@ -79,6 +80,18 @@ struct FuseTsdfOptions {
   // With labels_dir, a selected frame without labels/<frame>.png (e.g. `segment --stride 10`) is
   // "geometry": fused without labels; "skip": not fused; "error": an error naming the file.
   std::string frames_without_labels = "geometry";
+  // In-process labels instead of labels_dir (the semantic_map tool segments inline). Called once
+  // per selected frame, in order: in the prefetch thread when prefetch_frames > 0, so that
+  // labelling frame k+1 overlaps the integration of frame k, else in the integrating thread. It
+  // fills *labels (and *confidence, optional) at the depth image's size, or leaves *labels empty
+  // for a frame without labels (frames_without_labels applies, as for a folder without its image).
+  // Its time is the "labels" timing, not "read". label_provider_set names its ids. Neither is
+  // part of run.json's options.
+  using LabelProvider = std::function<Status(size_t frame_index, const RgbdFrame& frame, LabelImage* labels,
+                                             ConfidenceImage* confidence)>;
+  LabelProvider label_provider;
+  LabelSet label_provider_set = IndoorLabelSet();
+  bool read_imu = false;  // also decode each frame's IMU samples (for a label_provider that uses them)
   std::filesystem::path out_dir;  // required
 
   double voxel_size_m = 0.02;
@@ -133,8 +146,10 @@ struct FuseTsdfSummary {
   size_t mesh_faces_extracted = 0;   // before simplify_to
   Eigen::Vector3f mesh_min = Eigen::Vector3f::Zero(), mesh_max = Eigen::Vector3f::Zero();
   double truncation_m = 0.0;
-  // Per-stage timings in ms: "read" (decode per frame, in the prefetch thread), "wait" (time the
-  // integration waited for a decoded frame), "integrate" (per frame), "mesh", "simplify" (with simplify_to) and "write" (once).
+  // Per-stage timings in ms: "read" (decode per frame, in the prefetch thread), "labels" (with
+  // label_provider: its time per frame, same thread as "read"), "wait" (time the integration
+  // waited for a decoded frame), "integrate" (per frame), "mesh", "simplify" (with simplify_to)
+  // and "write" (once).
   std::vector<std::pair<std::string, TimingSummary>> timings;
   TimingSummary Timing(const std::string& stage) const {
     for (const auto& t : timings)

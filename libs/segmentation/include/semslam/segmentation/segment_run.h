@@ -18,10 +18,13 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 
+#include "semslam/core/frame.h"
+#include "semslam/core/label_set.h"
 #include "semslam/core/progress.h"
 #include "semslam/core/skipped_frame.h"
 #include "semslam/core/status.h"
@@ -81,6 +84,39 @@ struct SegmentRunSummary {
 };
 
 Expected<SegmentRunSummary> RunSegment(const SegmentRunOptions& options);
+
+// segment's per-frame labels in process, for a caller that fuses them as they come (the
+// semantic_map tool, pipeline/semantic_map_tool.h): Segment(frame) gives the labels/ and
+// confidence/ images RunSegment writes for that frame, confidence quantized as the folder stores
+// it (io::EncodeProbability, then io::DecodeProbability), so fusing them gives what fusing
+// segment's folder gives. Segmentation models only (a detector is an error naming the config);
+// `topk`, `overlay` and the output folder are not used. `options.dataset` is opened for its gravity
+// and imu_from_cam (--indoor); frames must come in the order segment would process them
+// (temporal_refinement carries state). Not thread-safe: one caller thread.
+class FrameSegmenter {
+ public:
+  static Expected<std::unique_ptr<FrameSegmenter>> Create(const SegmentRunOptions& options);
+  ~FrameSegmenter();
+  FrameSegmenter(const FrameSegmenter&) = delete;
+  FrameSegmenter& operator=(const FrameSegmenter&) = delete;
+
+  // frame: its colour (or grey) image and, with `indoor` / temporal_refinement, depth, GT pose and
+  // (gravity auto / imu) IMU samples, as datasets::FrameSource::Read gives them.
+  Status Segment(const RgbdFrame& frame, LabelImage* labels, ConfidenceImage* confidence);
+  // The label set of the ids Segment writes (indoor with `indoor`, else the model's).
+  const LabelSet& label_set() const;
+  // Whether Segment reads depth / IMU samples of the frame (`indoor`, temporal_refinement, gravity).
+  bool needs_depth() const;
+  bool needs_imu() const;
+  // Model name, frames, per-stage timings (preprocess, inference, postprocess, structure, merge,
+  // temporal, frame_total: ms per segmented frame) and the gravity sources so far.
+  SegmentRunSummary Summary() const;
+
+ private:
+  struct Impl;
+  explicit FrameSegmenter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 
 }  // namespace semslam::segmentation
