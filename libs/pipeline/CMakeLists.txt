@@ -28,6 +28,7 @@ semslam_add_library(pipeline
     src/fuse_tsdf_tool.cc
     src/mvs_depth_tool.cc
     src/segment_tool.cc
+    src/semantic_map_tool.cc
     src/vio_tool.cc
     src/view_scene_tool.cc
     src/eval_objects_tool.cc
@@ -52,6 +53,8 @@ semslam_unity_group(semslam_pipeline compare compare_runs)
 semslam_unity_group(semslam_pipeline mapping fuse_tsdf_tool options_json_mapping options_codec_mapping)
 semslam_unity_group(semslam_pipeline mvs mvs_depth_tool options_json_mvs options_codec_mvs)
 semslam_unity_group(semslam_pipeline segmentation segment_tool options_json_segmentation options_codec_segmentation)
+# semantic_map (segment + fuse_tsdf in process): alone; it links both tools' batches.
+semslam_unity_group(semslam_pipeline semantic_map semantic_map_tool)
 semslam_unity_group(semslam_pipeline vio vio_tool options_json_vio options_codec_vio)
 # view_scene's writer (view_scene, eval_completeness --viewer): alone, so eval_ate links none of it.
 semslam_unity_group(semslam_pipeline view view_scene_tool)
