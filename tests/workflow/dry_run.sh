@@ -54,9 +54,12 @@ smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=
 check generate 80 "$scratch/cds.log"; check run_tool 240 "$scratch/cds.log"; check evaluate 240 "$scratch/cds.log"
 check segment 1 "$scratch/cds.log"; check fuse_semantic 1 "$scratch/cds.log"; check paper_table 1 "$scratch/cds.log"
 check semantic_pictures 1 "$scratch/cds.log"; check semantic_viewer 1 "$scratch/cds.log"
+# semantic_map sequential, pipelined and keyframes-only (Tables 6-7).
+check semantic_map_run 3 "$scratch/cds.log"
 smk --configfile "$src/workflow/config/cdsfusion.yaml" --config "bin=$bin" "out=$scratch/cds2" \
   "models_root=$scratch/no_models" >"$scratch/cds2.log" 2>&1 || { cat "$scratch/cds2.log"; exit 1; }
 if grep -q "^segment" "$scratch/cds2.log"; then echo "FAIL: segment listed without its model"; exit 1; fi
+if grep -q "^semantic_map_run" "$scratch/cds2.log"; then echo "FAIL: semantic_map listed without its model"; exit 1; fi
 smk --configfile "$src/workflow/config/terrain_mvs.yaml" --config "bin=$bin" "out=$scratch/mvs" \
   --profile "$src/workflow/profiles/slurm" >"$scratch/mvs.log" 2>&1 || { cat "$scratch/mvs.log"; exit 1; }
 # 2 trajectories x (3 heights + 2 more reliefs); the dynamic domain and the global range on each.

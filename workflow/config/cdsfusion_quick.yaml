@@ -35,3 +35,5 @@ semantic_map:
   sequences: [handheld_s1]
   segment: "--indoor --stride 5"
   fuse: "--stride 5"
+  map: "--indoor --stride 5"
+  keyframes: "--indoor --label_stride 5"

@@ -1,7 +1,14 @@
 # Semantic map per frame (config `semantic_map`: {sequences: [names], segment: "flags", fuse:
-# "flags", model_config, model_dir}): segment on the selected frames with the shared model, then
-# fuse_tsdf --labels on the same frames. OUT/semantic/<seq>/{segment,fuse}/run.json hold the
-# per-frame timings. Left out (SEMANTIC_ENABLED false) when MODELS_ROOT lacks the model.
+# "flags", map: "flags", keyframes: "flags", model_config, model_dir}): the CDSFusion Tables 6-7
+# analogue. segment on the selected frames with the shared model, then fuse_tsdf --labels on the
+# same frames (each tool alone: OUT/semantic/<seq>/{segment,fuse}/run.json); semantic_map (segment
+# + fuse_tsdf in one process, docs/tools/semantic_map.md) with the `map` flags, --sequential
+# (OUT/semantic/<seq>/sequential) and pipelined (.../pipelined), and with the `keyframes` flags
+# (every frame fused, only the --label_stride keyframes segmented: .../keyframes).
+# Left out (SEMANTIC_ENABLED false) when MODELS_ROOT lacks the model.
+
+SEMANTIC_MAP_MODES = {"sequential": SEMANTIC.get("map", "") + " --sequential", "pipelined": SEMANTIC.get("map", ""),
+                      "keyframes": SEMANTIC.get("keyframes", "")}
 
 
 def semantic_results():
@@ -9,6 +16,7 @@ def semantic_results():
         return []
     seqs = SEMANTIC.get("sequences", [])
     return ([f"{OUT}/semantic/{s}/fuse/run.json" for s in seqs] +
+            [f"{OUT}/semantic/{s}/{m}/run.json" for s in seqs for m in SEMANTIC_MAP_MODES] +
             [f"{OUT}/pictures/{s}_semantic_mesh.png" for s in seqs] +
             [f"{OUT}/viewer/{s}/index.html" for s in seqs])
 
@@ -21,6 +29,7 @@ rule segment:
     params:
         args=SEMANTIC.get("segment", ""),
         out=lambda wc, output: os.path.dirname(output[0]),
+    threads: workflow.cores
     log:
         f"{OUT}/logs/segment_{{seq}}.log",
     shell:
@@ -38,11 +47,33 @@ rule fuse_semantic:
         args=SEMANTIC.get("fuse", ""),
         seg=lambda wc, input: os.path.dirname(input.seg),
         out=lambda wc, output: os.path.dirname(output[0]),
+    threads: workflow.cores
     log:
         f"{OUT}/logs/fuse_{{seq}}.log",
     shell:
         "rm -rf {params.out} && {BIN}/fuse_tsdf --dataset {input.data} --labels {params.seg} --out {params.out} "
         "{params.args} > {log} 2>&1"
+
+
+# semantic_map in each mode. The timed rules (segment, fuse_semantic, semantic_map_run) take every
+# core (threads: workflow.cores), so that no other job of the study runs beside them.
+rule semantic_map_run:
+    input:
+        data=lambda wc: dataset_of(wc.seq),
+        after=f"{OUT}/semantic/{{seq}}/fuse/run.json",
+    output:
+        f"{OUT}/semantic/{{seq}}/{{mode}}/run.json",
+    wildcard_constraints:
+        mode="sequential|pipelined|keyframes",
+    params:
+        args=lambda wc: SEMANTIC_MAP_MODES[wc.mode],
+        out=lambda wc, output: os.path.dirname(output[0]),
+    threads: workflow.cores
+    log:
+        f"{OUT}/logs/semantic_map_{{seq}}_{{mode}}.log",
+    shell:
+        "rm -rf {params.out} && {BIN}/semantic_map --dataset {input.data} --model_config {SEMANTIC_MODEL} "
+        "--models_root {MODELS_ROOT} --out {params.out} {params.args} > {log} 2>&1"
 
 
 # The report's pictures of the semantic mesh (class colours, RGB) and its 3D viewer page.

@@ -150,22 +150,49 @@ def cdsfusion_tables(args, ref):
     return [t4, t2, t5]
 
 
+def semantic_run(sem_root, seq, mode):
+    path = os.path.join(sem_root, seq, mode, "run.json")
+    return read_json(path) if os.path.exists(path) else None
+
+
 def semantic_tables(args, ref):
+    """Tables 6-7: seconds per frame of segment alone, fuse_tsdf alone, the two in turn, and
+    semantic_map (both in one process) sequential, pipelined and with only the keyframes segmented."""
     sem_root = os.path.join(args.out_root, "semantic")
-    t = Table("cdsfusion_table6_7_semantic", "CDSFusion Tables 6-7 analogue: seconds per frame, segmentation and semantic map (segment + fuse_tsdf)",
-              ["sequence", "frames", "ours segment s", "ours fuse s", "ours semantic map s", "paper CDSFusion segment s (room)",
-               "paper CDSFusion map s (room)", "paper GDSSLAM map s (room)"])
+    paper_seg, paper_map = ref["table7_segmentation_s"], ref["table6_semantic_map_s"]
+    t = Table("cdsfusion_table6_7_semantic",
+              "CDSFusion Tables 6-7 analogue: seconds per frame (whole run / frames fused; keyframes row also per "
+              "keyframe segmented). segment alone: frame_total mean; fuse alone: fuse_tsdf --labels total / frames; "
+              "two tools: their sum; semantic_map sequential / pipelined (segmenting frame k+1 while fusing frame k) "
+              "/ keyframes (every frame fused, the --label_stride keyframes segmented): run wall / frames, CPU beside",
+              ["sequence", "frames", "ours segment s", "ours fuse s", "ours segment + fuse (two tools) s",
+               "ours semantic_map sequential s", "ours semantic_map pipelined s", "pipelined CPU s",
+               "keyframes: frames fused / segmented", "ours keyframes s per frame", "ours keyframes s per keyframe",
+               "paper CDSFusion segment s (room / office)", "paper CDSFusion map s (room / office)",
+               "paper GDSSLAM map s (room / office)"])
     if not args.semantic_enabled or not os.path.isdir(sem_root):
         return [t], [f"Tables 6-7 not produced: the segmentation model is not under {args.models_root}."]
+    notes = []
     for seq in sorted(os.listdir(sem_root)):
-        seg = read_json(os.path.join(sem_root, seq, "segment", "run.json"))
-        fuse = read_json(os.path.join(sem_root, seq, "fuse", "run.json"))
-        seg_ms = seg["timings"]["frame_total"]["mean_ms"]
-        fuse_ms = sum(fuse["timings"][k]["mean_ms"] for k in ("read", "integrate") if k in fuse["timings"])
-        t.add([seq, seg["timings"]["frame_total"]["count"], seg_ms / 1000, fuse_ms / 1000, (seg_ms + fuse_ms) / 1000,
-               ref["table7_segmentation_s"]["room"]["CDSFusion"], ref["table6_semantic_map_s"]["room"]["CDSFusion"],
-               ref["table6_semantic_map_s"]["room"]["GDSSLAM"]])
-    return [t], []
+        seg = semantic_run(sem_root, seq, "segment")
+        fuse = semantic_run(sem_root, seq, "fuse")
+        if seg is None or fuse is None:
+            continue
+        seg_s = seg["timings"]["frame_total"]["mean_ms"] / 1000
+        fuse_s = fuse["timings"]["total_s"] / fuse["results"]["frames_fused"]
+        runs = {m: semantic_run(sem_root, seq, m) for m in ("sequential", "pipelined", "keyframes")}
+        per_frame = {m: (r["results"]["s_per_frame"] if r else None) for m, r in runs.items()}
+        pipe, key = runs["pipelined"], runs["keyframes"]
+        t.add([seq, seg["timings"]["frame_total"]["count"], seg_s, fuse_s, seg_s + fuse_s, per_frame["sequential"],
+               per_frame["pipelined"], pipe["results"]["cpu_s"] / pipe["results"]["frames_fused"] if pipe else None,
+               f"{key['results']['frames_fused']} / {key['results']['frames_segmented']}" if key else None,
+               per_frame["keyframes"], key["results"]["s_per_keyframe"] if key else None,
+               f"{paper_seg['room']['CDSFusion']} / {paper_seg['office']['CDSFusion']}",
+               f"{paper_map['room']['CDSFusion']} / {paper_map['office']['CDSFusion']}",
+               f"{paper_map['room']['GDSSLAM']} / {paper_map['office']['GDSSLAM']}"])
+        if pipe:
+            notes.append(f"{seq}: semantic_map command: `{pipe.get('command_line', '')}`")
+    return [t], notes
 
 
 def terrain_mvs_tables(args, ref):
