@@ -3,7 +3,9 @@
 # (scene + trajectory + noise seeds) each, 640x480 with the depth and colour noise models and the
 # IMU's noise and biases; VO (vio_run --imu off), VIO (--imu on) and VIO + loop closure,
 # each named by its flags. Tables 6-7: segment (ESPNetv2,
-# 320x256) on every 5th frame, then fuse_tsdf with its labels, on the handheld sequence of seed 1.
+# 320x256) on every 5th frame, then fuse_tsdf with its labels, on the handheld sequence of seed 1;
+# semantic_map (both in one process) on the same frames --sequential and pipelined, and on every
+# frame with every 5th segmented (--label_stride 5, the frames segment labels).
 bin: build/bin
 out: out/reproduce/cdsfusion_quick
 align: se3
