@@ -1,8 +1,10 @@
 // libs/objects' pieces against exact, constructed truth: box fitting, the association score
 // S = M / N, the Hungarian assignment, the Bayes class update, the object map's merge / create /
 // removal, and the Kalman box tracker's smoothing of a simulated noisy static box.
+#include <array>
 #include <cmath>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -150,6 +152,105 @@ TEST(Association, OverlapScoreIsTheShareOfPointsWithANeighbourInTheRadius) {
   PointIndex grown(std::vector<Eigen::Vector3f>{});
   grown.Add(map);
   EXPECT_DOUBLE_EQ(OverlapScore(grown, obs, 0.02), 0.75);
+}
+
+// Brute force of S's neighbour test: any map point within the closed ball (double distances).
+bool AssociationBruteHasNeighbor(const std::vector<Eigen::Vector3f>& map, const Eigen::Vector3f& p, double radius) {
+  for (const auto& q : map)
+    if ((p.cast<double>() - q.cast<double>()).squaredNorm() <= radius * radius) return true;
+  return false;
+}
+
+TEST(Association, GridIndexAnswersAsBruteForceOnRandomCloudsForAnyRadiusAndCell) {
+  // Random clouds around the origin (negative coordinates, cells crossed on every axis), some
+  // points exactly on cell boundaries, grown in three Add batches; queries inside and around.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-0.07f, 0.07f);
+  std::vector<Eigen::Vector3f> map;
+  for (int k = 0; k < 600; ++k) map.emplace_back(u(rng), u(rng), 0.3f * u(rng));
+  for (int k = 0; k < 40; ++k) map.emplace_back(0.02f * (k % 7 - 3), 0.01f * (k % 5 - 2), 0.04f * (k % 3 - 1));
+  std::vector<Eigen::Vector3f> queries;
+  for (int k = 0; k < 1500; ++k) queries.emplace_back(1.4f * u(rng), 1.4f * u(rng), 0.5f * u(rng));
+  for (int k = 0; k < 60; ++k) queries.emplace_back(0.02f * (k % 9 - 4), 0.02f * (k % 4 - 2), 0.0f);
+  for (double cell : {0.02, 0.011, 0.05}) {
+    PointIndex index(std::vector<Eigen::Vector3f>(map.begin(), map.begin() + 200), cell);
+    index.Add(std::vector<Eigen::Vector3f>(map.begin() + 200, map.begin() + 500));
+    index.Add(std::vector<Eigen::Vector3f>(map.begin() + 500, map.end()));
+    ASSERT_EQ(index.size(), map.size());
+    for (double radius : {0.0, 0.004, 0.02, 0.031, 0.06}) {
+      size_t hits = 0, mismatches = 0;
+      for (const auto& q : queries) {
+        const bool truth = AssociationBruteHasNeighbor(map, q, radius);
+        hits += truth;
+        mismatches += index.HasNeighbor(q, radius) != truth;
+      }
+      EXPECT_EQ(mismatches, 0u) << "cell " << cell << " radius " << radius;
+      if (radius >= 0.02 && radius < 0.05) {  // both answers occur
+        EXPECT_GT(hits, 100u);
+        EXPECT_LT(hits, queries.size());
+      }
+    }
+    // A map point itself is its own neighbour at radius 0.
+    EXPECT_TRUE(index.HasNeighbor(map[611], 0.0));
+  }
+}
+
+TEST(Association, OverlapScoreStopBelowDecidesAsTheFullCount) {
+  // Observations sharing 0-100 % of their points with the map: with stop_below, S is the full
+  // count's whenever it reaches stop_below, and below stop_below otherwise.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 0.3f);
+  std::vector<Eigen::Vector3f> map;
+  for (int k = 0; k < 3000; ++k) map.emplace_back(u(rng), u(rng), 0.0f);
+  const PointIndex index(map);
+  for (int share = 0; share <= 10; ++share) {
+    std::vector<Eigen::Vector3f> obs;
+    for (int k = 0; k < 500; ++k) obs.emplace_back(u(rng), u(rng), k % 10 < share ? 0.001f : 0.2f);
+    size_t m = 0;
+    for (const auto& p : obs) m += AssociationBruteHasNeighbor(map, p, 0.02);
+    const double truth = static_cast<double>(m) / static_cast<double>(obs.size());
+    EXPECT_DOUBLE_EQ(OverlapScore(index, obs, 0.02), truth);
+    for (double stop : {0.2, 0.5, 0.9}) {
+      const double s = OverlapScore(index, obs, 0.02, 0, stop);
+      if (truth >= stop) {
+        EXPECT_DOUBLE_EQ(s, truth);
+      } else {
+        EXPECT_LT(s, stop);
+        EXPECT_GE(s, truth);  // an upper bound
+      }
+    }
+  }
+}
+
+TEST(ObjectMapVoxels, BlockSetAnswersAsASetOfVoxelKeys) {
+  // Random voxels, negative coordinates and block boundaries included, inserted twice in a random
+  // order: the first insert of a voxel is true, every other false, as std::set's; a copy and a
+  // moved-to set answer the same.
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int64_t> u(-9, 9);
+  std::vector<std::array<int64_t, 3>> voxels;
+  for (int k = 0; k < 3000; ++k) voxels.push_back({u(rng), u(rng), u(rng)});
+  std::set<std::array<int64_t, 3>> truth;
+  VoxelBlockSet set;
+  size_t mismatches = 0;
+  for (const auto& v : voxels) mismatches += set.Insert(v[0], v[1], v[2]) != truth.insert(v).second;
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(set.size(), truth.size());
+  ASSERT_LT(truth.size(), voxels.size());  // repeats occurred
+  VoxelBlockSet copy = set;
+  const VoxelBlockSet moved = std::move(set);
+  for (int64_t x = -10; x <= 10; ++x)
+    for (int64_t y = -10; y <= 10; ++y)
+      for (int64_t z = -10; z <= 10; ++z) {
+        const bool in = truth.count({x, y, z}) > 0;
+        mismatches += copy.Contains(x, y, z) != in;
+        mismatches += moved.Contains(x, y, z) != in;
+      }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_FALSE(copy.Insert(voxels[5][0], voxels[5][1], voxels[5][2]));
+  EXPECT_TRUE(copy.Insert(1 << 19, -(1 << 19), 7));
+  EXPECT_TRUE(copy.Contains(1 << 19, -(1 << 19), 7));
+  EXPECT_FALSE(moved.Contains(1 << 19, -(1 << 19), 7));
 }
 
 TEST(Association, HungarianFindsTheOptimalAssignment) {

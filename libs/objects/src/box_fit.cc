@@ -28,12 +28,20 @@ double WrapHalfTurn(double angle) {
 }
 
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
+  std::vector<Eigen::Vector2d> chain;
+  return ConvexHull2dInPlace(&p, &chain);
+}
+
+std::vector<Eigen::Vector2d> ConvexHull2dInPlace(std::vector<Eigen::Vector2d>* points,
+                                                 std::vector<Eigen::Vector2d>* chain) {
+  std::vector<Eigen::Vector2d>& p = *points;
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
-  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::vector<Eigen::Vector2d>& hull = *chain;
+  hull.resize(2 * p.size());
   size_t k = 0;
   for (size_t i = 0; i < p.size(); ++i) {
     while (k >= 2 && BoxFitCross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
@@ -43,8 +51,7 @@ std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
     while (k >= t && BoxFitCross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
     hull[k++] = p[i - 1];
   }
-  hull.resize(k - 1);
-  return hull;
+  return std::vector<Eigen::Vector2d>(hull.begin(), hull.begin() + static_cast<std::ptrdiff_t>(k - 1));
 }
 
 void YawVotes::Add(double angle, double weight) {

@@ -52,6 +52,38 @@ double MapObject::Probability(int c) const {
   return std::exp(log_probs[c]);
 }
 
+namespace {
+
+// Key of the block of 4 x 4 x 4 voxels holding (x, y, z) (coordinates offset by 2^20 >= 0, 19
+// bits per block coordinate), and the voxel's bit in the block's mask.
+int64_t ObjectMapBlockKey(int64_t x, int64_t y, int64_t z) {
+  constexpr int64_t kOffset = int64_t{1} << 20;
+  return (((x + kOffset) >> 2) << 38) | (((y + kOffset) >> 2) << 19) | ((z + kOffset) >> 2);
+}
+uint64_t ObjectMapBlockBit(int64_t x, int64_t y, int64_t z) {
+  return uint64_t{1} << (((x & 3) << 4) | ((y & 3) << 2) | (z & 3));
+}
+
+}  // namespace
+
+bool VoxelBlockSet::Insert(int64_t x, int64_t y, int64_t z) {
+  const int64_t key = ObjectMapBlockKey(x, y, z);
+  if (key != last_key_ || last_mask_ == nullptr) {
+    last_mask_ = &blocks_[key];
+    last_key_ = key;
+  }
+  const uint64_t bit = ObjectMapBlockBit(x, y, z);
+  if (*last_mask_ & bit) return false;
+  *last_mask_ |= bit;
+  ++size_;
+  return true;
+}
+
+bool VoxelBlockSet::Contains(int64_t x, int64_t y, int64_t z) const {
+  const auto it = blocks_.find(ObjectMapBlockKey(x, y, z));
+  return it != blocks_.end() && (it->second & ObjectMapBlockBit(x, y, z));
+}
+
 double MapObject::Existence() const { return 1 / (1 + std::exp(-existence_log_odds)); }
 
 ObjectMap::ObjectMap(ObjectMapOptions options, int num_classes)
@@ -86,7 +118,9 @@ Eigen::MatrixXd ObjectMap::ScoreCandidates(int frame, const std::vector<ObjectOb
       if (options_.require_same_class && o.label != obj.MostProbableClass()) continue;
       if (IntersectionVolume(grown, ObjectMapInflated(o.box, options_.box_inflation_m)) <= 0) continue;
       ++*candidates;
-      const double s = OverlapScore(indices_[j], o.points, options_.match_radius_m, options_.max_score_points);
+      // Stops early once S cannot reach min_overlap_score (the same decision, fewer queries).
+      const double s = OverlapScore(indices_[j], o.points, options_.match_radius_m, options_.max_score_points,
+                                    options_.min_overlap_score);
       if (s >= options_.min_overlap_score) cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = 1 - s;
     }
   }
@@ -96,30 +130,31 @@ Eigen::MatrixXd ObjectMap::ScoreCandidates(int frame, const std::vector<ObjectOb
 void ObjectMap::AddPoints(size_t j, const std::vector<Eigen::Vector3f>& points) {
   MapObject& obj = objects_[j];
   const bool first = obj.points.empty();
-  std::vector<Eigen::Vector3f> fresh;
-  fresh.reserve(points.size());
+  std::vector<Eigen::Vector3f>& fresh = fresh_scratch_;  // kept between calls: no page faults
+  fresh.clear();
   const double leaf = options_.voxel_size_m;
   for (const auto& p : points) {
     if (leaf > 0) {
-      // 21 bits per axis around 0: +-5 km at 5 mm.
-      const int64_t kx = static_cast<int64_t>(std::floor(p.x() / leaf)) + (1 << 20);
-      const int64_t ky = static_cast<int64_t>(std::floor(p.y() / leaf)) + (1 << 20);
-      const int64_t kz = static_cast<int64_t>(std::floor(p.z() / leaf)) + (1 << 20);
-      if (!obj.voxels.insert((kx << 42) | (ky << 21) | kz).second) continue;
+      // Within +-2^20 voxels: +-5 km at 5 mm.
+      const int64_t kx = static_cast<int64_t>(std::floor(p.x() / leaf));
+      const int64_t ky = static_cast<int64_t>(std::floor(p.y() / leaf));
+      const int64_t kz = static_cast<int64_t>(std::floor(p.z() / leaf));
+      if (!obj.voxels.Insert(kx, ky, kz)) continue;
     }
     fresh.push_back(p);
   }
   if (fresh.empty()) return;
   obj.points.insert(obj.points.end(), fresh.begin(), fresh.end());
   indices_[j].Add(fresh);
-  std::vector<Eigen::Vector2d> xy = obj.hull;
+  std::vector<Eigen::Vector2d>& xy = hull_scratch_;
+  xy.assign(obj.hull.begin(), obj.hull.end());
   if (first) obj.z_min = obj.z_max = fresh.front().z();
   for (const auto& p : fresh) {
     xy.emplace_back(p.x(), p.y());
     obj.z_min = std::min<double>(obj.z_min, p.z());
     obj.z_max = std::max<double>(obj.z_max, p.z());
   }
-  obj.hull = ConvexHull2d(std::move(xy));
+  obj.hull = ConvexHull2dInPlace(&xy, &chain_scratch_);
   if (options_.box.z_low_quantile == 0 && options_.box.z_high_quantile == 1)
     obj.box = BoxFromFootprintHull(obj.hull, obj.z_min, obj.z_max, &obj.yaw_votes);
   else
@@ -198,7 +233,7 @@ FrameAssociation ObjectMap::Update(int frame, const std::vector<ObjectObservatio
       ++result.merged;
     } else {
       objects_.push_back(Create(observations[i], frame));
-      indices_.emplace_back(std::vector<Eigen::Vector3f>{});
+      indices_.emplace_back(std::vector<Eigen::Vector3f>{}, options_.match_radius_m);
       AddPoints(objects_.size() - 1, observations[i].points);
       result.object_ids[i] = objects_.back().id;
       ++result.created;

@@ -51,6 +51,10 @@ OrientedBox3 BoxFromFootprintHull(const std::vector<Eigen::Vector2d>& hull, doub
 
 // Convex hull of 2D points, counter-clockwise, no collinear points (Andrew's monotone chain).
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points);
+// The same hull, sorting *points in place (they are left sorted and deduplicated) with *chain as
+// the monotone chain's buffer: a caller that keeps both between calls allocates only the result.
+std::vector<Eigen::Vector2d> ConvexHull2dInPlace(std::vector<Eigen::Vector2d>* points,
+                                                 std::vector<Eigen::Vector2d>* chain);
 
 // Wraps an angle to (-pi/2, pi/2] (box yaws are defined modulo a half turn).
 double WrapHalfTurn(double angle);

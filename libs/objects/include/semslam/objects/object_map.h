@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 #include "semslam/core/box3.h"
@@ -52,10 +52,36 @@ struct ObjectMapOptions {
   Status Check() const;
 };
 
+// The occupied voxels of a cloud (integer voxel coordinates within +-2^20), stored as one 64-bit
+// mask per block of 4 x 4 x 4 voxels: a surface's voxels take ~1/16 of the hash entries of a set
+// of voxel keys, and the last block is cached (clouds come in scan order).
+class VoxelBlockSet {
+ public:
+  VoxelBlockSet() = default;
+  VoxelBlockSet(const VoxelBlockSet& o) : blocks_(o.blocks_), size_(o.size_) {}  // the cache is not copied
+  VoxelBlockSet& operator=(const VoxelBlockSet& o) {
+    if (this != &o) *this = VoxelBlockSet(o);
+    return *this;
+  }
+  VoxelBlockSet(VoxelBlockSet&&) noexcept = default;  // nodes move with the map: the cache stays valid
+  VoxelBlockSet& operator=(VoxelBlockSet&&) noexcept = default;
+
+  // Marks voxel (x, y, z) occupied; false when it was already.
+  bool Insert(int64_t x, int64_t y, int64_t z);
+  bool Contains(int64_t x, int64_t y, int64_t z) const;
+  size_t size() const { return size_; }
+
+ private:
+  std::unordered_map<int64_t, uint64_t> blocks_;
+  int64_t last_key_ = -1;
+  uint64_t* last_mask_ = nullptr;  // blocks_[last_key_] (references survive rehashing)
+  size_t size_ = 0;
+};
+
 struct MapObject {
   int64_t id = 0;
   std::vector<Eigen::Vector3f> points;  // world frame, at most one per voxel of voxel_size_m
-  std::unordered_set<int64_t> voxels;   // the occupied voxels' keys
+  VoxelBlockSet voxels;                 // the occupied voxels
   std::vector<Eigen::Vector2d> hull;    // xy convex hull of the points
   YawVotes yaw_votes;                   // its observations' (the box's direction, box_fit.h)
   double z_min = 0, z_max = 0;
@@ -129,7 +155,10 @@ class ObjectMap {
   int num_classes_;
   int64_t next_id_ = 1;
   std::vector<MapObject> objects_;
-  std::vector<PointIndex> indices_;  // kd-tree per object, rebuilt when its cloud changes
+  std::vector<PointIndex> indices_;  // neighbour grid per object (cells of match_radius_m), grown by merges
+  // AddPoints' buffers, kept between calls (their memory stays mapped: no page faults per merge).
+  std::vector<Eigen::Vector3f> fresh_scratch_;
+  std::vector<Eigen::Vector2d> hull_scratch_, chain_scratch_;
 };
 
 }  // namespace semslam::objects
