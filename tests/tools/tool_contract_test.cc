@@ -75,7 +75,7 @@ TEST_F(ToolContractTest, EveryToolRejectsAnUnknownConfigKeyNamingFileAndKey) {
   };
   if (fs::exists(Bin("fuse_octree")))  // built with liboctomap-dev
     commands.push_back(Bin("fuse_octree") + " --dataset " + Synth().string() + " --out " + o.string() + c);
-  if (fs::exists(Bin("map_objects")))  // built with PCL and nanoflann
+  if (fs::exists(Bin("map_objects")))  // built with PCL
     commands.push_back(Bin("map_objects") + " --dataset " + Synth().string() + " --segmentation " + Synth().string() +
                        " --out " + o.string() + c);
   if (fs::exists(Bin("eval_objects")))
