@@ -251,6 +251,15 @@ TEST(ObjectMapVoxels, BlockSetAnswersAsASetOfVoxelKeys) {
   EXPECT_TRUE(copy.Insert(1 << 19, -(1 << 19), 7));
   EXPECT_TRUE(copy.Contains(1 << 19, -(1 << 19), 7));
   EXPECT_FALSE(moved.Contains(1 << 19, -(1 << 19), 7));
+  // The moved-from set is empty and usable; it shares nothing with the set it moved to.
+  EXPECT_EQ(set.size(), 0u);  // NOLINT(bugprone-use-after-move): defined by VoxelBlockSet
+  EXPECT_TRUE(set.Insert(voxels[5][0], voxels[5][1], voxels[5][2]));
+  EXPECT_EQ(moved.size(), truth.size());
+  VoxelBlockSet assigned;
+  assigned = std::move(copy);
+  EXPECT_TRUE(assigned.Contains(1 << 19, -(1 << 19), 7));
+  EXPECT_FALSE(assigned.Insert(1 << 19, -(1 << 19), 7));  // through the moved cache
+  EXPECT_EQ(copy.size(), 0u);  // NOLINT(bugprone-use-after-move)
 }
 
 TEST(Association, HungarianFindsTheOptimalAssignment) {

@@ -63,8 +63,27 @@ class VoxelBlockSet {
     if (this != &o) *this = VoxelBlockSet(o);
     return *this;
   }
-  VoxelBlockSet(VoxelBlockSet&&) noexcept = default;  // nodes move with the map: the cache stays valid
-  VoxelBlockSet& operator=(VoxelBlockSet&&) noexcept = default;
+  // The nodes move with the map, so the cache stays valid; the moved-from set is left empty.
+  VoxelBlockSet(VoxelBlockSet&& o) noexcept
+      : blocks_(std::move(o.blocks_)), last_key_(o.last_key_), last_mask_(o.last_mask_), size_(o.size_) {
+    o.Clear();
+  }
+  VoxelBlockSet& operator=(VoxelBlockSet&& o) noexcept {
+    if (this != &o) {
+      blocks_ = std::move(o.blocks_);
+      last_key_ = o.last_key_;
+      last_mask_ = o.last_mask_;
+      size_ = o.size_;
+      o.Clear();
+    }
+    return *this;
+  }
+  void Clear() {
+    blocks_.clear();
+    last_key_ = -1;
+    last_mask_ = nullptr;
+    size_ = 0;
+  }
 
   // Marks voxel (x, y, z) occupied; false when it was already.
   bool Insert(int64_t x, int64_t y, int64_t z);
