@@ -22,19 +22,23 @@ namespace semslam::mvs {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path TerrainDataset(const fs::path& dir) {
+// The generator's survey_nadir at 160x120 over bare textured terrain: 9 frames at 1 Hz over 300 m
+// by default; GeoTerrainDataset below is the geo-referenced variant.
+fs::path TerrainDataset(const fs::path& dir, int frames = 9, double rate_hz = 1.0, double size_m = 300.0,
+                        bool geo = false) {
   synth::SynthOptions o;
   o.out_dir = dir;
   o.scene = synth::SceneKind::kTerrain;
   o.trajectory = "survey_nadir";
   o.width = 160;
   o.height = 120;
-  o.frames = 9;
-  o.camera_rate_hz = 1.0;
-  o.terrain.size_m = 300.0;
+  o.frames = frames;
+  o.camera_rate_hz = rate_hz;
+  o.terrain.size_m = size_m;
   o.terrain.buildings = 0;
   o.terrain.trees = 0;
   o.terrain.texture_scale_m = 0.5;
+  o.geo_reference = geo;
   o.progress = SilentProgress();
   auto s = synth::RunSynth(o);
   EXPECT_TRUE(s.ok()) << s.status().ToString();
@@ -487,25 +491,7 @@ TEST(MvsDepthCli, ColmapStereoFusionOnTheDenseLayoutAgreesWithFusedPly) {
 // A geo-referenced terrain survey (the generator's --geo: geo.json, geodetic.csv) whose first
 // frames are one straight line and whose last ones turn onto the next line (so the camera
 // centres with a fix are not collinear): 0.5 Hz, 12 m between frames, 160 m terrain.
-fs::path GeoTerrainDataset(const fs::path& dir) {
-  synth::SynthOptions o;
-  o.out_dir = dir;
-  o.scene = synth::SceneKind::kTerrain;
-  o.trajectory = "survey_nadir";
-  o.width = 160;
-  o.height = 120;
-  o.frames = 12;
-  o.camera_rate_hz = 0.5;
-  o.terrain.size_m = 160.0;
-  o.terrain.buildings = 0;
-  o.terrain.trees = 0;
-  o.terrain.texture_scale_m = 0.5;
-  o.geo_reference = true;
-  o.progress = SilentProgress();
-  auto s = synth::RunSynth(o);
-  EXPECT_TRUE(s.ok()) << s.status().ToString();
-  return dir;
-}
+fs::path GeoTerrainDataset(const fs::path& dir) { return TerrainDataset(dir, 12, 0.5, 160.0, true); }
 
 // Median of estimate / truth over the pixels where both are > 0, and the share within 1 %.
 std::pair<double, double> MvsCliDepthRatio(const DepthImage& est, const DepthImage& truth) {
