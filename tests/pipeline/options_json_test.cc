@@ -244,6 +244,9 @@ vio::VioRunOptions ChangedVio() {
   o.odometry.window.depth_noise.z0_m = 0.5;
   o.odometry.pose.depth_noise = o.odometry.window.depth_noise;  // one depth_noise for both
   o.odometry.keyframe.compensate_rotation = true;
+  o.odometry.keyframe_fallback.enabled = false;
+  o.odometry.keyframe_fallback.match_ratio = 0.75;
+  o.odometry.keyframe_fallback.orb.max_features = 400;
   o.odometry.min_init_features = 40;
   o.odometry.seed = 7;
   return o;
@@ -372,6 +375,8 @@ TEST(OptionsJson, VioRoundTrips) {
   json(changed).get_to(back);
   EXPECT_EQ(back.odometry.tracker.detector, vio::DetectorType::kOrb);
   EXPECT_EQ(back.odometry.window.window_size, 9);
+  EXPECT_FALSE(back.odometry.keyframe_fallback.enabled);
+  EXPECT_EQ(back.odometry.keyframe_fallback.match_ratio, 0.75);
   EXPECT_EQ(back.odometry.pose.depth_noise.sigma0_m, 0.002);  // the shared section reaches both
   EXPECT_EQ(back.odometry.window.depth_noise.z0_m, 0.5);
   EXPECT_EQ(back.dynamic_classes, (std::vector<int>{14, 5}));
@@ -696,7 +701,7 @@ TEST(SummaryJson, VioKeysAreRunJsonResults) {
                                               "pose_frame", "depth_noise_model", "layout", "frontend_ms",
                                               "tracking_ms", "backend_ms", "total_ms", "mean_features",
                                               "mean_inliers", "frames_with_mask", "inertial_frames",
-                                              "imu_used", "imu_initialization", "loop_closure"}));
+                                              "recovered_frames", "imu_used", "imu_initialization", "loop_closure"}));
   EXPECT_EQ(KeysOf(j.at("loop_closure")),
             (std::set<std::string>{"enabled", "vocabulary", "vocabulary_words", "vocabulary_load_ms", "queries",
                                    "candidates", "verified", "accepted", "rejected", "features_ms_per_keyframe",

@@ -34,3 +34,7 @@ semslam_add_test(vio_loop_closure_test SOURCES loop_closure_test.cc DEPS semslam
 if(TARGET semslam_eval_trajectory AND TARGET semslam_synth)
   semslam_add_test(vio_fast_rotation_test SOURCES fast_rotation_sequence_test.cc DEPS semslam::vio semslam::synth semslam::eval_trajectory semslam::io)
 endif()
+# The keyframe fallback before a re-initialization: a sudden 30 deg turn in the rendered room, 320x240.
+if(TARGET semslam_eval_trajectory)
+  semslam_add_test(vio_keyframe_fallback_test SOURCES keyframe_fallback_test.cc DEPS semslam::vio semslam::eval_trajectory)
+endif()

@@ -24,7 +24,9 @@ SEMSLAM_JSON_DEFINE_FIELDS(KeyframeOptions, min_parallax_px, parallax_focal_px, 
 SEMSLAM_JSON_DEFINE_FIELDS(OrbExtractionOptions, max_features, pyramid_levels, scale_factor, fast_threshold)
 SEMSLAM_JSON_DEFINE_FIELDS(PoseGraphOptions, segment_sigma_m, segment_sigma_rad, odometry_sigma_m, odometry_sigma_rad, loop_sigma_m, loop_sigma_rad,
                            loop_huber, max_iterations)
-SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, min_init_features, seed)
+SEMSLAM_JSON_DEFINE_FIELDS(KeyframeFallbackOptions, enabled, keyframes, min_inliers, match_ratio, orb)
+SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, keyframe_fallback, min_init_features,
+                           seed)
 
 namespace {
 
@@ -68,7 +70,7 @@ void LoopDetectorFromJson(const nlohmann::json& j, LoopDetectorOptions* o) {
 }
 
 // The odometry sections of the config layout, each OdometryOptions' member of the same name.
-constexpr const char* kOdometrySections[] = {"tracker", "depth", "pose", "window", "keyframe"};
+constexpr const char* kOdometrySections[] = {"tracker", "depth", "pose", "window", "keyframe", "keyframe_fallback"};
 
 // color_from_depth as configs/vio/default.yaml writes it: {"translation": [x, y, z], "rotation_xyzw": [x, y, z, w]}.
 nlohmann::json ColorFromDepthJson(const Rigid3d& p) {
@@ -107,7 +109,7 @@ nlohmann::json WithSharedDepthNoise(const nlohmann::json& j, const char* section
 
 // The key layout of configs/vio/default.yaml (that of the former LoadVioConfig): top-level keys of
 // VioRunOptions (color_from_depth as {translation, rotation_xyzw}, min_init_features of the
-// odometry), the odometry's sections tracker / depth / pose / window / keyframe, and depth_noise
+// odometry), the odometry's sections tracker / depth / pose / window / keyframe / keyframe_fallback, and depth_noise
 // (window.depth_noise, applied to pose.depth_noise as well by from_json).
 // Beyond that file: dataset, out_dir, labels_dir and
 // odometry_seed (OdometryOptions::seed; vio_run sets it to seed). Not written: pose.depth_noise
@@ -188,6 +190,7 @@ void from_json(const nlohmann::json& j, VioRunOptions& o) {
                                    {"pose", WithSharedDepthNoise(j, "pose")},
                                    {"window", WithSharedDepthNoise(j, "window")},
                                    {"keyframe", j.at("keyframe")},
+                                   {"keyframe_fallback", j.at("keyframe_fallback")},
                                    {"min_init_features", j.at("min_init_features")},
                                    {"seed", j.at("odometry_seed")}};
   odometry.get_to(o.odometry);
@@ -270,6 +273,7 @@ void to_json(nlohmann::json& j, const VioSummary& s) {
        {"mean_inliers", s.mean_inliers},
        {"frames_with_mask", s.frames_with_mask},
        {"inertial_frames", s.inertial_frames},
+       {"recovered_frames", s.recovered_frames},
        {"imu_used", s.imu_used},
        {"imu_initialization", VioImuInitializationJson(s)},
        {"loop_closure", VioLoopClosureJson(s)}};

@@ -225,9 +225,8 @@ std::optional<LoopConstraint> LoopDetector::VerifyCandidates(size_t query,
   return loop;
 }
 
-std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) const {
-  const LoopFeatures& q = keyframes_[query].features;
-  const LoopFeatures& m = keyframes_[match].features;
+std::optional<FeaturePoseMatch> MatchLoopFeatures(const LoopFeatures& q, const LoopFeatures& m, const Camera& camera,
+                                                  const LoopDetectorOptions& options) {
   // Query descriptor -> nearest match descriptor with a 3D point (ratio test, distance cap).
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
@@ -244,22 +243,22 @@ std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) c
         second = d;
       }
     }
-    if (best > options_.max_match_distance || best >= options_.match_ratio * second) continue;
+    if (best > options.max_match_distance || best >= options.match_ratio * second) continue;
     const Eigen::Vector3d& p = m.points[arg];
     object.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
     image.emplace_back(q.pixels[i].x(), q.pixels[i].y());
     query_of.push_back(i);
     match_of.push_back(arg);
   }
-  if (static_cast<int>(object.size()) < options_.min_inliers) return std::nullopt;
-  const cv::Matx33d k(camera_.fx, 0, camera_.cx, 0, camera_.fy, camera_.cy, 0, 0, 1);
+  if (static_cast<int>(object.size()) < options.min_inliers) return std::nullopt;
+  const cv::Matx33d k(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
   cv::Mat rvec, tvec;
   std::vector<int> inliers;
-  const bool ok = cv::solvePnPRansac(object, image, k, cv::noArray(), rvec, tvec, false, options_.ransac_iterations,
-                                     static_cast<float>(options_.ransac_reprojection_px), 0.999, inliers,
+  const bool ok = cv::solvePnPRansac(object, image, k, cv::noArray(), rvec, tvec, false, options.ransac_iterations,
+                                     static_cast<float>(options.ransac_reprojection_px), 0.999, inliers,
                                      cv::SOLVEPNP_EPNP);
-  if (!ok || static_cast<int>(inliers.size()) < options_.min_inliers ||
-      inliers.size() < options_.min_inlier_ratio * object.size())
+  if (!ok || static_cast<int>(inliers.size()) < options.min_inliers ||
+      inliers.size() < options.min_inlier_ratio * object.size())
     return std::nullopt;
   // Least-squares refinement on the inliers (EPnP's estimate from the inlier set is linear).
   std::vector<cv::Point3f> inlier_object;
@@ -282,18 +281,27 @@ std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) c
     if (!std::isfinite(qp.z())) continue;
     ++with_depth;
     const Eigen::Vector3d predicted = query_from_match * m.points[match_of[idx]];
-    if ((predicted - qp).norm() <= options_.depth_agreement_m + options_.depth_agreement_rel * qp.z()) ++agree;
+    if ((predicted - qp).norm() <= options.depth_agreement_m + options.depth_agreement_rel * qp.z()) ++agree;
   }
-  if (agree < options_.min_depth_agreement * with_depth) return std::nullopt;
+  if (agree < options.min_depth_agreement * with_depth) return std::nullopt;
   // With depth on both sides the 3D-3D alignment of the agreeing inliers (Umeyama, no scale) is
   // better conditioned than PnP on a small view overlap; it replaces the PnP pose when it keeps
   // min_inliers of the inliers within the reprojection threshold.
-  const Rigid3d refined = RefineLoopPoseWithDepth(q, m, query_of, match_of, inliers, query_from_match, camera_, options_);
+  FeaturePoseMatch result;
+  result.query_from_match = RefineLoopPoseWithDepth(q, m, query_of, match_of, inliers, query_from_match, camera, options);
+  result.inliers = static_cast<int>(inliers.size());
+  result.matches = static_cast<int>(object.size());
+  return result;
+}
+
+std::optional<LoopConstraint> LoopDetector::Verify(size_t query, size_t match) const {
+  const auto found = MatchLoopFeatures(keyframes_[query].features, keyframes_[match].features, camera_, options_);
+  if (!found) return std::nullopt;
   LoopConstraint c;
   c.query = query;
   c.match = match;
-  c.match_from_query = refined.Inverse();
-  c.inliers = static_cast<int>(inliers.size());
+  c.match_from_query = found->query_from_match.Inverse();
+  c.inliers = found->inliers;
   return c;
 }
 }  // namespace semslam::vio

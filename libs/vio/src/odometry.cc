@@ -1,6 +1,7 @@
 #include "semslam/vio/odometry.h"
 
 #include <algorithm>
+#include <deque>
 #include <map>
 #include <optional>
 #include <unordered_map>
@@ -32,6 +33,13 @@ Status OdometryImuOptions::Check() const {
   return Status::Ok();
 }
 
+Status KeyframeFallbackOptions::Check() const {
+  if (keyframes < 1) return InvalidArgument("keyframe_fallback.keyframes must be >= 1");
+  if (min_inliers < 4) return InvalidArgument("keyframe_fallback.min_inliers must be >= 4");
+  if (!(match_ratio > 0 && match_ratio <= 1)) return InvalidArgument("keyframe_fallback.match_ratio must be in (0, 1]");
+  return orb.Check();
+}
+
 Status OdometryOptions::Check() const {
   SEMSLAM_RETURN_IF_ERROR(tracker.Check());
   SEMSLAM_RETURN_IF_ERROR(depth.Check());
@@ -39,6 +47,7 @@ Status OdometryOptions::Check() const {
   SEMSLAM_RETURN_IF_ERROR(window.Check());
   SEMSLAM_RETURN_IF_ERROR(keyframe.Check());
   SEMSLAM_RETURN_IF_ERROR(imu.Check());
+  SEMSLAM_RETURN_IF_ERROR(keyframe_fallback.Check());
   if (min_init_features < 4) return InvalidArgument("min_init_features must be >= 4");
   return Status::Ok();
 }
@@ -55,6 +64,8 @@ const char* TrackingStateName(TrackingState state) {
       return "REINITIALIZED";
     case TrackingState::kInertial:
       return "INERTIAL";
+    case TrackingState::kRecovered:
+      return "RECOVERED";
   }
   return "?";
 }
@@ -89,6 +100,18 @@ struct RgbdOdometry::Impl {
   std::map<uint64_t, int64_t> kf_t;  // keyframe id -> stamp
   // Until VIO initializes: every keyframe's last optimized pose (marginalized ones keep theirs).
   std::map<uint64_t, Rigid3d> kf_pose_history;
+  // Keyframe fallback: the last keyframes' images (newest last), ORB features extracted on demand.
+  struct FallbackKeyframe {
+    uint64_t id = 0;
+    GrayImage gray, mask;
+    DepthImage depth;
+    std::optional<LoopFeatures> orb;
+  };
+  std::deque<FallbackKeyframe> fallback_kfs;
+  // The images of the frame being processed (valid during Process).
+  const GrayImage* frame_gray = nullptr;
+  const DepthImage* frame_depth = nullptr;
+  const GrayImage* frame_mask = nullptr;
   int64_t cur_t = 0;                 // stamp of the frame being processed
   std::optional<int64_t> inertial_since;  // first frame of the current vision failure
 
@@ -155,6 +178,9 @@ struct RgbdOdometry::Impl {
   void TryInitializeImu(size_t index);
   std::vector<uint64_t> ImuInitKeyframes() const;
   bool TrackInertial(size_t index, Rigid3d* pose, FrameResult* res);
+  void KeepFallbackKeyframe(uint64_t id, const GrayImage& gray, const DepthImage& depth, const GrayImage* mask);
+  bool TrackFromKeyframes(size_t index, const GrayImage& gray, const DepthImage& depth, const GrayImage* mask,
+                          Rigid3d* pose, FrameResult* res);
 
   // The current frame (valid during Process).
   std::vector<Feature> features;
@@ -193,6 +219,7 @@ FrameResult RgbdOdometry::Impl::Finish(const Rigid3d& pose, FrameResult* res) {
   }
   rec.is_keyframe = res->is_keyframe;
   records.push_back(rec);
+  if (res->is_keyframe && initialized) KeepFallbackKeyframe(res->index, *frame_gray, *frame_depth, frame_mask);
   if (records.size() >= 2 || have_prev) {
     prev_pose = last_pose;
     have_prev = true;
@@ -432,6 +459,68 @@ bool RgbdOdometry::Impl::TrackInertial(size_t index, Rigid3d* pose, FrameResult*
   return true;
 }
 
+// A new keyframe's images for the fallback (only the last fallback.keyframes are kept).
+void RgbdOdometry::Impl::KeepFallbackKeyframe(uint64_t id, const GrayImage& gray, const DepthImage& depth,
+                                              const GrayImage* mask) {
+  if (!options.keyframe_fallback.enabled) return;
+  FallbackKeyframe kf;
+  kf.id = id;
+  kf.gray = gray;
+  kf.depth = depth;
+  if (mask != nullptr) kf.mask = *mask;
+  fallback_kfs.push_back(std::move(kf));
+  while (fallback_kfs.size() > static_cast<size_t>(options.keyframe_fallback.keyframes)) fallback_kfs.pop_front();
+}
+
+// PnP failed: the frame's ORB features against the kept keyframes' (newest first) by loop
+// closure's verification; the first that passes poses the frame, which becomes a keyframe with
+// the landmarks it still tracks within the PnP threshold and new ones from its depth (state
+// RECOVERED). False when the fallback is off or no keyframe passes.
+bool RgbdOdometry::Impl::TrackFromKeyframes(size_t index, const GrayImage& gray, const DepthImage& depth,
+                                            const GrayImage* mask, Rigid3d* pose, FrameResult* res) {
+  if (!options.keyframe_fallback.enabled || fallback_kfs.empty()) return false;
+  Stopwatch watch;
+  const LoopFeatures current = ExtractLoopFeatures(gray, depth, camera, options.keyframe_fallback.orb, mask);
+  LoopDetectorOptions verify;
+  verify.min_inliers = options.keyframe_fallback.min_inliers;
+  verify.match_ratio = options.keyframe_fallback.match_ratio;
+  std::optional<Rigid3d> found;
+  for (auto it = fallback_kfs.rbegin(); it != fallback_kfs.rend() && !found; ++it) {
+    if (!window.HasKeyframe(it->id)) continue;
+    if (!it->orb) {
+      const GrayImage* kf_mask = it->mask.empty() ? nullptr : &it->mask;
+      it->orb = ExtractLoopFeatures(it->gray, it->depth, camera, options.keyframe_fallback.orb, kf_mask);
+    }
+    const auto match = MatchLoopFeatures(current, *it->orb, camera, verify);
+    if (match) found = window.keyframe_poses().at(it->id) * match->query_from_match.Inverse();
+  }
+  res->tracking_ms += watch.ElapsedMs();
+  if (!found) return false;
+  // The tracked landmarks that agree with the pose stay (observations of the new keyframe).
+  PoseEstimate est;
+  est.ok = true;
+  est.world_from_cam = *found;
+  est.inliers.assign(corr.size(), 0);
+  const Rigid3d cam_from_world = found->Inverse();
+  const double threshold = options.pose.inlier_threshold_px / focal;
+  for (size_t k = 0; k < corr.size(); ++k) {
+    const Eigen::Vector3d p = cam_from_world * corr[k].p_world;
+    if (!(p.z() > 0) || (p.head<2>() / p.z() - corr[k].xy).norm() > threshold) continue;
+    est.inliers[k] = 1;
+    ++est.num_inliers;
+  }
+  res->num_inliers = est.num_inliers;
+  RemoveOutliers(est);
+  *pose = *found;
+  Stopwatch backend;
+  AddKeyframe(index, est, pose);
+  res->backend_ms = backend.ElapsedMs();
+  res->is_keyframe = true;
+  res->state = TrackingState::kRecovered;
+  have_prev = false;
+  return true;
+}
+
 RgbdOdometry::RgbdOdometry(const OdometryOptions& options, const Camera& camera)
     : impl_(std::make_unique<Impl>(options, camera)) {}
 
@@ -444,6 +533,9 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
   res.index = index;
   res.t_ns = t_ns;
   m.cur_t = t_ns;
+  m.frame_gray = &gray;
+  m.frame_depth = &depth;
+  m.frame_mask = mask;
   m.FrontEnd(gray, depth, mask, &res);
 
   if (!m.initialized) {
@@ -465,6 +557,8 @@ FrameResult RgbdOdometry::Process(size_t index, int64_t t_ns, const GrayImage& g
     Rigid3d inertial_pose;
     if (m.TrackInertial(index, &inertial_pose, &res)) return m.Finish(inertial_pose, &res);
     m.inertial_since.reset();
+    Rigid3d recovered_pose;
+    if (m.TrackFromKeyframes(index, gray, depth, mask, &recovered_pose, &res)) return m.Finish(recovered_pose, &res);
     // Tracking lost: re-initialize from depth at this frame, continuing from the last pose.
     m.initialized = false;
     m.tracker.Remove({});

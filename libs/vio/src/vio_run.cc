@@ -153,8 +153,9 @@ Status Summarize(const std::vector<FrameResult>& results, const TimingStats& tim
     inl += r.num_inliers;
     if (r.is_keyframe) ++summary->keyframes;
     const bool ok = r.state == TrackingState::kTracking || r.state == TrackingState::kReinitialized ||
-                    r.state == TrackingState::kInertial;
+                    r.state == TrackingState::kInertial || r.state == TrackingState::kRecovered;
     if (r.state == TrackingState::kInertial) ++summary->inertial_frames;
+    if (r.state == TrackingState::kRecovered) ++summary->recovered_frames;
     if (r.state == TrackingState::kReinitialized) ++summary->reinitializations;
     if (ok) {
       ++summary->tracked_frames;
@@ -275,7 +276,8 @@ Expected<std::unique_ptr<VioLoopClosure>> SetupLoopClosure(const VioRunOptions& 
 }
 
 bool VioTracked(TrackingState s) {
-  return s == TrackingState::kTracking || s == TrackingState::kReinitialized || s == TrackingState::kInertial;
+  return s == TrackingState::kTracking || s == TrackingState::kReinitialized || s == TrackingState::kInertial ||
+         s == TrackingState::kRecovered;
 }
 
 // One tracked keyframe into the detector (its ORB features from the frame's grey image and depth).

@@ -149,6 +149,20 @@ Rigid3d RefineLoopPoseWithDepth(const LoopFeatures& query, const LoopFeatures& m
                                 const std::vector<int>& inliers, const Rigid3d& pnp, const Camera& camera,
                                 const LoopDetectorOptions& options);
 
+// LoopDetector's geometric verification of one pair of keyframes, for any two views: each query
+// descriptor matched to the nearest depth-backed `match` feature (ratio test, distance cap), PnP
+// RANSAC (EPnP) on the match's 3D points and LM refinement of the inliers, accepted with
+// options.min_inliers inliers, options.min_inlier_ratio of the matches and the query's own depth
+// agreeing at options.min_depth_agreement of the inliers; the pose then refined by
+// RefineLoopPoseWithDepth. The odometry's keyframe fallback uses it too (odometry.h).
+struct FeaturePoseMatch {
+  Rigid3d query_from_match;
+  int inliers = 0;  // PnP inliers
+  int matches = 0;  // descriptor matches to a 3D point
+};
+std::optional<FeaturePoseMatch> MatchLoopFeatures(const LoopFeatures& query, const LoopFeatures& match,
+                                                  const Camera& camera, const LoopDetectorOptions& options);
+
 // An accepted loop: the query keyframe's camera in the match keyframe's camera frame.
 struct LoopConstraint {
   size_t query = 0, match = 0;  // keyframe ids (order of AddKeyframe)

@@ -25,6 +25,7 @@
 #include "semslam/vio/feature_tracker.h"
 #include "semslam/vio/imu_initialization.h"
 #include "semslam/vio/imu_preintegration.h"
+#include "semslam/vio/loop_closure.h"
 #include "semslam/vio/pose_estimator.h"
 #include "semslam/vio/sliding_window.h"
 
@@ -61,6 +62,30 @@ struct OdometryImuOptions {
   Status Check() const;
 };
 
+// Frame-to-keyframe fallback before a re-initialization (issue 16). When PnP against the tracked
+// landmarks fails (frame-to-frame KLT broke: a fast turn, dropped frames) and no IMU carries the
+// frame, the frame's ORB features are matched against those of the last `keyframes` keyframes,
+// newest first (their grey and depth images are kept; ORB is extracted only when the fallback
+// runs), with loop closure's verification (MatchLoopFeatures: PnP RANSAC on the keyframe's
+// depth-backed points, the frame's own depth agreeing, 3D-3D refinement) and `min_inliers`
+// inliers. When one passes, the frame becomes a keyframe at that pose (state RECOVERED): the
+// window's landmarks it still tracks within pose.inlier_threshold_px are kept as its
+// observations, its other features with depth become new landmarks, and tracking continues in
+// the same world frame and window instead of re-initializing. Frames where PnP succeeds are
+// untouched by it.
+struct KeyframeFallbackOptions {
+  bool enabled = true;
+  int keyframes = 2;     // last keyframes tried
+  int min_inliers = 20;  // PnP inliers (above pose.min_inliers' 12; loop closure asks 30 of far views)
+  // Descriptor ratio test. Looser than loop closure's 0.8: the candidate is a known recent
+  // keyframe, not a database retrieval, and the geometric checks guard the pose (ORB-SLAM's
+  // frame-to-frame matching uses 0.9 too). On the reproduced loss (docs/tools/vio_run.md) 0.8 left
+  // 28 matches and 20 PnP inliers, 0.9 52 and 29.
+  double match_ratio = 0.9;
+  OrbExtractionOptions orb;  // the loop-closure extraction's defaults
+  Status Check() const;
+};
+
 struct OdometryOptions {
   FeatureTrackerOptions tracker;
   FeatureDepthOptions depth;
@@ -68,13 +93,15 @@ struct OdometryOptions {
   SlidingWindowOptions window;
   KeyframeOptions keyframe;
   OdometryImuOptions imu;      // used after SetImu only
+  KeyframeFallbackOptions keyframe_fallback;
   int min_init_features = 30;  // features with valid depth needed to (re-)initialize
   uint64_t seed = 1;           // RANSAC seed (frame index is mixed in)
   Status Check() const;
 };
 
-// kInertial: posed by IMU propagation alone (vision failed; VIO only).
-enum class TrackingState { kNotInitialized, kTracking, kLost, kReinitialized, kInertial };
+// kInertial: posed by IMU propagation alone (vision failed; VIO only). kRecovered: PnP failed and
+// the keyframe fallback posed the frame (KeyframeFallbackOptions); tracked, no re-initialization.
+enum class TrackingState { kNotInitialized, kTracking, kLost, kReinitialized, kInertial, kRecovered };
 const char* TrackingStateName(TrackingState state);
 
 struct FrameResult {

@@ -106,6 +106,7 @@ struct VioSummary {
   double mean_features = 0, mean_inliers = 0;
   size_t frames_with_mask = 0;
   size_t inertial_frames = 0;        // posed by the IMU alone (vision failed)
+  size_t recovered_frames = 0;       // posed by the keyframe fallback (KeyframeFallbackOptions) instead of a re-initialization
   bool imu_used = false;             // visual-inertial mode requested and IMU samples present
   ImuInitializationInfo imu_initialization;
   double imu_initialization_time_s = 0;  // from the first frame to the initialization (when it passed)
