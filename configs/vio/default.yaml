@@ -70,11 +70,6 @@ keyframe_fallback:            # PnP failed: match ORB against the last keyframes
   keyframes: 2                # last keyframes tried, newest first
   min_inliers: 20             # PnP RANSAC inliers to accept the pose (tracking needs 12, a loop 30)
   match_ratio: 0.9            # descriptor ratio test (loop closure: 0.8; the candidate here is a known recent keyframe)
-  orb:                        # ORB extraction on the frame and the keyframes (loop_orb's defaults)
-    max_features: 500
-    pyramid_levels: 8
-    scale_factor: 1.2
-    fast_threshold: 20
 loop:                         # loop detection (DBoW2-style; picked on synthetic sequences, docs/tools/vio_run.md)
   min_keyframe_gap: 30        # candidates at least this many keyframes ...
   min_time_gap_s: 10.0        # ... and seconds older than the query

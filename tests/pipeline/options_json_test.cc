@@ -246,7 +246,6 @@ vio::VioRunOptions ChangedVio() {
   o.odometry.keyframe.compensate_rotation = true;
   o.odometry.keyframe_fallback.enabled = false;
   o.odometry.keyframe_fallback.match_ratio = 0.75;
-  o.odometry.keyframe_fallback.orb.max_features = 400;
   o.odometry.min_init_features = 40;
   o.odometry.seed = 7;
   return o;

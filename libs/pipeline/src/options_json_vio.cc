@@ -24,7 +24,9 @@ SEMSLAM_JSON_DEFINE_FIELDS(KeyframeOptions, min_parallax_px, parallax_focal_px, 
 SEMSLAM_JSON_DEFINE_FIELDS(OrbExtractionOptions, max_features, pyramid_levels, scale_factor, fast_threshold)
 SEMSLAM_JSON_DEFINE_FIELDS(PoseGraphOptions, segment_sigma_m, segment_sigma_rad, odometry_sigma_m, odometry_sigma_rad, loop_sigma_m, loop_sigma_rad,
                            loop_huber, max_iterations)
-SEMSLAM_JSON_DEFINE_FIELDS(KeyframeFallbackOptions, enabled, keyframes, min_inliers, match_ratio, orb)
+// keyframe_fallback.orb stays a library option (the config layout is two levels deep; the
+// loop-closure extraction's defaults).
+SEMSLAM_JSON_DEFINE_FIELDS(KeyframeFallbackOptions, enabled, keyframes, min_inliers, match_ratio)
 SEMSLAM_JSON_DEFINE_FIELDS(OdometryOptions, tracker, depth, pose, window, keyframe, keyframe_fallback, min_init_features,
                            seed)
 
