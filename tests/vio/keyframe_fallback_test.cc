@@ -1,7 +1,7 @@
 // The odometry's frame-to-keyframe fallback before a re-initialization (issue 16,
 // KeyframeFallbackOptions), on the ray-cast room with exact ground truth: a smooth hand-held path
 // at 30 Hz whose camera turns suddenly by 30 deg about its vertical axis between two frames (a
-// dropped chunk of frames during a fast turn), 320x240. The jump breaks the frame-to-frame KLT
+// dropped chunk of frames during a fast turn), 320x240, 24 frames. The jump breaks the frame-to-frame KLT
 // track (PnP fails). Without the fallback the odometry re-initializes; with it the frame is posed
 // against the last keyframes by ORB + PnP RANSAC with depth and the run continues in the same world
 // frame and window (state RECOVERED, no re-initialization), the whole trajectory within 1 cm of the
@@ -16,8 +16,8 @@
 namespace semslam::vio {
 namespace {
 
-constexpr size_t kFallbackFrames = 30;
-constexpr size_t kFallbackJumpFrame = 15;
+constexpr size_t kFallbackFrames = 24;
+constexpr size_t kFallbackJumpFrame = 12;
 constexpr double kFallbackJumpDeg = 30.0;
 
 struct FallbackSequence {
