@@ -19,7 +19,8 @@ int Main(int argc, char** argv) {
   if (Status s = tool.PreloadConfig(&o); !s.ok()) return tool.Fail(s);
   CLI::App app{"Estimate depth/<frame>.pfm and normal/<frame>.pfm for the keyframes of a posed image sequence (a "
                "semslam dataset or a COLMAP workspace) by PatchMatch multi-view stereo, fuse them into fused.ply and "
-               "write COLMAP's dense layout (images/, sparse/, stereo/), into --out."};
+               "write COLMAP's dense layout (images/, sparse/, stereo/) and the maps as a posed RGB-D dataset "
+               "(posed_rgbd/, for fuse_tsdf --dataset), into --out."};
   tool.AddStandardFlags(app);
   std::string dataset = o.dataset.string(), workspace = o.workspace.string(), trajectory = o.trajectory.string(),
               out = o.out_dir.string(), geo = o.geo.string();
