@@ -1,5 +1,6 @@
 // mvs::georef: the fix file reader, ENU <-> WGS84 through GeographicLib, and the Sim(3) from camera
 // centres to ENU fixes against exact truth.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -52,7 +53,10 @@ TEST(GeoRef, Sim3RecoversScaleRotationTranslationFromNoisyFixesWithOutliers) {
   std::normal_distribution<double> noise(0.0, 0.05);
   for (const Eigen::Vector3d& c : world_metric) {
     world.push_back(truth.Inverse() * c);
-    enu.push_back(c + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    // One statement per draw: the order of a constructor's arguments is unspecified (GCC and
+    // clang draw x and z the other way round, so the two builds saw different fixes).
+    const double nx = noise(rng), ny = noise(rng), nz = noise(rng);
+    enu.push_back(c + Eigen::Vector3d(nx, ny, nz));
   }
   enu[4] += Eigen::Vector3d(40, 0, 0);  // two wrong fixes
   enu[15] += Eigen::Vector3d(0, -25, 10);
@@ -62,9 +66,18 @@ TEST(GeoRef, Sim3RecoversScaleRotationTranslationFromNoisyFixesWithOutliers) {
   EXPECT_EQ(a->inliers, 20u);
   EXPECT_FALSE(a->inlier[4]);
   EXPECT_FALSE(a->inlier[15]);
-  EXPECT_NEAR(a->enu_from_world.scale, truth.scale, 1e-3 * truth.scale);
-  EXPECT_LT(a->enu_from_world.rotation.angularDistance(truth.rotation), 1e-3);
-  EXPECT_LT((a->enu_from_world.translation - truth.translation).norm(), 0.1);
+  // Bounds from the noise: over 2000 noise seeds of this set-up the relative scale error reaches
+  // 0.96e-3, the rotation error 3.97e-3 rad (median 0.88e-3: about 0.05 m over the +-10 m that
+  // the two lines give the roll about their direction) and the largest error of an aligned
+  // camera centre 0.097 m (median 0.044). The translation itself is not compared: it is the
+  // error at the input frame's origin, 170 m from the fixes, where the rotation error alone moves
+  // it 0.1-0.4 m.
+  EXPECT_NEAR(a->enu_from_world.scale, truth.scale, 1.5e-3 * truth.scale);
+  EXPECT_LT(a->enu_from_world.rotation.angularDistance(truth.rotation), 5e-3);
+  double worst_centre = 0;
+  for (size_t i = 0; i < world.size(); ++i)
+    worst_centre = std::max(worst_centre, (a->enu_from_world * world[i] - world_metric[i]).norm());
+  EXPECT_LT(worst_centre, 0.15);
   // The residual is the fixes' noise: 0.05 m per axis, ~0.087 m in 3D.
   EXPECT_GT(a->rms_m, 0.05);
   EXPECT_LT(a->rms_m, 0.12);
