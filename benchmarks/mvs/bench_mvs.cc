@@ -110,7 +110,6 @@ std::vector<mvs::MvsImage> SelectSources(const BenchScene& s, size_t ref, double
 }
 
 // Process CPU seconds (all threads): the shared machine's load inflates wall time, not this.
-double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -145,11 +144,11 @@ void RunSgbm(const BenchScene& s, size_t ref, double baseline, int reps, double*
   cv::Mat disp;
   std::vector<double> times, cpu;
   for (int i = 0; i < reps; ++i) {
-    const double c0 = CpuSeconds();
+    const double c0 = ProcessCpuSeconds();
     Stopwatch sw;
     sgbm->compute(lm, rm, disp);
     times.push_back(sw.ElapsedSeconds());
-    cpu.push_back(CpuSeconds() - c0);
+    cpu.push_back(ProcessCpuSeconds() - c0);
   }
   *seconds = Median(times);
   *cpu_seconds = Median(cpu);
@@ -187,18 +186,18 @@ void SpeedSection(const BenchArgs& a) {
   mvs::PatchMatchResult res;
   for (int i = 0; i < a.reps; ++i) {
     o.num_threads = 0;
-    double c0 = CpuSeconds();
+    double c0 = ProcessCpuSeconds();
     Stopwatch sw;
     res = mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_tbb.push_back(sw.ElapsedSeconds());
-    c_tbb.push_back(CpuSeconds() - c0);
+    c_tbb.push_back(ProcessCpuSeconds() - c0);
     if (!a.single_thread) continue;
     o.num_threads = 1;
-    c0 = CpuSeconds();
+    c0 = ProcessCpuSeconds();
     sw.Restart();
     (void)mvs::RunPatchMatch(s.images[ref], src, dom, o).value();
     t_one.push_back(sw.ElapsedSeconds());
-    c_one.push_back(CpuSeconds() - c0);
+    c_one.push_back(ProcessCpuSeconds() - c0);
   }
   const eval::DepthMetrics pm = Score(mvs::ApplyCostLimit(res.depth, res.cost, 0.5), s.depth[ref]);
   double sgbm_s = 0, sgbm_cpu = 0;
@@ -269,15 +268,15 @@ void PipelineSection(const BenchArgs& a) {
   std::vector<mvs::PatchMatchResult> pm;
   std::vector<DepthImage> photo, geo;
   std::vector<eval::DepthMetrics> photo_only;
-  double c0 = CpuSeconds();
+  double c0 = ProcessCpuSeconds();
   for (const size_t k : keys) {
     src.push_back(SelectSources(s, k, 60.0));
     pm.push_back(mvs::RunPatchMatch(s.images[k], src.back(), dom, o).value());
     photo.push_back(mvs::ApplyCostLimit(pm.back().depth, pm.back().cost, 0.5));
     photo_only.push_back(Score(photo.back(), s.depth[k]));
   }
-  const double photo_cpu = (CpuSeconds() - c0) / static_cast<double>(keys.size());
-  c0 = CpuSeconds();
+  const double photo_cpu = (ProcessCpuSeconds() - c0) / static_cast<double>(keys.size());
+  c0 = ProcessCpuSeconds();
   for (size_t k = 0; k < keys.size(); ++k) {
     std::vector<mvs::PosedDepth> nb;
     for (size_t j = k >= 2 ? k - 2 : 0; j < std::min(keys.size(), k + 3); ++j)
@@ -285,7 +284,7 @@ void PipelineSection(const BenchArgs& a) {
     const auto g = mvs::RunPatchMatchGeometric(s.images[keys[k]], src[k], dom, o, pm[k], nb).value();
     geo.push_back(mvs::ApplyCostLimit(g.depth, g.cost, 0.5));
   }
-  const double geo_cpu = (CpuSeconds() - c0) / static_cast<double>(keys.size());
+  const double geo_cpu = (ProcessCpuSeconds() - c0) / static_cast<double>(keys.size());
   size_t seen = 0, total = 0;
   for (size_t k = 0; k < keys.size(); ++k) SeenByNeighbour(s, keys, k, &seen, &total);
   std::printf("\n## Keyframe pipeline (%dx%d, %zu keyframes 12 m apart, 60 m over 18 m hills, global range)\n\n",

@@ -40,7 +40,6 @@ namespace {
 constexpr double kAloeFocalPx = 3740.0;
 constexpr double kAloeBaselineM = 0.160;
 
-double AloeCpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double AloeMedian(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -56,11 +55,11 @@ template <typename Fn>
 AloeTiming AloeTime(int reps, Fn&& fn) {
   std::vector<double> wall, cpu;
   for (int i = 0; i < reps; ++i) {
-    const double c0 = AloeCpuSeconds();
+    const double c0 = ProcessCpuSeconds();
     Stopwatch sw;
     fn();
     wall.push_back(sw.ElapsedSeconds());
-    cpu.push_back(AloeCpuSeconds() - c0);
+    cpu.push_back(ProcessCpuSeconds() - c0);
   }
   return {AloeMedian(wall), AloeMedian(cpu)};
 }

@@ -65,10 +65,10 @@ Status RunPosed(const PosedBenchArgs& a, const fs::path& out) {
   if (a.min_baseline_ratio > 0) o.views.min_baseline_ratio = a.min_baseline_ratio;
   if (a.min_angle_deg > 0) o.views.min_angle_deg = a.min_angle_deg;
   o.fuse = !a.out.empty();
-  const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+  const double c0 = ProcessCpuSeconds();
   Stopwatch sw;
   SEMSLAM_ASSIGN_OR_RETURN(const mvs::MvsDepthSummary sum, mvs::RunMvsDepth(o));
-  const double wall = sw.ElapsedSeconds(), cpu = static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0;
+  const double wall = sw.ElapsedSeconds(), cpu = ProcessCpuSeconds() - c0;
   SEMSLAM_ASSIGN_OR_RETURN(const auto src, datasets::OpenDataset(a.dataset));
   if (!src->has_depth()) {
     std::printf("## %s (layout %s, no depth): %zu posed frames, %zu keyframes, range %.2f-%.2f m, %zu fused points, "

@@ -1,12 +1,15 @@
 #include "semslam/core/timer.h"
 
 #include <algorithm>
+#include <ctime>
 #include <cmath>
 #include <fstream>
 #include <numeric>
 #include <string>
 
 namespace semslam {
+
+double ProcessCpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double Stopwatch::ElapsedSeconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

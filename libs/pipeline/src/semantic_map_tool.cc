@@ -1,7 +1,5 @@
 #include "semslam/pipeline/semantic_map_tool.h"
 
-#include <ctime>
-
 #include <fmt/format.h>
 
 #include "config_loader.h"
@@ -42,13 +40,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double SemanticMapCpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
-
 // Segments and fuses into `dir` (the staging folder) and writes run.json there.
 Expected<SemanticMapSummary> SemanticMapAndRecord(const SemanticMapOptions& o, const fs::path& dir,
                                                   const ToolContext& context) {
   Stopwatch wall;
-  const double cpu0 = SemanticMapCpuSeconds();
+  const double cpu0 = ProcessCpuSeconds();
   segmentation::SegmentRunOptions seg = o.segment;
   seg.dataset = o.fuse.dataset;
   seg.dataset_layout = o.fuse.layout;
@@ -77,7 +73,7 @@ Expected<SemanticMapSummary> SemanticMapAndRecord(const SemanticMapOptions& o, c
   s.segment = segmenter->Summary();
   for (auto& p : s.fuse.outputs) p = Unstaged(p, dir, o.fuse.out_dir);
   s.wall_s = wall.ElapsedSeconds();
-  s.cpu_s = SemanticMapCpuSeconds() - cpu0;
+  s.cpu_s = ProcessCpuSeconds() - cpu0;
   s.s_per_frame = s.fuse.frames_fused > 0 ? s.wall_s / s.fuse.frames_fused : 0.0;
   s.s_per_keyframe = s.segment.frames > 0 ? s.wall_s / s.segment.frames : 0.0;
 

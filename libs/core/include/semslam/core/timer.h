@@ -9,6 +9,10 @@
 
 namespace semslam {
 
+// CPU seconds the process has used so far, all threads (user + system; std::clock). The
+// difference of two calls is a run's CPU time, beside a Stopwatch's wall time.
+double ProcessCpuSeconds();
+
 class Stopwatch {
  public:
   Stopwatch() : start_(std::chrono::steady_clock::now()) {}
